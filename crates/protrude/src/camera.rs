@@ -1,0 +1,114 @@
+//! The perspective camera, and the one definition of the pixel-to-ray mapping.
+
+use crate::error::{Error, Result};
+use crate::frame::ImageSize;
+use glam::{Mat4, Vec2, Vec3, Vec4Swizzles};
+
+/// A perspective camera: eye, target, up and vertical field of view.
+///
+/// The projection is `glam`'s right-handed perspective with depth in `0..=1`
+/// (wgpu's convention); the GPU rasteriser and the CPU tracer both go through
+/// [`Camera::view_proj`], so a pixel centre maps to the same ray in both.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Where the eye is.
+    pub eye: Vec3,
+    /// The point the eye looks at.
+    pub target: Vec3,
+    /// Which way is up on screen (need not be orthogonal to the view direction).
+    pub up: Vec3,
+    /// Vertical field of view in degrees.
+    pub fov_y_deg: f32,
+    /// Distance of the near clip plane.
+    pub near: f32,
+    /// Distance of the far clip plane.
+    pub far: f32,
+}
+
+impl Camera {
+    /// A camera with `+z` up and clip planes at 0.01 and 100; see [`Camera::validate`].
+    pub fn new(eye: Vec3, target: Vec3, fov_y_deg: f32) -> Result<Self> {
+        let cam = Camera { eye, target, up: Vec3::Z, fov_y_deg, near: 0.01, far: 100.0 };
+        cam.validate()?;
+        Ok(cam)
+    }
+
+    /// Sets the clip planes to enclose a box seen from this eye: the far plane past its
+    /// farthest corner, the near plane a small fraction of that.
+    pub fn fit_clip_planes(&mut self, min: Vec3, max: Vec3) {
+        let centre = (min + max) * 0.5;
+        let radius = (max - min).length() * 0.5;
+        self.far = (self.eye.distance(centre) + radius) * 1.5 + 1e-3;
+        self.near = (self.far * 1e-4).max(1e-5);
+    }
+
+    /// Checks that the camera can form an image: finite values, eye not on the
+    /// target, up not along the view direction, field of view in `(0, 180)` degrees,
+    /// `0 < near < far`.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.eye.is_finite() && self.target.is_finite() && self.up.is_finite()) {
+            return Err(Error::InvalidCamera(format!(
+                "eye {}, target {} and up {} must be finite",
+                self.eye, self.target, self.up
+            )));
+        }
+        let dir = self.target - self.eye;
+        if dir.length() <= 1e-6 {
+            return Err(Error::InvalidCamera(format!("the eye {} is on the target {}", self.eye, self.target)));
+        }
+        if self.up.length() <= 1e-6 || dir.normalize().cross(self.up.normalize()).length() < 1e-4 {
+            return Err(Error::InvalidCamera(format!(
+                "the up vector {} is zero or along the view direction {}",
+                self.up,
+                dir.normalize()
+            )));
+        }
+        if !(self.fov_y_deg > 0.0 && self.fov_y_deg < 180.0) {
+            return Err(Error::InvalidCamera(format!(
+                "the field of view {} must lie strictly between 0 and 180 degrees",
+                self.fov_y_deg
+            )));
+        }
+        if !(self.near > 0.0 && self.near < self.far && self.far.is_finite()) {
+            return Err(Error::InvalidCamera(format!(
+                "clip planes near {} far {} must satisfy 0 < near < far",
+                self.near, self.far
+            )));
+        }
+        Ok(())
+    }
+
+    /// The world-to-view matrix.
+    pub fn view(&self) -> Mat4 {
+        Mat4::look_at_rh(self.eye, self.target, self.up)
+    }
+
+    /// The view-to-clip matrix for an aspect ratio (width / height).
+    pub fn proj(&self, aspect: f32) -> Mat4 {
+        Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, self.near, self.far)
+    }
+
+    /// The world-to-clip matrix for an image size.
+    pub fn view_proj(&self, size: ImageSize) -> Mat4 {
+        self.proj(size.aspect()) * self.view()
+    }
+
+    /// The world-space ray through a point of the image, given in pixels from the top
+    /// left corner (pixel `(x, y)`'s centre is `(x + 0.5, y + 0.5)`). Returns the eye
+    /// and a unit direction.
+    pub fn ray(&self, size: ImageSize, pixel: Vec2) -> (Vec3, Vec3) {
+        let inv = self.view_proj(size).inverse();
+        let ndc = Vec2::new(pixel.x / size.width as f32 * 2.0 - 1.0, 1.0 - pixel.y / size.height as f32 * 2.0);
+        let far = inv * ndc.extend(1.0).extend(1.0);
+        let far = far.xyz() / far.w;
+        (self.eye, (far - self.eye).normalize())
+    }
+
+    /// Moves the eye about the target on a sphere: `azimuth` from `+x` toward `+y`,
+    /// `elevation` above the base plane, both in degrees.
+    pub fn orbit(target: Vec3, distance: f32, azimuth_deg: f32, elevation_deg: f32, fov_y_deg: f32) -> Result<Self> {
+        let (az, el) = (azimuth_deg.to_radians(), elevation_deg.to_radians());
+        let eye = target + distance * Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+        Camera::new(eye, target, fov_y_deg)
+    }
+}

@@ -1,0 +1,80 @@
+//! The one error type of the CPU crate.
+//!
+//! Every variant names the input it is about (a file, a command-line value) and says
+//! what is wrong with it, so that the message alone tells a user what to fix.
+
+use std::path::PathBuf;
+
+/// Shorthand for results whose error is [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// What can go wrong while building a scene, a camera or a frame.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A file could not be read at all.
+    #[error("cannot read {}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file was read but is not a usable image (not an image, truncated, corrupt).
+    #[error("{} is not a readable {what}: {reason}", path.display())]
+    Decode {
+        /// The file.
+        path: PathBuf,
+        /// What the file was expected to hold, e.g. "heightmap image".
+        what: &'static str,
+        /// The decoder's explanation.
+        reason: String,
+    },
+    /// An image decoded fine but its layout is not one we accept.
+    #[error("{}: {reason}", path.display())]
+    UnsupportedImage {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, and what would be accepted.
+        reason: String,
+    },
+    /// A scene file is malformed or refers to something invalid.
+    #[error("scene file {}: {reason}", path.display())]
+    SceneFile {
+        /// The scene file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A numeric setting is out of its valid range (NaN, negative, zero, absurd).
+    #[error("invalid {name} {value}: {reason}")]
+    InvalidValue {
+        /// The setting's name as a user knows it, e.g. "height scale".
+        name: &'static str,
+        /// The offending value, printed.
+        value: String,
+        /// What the valid range is.
+        reason: String,
+    },
+    /// A camera that cannot produce an image.
+    #[error("invalid camera: {0}")]
+    InvalidCamera(String),
+    /// A name (scene, method) that is not known.
+    #[error("unknown {kind} '{name}' (expected one of: {expected})")]
+    UnknownName {
+        /// What kind of name, e.g. "method".
+        kind: &'static str,
+        /// The name given.
+        name: String,
+        /// The accepted names, comma separated.
+        expected: String,
+    },
+}
+
+impl Error {
+    /// Builds an [`Error::InvalidValue`].
+    pub fn invalid(name: &'static str, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
+        Error::InvalidValue { name, value: value.to_string(), reason: reason.into() }
+    }
+}

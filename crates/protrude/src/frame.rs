@@ -1,0 +1,179 @@
+//! The frame: what every renderer returns, and how it is written out.
+
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// The largest image side accepted, in pixels.
+pub const MAX_IMAGE_SIDE: u32 = 8192;
+
+/// An output image size in pixels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ImageSize {
+    /// Pixels across.
+    pub width: u32,
+    /// Pixels down.
+    pub height: u32,
+}
+
+impl ImageSize {
+    /// A size with both sides in `1..=MAX_IMAGE_SIDE`.
+    pub fn new(width: u32, height: u32) -> Result<Self> {
+        for side in [width, height] {
+            if side == 0 || side > MAX_IMAGE_SIDE {
+                return Err(Error::invalid(
+                    "image size",
+                    format!("{width}x{height}"),
+                    format!("both sides must be between 1 and {MAX_IMAGE_SIDE} pixels"),
+                ));
+            }
+        }
+        Ok(ImageSize { width, height })
+    }
+
+    /// Parses `WxH`, e.g. `640x480`.
+    pub fn parse(text: &str) -> Result<Self> {
+        let bad = || Error::invalid("image size", text, "expected WIDTHxHEIGHT, e.g. 640x480");
+        let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+        let w = w.trim().parse::<u32>().map_err(|_| bad())?;
+        let h = h.trim().parse::<u32>().map_err(|_| bad())?;
+        Self::new(w, h)
+    }
+
+    /// Width over height.
+    pub fn aspect(&self) -> f32 {
+        self.width as f32 / self.height as f32
+    }
+
+    /// Number of pixels.
+    pub fn pixels(&self) -> usize {
+        self.width as usize * self.height as usize
+    }
+}
+
+/// What a pixel shows. The numeric values are what the GPU writes to its class target
+/// (keep in sync with `CLASS_*` in `protrude-gpu`'s `shaders/common.wgsl`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum PixelClass {
+    /// Nothing: the ray left the scene.
+    Background = 0,
+    /// The base polygon where the heightfield is 0.
+    Ground = 1,
+    /// The top of a raised column (height > 0).
+    Protrusion = 2,
+    /// The vertical side of a raised column.
+    Wall = 3,
+}
+
+impl PixelClass {
+    /// Decodes a class value; unknown values read as background.
+    pub fn from_u8(v: u8) -> Self {
+        match v {
+            1 => PixelClass::Ground,
+            2 => PixelClass::Protrusion,
+            3 => PixelClass::Wall,
+            _ => PixelClass::Background,
+        }
+    }
+
+    /// The class as far as *coverage* is concerned: walls are protrusion. Methods
+    /// that do not detect walls are not penalised for calling a wall a protrusion.
+    pub fn coverage(self) -> Self {
+        match self {
+            PixelClass::Wall => PixelClass::Protrusion,
+            c => c,
+        }
+    }
+
+    /// A false colour for class images.
+    pub fn false_color(self) -> [u8; 4] {
+        match self {
+            PixelClass::Background => [0, 0, 0, 255],
+            PixelClass::Ground => [90, 160, 90, 255],
+            PixelClass::Protrusion => [230, 120, 40, 255],
+            PixelClass::Wall => [200, 60, 200, 255],
+        }
+    }
+}
+
+/// One rendered image with what each pixel shows and where it hit.
+///
+/// Pixels are row-major from the top-left corner.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    /// The image size.
+    pub size: ImageSize,
+    /// Unlit colour, RGBA8. Background pixels are [`Frame::BACKGROUND`].
+    pub color: Vec<[u8; 4]>,
+    /// What each pixel shows.
+    pub class: Vec<PixelClass>,
+    /// The world-space point each pixel shows (`xyz`), and its distance from the eye
+    /// along the ray (`w`). Background pixels hold `[0, 0, 0, f32::INFINITY]`.
+    pub hit: Vec<[f32; 4]>,
+    /// GPU time of the frame in milliseconds, where the renderer could measure it.
+    pub gpu_ms: Option<f64>,
+}
+
+impl Frame {
+    /// The colour of background pixels.
+    pub const BACKGROUND: [u8; 4] = [0, 0, 0, 255];
+
+    /// An all-background frame.
+    pub fn background(size: ImageSize) -> Self {
+        let n = size.pixels();
+        Frame {
+            size,
+            color: vec![Self::BACKGROUND; n],
+            class: vec![PixelClass::Background; n],
+            hit: vec![[0.0, 0.0, 0.0, f32::INFINITY]; n],
+            gpu_ms: None,
+        }
+    }
+
+    /// The colour image.
+    pub fn color_image(&self) -> image::RgbaImage {
+        let bytes = self.color.iter().flatten().copied().collect();
+        image::RgbaImage::from_raw(self.size.width, self.size.height, bytes).expect("frame buffers match its size")
+    }
+
+    /// The classes as a false-colour image.
+    pub fn class_image(&self) -> image::RgbaImage {
+        let bytes = self.class.iter().flat_map(|c| c.false_color()).collect();
+        image::RgbaImage::from_raw(self.size.width, self.size.height, bytes).expect("frame buffers match its size")
+    }
+
+    /// Distances from the eye as a grey image, near white, far dark, background black.
+    pub fn depth_image(&self) -> image::RgbaImage {
+        let finite = self.hit.iter().map(|h| h[3]).filter(|d| d.is_finite());
+        let (lo, hi) = finite.fold((f32::MAX, f32::MIN), |(lo, hi), d| (lo.min(d), hi.max(d)));
+        let span = (hi - lo).max(1e-6);
+        let bytes = self
+            .hit
+            .iter()
+            .flat_map(|h| {
+                if h[3].is_finite() {
+                    let g = (255.0 - 200.0 * (h[3] - lo) / span) as u8;
+                    [g, g, g, 255]
+                } else {
+                    [0, 0, 0, 255]
+                }
+            })
+            .collect();
+        image::RgbaImage::from_raw(self.size.width, self.size.height, bytes).expect("frame buffers match its size")
+    }
+
+    /// Writes the colour image as a PNG.
+    pub fn save_color_png(&self, path: &Path) -> Result<()> {
+        save_png(&self.color_image(), path)
+    }
+}
+
+/// Writes an image as PNG, creating its folder; errors name the file.
+pub fn save_png(image: &image::RgbaImage, path: &Path) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.to_owned(), source })?;
+    }
+    image
+        .save_with_format(path, image::ImageFormat::Png)
+        .map_err(|e| Error::Io { path: path.to_owned(), source: std::io::Error::other(e.to_string()) })
+}

@@ -1,0 +1,32 @@
+//! # protrude
+//!
+//! The CPU half of protrude: everything a renderer needs to know about *what* to draw,
+//! and nothing about *how*. It holds
+//!
+//! - the [`Scene`]: a flat base polygon at `z = 0`, a [`Heightfield`] whose values
+//!   (`0..=1`) raise a volume **on top of** that polygon (height 0 is the polygon,
+//!   as in Yoo & Han 2006, §3.1), a height scale in world units, and a colour
+//!   [`ColorTexture`] laid over the polygon;
+//! - the built-in scenes ([`scenes`]) and the scene-file loader ([`scene::file`]);
+//! - the [`Camera`];
+//! - the rendering [`Method`]s and their [`MarchSettings`];
+//! - the [`Frame`]: what every renderer returns, GPU or exact CPU tracer alike
+//!   (colour, the class of what each pixel shows, and where it hit).
+//!
+//! Data flows one way: inputs → a validated [`Scene`] → (a GPU scene, in
+//! `protrude-gpu`) → a [`Frame`] → PNG, metrics or a viewer. Every constructor here
+//! validates its input and reports a [`Error`] naming the input and the problem, so
+//! a renderer never sees a NaN height scale or an eye sitting on its target.
+
+pub mod camera;
+pub mod error;
+pub mod frame;
+pub mod method;
+pub mod scene;
+pub mod scenes;
+
+pub use camera::Camera;
+pub use error::{Error, Result};
+pub use frame::{Frame, ImageSize, PixelClass};
+pub use method::{MarchSettings, Method};
+pub use scene::{BaseQuad, ColorTexture, Heightfield, Scene};

@@ -1,0 +1,123 @@
+//! Loading scenes from files: heightmap images, colour images and TOML scene files.
+//!
+//! A scene file is a small TOML document; paths in it are relative to the file:
+//!
+//! ```toml
+//! heightmap = "height.png"   # 8- or 16-bit greyscale PNG (grey+alpha: alpha ignored)
+//! texture = "colour.png"     # optional, PNG or JPEG; default: a grey ramp of the heights
+//! height_scale = 0.5         # world height of a heightmap value of 1
+//! base_min = [-1.0, -1.0]    # optional, the base quad's corners (default [-1,1]^2)
+//! base_max = [1.0, 1.0]
+//! ```
+
+use super::{BaseQuad, ColorTexture, Heightfield, Scene};
+use crate::error::{Error, Result};
+use glam::Vec2;
+use image::{DynamicImage, ImageReader};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// The on-disk form of a scene file (see the module docs).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    heightmap: PathBuf,
+    texture: Option<PathBuf>,
+    height_scale: f32,
+    base_min: Option<[f32; 2]>,
+    base_max: Option<[f32; 2]>,
+}
+
+/// Loads a TOML scene file and everything it names.
+pub fn load(path: &Path) -> Result<Scene> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+    let file: SceneFile = toml::from_str(&text)
+        .map_err(|e| Error::SceneFile { path: path.to_owned(), reason: e.message().to_owned() })?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let heightfield = load_heightmap(&dir.join(&file.heightmap))?;
+    let texture = match &file.texture {
+        Some(t) => load_texture(&dir.join(t))?,
+        None => height_ramp_texture(&heightfield),
+    };
+    let base = BaseQuad::new(
+        Vec2::from(file.base_min.unwrap_or([-1.0, -1.0])),
+        Vec2::from(file.base_max.unwrap_or([1.0, 1.0])),
+    )
+    .map_err(|e| Error::SceneFile { path: path.to_owned(), reason: e.to_string() })?;
+    Scene::new(stem(path), base, heightfield, texture, file.height_scale)
+        .map_err(|e| Error::SceneFile { path: path.to_owned(), reason: e.to_string() })
+}
+
+/// Loads a scene from a heightmap image alone: unit base quad, the heights shown
+/// as a grey ramp, the given height scale.
+pub fn load_heightmap_scene(path: &Path, height_scale: f32) -> Result<Scene> {
+    let heightfield = load_heightmap(path)?;
+    let texture = height_ramp_texture(&heightfield);
+    Scene::new(stem(path), BaseQuad::UNIT, heightfield, texture, height_scale)
+}
+
+/// Reads a heightmap: an 8- or 16-bit greyscale PNG (an alpha channel is ignored).
+/// Colour images are refused rather than guessed at.
+pub fn load_heightmap(path: &Path) -> Result<Heightfield> {
+    let image = decode(path, "heightmap image")?;
+    let (w, h) = (image.width(), image.height());
+    let values: Vec<f32> = match &image {
+        DynamicImage::ImageLuma8(img) => img.pixels().map(|p| p.0[0] as f32 / 255.0).collect(),
+        DynamicImage::ImageLumaA8(img) => img.pixels().map(|p| p.0[0] as f32 / 255.0).collect(),
+        DynamicImage::ImageLuma16(img) => img.pixels().map(|p| p.0[0] as f32 / 65535.0).collect(),
+        DynamicImage::ImageLumaA16(img) => img.pixels().map(|p| p.0[0] as f32 / 65535.0).collect(),
+        other => {
+            let bits = other.color().bits_per_pixel() / other.color().channel_count() as u16;
+            return Err(Error::UnsupportedImage {
+                path: path.to_owned(),
+                reason: format!(
+                    "a heightmap must be greyscale (1 channel, or grey + alpha), 8 or 16 bits; \
+                     this image has {} channels of {bits} bits ({:?})",
+                    other.color().channel_count(),
+                    other.color()
+                ),
+            });
+        }
+    };
+    Heightfield::new(w, h, values).map_err(|e| Error::UnsupportedImage { path: path.to_owned(), reason: e.to_string() })
+}
+
+/// Reads a colour texture from a PNG or JPEG (any layout; converted to RGBA8).
+pub fn load_texture(path: &Path) -> Result<ColorTexture> {
+    let image = decode(path, "colour image")?.into_rgba8();
+    let (w, h) = image.dimensions();
+    let texels = image.pixels().map(|p| p.0).collect();
+    ColorTexture::new(w, h, texels)
+        .map_err(|e| Error::UnsupportedImage { path: path.to_owned(), reason: e.to_string() })
+}
+
+/// Opens and fully decodes an image, turning every failure into an error that names
+/// the file: missing, unreadable, not an image, truncated or corrupt.
+fn decode(path: &Path, what: &'static str) -> Result<DynamicImage> {
+    let reader = ImageReader::open(path)
+        .map_err(|source| Error::Io { path: path.to_owned(), source })?
+        .with_guessed_format()
+        .map_err(|source| Error::Io { path: path.to_owned(), source })?;
+    if reader.format().is_none() {
+        return Err(Error::Decode {
+            path: path.to_owned(),
+            what,
+            reason: "the file is not in a known image format (expected PNG or JPEG)".into(),
+        });
+    }
+    reader.decode().map_err(|e| Error::Decode { path: path.to_owned(), what, reason: e.to_string() })
+}
+
+/// The default texture of a scene without one: the heights as a grey ramp, so the
+/// shapes are visible.
+fn height_ramp_texture(h: &Heightfield) -> ColorTexture {
+    ColorTexture::from_fn(h.width(), h.height(), |i, j| {
+        let g = (60.0 + 180.0 * h.at(i, j)) as u8;
+        [g, g, g, 255]
+    })
+    .expect("same size as a valid heightfield")
+}
+
+fn stem(path: &Path) -> String {
+    path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into())
+}

@@ -1,0 +1,137 @@
+//! The validated scene: a base polygon, a heightfield on it, a colour texture over it.
+//!
+//! ## Conventions (shared by every renderer, GPU and CPU)
+//! - World space is right-handed with **z up**. The base polygon is the axis-aligned
+//!   quad [`BaseQuad`] at `z = 0`.
+//! - Texture space: `u` runs with `+x`, `v` runs with `-y`, so texel row 0 of an image
+//!   lies along the quad's `+y` edge (north is up when seen from above).
+//! - The surface is **nearest-texel columns with vertical walls**: heightfield texel
+//!   `(i, j)` covers the uv cell `[i/w, (i+1)/w] x [j/h, (j+1)/h]` and raises a flat
+//!   column from `z = 0` to `z = value * height_scale`. Outside the quad there is no
+//!   volume. This is the surface the exact tracer intersects and the one the GPU
+//!   methods sample (they read the heightfield with `textureLoad`, i.e. nearest).
+//! - Colours are sampled bilinearly, clamped at the edges, texel centres at
+//!   `(i + 0.5) / w`, exactly as a linear-filtering GPU sampler does.
+
+pub mod file;
+mod heightfield;
+mod texture;
+
+pub use heightfield::Heightfield;
+pub use texture::ColorTexture;
+
+use crate::error::{Error, Result};
+use glam::{Vec2, Vec3};
+
+/// Largest height scale accepted, in multiples of the base quad's larger side.
+/// Beyond it the volume is a needle and every method degenerates.
+pub const MAX_RELATIVE_HEIGHT_SCALE: f32 = 1000.0;
+
+/// The flat base polygon: an axis-aligned rectangle in the `z = 0` plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BaseQuad {
+    /// The corner with the smallest x and y.
+    pub min: Vec2,
+    /// The corner with the largest x and y.
+    pub max: Vec2,
+}
+
+impl BaseQuad {
+    /// The paper's quad, `[-1, 1] x [-1, 1]`.
+    pub const UNIT: BaseQuad = BaseQuad { min: Vec2::splat(-1.0), max: Vec2::splat(1.0) };
+
+    /// A quad from two corners; fails unless `min < max` on both axes and all finite.
+    pub fn new(min: Vec2, max: Vec2) -> Result<Self> {
+        if !(min.is_finite() && max.is_finite() && min.x < max.x && min.y < max.y) {
+            return Err(Error::invalid(
+                "base quad",
+                format!("[{}, {}] .. [{}, {}]", min.x, min.y, max.x, max.y),
+                "corners must be finite with min < max on both axes",
+            ));
+        }
+        Ok(BaseQuad { min, max })
+    }
+
+    /// Width and depth of the quad.
+    pub fn size(&self) -> Vec2 {
+        self.max - self.min
+    }
+
+    /// The uv coordinates of a world point's x and y (see the module conventions).
+    pub fn uv(&self, p: Vec2) -> Vec2 {
+        let s = self.size();
+        Vec2::new((p.x - self.min.x) / s.x, (self.max.y - p.y) / s.y)
+    }
+
+    /// The world x, y of a uv coordinate; the inverse of [`BaseQuad::uv`].
+    pub fn world(&self, uv: Vec2) -> Vec2 {
+        let s = self.size();
+        Vec2::new(self.min.x + uv.x * s.x, self.max.y - uv.y * s.y)
+    }
+}
+
+/// A validated scene. Build it with [`Scene::new`], from a scene file with
+/// [`file::load`], or from [`crate::scenes`].
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// A short name for reports ("box", a file stem, ...).
+    pub name: String,
+    /// The base polygon.
+    pub base: BaseQuad,
+    /// Heights in `0..=1`, 0 being the base polygon.
+    pub heightfield: Heightfield,
+    /// Colour over the base polygon.
+    pub texture: ColorTexture,
+    /// World height of a heightfield value of 1.
+    height_scale: f32,
+}
+
+impl Scene {
+    /// Assembles a scene, checking the height scale (see [`Scene::set_height_scale`]).
+    pub fn new(
+        name: impl Into<String>,
+        base: BaseQuad,
+        heightfield: Heightfield,
+        texture: ColorTexture,
+        height_scale: f32,
+    ) -> Result<Self> {
+        let mut scene = Scene { name: name.into(), base, heightfield, texture, height_scale: 1.0 };
+        scene.set_height_scale(height_scale)?;
+        Ok(scene)
+    }
+
+    /// World height of a heightfield value of 1.
+    pub fn height_scale(&self) -> f32 {
+        self.height_scale
+    }
+
+    /// Changes the height scale. It must be finite and `> 0`, and at most
+    /// [`MAX_RELATIVE_HEIGHT_SCALE`] times the quad's larger side.
+    pub fn set_height_scale(&mut self, s: f32) -> Result<()> {
+        let limit = MAX_RELATIVE_HEIGHT_SCALE * self.base.size().max_element();
+        if !s.is_finite() || s <= 0.0 {
+            return Err(Error::invalid("height scale", s, "must be a finite number greater than 0"));
+        }
+        if s > limit {
+            return Err(Error::invalid("height scale", s, format!("must be at most {limit} for this base quad")));
+        }
+        self.height_scale = s;
+        Ok(())
+    }
+
+    /// The axis-aligned box that holds all of the volume: `(min, max)`.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let top = self.heightfield.max_value() * self.height_scale;
+        (self.base.min.extend(0.0), self.base.max.extend(top))
+    }
+
+    /// The world height of the surface at a world point's x, y (nearest texel), or
+    /// `None` outside the base quad.
+    pub fn surface_height(&self, p: Vec2) -> Option<f32> {
+        let uv = self.base.uv(p);
+        if !(0.0..=1.0).contains(&uv.x) || !(0.0..=1.0).contains(&uv.y) {
+            return None;
+        }
+        Some(self.heightfield.at_uv(uv) * self.height_scale)
+    }
+}

@@ -1,0 +1,72 @@
+//! The colour texture laid over the base polygon.
+
+use super::heightfield::check_side;
+use crate::error::{Error, Result};
+use glam::{Vec2, Vec4};
+
+/// An RGBA8 image, row-major, row 0 along the base quad's `+y` edge.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ColorTexture {
+    width: u32,
+    height: u32,
+    texels: Vec<[u8; 4]>,
+}
+
+impl ColorTexture {
+    /// A texture from row-major texels; fails on a zero or oversized image or a
+    /// texel count that does not match.
+    pub fn new(width: u32, height: u32, texels: Vec<[u8; 4]>) -> Result<Self> {
+        check_side("texture width", width)?;
+        check_side("texture height", height)?;
+        if texels.len() != width as usize * height as usize {
+            return Err(Error::invalid(
+                "texture texel count",
+                texels.len(),
+                format!("a {width}x{height} image needs {} texels", width as usize * height as usize),
+            ));
+        }
+        Ok(ColorTexture { width, height, texels })
+    }
+
+    /// Builds a texture by evaluating `f(i, j)` for every texel.
+    pub fn from_fn(width: u32, height: u32, f: impl Fn(u32, u32) -> [u8; 4]) -> Result<Self> {
+        let texels = (0..height).flat_map(|j| (0..width).map(move |i| (i, j))).map(|(i, j)| f(i, j)).collect();
+        Self::new(width, height, texels)
+    }
+
+    /// Width in texels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in texels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// The row-major texels.
+    pub fn texels(&self) -> &[[u8; 4]] {
+        &self.texels
+    }
+
+    /// Texel `(i, j)` as floats in `0..=1`, clamped to the image.
+    pub fn texel(&self, i: i64, j: i64) -> Vec4 {
+        let i = i.clamp(0, self.width as i64 - 1) as usize;
+        let j = j.clamp(0, self.height as i64 - 1) as usize;
+        let t = self.texels[j * self.width as usize + i];
+        Vec4::new(t[0] as f32, t[1] as f32, t[2] as f32, t[3] as f32) / 255.0
+    }
+
+    /// Bilinear sample at `uv`, clamp-to-edge, texel centres at `(i + 0.5) / w`:
+    /// what a GPU sampler with linear filtering returns at mip level 0.
+    pub fn sample_bilinear(&self, uv: Vec2) -> Vec4 {
+        let x = uv.x * self.width as f32 - 0.5;
+        let y = uv.y * self.height as f32 - 0.5;
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let (i, j) = (x0 as i64, y0 as i64);
+        let top = self.texel(i, j).lerp(self.texel(i + 1, j), fx);
+        let bottom = self.texel(i, j + 1).lerp(self.texel(i + 1, j + 1), fx);
+        top.lerp(bottom, fy)
+    }
+}

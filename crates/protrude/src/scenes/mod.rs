@@ -1,0 +1,28 @@
+//! The built-in scenes, shared by the CLI, the tests and the benchmarks.
+
+mod box_scene;
+
+pub use box_scene::{box_scene, BOX_SQUARE_TEXELS};
+
+use crate::error::{Error, Result};
+use crate::scene::Scene;
+
+/// The names of the built-in scenes, in the order they are listed to users.
+pub const BUILTIN: &[&str] = &["box"];
+
+/// The default height scale of each built-in scene, in world units.
+pub fn default_height_scale(name: &str) -> Option<f32> {
+    match name {
+        "box" => Some(box_scene::DEFAULT_HEIGHT_SCALE),
+        _ => None,
+    }
+}
+
+/// Builds a built-in scene by name with the given height scale (or its default).
+pub fn builtin(name: &str, height_scale: Option<f32>) -> Result<Scene> {
+    let scale = height_scale.or_else(|| default_height_scale(name));
+    match (name, scale) {
+        ("box", Some(s)) => box_scene(s),
+        _ => Err(Error::UnknownName { kind: "scene", name: name.into(), expected: BUILTIN.join(", ") }),
+    }
+}
