@@ -1,1 +1,50 @@
-fn main() {}
+//! `protrude`: render protruded displacement mapping and hold it against the exact
+//! ground truth.
+//!
+//! - `protrude render`: one method, one image (with no arguments: the built-in box
+//!   scene with `protruded` from a good view).
+//! - `protrude compare`: several methods and the ground truth from one camera,
+//!   side by side, with metrics (`--json` for machines).
+
+mod args;
+mod commands;
+
+use clap::{Parser, Subcommand};
+
+/// Per-pixel displacement mapping of shapes that protrude from a surface
+/// (Yoo & Han 2006), on wgpu, measured against an exact CPU ground truth.
+#[derive(Parser)]
+#[command(name = "protrude", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene with one method and write a PNG.
+    Render(commands::render::RenderArgs),
+    /// Render several methods and the exact ground truth from one camera, write
+    /// them side by side and print the metrics.
+    Compare(commands::compare::CompareArgs),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        // No command at all: `render` with every default (the box scene, protruded).
+        None => match Cli::parse_from(["protrude", "render"]).command {
+            Some(Command::Render(args)) => commands::render::run(args),
+            _ => unreachable!("parsing `render` gives the render command"),
+        },
+        Some(Command::Render(args)) => commands::render::run(args),
+        Some(Command::Compare(args)) => commands::compare::run(args),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

@@ -1,1 +1,28 @@
-//! placeholder
+//! # protrude-gpu
+//!
+//! The wgpu renderer of protrude. It draws a [`protrude::Scene`]'s base polygon
+//! offscreen and runs a per-pixel displacement [`protrude::Method`] in the fragment
+//! shader, then reads back a [`protrude::Frame`]: colour, the class of what each
+//! pixel shows, and the world point it shows, the same frame the exact CPU tracer in
+//! `protrude-truth` returns, so the two compare in one call.
+//!
+//! The WGSL lives in `src/shaders/`, one file per method (named after the method)
+//! plus shared files, joined by a small `// #import` resolver ([`shaders`]). Each
+//! method writes the depth of the point it shows, not of the polygon, so
+//! protrusions occlude and are occluded correctly by other geometry.
+//!
+//! Runs on Vulkan, Metal, DX12 and GL; on machines without a GPU, on Mesa's lavapipe
+//! (Vulkan) or llvmpipe (GL).
+
+pub mod context;
+pub mod error;
+mod gpu_scene;
+mod readback;
+pub mod renderer;
+pub mod shaders;
+pub mod uniforms;
+
+pub use context::{AdapterPreference, Backend, GpuContext};
+pub use error::GpuError;
+pub use gpu_scene::GpuScene;
+pub use renderer::Renderer;

@@ -1,1 +1,22 @@
-//! placeholder
+//! # protrude-truth
+//!
+//! The exact CPU reference for protrude, and the metrics that compare a rendered
+//! [`Frame`](protrude::Frame) with it.
+//!
+//! - [`trace`] / [`trace_ray`] ([`tracer`]) intersect view rays **exactly** with the
+//!   surface [`protrude::scene`] defines: nearest-texel columns with vertical walls,
+//!   standing on the base polygon at `z = 0`, nothing outside the quad. There is no
+//!   step count and no tolerance: the first intersection along each ray is computed in
+//!   closed form, in `f64`, by walking the texel grid cell by cell. Images are
+//!   **unlit**: a pixel's colour is the colour texture's bilinear sample at the hit's uv
+//!   (walls included), the same rule every GPU method follows, so a difference in
+//!   colour is a difference in *where* the ray landed.
+//! - [`compare`] ([`metrics`]) measures a frame against the reference: coverage
+//!   (what each pixel shows), FLIP (how different it looks) and depth (whether what it
+//!   shows is at the right distance).
+
+pub mod metrics;
+pub mod tracer;
+
+pub use metrics::{compare, Metrics, MetricsError};
+pub use tracer::{trace, trace_ray, Hit};

@@ -1,0 +1,43 @@
+//! `protrude render`: one scene, one method, one PNG.
+
+use crate::args::{GpuArgs, MarchArgs, SceneArgs, ViewArgs};
+use anyhow::Result;
+use clap::Args;
+use protrude::Method;
+use std::path::PathBuf;
+
+/// Options of `protrude render`.
+#[derive(Args, Clone, Debug)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    #[command(flatten)]
+    view: ViewArgs,
+    #[command(flatten)]
+    march: MarchArgs,
+    #[command(flatten)]
+    gpu: GpuArgs,
+    /// The method: texture, relief or protruded.
+    #[arg(long, default_value = "protruded")]
+    method: String,
+    /// Where to write the PNG (default: out/<scene>-<method>.png).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// Runs the command.
+pub fn run(args: RenderArgs) -> Result<()> {
+    let method = Method::from_name(&args.method)?;
+    let scene = args.scene.load()?;
+    let size = args.view.size()?;
+    let camera = args.view.camera(&scene)?;
+    let march = args.march.settings()?;
+    let renderer = args.gpu.renderer()?;
+    let gpu_scene = renderer.upload(&scene)?;
+    let frame = renderer.render(&gpu_scene, &scene, &camera, method, march, size)?;
+    let out = args.out.unwrap_or_else(|| PathBuf::from(format!("out/{}-{}.png", scene.name, method)));
+    frame.save_color_png(&out)?;
+    let time = frame.gpu_ms.map(|ms| format!(", {ms:.2} ms GPU")).unwrap_or_default();
+    println!("wrote {} ({} {}x{}, {method}{time})", out.display(), scene.name, size.width, size.height);
+    Ok(())
+}

@@ -1,0 +1,152 @@
+//! The GPU context: instance, adapter, device and queue, and which backend they use.
+//!
+//! One helper builds the device for the CLI, the tests and the benchmarks alike. It
+//! can prefer a CPU (software) adapter, which is what the test suite asks for, so
+//! results on a developer's machine match CI's lavapipe or llvmpipe.
+
+use crate::error::GpuError;
+
+/// Which graphics API to run on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    /// Whatever `WGPU_BACKEND` says, else every backend wgpu has.
+    Auto,
+    /// Vulkan (lavapipe on machines without a GPU).
+    Vulkan,
+    /// OpenGL / GLES through EGL (llvmpipe on machines without a GPU).
+    Gl,
+    /// Metal.
+    Metal,
+    /// Direct3D 12.
+    Dx12,
+}
+
+impl Backend {
+    /// Parses `vulkan`, `gl`, `metal`, `dx12` or `auto` (case-insensitive; `gles`
+    /// and `opengl` mean `gl`, `vk` means `vulkan`).
+    pub fn parse(name: &str) -> Result<Self, GpuError> {
+        Ok(match name.to_ascii_lowercase().as_str() {
+            "auto" => Backend::Auto,
+            "vulkan" | "vk" => Backend::Vulkan,
+            "gl" | "gles" | "opengl" => Backend::Gl,
+            "metal" | "mtl" => Backend::Metal,
+            "dx12" | "d3d12" => Backend::Dx12,
+            _ => return Err(GpuError::UnknownBackend(name.to_owned())),
+        })
+    }
+
+    /// The wgpu backend set this choice stands for.
+    pub fn backends(self) -> wgpu::Backends {
+        match self {
+            Backend::Auto => wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all()),
+            Backend::Vulkan => wgpu::Backends::VULKAN,
+            Backend::Gl => wgpu::Backends::GL,
+            Backend::Metal => wgpu::Backends::METAL,
+            Backend::Dx12 => wgpu::Backends::DX12,
+        }
+    }
+}
+
+/// Which kind of adapter to prefer when several are present.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AdapterPreference {
+    /// A real GPU first (discrete, then integrated), software last.
+    HighPerformance,
+    /// A software (CPU) adapter first: what the tests use, for repeatable results.
+    Software,
+}
+
+/// An open device with its queue and what we learnt about the adapter.
+pub struct GpuContext {
+    /// The adapter in use.
+    pub adapter: wgpu::Adapter,
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// The adapter's name, driver and backend, for reports.
+    pub adapter_label: String,
+    /// Whether render passes can be timed with timestamp queries.
+    pub timestamps: bool,
+}
+
+impl GpuContext {
+    /// Opens a device on `backend`, picking the adapter by `preference`.
+    pub fn new(backend: Backend, preference: AdapterPreference) -> Result<Self, GpuError> {
+        pollster::block_on(Self::new_async(backend, preference))
+    }
+
+    async fn new_async(backend: Backend, preference: AdapterPreference) -> Result<Self, GpuError> {
+        let backends = backend.backends();
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        desc.backends = backends;
+        let instance = wgpu::Instance::new(desc);
+        let mut adapters = instance.enumerate_adapters(backends).await;
+        let rank = |a: &wgpu::Adapter| {
+            use wgpu::DeviceType::*;
+            let t = a.get_info().device_type;
+            match (preference, t) {
+                (AdapterPreference::Software, Cpu) => 0,
+                (AdapterPreference::HighPerformance, DiscreteGpu) => 0,
+                (AdapterPreference::HighPerformance, IntegratedGpu) => 1,
+                (_, Cpu) => 3,
+                (AdapterPreference::Software, _) => 1,
+                _ => 2,
+            }
+        };
+        adapters.sort_by_key(rank);
+        let Some(adapter) = adapters.into_iter().next() else {
+            let all = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle())
+                .enumerate_adapters(wgpu::Backends::all())
+                .await;
+            let seen: Vec<String> = all.iter().map(|a| describe(&a.get_info())).collect();
+            return Err(GpuError::NoAdapter {
+                backend: format!("{backend:?}").to_lowercase(),
+                seen: if seen.is_empty() { "none".into() } else { seen.join("; ") },
+            });
+        };
+        let info = adapter.get_info();
+        let adapter_label = describe(&info);
+        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let required_features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("protrude"),
+                required_features,
+                required_limits: adapter.limits(),
+                experimental_features: wgpu::ExperimentalFeatures::disabled(),
+                memory_hints: wgpu::MemoryHints::Performance,
+                trace: wgpu::Trace::Off,
+            })
+            .await
+            .map_err(|e| GpuError::RequestDevice { adapter: adapter_label.clone(), reason: e.to_string() })?;
+        Ok(GpuContext { adapter, device, queue, adapter_label, timestamps })
+    }
+
+    /// The backend actually in use.
+    pub fn backend(&self) -> wgpu::Backend {
+        self.adapter.get_info().backend
+    }
+
+    /// Waits until the GPU has finished all submitted work. GL's wait returns a
+    /// timeout after about two seconds even when nothing is wrong, so this loops
+    /// on timeouts (up to a minute) instead of failing.
+    pub fn wait_idle(&self) -> Result<(), GpuError> {
+        for _ in 0..30 {
+            match self
+                .device
+                .poll(wgpu::PollType::Wait { submission_index: None, timeout: Some(std::time::Duration::from_secs(2)) })
+            {
+                Ok(_) => return Ok(()),
+                Err(wgpu::PollError::Timeout) => continue,
+                Err(e) => return Err(GpuError::Readback(e.to_string())),
+            }
+        }
+        Err(GpuError::Readback("the GPU did not finish within 60 s".into()))
+    }
+}
+
+fn describe(info: &wgpu::AdapterInfo) -> String {
+    let driver = if info.driver_info.is_empty() { info.driver.clone() } else { info.driver_info.clone() };
+    format!("{} ({:?}, {:?}, {})", info.name, info.backend, info.device_type, driver)
+}

@@ -1,0 +1,59 @@
+//! The GPU crate's error type.
+
+use crate::shaders::ShaderSourceError;
+
+/// What can go wrong on the GPU path. Every message says what failed and, where it
+/// helps, what to do about it.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum GpuError {
+    /// No adapter on the requested backends.
+    #[error(
+        "no GPU adapter found for backend {backend} (adapters seen: {seen}); \
+         on a machine without a GPU install Mesa's software drivers \
+         (Debian: mesa-vulkan-drivers libvulkan1 for Vulkan, libegl-mesa0 for GL)"
+    )]
+    NoAdapter {
+        /// The backend asked for.
+        backend: String,
+        /// Adapters that were found on any backend, described.
+        seen: String,
+    },
+    /// A backend name that is not known.
+    #[error("unknown backend '{0}' (expected vulkan, gl, metal, dx12 or auto)")]
+    UnknownBackend(String),
+    /// The adapter refused to create a device.
+    #[error("the adapter {adapter} refused to create a device: {reason}")]
+    RequestDevice {
+        /// The adapter.
+        adapter: String,
+        /// Why.
+        reason: String,
+    },
+    /// A texture larger than the device allows.
+    #[error("the {what} is {width}x{height} texels, larger than this device's limit of {limit}")]
+    TextureTooLarge {
+        /// Which texture.
+        what: &'static str,
+        /// Its width.
+        width: u32,
+        /// Its height.
+        height: u32,
+        /// The device's largest 2D texture side.
+        limit: u32,
+    },
+    /// A shader file could not be assembled.
+    #[error(transparent)]
+    ShaderSource(#[from] ShaderSourceError),
+    /// wgpu reported a validation or out-of-memory error.
+    #[error("GPU error while {doing}: {message}")]
+    Wgpu {
+        /// What was being done.
+        doing: &'static str,
+        /// wgpu's message.
+        message: String,
+    },
+    /// The GPU did not finish in time or reading back failed.
+    #[error("GPU readback failed: {0}")]
+    Readback(String),
+}

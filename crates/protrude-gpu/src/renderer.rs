@@ -1,0 +1,302 @@
+//! The renderer: one pipeline per method, drawing the base polygon offscreen and
+//! reading back a [`Frame`].
+
+use crate::context::GpuContext;
+use crate::error::GpuError;
+use crate::gpu_scene::GpuScene;
+use crate::readback::{map_read, Readback};
+use crate::shaders;
+use crate::uniforms::FrameUniforms;
+use protrude::{Camera, Frame, ImageSize, MarchSettings, Method, PixelClass, Scene};
+use std::collections::HashMap;
+
+/// The colour target's format. Unorm, not sRGB: colours are compared with the CPU
+/// tracer's, which samples the texture's stored values unconverted.
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// The class target's format: one [`PixelClass`] value per pixel.
+pub const CLASS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Uint;
+/// The hit target's format: the bits of world xyz and distance from the eye as four
+/// f32 (integer, because 32-bit float targets are not renderable on GL).
+pub const HIT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
+/// The depth buffer's format; methods write the depth of the point they show.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// Draws scenes with any [`Method`] on one GPU context.
+pub struct Renderer {
+    ctx: GpuContext,
+    layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+    pipelines: HashMap<Method, wgpu::RenderPipeline>,
+}
+
+impl Renderer {
+    /// Builds the pipelines of every method on `ctx`. Shader or pipeline errors are
+    /// returned, not panicked on.
+    pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
+        let device = &ctx.device;
+        let tex_entry = |binding, filterable| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                tex_entry(1, false),
+                tex_entry(2, true),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("colour"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("methods"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let mut pipelines = HashMap::new();
+        for &method in Method::ALL {
+            pipelines.insert(method, build_pipeline(&ctx, &pipeline_layout, method)?);
+        }
+        Ok(Renderer { ctx, layout, sampler, pipelines })
+    }
+
+    /// The GPU context this renderer draws on.
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+
+    /// Uploads a scene's textures.
+    pub fn upload(&self, scene: &Scene) -> Result<GpuScene, GpuError> {
+        GpuScene::new(&self.ctx, &self.layout, &self.sampler, scene)
+    }
+
+    /// Renders one frame of `scene` (uploaded as `gpu_scene`) and reads it back.
+    /// The frame's `gpu_ms` is the render pass's GPU time where the adapter has
+    /// timestamp queries.
+    pub fn render(
+        &self,
+        gpu_scene: &GpuScene,
+        scene: &Scene,
+        camera: &Camera,
+        method: Method,
+        march: MarchSettings,
+        size: ImageSize,
+    ) -> Result<Frame, GpuError> {
+        let device = &self.ctx.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let uniforms = FrameUniforms::new(scene, camera, size, march);
+        self.ctx.queue.write_buffer(&gpu_scene.uniforms, 0, bytemuck::bytes_of(&uniforms));
+
+        let extent = wgpu::Extent3d { width: size.width, height: size.height, depth_or_array_layers: 1 };
+        let target = |label, format| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: extent,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            })
+        };
+        let color = target("colour", COLOR_FORMAT);
+        let class = target("class", CLASS_FORMAT);
+        let hit = target("hit", HIT_FORMAT);
+        let depth = target("depth", DEPTH_FORMAT);
+        let views: Vec<wgpu::TextureView> =
+            [&color, &class, &hit, &depth].iter().map(|t| t.create_view(&Default::default())).collect();
+
+        let timer = self.ctx.timestamps.then(|| Timer::new(device));
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        {
+            let attachment = |view, clear| {
+                Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store },
+                })
+            };
+            let black = wgpu::Color { r: 0.0, g: 0.0, b: 0.0, a: 1.0 };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some(method.name()),
+                color_attachments: &[
+                    attachment(&views[0], black),
+                    attachment(&views[1], wgpu::Color::TRANSPARENT),
+                    attachment(&views[2], wgpu::Color::TRANSPARENT),
+                ],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &views[3],
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: timer.as_ref().map(|t| t.writes()),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.pipelines[&method]);
+            pass.set_bind_group(0, &gpu_scene.bind_group, &[]);
+            pass.draw(0..4, 0..1);
+        }
+        if let Some(t) = &timer {
+            t.resolve(&mut encoder);
+        }
+        let color_rb = Readback::record(&self.ctx, &mut encoder, &color, 4);
+        let class_rb = Readback::record(&self.ctx, &mut encoder, &class, 1);
+        let hit_rb = Readback::record(&self.ctx, &mut encoder, &hit, 16);
+        self.ctx.queue.submit([encoder.finish()]);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Wgpu { doing: "rendering a frame", message: e.to_string() });
+        }
+
+        let color_bytes = color_rb.read(&self.ctx)?;
+        let class_bytes = class_rb.read(&self.ctx)?;
+        let hit_bytes = hit_rb.read(&self.ctx)?;
+        let gpu_ms = match &timer {
+            Some(t) => Some(t.read_ms(&self.ctx)?),
+            None => None,
+        };
+
+        let mut frame = Frame::background(size);
+        frame.gpu_ms = gpu_ms;
+        let hits: &[[f32; 4]] = bytemuck::cast_slice(&hit_bytes);
+        for i in 0..size.pixels() {
+            let c = PixelClass::from_u8(class_bytes[i]);
+            frame.class[i] = c;
+            if c != PixelClass::Background {
+                frame.color[i] = [color_bytes[4 * i], color_bytes[4 * i + 1], color_bytes[4 * i + 2], 255];
+                frame.hit[i] = hits[i];
+            }
+        }
+        Ok(frame)
+    }
+}
+
+fn build_pipeline(
+    ctx: &GpuContext,
+    layout: &wgpu::PipelineLayout,
+    method: Method,
+) -> Result<wgpu::RenderPipeline, GpuError> {
+    let device = &ctx.device;
+    let (file, entries) = shaders::method_shader(method);
+    let source = shaders::resolve(&file)?;
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(&file),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let target = |format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL });
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(method.name()),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some(entries.vertex),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleStrip,
+            cull_mode: None,
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some(entries.fragment),
+            compilation_options: Default::default(),
+            targets: &[target(COLOR_FORMAT), target(CLASS_FORMAT), target(HIT_FORMAT)],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    match pollster::block_on(scope.pop()) {
+        Some(e) => Err(GpuError::Wgpu { doing: "building a pipeline", message: format!("{file}: {e}") }),
+        None => Ok(pipeline),
+    }
+}
+
+/// Two timestamps around a render pass.
+struct Timer {
+    set: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    read: wgpu::Buffer,
+}
+
+impl Timer {
+    fn new(device: &wgpu::Device) -> Self {
+        let set = device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("pass time"),
+            ty: wgpu::QueryType::Timestamp,
+            count: 2,
+        });
+        let buffer = |usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("timestamps"),
+                size: 16,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        Timer {
+            set,
+            resolve: buffer(wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC),
+            read: buffer(wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ),
+        }
+    }
+
+    fn writes(&self) -> wgpu::RenderPassTimestampWrites<'_> {
+        wgpu::RenderPassTimestampWrites {
+            query_set: &self.set,
+            beginning_of_pass_write_index: Some(0),
+            end_of_pass_write_index: Some(1),
+        }
+    }
+
+    fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.resolve_query_set(&self.set, 0..2, &self.resolve, 0);
+        encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.read, 0, 16);
+    }
+
+    fn read_ms(&self, ctx: &GpuContext) -> Result<f64, GpuError> {
+        let bytes = map_read(ctx, &self.read)?;
+        let ticks: &[u64] = bytemuck::cast_slice(&bytes);
+        let period_ns = ctx.queue.get_timestamp_period() as f64;
+        Ok(ticks[1].saturating_sub(ticks[0]) as f64 * period_ns * 1e-6)
+    }
+}

@@ -1,0 +1,102 @@
+// common.wgsl: what every method shares: the frame uniforms, the scene's
+// textures, the mapping between world and texture space, and the outputs.
+//
+// Texture space (the paper's tangent space, scaled): a point is (u, v, h) with
+// u, v the base quad's texture coordinates (u with +x, v with -y) and h the
+// height in heightmap units (0 = the polygon, 1 = a heightmap value of 1).
+// Because our base polygon is an axis-aligned quad, world -> texture space is a
+// per-axis scale and offset, so a straight world ray is a straight texture-space
+// ray with the same parameter t. For an arbitrary polygon this map is the
+// tangent frame (T, B, N) scaled by the texture density; nothing else changes.
+
+// Keep in sync with `FrameUniforms` in `src/uniforms.rs` (a test compares the
+// layouts through naga).
+struct FrameUniforms {
+    view_proj: mat4x4<f32>,
+    // World-space eye position (w unused).
+    eye: vec4<f32>,
+    // The base quad's corners in world x, y.
+    base_min: vec2<f32>,
+    base_max: vec2<f32>,
+    // World height of a heightmap value of 1.
+    height_scale: f32,
+    linear_steps: u32,
+    binary_steps: u32,
+    _pad: u32,
+}
+
+@group(0) @binding(0) var<uniform> frame: FrameUniforms;
+// R32Float heights in 0..1. Read with textureLoad (nearest texel): the surface is
+// nearest-texel columns with vertical walls, the same surface the exact CPU tracer
+// intersects. textureLoad also needs no sampler, so R32Float (not filterable on GL)
+// works on every backend.
+@group(0) @binding(1) var heightmap: texture_2d<f32>;
+@group(0) @binding(2) var color_map: texture_2d<f32>;
+@group(0) @binding(3) var color_sampler: sampler;
+
+// Pixel classes; keep in sync with `PixelClass` in the `protrude` crate.
+const CLASS_BACKGROUND: u32 = 0u;
+const CLASS_GROUND: u32 = 1u;
+const CLASS_PROTRUSION: u32 = 2u;
+const CLASS_WALL: u32 = 3u;
+
+// What every method's fragment shader writes: an unlit colour, the class of what
+// the pixel shows, the world point it shows (xyz) with its distance from the eye
+// (w), and that point's depth, so protrusions occlude and are occluded correctly.
+// The hit is stored as the bits of four f32 in an Rgba32Uint target: 32-bit float
+// targets are not renderable on every backend (GL), 32-bit integer ones are.
+struct MethodOutput {
+    @location(0) color: vec4<f32>,
+    @location(1) pixel_class: u32,
+    @location(2) hit: vec4<u32>,
+    @builtin(frag_depth) depth: f32,
+}
+
+// World position -> texture space (u, v, h).
+fn to_texture_space(p: vec3<f32>) -> vec3<f32> {
+    let size = frame.base_max - frame.base_min;
+    return vec3<f32>(
+        (p.x - frame.base_min.x) / size.x,
+        (frame.base_max.y - p.y) / size.y,
+        p.z / frame.height_scale,
+    );
+}
+
+fn in_unit_square(uv: vec2<f32>) -> bool {
+    return all(uv >= vec2<f32>(0.0)) && all(uv <= vec2<f32>(1.0));
+}
+
+// The heightmap value of the texel that holds `uv`; 0 outside the base quad,
+// where there is no volume.
+fn height_at(uv: vec2<f32>) -> f32 {
+    if !in_unit_square(uv) {
+        return 0.0;
+    }
+    let dims = vec2<i32>(textureDimensions(heightmap));
+    let texel = clamp(vec2<i32>(floor(uv * vec2<f32>(dims))), vec2<i32>(0), dims - 1);
+    return textureLoad(heightmap, texel, 0).r;
+}
+
+// The colour at `uv`. textureSampleLevel, not textureSample: the uv found by a ray
+// search varies non-uniformly between neighbouring pixels, so implicit derivatives
+// (and the mip level they pick) would be meaningless. Level 0, bilinear, clamped:
+// the CPU tracer samples the same way.
+fn color_at(uv: vec2<f32>) -> vec4<f32> {
+    return textureSampleLevel(color_map, color_sampler, uv, 0.0);
+}
+
+// The class of a surface point given the heightmap value of its texel.
+fn class_of_height(h: f32) -> u32 {
+    return select(CLASS_GROUND, CLASS_PROTRUSION, h > 0.0);
+}
+
+// Fills the outputs for the world point `p` with colour from `uv`.
+fn shade_hit(p: vec3<f32>, uv: vec2<f32>, pixel_class: u32) -> MethodOutput {
+    var out: MethodOutput;
+    out.color = vec4<f32>(color_at(uv).rgb, 1.0);
+    out.pixel_class = pixel_class;
+    out.hit = bitcast<vec4<u32>>(vec4<f32>(p, distance(p, frame.eye.xyz)));
+    let clip = frame.view_proj * vec4<f32>(p, 1.0);
+    out.depth = clamp(clip.z / clip.w, 0.0, 1.0);
+    return out;
+}

@@ -1,0 +1,66 @@
+// march.wgsl: the linear-then-binary ray search of Yoo & Han 2006 §3.1 (Fig. 5),
+// which they take from relief mapping (Policarpo et al. 2005). Shared by
+// `protruded` and `relief`: the two differ only in where the volume sits and
+// which segment of the view ray they search.
+// #import common.wgsl
+
+// The result of a search along ray(t) = origin + t * dir (texture space).
+struct MarchHit {
+    // Parameter of the found point: the first point found inside the volume.
+    t: f32,
+    // The heightmap value read at the last linear step before the search stopped:
+    // the paper's `a` (§4.2, Fig. 13).
+    a: f32,
+    // The height of the found point: the paper's `b`. `b - a > delta` marks a
+    // steep (wall) pixel.
+    b: f32,
+}
+
+// Is texture-space point `p` inside the volume whose floor is at height `floor_h`
+// (0 for protrusions standing on the polygon, -1 for relief mapping's volume
+// hanging below it)? Inside means at or below the heightmap surface.
+fn inside_volume(p: vec3<f32>, floor_h: f32) -> bool {
+    return p.z <= height_at(p.xy) + floor_h;
+}
+
+// Searches ray(t) for t in [t_start, t_end] for the first point inside the volume.
+// Linear steps first (`frame.linear_steps` equal steps in t, hence in height),
+// stopping at the first sample inside; then `frame.binary_steps` bisections of the
+// last interval, keeping the inside end. The segment must end inside the volume
+// (on its floor), so the linear search always stops by its last step.
+fn march(origin: vec3<f32>, dir: vec3<f32>, t_start: f32, t_end: f32, floor_h: f32) -> MarchHit {
+    let n = max(frame.linear_steps, 1u);
+    let dt = (t_end - t_start) / f32(n);
+    var t_out = t_start;
+    var a = height_at((origin + t_start * dir).xy);
+    var t_in = t_end;
+    // Linear search (the upper half of Fig. 5). A loop bound from a uniform keeps
+    // the step count a run-time setting; textureLoad has no derivative, so it is
+    // legal in this non-uniform loop.
+    for (var i = 1u; i <= n; i = i + 1u) {
+        let t = t_start + dt * f32(i);
+        let p = origin + t * dir;
+        let h = height_at(p.xy);
+        if p.z <= h + floor_h {
+            t_in = t;
+            break;
+        }
+        t_out = t;
+        a = h;
+    }
+    // Binary search between the last outside and the first inside sample (the
+    // lower half of Fig. 5).
+    for (var i = 0u; i < frame.binary_steps; i = i + 1u) {
+        let t = 0.5 * (t_out + t_in);
+        if inside_volume(origin + t * dir, floor_h) {
+            t_in = t;
+        } else {
+            t_out = t;
+        }
+    }
+    var hit: MarchHit;
+    hit.t = t_in;
+    hit.a = a;
+    hit.b = (origin + t_in * dir).z - floor_h;
+    return hit;
+}

@@ -1,0 +1,147 @@
+//! The WGSL sources and the one mechanism that joins them.
+//!
+//! Each method has its own file, named after [`Method::name`]; shared code lives in
+//! files of its own (`common.wgsl`, `base_polygon.wgsl`, `march.wgsl`). A file pulls
+//! another in with a line of the form `// #import other.wgsl`: the resolver inlines
+//! each imported file once, before the importing file's own text, so every entry
+//! point is a plain, self-contained WGSL module that naga, browsers and other
+//! engines can read. The comment form keeps each file valid WGSL on its own.
+
+use protrude::Method;
+
+/// Every WGSL file, by name.
+const SOURCES: &[(&str, &str)] = &[
+    ("common.wgsl", include_str!("common.wgsl")),
+    ("base_polygon.wgsl", include_str!("base_polygon.wgsl")),
+    ("march.wgsl", include_str!("march.wgsl")),
+    ("texture.wgsl", include_str!("texture.wgsl")),
+    ("relief.wgsl", include_str!("relief.wgsl")),
+    ("protruded.wgsl", include_str!("protruded.wgsl")),
+];
+
+/// The directive that imports another file.
+const IMPORT: &str = "// #import ";
+
+/// A shader file that could not be assembled.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ShaderSourceError {
+    /// A file (or an import) names a file that does not exist.
+    #[error("shader {from} imports unknown file {name}")]
+    UnknownFile {
+        /// The importing file (or "request" for a top-level request).
+        from: String,
+        /// The missing name.
+        name: String,
+    },
+    /// Files import each other in a cycle.
+    #[error("shader import cycle: {0}")]
+    Cycle(String),
+}
+
+/// The vertex and fragment entry points of a method's module.
+pub struct EntryPoints {
+    /// The vertex stage.
+    pub vertex: &'static str,
+    /// The fragment stage.
+    pub fragment: &'static str,
+}
+
+/// A method's WGSL file and its entry points.
+pub fn method_shader(method: Method) -> (String, EntryPoints) {
+    (format!("{}.wgsl", method.name()), EntryPoints { vertex: "vs_base", fragment: "fs_main" })
+}
+
+/// The names of every WGSL file.
+pub fn file_names() -> impl Iterator<Item = &'static str> {
+    SOURCES.iter().map(|(n, _)| *n)
+}
+
+/// The raw text of one file.
+pub fn source(name: &str) -> Option<&'static str> {
+    SOURCES.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)
+}
+
+/// Assembles a file with all its imports inlined, each once, dependencies first.
+pub fn resolve(name: &str) -> Result<String, ShaderSourceError> {
+    resolve_with(name, &source)
+}
+
+/// [`resolve`] over any set of files; the lookup returns a file's text by name.
+pub fn resolve_with<'a>(name: &str, lookup: &dyn Fn(&str) -> Option<&'a str>) -> Result<String, ShaderSourceError> {
+    let mut out = String::new();
+    let mut done = Vec::new();
+    let mut stack = Vec::new();
+    append(name, "request", lookup, &mut out, &mut done, &mut stack)?;
+    Ok(out)
+}
+
+fn append<'a>(
+    name: &str,
+    from: &str,
+    lookup: &dyn Fn(&str) -> Option<&'a str>,
+    out: &mut String,
+    done: &mut Vec<String>,
+    stack: &mut Vec<String>,
+) -> Result<(), ShaderSourceError> {
+    if done.iter().any(|d| d == name) {
+        return Ok(());
+    }
+    if stack.iter().any(|s| s == name) {
+        stack.push(name.to_owned());
+        return Err(ShaderSourceError::Cycle(stack.join(" -> ")));
+    }
+    let text =
+        lookup(name).ok_or_else(|| ShaderSourceError::UnknownFile { from: from.to_owned(), name: name.to_owned() })?;
+    stack.push(name.to_owned());
+    for line in text.lines() {
+        if let Some(dep) = line.trim().strip_prefix(IMPORT) {
+            append(dep.trim(), name, lookup, out, done, stack)?;
+        }
+    }
+    stack.pop();
+    out.push_str(&format!("// ---- {name} ----\n"));
+    out.push_str(text);
+    out.push('\n');
+    done.push(name.to_owned());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn files(name: &str) -> Option<&'static str> {
+        match name {
+            "a" => Some("// #import b\n// #import c\nA"),
+            "b" => Some("// #import c\nB"),
+            "c" => Some("C"),
+            "loop1" => Some("// #import loop2\n"),
+            "loop2" => Some("// #import loop1\n"),
+            "broken" => Some("// #import nowhere\n"),
+            _ => None,
+        }
+    }
+
+    #[test]
+    fn imports_are_inlined_once_dependencies_first() {
+        let text = resolve_with("a", &files).unwrap();
+        let body: Vec<&str> = text.lines().filter(|l| !l.starts_with("//")).collect();
+        assert_eq!(body, ["C", "B", "A"]);
+    }
+
+    #[test]
+    fn cycles_and_missing_files_are_errors() {
+        assert!(matches!(resolve_with("loop1", &files), Err(ShaderSourceError::Cycle(_))));
+        let err = resolve_with("broken", &files).unwrap_err().to_string();
+        assert!(err.contains("broken") && err.contains("nowhere"), "{err}");
+    }
+
+    #[test]
+    fn every_method_has_a_shader_file() {
+        for &m in Method::ALL {
+            let (file, _) = method_shader(m);
+            assert!(source(&file).is_some(), "no shader file for {m}");
+        }
+    }
+}

@@ -1,0 +1,65 @@
+//! Every WGSL entry point is parsed and validated by naga, through the same import
+//! resolver the renderer uses at run time, and the uniform block's layout is
+//! compared with the Rust struct's.
+
+use protrude::Method;
+use protrude_gpu::shaders;
+use protrude_gpu::uniforms::FrameUniforms;
+
+fn module_of(file: &str) -> (String, naga::Module, naga::valid::ModuleInfo) {
+    let source = shaders::resolve(file).unwrap_or_else(|e| panic!("{file}: {e}"));
+    let module = naga::front::wgsl::parse_str(&source)
+        .unwrap_or_else(|e| panic!("{file} does not parse:\n{}", e.emit_to_string(&source)));
+    // No extra capabilities: what a WebGPU browser accepts.
+    let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{file} does not validate:\n{}", e.emit_to_string(&source)));
+    (source, module, info)
+}
+
+#[test]
+fn every_method_shader_validates_with_its_entry_points() {
+    for &method in Method::ALL {
+        let (file, entries) = shaders::method_shader(method);
+        let (_, module, _) = module_of(&file);
+        let stage_of = |name: &str| module.entry_points.iter().find(|e| e.name == name).map(|e| e.stage);
+        assert_eq!(stage_of(entries.vertex), Some(naga::ShaderStage::Vertex), "{file}: vertex entry");
+        assert_eq!(stage_of(entries.fragment), Some(naga::ShaderStage::Fragment), "{file}: fragment entry");
+    }
+}
+
+#[test]
+fn every_shader_file_validates_on_its_own() {
+    // Shared files must also be valid modules once their imports are resolved, so a
+    // reader can lift one into another engine.
+    for file in shaders::file_names() {
+        module_of(file);
+    }
+}
+
+#[test]
+fn uniform_layout_matches_wgsl() {
+    let (_, module, _) = module_of("common.wgsl");
+    let (_, ty) = module
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some("FrameUniforms"))
+        .expect("FrameUniforms is declared in common.wgsl");
+    let naga::TypeInner::Struct { members, span } = &ty.inner else { panic!("FrameUniforms is not a struct") };
+    assert_eq!(*span as usize, std::mem::size_of::<FrameUniforms>(), "struct size");
+    let rust_offsets = [
+        ("view_proj", std::mem::offset_of!(FrameUniforms, view_proj)),
+        ("eye", std::mem::offset_of!(FrameUniforms, eye)),
+        ("base_min", std::mem::offset_of!(FrameUniforms, base_min)),
+        ("base_max", std::mem::offset_of!(FrameUniforms, base_max)),
+        ("height_scale", std::mem::offset_of!(FrameUniforms, height_scale)),
+        ("linear_steps", std::mem::offset_of!(FrameUniforms, linear_steps)),
+        ("binary_steps", std::mem::offset_of!(FrameUniforms, binary_steps)),
+        ("_pad", std::mem::offset_of!(FrameUniforms, _pad)),
+    ];
+    assert_eq!(members.len(), rust_offsets.len(), "member count");
+    for (member, (name, offset)) in members.iter().zip(rust_offsets) {
+        assert_eq!(member.name.as_deref(), Some(name), "member order");
+        assert_eq!(member.offset as usize, offset, "offset of {name}");
+    }
+}

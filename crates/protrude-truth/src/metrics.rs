@@ -1,0 +1,125 @@
+//! Comparing a rendered frame with the ground truth.
+//!
+//! Three numbers, each answering one question (see [`Metrics`]):
+//! does the frame show the right *thing* in each pixel (coverage), does it *look* the
+//! same (FLIP), and is what it shows at the right *depth* (hit distance).
+
+use protrude::{Frame, ImageSize};
+
+/// How far a test frame is from a reference frame. All are 0 for identical frames.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Metrics {
+    /// Fraction of all pixels whose [`PixelClass::coverage`](protrude::PixelClass::coverage)
+    /// differs between reference and test: background, ground and protrusion, walls
+    /// counting as protrusion (a method need not tell walls from tops to cover them).
+    pub coverage_mismatch: f64,
+    /// Mean of the LDR-FLIP error map of the RGB colour images (alpha dropped), at
+    /// [`nv_flip::DEFAULT_PIXELS_PER_DEGREE`]; 0 (identical) to 1.
+    pub flip_mean: f64,
+    /// Mean relative distance error, `|d_test - d_ref| / d_ref` with `d` the distance
+    /// from the eye, over the pixels that are not background in *both* frames (0 if
+    /// there are none). It measures whether a method puts what it shows at the right
+    /// depth: a method can paint the right colour at the wrong place (relief mapping's
+    /// sunken ground) and only this number sees it. A reference distance of 0 (the
+    /// eye inside a column) counts the absolute difference instead; a non-finite test
+    /// distance on a non-background pixel makes the mean infinite.
+    pub hit_error_mean: f64,
+    /// Number of pixels compared.
+    pub pixels: usize,
+}
+
+/// Why two frames cannot be compared.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MetricsError {
+    /// The frames have different sizes.
+    #[error(
+        "cannot compare frames of different sizes: the reference is {}x{} but the test frame is {}x{}",
+        reference.width, reference.height, test.width, test.height
+    )]
+    SizeMismatch {
+        /// The reference frame's size.
+        reference: ImageSize,
+        /// The test frame's size.
+        test: ImageSize,
+    },
+    /// A frame's buffers do not match its size.
+    #[error("the {which} frame is {}x{} ({} pixels) but its {buffer} buffer holds {len} entries",
+        size.width, size.height, size.pixels())]
+    MalformedFrame {
+        /// "reference" or "test".
+        which: &'static str,
+        /// The size the frame claims.
+        size: ImageSize,
+        /// The buffer that does not match: "color", "class" or "hit".
+        buffer: &'static str,
+        /// How many entries it holds.
+        len: usize,
+    },
+}
+
+/// Checks that both frames are well formed and of the same size.
+fn check(reference: &Frame, test: &Frame) -> Result<(), MetricsError> {
+    for (which, f) in [("reference", reference), ("test", test)] {
+        let n = f.size.pixels();
+        for (buffer, len) in [("color", f.color.len()), ("class", f.class.len()), ("hit", f.hit.len())] {
+            if len != n {
+                return Err(MetricsError::MalformedFrame { which, size: f.size, buffer, len });
+            }
+        }
+    }
+    if reference.size != test.size {
+        return Err(MetricsError::SizeMismatch { reference: reference.size, test: test.size });
+    }
+    Ok(())
+}
+
+/// The LDR-FLIP error map of the two colour images.
+fn flip_map(reference: &Frame, test: &Frame) -> nv_flip::FlipImageFloat {
+    let rgb = |f: &Frame| {
+        let data: Vec<u8> = f.color.iter().flat_map(|c| [c[0], c[1], c[2]]).collect();
+        nv_flip::FlipImageRgb8::with_data(f.size.width, f.size.height, &data)
+    };
+    nv_flip::flip(rgb(reference), rgb(test), nv_flip::DEFAULT_PIXELS_PER_DEGREE)
+}
+
+/// Compares a test frame with a reference frame (normally [`crate::trace`]'s).
+///
+/// Fails if the sizes differ or a frame's buffers do not match its size.
+pub fn compare(reference: &Frame, test: &Frame) -> Result<Metrics, MetricsError> {
+    check(reference, test)?;
+    let pixels = reference.size.pixels();
+    let n = pixels as f64;
+
+    let mismatched = reference.class.iter().zip(&test.class).filter(|(r, t)| r.coverage() != t.coverage()).count();
+
+    let flip_sum: f64 = flip_map(reference, test).to_vec().iter().map(|&e| e as f64).sum();
+
+    let (mut depth_sum, mut depth_count) = (0.0f64, 0usize);
+    for i in 0..pixels {
+        let background = protrude::PixelClass::Background;
+        if reference.class[i] == background || test.class[i] == background {
+            continue;
+        }
+        let (d_ref, d_test) = (reference.hit[i][3] as f64, test.hit[i][3] as f64);
+        let diff = (d_test - d_ref).abs();
+        depth_sum += if d_ref > 0.0 { diff / d_ref } else { diff };
+        depth_count += 1;
+    }
+
+    Ok(Metrics {
+        coverage_mismatch: mismatched as f64 / n,
+        flip_mean: flip_sum / n,
+        hit_error_mean: if depth_count == 0 { 0.0 } else { depth_sum / depth_count as f64 },
+        pixels,
+    })
+}
+
+/// The FLIP error map of two frames, coloured with FLIP's magma colour map (black: no
+/// error, through purple and orange, to pale yellow: the largest error), RGBA8 with
+/// alpha 255, row-major, the frames' size.
+pub fn difference_image(reference: &Frame, test: &Frame) -> Result<Vec<[u8; 4]>, MetricsError> {
+    check(reference, test)?;
+    let coloured = flip_map(reference, test).apply_color_lut(&nv_flip::magma_lut()).to_vec();
+    Ok(coloured.chunks_exact(3).map(|c| [c[0], c[1], c[2], 255]).collect())
+}
