@@ -87,13 +87,15 @@ impl ViewArgs {
     }
 }
 
-/// The view a scene opens with: from the south-east, above, looking at the centre.
+/// The view a scene opens with: from the south-south-east, about 50 degrees above
+/// the base plane, looking at the centre. High enough that the box scene does not
+/// overflow the base polygon's border (paper §3.2), which `protruded` alone cannot draw.
 pub fn default_view(scene: &Scene) -> Camera {
     let (min, max) = scene.bounds();
     let centre = (min + max) * 0.5;
     let extent = (max - min).truncate().length();
     let target = Vec3::new(centre.x, centre.y, 0.25 * (max.z - min.z));
-    let eye = target + extent * Vec3::new(0.45, -0.75, 0.6);
+    let eye = target + extent * Vec3::new(0.42, -0.7, 0.95);
     Camera::new(eye, target, 40.0).expect("the default view is valid")
 }
 

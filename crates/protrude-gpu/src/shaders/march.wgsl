@@ -24,25 +24,34 @@ fn inside_volume(p: vec3<f32>, floor_h: f32) -> bool {
 }
 
 // Searches ray(t) for t in [t_start, t_end] for the first point inside the volume.
-// Linear steps first (`frame.linear_steps` equal steps in t, hence in height),
-// stopping at the first sample inside; then `frame.binary_steps` bisections of the
-// last interval, keeping the inside end. The segment must end inside the volume
-// (on its floor), so the linear search always stops by its last step.
+// Linear steps first: the samples are t_start itself (the paper's B, Fig. 5) and
+// `frame.linear_steps` equal steps in t (hence in height) after it, stopping at the
+// first sample inside; then `frame.binary_steps` bisections of the last interval,
+// keeping the inside end. The segment must end inside the volume (on its floor),
+// so the linear search always stops by its last sample.
+//
+// Testing B itself matters for flat tops at height 1, such as the box's: a ray
+// that enters the volume through such a top does so at B, and its next sample may
+// already lie beyond the top's far edge.
 fn march(origin: vec3<f32>, dir: vec3<f32>, t_start: f32, t_end: f32, floor_h: f32) -> MarchHit {
     let n = max(frame.linear_steps, 1u);
     let dt = (t_end - t_start) / f32(n);
     var t_out = t_start;
-    var a = height_at((origin + t_start * dir).xy);
     var t_in = t_end;
+    var a = 0.0;
     // Linear search (the upper half of Fig. 5). A loop bound from a uniform keeps
     // the step count a run-time setting; textureLoad has no derivative, so it is
     // legal in this non-uniform loop.
-    for (var i = 1u; i <= n; i = i + 1u) {
+    for (var i = 0u; i <= n; i = i + 1u) {
         let t = t_start + dt * f32(i);
         let p = origin + t * dir;
         let h = height_at(p.xy);
         if p.z <= h + floor_h {
             t_in = t;
+            if i == 0u {
+                // Inside from the start: no step before it, and nothing to bisect.
+                a = h;
+            }
             break;
         }
         t_out = t;
