@@ -14,7 +14,7 @@ pub struct SceneArgs {
     #[arg(long, default_value = "box")]
     pub scene: String,
     /// World height of a heightmap value of 1 (default: the scene's own).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub height_scale: Option<f32>,
 }
 
@@ -61,7 +61,7 @@ pub struct ViewArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub target: Option<String>,
     /// Vertical field of view in degrees.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub fov: Option<f32>,
     /// Image size WxH.
     #[arg(long, default_value = "640x480")]

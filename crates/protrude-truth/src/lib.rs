@@ -19,4 +19,4 @@ pub mod metrics;
 pub mod tracer;
 
 pub use metrics::{compare, Metrics, MetricsError};
-pub use tracer::{trace, trace_ray, Hit};
+pub use tracer::{trace, trace_ray, Hit, PixelRays};

@@ -70,6 +70,15 @@ enum Entry {
     },
 }
 
+/// One ray's constants: world origin and unit direction, grid direction, `1 / dir.z`.
+#[derive(Clone, Copy)]
+struct Ray {
+    origin: DVec3,
+    dir: DVec3,
+    gd: DVec2,
+    inv_z: f64,
+}
+
 /// The heightfield in grid coordinates, borrowed from a scene.
 ///
 /// Grid coordinates: `gx = (x - min.x) * w / size.x`, `gy = (max.y - y) * h / size.y`,
@@ -136,8 +145,12 @@ impl<'a> Grid<'a> {
     /// The first hit of the ray `origin + t * dir`, `t >= 0`, `dir` of unit length.
     fn trace(&self, origin: DVec3, dir: DVec3) -> Option<Hit> {
         let (w, h) = (self.w as f64, self.h as f64);
+        // A component so small that its reciprocal overflows is taken as exactly 0, so no
+        // crossing time below is ever NaN.
+        let flush = |d: f64| if (1.0 / d).is_finite() { d } else { 0.0 };
+        let dir = DVec3::new(flush(dir.x), flush(dir.y), flush(dir.z));
         let g0 = DVec2::new((origin.x - self.x0) * self.k.x, (self.y1 - origin.y) * self.k.y);
-        let gd = DVec2::new(dir.x * self.k.x, -dir.y * self.k.y);
+        let gd = DVec2::new(flush(dir.x * self.k.x), flush(-dir.y * self.k.y));
         let inv = |d: f64| if d == 0.0 { f64::INFINITY } else { 1.0 / d };
         let (inv_x, inv_y, inv_z) = (inv(gd.x), inv(gd.y), inv(dir.z));
 
@@ -177,8 +190,7 @@ impl<'a> Grid<'a> {
             t_in = 0.0;
             entry = Entry::Eye;
         }
-        // `!(<=)` also rejects NaN.
-        if !(t_in <= t_out) {
+        if t_in > t_out {
             return None;
         }
 
@@ -219,7 +231,7 @@ impl<'a> Grid<'a> {
         loop {
             let tb = t_next_x.min(t_next_y).min(t_out);
             let hc = cell_height(ix, iy);
-            if let Some(hit) = self.in_cell(origin, dir, inv_z, ta, tb, hc, entry, ix, iy) {
+            if let Some(hit) = self.in_cell(Ray { origin, dir, gd, inv_z }, ta, tb, hc, entry, ix, iy) {
                 return Some(hit);
             }
             if tb >= t_out {
@@ -258,21 +270,11 @@ impl<'a> Grid<'a> {
         }
     }
 
-    /// The first hit inside one cell of height `hc`, for the ray interval `[ta, tb]`.
+    /// The first hit inside cell `(ix, iy)` of height `hc`, for the ray interval `[ta, tb]`.
     #[allow(clippy::too_many_arguments)]
     #[inline]
-    fn in_cell(
-        &self,
-        origin: DVec3,
-        dir: DVec3,
-        inv_z: f64,
-        ta: f64,
-        tb: f64,
-        hc: f64,
-        entry: Entry,
-        ix: i64,
-        iy: i64,
-    ) -> Option<Hit> {
+    fn in_cell(&self, ray: Ray, ta: f64, tb: f64, hc: f64, entry: Entry, ix: i64, iy: i64) -> Option<Hit> {
+        let Ray { origin, dir, gd, inv_z } = ray;
         if entry == Entry::Bottom {
             // From below, the base polygon's underside is hit wherever the ray meets it.
             let mut point = origin + dir * ta;
@@ -284,7 +286,6 @@ impl<'a> Grid<'a> {
             return Some(match entry {
                 Entry::Eye => self.hit(ta, origin, Self::top_class(hc)),
                 Entry::Side { .. } if za < hc => {
-                    let gd = DVec2::new(dir.x * self.k.x, -dir.y * self.k.y);
                     let point = self.snap_side(origin + dir * ta, ix, iy, gd, entry);
                     self.hit(ta, point, PixelClass::Wall)
                 }
@@ -372,6 +373,9 @@ impl PixelRays {
 /// Each pixel that hits gets the texture's bilinear sample at the hit's uv, rounded to
 /// 8 bits, alpha 255, **unlit**; its class; and `[x, y, z, distance from the eye]`.
 /// Pixels that miss keep [`Frame::background`]'s values. `gpu_ms` is `None`.
+///
+/// The camera's near and far planes are not applied: every ray runs from the eye to
+/// infinity (a rasteriser would clip geometry nearer than `near` or beyond `far`).
 pub fn trace(scene: &Scene, camera: &Camera, size: ImageSize) -> Frame {
     let grid = Grid::new(scene);
     let rays = PixelRays::new(camera, size);

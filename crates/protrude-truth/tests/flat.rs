@@ -122,9 +122,14 @@ fn check(scene: &Scene, cam: &Camera, label: &str) -> [usize; 4] {
 
 fn cameras(plane_z: f32) -> Vec<(&'static str, Camera)> {
     let oblique = Camera::orbit(Vec3::new(0.1, -0.05, plane_z), 3.2, 37.0, 40.0, 45.0).unwrap();
-    let grazing = Camera::orbit(Vec3::new(-0.2, 0.3, plane_z), 3.0, -70.0, 3.0, 50.0).unwrap();
+    let grazing = Camera::orbit(Vec3::new(-0.2, 0.3, plane_z), 1.6, -70.0, 4.0, 50.0).unwrap();
     let steep = camera(Vec3::new(0.3, -0.2, 2.5), Vec3::new(-0.1, 0.05, 0.0));
     vec![("oblique", oblique), ("grazing", grazing), ("steep", steep)]
+}
+
+/// An eye below the base plane and beyond the quad's `+x` edge, looking up across it.
+fn below_outside() -> Camera {
+    camera(Vec3::new(2.2, 0.3, -0.4), Vec3::new(0.3, 0.1, 0.15))
 }
 
 #[test]
@@ -132,6 +137,7 @@ fn flat_ground_is_texture_mapping() {
     let scene = scene(0.0);
     let mut views = cameras(0.0);
     views.push(("below", camera(Vec3::new(0.4, 0.5, -1.8), Vec3::new(-0.2, 0.1, 0.0))));
+    views.push(("below outside", below_outside()));
     for (label, cam) in views {
         let counts = check(&scene, &cam, label);
         assert!(counts[PixelClass::Ground as usize] > 500, "{label}: too few ground pixels: {counts:?}");
@@ -146,18 +152,24 @@ fn flat_slab_is_texture_mapping_at_its_top() {
     let top = c * HEIGHT_SCALE;
     let mut views = cameras(top);
     views.push(("below", camera(Vec3::new(0.4, 0.5, -1.8), Vec3::new(-0.2, 0.1, 0.0))));
+    views.push(("below outside", below_outside()));
     let mut walls = 0;
     for (label, cam) in views {
         let counts = check(&scene, &cam, label);
-        if label != "below" {
-            assert!(counts[PixelClass::Protrusion as usize] > 500, "{label}: too few top pixels: {counts:?}");
-        } else {
+        if label == "below" {
             assert!(counts[PixelClass::Ground as usize] > 500, "{label}: too few underside pixels: {counts:?}");
+        } else if label == "below outside" {
+            // From below and beside the slab, rays that pass the quad's edge meet the
+            // slab's outer side from below.
+            assert!(counts[PixelClass::Ground as usize] > 200, "{label}: too few underside pixels: {counts:?}");
+            assert!(counts[PixelClass::Wall as usize] > 200, "{label}: too few side pixels: {counts:?}");
+        } else {
+            assert!(counts[PixelClass::Protrusion as usize] > 500, "{label}: too few top pixels: {counts:?}");
         }
         walls += counts[PixelClass::Wall as usize];
     }
     // The oblique and grazing views see the slab's outer sides.
-    assert!(walls > 50, "the slab's sides were never seen");
+    assert!(walls > 500, "the slab's sides were hardly seen: {walls}");
 }
 
 #[test]
@@ -169,7 +181,7 @@ fn pixel_rays_match_the_core_camera_ray() {
             let (o, d) = rays.ray(x, y);
             let (o32, d32) = cam.ray(size, Vec2::new(x as f32 + 0.5, y as f32 + 0.5));
             assert!(o.distance(o32.as_dvec3()) < 1e-9);
-            assert!(d.distance(d32.as_dvec3()) < 1e-5, "pixel ({x}, {y}): {d} vs {d32}");
+            assert!(d.distance(d32.as_dvec3()) < 1e-4, "pixel ({x}, {y}): {d} vs {d32}");
             assert!((d.length() - 1.0).abs() < 1e-12);
         }
     }

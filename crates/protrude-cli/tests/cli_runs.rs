@@ -1,0 +1,68 @@
+//! The two things a user does first: `protrude` with no arguments, and
+//! `protrude compare --json`, on each backend that is available.
+
+use std::process::Command;
+
+fn protrude(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_protrude")).current_dir(dir).args(args).output().expect("run protrude")
+}
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("protrude-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn required(backend: &str) -> bool {
+    std::env::var("PROTRUDE_REQUIRE_BACKENDS").unwrap_or_default().split(',').any(|b| b.trim() == backend)
+}
+
+#[test]
+fn no_arguments_renders_the_box_scene_and_says_where() {
+    let dir = scratch("default");
+    let out = protrude(&dir, &[]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success() && stderr.contains("no GPU adapter") && !required("vulkan") {
+        eprintln!("skipped: {stderr}");
+        return;
+    }
+    assert!(out.status.success(), "stderr: {stderr}");
+    assert!(stdout.contains("wrote out/box-protruded.png"), "stdout: {stdout}");
+    assert!(stderr.contains("adapter:"), "the adapter is named: {stderr}");
+    let img = image::open(dir.join("out/box-protruded.png")).expect("a PNG was written").to_rgba8();
+    assert_eq!(img.dimensions(), (640, 480));
+    // The box is there: some pixels are the box's blue.
+    let blue = img.pixels().filter(|p| p[2] > 150 && p[0] < 100).count();
+    assert!(blue > 5000, "only {blue} blue pixels");
+}
+
+#[test]
+fn compare_json_reports_every_method_on_each_backend() {
+    for backend in ["vulkan", "gl"] {
+        let dir = scratch(backend);
+        let out = protrude(&dir, &["compare", "--json", "--size", "160x120", "--repeat", "2", "--backend", backend]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        if !out.status.success() && stderr.contains("no GPU adapter") && !required(backend) {
+            eprintln!("[{backend}] skipped: {stderr}");
+            continue;
+        }
+        assert!(out.status.success(), "[{backend}] stderr: {stderr}");
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is one JSON object");
+        assert_eq!(json["scene"], "box");
+        assert_eq!(json["size"], serde_json::json!([160, 120]));
+        assert!(json["adapter"].as_str().is_some_and(|a| !a.is_empty()));
+        assert_eq!(json["backend"], backend);
+        let methods = json["methods"].as_array().unwrap();
+        let get = |name: &str| methods.iter().find(|m| m["method"] == name).unwrap_or_else(|| panic!("{name}"));
+        let cov = |name: &str| get(name)["coverage_mismatch"].as_f64().unwrap();
+        assert!(cov("protruded") < 0.01, "[{backend}] {json}");
+        assert!(cov("relief") > 10.0 * cov("protruded"), "[{backend}] {json}");
+        for m in methods {
+            assert!(m["flip_mean"].as_f64().is_some(), "{m}");
+            assert!(m["gpu_ms"].is_null() || m["gpu_ms"].as_f64().unwrap() > 0.0, "{m}");
+        }
+        assert!(dir.join("out/compare-box.png").exists());
+    }
+}
