@@ -8,6 +8,9 @@
 //! height_scale = 0.5         # world height of a heightmap value of 1
 //! base_min = [-1.0, -1.0]    # optional, the base quad's corners (default [-1,1]^2)
 //! base_max = [1.0, 1.0]
+//! facade_map = "facade.png"  # optional RGBA8 PNG, heightmap-sized: R = facade style
+//!                            # (0 = none), G = storey height in decimetres
+//! attribution = "..."        # optional, shown wherever images of the scene appear
 //! ```
 
 use super::{BaseQuad, ColorTexture, Heightfield, Scene};
@@ -26,6 +29,8 @@ struct SceneFile {
     height_scale: f32,
     base_min: Option<[f32; 2]>,
     base_max: Option<[f32; 2]>,
+    facade_map: Option<PathBuf>,
+    attribution: Option<String>,
 }
 
 /// Loads a TOML scene file and everything it names.
@@ -44,8 +49,31 @@ pub fn load(path: &Path) -> Result<Scene> {
         Vec2::from(file.base_max.unwrap_or([1.0, 1.0])),
     )
     .map_err(|e| Error::SceneFile { path: path.to_owned(), reason: e.to_string() })?;
-    Scene::new(stem(path), base, heightfield, texture, file.height_scale)
-        .map_err(|e| Error::SceneFile { path: path.to_owned(), reason: e.to_string() })
+    let facade_map = match &file.facade_map {
+        Some(f) => {
+            let map = load_texture(&dir.join(f))?;
+            if (map.width(), map.height()) != (heightfield.width(), heightfield.height()) {
+                return Err(Error::SceneFile {
+                    path: path.to_owned(),
+                    reason: format!(
+                        "facade_map {} is {}x{} but the heightmap is {}x{}; they must match",
+                        f.display(),
+                        map.width(),
+                        map.height(),
+                        heightfield.width(),
+                        heightfield.height()
+                    ),
+                });
+            }
+            Some(map)
+        }
+        None => None,
+    };
+    let mut scene = Scene::new(stem(path), base, heightfield, texture, file.height_scale)
+        .map_err(|e| Error::SceneFile { path: path.to_owned(), reason: e.to_string() })?;
+    scene.facade_map = facade_map;
+    scene.attribution = file.attribution;
+    Ok(scene)
 }
 
 /// Loads a scene from a heightmap image alone: unit base quad, the heights shown

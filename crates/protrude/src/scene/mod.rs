@@ -82,6 +82,11 @@ pub struct Scene {
     pub heightfield: Heightfield,
     /// Colour over the base polygon.
     pub texture: ColorTexture,
+    /// Optional per-texel facade data, heightfield-sized: R = facade style (0 = none),
+    /// G = storey height in decimetres. Used by facade texturing of steep walls.
+    pub facade_map: Option<ColorTexture>,
+    /// Attribution that must accompany images of this scene (e.g. OpenStreetMap's).
+    pub attribution: Option<String>,
     /// World height of a heightfield value of 1.
     height_scale: f32,
 }
@@ -95,7 +100,15 @@ impl Scene {
         texture: ColorTexture,
         height_scale: f32,
     ) -> Result<Self> {
-        let mut scene = Scene { name: name.into(), base, heightfield, texture, height_scale: 1.0 };
+        let mut scene = Scene {
+            name: name.into(),
+            base,
+            heightfield,
+            texture,
+            facade_map: None,
+            attribution: None,
+            height_scale: 1.0,
+        };
         scene.set_height_scale(height_scale)?;
         Ok(scene)
     }
