@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::frame::ImageSize;
-use glam::{Mat4, Vec2, Vec3, Vec4Swizzles};
+use glam::{DVec2, Mat4, Vec2, Vec3, Vec4Swizzles};
 
 /// A perspective camera: eye, target, up and vertical field of view.
 ///
@@ -96,12 +96,15 @@ impl Camera {
     /// The world-space ray through a point of the image, given in pixels from the top
     /// left corner (pixel `(x, y)`'s centre is `(x + 0.5, y + 0.5)`). Returns the eye
     /// and a unit direction.
+    /// The inverse is taken in f64: in f32 it loses about 1e-5 of direction with
+    /// typical clip planes.
     pub fn ray(&self, size: ImageSize, pixel: Vec2) -> (Vec3, Vec3) {
-        let inv = self.view_proj(size).inverse();
-        let ndc = Vec2::new(pixel.x / size.width as f32 * 2.0 - 1.0, 1.0 - pixel.y / size.height as f32 * 2.0);
+        let inv = self.view_proj(size).as_dmat4().inverse();
+        let ndc =
+            DVec2::new(pixel.x as f64 / size.width as f64 * 2.0 - 1.0, 1.0 - pixel.y as f64 / size.height as f64 * 2.0);
         let far = inv * ndc.extend(1.0).extend(1.0);
         let far = far.xyz() / far.w;
-        (self.eye, (far - self.eye).normalize())
+        (self.eye, (far - self.eye.as_dvec3()).normalize().as_vec3())
     }
 
     /// Moves the eye about the target on a sphere: `azimuth` from `+x` toward `+y`,
@@ -110,5 +113,42 @@ impl Camera {
         let (az, el) = (azimuth_deg.to_radians(), elevation_deg.to_radians());
         let eye = target + distance * Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
         Camera::new(eye, target, fov_y_deg)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_centre_ray_points_at_the_target() {
+        let cam = Camera::new(Vec3::new(3.0, -2.0, 2.5), Vec3::new(0.2, 0.1, 0.0), 50.0).unwrap();
+        let size = ImageSize::new(640, 480).unwrap();
+        let (eye, dir) = cam.ray(size, Vec2::new(320.0, 240.0));
+        assert_eq!(eye, cam.eye);
+        assert!(dir.dot((cam.target - cam.eye).normalize()) > 1.0 - 1e-6);
+    }
+
+    #[test]
+    fn rays_project_back_to_their_pixel() {
+        let cam = Camera::orbit(Vec3::ZERO, 4.0, 30.0, 40.0, 45.0).unwrap();
+        let size = ImageSize::new(200, 100).unwrap();
+        for (x, y) in [(0.5, 0.5), (199.5, 10.5), (37.25, 88.0)] {
+            let (eye, dir) = cam.ray(size, Vec2::new(x, y));
+            let clip = cam.view_proj(size) * (eye + 2.0 * dir).extend(1.0);
+            let ndc = clip.xyz() / clip.w;
+            let px = (ndc.x + 1.0) * 0.5 * 200.0;
+            let py = (1.0 - ndc.y) * 0.5 * 100.0;
+            assert!((px - x).abs() < 1e-3 && (py - y).abs() < 1e-3, "({x},{y}) -> ({px},{py})");
+        }
+    }
+
+    #[test]
+    fn degenerate_cameras_are_refused() {
+        assert!(Camera::new(Vec3::ONE, Vec3::ONE, 45.0).is_err());
+        assert!(Camera::new(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 45.0).is_err(), "up along the view");
+        assert!(Camera::new(Vec3::X, Vec3::ZERO, 0.0).is_err());
+        assert!(Camera::new(Vec3::X, Vec3::ZERO, 180.0).is_err());
+        assert!(Camera::new(Vec3::new(f32::NAN, 0.0, 1.0), Vec3::ZERO, 45.0).is_err());
     }
 }

@@ -149,3 +149,65 @@ fn height_ramp_texture(h: &Heightfield) -> ColorTexture {
 fn stem(path: &Path) -> String {
     path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("protrude-scene-file-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn eight_and_sixteen_bit_greyscale_heightmaps_load_exactly() {
+        let dir = scratch("depths");
+        let p8 = dir.join("h8.png");
+        image::GrayImage::from_fn(4, 3, |x, y| image::Luma([(x * 60 + y) as u8])).save(&p8).unwrap();
+        let h8 = load_heightmap(&p8).unwrap();
+        assert_eq!((h8.width(), h8.height()), (4, 3));
+        assert_eq!(h8.at(2, 1), 121.0 / 255.0);
+        let p16 = dir.join("h16.png");
+        let img: image::ImageBuffer<image::Luma<u16>, Vec<u16>> =
+            image::ImageBuffer::from_fn(5, 2, |x, y| image::Luma([(x * 10000 + y * 7) as u16]));
+        img.save(&p16).unwrap();
+        let h16 = load_heightmap(&p16).unwrap();
+        assert_eq!(h16.at(4, 1), 40007.0 / 65535.0);
+        // Grey + alpha: the alpha is ignored.
+        let pla = dir.join("hla.png");
+        image::GrayAlphaImage::from_fn(2, 2, |_, _| image::LumaA([255, 7])).save(&pla).unwrap();
+        assert_eq!(load_heightmap(&pla).unwrap().max_value(), 1.0);
+    }
+
+    #[test]
+    fn colour_textures_load_from_png_and_jpeg() {
+        let dir = scratch("colour");
+        let rgb = image::RgbImage::from_fn(8, 4, |x, _| image::Rgb([x as u8 * 30, 100, 200]));
+        rgb.save(dir.join("c.png")).unwrap();
+        rgb.save(dir.join("c.jpg")).unwrap();
+        let png = load_texture(&dir.join("c.png")).unwrap();
+        assert_eq!(png.texels()[3], [90, 100, 200, 255]);
+        let jpg = load_texture(&dir.join("c.jpg")).unwrap();
+        assert_eq!((jpg.width(), jpg.height()), (8, 4));
+    }
+
+    #[test]
+    fn a_scene_file_resolves_paths_beside_it() {
+        let dir = scratch("toml");
+        image::GrayImage::from_fn(4, 4, |x, _| image::Luma([x as u8 * 80])).save(dir.join("h.png")).unwrap();
+        std::fs::write(
+            dir.join("s.toml"),
+            "heightmap = \"h.png\"\nheight_scale = 2.5\nbase_min = [0, 0]\nbase_max = [8, 4]\nattribution = \"me\"\n",
+        )
+        .unwrap();
+        let scene = load(&dir.join("s.toml")).unwrap();
+        assert_eq!(scene.name, "s");
+        assert_eq!(scene.height_scale(), 2.5);
+        assert_eq!(scene.base.size(), Vec2::new(8.0, 4.0));
+        assert_eq!(scene.attribution.as_deref(), Some("me"));
+        std::fs::write(dir.join("bad.toml"), "heightmap = \"h.png\"\nheight_scale = 1\ncolour = 3\n").unwrap();
+        let err = load(&dir.join("bad.toml")).unwrap_err().to_string();
+        assert!(err.contains("bad.toml") && err.contains("colour"), "{err}");
+    }
+}

@@ -45,3 +45,24 @@ pub fn box_scene(height_scale: f32) -> Result<Scene> {
     })?;
     Scene::new("box", BaseQuad::UNIT, heightfield, texture, height_scale)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_blue_square_is_exactly_the_raised_square() {
+        let scene = box_scene(DEFAULT_HEIGHT_SCALE).unwrap();
+        let (h, t) = (&scene.heightfield, &scene.texture);
+        assert_eq!((h.width(), t.width()), (256, 512));
+        for j in 0..512 {
+            for i in 0..512 {
+                let c = t.texels()[(j * 512 + i) as usize];
+                if c == BLUE {
+                    assert_eq!(h.at(i / 2, j / 2), 1.0, "blue texel ({i},{j}) is not raised");
+                }
+            }
+        }
+        assert_eq!(h.values().iter().filter(|&&v| v == 1.0).count(), 96 * 96);
+    }
+}

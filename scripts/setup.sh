@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs what protrude needs on a fresh Debian/Ubuntu machine, and nothing that
+# is already there: Mesa's software Vulkan driver (lavapipe) and GL through EGL
+# (llvmpipe), so everything runs without a GPU. Idempotent; safe to run again.
+set -euo pipefail
+
+need=()
+for pkg in mesa-vulkan-drivers libvulkan1 libegl1 libegl-mesa0 libgl1-mesa-dri; do
+  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need+=("$pkg")
+done
+if ((${#need[@]})); then
+  echo "setup: installing ${need[*]}" >&2
+  sudo=""
+  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null
+fi
+
+if ! command -v cargo >/dev/null 2>&1; then
+  echo "setup: cargo not found; install Rust from https://rustup.rs (1.85 or newer)" >&2
+  exit 1
+fi
