@@ -3,7 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use glam::Vec3;
-use protrude::{scenes, Camera, ImageSize, MarchSettings, Scene};
+use protrude::{scenes, Camera, ImageSize, MarchSettings, RenderSettings, Scene, SteepSettings};
 use protrude_gpu::{AdapterPreference, Backend, GpuContext, Renderer};
 use std::path::Path;
 
@@ -114,7 +114,7 @@ fn parse_vec3(option: &str, text: &str) -> Result<Vec3> {
     Ok(Vec3::from(v))
 }
 
-/// The ray search's step counts.
+/// The methods' settings.
 #[derive(Args, Clone, Debug, Default)]
 pub struct MarchArgs {
     /// Linear search steps (default 32).
@@ -123,16 +123,26 @@ pub struct MarchArgs {
     /// Binary search steps (default 8).
     #[arg(long)]
     pub binary_steps: Option<u32>,
+    /// Steep-wall threshold on b - a, in heightmap units (default 0.05; protruded-steep).
+    #[arg(long, allow_negative_numbers = true)]
+    pub delta: Option<f32>,
 }
 
 impl MarchArgs {
     /// The validated settings.
-    pub fn settings(&self) -> Result<MarchSettings> {
+    pub fn settings(&self) -> Result<RenderSettings> {
         let d = MarchSettings::default();
-        Ok(MarchSettings::new(
+        let march = MarchSettings::new(
             self.linear_steps.unwrap_or(d.linear_steps),
             self.binary_steps.unwrap_or(d.binary_steps),
-        )?)
+        )?;
+        let mut steep = SteepSettings::default();
+        if let Some(delta) = self.delta {
+            steep.delta = delta;
+        }
+        let settings = RenderSettings { march, steep };
+        settings.validate()?;
+        Ok(settings)
     }
 }
 

@@ -2,17 +2,32 @@
 //! the bind group every method reads.
 
 use crate::context::GpuContext;
+use crate::distance_field::DistanceField;
 use crate::error::GpuError;
 use crate::uniforms::FrameUniforms;
+use protrude::scenes::facade::facade_atlas;
 use protrude::Scene;
+use std::sync::OnceLock;
 
 /// A scene's textures on the GPU, and the uniform buffer and bind group that go
 /// with them. Build it with [`crate::Renderer::upload`].
 pub struct GpuScene {
     pub(crate) uniforms: wgpu::Buffer,
+    /// The bind group every method but `distance` uses (with a 1x1x1 placeholder
+    /// distance texture).
     pub(crate) bind_group: wgpu::BindGroup,
-    _heightmap: wgpu::Texture,
-    _color: wgpu::Texture,
+    /// The bind group with the real distance texture, built the first time the
+    /// `distance` method draws this scene (it costs CPU time and memory that no
+    /// other method needs).
+    distance_bind_group: OnceLock<wgpu::BindGroup>,
+    views: Views,
+}
+
+/// The scene's textures, as bound.
+struct Views {
+    heightmap: wgpu::TextureView,
+    color: wgpu::TextureView,
+    facade: wgpu::TextureView,
 }
 
 impl GpuScene {
@@ -48,26 +63,99 @@ impl GpuScene {
             bytemuck::cast_slice(tex.texels()),
             4,
         );
+        let atlas = facade_atlas();
+        let facade = upload(
+            ctx,
+            "facade atlas",
+            wgpu::TextureFormat::Rgba8Unorm,
+            atlas.width(),
+            atlas.height(),
+            bytemuck::cast_slice(atlas.texels()),
+            4,
+        );
         let uniforms = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("frame uniforms"),
             size: std::mem::size_of::<FrameUniforms>() as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let hview = heightmap.create_view(&Default::default());
-        let cview = color.create_view(&Default::default());
-        let bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("scene"),
-            layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&hview) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&cview) },
-                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::Sampler(sampler) },
-            ],
-        });
-        Ok(GpuScene { uniforms, bind_group, _heightmap: heightmap, _color: color })
+        let placeholder = upload_distance(ctx, &DistanceField { dims: [1, 1, 1], texels: vec![0] });
+        let views = Views {
+            heightmap: heightmap.create_view(&Default::default()),
+            color: color.create_view(&Default::default()),
+            facade: facade.create_view(&Default::default()),
+        };
+        let bind_group = bind_group(ctx, layout, sampler, &uniforms, &views, &placeholder);
+        Ok(GpuScene { uniforms, bind_group, distance_bind_group: OnceLock::new(), views })
     }
+
+    /// The bind group for `method`.
+    pub(crate) fn bind_group_for(
+        &self,
+        ctx: &GpuContext,
+        layout: &wgpu::BindGroupLayout,
+        sampler: &wgpu::Sampler,
+        scene: &Scene,
+        method: protrude::Method,
+    ) -> &wgpu::BindGroup {
+        if method != protrude::Method::Distance {
+            return &self.bind_group;
+        }
+        self.distance_bind_group.get_or_init(|| {
+            let field = upload_distance(ctx, &DistanceField::build(scene));
+            bind_group(ctx, layout, sampler, &self.uniforms, &self.views, &field)
+        })
+    }
+}
+
+fn bind_group(
+    ctx: &GpuContext,
+    layout: &wgpu::BindGroupLayout,
+    sampler: &wgpu::Sampler,
+    uniforms: &wgpu::Buffer,
+    views: &Views,
+    distance: &wgpu::TextureView,
+) -> wgpu::BindGroup {
+    ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("scene"),
+        layout,
+        entries: &[
+            wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&views.heightmap) },
+            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&views.color) },
+            wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::Sampler(sampler) },
+            wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(distance) },
+            wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&views.facade) },
+        ],
+    })
+}
+
+/// Uploads a distance field as an R8Unorm 3D texture.
+fn upload_distance(ctx: &GpuContext, field: &DistanceField) -> wgpu::TextureView {
+    let [w, h, d] = field.dims;
+    let size = wgpu::Extent3d { width: w, height: h, depth_or_array_layers: d };
+    let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("distance field"),
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D3,
+        format: wgpu::TextureFormat::R8Unorm,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    ctx.queue.write_texture(
+        wgpu::TexelCopyTextureInfo {
+            texture: &texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        &field.texels,
+        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w), rows_per_image: Some(h) },
+        size,
+    );
+    texture.create_view(&Default::default())
 }
 
 fn upload(

@@ -15,6 +15,7 @@
 //! (Vulkan) or llvmpipe (GL).
 
 pub mod context;
+pub mod distance_field;
 pub mod error;
 mod gpu_scene;
 mod readback;

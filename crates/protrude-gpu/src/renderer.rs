@@ -7,7 +7,7 @@ use crate::gpu_scene::GpuScene;
 use crate::readback::{map_read, Readback};
 use crate::shaders;
 use crate::uniforms::FrameUniforms;
-use protrude::{Camera, Frame, ImageSize, MarchSettings, Method, PixelClass, Scene};
+use protrude::{Camera, Frame, ImageSize, Method, PixelClass, RenderSettings, Scene};
 use std::collections::HashMap;
 
 /// The colour target's format. Unorm, not sRGB: colours are compared with the CPU
@@ -18,15 +18,23 @@ pub const CLASS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Uint;
 /// The hit target's format: the bits of world xyz and distance from the eye as four
 /// f32 (integer, because 32-bit float targets are not renderable on GL).
 pub const HIT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
+/// The fetch-count target's format: texture reads made by each pixel.
+pub const FETCH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 /// The depth buffer's format; methods write the depth of the point they show.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// A method's pipelines: the base polygon's, and the auxiliary faces' where it has them.
+struct MethodPipelines {
+    base: wgpu::RenderPipeline,
+    aux: Option<wgpu::RenderPipeline>,
+}
 
 /// Draws scenes with any [`Method`] on one GPU context.
 pub struct Renderer {
     ctx: GpuContext,
     layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
-    pipelines: HashMap<Method, wgpu::RenderPipeline>,
+    pipelines: HashMap<Method, MethodPipelines>,
 }
 
 impl Renderer {
@@ -34,16 +42,17 @@ impl Renderer {
     /// returned, not panicked on.
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
         let device = &ctx.device;
-        let tex_entry = |binding, filterable| wgpu::BindGroupLayoutEntry {
+        let tex_entry = |binding, filterable, view_dimension| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::FRAGMENT,
             ty: wgpu::BindingType::Texture {
                 sample_type: wgpu::TextureSampleType::Float { filterable },
-                view_dimension: wgpu::TextureViewDimension::D2,
+                view_dimension,
                 multisampled: false,
             },
             count: None,
         };
+        use wgpu::TextureViewDimension::{D2, D3};
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene"),
             entries: &[
@@ -57,20 +66,23 @@ impl Renderer {
                     },
                     count: None,
                 },
-                tex_entry(1, false),
-                tex_entry(2, true),
+                tex_entry(1, false, D2),
+                tex_entry(2, true, D2),
                 wgpu::BindGroupLayoutEntry {
                     binding: 3,
                     visibility: wgpu::ShaderStages::FRAGMENT,
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                     count: None,
                 },
+                tex_entry(4, true, D3),
+                tex_entry(5, true, D2),
             ],
         });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("colour"),
             address_mode_u: wgpu::AddressMode::ClampToEdge,
             address_mode_v: wgpu::AddressMode::ClampToEdge,
+            address_mode_w: wgpu::AddressMode::ClampToEdge,
             mag_filter: wgpu::FilterMode::Linear,
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
@@ -82,7 +94,7 @@ impl Renderer {
         });
         let mut pipelines = HashMap::new();
         for &method in Method::ALL {
-            pipelines.insert(method, build_pipeline(&ctx, &pipeline_layout, method)?);
+            pipelines.insert(method, build_pipelines(&ctx, &pipeline_layout, method)?);
         }
         Ok(Renderer { ctx, layout, sampler, pipelines })
     }
@@ -106,12 +118,13 @@ impl Renderer {
         scene: &Scene,
         camera: &Camera,
         method: Method,
-        march: MarchSettings,
+        settings: &RenderSettings,
         size: ImageSize,
     ) -> Result<Frame, GpuError> {
         let device = &self.ctx.device;
+        let bind_group = gpu_scene.bind_group_for(&self.ctx, &self.layout, &self.sampler, scene, method);
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let uniforms = FrameUniforms::new(scene, camera, size, march);
+        let uniforms = FrameUniforms::new(scene, camera, size, method, settings);
         self.ctx.queue.write_buffer(&gpu_scene.uniforms, 0, bytemuck::bytes_of(&uniforms));
 
         let extent = wgpu::Extent3d { width: size.width, height: size.height, depth_or_array_layers: 1 };
@@ -130,9 +143,10 @@ impl Renderer {
         let color = target("colour", COLOR_FORMAT);
         let class = target("class", CLASS_FORMAT);
         let hit = target("hit", HIT_FORMAT);
+        let fetch = target("fetches", FETCH_FORMAT);
         let depth = target("depth", DEPTH_FORMAT);
         let views: Vec<wgpu::TextureView> =
-            [&color, &class, &hit, &depth].iter().map(|t| t.create_view(&Default::default())).collect();
+            [&color, &class, &hit, &fetch, &depth].iter().map(|t| t.create_view(&Default::default())).collect();
 
         let timer = self.ctx.timestamps.then(|| Timer::new(device));
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
@@ -152,9 +166,10 @@ impl Renderer {
                     attachment(&views[0], black),
                     attachment(&views[1], wgpu::Color::TRANSPARENT),
                     attachment(&views[2], wgpu::Color::TRANSPARENT),
+                    attachment(&views[3], wgpu::Color::TRANSPARENT),
                 ],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &views[3],
+                    view: &views[4],
                     depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
                     stencil_ops: None,
                 }),
@@ -162,9 +177,15 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.pipelines[&method]);
-            pass.set_bind_group(0, &gpu_scene.bind_group, &[]);
+            let pipelines = &self.pipelines[&method];
+            pass.set_bind_group(0, bind_group, &[]);
+            pass.set_pipeline(&pipelines.base);
             pass.draw(0..4, 0..1);
+            if let Some(aux) = &pipelines.aux {
+                // One instance per border edge; the vertex stage drops the unchosen ones.
+                pass.set_pipeline(aux);
+                pass.draw(0..4, 0..4);
+            }
         }
         if let Some(t) = &timer {
             t.resolve(&mut encoder);
@@ -172,6 +193,7 @@ impl Renderer {
         let color_rb = Readback::record(&self.ctx, &mut encoder, &color, 4);
         let class_rb = Readback::record(&self.ctx, &mut encoder, &class, 1);
         let hit_rb = Readback::record(&self.ctx, &mut encoder, &hit, 16);
+        let fetch_rb = Readback::record(&self.ctx, &mut encoder, &fetch, 4);
         self.ctx.queue.submit([encoder.finish()]);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Wgpu { doing: "rendering a frame", message: e.to_string() });
@@ -180,6 +202,7 @@ impl Renderer {
         let color_bytes = color_rb.read(&self.ctx)?;
         let class_bytes = class_rb.read(&self.ctx)?;
         let hit_bytes = hit_rb.read(&self.ctx)?;
+        let fetch_bytes = fetch_rb.read(&self.ctx)?;
         let gpu_ms = match &timer {
             Some(t) => Some(t.read_ms(&self.ctx)?),
             None => None,
@@ -188,6 +211,7 @@ impl Renderer {
         let mut frame = Frame::background(size);
         frame.gpu_ms = gpu_ms;
         let hits: &[[f32; 4]] = bytemuck::cast_slice(&hit_bytes);
+        frame.fetches = bytemuck::cast_slice::<u8, u32>(&fetch_bytes).to_vec();
         for i in 0..size.pixels() {
             let c = PixelClass::from_u8(class_bytes[i]);
             frame.class[i] = c;
@@ -200,54 +224,61 @@ impl Renderer {
     }
 }
 
-fn build_pipeline(
+fn build_pipelines(
     ctx: &GpuContext,
     layout: &wgpu::PipelineLayout,
     method: Method,
-) -> Result<wgpu::RenderPipeline, GpuError> {
+) -> Result<MethodPipelines, GpuError> {
     let device = &ctx.device;
-    let (file, entries) = shaders::method_shader(method);
-    let source = shaders::resolve(&file)?;
+    let shader = shaders::method_shader(method);
+    let source = shaders::resolve(shader.file)?;
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(&file),
+        label: Some(shader.file),
         source: wgpu::ShaderSource::Wgsl(source.into()),
     });
-    let target = |format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL });
-    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(method.name()),
-        layout: Some(layout),
-        vertex: wgpu::VertexState {
-            module: &module,
-            entry_point: Some(entries.vertex),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        primitive: wgpu::PrimitiveState {
-            topology: wgpu::PrimitiveTopology::TriangleStrip,
-            cull_mode: None,
-            ..Default::default()
-        },
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::Less),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &module,
-            entry_point: Some(entries.fragment),
-            compilation_options: Default::default(),
-            targets: &[target(COLOR_FORMAT), target(CLASS_FORMAT), target(HIT_FORMAT)],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
+    let build = |vertex: &str, fragment: &str| {
+        let options = wgpu::PipelineCompilationOptions { constants: shader.constants, ..Default::default() };
+        let target = |format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL });
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(method.name()),
+            layout: Some(layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some(vertex),
+                compilation_options: options.clone(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleStrip,
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some(fragment),
+                compilation_options: options,
+                targets: &[target(COLOR_FORMAT), target(CLASS_FORMAT), target(HIT_FORMAT), target(FETCH_FORMAT)],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    };
+    let pipelines = MethodPipelines {
+        base: build(shader.vertex, shader.fragment),
+        aux: shader.aux.map(|(vertex, fragment)| build(vertex, fragment)),
+    };
     match pollster::block_on(scope.pop()) {
-        Some(e) => Err(GpuError::Wgpu { doing: "building a pipeline", message: format!("{file}: {e}") }),
-        None => Ok(pipeline),
+        Some(e) => Err(GpuError::Wgpu { doing: "building a pipeline", message: format!("{}: {e}", shader.file) }),
+        None => Ok(pipelines),
     }
 }
 

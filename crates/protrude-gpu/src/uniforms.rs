@@ -2,7 +2,9 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec4};
-use protrude::{Camera, ImageSize, MarchSettings, Scene};
+use protrude::overflow::{aux_face_edges, extended_quad};
+use protrude::scenes::facade::FACADE_STYLES;
+use protrude::{Camera, ImageSize, Method, RenderSettings, Scene};
 
 /// Per-frame uniforms. Keep in sync with `FrameUniforms` in `shaders/common.wgsl`;
 /// the test `uniform_layout_matches_wgsl` compares both layouts through naga.
@@ -13,33 +15,50 @@ pub struct FrameUniforms {
     pub view_proj: [[f32; 4]; 4],
     /// Eye position (w unused).
     pub eye: [f32; 4],
-    /// Base quad corner with the smallest x, y.
+    /// Base quad corner with the smallest x, y: where the textures lie.
     pub base_min: [f32; 2],
     /// Base quad corner with the largest x, y.
     pub base_max: [f32; 2],
+    /// The polygon actually drawn: the base quad, or the enlarged one of
+    /// `protruded-extended` (§3.2.1).
+    pub draw_min: [f32; 2],
+    /// The drawn polygon's other corner.
+    pub draw_max: [f32; 2],
+    /// World size of one facade tile: along the wall, up the wall (one storey).
+    pub facade_tile: [f32; 2],
     /// World height of a heightmap value of 1.
     pub height_scale: f32,
     /// Linear search steps.
     pub linear_steps: u32,
     /// Binary search steps.
     pub binary_steps: u32,
-    /// Padding to a 16-byte multiple.
-    pub _pad: u32,
+    /// Steep-wall threshold on `b - a` (§4.2), heightmap units.
+    pub delta: f32,
+    /// Border edges with an auxiliary face (§3.2.2), bit `Edge as u32`.
+    pub aux_edges: u32,
+    /// Number of styles in the facade atlas.
+    pub facade_styles: u32,
 }
 
 impl FrameUniforms {
-    /// The uniforms for one frame.
-    pub fn new(scene: &Scene, camera: &Camera, size: ImageSize, march: MarchSettings) -> Self {
+    /// The uniforms for one frame of `method`.
+    pub fn new(scene: &Scene, camera: &Camera, size: ImageSize, method: Method, settings: &RenderSettings) -> Self {
         let view_proj: Mat4 = camera.view_proj(size);
+        let drawn = if method == Method::ProtrudedExtended { extended_quad(scene, camera) } else { scene.base };
         FrameUniforms {
             view_proj: view_proj.to_cols_array_2d(),
             eye: Vec4::from((camera.eye, 1.0)).to_array(),
             base_min: scene.base.min.to_array(),
             base_max: scene.base.max.to_array(),
+            draw_min: drawn.min.to_array(),
+            draw_max: drawn.max.to_array(),
+            facade_tile: settings.steep.facade_tile.to_array(),
             height_scale: scene.height_scale(),
-            linear_steps: march.linear_steps,
-            binary_steps: march.binary_steps,
-            _pad: 0,
+            linear_steps: settings.march.linear_steps,
+            binary_steps: settings.march.binary_steps,
+            delta: settings.steep.delta,
+            aux_edges: if method.uses_aux_faces() { aux_face_edges(&scene.base, camera) } else { 0 },
+            facade_styles: FACADE_STYLES,
         }
     }
 }

@@ -18,13 +18,34 @@ fn module_of(file: &str) -> (String, naga::Module, naga::valid::ModuleInfo) {
 }
 
 #[test]
-fn every_method_shader_validates_with_its_entry_points() {
+fn every_method_shader_validates_with_its_entry_points_and_constants() {
     for &method in Method::ALL {
-        let (file, entries) = shaders::method_shader(method);
-        let (_, module, _) = module_of(&file);
+        let shader = shaders::method_shader(method);
+        let (source, module, info) = module_of(shader.file);
         let stage_of = |name: &str| module.entry_points.iter().find(|e| e.name == name).map(|e| e.stage);
-        assert_eq!(stage_of(entries.vertex), Some(naga::ShaderStage::Vertex), "{file}: vertex entry");
-        assert_eq!(stage_of(entries.fragment), Some(naga::ShaderStage::Fragment), "{file}: fragment entry");
+        let mut stages =
+            vec![(naga::ShaderStage::Vertex, shader.vertex), (naga::ShaderStage::Fragment, shader.fragment)];
+        if let Some((v, f)) = shader.aux {
+            stages.extend([(naga::ShaderStage::Vertex, v), (naga::ShaderStage::Fragment, f)]);
+        }
+        let mut constants = naga::back::PipelineConstants::default();
+        for (name, value) in shader.constants {
+            assert!(
+                module.overrides.iter().any(|(_, o)| o.name.as_deref() == Some(*name)),
+                "{method}: {} has no override {name}",
+                shader.file
+            );
+            constants.insert(name.to_string(), *value);
+        }
+        for (stage, name) in stages {
+            assert_eq!(stage_of(name), Some(stage), "{method}: {} lacks {stage:?} entry {name}", shader.file);
+            // Specialise as the pipeline will, and validate the result again.
+            if let Err(e) =
+                naga::back::pipeline_constants::process_overrides(&module, &info, Some((stage, name)), &constants)
+            {
+                panic!("{method}: {name} with {:?}: {e:?}\n{source}", shader.constants);
+            }
+        }
     }
 }
 
@@ -52,10 +73,15 @@ fn uniform_layout_matches_wgsl() {
         ("eye", std::mem::offset_of!(FrameUniforms, eye)),
         ("base_min", std::mem::offset_of!(FrameUniforms, base_min)),
         ("base_max", std::mem::offset_of!(FrameUniforms, base_max)),
+        ("draw_min", std::mem::offset_of!(FrameUniforms, draw_min)),
+        ("draw_max", std::mem::offset_of!(FrameUniforms, draw_max)),
+        ("facade_tile", std::mem::offset_of!(FrameUniforms, facade_tile)),
         ("height_scale", std::mem::offset_of!(FrameUniforms, height_scale)),
         ("linear_steps", std::mem::offset_of!(FrameUniforms, linear_steps)),
         ("binary_steps", std::mem::offset_of!(FrameUniforms, binary_steps)),
-        ("_pad", std::mem::offset_of!(FrameUniforms, _pad)),
+        ("delta", std::mem::offset_of!(FrameUniforms, delta)),
+        ("aux_edges", std::mem::offset_of!(FrameUniforms, aux_edges)),
+        ("facade_styles", std::mem::offset_of!(FrameUniforms, facade_styles)),
     ];
     assert_eq!(members.len(), rust_offsets.len(), "member count");
     for (member, (name, offset)) in members.iter().zip(rust_offsets) {

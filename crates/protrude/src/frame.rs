@@ -110,6 +110,9 @@ pub struct Frame {
     /// The world-space point each pixel shows (`xyz`), and its distance from the eye
     /// along the ray (`w`). Background pixels hold `[0, 0, 0, f32::INFINITY]`.
     pub hit: Vec<[f32; 4]>,
+    /// Texture reads each pixel made (0 for background), where the renderer counts
+    /// them (the GPU renderer does; the CPU tracer leaves this empty).
+    pub fetches: Vec<u32>,
     /// GPU time of the frame in milliseconds, where the renderer could measure it.
     pub gpu_ms: Option<f64>,
 }
@@ -126,6 +129,7 @@ impl Frame {
             color: vec![Self::BACKGROUND; n],
             class: vec![PixelClass::Background; n],
             hit: vec![[0.0, 0.0, 0.0, f32::INFINITY]; n],
+            fetches: Vec::new(),
             gpu_ms: None,
         }
     }
@@ -160,6 +164,21 @@ impl Frame {
             })
             .collect();
         image::RgbaImage::from_raw(self.size.width, self.size.height, bytes).expect("frame buffers match its size")
+    }
+
+    /// The mean number of texture reads over the pixels that show something, if the
+    /// renderer counted them.
+    pub fn mean_fetches(&self) -> Option<f64> {
+        if self.fetches.len() != self.class.len() {
+            return None;
+        }
+        let (sum, n) = self
+            .fetches
+            .iter()
+            .zip(&self.class)
+            .filter(|(_, c)| **c != PixelClass::Background)
+            .fold((0u64, 0u64), |(s, n), (f, _)| (s + *f as u64, n + 1));
+        Some(if n == 0 { 0.0 } else { sum as f64 / n as f64 })
     }
 
     /// Writes the colour image as a PNG.

@@ -22,11 +22,12 @@ pub mod camera;
 pub mod error;
 pub mod frame;
 pub mod method;
+pub mod overflow;
 pub mod scene;
 pub mod scenes;
 
 pub use camera::Camera;
 pub use error::{Error, Result};
 pub use frame::{Frame, ImageSize, PixelClass};
-pub use method::{MarchSettings, Method};
+pub use method::{MarchSettings, Method, RenderSettings, SteepSettings};
 pub use scene::{BaseQuad, ColorTexture, Heightfield, Scene};

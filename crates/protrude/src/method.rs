@@ -3,34 +3,97 @@
 use crate::error::{Error, Result};
 
 /// A per-pixel displacement method. Each has its own WGSL file in `protrude-gpu`'s
-/// `shaders/` folder, named after [`Method::name`].
+/// `shaders/` folder, named after [`Method::name`] (dashes become underscores).
+///
+/// The depth-based methods of the paper's Table 2 (`parallax-offset`,
+/// `steep-parallax`, `pom`, `relief`, `distance`) are implemented as their authors
+/// publish them: the polygon is the *top* of the volume and the heightmap is read as
+/// depth, `1 - height`. Fed protrusions, they carve the ground below the polygon.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum Method {
     /// Plain texture mapping: the pixel shows the polygon point it covers (Fig. 6a).
     Texture,
-    /// Relief mapping as Policarpo, Oliveira & Comba (I3D 2005) publish it: the
-    /// polygon is the *top* of the volume and the heightmap is read as depth
-    /// (`1 - height`), linear search then binary search. Fed protrusions, the ground
-    /// sinks below the polygon by the height scale (the paper's Fig. 3).
+    /// Parallax mapping with offset limiting (Welsh 2004): one heightmap read, the
+    /// texture coordinate shifted by `height x V.xy` without the division by `V.z`.
+    ParallaxOffset,
+    /// Steep parallax mapping (McGuire & McGuire 2005): a linear search in depth, no
+    /// refinement.
+    SteepParallax,
+    /// Parallax occlusion mapping (Tatarchuk 2006): a linear search whose sample count
+    /// depends on the view angle, then the intersection of the ray with the linear
+    /// segment between the last two samples.
+    Pom,
+    /// Relief mapping as Policarpo, Oliveira & Comba (I3D 2005) publish it: linear
+    /// search then binary search in depth. Fed protrusions, the ground sinks below the
+    /// polygon by the height scale (the paper's Fig. 3).
     Relief,
+    /// Per-pixel displacement mapping with distance functions (Donnelly 2005): sphere
+    /// tracing through a precomputed 3D distance texture of the depth volume.
+    Distance,
     /// Protruded displacement mapping, Yoo & Han 2006 §3.1: the polygon is height 0,
     /// the search runs from where the view ray crosses the top plane down to the
     /// polygon, linear steps then binary steps.
     Protruded,
+    /// `protruded` with the polygon enlarged per frame so overflowing rays land on it
+    /// (§3.2.1, the alternative the authors reject: the texture's resolution over the
+    /// enlarged polygon drops as the view grazes).
+    ProtrudedExtended,
+    /// `protruded` plus the auxiliary faces of §3.2.2: up to two faces perpendicular
+    /// to the polygon along the border edges where overflow happens, so silhouettes at
+    /// the border are right (Fig. 6e).
+    ProtrudedAux,
+    /// `protruded-aux` plus steep-wall detection (§4.2): `b - a > delta` marks a wall
+    /// pixel, which gets a tiled facade texture (Fig. 6f).
+    ProtrudedSteep,
 }
 
 impl Method {
-    /// Every method, in the order they are reported.
-    pub const ALL: &'static [Method] = &[Method::Texture, Method::Relief, Method::Protruded];
+    /// Every method, in the order they are reported: texture mapping, the depth-based
+    /// methods of Table 2 in the paper's order, then the paper's own.
+    pub const ALL: &'static [Method] = &[
+        Method::Texture,
+        Method::ParallaxOffset,
+        Method::SteepParallax,
+        Method::Pom,
+        Method::Relief,
+        Method::Distance,
+        Method::Protruded,
+        Method::ProtrudedExtended,
+        Method::ProtrudedAux,
+        Method::ProtrudedSteep,
+    ];
 
     /// The method's name on the command line and in reports.
     pub fn name(self) -> &'static str {
         match self {
             Method::Texture => "texture",
+            Method::ParallaxOffset => "parallax-offset",
+            Method::SteepParallax => "steep-parallax",
+            Method::Pom => "pom",
             Method::Relief => "relief",
+            Method::Distance => "distance",
             Method::Protruded => "protruded",
+            Method::ProtrudedExtended => "protruded-extended",
+            Method::ProtrudedAux => "protruded-aux",
+            Method::ProtrudedSteep => "protruded-steep",
         }
+    }
+
+    /// Whether the method reads the heightmap as depth below the polygon (the
+    /// methods the paper compares itself with), rather than height above it.
+    pub fn is_depth_based(self) -> bool {
+        matches!(self, Method::ParallaxOffset | Method::SteepParallax | Method::Pom | Method::Relief | Method::Distance)
+    }
+
+    /// Whether the method draws the auxiliary faces of §3.2.2.
+    pub fn uses_aux_faces(self) -> bool {
+        matches!(self, Method::ProtrudedAux | Method::ProtrudedSteep)
+    }
+
+    /// Whether the method detects steep walls (and so can output [`crate::PixelClass::Wall`]).
+    pub fn detects_walls(self) -> bool {
+        matches!(self, Method::ProtrudedSteep)
     }
 
     /// Looks a method up by name.
@@ -89,5 +152,56 @@ impl Default for MarchSettings {
     /// never stepped over, even at grazing angles, at 640x480.
     fn default() -> Self {
         MarchSettings { linear_steps: 32, binary_steps: 8 }
+    }
+}
+
+/// Steep-wall detection and facade texturing (paper §4.2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SteepSettings {
+    /// The threshold on `b - a`, in heightmap units (0..1): the found height minus the
+    /// heightmap value at the last linear step before the hit. Larger means fewer
+    /// pixels taken for walls; too small and roof pixels are (Fig. 14a, 14c).
+    pub delta: f32,
+    /// The world size of one facade tile: along the wall, and up the wall (one storey).
+    pub facade_tile: glam::Vec2,
+}
+
+impl SteepSettings {
+    /// Checks `delta` in `[0, 1]` and a finite, positive tile size.
+    pub fn validate(&self) -> Result<()> {
+        if !(0.0..=1.0).contains(&self.delta) {
+            return Err(Error::invalid("delta", self.delta, "must lie in 0..=1 (heightmap units)"));
+        }
+        if !(self.facade_tile.is_finite() && self.facade_tile.min_element() > 0.0) {
+            return Err(Error::invalid("facade tile size", self.facade_tile, "must be finite and greater than 0"));
+        }
+        Ok(())
+    }
+}
+
+impl Default for SteepSettings {
+    /// `delta` 0.05, facade tiles of 0.125 x 0.0625 world units (the box scene's grid
+    /// cell wide, eight storeys up its default height).
+    fn default() -> Self {
+        SteepSettings { delta: 0.05, facade_tile: glam::Vec2::new(0.125, 0.0625) }
+    }
+}
+
+/// Everything a method's shader can be tuned by.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct RenderSettings {
+    /// The linear-then-binary search (every searching method; `pom` and
+    /// `steep-parallax` use only the linear part, `distance` uses the linear count as
+    /// its number of sphere-tracing steps).
+    pub march: MarchSettings,
+    /// Steep detection and facades (`protruded-steep`).
+    pub steep: SteepSettings,
+}
+
+impl RenderSettings {
+    /// Checks every part.
+    pub fn validate(&self) -> Result<()> {
+        MarchSettings::new(self.march.linear_steps, self.march.binary_steps)?;
+        self.steep.validate()
     }
 }

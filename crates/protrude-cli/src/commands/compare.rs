@@ -70,7 +70,7 @@ pub fn run(args: CompareArgs) -> Result<()> {
     let scene = args.scene.load()?;
     let size = args.view.size()?;
     let camera = args.view.camera(&scene)?;
-    let march = args.march.settings()?;
+    let settings = args.march.settings()?;
     let renderer = args.gpu.renderer()?;
     let gpu_scene = renderer.upload(&scene)?;
 
@@ -81,12 +81,12 @@ pub fn run(args: CompareArgs) -> Result<()> {
     let mut frames = Vec::new();
     let mut rows = Vec::new();
     for &method in &methods {
-        let frame = renderer.render(&gpu_scene, &scene, &camera, method, march, size)?;
+        let frame = renderer.render(&gpu_scene, &scene, &camera, method, &settings, size)?;
         let mut gpu = Vec::new();
         let mut wall = Vec::new();
         for _ in 0..args.repeat {
             let start = Instant::now();
-            let f = renderer.render(&gpu_scene, &scene, &camera, method, march, size)?;
+            let f = renderer.render(&gpu_scene, &scene, &camera, method, &settings, size)?;
             wall.push(start.elapsed().as_secs_f64() * 1e3);
             gpu.extend(f.gpu_ms);
         }
@@ -114,8 +114,8 @@ pub fn run(args: CompareArgs) -> Result<()> {
         target: camera.target.to_array(),
         fov_deg: camera.fov_y_deg,
         height_scale: scene.height_scale(),
-        linear_steps: march.linear_steps,
-        binary_steps: march.binary_steps,
+        linear_steps: settings.march.linear_steps,
+        binary_steps: settings.march.binary_steps,
         truth_ms,
         image: out.display().to_string(),
         methods: rows,

@@ -31,10 +31,10 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let scene = args.scene.load()?;
     let size = args.view.size()?;
     let camera = args.view.camera(&scene)?;
-    let march = args.march.settings()?;
+    let settings = args.march.settings()?;
     let renderer = args.gpu.renderer()?;
     let gpu_scene = renderer.upload(&scene)?;
-    let frame = renderer.render(&gpu_scene, &scene, &camera, method, march, size)?;
+    let frame = renderer.render(&gpu_scene, &scene, &camera, method, &settings, size)?;
     let out = args.out.unwrap_or_else(|| PathBuf::from(format!("out/{}-{}.png", scene.name, method)));
     frame.save_color_png(&out)?;
     let time = frame.gpu_ms.map(|ms| format!(", {ms:.2} ms GPU")).unwrap_or_default();

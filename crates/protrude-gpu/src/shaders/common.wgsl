@@ -15,14 +15,25 @@ struct FrameUniforms {
     view_proj: mat4x4<f32>,
     // World-space eye position (w unused).
     eye: vec4<f32>,
-    // The base quad's corners in world x, y.
+    // The base quad's corners in world x, y: where the textures lie.
     base_min: vec2<f32>,
     base_max: vec2<f32>,
+    // The polygon actually drawn: the base quad, or the enlarged one of
+    // protruded-extended (§3.2.1).
+    draw_min: vec2<f32>,
+    draw_max: vec2<f32>,
+    // World size of one facade tile: along the wall, up the wall (one storey).
+    facade_tile: vec2<f32>,
     // World height of a heightmap value of 1.
     height_scale: f32,
     linear_steps: u32,
     binary_steps: u32,
-    _pad: u32,
+    // Steep-wall threshold on b - a (§4.2), heightmap units.
+    delta: f32,
+    // Border edges with an auxiliary face (§3.2.2): bit 0 -x, 1 +x, 2 -y, 3 +y.
+    aux_edges: u32,
+    // Number of styles in the facade atlas.
+    facade_styles: u32,
 }
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
@@ -33,6 +44,11 @@ struct FrameUniforms {
 @group(0) @binding(1) var heightmap: texture_2d<f32>;
 @group(0) @binding(2) var color_map: texture_2d<f32>;
 @group(0) @binding(3) var color_sampler: sampler;
+// Donnelly's 3D distance texture of the depth volume (the `distance` method only;
+// a 1x1x1 placeholder otherwise). R8Unorm: filterable on every backend.
+@group(0) @binding(4) var distance_map: texture_3d<f32>;
+// The facade atlas (scenes::facade): styles stacked vertically, two tiles each.
+@group(0) @binding(5) var facade_atlas: texture_2d<f32>;
 
 // Pixel classes; keep in sync with `PixelClass` in the `protrude` crate.
 const CLASS_BACKGROUND: u32 = 0u;
@@ -45,12 +61,20 @@ const CLASS_WALL: u32 = 3u;
 // (w), and that point's depth, so protrusions occlude and are occluded correctly.
 // The hit is stored as the bits of four f32 in an Rgba32Uint target: 32-bit float
 // targets are not renderable on every backend (GL), 32-bit integer ones are.
+// `fetches` is the number of texture reads this pixel made (the instrumented count
+// behind the reports' "fetches per pixel"): every read goes through height_at,
+// color_at or the other fetch helpers, which count into the private `fetches`, and
+// shade_hit copies the count out, so call it after the last read (or copy again).
 struct MethodOutput {
     @location(0) color: vec4<f32>,
     @location(1) pixel_class: u32,
     @location(2) hit: vec4<u32>,
+    @location(3) fetches: u32,
     @builtin(frag_depth) depth: f32,
 }
+
+// Texture reads made so far by this invocation (see MethodOutput).
+var<private> fetches: u32 = 0u;
 
 // World position -> texture space (u, v, h).
 fn to_texture_space(p: vec3<f32>) -> vec3<f32> {
@@ -62,18 +86,51 @@ fn to_texture_space(p: vec3<f32>) -> vec3<f32> {
     );
 }
 
+// Texture space (u, v, h) -> world position; the inverse of to_texture_space.
+fn to_world(p: vec3<f32>) -> vec3<f32> {
+    let size = frame.base_max - frame.base_min;
+    return vec3<f32>(frame.base_min.x + p.x * size.x, frame.base_max.y - p.y * size.y, p.z * frame.height_scale);
+}
+
 fn in_unit_square(uv: vec2<f32>) -> bool {
     return all(uv >= vec2<f32>(0.0)) && all(uv <= vec2<f32>(1.0));
 }
 
+// Set for protruded-extended only (§3.2.1): the textures are read as if they had
+// been resampled, at their own texel count, over the enlarged polygon, which is
+// what extending the polygon costs: the texel density drops by the enlargement.
+// A pipeline constant, so every other method compiles it away.
+override RESAMPLE_OVER_DRAWN: bool = false;
+
+// The drawn polygon's extent in the base quad's uv space.
+fn drawn_uv_rect() -> vec4<f32> {
+    let size = frame.base_max - frame.base_min;
+    let lo = vec2<f32>((frame.draw_min.x - frame.base_min.x) / size.x, (frame.base_max.y - frame.draw_max.y) / size.y);
+    let hi = vec2<f32>((frame.draw_max.x - frame.base_min.x) / size.x, (frame.base_max.y - frame.draw_min.y) / size.y);
+    return vec4<f32>(lo, hi);
+}
+
+// `uv` snapped to the centre of its cell in a `dims` grid laid over the drawn
+// polygon (see RESAMPLE_OVER_DRAWN).
+fn resampled_uv(uv: vec2<f32>, dims: vec2<f32>) -> vec2<f32> {
+    let r = drawn_uv_rect();
+    let cell = floor((uv - r.xy) / (r.zw - r.xy) * dims);
+    return r.xy + (cell + 0.5) / dims * (r.zw - r.xy);
+}
+
 // The heightmap value of the texel that holds `uv`; 0 outside the base quad,
 // where there is no volume.
-fn height_at(uv: vec2<f32>) -> f32 {
+fn height_at(uv_in: vec2<f32>) -> f32 {
+    var uv = uv_in;
+    if RESAMPLE_OVER_DRAWN {
+        uv = resampled_uv(uv_in, vec2<f32>(textureDimensions(heightmap)));
+    }
     if !in_unit_square(uv) {
         return 0.0;
     }
     let dims = vec2<i32>(textureDimensions(heightmap));
     let texel = clamp(vec2<i32>(floor(uv * vec2<f32>(dims))), vec2<i32>(0), dims - 1);
+    fetches += 1u;
     return textureLoad(heightmap, texel, 0).r;
 }
 
@@ -81,7 +138,12 @@ fn height_at(uv: vec2<f32>) -> f32 {
 // search varies non-uniformly between neighbouring pixels, so implicit derivatives
 // (and the mip level they pick) would be meaningless. Level 0, bilinear, clamped:
 // the CPU tracer samples the same way.
-fn color_at(uv: vec2<f32>) -> vec4<f32> {
+fn color_at(uv_in: vec2<f32>) -> vec4<f32> {
+    var uv = uv_in;
+    if RESAMPLE_OVER_DRAWN {
+        uv = resampled_uv(uv_in, vec2<f32>(textureDimensions(color_map)));
+    }
+    fetches += 1u;
     return textureSampleLevel(color_map, color_sampler, uv, 0.0);
 }
 
@@ -95,6 +157,7 @@ fn shade_hit(p: vec3<f32>, uv: vec2<f32>, pixel_class: u32) -> MethodOutput {
     var out: MethodOutput;
     out.color = vec4<f32>(color_at(uv).rgb, 1.0);
     out.pixel_class = pixel_class;
+    out.fetches = fetches;
     out.hit = bitcast<vec4<u32>>(vec4<f32>(p, distance(p, frame.eye.xyz)));
     let clip = frame.view_proj * vec4<f32>(p, 1.0);
     out.depth = clamp(clip.z / clip.w, 0.0, 1.0);

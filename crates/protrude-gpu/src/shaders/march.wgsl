@@ -8,6 +8,9 @@
 struct MarchHit {
     // Parameter of the found point: the first point found inside the volume.
     t: f32,
+    // Parameter of the last point known to be outside, just before `t` after the
+    // binary search (equal to `t` when the ray starts inside).
+    t_out: f32,
     // The heightmap value read at the last linear step before the search stopped:
     // the paper's `a` (§4.2, Fig. 13).
     a: f32,
@@ -69,6 +72,7 @@ fn march(origin: vec3<f32>, dir: vec3<f32>, t_start: f32, t_end: f32, floor_h: f
     }
     var hit: MarchHit;
     hit.t = t_in;
+    hit.t_out = t_out;
     hit.a = a;
     hit.b = (origin + t_in * dir).z - floor_h;
     return hit;

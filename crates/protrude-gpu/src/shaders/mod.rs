@@ -14,8 +14,14 @@ const SOURCES: &[(&str, &str)] = &[
     ("common.wgsl", include_str!("common.wgsl")),
     ("base_polygon.wgsl", include_str!("base_polygon.wgsl")),
     ("march.wgsl", include_str!("march.wgsl")),
+    ("aux_faces.wgsl", include_str!("aux_faces.wgsl")),
+    ("facade.wgsl", include_str!("facade.wgsl")),
     ("texture.wgsl", include_str!("texture.wgsl")),
+    ("parallax_offset.wgsl", include_str!("parallax_offset.wgsl")),
+    ("steep_parallax.wgsl", include_str!("steep_parallax.wgsl")),
+    ("pom.wgsl", include_str!("pom.wgsl")),
     ("relief.wgsl", include_str!("relief.wgsl")),
+    ("distance.wgsl", include_str!("distance.wgsl")),
     ("protruded.wgsl", include_str!("protruded.wgsl")),
 ];
 
@@ -39,17 +45,42 @@ pub enum ShaderSourceError {
     Cycle(String),
 }
 
-/// The vertex and fragment entry points of a method's module.
-pub struct EntryPoints {
-    /// The vertex stage.
+/// How a method is built from the WGSL files: which file, which entry points, and
+/// which pipeline constants specialise it.
+#[derive(Clone, Debug)]
+pub struct MethodShader {
+    /// The WGSL file, named after the method (several methods may share one).
+    pub file: &'static str,
+    /// The base polygon's vertex stage.
     pub vertex: &'static str,
-    /// The fragment stage.
+    /// The base polygon's fragment stage.
     pub fragment: &'static str,
+    /// The auxiliary faces' vertex and fragment stages, for methods that draw them.
+    pub aux: Option<(&'static str, &'static str)>,
+    /// Pipeline-overridable constants (WGSL `override`) and their values.
+    pub constants: &'static [(&'static str, f64)],
 }
 
-/// A method's WGSL file and its entry points.
-pub fn method_shader(method: Method) -> (String, EntryPoints) {
-    (format!("{}.wgsl", method.name()), EntryPoints { vertex: "vs_base", fragment: "fs_main" })
+/// The shader of a method.
+pub fn method_shader(method: Method) -> MethodShader {
+    let plain = |file| MethodShader { file, vertex: "vs_base", fragment: "fs_main", aux: None, constants: &[] };
+    match method {
+        Method::Texture => plain("texture.wgsl"),
+        Method::ParallaxOffset => plain("parallax_offset.wgsl"),
+        Method::SteepParallax => plain("steep_parallax.wgsl"),
+        Method::Pom => plain("pom.wgsl"),
+        Method::Relief => plain("relief.wgsl"),
+        Method::Distance => plain("distance.wgsl"),
+        Method::Protruded => plain("protruded.wgsl"),
+        Method::ProtrudedExtended => {
+            MethodShader { constants: &[("RESAMPLE_OVER_DRAWN", 1.0)], ..plain("protruded.wgsl") }
+        }
+        Method::ProtrudedAux => MethodShader { aux: Some(("vs_aux", "fs_aux")), ..plain("protruded.wgsl") },
+        Method::ProtrudedSteep => {
+            MethodShader { aux: Some(("vs_aux", "fs_aux")), constants: &[("STEEP", 1.0)], ..plain("protruded.wgsl") }
+        }
+        _ => unreachable!("every method has a shader"),
+    }
 }
 
 /// The names of every WGSL file.
@@ -140,8 +171,11 @@ mod tests {
     #[test]
     fn every_method_has_a_shader_file() {
         for &m in Method::ALL {
-            let (file, _) = method_shader(m);
-            assert!(source(&file).is_some(), "no shader file for {m}");
+            let shader = method_shader(m);
+            assert!(source(shader.file).is_some(), "no shader file for {m}");
+            // Named after the method, or after the method it specialises.
+            let stem = shader.file.trim_end_matches(".wgsl");
+            assert!(m.name().replace('-', "_").starts_with(stem), "{m} lives in {}", shader.file);
         }
     }
 }

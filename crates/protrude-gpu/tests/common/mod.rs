@@ -10,7 +10,7 @@
 
 #![allow(dead_code)]
 
-use protrude::{Camera, Frame, ImageSize, MarchSettings, Method, Scene};
+use protrude::{Camera, Frame, ImageSize, Method, RenderSettings, Scene};
 use protrude_gpu::{AdapterPreference, Backend, GpuContext, Renderer};
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
@@ -32,7 +32,7 @@ pub struct TestGpu {
 impl TestGpu {
     /// Renders one frame of a scene.
     pub fn render(&self, scene: &Scene, camera: &Camera, method: Method, size: ImageSize) -> Frame {
-        self.render_with(scene, camera, method, MarchSettings::default(), size)
+        self.render_with(scene, camera, method, &RenderSettings::default(), size)
     }
 
     /// Renders one frame with explicit march settings.
@@ -41,12 +41,12 @@ impl TestGpu {
         scene: &Scene,
         camera: &Camera,
         method: Method,
-        march: MarchSettings,
+        settings: &RenderSettings,
         size: ImageSize,
     ) -> Frame {
         let gpu_scene = self.renderer.upload(scene).expect("upload");
         self.renderer
-            .render(&gpu_scene, scene, camera, method, march, size)
+            .render(&gpu_scene, scene, camera, method, settings, size)
             .unwrap_or_else(|e| panic!("{}: rendering {method}: {e}", self.name))
     }
 }

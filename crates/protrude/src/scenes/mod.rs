@@ -1,6 +1,7 @@
 //! The built-in scenes, shared by the CLI, the tests and the benchmarks.
 
 mod box_scene;
+pub mod facade;
 
 pub use box_scene::{box_scene, BOX_SQUARE_TEXELS};
 

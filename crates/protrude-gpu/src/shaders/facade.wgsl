@@ -1,0 +1,29 @@
+// facade.wgsl: the tiled facade texture of steep walls, Yoo & Han 2006 §4.2
+// (Fig. 6f, 15e-f).
+//
+// A wall pixel's colour comes not from the colour texture (whose single texel line
+// would be stretched up the whole wall) but from a small tiled facade texture,
+// addressed by where the pixel is ON the wall: the world coordinate along the wall
+// and the found height. Both come from the hit point itself, so windows line up
+// with storeys and stay put when the camera moves.
+// #import common.wgsl
+
+// The facade colour at world point `p` on a wall that runs along world x
+// (`along_x`) or along world y, in atlas style `style`.
+fn facade_color(p: vec3<f32>, along_x: bool, style: u32) -> vec4<f32> {
+    let along = select(p.y, p.x, along_x) / frame.facade_tile.x;
+    let storeys = max(p.z, 0.0) / frame.facade_tile.y;
+    // Column 0 is an upper storey, column 1 the street-level shop front.
+    let column = select(0.0, 1.0, storeys < 1.0);
+    let row = f32(min(style, frame.facade_styles - 1u));
+    // Tile-local coordinates; v = 0 at the top of the storey. fract() here instead of
+    // a repeating sampler keeps the atlas's neighbouring tiles out of the filter.
+    let local = vec2<f32>(fract(along), 1.0 - fract(storeys));
+    let texel = vec2<f32>(textureDimensions(facade_atlas));
+    // Keep half a texel from the tile's edges so bilinear filtering stays inside it.
+    let tile = vec2<f32>(texel.x * 0.5, texel.y / f32(frame.facade_styles));
+    let inset = clamp(local * tile, vec2<f32>(0.5), tile - 0.5);
+    let uv = (vec2<f32>(column, row) * tile + inset) / texel;
+    fetches += 1u;
+    return textureSampleLevel(facade_atlas, color_sampler, uv, 0.0);
+}

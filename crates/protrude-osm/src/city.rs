@@ -1,0 +1,131 @@
+//! The imported city: the rasters, their place in the world, and the report.
+
+use crate::error::{Error, Result};
+use crate::features::extract;
+use crate::geometry::Projection;
+use crate::model::{LatLon, OsmData};
+use crate::options::ImportOptions;
+use crate::progress::Progress;
+use crate::raster::{rasterise, Grid};
+use crate::report::ImportReport;
+use crate::scene_out::ATTRIBUTION;
+use glam::{DVec2, Vec2};
+use protrude::{BaseQuad, ColorTexture, Heightfield, Scene};
+use std::time::Instant;
+
+/// The largest heightmap side the importer makes, in texels: the core crate's limit
+/// (`MAX_IMAGE_SIDE` in `protrude::scene`, which it does not export).
+pub const MAX_SIDE: u32 = 16384;
+
+/// A city ready to render or write: heightmap, colour texture and facade map over a base
+/// quad in metres centred on the origin, with x east, y north and z up.
+#[derive(Clone, Debug)]
+pub struct City {
+    /// A short name (the input file's stem, e.g. "helsinki").
+    pub name: String,
+    /// The base quad, metres, centred on the origin.
+    pub base: BaseQuad,
+    /// Building tops divided by [`City::height_scale`].
+    pub heightfield: Heightfield,
+    /// Ground, streets, green areas, water and roofs.
+    pub texture: ColorTexture,
+    /// Per texel: R facade style (0 = ground), G storey height in decimetres, B levels
+    /// (0 = unknown), A 255.
+    pub facade_map: ColorTexture,
+    /// The tallest building in metres: world height of a heightfield value of 1.
+    pub height_scale: f32,
+    /// What was read, drawn and skipped.
+    pub report: ImportReport,
+    projection: Projection,
+    centre: DVec2,
+}
+
+impl City {
+    /// Where a position lies in the scene's world coordinates (metres).
+    pub fn world_position(&self, p: LatLon) -> Vec2 {
+        (self.projection.project(p) - self.centre).as_vec2()
+    }
+
+    /// The geographic position of the scene's origin.
+    pub fn origin(&self) -> LatLon {
+        self.projection.unproject(self.centre)
+    }
+
+    /// The city as a core [`Scene`], with its facade map and the OSM attribution.
+    pub fn to_scene(&self) -> Result<Scene> {
+        let mut scene =
+            Scene::new(&self.name, self.base, self.heightfield.clone(), self.texture.clone(), self.height_scale)?;
+        scene.facade_map = Some(self.facade_map.clone());
+        scene.attribution = Some(ATTRIBUTION.into());
+        Ok(scene)
+    }
+}
+
+/// Projects and rasterises the buildings, streets and areas of `data`.
+///
+/// Fails on bad options, when no building can be drawn, for extracts beyond ±85°
+/// latitude, and when the buildings need more than the core crate's largest image side
+/// at this resolution. Problems with single buildings are warnings in the report.
+pub fn build_city(data: &OsmData, options: &ImportOptions, progress: &mut dyn FnMut(Progress)) -> Result<City> {
+    options.validate()?;
+    let start = Instant::now();
+    let mut report = ImportReport::new(&data.source);
+    report.warnings.extend(data.warnings.iter().cloned());
+    let rules = options.height_rules();
+    let features = extract(data, &rules, &mut report)?;
+
+    let (mut lo, mut hi) = (DVec2::splat(f64::MAX), DVec2::splat(f64::MIN));
+    for p in features.buildings.iter().flat_map(|b| b.rings.iter().flatten()) {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let margin = DVec2::splat(options.margin_m);
+    let (lo, hi) = (lo - margin, hi + margin);
+    let size = hi - lo;
+    let r = options.resolution_m;
+    let need = ((size / r).ceil()).max(DVec2::ONE);
+    let max_side = MAX_SIDE;
+    if need.x > max_side as f64 || need.y > max_side as f64 {
+        let suggested = (size.max_element() / max_side as f64 * 10.0).ceil() / 10.0;
+        return Err(Error::TooLarge {
+            source_name: data.source.clone(),
+            width_m: size.x,
+            height_m: size.y,
+            resolution: r,
+            width: need.x as u64,
+            height: need.y as u64,
+            max: max_side,
+            suggested,
+        });
+    }
+    let (w, h) = (need.x as u32, need.y as u32);
+    let centre = 0.5 * (lo + hi);
+    let half = DVec2::new(w as f64, h as f64) * r * 0.5;
+    let grid = Grid { width: w, height: h, resolution: r, min: centre - half };
+
+    let rasters = rasterise(&grid, &features, |b| b.height.storey_dm(&rules), progress);
+    let top = report.max_height_m as f32;
+    let values = rasters.heights_m.iter().map(|&v| (v / top).clamp(0.0, 1.0)).collect();
+    let heightfield = Heightfield::new(w, h, values)?;
+    let texture = ColorTexture::new(w, h, rasters.texture)?;
+    let facade_map = ColorTexture::new(w, h, rasters.facade)?;
+    let base = BaseQuad::new(-half.as_vec2(), half.as_vec2())?;
+
+    report.extent_m = [w as f64 * r, h as f64 * r];
+    report.resolution_m = r;
+    report.heightmap_size = [w, h];
+    report.origin = Some(features.projection.unproject(centre));
+    report.build_time = start.elapsed();
+    let name = data.source.split('.').next().filter(|s| !s.is_empty()).unwrap_or("osm").to_string();
+    Ok(City {
+        name,
+        base,
+        heightfield,
+        texture,
+        facade_map,
+        height_scale: top,
+        report,
+        projection: features.projection,
+        centre,
+    })
+}

@@ -1,0 +1,334 @@
+//! Geometry: the local metric projection, rings from ways (multipolygon stitching), ring
+//! clean-up and the self-intersection check.
+//!
+//! ## Projection
+//! [`Projection`] is a local equirectangular projection on the WGS84 ellipsoid around an
+//! origin `(φ0, λ0)`: `x = N(φ0)·cos φ0·Δλ`, `y = M(φ0)·Δφ`, with `N` and `M` the
+//! ellipsoid's prime-vertical and meridional radii of curvature at `φ0`, so distances
+//! along the meridian and the parallel through the origin are exact. Away from the
+//! origin's parallel, east-west distances are off by a factor `cos φ0 / cos φ`, a
+//! relative error of about `tan φ0 · Δφ`: 0.02 % at 1 km from the origin at Helsinki's
+//! 60°N, 0.08 % at 78°N, 0.4 % for a 10 km extract at 78°N. North-south distances are
+//! off by the change of `M` over the extract, under 0.01 % for any city. Longitudes are
+//! unwrapped relative to the extract's centre, so an extract across the antimeridian is
+//! as compact as any other. Latitudes beyond ±[`MAX_LATITUDE`] are refused by the
+//! importer.
+
+use crate::model::LatLon;
+use glam::DVec2;
+use std::collections::HashMap;
+
+/// The largest latitude (in degrees, north or south) the importer accepts.
+pub const MAX_LATITUDE: f64 = 85.0;
+
+const WGS84_A: f64 = 6_378_137.0;
+const WGS84_F: f64 = 1.0 / 298.257_223_563;
+
+/// Wraps a longitude difference into `[-180, 180)` degrees.
+pub fn wrap_degrees(d: f64) -> f64 {
+    (d + 180.0).rem_euclid(360.0) - 180.0
+}
+
+/// A local metric projection (see the module docs): x east, y north, metres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Projection {
+    origin: LatLon,
+    metres_per_degree_lon: f64,
+    metres_per_degree_lat: f64,
+}
+
+impl Projection {
+    /// The projection with its origin at `origin`.
+    pub fn new(origin: LatLon) -> Self {
+        let e2 = WGS84_F * (2.0 - WGS84_F);
+        let (sin, cos) = origin.lat.to_radians().sin_cos();
+        let w = (1.0 - e2 * sin * sin).sqrt();
+        let n = WGS84_A / w;
+        let m = WGS84_A * (1.0 - e2) / (w * w * w);
+        let per_degree = std::f64::consts::PI / 180.0;
+        Projection { origin, metres_per_degree_lon: n * cos * per_degree, metres_per_degree_lat: m * per_degree }
+    }
+
+    /// The projection centred on the bounding box of `points`, with longitudes unwrapped
+    /// around their circular mean (so points on both sides of ±180° stay together).
+    /// `None` for no points.
+    pub fn around(points: impl IntoIterator<Item = LatLon> + Clone) -> Option<Self> {
+        let (mut sin, mut cos, mut count) = (0.0, 0.0, 0usize);
+        for p in points.clone() {
+            let (s, c) = p.lon.to_radians().sin_cos();
+            sin += s;
+            cos += c;
+            count += 1;
+        }
+        if count == 0 {
+            return None;
+        }
+        let mean = f64::atan2(sin, cos).to_degrees();
+        let (mut lat_min, mut lat_max, mut lon_min, mut lon_max) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for p in points {
+            let lon = mean + wrap_degrees(p.lon - mean);
+            lat_min = lat_min.min(p.lat);
+            lat_max = lat_max.max(p.lat);
+            lon_min = lon_min.min(lon);
+            lon_max = lon_max.max(lon);
+        }
+        let lon = wrap_degrees(0.5 * (lon_min + lon_max));
+        Some(Projection::new(LatLon { lat: 0.5 * (lat_min + lat_max), lon }))
+    }
+
+    /// The origin (maps to `(0, 0)`).
+    pub fn origin(&self) -> LatLon {
+        self.origin
+    }
+
+    /// Projects a position to metres east and north of the origin.
+    pub fn project(&self, p: LatLon) -> DVec2 {
+        DVec2::new(
+            wrap_degrees(p.lon - self.origin.lon) * self.metres_per_degree_lon,
+            (p.lat - self.origin.lat) * self.metres_per_degree_lat,
+        )
+    }
+
+    /// The position of a projected point; the inverse of [`Projection::project`].
+    pub fn unproject(&self, p: DVec2) -> LatLon {
+        LatLon {
+            lat: self.origin.lat + p.y / self.metres_per_degree_lat,
+            lon: wrap_degrees(self.origin.lon + p.x / self.metres_per_degree_lon),
+        }
+    }
+}
+
+/// Rings stitched from way node lists, and the pieces left open.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Stitched {
+    /// Closed rings (first node id equals the last).
+    pub rings: Vec<Vec<i64>>,
+    /// Chains that could not be closed, each as far as it was joined.
+    pub open: Vec<Vec<i64>>,
+}
+
+/// Joins ways end to end into closed rings, reversing ways where needed, as a
+/// multipolygon's members must be. A way that is already closed is a ring by itself.
+pub fn stitch_rings(parts: impl IntoIterator<Item = Vec<i64>>) -> Stitched {
+    let mut out = Stitched::default();
+    let mut pool: Vec<Option<Vec<i64>>> = Vec::new();
+    for part in parts {
+        match part.len() {
+            0 => {}
+            _ if part.len() > 1 && part.first() == part.last() => out.rings.push(part),
+            _ => pool.push(Some(part)),
+        }
+    }
+    for start in 0..pool.len() {
+        let Some(mut chain) = pool[start].take() else { continue };
+        loop {
+            if chain.len() > 1 && chain.first() == chain.last() {
+                out.rings.push(chain);
+                break;
+            }
+            let (first, last) = (chain[0], chain[chain.len() - 1]);
+            let found = pool.iter_mut().flatten().position(|p| p[0] == last || p[p.len() - 1] == last);
+            if let Some(k) = found {
+                let part = take_nth(&mut pool, k);
+                if part[0] == last {
+                    chain.extend_from_slice(&part[1..]);
+                } else {
+                    chain.extend(part.iter().rev().skip(1));
+                }
+                continue;
+            }
+            let found = pool.iter_mut().flatten().position(|p| p[0] == first || p[p.len() - 1] == first);
+            if let Some(k) = found {
+                let mut part = take_nth(&mut pool, k);
+                if part[0] == first {
+                    part.reverse();
+                }
+                part.pop();
+                part.extend_from_slice(&chain);
+                chain = part;
+                continue;
+            }
+            out.open.push(chain);
+            break;
+        }
+    }
+    out
+}
+
+/// Takes the `k`-th remaining part out of the pool.
+fn take_nth(pool: &mut [Option<Vec<i64>>], k: usize) -> Vec<i64> {
+    pool.iter_mut().filter(|p| p.is_some()).nth(k).and_then(Option::take).expect("k counts the remaining parts")
+}
+
+/// Why a ring cannot be drawn.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum RingProblem {
+    /// Node references that are not in the data (the extract was cut through it).
+    MissingNodes {
+        /// How many references are missing.
+        count: usize,
+        /// The first missing node id.
+        first: i64,
+    },
+    /// Fewer than three distinct positions, or no area at all.
+    Degenerate {
+        /// The distinct positions found.
+        distinct: usize,
+    },
+}
+
+impl std::fmt::Display for RingProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RingProblem::MissingNodes { count, first } => {
+                write!(f, "{count} of its nodes are missing from the data (first: node {first})")
+            }
+            RingProblem::Degenerate { distinct } if *distinct < 3 => {
+                write!(f, "it has only {distinct} distinct nodes; a footprint needs at least 3")
+            }
+            RingProblem::Degenerate { .. } => write!(f, "its nodes are collinear; it has no area"),
+        }
+    }
+}
+
+/// Turns a closed node-id ring into projected points (the closing point not repeated,
+/// consecutive duplicates removed), or says why it cannot be drawn.
+pub fn ring_points(
+    ring: &[i64],
+    nodes: &HashMap<i64, LatLon>,
+    projection: &Projection,
+) -> Result<Vec<DVec2>, RingProblem> {
+    let missing: Vec<i64> = ring.iter().copied().filter(|id| !nodes.contains_key(id)).collect();
+    if let Some(&first) = missing.first() {
+        return Err(RingProblem::MissingNodes { count: missing.len(), first });
+    }
+    let mut points: Vec<DVec2> = Vec::with_capacity(ring.len());
+    for id in ring {
+        let p = projection.project(nodes[id]);
+        if points.last() != Some(&p) {
+            points.push(p);
+        }
+    }
+    while points.len() > 1 && points.first() == points.last() {
+        points.pop();
+    }
+    let mut distinct = points.clone();
+    distinct.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    distinct.dedup();
+    if distinct.len() < 3 || signed_area(&points).abs() < 1e-9 {
+        return Err(RingProblem::Degenerate { distinct: distinct.len() });
+    }
+    Ok(points)
+}
+
+/// The signed area of a ring (counter-clockwise positive), in square units.
+pub fn signed_area(ring: &[DVec2]) -> f64 {
+    let n = ring.len();
+    (0..n).map(|i| ring[i].perp_dot(ring[(i + 1) % n])).sum::<f64>() * 0.5
+}
+
+/// Whether a ring (closing point not repeated) crosses or touches itself: two edges
+/// that are not neighbours intersect, or a vertex is visited twice.
+pub fn self_intersects(ring: &[DVec2]) -> bool {
+    let n = ring.len();
+    if n < 4 {
+        return false;
+    }
+    // Sweep along x: only edges whose x ranges overlap can meet.
+    let mut edges: Vec<(f64, f64, usize)> = (0..n)
+        .map(|i| {
+            let (a, b) = (ring[i], ring[(i + 1) % n]);
+            (a.x.min(b.x), a.x.max(b.x), i)
+        })
+        .collect();
+    edges.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for (k, &(_, xmax, i)) in edges.iter().enumerate() {
+        for &(xmin_j, _, j) in &edges[k + 1..] {
+            if xmin_j > xmax {
+                break;
+            }
+            let adjacent = (i + 1) % n == j || (j + 1) % n == i;
+            if !adjacent && segments_meet(ring[i], ring[(i + 1) % n], ring[j], ring[(j + 1) % n]) {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+fn orient(a: DVec2, b: DVec2, c: DVec2) -> f64 {
+    (b - a).perp_dot(c - a)
+}
+
+fn on_segment(a: DVec2, b: DVec2, p: DVec2) -> bool {
+    p.x >= a.x.min(b.x) && p.x <= a.x.max(b.x) && p.y >= a.y.min(b.y) && p.y <= a.y.max(b.y)
+}
+
+/// Whether segments `ab` and `cd` share a point.
+fn segments_meet(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+    let (o1, o2, o3, o4) = (orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b));
+    if ((o1 > 0.0 && o2 < 0.0) || (o1 < 0.0 && o2 > 0.0)) && ((o3 > 0.0 && o4 < 0.0) || (o3 < 0.0 && o4 > 0.0)) {
+        return true;
+    }
+    (o1 == 0.0 && on_segment(a, b, c))
+        || (o2 == 0.0 && on_segment(a, b, d))
+        || (o3 == 0.0 && on_segment(c, d, a))
+        || (o4 == 0.0 && on_segment(c, d, b))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ring_of(s: &Stitched) -> Vec<Vec<i64>> {
+        s.rings.clone()
+    }
+
+    #[test]
+    fn closed_ways_are_rings_and_open_ones_are_joined() {
+        let s = stitch_rings([vec![1, 2, 3, 1], vec![10, 11, 12], vec![12, 13, 10]]);
+        assert_eq!(ring_of(&s), vec![vec![1, 2, 3, 1], vec![10, 11, 12, 13, 10]]);
+        assert!(s.open.is_empty());
+    }
+
+    #[test]
+    fn reversed_ways_are_turned_around() {
+        // 1-2-3, then 5-4-3 (reversed), then 5-6-1.
+        let s = stitch_rings([vec![1, 2, 3], vec![5, 4, 3], vec![5, 6, 1]]);
+        assert_eq!(s.rings, vec![vec![1, 2, 3, 4, 5, 6, 1]]);
+        // Joined at the front: the first way's start meets another's start.
+        let s = stitch_rings([vec![3, 4, 1], vec![3, 2, 1]]);
+        assert_eq!(s.rings.len(), 1);
+        assert_eq!(s.rings[0].len(), 5);
+        assert!(s.open.is_empty());
+    }
+
+    #[test]
+    fn a_gap_leaves_an_open_chain() {
+        let s = stitch_rings([vec![1, 2, 3], vec![3, 4], vec![7, 8, 9, 7]]);
+        assert_eq!(s.rings, vec![vec![7, 8, 9, 7]]);
+        assert_eq!(s.open, vec![vec![1, 2, 3, 4]]);
+    }
+
+    #[test]
+    fn bow_tie_and_pinch_are_self_intersecting_and_a_square_is_not() {
+        let p = |x: f64, y: f64| DVec2::new(x, y);
+        let square = [p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0), p(0.0, 1.0)];
+        let bow_tie = [p(0.0, 0.0), p(1.0, 1.0), p(1.0, 0.0), p(0.0, 1.0)];
+        let pinch = [p(0.0, 0.0), p(2.0, 0.0), p(1.0, 1.0), p(2.0, 2.0), p(0.0, 2.0), p(1.0, 1.0)];
+        let concave = [p(0.0, 0.0), p(3.0, 0.0), p(3.0, 3.0), p(1.5, 1.0), p(0.0, 3.0)];
+        assert!(!self_intersects(&square));
+        assert!(!self_intersects(&concave));
+        assert!(self_intersects(&bow_tie));
+        assert!(self_intersects(&pinch));
+    }
+
+    #[test]
+    fn wrap_and_unproject() {
+        assert_eq!(wrap_degrees(359.0), -1.0);
+        assert_eq!(wrap_degrees(-181.0), 179.0);
+        let proj = Projection::new(LatLon { lat: 60.17, lon: 179.99 });
+        let q = proj.unproject(proj.project(LatLon { lat: 60.171, lon: -179.995 }));
+        assert!((q.lat - 60.171).abs() < 1e-9 && (q.lon + 179.995).abs() < 1e-9, "{q:?}");
+    }
+}

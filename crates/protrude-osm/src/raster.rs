@@ -1,0 +1,300 @@
+//! Rasterising: the grid over the buildings, scanline polygon fill, street strokes, and
+//! the three images (heightmap, colour texture, facade map).
+//!
+//! Every image has one texel per `resolution` metres and the same size; texel `(i, j)`
+//! covers `[i, i+1) x [j, j+1)` in grid units, row 0 along the north edge, as the core
+//! crate's scene conventions ask. A polygon covers the texels whose **centre** lies
+//! inside it by the even-odd rule over all its rings (so holes are holes, and a
+//! self-intersecting footprint fills its odd-covered parts). Where footprints overlap, the
+//! taller building owns the texel: its height, roof colour and facade.
+
+use crate::features::{AreaKind, Building, Features};
+use crate::hash::mix64;
+use crate::progress::{Progress, Stage};
+use glam::DVec2;
+
+/// Facade styles a building can get: the facade map's R is `1..=FACADE_STYLES`.
+pub const FACADE_STYLES: u8 = 8;
+
+/// The colour of bare ground.
+pub const GROUND: [u8; 3] = [198, 193, 182];
+const GREEN: [u8; 3] = [134, 170, 100];
+const FOREST: [u8; 3] = [100, 140, 80];
+const WATER: [u8; 3] = [104, 150, 198];
+const PAVEMENT: [u8; 3] = [184, 178, 168];
+const ROOFS: [[u8; 3]; 8] = [
+    [170, 94, 76],
+    [122, 122, 126],
+    [88, 88, 94],
+    [152, 138, 120],
+    [112, 130, 122],
+    [178, 172, 162],
+    [134, 98, 86],
+    [98, 106, 118],
+];
+
+/// A grid of square texels over a rectangle of the projected plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Grid {
+    /// Texels east-west.
+    pub width: u32,
+    /// Texels north-south.
+    pub height: u32,
+    /// Metres per texel.
+    pub resolution: f64,
+    /// The grid's south-west corner, projected metres.
+    pub min: DVec2,
+}
+
+impl Grid {
+    /// The north-east corner.
+    pub fn max(&self) -> DVec2 {
+        self.min + DVec2::new(self.width as f64, self.height as f64) * self.resolution
+    }
+
+    /// The centre.
+    pub fn centre(&self) -> DVec2 {
+        0.5 * (self.min + self.max())
+    }
+
+    /// A projected point in grid units: x east from the west edge, y south from the north
+    /// edge, one unit per texel.
+    pub fn to_grid(&self, p: DVec2) -> DVec2 {
+        DVec2::new((p.x - self.min.x) / self.resolution, (self.max().y - p.y) / self.resolution)
+    }
+
+    fn texels(&self) -> usize {
+        self.width as usize * self.height as usize
+    }
+}
+
+/// Calls `f` with the index of every texel whose centre lies inside the rings (given in
+/// projected metres) by the even-odd rule.
+pub fn fill_rings(grid: &Grid, rings: &[Vec<DVec2>], mut f: impl FnMut(usize)) {
+    // Edges in grid units, as (top, bottom) with top.y < bottom.y; horizontal ones never
+    // cross a scanline.
+    let mut edges: Vec<(DVec2, DVec2)> = Vec::new();
+    for ring in rings {
+        for k in 0..ring.len() {
+            let (a, b) = (grid.to_grid(ring[k]), grid.to_grid(ring[(k + 1) % ring.len()]));
+            if a.y != b.y {
+                edges.push(if a.y < b.y { (a, b) } else { (b, a) });
+            }
+        }
+    }
+    if edges.is_empty() {
+        return;
+    }
+    edges.sort_by(|a, b| a.0.y.total_cmp(&b.0.y));
+    let y_min = edges[0].0.y;
+    let y_max = edges.iter().map(|e| e.1.y).fold(f64::MIN, f64::max);
+    let (w, h) = (grid.width as i64, grid.height as i64);
+    let row_start = ((y_min - 0.5).ceil() as i64).clamp(0, h);
+    let row_end = ((y_max - 0.5).ceil() as i64).clamp(0, h);
+    let (mut next, mut active, mut xs) = (0usize, Vec::<usize>::new(), Vec::<f64>::new());
+    for j in row_start..row_end {
+        let yc = j as f64 + 0.5;
+        while next < edges.len() && edges[next].0.y <= yc {
+            active.push(next);
+            next += 1;
+        }
+        active.retain(|&e| edges[e].1.y > yc);
+        xs.clear();
+        for &e in &active {
+            let (a, b) = edges[e];
+            xs.push(a.x + (yc - a.y) * (b.x - a.x) / (b.y - a.y));
+        }
+        xs.sort_by(f64::total_cmp);
+        for pair in xs.chunks_exact(2) {
+            let i0 = ((pair[0] - 0.5).ceil() as i64).clamp(0, w);
+            let i1 = ((pair[1] - 0.5).ceil() as i64).clamp(0, w);
+            let row = j as usize * w as usize;
+            (i0..i1).for_each(|i| f(row + i as usize));
+        }
+    }
+}
+
+/// Calls `f` with the index of every texel whose centre lies within `width_m / 2` of the
+/// polyline (at least half a texel, so thin paths do not vanish). Texels may repeat.
+pub fn stroke_line(grid: &Grid, line: &[DVec2], width_m: f64, mut f: impl FnMut(usize)) {
+    let half = (0.5 * width_m / grid.resolution).max(0.5);
+    let (w, h) = (grid.width as i64, grid.height as i64);
+    for seg in line.windows(2) {
+        let (a, b) = (grid.to_grid(seg[0]), grid.to_grid(seg[1]));
+        let lo = a.min(b) - DVec2::splat(half + 0.5);
+        let hi = a.max(b) + DVec2::splat(half + 0.5);
+        let (i0, i1) = ((lo.x.floor() as i64).max(0), (hi.x.ceil() as i64).min(w));
+        let (j0, j1) = ((lo.y.floor() as i64).max(0), (hi.y.ceil() as i64).min(h));
+        let d = b - a;
+        let len2 = d.length_squared();
+        for j in j0..j1 {
+            for i in i0..i1 {
+                let c = DVec2::new(i as f64 + 0.5, j as f64 + 0.5);
+                let t = if len2 > 0.0 { ((c - a).dot(d) / len2).clamp(0.0, 1.0) } else { 0.0 };
+                if (a + d * t - c).length_squared() <= half * half {
+                    f(j as usize * w as usize + i as usize);
+                }
+            }
+        }
+    }
+}
+
+/// The three images, row-major, grid-sized.
+#[derive(Clone, Debug)]
+pub struct Rasters {
+    /// Building top heights in metres (0 on the ground).
+    pub heights_m: Vec<f32>,
+    /// Colour texture, RGBA8.
+    pub texture: Vec<[u8; 4]>,
+    /// Facade map, RGBA8: R style, G storey height in dm, B levels, A 255.
+    pub facade: Vec<[u8; 4]>,
+}
+
+/// Draws the features into the grid. `storey_dm` gives each building's facade storey
+/// height (see [`crate::height::BuildingHeight::storey_dm`]).
+pub fn rasterise(
+    grid: &Grid,
+    features: &Features,
+    storey_dm: impl Fn(&Building) -> u8,
+    progress: &mut dyn FnMut(Progress),
+) -> Rasters {
+    let n = grid.texels();
+    let mut colour: Vec<[u8; 3]> = vec![GROUND; n];
+    for area in &features.areas {
+        let c = match area.kind {
+            AreaKind::Green => GREEN,
+            AreaKind::Forest => FOREST,
+            AreaKind::Water => WATER,
+            AreaKind::Pavement => PAVEMENT,
+        };
+        fill_rings(grid, &area.rings, |k| colour[k] = c);
+    }
+    for street in &features.streets {
+        stroke_line(grid, &street.line, street.class.width_m, |k| colour[k] = street.class.colour);
+    }
+
+    let total = features.buildings.len() as u64;
+    let mut heights = vec![0.0f32; n];
+    let mut owner = vec![0u32; n];
+    for (index, b) in features.buildings.iter().enumerate() {
+        let top = b.height.top as f32;
+        fill_rings(grid, &b.rings, |k| {
+            if top > heights[k] {
+                heights[k] = top;
+                owner[k] = index as u32 + 1;
+            }
+        });
+        if index % 64 == 0 || index as u64 + 1 == total {
+            progress(Progress { stage: Stage::Rasterise, done: index as u64 + 1, total });
+        }
+    }
+
+    let looks: Vec<([u8; 3], [u8; 4])> = features
+        .buildings
+        .iter()
+        .map(|b| {
+            let h = mix64(b.id.key());
+            let levels = b.height.levels.map_or(0, |l| l.round().clamp(0.0, 255.0) as u8);
+            let style = 1 + (h >> 8) as u8 % FACADE_STYLES;
+            (roof_colour(h), [style, storey_dm(b), levels, 255])
+        })
+        .collect();
+    let (w, hgt) = (grid.width as usize, grid.height as usize);
+    let mut texture = vec![[0u8; 4]; n];
+    let mut facade = vec![[0u8, 0, 0, 255]; n];
+    for j in 0..hgt {
+        for i in 0..w {
+            let k = j * w + i;
+            let o = owner[k];
+            let c = if o == 0 {
+                colour[k]
+            } else {
+                let (roof, f) = looks[o as usize - 1];
+                facade[k] = f;
+                let edge = i == 0
+                    || j == 0
+                    || i + 1 == w
+                    || j + 1 == hgt
+                    || owner[k - 1] != o
+                    || owner[k + 1] != o
+                    || owner[k - w] != o
+                    || owner[k + w] != o;
+                if edge {
+                    roof.map(|v| (v as u16 * 3 / 5) as u8)
+                } else {
+                    roof
+                }
+            };
+            texture[k] = [c[0], c[1], c[2], 255];
+        }
+    }
+    Rasters { heights_m: heights, texture, facade }
+}
+
+/// A roof colour from the palette, each channel moved by up to ±8 by the hash.
+fn roof_colour(h: u64) -> [u8; 3] {
+    let base = ROOFS[(h % ROOFS.len() as u64) as usize];
+    let mut out = [0u8; 3];
+    for (c, (o, b)) in out.iter_mut().zip(base).enumerate() {
+        let jitter = ((h >> (24 + 8 * c)) & 15) as i32 - 8;
+        *o = (b as i32 + jitter).clamp(0, 255) as u8;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(w: u32, h: u32) -> Grid {
+        Grid { width: w, height: h, resolution: 1.0, min: DVec2::ZERO }
+    }
+
+    fn covered(g: &Grid, rings: &[Vec<DVec2>]) -> Vec<bool> {
+        let mut out = vec![false; g.texels()];
+        fill_rings(g, rings, |k| out[k] = !out[k]);
+        out
+    }
+
+    fn square(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<DVec2> {
+        vec![DVec2::new(x0, y0), DVec2::new(x1, y0), DVec2::new(x1, y1), DVec2::new(x0, y1)]
+    }
+
+    #[test]
+    fn a_square_covers_the_texels_whose_centres_it_holds() {
+        let g = grid(10, 10);
+        let c = covered(&g, &[square(2.0, 3.0, 6.0, 5.0)]);
+        assert_eq!(c.iter().filter(|&&v| v).count(), 8);
+        // Row 0 is the north edge: y = 3..5 (north of the south edge y=0) is rows 5 and 6.
+        for j in 0..10 {
+            for i in 0..10 {
+                let inside = (2..6).contains(&i) && (5..7).contains(&j);
+                assert_eq!(c[j * 10 + i], inside, "texel {i},{j}");
+            }
+        }
+    }
+
+    #[test]
+    fn holes_are_left_open_and_each_texel_is_visited_once() {
+        let g = grid(12, 12);
+        let c = covered(&g, &[square(1.0, 1.0, 11.0, 11.0), square(4.0, 4.0, 8.0, 8.0)]);
+        assert_eq!(c.iter().filter(|&&v| v).count(), 100 - 16);
+        assert!(!c[6 * 12 + 6]);
+    }
+
+    #[test]
+    fn clipped_at_the_grid_edge() {
+        let g = grid(4, 4);
+        let c = covered(&g, &[square(-5.0, -5.0, 2.0, 9.0)]);
+        assert_eq!(c.iter().filter(|&&v| v).count(), 8);
+    }
+
+    #[test]
+    fn strokes_have_their_width() {
+        let g = grid(20, 20);
+        let mut hit = vec![false; g.texels()];
+        stroke_line(&g, &[DVec2::new(2.0, 10.0), DVec2::new(18.0, 10.0)], 4.0, |k| hit[k] = true);
+        let column: Vec<bool> = (0..20).map(|j| hit[j * 20 + 10]).collect();
+        assert_eq!(column.iter().filter(|&&v| v).count(), 4);
+    }
+}

@@ -1,0 +1,101 @@
+//! The generated facade atlas that steep walls are textured with (paper §4.2, Fig. 6f).
+//!
+//! The atlas holds [`FACADE_STYLES`] styles stacked vertically, each one row of two
+//! tiles of [`FACADE_TILE`] texels: column 0 is one bay of an upper storey (wall and a
+//! window), column 1 the same bay at street level (a shop front). A tile spans one
+//! storey in height and one bay along the wall; the shader repeats it along the wall
+//! and up by storeys, so windows line up with floors and stay put as the camera moves.
+
+use crate::scene::ColorTexture;
+
+/// The side of one tile, in texels.
+pub const FACADE_TILE: u32 = 64;
+/// The number of styles in the atlas.
+pub const FACADE_STYLES: u32 = 4;
+
+/// One style: wall colour, window colour, frame colour, window width and height as
+/// fractions of the tile, shop-front glass colour.
+struct Style {
+    wall: [u8; 3],
+    window: [u8; 3],
+    frame: [u8; 3],
+    window_w: f32,
+    window_h: f32,
+    shop: [u8; 3],
+}
+
+const STYLES: [Style; FACADE_STYLES as usize] = [
+    // Pale render, blue-grey glass.
+    Style {
+        wall: [214, 204, 184],
+        window: [60, 84, 112],
+        frame: [240, 238, 230],
+        window_w: 0.5,
+        window_h: 0.55,
+        shop: [70, 110, 130],
+    },
+    // Red brick, dark windows.
+    Style {
+        wall: [150, 70, 52],
+        window: [40, 44, 52],
+        frame: [220, 214, 200],
+        window_w: 0.4,
+        window_h: 0.6,
+        shop: [90, 70, 50],
+    },
+    // Grey concrete, ribbon windows.
+    Style {
+        wall: [150, 152, 156],
+        window: [52, 70, 90],
+        frame: [110, 112, 116],
+        window_w: 0.86,
+        window_h: 0.42,
+        shop: [60, 90, 110],
+    },
+    // Glass curtain wall, thin mullions.
+    Style {
+        wall: [70, 90, 110],
+        window: [110, 150, 185],
+        frame: [50, 60, 70],
+        window_w: 0.9,
+        window_h: 0.85,
+        shop: [120, 160, 190],
+    },
+];
+
+/// Builds the atlas: `2 * FACADE_TILE` wide, `FACADE_STYLES * FACADE_TILE` tall.
+pub fn facade_atlas() -> ColorTexture {
+    let t = FACADE_TILE;
+    ColorTexture::from_fn(2 * t, FACADE_STYLES * t, |x, y| {
+        let style = &STYLES[(y / t) as usize];
+        let shop_front = x >= t;
+        // Tile-local coordinates in 0..1, v = 0 at the top of the storey.
+        let u = (x % t) as f32 / t as f32 + 0.5 / t as f32;
+        let v = (y % t) as f32 / t as f32 + 0.5 / t as f32;
+        let rgb = |c: [u8; 3]| [c[0], c[1], c[2], 255];
+        // A floor slab line at the bottom of every storey.
+        if v > 0.94 {
+            return rgb(style.frame);
+        }
+        let (w, h, top, glass) = if shop_front {
+            (0.86, 0.7, 0.12, style.shop)
+        } else {
+            (style.window_w, style.window_h, 0.5 - style.window_h * 0.5, style.window)
+        };
+        let (x0, x1) = (0.5 - w * 0.5, 0.5 + w * 0.5);
+        let (y0, y1) = (top, top + h);
+        let inside = u > x0 && u < x1 && v > y0 && v < y1;
+        let border = 0.035;
+        let in_frame = u > x0 - border && u < x1 + border && v > y0 - border && v < y1 + border;
+        if inside {
+            // A little vertical gradient so glass does not read as a flat hole.
+            let k = 1.0 - 0.25 * ((v - y0) / h);
+            rgb(glass.map(|c| (c as f32 * k) as u8))
+        } else if in_frame {
+            rgb(style.frame)
+        } else {
+            rgb(style.wall)
+        }
+    })
+    .expect("the atlas size is valid")
+}
