@@ -140,7 +140,7 @@ impl MarchArgs {
         if let Some(delta) = self.delta {
             steep.delta = delta;
         }
-        let settings = RenderSettings { march, steep };
+        let settings = RenderSettings { march, steep, ..Default::default() };
         settings.validate()?;
         Ok(settings)
     }

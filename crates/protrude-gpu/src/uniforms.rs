@@ -38,6 +38,14 @@ pub struct FrameUniforms {
     pub aux_edges: u32,
     /// Number of styles in the facade atlas.
     pub facade_styles: u32,
+    /// 1: the depth-based methods read the textures as repeating (Fig. 3d).
+    pub tiled: u32,
+    /// Padding to a 16-byte multiple.
+    pub _pad0: u32,
+    /// Padding.
+    pub _pad1: u32,
+    /// Padding.
+    pub _pad2: u32,
 }
 
 impl FrameUniforms {
@@ -57,8 +65,16 @@ impl FrameUniforms {
             linear_steps: settings.march.linear_steps,
             binary_steps: settings.march.binary_steps,
             delta: settings.steep.delta,
-            aux_edges: if method.uses_aux_faces() { aux_face_edges(&scene.base, camera) } else { 0 },
+            aux_edges: match (method.uses_aux_faces(), settings.aux_edges) {
+                (false, _) => 0,
+                (true, Some(mask)) => mask & 0b1111,
+                (true, None) => aux_face_edges(&scene.base, camera),
+            },
             facade_styles: FACADE_STYLES,
+            tiled: u32::from(settings.tiled && method.is_depth_based()),
+            _pad0: 0,
+            _pad1: 0,
+            _pad2: 0,
         }
     }
 }

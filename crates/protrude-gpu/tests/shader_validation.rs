@@ -82,6 +82,10 @@ fn uniform_layout_matches_wgsl() {
         ("delta", std::mem::offset_of!(FrameUniforms, delta)),
         ("aux_edges", std::mem::offset_of!(FrameUniforms, aux_edges)),
         ("facade_styles", std::mem::offset_of!(FrameUniforms, facade_styles)),
+        ("tiled", std::mem::offset_of!(FrameUniforms, tiled)),
+        ("_pad0", std::mem::offset_of!(FrameUniforms, _pad0)),
+        ("_pad1", std::mem::offset_of!(FrameUniforms, _pad1)),
+        ("_pad2", std::mem::offset_of!(FrameUniforms, _pad2)),
     ];
     assert_eq!(members.len(), rust_offsets.len(), "member count");
     for (member, (name, offset)) in members.iter().zip(rust_offsets) {

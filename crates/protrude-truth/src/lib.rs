@@ -10,7 +10,8 @@
 //!   closed form, in `f64`, by walking the texel grid cell by cell. Images are
 //!   **unlit**: a pixel's colour is the colour texture's bilinear sample at the hit's uv
 //!   (walls included), the same rule every GPU method follows, so a difference in
-//!   colour is a difference in *where* the ray landed.
+//!   colour is a difference in *where* the ray landed. [`trace_with`] can paint walls
+//!   with the facade atlas instead, as `protruded-steep` does.
 //! - [`compare`] ([`metrics`]) measures a frame against the reference: coverage
 //!   (what each pixel shows), FLIP (how different it looks) and depth (whether what it
 //!   shows is at the right distance).
@@ -19,4 +20,4 @@ pub mod metrics;
 pub mod tracer;
 
 pub use metrics::{compare, Metrics, MetricsError};
-pub use tracer::{trace, trace_ray, Hit, PixelRays};
+pub use tracer::{trace, trace_ray, trace_with, Hit, PixelRays, TraceOptions};

@@ -24,6 +24,12 @@ pub struct Metrics {
     /// eye inside a column) counts the absolute difference instead; a non-finite test
     /// distance on a non-background pixel makes the mean infinite.
     pub hit_error_mean: f64,
+    /// Wall detection accuracy: over the pixels that show a protrusion (top or wall)
+    /// in both frames, the fraction whose wall / top label agrees with the reference.
+    /// 1 when no pixel is in question. Only meaningful for methods that detect walls
+    /// (see `Method::detects_walls`); for the others it is the fraction of protrusion
+    /// pixels that are tops.
+    pub wall_accuracy: f64,
     /// Number of pixels compared.
     pub pixels: usize,
 }
@@ -107,8 +113,18 @@ pub fn compare(reference: &Frame, test: &Frame) -> Result<Metrics, MetricsError>
         depth_count += 1;
     }
 
+    let (mut wall_agree, mut wall_total) = (0usize, 0usize);
+    for (r, t) in reference.class.iter().zip(&test.class) {
+        let protrusion = protrude::PixelClass::Protrusion;
+        if r.coverage() == protrusion && t.coverage() == protrusion {
+            wall_total += 1;
+            wall_agree += usize::from((*r == protrude::PixelClass::Wall) == (*t == protrude::PixelClass::Wall));
+        }
+    }
+
     Ok(Metrics {
         coverage_mismatch: mismatched as f64 / n,
+        wall_accuracy: if wall_total == 0 { 1.0 } else { wall_agree as f64 / wall_total as f64 },
         flip_mean: flip_sum / n,
         hit_error_mean: if depth_count == 0 { 0.0 } else { depth_sum / depth_count as f64 },
         pixels,

@@ -377,6 +377,20 @@ impl PixelRays {
 /// The camera's near and far planes are not applied: every ray runs from the eye to
 /// infinity (a rasteriser would clip geometry nearer than `near` or beyond `far`).
 pub fn trace(scene: &Scene, camera: &Camera, size: ImageSize) -> Frame {
+    trace_with(scene, camera, size, &TraceOptions::default())
+}
+
+/// How [`trace_with`] colours what it hits.
+#[derive(Clone, Debug, Default)]
+pub struct TraceOptions {
+    /// Paint walls with this facade atlas and tile size (world units, along and up)
+    /// instead of the colour texture, exactly as `protruded-steep` does (§4.2), so its
+    /// colour can be compared with the truth's. `None`: walls show the colour texture.
+    pub facades: Option<(protrude::ColorTexture, glam::Vec2)>,
+}
+
+/// [`trace`] with options.
+pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &TraceOptions) -> Frame {
     let grid = Grid::new(scene);
     let rays = PixelRays::new(camera, size);
     let mut frame = Frame::background(size);
@@ -391,7 +405,16 @@ pub fn trace(scene: &Scene, camera: &Camera, size: ImageSize) -> Frame {
             for x in 0..w {
                 let (origin, dir) = rays.ray(x as u32, y as u32);
                 if let Some(h) = grid.trace(origin, dir) {
-                    let c = scene.texture.sample_bilinear(h.uv.as_vec2());
+                    let c = match (&options.facades, h.class) {
+                        (Some((atlas, tile)), PixelClass::Wall) => {
+                            // A wall hit lies exactly on a texel boundary; a boundary across
+                            // x means the wall runs along y.
+                            let gx = (h.uv.x * scene.heightfield.width() as f64).fract();
+                            let across_x = gx < 1e-6 || gx > 1.0 - 1e-6;
+                            protrude::scenes::facade::facade_color(atlas, h.point.as_vec3(), !across_x, 0, *tile)
+                        }
+                        _ => scene.texture.sample_bilinear(h.uv.as_vec2()),
+                    };
                     let to_u8 = |v: f32| (v * 255.0).round().clamp(0.0, 255.0) as u8;
                     color[x] = [to_u8(c.x), to_u8(c.y), to_u8(c.z), 255];
                     class[x] = h.class;

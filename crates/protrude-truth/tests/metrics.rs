@@ -145,3 +145,15 @@ fn mismatched_or_malformed_frames_are_errors() {
     let err = compare(&a, &broken).unwrap_err();
     assert!(matches!(err, MetricsError::MalformedFrame { which: "test", buffer: "hit", len: 31, .. }), "{err}");
 }
+
+#[test]
+fn wall_accuracy_counts_agreeing_wall_labels_over_shared_protrusion() {
+    let size = protrude::ImageSize::new(4, 1).unwrap();
+    let mut reference = protrude::Frame::background(size);
+    reference.class = vec![PixelClass::Wall, PixelClass::Wall, PixelClass::Protrusion, PixelClass::Ground];
+    let mut test = reference.clone();
+    assert_eq!(compare(&reference, &test).unwrap().wall_accuracy, 1.0);
+    // One wall called a top, and the ground pixel (not shared protrusion) ignored.
+    test.class = vec![PixelClass::Protrusion, PixelClass::Wall, PixelClass::Protrusion, PixelClass::Wall];
+    assert!((compare(&reference, &test).unwrap().wall_accuracy - 2.0 / 3.0).abs() < 1e-12);
+}

@@ -196,6 +196,13 @@ pub struct RenderSettings {
     pub march: MarchSettings,
     /// Steep detection and facades (`protruded-steep`).
     pub steep: SteepSettings,
+    /// Read the heightmap and texture as repeating beyond the base quad, as relief
+    /// mapping is usually deployed to hide its holes at the border (the paper's
+    /// Fig. 3d). Affects the depth-based methods only.
+    pub tiled: bool,
+    /// Force the set of auxiliary faces (a mask of `overflow::Edge::bit`) instead of
+    /// choosing them from the view, e.g. one face only for the paper's Fig. 6d.
+    pub aux_edges: Option<u32>,
 }
 
 impl RenderSettings {

@@ -34,6 +34,11 @@ struct FrameUniforms {
     aux_edges: u32,
     // Number of styles in the facade atlas.
     facade_styles: u32,
+    // 1: read the textures as repeating beyond the quad (depth-based methods, Fig. 3d).
+    tiled: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
@@ -92,6 +97,12 @@ fn to_world(p: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(frame.base_min.x + p.x * size.x, frame.base_max.y - p.y * size.y, p.z * frame.height_scale);
 }
 
+// Whether a found uv shows something: inside the texture, or anywhere when the
+// textures repeat.
+fn shows_texture(uv: vec2<f32>) -> bool {
+    return frame.tiled != 0u || in_unit_square(uv);
+}
+
 fn in_unit_square(uv: vec2<f32>) -> bool {
     return all(uv >= vec2<f32>(0.0)) && all(uv <= vec2<f32>(1.0));
 }
@@ -125,6 +136,9 @@ fn height_at(uv_in: vec2<f32>) -> f32 {
     if RESAMPLE_OVER_DRAWN {
         uv = resampled_uv(uv_in, vec2<f32>(textureDimensions(heightmap)));
     }
+    if frame.tiled != 0u {
+        uv = fract(uv);
+    }
     if !in_unit_square(uv) {
         return 0.0;
     }
@@ -142,6 +156,9 @@ fn color_at(uv_in: vec2<f32>) -> vec4<f32> {
     var uv = uv_in;
     if RESAMPLE_OVER_DRAWN {
         uv = resampled_uv(uv_in, vec2<f32>(textureDimensions(color_map)));
+    }
+    if frame.tiled != 0u {
+        uv = fract(uv);
     }
     fetches += 1u;
     return textureSampleLevel(color_map, color_sampler, uv, 0.0);

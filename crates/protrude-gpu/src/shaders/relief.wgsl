@@ -29,8 +29,9 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     let t_floor = (eye.z + 1.0) / eye.z;
     let hit = march(eye, dir, 1.0, t_floor, -1.0);
     let p = eye + hit.t * dir;
-    // Outside the texture the published method has nothing to show: a hole.
-    if !in_unit_square(p.xy) {
+    // Outside the texture the published method has nothing to show: a hole (unless
+    // the textures repeat, Fig. 3d).
+    if !shows_texture(p.xy) {
         discard;
     }
     let world = frame.eye.xyz + hit.t * (v.world - frame.eye.xyz);

@@ -99,3 +99,23 @@ pub fn facade_atlas() -> ColorTexture {
     })
     .expect("the atlas size is valid")
 }
+
+/// The facade colour at world point `p` on a wall running along world x (`along_x`)
+/// or y, in atlas style `style`, with tiles of world size `tile` (along, up).
+///
+/// The CPU twin of `facade_color` in `protrude-gpu`'s `shaders/facade.wgsl`; keep the
+/// two in sync (the ground truth paints walls with this, so `protruded-steep` can be
+/// compared with it colour for colour).
+pub fn facade_color(atlas: &ColorTexture, p: glam::Vec3, along_x: bool, style: u32, tile: glam::Vec2) -> glam::Vec4 {
+    use glam::Vec2;
+    let along = if along_x { p.x } else { p.y } / tile.x;
+    let storeys = p.z.max(0.0) / tile.y;
+    let column = if storeys < 1.0 { 1.0 } else { 0.0 };
+    let row = style.min(FACADE_STYLES - 1) as f32;
+    let local = Vec2::new(along - along.floor(), 1.0 - (storeys - storeys.floor()));
+    let texel = Vec2::new(atlas.width() as f32, atlas.height() as f32);
+    let size = Vec2::new(texel.x * 0.5, texel.y / FACADE_STYLES as f32);
+    let inset = (local * size).clamp(Vec2::splat(0.5), size - 0.5);
+    let uv = (Vec2::new(column, row) * size + inset) / texel;
+    atlas.sample_bilinear(uv)
+}

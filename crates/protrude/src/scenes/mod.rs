@@ -1,20 +1,23 @@
 //! The built-in scenes, shared by the CLI, the tests and the benchmarks.
 
+mod block;
 mod box_scene;
 pub mod facade;
 
+pub use block::block_scene;
 pub use box_scene::{box_scene, BOX_SQUARE_TEXELS};
 
 use crate::error::{Error, Result};
 use crate::scene::Scene;
 
 /// The names of the built-in scenes, in the order they are listed to users.
-pub const BUILTIN: &[&str] = &["box"];
+pub const BUILTIN: &[&str] = &["box", "block"];
 
 /// The default height scale of each built-in scene, in world units.
 pub fn default_height_scale(name: &str) -> Option<f32> {
     match name {
         "box" => Some(box_scene::DEFAULT_HEIGHT_SCALE),
+        "block" => Some(block::DEFAULT_HEIGHT_SCALE),
         _ => None,
     }
 }
@@ -24,6 +27,7 @@ pub fn builtin(name: &str, height_scale: Option<f32>) -> Result<Scene> {
     let scale = height_scale.or_else(|| default_height_scale(name));
     match (name, scale) {
         ("box", Some(s)) => box_scene(s),
+        ("block", Some(s)) => block_scene(s),
         _ => Err(Error::UnknownName { kind: "scene", name: name.into(), expected: BUILTIN.join(", ") }),
     }
 }
