@@ -8,6 +8,8 @@
 
 mod args;
 mod commands;
+mod figures;
+mod measure;
 
 use clap::{Parser, Subcommand};
 
@@ -27,6 +29,8 @@ enum Command {
     /// Render several methods and the exact ground truth from one camera, write
     /// them side by side and print the metrics.
     Compare(commands::compare::CompareArgs),
+    /// Render the paper's figures and measure its Table 2, with a report.
+    Figures(commands::figures::FiguresArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -39,6 +43,7 @@ fn main() -> std::process::ExitCode {
         },
         Some(Command::Render(args)) => commands::render::run(args),
         Some(Command::Compare(args)) => commands::compare::run(args),
+        Some(Command::Figures(args)) => commands::figures::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -66,3 +66,29 @@ fn compare_json_reports_every_method_on_each_backend() {
         assert!(dir.join("out/compare-box.png").exists());
     }
 }
+
+#[test]
+fn figures_writes_every_figure_and_the_measured_table() {
+    let dir = scratch("figures");
+    let out = protrude(&dir, &["figures", "--size", "80x60", "--repeat", "0", "--out", "figs"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success() && stderr.contains("no GPU adapter") && !required("vulkan") {
+        eprintln!("skipped: {stderr}");
+        return;
+    }
+    assert!(out.status.success(), "stderr: {stderr}");
+    let report = std::fs::read_to_string(dir.join("figs/report.md")).expect("report.md");
+    let figures = ["3a", "3b", "3c", "3d", "6a", "6b", "6c", "6d", "6e", "6f", "14a", "14b", "14c", "14d"]
+        .iter()
+        .map(|f| format!("fig{f}"))
+        .chain(["15a", "15b", "15c", "15d", "15e", "15f"].iter().map(|f| format!("fig{f}")));
+    for fig in figures {
+        assert!(dir.join(format!("figs/{fig}.png")).exists(), "{fig}.png missing");
+        assert!(report.contains(&format!("({fig}.png)")), "{fig} not in the report");
+    }
+    for method in ["parallax-offset", "steep-parallax", "pom", "relief", "distance", "protruded-aux", "protruded-steep"]
+    {
+        assert!(report.contains(&format!("| `{method}` |")), "{method} missing from Table 2");
+    }
+    assert!(report.contains("### Scene `box`") && report.contains("### Scene `block`"));
+}

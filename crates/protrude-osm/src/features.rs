@@ -199,6 +199,8 @@ struct Candidate<'a> {
     inner: Vec<Vec<i64>>,
     tags: &'a Tags,
     part: bool,
+    /// Problems with its rings, reported if it is drawn, folded into the skip otherwise.
+    notes: Vec<String>,
 }
 
 /// Takes buildings, streets and areas out of the model; counts and warnings go to
@@ -221,12 +223,7 @@ pub fn extract(data: &OsmData, rules: &HeightRules, report: &mut ImportReport) -
         let id = ElementId::Relation(r.id);
         relation_outers.extend(r.members.iter().filter(|m| is_outer(&m.role)).map(|m| (m.id, part)));
         match relation_rings(r, &ways) {
-            Ok((outer, inner, notes)) => {
-                for n in notes {
-                    report.warn(format!("{id}: {n}"));
-                }
-                candidates.push(Candidate { id, outer, inner, tags: &r.tags, part });
-            }
+            Ok((outer, inner, notes)) => candidates.push(Candidate { id, outer, inner, tags: &r.tags, part, notes }),
             Err((reason, why)) => report.skip(reason, format!("{id}: {why}; skipped")),
         }
     }
@@ -240,7 +237,14 @@ pub fn extract(data: &OsmData, rules: &HeightRules, report: &mut ImportReport) -
         if relation_outers.contains(&(w.id, part)) && w.is_closed() {
             report.skip(SkipReason::DuplicateOfRelation, format!("{id}: also an outer ring of a {what} relation"));
         } else if w.is_closed() {
-            candidates.push(Candidate { id, outer: vec![w.nodes.clone()], inner: Vec::new(), tags: &w.tags, part });
+            candidates.push(Candidate {
+                id,
+                outer: vec![w.nodes.clone()],
+                inner: Vec::new(),
+                tags: &w.tags,
+                part,
+                notes: Vec::new(),
+            });
         } else if !relation_members.contains(&w.id) {
             let ends = match (w.nodes.first(), w.nodes.last()) {
                 (Some(a), Some(b)) => format!(" (starts at node {a}, ends at node {b})"),
@@ -293,6 +297,15 @@ fn skipped_note(report: &ImportReport) -> String {
     }
 }
 
+/// "1 ring", "2 rings".
+fn plural(n: usize, what: &str) -> String {
+    if n == 1 {
+        format!("1 {what}")
+    } else {
+        format!("{n} {what}s")
+    }
+}
+
 fn is_outer(role: &str) -> bool {
     role == "outer" || role.is_empty()
 }
@@ -323,13 +336,13 @@ fn relation_rings(
     let outer = stitch_rings(part_lists.0);
     let inner = stitch_rings(part_lists.1);
     if let Some(first) = missing.first() {
-        notes.push(format!("{} member ways are missing from the data (first: way {first})", missing.len()));
+        notes.push(format!("{} missing from the data (first: way {first})", plural(missing.len(), "member way")));
     }
     for (open, role) in [(&outer.open, "outer"), (&inner.open, "inner")] {
         if !open.is_empty() {
             notes.push(format!(
-                "{} {role} ring(s) do not close (e.g. from node {} to node {}); dropped",
-                open.len(),
+                "{} not closed (e.g. from node {} to node {}); dropped",
+                plural(open.len(), &format!("{role} ring")),
                 open[0][0],
                 open[0][open[0].len() - 1]
             ));
@@ -384,34 +397,37 @@ fn project_building(
     report: &mut ImportReport,
 ) -> Option<Building> {
     let id = c.id;
-    let several = c.outer.len() + c.inner.len() > 1;
+    let mut notes = c.notes;
     let mut first_problem = None;
-    let mut project = |rings: &[Vec<i64>], what: &str, report: &mut ImportReport| -> Vec<Vec<DVec2>> {
+    let mut project = |rings: &[Vec<i64>], what: &str, notes: &mut Vec<String>| -> Vec<Vec<DVec2>> {
         let mut out = Vec::new();
         for ring in rings {
             match ring_points(ring, nodes, projection) {
                 Ok(points) => out.push(points),
                 Err(problem) => {
-                    if several {
-                        report.warn(format!("{id}: an {what} ring was dropped: {problem}"));
-                    }
+                    notes.push(format!("an {what} ring was dropped: {problem}"));
                     first_problem.get_or_insert(problem);
                 }
             }
         }
         out
     };
-    let mut rings = project(&c.outer, "outer", report);
+    let mut rings = project(&c.outer, "outer", &mut notes);
     if rings.is_empty() {
         let problem = first_problem.expect("a ring failed");
         let reason = match problem {
             RingProblem::MissingNodes { .. } => SkipReason::MissingNodes,
             RingProblem::Degenerate { .. } => SkipReason::Degenerate,
         };
-        report.skip(reason, format!("{id}: {problem}; skipped"));
+        notes.retain(|n| !n.starts_with("an outer ring was dropped"));
+        let also = notes.iter().map(|n| format!("; {n}")).collect::<String>();
+        report.skip(reason, format!("{id}: {problem}{also}; skipped"));
         return None;
     }
-    rings.extend(project(&c.inner, "inner", report));
+    rings.extend(project(&c.inner, "inner", &mut notes));
+    for n in notes {
+        report.warn(format!("{id}: {n}"));
+    }
     let self_intersecting = rings.iter().any(|r| self_intersects(r));
     if self_intersecting {
         report.self_intersecting += 1;

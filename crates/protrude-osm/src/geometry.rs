@@ -181,7 +181,8 @@ impl std::fmt::Display for RingProblem {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             RingProblem::MissingNodes { count, first } => {
-                write!(f, "{count} of its nodes are missing from the data (first: node {first})")
+                let verb = if *count == 1 { "is" } else { "are" };
+                write!(f, "{count} of its nodes {verb} missing from the data (first: node {first})")
             }
             RingProblem::Degenerate { distinct } if *distinct < 3 => {
                 write!(f, "it has only {distinct} distinct nodes; a footprint needs at least 3")
@@ -215,10 +216,19 @@ pub fn ring_points(
     let mut distinct = points.clone();
     distinct.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
     distinct.dedup();
-    if distinct.len() < 3 || signed_area(&points).abs() < 1e-9 {
+    if distinct.len() < 3 || collinear(&points) {
         return Err(RingProblem::Degenerate { distinct: distinct.len() });
     }
     Ok(points)
+}
+
+/// Whether all points lie on one line (to within a micrometre).
+fn collinear(points: &[DVec2]) -> bool {
+    let p0 = points[0];
+    let far = points.iter().copied().max_by(|a, b| (*a - p0).length_squared().total_cmp(&(*b - p0).length_squared()));
+    let Some(far) = far else { return true };
+    let axis = (far - p0).normalize_or_zero();
+    points.iter().all(|&p| axis.perp_dot(p - p0).abs() < 1e-6)
 }
 
 /// The signed area of a ring (counter-clockwise positive), in square units.

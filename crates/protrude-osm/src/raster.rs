@@ -6,12 +6,14 @@
 //! crate's scene conventions ask. A polygon covers the texels whose **centre** lies
 //! inside it by the even-odd rule over all its rings (so holes are holes, and a
 //! self-intersecting footprint fills its odd-covered parts). Where footprints overlap, the
-//! taller building owns the texel: its height, roof colour and facade.
+//! taller building owns the texel: its height, roof colour and facade; a `building:part`
+//! replaces its own building's outline whatever their heights (see [`crate::features`]).
 
 use crate::features::{AreaKind, Building, Features};
 use crate::hash::mix64;
 use crate::progress::{Progress, Stage};
 use glam::DVec2;
+use std::collections::HashMap;
 
 /// Facade styles a building can get: the facade map's R is `1..=FACADE_STYLES`.
 pub const FACADE_STYLES: u8 = 8;
@@ -173,10 +175,20 @@ pub fn rasterise(
         stroke_line(grid, &street.line, street.class.width_m, |k| colour[k] = street.class.colour);
     }
 
-    let total = features.buildings.len() as u64;
+    let buildings = &features.buildings;
+    let total = buildings.len() as u64;
+    let mut done = 0u64;
+    let mut tick = |progress: &mut dyn FnMut(Progress)| {
+        done += 1;
+        if done % 64 == 0 || done == total {
+            progress(Progress { stage: Stage::Rasterise, done, total });
+        }
+    };
+    // Outlines first, the taller one winning where they overlap. `owner` holds the
+    // index + 1 of the building or part that sets each texel (0: ground).
     let mut heights = vec![0.0f32; n];
     let mut owner = vec![0u32; n];
-    for (index, b) in features.buildings.iter().enumerate() {
+    for (index, b) in buildings.iter().enumerate().filter(|(_, b)| !b.part) {
         let top = b.height.top as f32;
         fill_rings(grid, &b.rings, |k| {
             if top > heights[k] {
@@ -184,24 +196,48 @@ pub fn rasterise(
                 owner[k] = index as u32 + 1;
             }
         });
-        if index % 64 == 0 || index as u64 + 1 == total {
-            progress(Progress { stage: Stage::Rasterise, done: index as u64 + 1, total });
-        }
+        tick(progress);
+    }
+    // Each part's host: the outline under most of its texels.
+    let mut host: Vec<u32> = vec![0; buildings.len()];
+    for (index, b) in buildings.iter().enumerate().filter(|(_, b)| b.part) {
+        let mut votes: HashMap<u32, usize> = HashMap::new();
+        fill_rings(grid, &b.rings, |k| *votes.entry(owner[k]).or_default() += usize::from(owner[k] != 0));
+        host[index] = votes
+            .into_iter()
+            .filter(|&(_, v)| v > 0)
+            .max_by_key(|&(o, v)| (v, std::cmp::Reverse(o)))
+            .map_or(0, |(o, _)| o);
+    }
+    // Then the parts: over their own host's outline whatever its height, elsewhere the
+    // taller wins.
+    for (index, b) in buildings.iter().enumerate().filter(|(_, b)| b.part) {
+        let top = b.height.top as f32;
+        let h = host[index];
+        fill_rings(grid, &b.rings, |k| {
+            if (h != 0 && owner[k] == h) || top > heights[k] {
+                heights[k] = top;
+                owner[k] = index as u32 + 1;
+            }
+        });
+        tick(progress);
     }
 
-    let looks: Vec<([u8; 3], [u8; 4])> = features
-        .buildings
+    // A part shows its host's roof colour and facade style, with its own storeys.
+    let look_of = |o: u32| if host[o as usize - 1] != 0 { host[o as usize - 1] } else { o };
+    let roofs: Vec<[u8; 3]> = buildings.iter().map(|b| roof_colour(mix64(b.id.key()))).collect();
+    let facades: Vec<[u8; 4]> = buildings
         .iter()
         .map(|b| {
-            let h = mix64(b.id.key());
             let levels = b.height.levels.map_or(0, |l| l.round().clamp(0.0, 255.0) as u8);
-            let style = 1 + (h >> 8) as u8 % FACADE_STYLES;
-            (roof_colour(h), [style, storey_dm(b), levels, 255])
+            let style = 1 + (mix64(b.id.key()) >> 8) as u8 % FACADE_STYLES;
+            [style, storey_dm(b), levels, 255]
         })
         .collect();
     let (w, hgt) = (grid.width as usize, grid.height as usize);
     let mut texture = vec![[0u8; 4]; n];
     let mut facade = vec![[0u8, 0, 0, 255]; n];
+    let look: Vec<u32> = owner.iter().map(|&o| if o == 0 { 0 } else { look_of(o) }).collect();
     for j in 0..hgt {
         for i in 0..w {
             let k = j * w + i;
@@ -209,16 +245,21 @@ pub fn rasterise(
             let c = if o == 0 {
                 colour[k]
             } else {
-                let (roof, f) = looks[o as usize - 1];
+                let l = look[k];
+                let mut f = facades[o as usize - 1];
+                f[0] = facades[l as usize - 1][0];
                 facade[k] = f;
+                let roof = roofs[l as usize - 1];
+                // The roof's outline: where the building (or the roof height) changes.
+                let differs = |q: usize| look[q] != l || (heights[q] - heights[k]).abs() > 0.5;
                 let edge = i == 0
                     || j == 0
                     || i + 1 == w
                     || j + 1 == hgt
-                    || owner[k - 1] != o
-                    || owner[k + 1] != o
-                    || owner[k - w] != o
-                    || owner[k + w] != o;
+                    || differs(k - 1)
+                    || differs(k + 1)
+                    || differs(k - w)
+                    || differs(k + w);
                 if edge {
                     roof.map(|v| (v as u16 * 3 / 5) as u8)
                 } else {

@@ -69,10 +69,12 @@ pub fn write_scene(city: &City, dir: &Path, progress: &mut dyn FnMut(Progress)) 
         "# OpenStreetMap buildings of {source}, imported by protrude-osm.\n\
          # World units are metres: x east, y north, z up; the origin is at lat, lon {origin}.\n\
          # {w}x{h} texels at {res} m per texel; height_scale is the tallest building in metres.\n\
-         # {n} buildings: {m} with a measured height, {e} estimated from levels, {d} at the default height.\n",
+         # {n} buildings and {p} building parts: {m} with a measured height, {e} estimated from levels, \
+         {d} at the default height.\n",
         source = r.source,
         res = r.resolution_m,
         n = r.buildings,
+        p = r.parts,
         m = r.measured,
         e = r.estimated,
         d = r.defaulted,

@@ -139,3 +139,51 @@ pub fn difference_image(reference: &Frame, test: &Frame) -> Result<Vec<[u8; 4]>,
     let coloured = flip_map(reference, test).apply_color_lut(&nv_flip::magma_lut()).to_vec();
     Ok(coloured.chunks_exact(3).map(|c| [c[0], c[1], c[2], 255]).collect())
 }
+
+/// The mean FLIP error over the pixels the reference shows as walls: how well a
+/// method draws steep faces (paper §4), 0 when the reference shows no wall. Compare
+/// against a truth traced with facades to judge facade texturing.
+pub fn wall_flip_mean(reference: &Frame, test: &Frame) -> Result<f64, MetricsError> {
+    check(reference, test)?;
+    let map = flip_map(reference, test).to_vec();
+    let (sum, n) = reference
+        .class
+        .iter()
+        .zip(map)
+        .filter(|(c, _)| **c == protrude::PixelClass::Wall)
+        .fold((0.0f64, 0usize), |(s, n), (_, e)| (s + e as f64, n + 1));
+    Ok(if n == 0 { 0.0 } else { sum / n as f64 })
+}
+
+/// Silhouette recall at the border (paper §3.2): of the pixels where the reference
+/// shows a protrusion whose view ray, continued, meets the base plane *outside* the
+/// base quad (pixels no base-polygon method can reach, Fig. 7-8), the fraction the
+/// test frame also shows as a protrusion. `None` when the view overflows nowhere.
+pub fn overflow_recall(
+    scene: &protrude::Scene,
+    camera: &protrude::Camera,
+    reference: &Frame,
+    test: &Frame,
+) -> Result<Option<f64>, MetricsError> {
+    check(reference, test)?;
+    let eye = camera.eye.as_dvec3();
+    let (min, max) = (scene.base.min.as_dvec2(), scene.base.max.as_dvec2());
+    let (mut hit, mut total) = (0usize, 0usize);
+    for i in 0..reference.size.pixels() {
+        if reference.class[i].coverage() != protrude::PixelClass::Protrusion {
+            continue;
+        }
+        let p = glam::DVec3::new(reference.hit[i][0] as f64, reference.hit[i][1] as f64, reference.hit[i][2] as f64);
+        let d = p - eye;
+        if d.z >= 0.0 {
+            continue;
+        }
+        let a = (eye + d * (-eye.z / d.z)).truncate();
+        if a.x >= min.x && a.x <= max.x && a.y >= min.y && a.y <= max.y {
+            continue;
+        }
+        total += 1;
+        hit += usize::from(test.class[i].coverage() == protrude::PixelClass::Protrusion);
+    }
+    Ok((total > 0).then(|| hit as f64 / total as f64))
+}

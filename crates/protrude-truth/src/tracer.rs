@@ -83,6 +83,12 @@ struct Ray {
 ///
 /// Grid coordinates: `gx = (x - min.x) * w / size.x`, `gy = (max.y - y) * h / size.y`,
 /// so texel `(i, j)` is the unit square `[i, i+1] x [j, j+1]`.
+/// The smallest height step, in heightmap units, whose vertical face the truth calls
+/// a [`PixelClass::Wall`]. Lower steps (roof roughness, a parapet's lip, 8-bit
+/// quantisation) are still intersected exactly, but their faces are classed with the
+/// top they belong to: a wall is a building's side, not a ripple in its roof.
+pub const MIN_WALL_STEP: f32 = 0.02;
+
 struct Grid<'a> {
     values: &'a [f32],
     w: i64,
@@ -94,6 +100,8 @@ struct Grid<'a> {
     size: DVec2,
     /// Grid units per world unit on each axis.
     k: DVec2,
+    /// The smallest step, in world height, whose vertical face is a wall.
+    min_wall: f64,
 }
 
 impl<'a> Grid<'a> {
@@ -112,6 +120,7 @@ impl<'a> Grid<'a> {
             y1: scene.base.max.y as f64,
             size,
             k: DVec2::new(w as f64, h as f64) / size,
+            min_wall: MIN_WALL_STEP as f64 * scale,
         }
     }
 
@@ -228,12 +237,20 @@ impl<'a> Grid<'a> {
             |iy: i64| if gd.y == 0.0 { f64::INFINITY } else { ((iy + (step_y > 0) as i64) as f64 - g0.y) * inv_y };
         let (mut t_next_x, mut t_next_y) = (next_x(ix), next_y(iy));
         let mut ta = t_in;
+        // The height of the cell the ray comes from: outside the quad, nothing.
+        let mut prev_h = 0.0;
         loop {
             let tb = t_next_x.min(t_next_y).min(t_out);
             let hc = cell_height(ix, iy);
-            if let Some(hit) = self.in_cell(Ray { origin, dir, gd, inv_z }, ta, tb, hc, entry, ix, iy) {
+            if let Some(mut hit) = self.in_cell(Ray { origin, dir, gd, inv_z }, ta, tb, hc, entry, ix, iy) {
+                if hit.class == PixelClass::Wall && hc - prev_h < self.min_wall {
+                    // A step too small to be a wall (roof roughness, a parapet's lip) is
+                    // part of the top it belongs to.
+                    hit.class = Self::top_class(hc);
+                }
                 return Some(hit);
             }
+            prev_h = hc;
             if tb >= t_out {
                 return None;
             }
@@ -257,7 +274,8 @@ impl<'a> Grid<'a> {
                 iy += step_y;
                 entry = Entry::Side { x: true, y: true };
                 if z <= beside {
-                    let class = if z < beside { PixelClass::Wall } else { Self::top_class(beside) };
+                    let is_wall = z < beside && beside - prev_h >= self.min_wall;
+                    let class = if is_wall { PixelClass::Wall } else { Self::top_class(beside) };
                     let point = self.snap_side(origin + dir * ta, ix, iy, gd, entry);
                     return Some(self.hit(ta, point, class));
                 }

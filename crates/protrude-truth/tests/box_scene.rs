@@ -42,7 +42,13 @@ fn box_scene_shows_top_walls_and_ground() {
     let same = compare(&frame, &frame).unwrap();
     assert_eq!(
         same,
-        Metrics { coverage_mismatch: 0.0, flip_mean: 0.0, hit_error_mean: 0.0, wall_accuracy: 1.0, pixels: size.pixels() }
+        Metrics {
+            coverage_mismatch: 0.0,
+            flip_mean: 0.0,
+            hit_error_mean: 0.0,
+            wall_accuracy: 1.0,
+            pixels: size.pixels()
+        }
     );
 
     let small = trace(&scene, &cam, ImageSize::new(80, 60).unwrap());

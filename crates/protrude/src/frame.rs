@@ -61,7 +61,8 @@ pub enum PixelClass {
     Ground = 1,
     /// The top of a raised column (height > 0).
     Protrusion = 2,
-    /// The vertical side of a raised column.
+    /// The vertical side of a raised column (the exact tracer counts steps of at
+    /// least `protrude_truth::MIN_WALL_STEP` of the height range).
     Wall = 3,
 }
 

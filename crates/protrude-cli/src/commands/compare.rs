@@ -2,13 +2,12 @@
 //! side by side, with metrics.
 
 use crate::args::{GpuArgs, MarchArgs, SceneArgs, ViewArgs};
+use crate::measure::{measure, side_by_side, MethodReport, Truth};
 use anyhow::{Context, Result};
 use clap::Args;
-use protrude::{frame::save_png, Frame, Method};
-use protrude_truth::{compare, trace, Metrics};
+use protrude::{frame::save_png, Method};
 use serde::Serialize;
 use std::path::PathBuf;
-use std::time::Instant;
 
 /// Options of `protrude compare`.
 #[derive(Args, Clone, Debug)]
@@ -35,17 +34,6 @@ pub struct CompareArgs {
     json: bool,
 }
 
-/// One method's row of the report.
-#[derive(Serialize)]
-struct MethodReport {
-    method: &'static str,
-    coverage_mismatch: f64,
-    flip_mean: f64,
-    hit_error_mean: f64,
-    gpu_ms: Option<f64>,
-    wall_ms: f64,
-}
-
 /// The whole report, as `--json` prints it.
 #[derive(Serialize)]
 struct Report {
@@ -61,6 +49,7 @@ struct Report {
     binary_steps: u32,
     truth_ms: f64,
     image: String,
+    attribution: Option<String>,
     methods: Vec<MethodReport>,
 }
 
@@ -74,36 +63,19 @@ pub fn run(args: CompareArgs) -> Result<()> {
     let renderer = args.gpu.renderer()?;
     let gpu_scene = renderer.upload(&scene)?;
 
-    let start = Instant::now();
-    let truth = trace(&scene, &camera, size);
-    let truth_ms = start.elapsed().as_secs_f64() * 1e3;
-
+    let truth = Truth::trace(&scene, &camera, size, &settings);
     let mut frames = Vec::new();
     let mut rows = Vec::new();
     for &method in &methods {
-        let frame = renderer.render(&gpu_scene, &scene, &camera, method, &settings, size)?;
-        let mut gpu = Vec::new();
-        let mut wall = Vec::new();
-        for _ in 0..args.repeat {
-            let start = Instant::now();
-            let f = renderer.render(&gpu_scene, &scene, &camera, method, &settings, size)?;
-            wall.push(start.elapsed().as_secs_f64() * 1e3);
-            gpu.extend(f.gpu_ms);
-        }
-        let metrics: Metrics = compare(&truth, &frame)?;
-        rows.push(MethodReport {
-            method: method.name(),
-            coverage_mismatch: metrics.coverage_mismatch,
-            flip_mean: metrics.flip_mean,
-            hit_error_mean: metrics.hit_error_mean,
-            gpu_ms: median(&mut gpu),
-            wall_ms: median(&mut wall).unwrap_or(f64::NAN),
-        });
+        let (frame, row) =
+            measure(&renderer, &gpu_scene, &scene, &camera, method, &settings, size, args.repeat, &truth)?;
+        rows.push(row);
         frames.push(frame);
     }
 
     let out = args.out.unwrap_or_else(|| PathBuf::from(format!("out/compare-{}.png", scene.name)));
-    save_png(&side_by_side(&truth, &frames), &out).with_context(|| "writing the comparison image")?;
+    let all: Vec<_> = std::iter::once(&truth.plain).chain(&frames).collect();
+    save_png(&side_by_side(&all), &out).with_context(|| "writing the comparison image")?;
 
     let report = Report {
         scene: scene.name.clone(),
@@ -116,8 +88,9 @@ pub fn run(args: CompareArgs) -> Result<()> {
         height_scale: scene.height_scale(),
         linear_steps: settings.march.linear_steps,
         binary_steps: settings.march.binary_steps,
-        truth_ms,
+        truth_ms: truth.ms,
         image: out.display().to_string(),
+        attribution: scene.attribution.clone(),
         methods: rows,
     };
     if args.json {
@@ -128,40 +101,29 @@ pub fn run(args: CompareArgs) -> Result<()> {
     Ok(())
 }
 
-fn median(values: &mut [f64]) -> Option<f64> {
-    if values.is_empty() {
-        return None;
-    }
-    values.sort_by(f64::total_cmp);
-    Some(values[values.len() / 2])
-}
-
-/// Colour images in the top row (truth first, then each method in order), class
-/// images below them.
-fn side_by_side(truth: &Frame, frames: &[Frame]) -> image::RgbaImage {
-    let (w, h) = (truth.size.width, truth.size.height);
-    let all: Vec<&Frame> = std::iter::once(truth).chain(frames).collect();
-    let mut out = image::RgbaImage::new(w * all.len() as u32, h * 2);
-    for (i, f) in all.iter().enumerate() {
-        image::imageops::replace(&mut out, &f.color_image(), (i as u32 * w) as i64, 0);
-        image::imageops::replace(&mut out, &f.class_image(), (i as u32 * w) as i64, h as i64);
-    }
-    out
-}
-
 fn print_table(r: &Report) {
     println!("scene {} at {}x{}, adapter {}", r.scene, r.size[0], r.size[1], r.adapter);
     println!("ground truth traced in {:.1} ms (CPU)", r.truth_ms);
     println!(
-        "{:<12} {:>18} {:>10} {:>10} {:>9} {:>9}",
-        "method", "coverage_mismatch", "flip_mean", "hit_error", "gpu_ms", "wall_ms"
+        "{:<19} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}",
+        "method", "coverage", "flip", "hit_err", "wall_acc", "gpu_ms", "wall_ms", "fetches"
     );
+    let opt = |v: Option<f64>, digits: usize| v.map(|v| format!("{v:.digits$}")).unwrap_or_else(|| "-".into());
     for m in &r.methods {
-        let gpu = m.gpu_ms.map(|v| format!("{v:.2}")).unwrap_or_else(|| "n/a".into());
         println!(
-            "{:<12} {:>18.5} {:>10.4} {:>10.4} {:>9} {:>9.2}",
-            m.method, m.coverage_mismatch, m.flip_mean, m.hit_error_mean, gpu, m.wall_ms
+            "{:<19} {:>9.5} {:>9.4} {:>9.4} {:>9} {:>8} {:>8.2} {:>8}",
+            m.method,
+            m.coverage_mismatch,
+            m.flip_mean,
+            m.hit_error_mean,
+            opt(m.wall_accuracy, 4),
+            opt(m.gpu_ms, 2),
+            m.wall_ms,
+            opt(m.fetches_per_pixel, 1)
         );
     }
     println!("image (truth, then each method; classes below): {}", r.image);
+    if let Some(a) = &r.attribution {
+        println!("scene data: {a}");
+    }
 }

@@ -97,9 +97,8 @@ pub fn block_scene(height_scale: f32) -> Result<Scene> {
         if i < 120 && j > 236 {
             return shade([78, 140, 70], 0.4);
         }
-        let near_building = [(-3i64, 0i64), (3, 0), (0, -3), (0, 3), (-2, -2), (2, 2), (-2, 2), (2, -2)]
-            .iter()
-            .any(|&(di, dj)| {
+        let near_building =
+            [(-3i64, 0i64), (3, 0), (0, -3), (0, 3), (-2, -2), (2, 2), (-2, 2), (2, -2)].iter().any(|&(di, dj)| {
                 let (a, b) = (i as i64 + di, j as i64 + dj);
                 a >= 0 && b >= 0 && building_at(a as u32, b as u32).is_some()
             });

@@ -1,0 +1,96 @@
+//! `protrude figures`: the paper's figures and its Table 2, rendered, measured and
+//! written with a report.
+
+use crate::args::GpuArgs;
+use crate::figures::report::{FigureEntry, Report, TableEntry};
+use crate::figures::{catalogue, views::TABLE_VIEWS};
+use crate::measure::{measure, Truth};
+use anyhow::{Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use protrude::frame::save_png;
+use protrude::{scenes, ImageSize, Method, RenderSettings};
+use std::path::PathBuf;
+
+/// Options of `protrude figures`.
+#[derive(Args, Clone, Debug)]
+pub struct FiguresArgs {
+    /// The folder to write the figures and `report.md` into.
+    #[arg(long, default_value = "out/figures")]
+    out: PathBuf,
+    /// Image size of every panel, WxH.
+    #[arg(long, default_value = "640x480")]
+    size: String,
+    /// Timed renders per measurement after the one kept.
+    #[arg(long, default_value_t = 3)]
+    repeat: u32,
+    #[command(flatten)]
+    gpu: GpuArgs,
+}
+
+/// Runs the command.
+pub fn run(args: FiguresArgs) -> Result<()> {
+    let size = ImageSize::parse(&args.size)?;
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let renderer = args.gpu.renderer()?;
+    let figures = catalogue();
+    let table_scenes = ["box", "block"];
+    let total = figures.len() + table_scenes.len() * TABLE_VIEWS.len() * Method::ALL.len();
+    let bar = ProgressBar::new(total as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}").expect("a valid template").progress_chars("=> "),
+    );
+
+    let mut figure_entries = Vec::new();
+    for fig in &figures {
+        bar.set_message(fig.id);
+        let base = scenes::default_height_scale(fig.scene).expect("figures use built-in scenes");
+        let scene = scenes::builtin(fig.scene, Some(base * fig.height_factor))?;
+        let gpu_scene = renderer.upload(&scene)?;
+        let camera = fig.view.camera(&scene);
+        let truth = Truth::trace(&scene, &camera, size, &fig.settings);
+        let (frame, metrics) =
+            measure(&renderer, &gpu_scene, &scene, &camera, fig.method, &fig.settings, size, 0, &truth)?;
+        let reference = truth.for_method(fig.method);
+        let mut pair = image::RgbaImage::new(size.width * 2, size.height);
+        image::imageops::replace(&mut pair, &frame.color_image(), 0, 0);
+        image::imageops::replace(&mut pair, &reference.color_image(), size.width as i64, 0);
+        save_png(&pair, &args.out.join(format!("{}.png", fig.id)))?;
+        figure_entries.push(FigureEntry { id: fig.id, caption: fig.caption, metrics });
+        bar.inc(1);
+    }
+
+    let settings = RenderSettings::default();
+    let mut table = Vec::new();
+    for name in table_scenes {
+        let scene = scenes::builtin(name, None)?;
+        let gpu_scene = renderer.upload(&scene)?;
+        for view in &TABLE_VIEWS {
+            let camera = view.camera(&scene);
+            let truth = Truth::trace(&scene, &camera, size, &settings);
+            for &method in Method::ALL {
+                bar.set_message(format!("{name} {} {method}", view.name));
+                let (_, metrics) =
+                    measure(&renderer, &gpu_scene, &scene, &camera, method, &settings, size, args.repeat, &truth)?;
+                table.push(TableEntry { scene: name, view: view.name, metrics });
+                bar.inc(1);
+            }
+        }
+    }
+    bar.finish_and_clear();
+
+    let report = Report {
+        adapter: renderer.context().adapter_label.clone(),
+        size: [size.width, size.height],
+        settings: format!(
+            "{} linear steps, {} binary steps, delta {}",
+            settings.march.linear_steps, settings.march.binary_steps, settings.steep.delta
+        ),
+        figures: figure_entries,
+        table,
+    };
+    let path = args.out.join("report.md");
+    std::fs::write(&path, report.markdown()).with_context(|| format!("writing {}", path.display()))?;
+    println!("wrote {} figures and {}", figures.len(), path.display());
+    Ok(())
+}

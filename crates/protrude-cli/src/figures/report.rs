@@ -1,0 +1,207 @@
+//! The figures report, `report.md`: the figures with their measurements, and the
+//! measured Table 2.
+
+use crate::measure::MethodReport;
+use std::fmt::Write;
+
+/// One rendered figure panel and how it measured.
+pub struct FigureEntry {
+    /// File stem.
+    pub id: &'static str,
+    /// Caption.
+    pub caption: &'static str,
+    /// The measurements against the truth of the same view.
+    pub metrics: MethodReport,
+}
+
+/// One row of the measured Table 2: a method on a scene from a view.
+pub struct TableEntry {
+    /// Scene name.
+    pub scene: &'static str,
+    /// View name.
+    pub view: &'static str,
+    /// The measurements.
+    pub metrics: MethodReport,
+}
+
+/// Everything the report says.
+pub struct Report {
+    /// The adapter used.
+    pub adapter: String,
+    /// Image size.
+    pub size: [u32; 2],
+    /// Linear and binary steps, delta.
+    pub settings: String,
+    /// Figure panels, in order.
+    pub figures: Vec<FigureEntry>,
+    /// Table 2 rows.
+    pub table: Vec<TableEntry>,
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map(|v| format!("{v:.digits$}")).unwrap_or_else(|| "-".into())
+}
+
+fn mean(values: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
+    if n == 0 {
+        f64::NAN
+    } else {
+        s / n as f64
+    }
+}
+
+fn mean_opt(values: impl Iterator<Item = Option<f64>>) -> Option<f64> {
+    let v: Vec<f64> = values.collect::<Option<Vec<_>>>()?;
+    (!v.is_empty()).then(|| mean(v.into_iter()))
+}
+
+impl Report {
+    /// The markdown text.
+    pub fn markdown(&self) -> String {
+        let mut md = String::new();
+        let _ = writeln!(md, "# protrude: the paper's figures and Table 2, measured\n");
+        let _ = writeln!(
+            md,
+            "Yoo & Han, *Displacement Mapping for the Precise Representation of Protrusion* (2006), \
+             reproduced by `protrude figures`.\n\n- adapter: {}\n- image size: {}x{}\n- settings: {}\n",
+            self.adapter, self.size[0], self.size[1], self.settings
+        );
+        let _ = writeln!(
+            md,
+            "Every image is the method (left) beside the exact ground truth of the same view (right). \
+             `coverage` is the fraction of pixels whose class (background, ground, protrusion) differs \
+             from the truth, `flip` the mean LDR-FLIP colour error, `hit error` the mean relative error \
+             of the distance to the point shown, `silhouette` the fraction of the truth's protrusion \
+             pixels beyond the polygon's border (overflow, §3.2) that the method shows (mean over the \
+             views that overflow), `wall acc.` the fraction of protrusion pixels whose wall/roof label \
+             is right (methods that detect walls), `wall flip` the FLIP error over the truth's wall \
+             pixels against the truth with facades (how well steep faces are drawn), `fetches` the \
+             mean texture reads per covered pixel, counted by the shaders themselves (every read goes \
+             through one counting helper). GPU times are from timestamp queries, medians of repeated \
+             renders, on the adapter above.\n"
+        );
+        let _ = writeln!(md, "## Figures\n");
+        for f in &self.figures {
+            let m = &f.metrics;
+            let _ = writeln!(
+                md,
+                "### {}\n\n![{}]({}.png)\n\n`{}`: coverage {:.4}, flip {:.4}, wall acc. {}, fetches {}\n",
+                f.caption,
+                f.caption,
+                f.id,
+                m.method,
+                m.coverage_mismatch,
+                m.flip_mean,
+                opt(m.wall_accuracy, 3),
+                opt(m.fetches_per_pixel, 1)
+            );
+        }
+        let _ = writeln!(md, "## Table 2, measured\n");
+        let _ = writeln!(
+            md,
+            "Means over the views {} (per-view numbers below).\n",
+            self.views().iter().map(|v| format!("`{v}`")).collect::<Vec<_>>().join(", ")
+        );
+        for scene in self.scenes() {
+            let _ = writeln!(md, "### Scene `{scene}`\n");
+            let _ = writeln!(
+                md,
+                "| method | coverage | worst coverage | flip | hit error | silhouette | wall acc. | wall flip | GPU ms | fetches/px |\n\
+                 |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+            );
+            for method in self.methods() {
+                let rows: Vec<&MethodReport> = self
+                    .table
+                    .iter()
+                    .filter(|e| e.scene == scene && e.metrics.method == method)
+                    .map(|e| &e.metrics)
+                    .collect();
+                if rows.is_empty() {
+                    continue;
+                }
+                let worst = rows.iter().map(|m| m.coverage_mismatch).fold(0.0, f64::max);
+                let _ = writeln!(
+                    md,
+                    "| `{method}` | {:.4} | {:.4} | {:.4} | {:.4} | {} | {} | {:.4} | {} | {} |",
+                    mean(rows.iter().map(|m| m.coverage_mismatch)),
+                    worst,
+                    mean(rows.iter().map(|m| m.flip_mean)),
+                    mean(rows.iter().map(|m| m.hit_error_mean)),
+                    opt(mean_opt(rows.iter().filter_map(|m| m.silhouette.map(Some))), 3),
+                    opt(mean_opt(rows.iter().map(|m| m.wall_accuracy)), 3),
+                    mean(rows.iter().map(|m| m.wall_flip)),
+                    opt(mean_opt(rows.iter().map(|m| m.gpu_ms)), 2),
+                    opt(mean_opt(rows.iter().map(|m| m.fetches_per_pixel)), 1),
+                );
+            }
+            let _ = writeln!(md);
+        }
+        let _ = writeln!(
+            md,
+            "The paper's Table 2, for comparison (its symbols): Welsh 2004 (offset limit): protrusion X, \
+             steep X, silhouette X. McGuire 2005 (steep parallax): protrusion ▲ distorted, steep ● \
+             potential, silhouette X. Donnelly 2005 (distance functions): ▲ distorted, ▲ not bad, X. \
+             Tatarchuk 2005 (POM): ▲ distorted, ▲ not bad, X. Policarpo 2005 (relief): ▲ distorted, X \
+             ineffective, X. Protruded displacement mapping: ● available, ● good, ● available.\n"
+        );
+        let _ = writeln!(md, "## Per view\n");
+        for scene in self.scenes() {
+            for view in self.views() {
+                let _ = writeln!(md, "### `{scene}`, `{view}`\n");
+                let _ = writeln!(
+                    md,
+                    "| method | coverage | flip | hit error | silhouette | wall acc. | wall flip | GPU ms | fetches/px |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|"
+                );
+                for e in self.table.iter().filter(|e| e.scene == scene && e.view == view) {
+                    let m = &e.metrics;
+                    let _ = writeln!(
+                        md,
+                        "| `{}` | {:.4} | {:.4} | {:.4} | {} | {} | {:.4} | {} | {} |",
+                        m.method,
+                        m.coverage_mismatch,
+                        m.flip_mean,
+                        m.hit_error_mean,
+                        opt(m.silhouette, 3),
+                        opt(m.wall_accuracy, 3),
+                        m.wall_flip,
+                        opt(m.gpu_ms, 2),
+                        opt(m.fetches_per_pixel, 1)
+                    );
+                }
+                let _ = writeln!(md);
+            }
+        }
+        md
+    }
+
+    fn scenes(&self) -> Vec<&'static str> {
+        let mut v: Vec<&'static str> = Vec::new();
+        for e in &self.table {
+            if !v.contains(&e.scene) {
+                v.push(e.scene);
+            }
+        }
+        v
+    }
+
+    fn views(&self) -> Vec<&'static str> {
+        let mut v: Vec<&'static str> = Vec::new();
+        for e in &self.table {
+            if !v.contains(&e.view) {
+                v.push(e.view);
+            }
+        }
+        v
+    }
+
+    fn methods(&self) -> Vec<&'static str> {
+        let mut v: Vec<&'static str> = Vec::new();
+        for e in &self.table {
+            if !v.contains(&e.metrics.method) {
+                v.push(e.metrics.method);
+            }
+        }
+        v
+    }
+}
