@@ -31,6 +31,8 @@ enum Command {
     Compare(commands::compare::CompareArgs),
     /// Render the paper's figures and measure its Table 2, with a report.
     Figures(commands::figures::FiguresArgs),
+    /// Turn an OpenStreetMap extract into a scene (heightmap, texture, facade map).
+    ImportOsm(commands::import_osm::ImportOsmArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -44,6 +46,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::Render(args)) => commands::render::run(args),
         Some(Command::Compare(args)) => commands::compare::run(args),
         Some(Command::Figures(args)) => commands::figures::run(args),
+        Some(Command::ImportOsm(args)) => commands::import_osm::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

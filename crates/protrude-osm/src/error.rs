@@ -15,13 +15,12 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[non_exhaustive]
 pub enum Error {
     /// The input file could not be opened or read.
-    #[error("cannot read {}: {source}", path.display())]
+    #[error("cannot read {}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// Why.
-        #[source]
-        source: std::io::Error,
+        /// Why (in the message, so not also given as the error's source).
+        error: std::io::Error,
     },
     /// The file does not start like an OpenStreetMap PBF file.
     #[error("{} is not an OpenStreetMap PBF file: {reason}", path.display())]

@@ -235,7 +235,10 @@ pub fn extract(data: &OsmData, rules: &HeightRules, report: &mut ImportReport) -
         let id = ElementId::Way(w.id);
         let what = if part { "building:part" } else { "building" };
         if relation_outers.contains(&(w.id, part)) && w.is_closed() {
-            report.skip(SkipReason::DuplicateOfRelation, format!("{id}: also an outer ring of a {what} relation"));
+            report.skip(
+                SkipReason::DuplicateOfRelation,
+                format!("{id}: also the outer ring of a {what} multipolygon; drawn once, as the multipolygon"),
+            );
         } else if w.is_closed() {
             candidates.push(Candidate {
                 id,

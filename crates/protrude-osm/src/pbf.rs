@@ -63,7 +63,7 @@ impl<R: Read> Read for Counting<R> {
 
 /// Reads the buildings, streets and areas of a PBF file (see the module docs).
 pub fn read(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<OsmData> {
-    let io = |source| Error::Io { path: path.to_owned(), source };
+    let io = |error| Error::Io { path: path.to_owned(), error };
     let len = std::fs::metadata(path).map_err(io)?.len();
     sniff(path, len)?;
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| path.display().to_string());
@@ -224,13 +224,13 @@ fn sniff(path: &Path, len: u64) -> Result<()> {
         return Err(not_pbf("the file is empty".into()));
     }
     let mut head = [0u8; 16];
-    let mut file = File::open(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+    let mut file = File::open(path).map_err(|error| Error::Io { path: path.to_owned(), error })?;
     let mut got = 0;
     while got < head.len() {
         match file.read(&mut head[got..]) {
             Ok(0) => break,
             Ok(n) => got += n,
-            Err(source) => return Err(Error::Io { path: path.to_owned(), source }),
+            Err(error) => return Err(Error::Io { path: path.to_owned(), error }),
         }
     }
     let head = &head[..got];

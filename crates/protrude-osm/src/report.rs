@@ -32,7 +32,7 @@ impl fmt::Display for SkipReason {
         f.write_str(match self {
             SkipReason::NotClosed => "not closed",
             SkipReason::MissingNodes => "nodes missing from the extract",
-            SkipReason::Degenerate => "fewer than 3 distinct nodes",
+            SkipReason::Degenerate => "degenerate (fewer than 3 distinct nodes, or no area)",
             SkipReason::UnclosedRing => "multipolygon rings that do not close",
             SkipReason::MissingMembers => "multipolygon members missing from the extract",
             SkipReason::DuplicateOfRelation => "also mapped as a multipolygon",

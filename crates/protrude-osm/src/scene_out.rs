@@ -23,6 +23,7 @@ pub const FACADE_FILE: &str = "facade.png";
 /// The scene file, as `protrude::scene::file` reads it.
 #[derive(Serialize)]
 struct SceneToml<'a> {
+    name: String,
     heightmap: &'a str,
     texture: &'a str,
     height_scale: f32,
@@ -79,7 +80,14 @@ pub fn write_scene(city: &City, dir: &Path, progress: &mut dyn FnMut(Progress)) 
         e = r.estimated,
         d = r.defaulted,
     );
+    // The scene's name: the extract's file name up to its first dot ("helsinki").
+    let name = Path::new(&r.source)
+        .file_name()
+        .map(|f| f.to_string_lossy().split('.').next().unwrap_or("city").to_owned())
+        .filter(|n| !n.is_empty())
+        .unwrap_or_else(|| "city".into());
     let file = SceneToml {
+        name,
         heightmap: HEIGHTMAP_FILE,
         texture: TEXTURE_FILE,
         height_scale: city.height_scale,

@@ -12,8 +12,9 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// A file could not be read at all.
-    #[error("cannot read {}: {source}", path.display())]
+    /// A file could not be read at all. (The OS error is the [`std::error::Error::source`],
+    /// not repeated in the message, so `{:#}` chains print it once.)
+    #[error("cannot read {}", path.display())]
     Io {
         /// The file.
         path: PathBuf,

@@ -35,26 +35,28 @@ pub fn run(args: ImportOsmArgs) -> Result<()> {
         default_height_m: args.default_height,
         ..ImportOptions::default()
     };
-    // A bar on stderr (drawn only when stderr is a terminal), one stage at a time.
-    let bar = ProgressBar::new(0);
-    let mut stage = None;
-    let mut on_progress = |p: Progress| {
-        if stage != Some(p.stage) {
-            stage = Some(p.stage);
+    // One bar per stage on stderr (drawn only when stderr is a terminal).
+    let mut bar: Option<(Stage, ProgressBar)> = None;
+    let result = import_file(&args.file, &args.out, &options, &mut |p: Progress| {
+        if bar.as_ref().map(|(stage, _)| *stage) != Some(p.stage) {
+            if let Some((_, old)) = bar.take() {
+                old.finish_and_clear();
+            }
             let template = if p.stage == Stage::ScanFile {
                 "{msg:24} [{bar:40}] {binary_bytes}/{binary_total_bytes}"
             } else {
                 "{msg:24} [{bar:40}] {pos}/{len}"
             };
-            bar.set_position(0);
-            bar.set_length(p.total);
-            bar.set_style(ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar()));
-            bar.set_message(p.stage.to_string());
+            let style = ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar());
+            bar = Some((p.stage, ProgressBar::new(p.total).with_style(style).with_message(p.stage.to_string())));
         }
-        bar.set_position(p.done);
-    };
-    let result = import_file(&args.file, &args.out, &options, &mut on_progress);
-    bar.finish_and_clear();
+        if let Some((_, b)) = &bar {
+            b.set_position(p.done);
+        }
+    });
+    if let Some((_, b)) = bar {
+        b.finish_and_clear();
+    }
     let report = result?;
     print!("{report}");
     let scene = report.files.first().cloned().unwrap_or_else(|| args.out.join("scene.toml"));

@@ -2,4 +2,5 @@
 
 pub mod compare;
 pub mod figures;
+pub mod import_osm;
 pub mod render;

@@ -73,6 +73,13 @@ pub fn header_block(required: &[&str]) -> Vec<u8> {
     b
 }
 
+/// Key-value pairs.
+pub type TagList = Vec<(String, String)>;
+/// A way: id, node ids, tags.
+pub type WayRow = (i64, Vec<i64>, TagList);
+/// A relation: id, members as (type code, id, role), tags.
+pub type RelationRow = (i64, Vec<(u64, i64, String)>, TagList);
+
 /// A `PrimitiveBlock` under construction: a string table and groups.
 #[derive(Default)]
 pub struct Block {
@@ -130,7 +137,7 @@ impl Block {
     }
 
     /// A group of ways `(id, node ids, tags)`.
-    pub fn ways(&mut self, ways: &[(i64, Vec<i64>, Vec<(String, String)>)]) {
+    pub fn ways(&mut self, ways: &[WayRow]) {
         let mut group = Vec::new();
         for (id, refs, tags) in ways {
             let mut way = Vec::new();
@@ -144,7 +151,7 @@ impl Block {
 
     /// A group of relations `(id, members as (type code, id, role), tags)`; type codes:
     /// 0 node, 1 way, 2 relation (others are malformed).
-    pub fn relations(&mut self, relations: &[(i64, Vec<(u64, i64, String)>, Vec<(String, String)>)]) {
+    pub fn relations(&mut self, relations: &[RelationRow]) {
         let mut group = Vec::new();
         for (id, members, tags) in relations {
             let mut rel = Vec::new();

@@ -3,6 +3,7 @@
 //! A scene file is a small TOML document; paths in it are relative to the file:
 //!
 //! ```toml
+//! name = "helsinki"          # optional; default: the file's stem
 //! heightmap = "height.png"   # 8- or 16-bit greyscale PNG (grey+alpha: alpha ignored)
 //! texture = "colour.png"     # optional, PNG or JPEG; default: a grey ramp of the heights
 //! height_scale = 0.5         # world height of a heightmap value of 1
@@ -24,6 +25,7 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SceneFile {
+    name: Option<String>,
     heightmap: PathBuf,
     texture: Option<PathBuf>,
     height_scale: f32,
@@ -69,7 +71,8 @@ pub fn load(path: &Path) -> Result<Scene> {
         }
         None => None,
     };
-    let mut scene = Scene::new(stem(path), base, heightfield, texture, file.height_scale)
+    let name = file.name.clone().unwrap_or_else(|| stem(path));
+    let mut scene = Scene::new(name, base, heightfield, texture, file.height_scale)
         .map_err(|e| Error::SceneFile { path: path.to_owned(), reason: e.to_string() })?;
     scene.facade_map = facade_map;
     scene.attribution = file.attribution;

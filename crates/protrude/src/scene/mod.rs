@@ -17,7 +17,7 @@ pub mod file;
 mod heightfield;
 mod texture;
 
-pub use heightfield::Heightfield;
+pub use heightfield::{Heightfield, MAX_IMAGE_SIDE};
 pub use texture::ColorTexture;
 
 use crate::error::{Error, Result};
