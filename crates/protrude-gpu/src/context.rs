@@ -77,11 +77,25 @@ impl GpuContext {
     }
 
     async fn new_async(backend: Backend, preference: AdapterPreference) -> Result<Self, GpuError> {
-        let backends = backend.backends();
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
-        desc.backends = backends;
+        desc.backends = backend.backends();
         let instance = wgpu::Instance::new(desc);
+        Self::for_instance(&instance, backend, preference, None).await
+    }
+
+    /// Opens a device from an existing instance, on an adapter that can present to
+    /// `surface` when one is given (what a window needs).
+    pub async fn for_instance(
+        instance: &wgpu::Instance,
+        backend: Backend,
+        preference: AdapterPreference,
+        surface: Option<&wgpu::Surface<'_>>,
+    ) -> Result<Self, GpuError> {
+        let backends = backend.backends();
         let mut adapters = instance.enumerate_adapters(backends).await;
+        if let Some(surface) = surface {
+            adapters.retain(|a| a.is_surface_supported(surface));
+        }
         let rank = |a: &wgpu::Adapter| {
             use wgpu::DeviceType::*;
             let t = a.get_info().device_type;

@@ -26,4 +26,4 @@ pub mod uniforms;
 pub use context::{AdapterPreference, Backend, GpuContext};
 pub use error::GpuError;
 pub use gpu_scene::GpuScene;
-pub use renderer::Renderer;
+pub use renderer::{FrameTargets, Renderer};

@@ -121,34 +121,27 @@ impl Renderer {
         settings: &RenderSettings,
         size: ImageSize,
     ) -> Result<Frame, GpuError> {
+        let targets = FrameTargets::new(&self.ctx, size);
+        self.draw(&targets, gpu_scene, scene, camera, method, settings)?;
+        self.read_back(&targets)
+    }
+
+    /// Draws one frame into `targets` and submits it, without reading anything back:
+    /// the path of an interactive viewer, which shows `targets.color` itself.
+    pub fn draw(
+        &self,
+        targets: &FrameTargets,
+        gpu_scene: &GpuScene,
+        scene: &Scene,
+        camera: &Camera,
+        method: Method,
+        settings: &RenderSettings,
+    ) -> Result<(), GpuError> {
         let device = &self.ctx.device;
         let bind_group = gpu_scene.bind_group_for(&self.ctx, &self.layout, &self.sampler, scene, method);
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let uniforms = FrameUniforms::new(scene, camera, size, method, settings);
+        let uniforms = FrameUniforms::new(scene, camera, targets.size, method, settings);
         self.ctx.queue.write_buffer(&gpu_scene.uniforms, 0, bytemuck::bytes_of(&uniforms));
-
-        let extent = wgpu::Extent3d { width: size.width, height: size.height, depth_or_array_layers: 1 };
-        let target = |label, format| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: extent,
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            })
-        };
-        let color = target("colour", COLOR_FORMAT);
-        let class = target("class", CLASS_FORMAT);
-        let hit = target("hit", HIT_FORMAT);
-        let fetch = target("fetches", FETCH_FORMAT);
-        let depth = target("depth", DEPTH_FORMAT);
-        let views: Vec<wgpu::TextureView> =
-            [&color, &class, &hit, &fetch, &depth].iter().map(|t| t.create_view(&Default::default())).collect();
-
-        let timer = self.ctx.timestamps.then(|| Timer::new(device));
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         {
             let attachment = |view, clear| {
@@ -160,20 +153,21 @@ impl Renderer {
                 })
             };
             let black = wgpu::Color { r: 0.0, g: 0.0, b: 0.0, a: 1.0 };
+            let v = &targets.views;
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some(method.name()),
                 color_attachments: &[
-                    attachment(&views[0], black),
-                    attachment(&views[1], wgpu::Color::TRANSPARENT),
-                    attachment(&views[2], wgpu::Color::TRANSPARENT),
-                    attachment(&views[3], wgpu::Color::TRANSPARENT),
+                    attachment(&v[0], black),
+                    attachment(&v[1], wgpu::Color::TRANSPARENT),
+                    attachment(&v[2], wgpu::Color::TRANSPARENT),
+                    attachment(&v[3], wgpu::Color::TRANSPARENT),
                 ],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &views[4],
+                    view: &v[4],
                     depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
                     stencil_ops: None,
                 }),
-                timestamp_writes: timer.as_ref().map(|t| t.writes()),
+                timestamp_writes: targets.timer.as_ref().map(|t| t.writes()),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
@@ -187,29 +181,35 @@ impl Renderer {
                 pass.draw(0..4, 0..4);
             }
         }
-        if let Some(t) = &timer {
+        if let Some(t) = &targets.timer {
             t.resolve(&mut encoder);
         }
-        let color_rb = Readback::record(&self.ctx, &mut encoder, &color, 4);
-        let class_rb = Readback::record(&self.ctx, &mut encoder, &class, 1);
-        let hit_rb = Readback::record(&self.ctx, &mut encoder, &hit, 16);
-        let fetch_rb = Readback::record(&self.ctx, &mut encoder, &fetch, 4);
         self.ctx.queue.submit([encoder.finish()]);
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Wgpu { doing: "rendering a frame", message: e.to_string() });
+        match pollster::block_on(scope.pop()) {
+            Some(e) => Err(GpuError::Wgpu { doing: "rendering a frame", message: e.to_string() }),
+            None => Ok(()),
         }
+    }
+
+    /// Reads a drawn frame back: colour, classes, hit points, fetch counts and the
+    /// GPU time.
+    pub fn read_back(&self, targets: &FrameTargets) -> Result<Frame, GpuError> {
+        let size = targets.size;
+        let mut encoder =
+            self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+        let color_rb = Readback::record(&self.ctx, &mut encoder, &targets.color, 4);
+        let class_rb = Readback::record(&self.ctx, &mut encoder, &targets.class, 1);
+        let hit_rb = Readback::record(&self.ctx, &mut encoder, &targets.hit, 16);
+        let fetch_rb = Readback::record(&self.ctx, &mut encoder, &targets.fetch, 4);
+        self.ctx.queue.submit([encoder.finish()]);
 
         let color_bytes = color_rb.read(&self.ctx)?;
         let class_bytes = class_rb.read(&self.ctx)?;
         let hit_bytes = hit_rb.read(&self.ctx)?;
         let fetch_bytes = fetch_rb.read(&self.ctx)?;
-        let gpu_ms = match &timer {
-            Some(t) => Some(t.read_ms(&self.ctx)?),
-            None => None,
-        };
 
         let mut frame = Frame::background(size);
-        frame.gpu_ms = gpu_ms;
+        frame.gpu_ms = targets.gpu_ms(&self.ctx)?;
         let hits: &[[f32; 4]] = bytemuck::cast_slice(&hit_bytes);
         frame.fetches = bytemuck::cast_slice::<u8, u32>(&fetch_bytes).to_vec();
         for i in 0..size.pixels() {
@@ -221,6 +221,56 @@ impl Renderer {
             }
         }
         Ok(frame)
+    }
+}
+
+/// The render targets of one frame size, on the GPU; reuse them frame after frame.
+pub struct FrameTargets {
+    /// Their size.
+    pub size: ImageSize,
+    /// The colour target ([`COLOR_FORMAT`]); sampleable, so a viewer can show it.
+    pub color: wgpu::Texture,
+    class: wgpu::Texture,
+    hit: wgpu::Texture,
+    fetch: wgpu::Texture,
+    views: Vec<wgpu::TextureView>,
+    timer: Option<Timer>,
+}
+
+impl FrameTargets {
+    /// Targets of `size` on `ctx`, with a pass timer where timestamps exist.
+    pub fn new(ctx: &GpuContext, size: ImageSize) -> Self {
+        let device = &ctx.device;
+        let extent = wgpu::Extent3d { width: size.width, height: size.height, depth_or_array_layers: 1 };
+        let target = |label, format| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: extent,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            })
+        };
+        let color = target("colour", COLOR_FORMAT);
+        let class = target("class", CLASS_FORMAT);
+        let hit = target("hit", HIT_FORMAT);
+        let fetch = target("fetches", FETCH_FORMAT);
+        let depth = target("depth", DEPTH_FORMAT);
+        let views =
+            [&color, &class, &hit, &fetch, &depth].iter().map(|t| t.create_view(&Default::default())).collect();
+        let timer = ctx.timestamps.then(|| Timer::new(device));
+        FrameTargets { size, color, class, hit, fetch, views, timer }
+    }
+
+    /// The GPU time of the last frame drawn into these targets, in milliseconds,
+    /// where the adapter has timestamp queries. Waits for the GPU.
+    pub fn gpu_ms(&self, ctx: &GpuContext) -> Result<Option<f64>, GpuError> {
+        self.timer.as_ref().map(|t| t.read_ms(ctx)).transpose()
     }
 }
 
