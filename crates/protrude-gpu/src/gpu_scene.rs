@@ -28,6 +28,7 @@ struct Views {
     heightmap: wgpu::TextureView,
     color: wgpu::TextureView,
     facade: wgpu::TextureView,
+    facade_map: wgpu::TextureView,
 }
 
 impl GpuScene {
@@ -73,6 +74,19 @@ impl GpuScene {
             bytemuck::cast_slice(atlas.texels()),
             4,
         );
+        // The per-texel facade style and storey height; a 1x1 "none" where the scene has
+        // no map (the shader then uses the settings' tile size and style 0).
+        let none = protrude::ColorTexture::new(1, 1, vec![[0, 0, 0, 0]]).expect("a 1x1 texture");
+        let map = scene.facade_map.as_ref().unwrap_or(&none);
+        let facade_map = upload(
+            ctx,
+            "facade map",
+            wgpu::TextureFormat::Rgba8Unorm,
+            map.width(),
+            map.height(),
+            bytemuck::cast_slice(map.texels()),
+            4,
+        );
         let uniforms = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("frame uniforms"),
             size: std::mem::size_of::<FrameUniforms>() as u64,
@@ -84,6 +98,7 @@ impl GpuScene {
             heightmap: heightmap.create_view(&Default::default()),
             color: color.create_view(&Default::default()),
             facade: facade.create_view(&Default::default()),
+            facade_map: facade_map.create_view(&Default::default()),
         };
         let bind_group = bind_group(ctx, layout, sampler, &uniforms, &views, &placeholder);
         Ok(GpuScene { uniforms, bind_group, distance_bind_group: OnceLock::new(), views })
@@ -126,6 +141,7 @@ fn bind_group(
             wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::Sampler(sampler) },
             wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(distance) },
             wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&views.facade) },
+            wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&views.facade_map) },
         ],
     })
 }

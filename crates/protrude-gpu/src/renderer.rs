@@ -76,6 +76,7 @@ impl Renderer {
                 },
                 tex_entry(4, true, D3),
                 tex_entry(5, true, D2),
+                tex_entry(6, false, D2),
             ],
         });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {

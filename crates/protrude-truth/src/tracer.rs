@@ -33,6 +33,7 @@
 //! - A heightfield of zeros is a flat bounding box; rays then hit the base polygon.
 
 use glam::{DVec2, DVec3, DVec4, Vec4Swizzles};
+use protrude::scenes::facade::{facade_at, facade_color};
 use protrude::{Camera, Frame, ImageSize, PixelClass, Scene};
 use rayon::prelude::*;
 
@@ -426,10 +427,14 @@ pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &Tra
                     let c = match (&options.facades, h.class) {
                         (Some((atlas, tile)), PixelClass::Wall) => {
                             // A wall hit lies exactly on a texel boundary; a boundary across
-                            // x means the wall runs along y.
+                            // x means the wall runs along y. The wall belongs to the column
+                            // the ray moves into.
                             let gx = (h.uv.x * scene.heightfield.width() as f64).fract();
                             let across_x = gx < 1e-6 || gx > 1.0 - 1e-6;
-                            protrude::scenes::facade::facade_color(atlas, h.point.as_vec3(), !across_x, 0, *tile)
+                            let inside = h.uv + DVec2::new(dir.x, -dir.y).normalize_or_zero() * 1e-7;
+                            let (style, tile) =
+                                facade_at(scene.facade_map.as_ref(), inside.as_vec2(), *tile);
+                            facade_color(atlas, h.point.as_vec3(), !across_x, style, tile)
                         }
                         _ => scene.texture.sample_bilinear(h.uv.as_vec2()),
                     };

@@ -54,6 +54,9 @@ struct FrameUniforms {
 @group(0) @binding(4) var distance_map: texture_3d<f32>;
 // The facade atlas (scenes::facade): styles stacked vertically, two tiles each.
 @group(0) @binding(5) var facade_atlas: texture_2d<f32>;
+// The scene's facade map, heightmap-sized (1x1 of zeros when it has none): per
+// texel R = facade style + 1 (0 = none), G = storey height in decimetres, B = levels.
+@group(0) @binding(6) var facade_map: texture_2d<f32>;
 
 // Pixel classes; keep in sync with `PixelClass` in the `protrude` crate.
 const CLASS_BACKGROUND: u32 = 0u;

@@ -8,11 +8,42 @@
 // with storeys and stay put when the camera moves.
 // #import common.wgsl
 
+// Which facade a building's wall gets: its atlas style and the world size of one
+// tile (one bay along the wall, one storey up it).
+struct Facade {
+    style: u32,
+    tile: vec2<f32>,
+}
+
+// The facade of the column at texture-space `uv`: from the scene's facade map where
+// it has an entry there (per building: style, and storey height in decimetres of
+// world units, so floors line up with the building's real storeys; bays as wide as
+// a storey is tall), else style 0 with the settings' tile size.
+fn facade_at(uv: vec2<f32>) -> Facade {
+    var f: Facade;
+    f.style = 0u;
+    f.tile = frame.facade_tile;
+    let dims = vec2<i32>(textureDimensions(facade_map));
+    if dims.x > 1 {
+        let texel = clamp(vec2<i32>(floor(uv * vec2<f32>(dims))), vec2<i32>(0), dims - 1);
+        fetches += 1u;
+        let m = textureLoad(facade_map, texel, 0);
+        let style = u32(round(m.r * 255.0));
+        let storey = round(m.g * 255.0) / 10.0;
+        if style > 0u && storey > 0.0 {
+            f.style = (style - 1u) % frame.facade_styles;
+            f.tile = vec2<f32>(storey, storey);
+        }
+    }
+    return f;
+}
+
 // The facade colour at world point `p` on a wall that runs along world x
-// (`along_x`) or along world y, in atlas style `style`.
-fn facade_color(p: vec3<f32>, along_x: bool, style: u32) -> vec4<f32> {
-    let along = select(p.y, p.x, along_x) / frame.facade_tile.x;
-    let storeys = max(p.z, 0.0) / frame.facade_tile.y;
+// (`along_x`) or along world y, with facade `f`.
+fn facade_color(p: vec3<f32>, along_x: bool, f: Facade) -> vec4<f32> {
+    let style = f.style;
+    let along = select(p.y, p.x, along_x) / f.tile.x;
+    let storeys = max(p.z, 0.0) / f.tile.y;
     // Column 0 is an upper storey, column 1 the street-level shop front.
     let column = select(0.0, 1.0, storeys < 1.0);
     let row = f32(min(style, frame.facade_styles - 1u));

@@ -58,7 +58,7 @@ fn protrude_ray(eye: vec3<f32>, a_ts: vec3<f32>) -> Protruded {
         let before = floor((eye + hit.t_out * dir).xy * dims);
         let after = floor(p.xy * dims);
         let along_x = before.x == after.x;
-        result.out.color = vec4<f32>(facade_color(world, along_x, 0u).rgb, 1.0);
+        result.out.color = vec4<f32>(facade_color(world, along_x, facade_at(p.xy)).rgb, 1.0);
         result.out.pixel_class = CLASS_WALL;
         result.out.fetches = fetches;
     }

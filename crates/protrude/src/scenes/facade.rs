@@ -119,3 +119,19 @@ pub fn facade_color(atlas: &ColorTexture, p: glam::Vec3, along_x: bool, style: u
     let uv = (Vec2::new(column, row) * size + inset) / texel;
     atlas.sample_bilinear(uv)
 }
+
+/// The facade of the column at `uv`: its style and tile size (world units, along and
+/// up) from the scene's facade map where it has an entry, else style 0 and
+/// `default_tile`. The CPU twin of `facade_at` in `shaders/facade.wgsl`.
+pub fn facade_at(map: Option<&ColorTexture>, uv: glam::Vec2, default_tile: glam::Vec2) -> (u32, glam::Vec2) {
+    let Some(map) = map else { return (0, default_tile) };
+    let i = ((uv.x * map.width() as f32).floor() as i64).clamp(0, map.width() as i64 - 1);
+    let j = ((uv.y * map.height() as f32).floor() as i64).clamp(0, map.height() as i64 - 1);
+    let t = map.texels()[j as usize * map.width() as usize + i as usize];
+    let (style, storey) = (t[0] as u32, t[1] as f32 / 10.0);
+    if style > 0 && storey > 0.0 {
+        ((style - 1) % FACADE_STYLES, glam::Vec2::splat(storey))
+    } else {
+        (0, default_tile)
+    }
+}
