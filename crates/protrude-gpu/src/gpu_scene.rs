@@ -7,7 +7,7 @@ use crate::error::GpuError;
 use crate::uniforms::FrameUniforms;
 use protrude::scenes::facade::facade_atlas;
 use protrude::Scene;
-use std::sync::OnceLock;
+use std::sync::Mutex;
 
 /// A scene's textures on the GPU, and the uniform buffer and bind group that go
 /// with them. Build it with [`crate::Renderer::upload`].
@@ -18,8 +18,9 @@ pub struct GpuScene {
     pub(crate) bind_group: wgpu::BindGroup,
     /// The bind group with the real distance texture, built the first time the
     /// `distance` method draws this scene (it costs CPU time and memory that no
-    /// other method needs).
-    distance_bind_group: OnceLock<wgpu::BindGroup>,
+    /// other method needs), and rebuilt when the height scale changes (the field's
+    /// metric is in world units). Keyed by the height scale's bits.
+    distance_bind_group: Mutex<Option<(u32, wgpu::BindGroup)>>,
     views: Views,
 }
 
@@ -101,7 +102,7 @@ impl GpuScene {
             facade_map: facade_map.create_view(&Default::default()),
         };
         let bind_group = bind_group(ctx, layout, sampler, &uniforms, &views, &placeholder);
-        Ok(GpuScene { uniforms, bind_group, distance_bind_group: OnceLock::new(), views })
+        Ok(GpuScene { uniforms, bind_group, distance_bind_group: Mutex::new(None), views })
     }
 
     /// The bind group for `method`.
@@ -112,14 +113,21 @@ impl GpuScene {
         sampler: &wgpu::Sampler,
         scene: &Scene,
         method: protrude::Method,
-    ) -> &wgpu::BindGroup {
+    ) -> wgpu::BindGroup {
         if method != protrude::Method::Distance {
-            return &self.bind_group;
+            return self.bind_group.clone();
         }
-        self.distance_bind_group.get_or_init(|| {
-            let field = upload_distance(ctx, &DistanceField::build(scene));
-            bind_group(ctx, layout, sampler, &self.uniforms, &self.views, &field)
-        })
+        let key = scene.height_scale().to_bits();
+        let mut cache = self.distance_bind_group.lock().unwrap_or_else(|p| p.into_inner());
+        match &*cache {
+            Some((k, group)) if *k == key => group.clone(),
+            _ => {
+                let field = upload_distance(ctx, &DistanceField::build(scene));
+                let group = bind_group(ctx, layout, sampler, &self.uniforms, &self.views, &field);
+                *cache = Some((key, group.clone()));
+                group
+            }
+        }
     }
 }
 

@@ -173,7 +173,7 @@ impl Renderer {
                 multiview_mask: None,
             });
             let pipelines = &self.pipelines[&method];
-            pass.set_bind_group(0, bind_group, &[]);
+            pass.set_bind_group(0, &bind_group, &[]);
             pass.set_pipeline(&pipelines.base);
             pass.draw(0..4, 0..1);
             if let Some(aux) = &pipelines.aux {
