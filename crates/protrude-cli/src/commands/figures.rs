@@ -9,7 +9,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use protrude::frame::save_png;
-use protrude::{scenes, ImageSize, Method, RenderSettings};
+use protrude::{scenes, ImageSize, Method, RenderSettings, Scene};
 use std::path::PathBuf;
 
 /// Options of `protrude figures`.
@@ -42,10 +42,24 @@ pub fn run(args: FiguresArgs) -> Result<()> {
     );
 
     let mut figure_entries = Vec::new();
+    let mut helsinki: Option<Scene> = None;
+    let mut attributions = Vec::new();
     for fig in &figures {
-        bar.set_message(fig.id);
-        let base = scenes::default_height_scale(fig.scene).expect("figures use built-in scenes");
-        let scene = scenes::builtin(fig.scene, Some(base * fig.height_factor))?;
+        bar.set_message(fig.id.clone());
+        let scene = if fig.scene == "helsinki" {
+            if helsinki.is_none() {
+                helsinki = Some(import_helsinki()?);
+            }
+            helsinki.clone().expect("just imported")
+        } else {
+            let base = scenes::default_height_scale(fig.scene).expect("figures use built-in scenes");
+            scenes::builtin(fig.scene, Some(base * fig.height_factor))?
+        };
+        if let Some(a) = &scene.attribution {
+            if !attributions.contains(a) {
+                attributions.push(a.clone());
+            }
+        }
         let gpu_scene = renderer.upload(&scene)?;
         let camera = fig.view.camera(&scene);
         let truth = Truth::trace(&scene, &camera, size, &fig.settings);
@@ -56,7 +70,7 @@ pub fn run(args: FiguresArgs) -> Result<()> {
         image::imageops::replace(&mut pair, &frame.color_image(), 0, 0);
         image::imageops::replace(&mut pair, &reference.color_image(), size.width as i64, 0);
         save_png(&pair, &args.out.join(format!("{}.png", fig.id)))?;
-        figure_entries.push(FigureEntry { id: fig.id, caption: fig.caption, metrics });
+        figure_entries.push(FigureEntry { id: fig.id.clone(), caption: fig.caption, metrics });
         bar.inc(1);
     }
 
@@ -88,9 +102,19 @@ pub fn run(args: FiguresArgs) -> Result<()> {
         ),
         figures: figure_entries,
         table,
+        attributions,
     };
     let path = args.out.join("report.md");
     std::fs::write(&path, report.markdown()).with_context(|| format!("writing {}", path.display()))?;
     println!("wrote {} figures and {}", figures.len(), path.display());
     Ok(())
+}
+
+/// The shipped Helsinki extract, imported at the default resolution.
+fn import_helsinki() -> Result<Scene> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/helsinki.osm.pbf");
+    let path = if path.exists() { path } else { PathBuf::from("data/helsinki.osm.pbf") };
+    let data = protrude_osm::pbf::read(&path, &mut |_| {})?;
+    let city = protrude_osm::build_city(&data, &protrude_osm::ImportOptions::default(), &mut |_| {})?;
+    Ok(city.to_scene()?)
 }

@@ -14,10 +14,10 @@ use views::View;
 #[derive(Clone, Debug)]
 pub struct Figure {
     /// File stem, e.g. `fig3a`.
-    pub id: &'static str,
+    pub id: String,
     /// What the panel shows, for the report.
     pub caption: &'static str,
-    /// Built-in scene name.
+    /// Built-in scene name, or `helsinki` (imported from the shipped extract).
     pub scene: &'static str,
     /// Height scale as a multiple of the scene's default.
     pub height_factor: f32,
@@ -51,8 +51,8 @@ pub fn catalogue() -> Vec<Figure> {
     let tiled = RenderSettings { tiled: true, ..d() };
     // Fig. 6d: one auxiliary face, the +y one (the far side from this view).
     let one_face = RenderSettings { aux_edges: Some(Edge::MaxY.bit()), ..d() };
-    let f = |id, caption, scene, height_factor, view, method, settings| Figure {
-        id,
+    let f = |id: &str, caption, scene, height_factor, view, method, settings| Figure {
+        id: id.to_owned(),
         caption,
         scene,
         height_factor,
@@ -61,7 +61,7 @@ pub fn catalogue() -> Vec<Figure> {
         settings,
     };
     use Method::*;
-    vec![
+    let mut figures = vec![
         f("fig3a", "Fig. 3a: texture mapping", "box", 1.0, FIG3_VIEW, Texture, d()),
         f(
             "fig3b",
@@ -122,5 +122,32 @@ pub fn catalogue() -> Vec<Figure> {
         f("fig15d", "Fig. 15d: overflow solved by the auxiliary faces", "block", 1.0, FIG15_VIEW, ProtrudedAux, d()),
         f("fig15e", "Fig. 15e: facade texture on the steep walls", "block", 1.0, FIG15_VIEW, ProtrudedSteep, d()),
         f("fig15f", "Fig. 15f: the same, closer", "block", 1.0, FIG15_CLOSE, ProtrudedSteep, d()),
-    ]
+    ];
+    // Fig. 16: a whole city, for the generated city and for Helsinki. 50 linear steps,
+    // the paper's finer setting, as the city's walls are up to 150 heightmap texels tall.
+    let fine = RenderSettings { march: protrude::MarchSettings { linear_steps: 50, binary_steps: 8 }, ..d() };
+    for scene in ["city", "helsinki"] {
+        let panels: [(&str, &'static str, View, Method); 8] = [
+            ("a", "Fig. 16a: protruded displacement mapping of a whole city", FIG16_A, ProtrudedSteep),
+            ("b", "Fig. 16b: the same view, texture mapping alone", FIG16_A, Texture),
+            ("c", "Fig. 16c: another direction", FIG16_C, ProtrudedSteep),
+            ("d", "Fig. 16d: looking straight down", FIG16_D, ProtrudedSteep),
+            ("e", "Fig. 16e: looking straight down, texture mapping alone", FIG16_D, Texture),
+            ("f", "Fig. 16f: close-up of the centre", FIG16_F, ProtrudedSteep),
+            ("g", "Fig. 16g: close-up from above", FIG16_G, ProtrudedSteep),
+            ("h", "Fig. 16h: close to roofs and walls", FIG16_H, ProtrudedSteep),
+        ];
+        for (letter, caption, view, method) in panels {
+            figures.push(f(&format!("fig16{letter}-{scene}"), caption, scene, 1.0, view, method, fine));
+        }
+    }
+    figures
 }
+
+/// Fig. 16's views, in multiples of the city's half diagonal.
+const FIG16_A: View = View { name: "fig16-a", distance: 1.3, azimuth: -70.0, elevation: 32.0 };
+const FIG16_C: View = View { name: "fig16-c", distance: 1.3, azimuth: 35.0, elevation: 28.0 };
+const FIG16_D: View = View { name: "fig16-d", distance: 1.9, azimuth: -90.0, elevation: 89.5 };
+const FIG16_F: View = View { name: "fig16-f", distance: 0.45, azimuth: -60.0, elevation: 30.0 };
+const FIG16_G: View = View { name: "fig16-g", distance: 0.5, azimuth: -90.0, elevation: 89.5 };
+const FIG16_H: View = View { name: "fig16-h", distance: 0.22, azimuth: -110.0, elevation: 14.0 };

@@ -7,7 +7,7 @@ use std::fmt::Write;
 /// One rendered figure panel and how it measured.
 pub struct FigureEntry {
     /// File stem.
-    pub id: &'static str,
+    pub id: String,
     /// Caption.
     pub caption: &'static str,
     /// The measurements against the truth of the same view.
@@ -36,6 +36,8 @@ pub struct Report {
     pub figures: Vec<FigureEntry>,
     /// Table 2 rows.
     pub table: Vec<TableEntry>,
+    /// Attributions of the data shown (OpenStreetMap's for Helsinki).
+    pub attributions: Vec<String>,
 }
 
 fn opt(v: Option<f64>, digits: usize) -> String {
@@ -81,6 +83,9 @@ impl Report {
              through one counting helper). GPU times are from timestamp queries, medians of repeated \
              renders, on the adapter above.\n"
         );
+        for a in &self.attributions {
+            let _ = writeln!(md, "Data shown in some figures: {a}.\n");
+        }
         let _ = writeln!(md, "## Figures\n");
         for f in &self.figures {
             let m = &f.metrics;
