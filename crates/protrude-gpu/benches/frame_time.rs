@@ -1,0 +1,79 @@
+//! Frame time of every method, measured by GPU timestamp queries (criterion's
+//! `iter_custom` is handed the summed render-pass time), on the scenes of the paper:
+//! the box at 640x480 (Fig. 6) and a city at 1000x1000 (Fig. 16's size; the
+//! generated `city` where it exists, else `block`; and Helsinki from the shipped
+//! OpenStreetMap extract). Where the adapter has no timestamps, wall time of
+//! draw + wait is measured instead, and the group name says so.
+//!
+//! `cargo bench -p protrude-gpu --bench frame_time` (`WGPU_BACKEND=gl` for GL).
+
+#![allow(missing_docs)] // criterion_group! generates undocumented items.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use protrude::{scenes, Camera, ImageSize, Method, RenderSettings, Scene};
+use protrude_gpu::{AdapterPreference, Backend, FrameTargets, GpuContext, Renderer};
+use std::time::{Duration, Instant};
+
+fn camera_for(scene: &Scene) -> Camera {
+    let (min, max) = scene.bounds();
+    let centre = (min + max) * 0.5;
+    let extent = (max - min).truncate().length();
+    let target = glam::Vec3::new(centre.x, centre.y, 0.2 * (max.z - min.z));
+    let mut cam = Camera::new(target + extent * glam::Vec3::new(0.3, -0.55, 0.45), target, 45.0).unwrap();
+    cam.fit_clip_planes(min, max);
+    cam
+}
+
+fn helsinki() -> Option<Scene> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/helsinki.osm.pbf");
+    let data = protrude_osm::pbf::read(&path, &mut |_| {}).ok()?;
+    let city = protrude_osm::build_city(&data, &protrude_osm::ImportOptions::default(), &mut |_| {}).ok()?;
+    city.to_scene().ok()
+}
+
+fn bench_scene(c: &mut Criterion, renderer: &Renderer, label: &str, scene: &Scene, size: ImageSize) {
+    let ctx = renderer.context();
+    let gpu_scene = renderer.upload(scene).expect("upload");
+    let camera = camera_for(scene);
+    let settings = RenderSettings::default();
+    let targets = FrameTargets::new(ctx, size);
+    let clock = if ctx.timestamps { "gpu" } else { "wall" };
+    let mut group = c.benchmark_group(format!("{label}-{}x{}-{clock}", size.width, size.height));
+    group.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
+    for &method in Method::ALL {
+        group.bench_function(BenchmarkId::from_parameter(method.name()), |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    let start = Instant::now();
+                    renderer.draw(&targets, &gpu_scene, scene, &camera, method, &settings).expect("draw");
+                    let gpu = targets.gpu_ms(ctx).expect("timestamps");
+                    ctx.wait_idle().expect("wait");
+                    total += match gpu {
+                        Some(ms) => Duration::from_secs_f64(ms * 1e-3),
+                        None => start.elapsed(),
+                    };
+                }
+                total
+            })
+        });
+    }
+    group.finish();
+}
+
+fn frame_time(c: &mut Criterion) {
+    let ctx = GpuContext::new(Backend::Auto, AdapterPreference::HighPerformance).expect("a GPU adapter");
+    eprintln!("adapter: {}", ctx.adapter_label);
+    let renderer = Renderer::new(ctx).expect("pipelines");
+    let box_scene = scenes::box_scene(0.5).unwrap();
+    bench_scene(c, &renderer, "box", &box_scene, ImageSize::new(640, 480).unwrap());
+    let city = scenes::builtin("city", None).or_else(|_| scenes::builtin("block", None)).unwrap();
+    let big = ImageSize::new(1000, 1000).unwrap();
+    bench_scene(c, &renderer, &city.name.clone(), &city, big);
+    if let Some(helsinki) = helsinki() {
+        bench_scene(c, &renderer, "helsinki", &helsinki, big);
+    }
+}
+
+criterion_group!(benches, frame_time);
+criterion_main!(benches);
