@@ -5,6 +5,9 @@
 //!   scene with `protruded` from a good view).
 //! - `protrude compare`: several methods and the ground truth from one camera,
 //!   side by side, with metrics (`--json` for machines).
+//! - `protrude figures`: the paper's figures and a measured Table 2.
+//! - `protrude import-osm`: an OpenStreetMap extract to a scene.
+//! - `protrude view`: the interactive viewer.
 
 mod args;
 mod commands;
@@ -33,6 +36,9 @@ enum Command {
     Figures(commands::figures::FiguresArgs),
     /// Turn an OpenStreetMap extract into a scene (heightmap, texture, facade map).
     ImportOsm(commands::import_osm::ImportOsmArgs),
+    /// Open the interactive viewer: orbit or fly over a scene, switch methods and
+    /// settings live, save screenshots.
+    View(commands::view::ViewArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -47,6 +53,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::Compare(args)) => commands::compare::run(args),
         Some(Command::Figures(args)) => commands::figures::run(args),
         Some(Command::ImportOsm(args)) => commands::import_osm::run(args),
+        Some(Command::View(args)) => commands::view::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -4,3 +4,4 @@ pub mod compare;
 pub mod figures;
 pub mod import_osm;
 pub mod render;
+pub mod view;

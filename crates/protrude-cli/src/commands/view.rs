@@ -1,0 +1,91 @@
+//! `protrude view`: the interactive viewer (winit + egui on wgpu).
+
+use crate::args::{default_view, MarchArgs, SceneArgs};
+use anyhow::{Context, Result};
+use clap::Args;
+use protrude::{scenes, ImageSize, Method};
+use protrude_gpu::Backend;
+use protrude_viewer::{CameraPath, ViewerOptions};
+use std::path::PathBuf;
+
+/// Options of `protrude view`.
+#[derive(Args, Clone, Debug)]
+pub struct ViewArgs {
+    /// A built-in scene (city, box, block), a TOML scene file, or a greyscale
+    /// heightmap PNG. Without the built-in city, `city` falls back to `block`.
+    #[arg(long, default_value = "city")]
+    scene: String,
+    /// World height of a heightmap value of 1 (default: the scene's own).
+    #[arg(long, allow_negative_numbers = true)]
+    height_scale: Option<f32>,
+    /// The method shown first (any of them; switch in the window).
+    #[arg(long, default_value = "protruded-steep")]
+    method: String,
+    #[command(flatten)]
+    march: MarchArgs,
+    /// vulkan, gl, metal, dx12 or auto (default: auto, which honours WGPU_BACKEND).
+    #[arg(long)]
+    backend: Option<String>,
+    /// The window's size WxH, in physical pixels.
+    #[arg(long, default_value = "1024x768")]
+    size: String,
+    /// Exit after drawing this many frames (for scripts and tests).
+    #[arg(long)]
+    frames: Option<u64>,
+    /// A scripted camera motion: orbit (one turn over --frames).
+    #[arg(long)]
+    camera_path: Option<String>,
+    /// Save a screenshot of the last frame here before exiting.
+    #[arg(long)]
+    screenshot: Option<PathBuf>,
+    /// Also save what the window showed in the last frame (scene and panel, as
+    /// presented) here before exiting.
+    #[arg(long)]
+    window_capture: Option<PathBuf>,
+    /// The starting render scale, a fraction of the window's resolution.
+    #[arg(long, default_value_t = 0.5)]
+    render_scale: f32,
+    /// Keep the render scale fixed instead of following the frame time.
+    #[arg(long)]
+    fixed_scale: bool,
+    /// Where the screenshot key (F12 or P) writes its PNGs.
+    #[arg(long, default_value = "out")]
+    screenshot_dir: PathBuf,
+}
+
+/// Runs the command.
+pub fn run(args: ViewArgs) -> Result<()> {
+    let scene_name = if args.scene == "city" && !scenes::BUILTIN.contains(&"city") {
+        eprintln!("note: the built-in city scene is not available in this build; showing 'block' instead");
+        "block".to_owned()
+    } else {
+        args.scene.clone()
+    };
+    let scene = SceneArgs { scene: scene_name, height_scale: args.height_scale }.load()?;
+    let mut options = ViewerOptions::new(scene);
+    options.camera = Some(default_view(&options.scene));
+    options.method = Method::from_name(&args.method)?;
+    options.settings = args.march.settings()?;
+    options.backend = Backend::parse(args.backend.as_deref().unwrap_or("auto"))?;
+    options.window_size = ImageSize::parse(&args.size).context("--size")?;
+    options.frames = args.frames;
+    options.camera_path = args.camera_path.as_deref().map(CameraPath::parse).transpose()?;
+    options.screenshot = args.screenshot;
+    options.window_capture = args.window_capture;
+    options.screenshot_dir = args.screenshot_dir;
+    options.render_scale = args.render_scale;
+    options.auto_scale = !args.fixed_scale;
+
+    let report = protrude_viewer::run(options)?;
+    let ms = |v: Option<f64>| v.map(|v| format!("{v:.1} ms")).unwrap_or_else(|| "n/a".into());
+    let size = report.last_render_size.map(|s| format!("{}x{}", s.width, s.height)).unwrap_or_else(|| "-".into());
+    println!(
+        "{} frames on {}: frame interval {}, CPU {}, GPU (method pass) {}, last drawn at {size}",
+        report.frames,
+        report.adapter,
+        ms(report.mean_frame_ms),
+        ms(report.mean_cpu_ms),
+        ms(report.mean_gpu_ms),
+    );
+    Ok(())
+}

@@ -1,0 +1,310 @@
+//! The interactive camera: an orbit camera and a fly camera over one state.
+//!
+//! Both modes share an eye, a view direction (yaw and pitch) and a distance to the
+//! point looked at, so switching between them never makes the view jump: orbiting
+//! turns the eye about that point, flying moves the eye and carries the point along.
+//! Speeds are in multiples of the scene's size, so the same gestures work on the
+//! 2-unit box and on a city kilometres across.
+
+use glam::{Vec2, Vec3};
+use protrude::{Camera, Scene};
+
+/// How mouse and keys move the camera.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CameraMode {
+    /// Drag to turn about the target, wheel to zoom, right or middle drag to pan.
+    Orbit,
+    /// WASD to move, Q/E or Space/Shift down and up, drag to look around.
+    Fly,
+}
+
+impl CameraMode {
+    /// The other mode.
+    pub fn toggled(self) -> Self {
+        match self {
+            CameraMode::Orbit => CameraMode::Fly,
+            CameraMode::Fly => CameraMode::Orbit,
+        }
+    }
+
+    /// The mode's name, for the panel.
+    pub fn name(self) -> &'static str {
+        match self {
+            CameraMode::Orbit => "orbit",
+            CameraMode::Fly => "fly",
+        }
+    }
+}
+
+/// Which fly movement keys are held.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FlyKeys {
+    /// W.
+    pub forward: bool,
+    /// S.
+    pub back: bool,
+    /// A.
+    pub left: bool,
+    /// D.
+    pub right: bool,
+    /// E or Space.
+    pub up: bool,
+    /// Q or Shift.
+    pub down: bool,
+    /// Ctrl: four times faster.
+    pub fast: bool,
+}
+
+impl FlyKeys {
+    /// Whether any movement key is held.
+    pub fn any(&self) -> bool {
+        self.forward || self.back || self.left || self.right || self.up || self.down
+    }
+}
+
+/// Degrees of turn per pixel dragged.
+const ORBIT_DEG_PER_PIXEL: f32 = 0.3;
+/// Degrees of turn per pixel when looking around in fly mode.
+const LOOK_DEG_PER_PIXEL: f32 = 0.15;
+/// How far pitch may go from the horizontal, in degrees (the up vector is `+z`, so
+/// looking straight down or up has no defined screen orientation).
+const MAX_PITCH_DEG: f32 = 89.0;
+/// Zoom factor per wheel step.
+const ZOOM_PER_STEP: f32 = 0.9;
+
+/// The camera the viewer moves, in orbit or fly mode.
+#[derive(Clone, Debug)]
+pub struct CameraController {
+    /// The current mode.
+    pub mode: CameraMode,
+    eye: Vec3,
+    /// Azimuth of the view direction, from `+x` toward `+y`, degrees.
+    yaw_deg: f32,
+    /// Elevation of the view direction above the horizontal, degrees (negative: down).
+    pitch_deg: f32,
+    /// Distance from the eye to the point orbited.
+    distance: f32,
+    fov_y_deg: f32,
+    /// The scene's bounds, for clip planes and speeds.
+    bounds: (Vec3, Vec3),
+    /// Fly speed in scene sizes per second.
+    pub fly_speed: f32,
+    /// The last camera that validated, returned if an update ever produced a bad one.
+    last_good: Camera,
+}
+
+impl CameraController {
+    /// A controller that starts at `camera`, in orbit mode about its target.
+    pub fn new(camera: &Camera, scene: &Scene) -> Self {
+        let offset = camera.target - camera.eye;
+        let distance = offset.length().max(1e-6);
+        let dir = offset / distance;
+        let mut c = CameraController {
+            mode: CameraMode::Orbit,
+            eye: camera.eye,
+            yaw_deg: dir.y.atan2(dir.x).to_degrees(),
+            pitch_deg: dir.z.clamp(-1.0, 1.0).asin().to_degrees().clamp(-MAX_PITCH_DEG, MAX_PITCH_DEG),
+            distance,
+            fov_y_deg: camera.fov_y_deg,
+            bounds: scene.bounds(),
+            fly_speed: 0.25,
+            last_good: *camera,
+        };
+        // Re-derive the eye from the (possibly clamped) pitch, keeping the target.
+        let target = camera.target;
+        c.eye = target - c.direction() * c.distance;
+        c
+    }
+
+    /// The size of the scene: the diagonal of its bounds.
+    pub fn scene_size(&self) -> f32 {
+        (self.bounds.1 - self.bounds.0).length().max(1e-6)
+    }
+
+    /// Updates the bounds after the height scale changed.
+    pub fn set_bounds(&mut self, bounds: (Vec3, Vec3)) {
+        self.bounds = bounds;
+    }
+
+    /// The unit view direction.
+    pub fn direction(&self) -> Vec3 {
+        let (yaw, pitch) = (self.yaw_deg.to_radians(), self.pitch_deg.to_radians());
+        Vec3::new(pitch.cos() * yaw.cos(), pitch.cos() * yaw.sin(), pitch.sin())
+    }
+
+    /// The eye.
+    pub fn eye(&self) -> Vec3 {
+        self.eye
+    }
+
+    /// The point orbited about.
+    pub fn target(&self) -> Vec3 {
+        self.eye + self.direction() * self.distance
+    }
+
+    /// The camera to draw with: clip planes fitted to the scene. Falls back to the
+    /// last valid camera if the state ever degenerates (it should not).
+    pub fn camera(&mut self) -> Camera {
+        let mut cam = Camera {
+            eye: self.eye,
+            target: self.target(),
+            up: Vec3::Z,
+            fov_y_deg: self.fov_y_deg,
+            near: 0.01,
+            far: 100.0,
+        };
+        cam.fit_clip_planes(self.bounds.0, self.bounds.1);
+        if cam.validate().is_ok() {
+            self.last_good = cam;
+        }
+        self.last_good
+    }
+
+    /// Orbit: turns the eye about the target by a drag of `delta` pixels.
+    pub fn orbit_drag(&mut self, delta: Vec2) {
+        self.rotate_about_target(-delta.x * ORBIT_DEG_PER_PIXEL, -delta.y * ORBIT_DEG_PER_PIXEL);
+    }
+
+    /// Turns the eye about the target: `yaw` degrees about `+z`, `pitch` degrees up
+    /// or down (positive: the view direction rises, the eye sinks).
+    pub fn rotate_about_target(&mut self, yaw_deg: f32, pitch_deg: f32) {
+        let target = self.target();
+        self.yaw_deg = wrap_degrees(self.yaw_deg + yaw_deg);
+        self.pitch_deg = (self.pitch_deg + pitch_deg).clamp(-MAX_PITCH_DEG, MAX_PITCH_DEG);
+        self.eye = target - self.direction() * self.distance;
+    }
+
+    /// Orbit: moves the eye toward (positive `steps`) or away from the target.
+    pub fn zoom(&mut self, steps: f32) {
+        let target = self.target();
+        let size = self.scene_size();
+        self.distance = (self.distance * ZOOM_PER_STEP.powf(steps)).clamp(1e-3 * size, 20.0 * size);
+        self.eye = target - self.direction() * self.distance;
+    }
+
+    /// Orbit: slides eye and target in the view plane by a drag of `delta` pixels in
+    /// a viewport `height` pixels tall, so the point under the cursor follows it at
+    /// the target's depth.
+    pub fn pan(&mut self, delta: Vec2, height: f32) {
+        let dir = self.direction();
+        let right = dir.cross(Vec3::Z).normalize_or_zero();
+        let up = right.cross(dir);
+        let units_per_pixel = 2.0 * self.distance * (self.fov_y_deg.to_radians() * 0.5).tan() / height.max(1.0);
+        self.eye += (-delta.x * right + delta.y * up) * units_per_pixel;
+    }
+
+    /// Fly: turns the view direction by a drag of `delta` pixels, the eye fixed.
+    pub fn look(&mut self, delta: Vec2) {
+        self.yaw_deg = wrap_degrees(self.yaw_deg - delta.x * LOOK_DEG_PER_PIXEL);
+        self.pitch_deg = (self.pitch_deg - delta.y * LOOK_DEG_PER_PIXEL).clamp(-MAX_PITCH_DEG, MAX_PITCH_DEG);
+    }
+
+    /// Fly: moves the eye for `dt` seconds with `keys` held. Forward and sideways
+    /// stay horizontal, so flying over a city keeps its height.
+    pub fn fly(&mut self, keys: FlyKeys, dt: f32) {
+        let dir = self.direction();
+        let flat = Vec3::new(dir.x, dir.y, 0.0).normalize_or(Vec3::X);
+        let right = flat.cross(Vec3::Z);
+        let axis = |pos: bool, neg: bool| (pos as i32 - neg as i32) as f32;
+        let step = flat * axis(keys.forward, keys.back)
+            + right * axis(keys.right, keys.left)
+            + Vec3::Z * axis(keys.up, keys.down);
+        let speed = self.fly_speed * self.scene_size() * if keys.fast { 4.0 } else { 1.0 };
+        self.eye += step.normalize_or_zero() * speed * dt.clamp(0.0, 0.25);
+    }
+
+    /// Fly: the wheel changes the speed.
+    pub fn change_fly_speed(&mut self, steps: f32) {
+        self.fly_speed = (self.fly_speed * 1.25f32.powf(steps)).clamp(0.005, 5.0);
+    }
+}
+
+/// An angle brought into `(-180, 180]` degrees.
+fn wrap_degrees(a: f32) -> f32 {
+    let w = a.rem_euclid(360.0);
+    if w > 180.0 {
+        w - 360.0
+    } else {
+        w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use protrude::scenes;
+
+    fn setup() -> (CameraController, Camera) {
+        let scene = scenes::builtin("box", None).unwrap();
+        let cam = Camera::orbit(Vec3::new(0.1, -0.2, 0.0), 4.0, 30.0, 45.0, 40.0).unwrap();
+        (CameraController::new(&cam, &scene), cam)
+    }
+
+    #[test]
+    fn it_starts_where_the_camera_is() {
+        let (mut c, cam) = setup();
+        let got = c.camera();
+        assert!(got.eye.distance(cam.eye) < 1e-4, "{} vs {}", got.eye, cam.eye);
+        assert!(got.target.distance(cam.target) < 1e-4);
+        assert!(got.validate().is_ok());
+    }
+
+    #[test]
+    fn orbiting_keeps_the_target_and_distance() {
+        let (mut c, cam) = setup();
+        for _ in 0..50 {
+            c.orbit_drag(Vec2::new(37.0, 11.0));
+        }
+        let got = c.camera();
+        assert!(got.target.distance(cam.target) < 1e-3);
+        assert!((got.eye.distance(got.target) - 4.0).abs() < 1e-3);
+        assert!(got.validate().is_ok(), "pitch is clamped short of the pole");
+    }
+
+    #[test]
+    fn a_full_turn_comes_back() {
+        let (mut c, cam) = setup();
+        for _ in 0..360 {
+            c.rotate_about_target(1.0, 0.0);
+        }
+        assert!(c.camera().eye.distance(cam.eye) < 1e-3);
+    }
+
+    #[test]
+    fn zoom_moves_toward_the_target_within_limits() {
+        let (mut c, cam) = setup();
+        c.zoom(1.0);
+        assert!((c.camera().eye.distance(cam.target) - 3.6).abs() < 1e-3);
+        c.zoom(1000.0);
+        assert!(c.camera().validate().is_ok());
+        assert!(c.camera().eye.distance(c.target()) > 0.0);
+    }
+
+    #[test]
+    fn flying_forward_keeps_height_and_moves_by_speed() {
+        let (mut c, _) = setup();
+        c.mode = CameraMode::Fly;
+        let before = c.eye();
+        c.fly(FlyKeys { forward: true, ..Default::default() }, 0.1);
+        let moved = c.eye() - before;
+        assert!(moved.z.abs() < 1e-6);
+        assert!((moved.length() - 0.1 * c.fly_speed * c.scene_size()).abs() < 1e-4);
+        c.fly(FlyKeys { up: true, ..Default::default() }, 0.1);
+        assert!(c.eye().z > before.z);
+    }
+
+    #[test]
+    fn panning_moves_eye_and_target_together() {
+        let (mut c, _) = setup();
+        let offset = c.target() - c.eye();
+        c.pan(Vec2::new(40.0, -25.0), 480.0);
+        assert!((c.target() - c.eye() - offset).length() < 1e-5);
+    }
+
+    #[test]
+    fn angles_wrap() {
+        assert_eq!(wrap_degrees(190.0), -170.0);
+        assert_eq!(wrap_degrees(-190.0), 170.0);
+        assert_eq!(wrap_degrees(180.0), 180.0);
+    }
+}
