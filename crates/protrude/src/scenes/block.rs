@@ -6,6 +6,7 @@
 //! height range), like a heightmap measured from real data: enough that a steep-wall
 //! threshold `delta` that is too small takes roof pixels for walls (Fig. 14a, 14c).
 
+use super::texel_hash as hash;
 use crate::error::Result;
 use crate::scene::{BaseQuad, ColorTexture, Heightfield, Scene};
 
@@ -37,15 +38,6 @@ const BUILDINGS: &[Building] = &[
     // A thin kiosk: the kind of feature a coarse linear search steps over (§4.1, §6).
     Building { parts: &[[88, 150, 96, 158]], height: 0.2, roof: [60, 110, 150] },
 ];
-
-/// A cheap integer hash to a value in `[0, 1)`.
-fn hash(x: u32, y: u32, seed: u32) -> f32 {
-    let mut h = x.wrapping_mul(0x8da6_b343) ^ y.wrapping_mul(0xd816_3841) ^ seed.wrapping_mul(0xcb1a_b31f);
-    h ^= h >> 13;
-    h = h.wrapping_mul(0x5bd1_e995);
-    h ^= h >> 15;
-    (h & 0x00ff_ffff) as f32 / 16_777_216.0
-}
 
 fn building_at(i: u32, j: u32) -> Option<(usize, &'static Building)> {
     BUILDINGS

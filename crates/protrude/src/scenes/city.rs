@@ -30,6 +30,7 @@
 //! scene on every run.
 
 use super::facade::FACADE_STYLES;
+use super::texel_hash as hash;
 use crate::error::Result;
 use crate::scene::{BaseQuad, ColorTexture, Heightfield, Scene};
 use glam::Vec2;
@@ -163,15 +164,6 @@ impl Rng {
     fn chance(&mut self, p: f32) -> bool {
         self.unit() < p
     }
-}
-
-/// A cheap integer hash to a value in `[0, 1)` (the block scene's).
-fn hash(x: u32, y: u32, salt: u32) -> f32 {
-    let mut h = x.wrapping_mul(0x8da6_b343) ^ y.wrapping_mul(0xd816_3841) ^ salt.wrapping_mul(0xcb1a_b31f);
-    h ^= h >> 13;
-    h = h.wrapping_mul(0x5bd1_e995);
-    h ^= h >> 15;
-    (h & 0x00ff_ffff) as f32 / 16_777_216.0
 }
 
 /// A rectangle of heightmap texels (metres), `[x0, x1) x [y0, y1)`, y running south.

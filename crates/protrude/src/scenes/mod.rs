@@ -35,3 +35,13 @@ pub fn builtin(name: &str, height_scale: Option<f32>) -> Result<Scene> {
         _ => Err(Error::UnknownName { kind: "scene", name: name.into(), expected: BUILTIN.join(", ") }),
     }
 }
+
+/// A cheap integer hash of a texel and a seed to a value in `[0, 1)`: the
+/// deterministic "noise" of the generated scenes (roof roughness, colour jitter).
+pub(crate) fn texel_hash(x: u32, y: u32, seed: u32) -> f32 {
+    let mut h = x.wrapping_mul(0x8da6_b343) ^ y.wrapping_mul(0xd816_3841) ^ seed.wrapping_mul(0xcb1a_b31f);
+    h ^= h >> 13;
+    h = h.wrapping_mul(0x5bd1_e995);
+    h ^= h >> 15;
+    (h & 0x00ff_ffff) as f32 / 16_777_216.0
+}
