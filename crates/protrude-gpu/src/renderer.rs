@@ -262,8 +262,7 @@ impl FrameTargets {
         let hit = target("hit", HIT_FORMAT);
         let fetch = target("fetches", FETCH_FORMAT);
         let depth = target("depth", DEPTH_FORMAT);
-        let views =
-            [&color, &class, &hit, &fetch, &depth].iter().map(|t| t.create_view(&Default::default())).collect();
+        let views = [&color, &class, &hit, &fetch, &depth].iter().map(|t| t.create_view(&Default::default())).collect();
         let timer = ctx.timestamps.then(|| Timer::new(device));
         FrameTargets { size, color, class, hit, fetch, views, timer }
     }
