@@ -430,7 +430,7 @@ pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &Tra
                             // x means the wall runs along y. The wall belongs to the column
                             // the ray moves into.
                             let gx = (h.uv.x * scene.heightfield.width() as f64).fract();
-                            let across_x = gx < 1e-6 || gx > 1.0 - 1e-6;
+                            let across_x = !(1e-6..=1.0 - 1e-6).contains(&gx);
                             let inside = h.uv + DVec2::new(dir.x, -dir.y).normalize_or_zero() * 1e-7;
                             let (style, tile) = facade_at(scene.facade_map.as_ref(), inside.as_vec2(), *tile);
                             facade_color(atlas, h.point.as_vec3(), !across_x, style, tile)
