@@ -39,5 +39,8 @@ pub fn run(args: RenderArgs) -> Result<()> {
     frame.save_color_png(&out)?;
     let time = frame.gpu_ms.map(|ms| format!(", {ms:.2} ms GPU")).unwrap_or_default();
     println!("wrote {} ({} {}x{}, {method}{time})", out.display(), scene.name, size.width, size.height);
+    if let Some(a) = &scene.attribution {
+        println!("images of this scene must carry its attribution: {a}");
+    }
     Ok(())
 }
