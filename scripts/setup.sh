@@ -19,6 +19,6 @@ if ((${#need[@]})); then
 fi
 
 if ! command -v cargo >/dev/null 2>&1; then
-  echo "setup: cargo not found; install Rust from https://rustup.rs (1.85 or newer)" >&2
+  echo "setup: cargo not found; install Rust from https://rustup.rs (1.95 or newer)" >&2
   exit 1
 fi
