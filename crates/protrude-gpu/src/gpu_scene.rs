@@ -156,32 +156,14 @@ fn bind_group(
 
 /// Uploads a distance field as an R8Unorm 3D texture.
 fn upload_distance(ctx: &GpuContext, field: &DistanceField) -> wgpu::TextureView {
-    let [w, h, d] = field.dims;
-    let size = wgpu::Extent3d { width: w, height: h, depth_or_array_layers: d };
-    let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("distance field"),
-        size,
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D3,
-        format: wgpu::TextureFormat::R8Unorm,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    ctx.queue.write_texture(
-        wgpu::TexelCopyTextureInfo {
-            texture: &texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
-        &field.texels,
-        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w), rows_per_image: Some(h) },
-        size,
-    );
-    texture.create_view(&Default::default())
+    let [width, height, depth] = field.dims;
+    let size = wgpu::Extent3d { width, height, depth_or_array_layers: depth };
+    let format = wgpu::TextureFormat::R8Unorm;
+    upload_texture(ctx, "distance field", format, wgpu::TextureDimension::D3, size, &field.texels, 1)
+        .create_view(&Default::default())
 }
 
+/// Uploads a 2D texture of tightly packed texels.
 fn upload(
     ctx: &GpuContext,
     label: &str,
@@ -192,12 +174,25 @@ fn upload(
     bytes_per_texel: u32,
 ) -> wgpu::Texture {
     let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
+    upload_texture(ctx, label, format, wgpu::TextureDimension::D2, size, bytes, bytes_per_texel)
+}
+
+/// Creates a sampled texture and writes tightly packed texels into it.
+fn upload_texture(
+    ctx: &GpuContext,
+    label: &str,
+    format: wgpu::TextureFormat,
+    dimension: wgpu::TextureDimension,
+    size: wgpu::Extent3d,
+    bytes: &[u8],
+    bytes_per_texel: u32,
+) -> wgpu::Texture {
     let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size,
         mip_level_count: 1,
         sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
+        dimension,
         format,
         usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
         view_formats: &[],
@@ -210,7 +205,11 @@ fn upload(
             aspect: wgpu::TextureAspect::All,
         },
         bytes,
-        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(width * bytes_per_texel), rows_per_image: None },
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(size.width * bytes_per_texel),
+            rows_per_image: Some(size.height),
+        },
         size,
     );
     texture
