@@ -18,7 +18,7 @@ pub mod context;
 pub mod distance_field;
 pub mod error;
 mod gpu_scene;
-mod readback;
+pub mod readback;
 pub mod renderer;
 pub mod shaders;
 pub mod uniforms;

@@ -3,8 +3,9 @@
 use crate::context::GpuContext;
 use crate::error::GpuError;
 
-/// A buffer that a texture is copied into, with the row padding wgpu requires.
-pub(crate) struct Readback {
+/// A buffer that a texture is copied into, with the row padding wgpu requires:
+/// record the copy into an encoder, submit it, then [`Readback::read`].
+pub struct Readback {
     buffer: wgpu::Buffer,
     width: u32,
     height: u32,
@@ -14,7 +15,7 @@ pub(crate) struct Readback {
 
 impl Readback {
     /// Records a copy of `texture` (all of mip 0) into a new buffer.
-    pub(crate) fn record(
+    pub fn record(
         ctx: &GpuContext,
         encoder: &mut wgpu::CommandEncoder,
         texture: &wgpu::Texture,
@@ -52,7 +53,7 @@ impl Readback {
 
     /// Maps the buffer (after the copy was submitted) and returns the tightly packed
     /// texels, row-major from the top.
-    pub(crate) fn read(self, ctx: &GpuContext) -> Result<Vec<u8>, GpuError> {
+    pub fn read(self, ctx: &GpuContext) -> Result<Vec<u8>, GpuError> {
         let bytes = map_read(ctx, &self.buffer)?;
         let row = (self.width * self.bytes_per_texel) as usize;
         let mut out = Vec::with_capacity(row * self.height as usize);

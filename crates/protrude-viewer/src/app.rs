@@ -630,7 +630,7 @@ impl View {
             }
             self.egui_renderer.render(&mut pass, &paint_jobs, &screen);
         }
-        let captured = capture.then(|| WindowCapture::record(device, &mut encoder, &texture.texture));
+        let captured = capture.then(|| WindowCapture::record(self.renderer.context(), &mut encoder, &texture.texture));
         commands.push(encoder.finish());
         let submit = Instant::now();
         queue.submit(commands);
@@ -758,62 +758,28 @@ impl View {
 
 /// A copy of a presented frame on its way to the CPU.
 struct WindowCapture {
-    buffer: wgpu::Buffer,
+    copy: protrude_gpu::readback::Readback,
     width: u32,
     height: u32,
-    padded_row: u32,
 }
 
 impl WindowCapture {
     /// Records a copy of the surface texture into a new buffer.
-    fn record(device: &wgpu::Device, encoder: &mut wgpu::CommandEncoder, texture: &wgpu::Texture) -> Self {
-        let (width, height) = (texture.width(), texture.height());
-        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let padded_row = (width * 4).div_ceil(align) * align;
-        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("window capture"),
-            size: padded_row as u64 * height as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        encoder.copy_texture_to_buffer(
-            texture.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buffer,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded_row),
-                    rows_per_image: Some(height),
-                },
-            },
-            texture.size(),
-        );
-        WindowCapture { buffer, width, height, padded_row }
+    fn record(ctx: &GpuContext, encoder: &mut wgpu::CommandEncoder, texture: &wgpu::Texture) -> Self {
+        let copy = protrude_gpu::readback::Readback::record(ctx, encoder, texture, 4);
+        WindowCapture { copy, width: texture.width(), height: texture.height() }
     }
 
     /// Waits for the copy and returns the image as RGBA (BGRA surfaces swizzled).
     fn read(self, ctx: &GpuContext, format: wgpu::TextureFormat) -> Result<image::RgbaImage, ViewerError> {
-        let (tx, rx) = std::sync::mpsc::channel();
-        self.buffer.map_async(wgpu::MapMode::Read, .., move |r| {
-            let _ = tx.send(r);
-        });
-        ctx.wait_idle()?;
-        let failed = |why: String| ViewerError::Surface(format!("reading the window back: {why}"));
-        rx.try_recv().map_err(|e| failed(e.to_string()))?.map_err(|e| failed(e.to_string()))?;
-        let bytes = self.buffer.get_mapped_range(..).map_err(|e| failed(e.to_string()))?.to_vec();
-        self.buffer.unmap();
+        let bytes = self.copy.read(ctx)?;
         let bgra = matches!(format, wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb);
-        let row = (self.width * 4) as usize;
-        let mut out = Vec::with_capacity(row * self.height as usize);
-        for r in 0..self.height as usize {
-            let start = r * self.padded_row as usize;
-            for px in bytes[start..start + row].chunks_exact(4) {
-                let (red, blue) = if bgra { (px[2], px[0]) } else { (px[0], px[2]) };
-                out.extend_from_slice(&[red, px[1], blue, 255]);
-            }
-        }
+        let out = bytes
+            .chunks_exact(4)
+            .flat_map(|px| if bgra { [px[2], px[1], px[0], 255] } else { [px[0], px[1], px[2], 255] })
+            .collect();
         image::RgbaImage::from_raw(self.width, self.height, out)
-            .ok_or_else(|| failed("the copy does not match the window's size".into()))
+            .ok_or_else(|| ViewerError::Surface("reading the window back: the copy does not match its size".into()))
     }
 }
 
