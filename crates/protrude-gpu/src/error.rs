@@ -30,8 +30,12 @@ pub enum GpuError {
         /// Why.
         reason: String,
     },
-    /// A texture larger than the device allows.
-    #[error("the {what} is {width}x{height} texels, larger than this device's limit of {limit}")]
+    /// A texture too large for the device even when split into tiles: its layers
+    /// would outnumber the device's array layers at the largest tile it allows.
+    #[error(
+        "the {what} is {width}x{height} texels: even in tiles of {max_side}x{max_side} it needs \
+         more than this device's {max_layers} texture layers; use a coarser resolution"
+    )]
     TextureTooLarge {
         /// Which texture.
         what: &'static str,
@@ -40,7 +44,9 @@ pub enum GpuError {
         /// Its height.
         height: u32,
         /// The device's largest 2D texture side.
-        limit: u32,
+        max_side: u32,
+        /// The device's most array layers.
+        max_layers: u32,
     },
     /// A shader file could not be assembled.
     #[error(transparent)]

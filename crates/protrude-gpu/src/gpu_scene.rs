@@ -1,10 +1,11 @@
-//! The GPU scene: a [`Scene`]'s heightfield and colour texture uploaded once, with
-//! the bind group every method reads.
+//! The GPU scene: a [`Scene`]'s heightfield, colour texture and facade map uploaded
+//! once, split into tiles ([`crate::tiles`]), with the bind group every method reads.
 
 use crate::context::GpuContext;
 use crate::distance_field::DistanceField;
 use crate::error::GpuError;
-use crate::uniforms::FrameUniforms;
+use crate::tiles::{TileGrid, TileLimits, Tiling};
+use crate::uniforms::{FrameUniforms, SceneTiles};
 use protrude::scenes::facade::facade_atlas;
 use protrude::Scene;
 use std::sync::Mutex;
@@ -22,7 +23,19 @@ pub struct GpuScene {
     /// metric is in world units). Keyed by the height scale's bits.
     distance_bind_group: Mutex<Option<(u32, wgpu::BindGroup)>>,
     views: Views,
+    grids: SceneGrids,
 }
+
+/// How each tiled texture is split.
+struct SceneGrids {
+    height: TileGrid,
+    color: TileGrid,
+    facade: TileGrid,
+}
+
+/// Texels of apron around each colour layer: the bilinear filter's reach (see
+/// [`crate::tiles`]). Keep in sync with `COLOR_APRON` in `shaders/common.wgsl`.
+const COLOR_APRON: u32 = 1;
 
 /// The scene's textures, as bound.
 struct Views {
@@ -30,6 +43,7 @@ struct Views {
     color: wgpu::TextureView,
     facade: wgpu::TextureView,
     facade_map: wgpu::TextureView,
+    tiles: wgpu::Buffer,
 }
 
 impl GpuScene {
@@ -38,33 +52,35 @@ impl GpuScene {
         layout: &wgpu::BindGroupLayout,
         sampler: &wgpu::Sampler,
         scene: &Scene,
+        tiling: Tiling,
     ) -> Result<Self, GpuError> {
-        let limit = ctx.device.limits().max_texture_dimension_2d;
+        let limits = TileLimits::of(&ctx.device.limits());
         let hf = &scene.heightfield;
         let tex = &scene.texture;
-        for (what, w, h) in [("heightmap", hf.width(), hf.height()), ("colour texture", tex.width(), tex.height())] {
-            if w > limit || h > limit {
-                return Err(GpuError::TextureTooLarge { what, width: w, height: h, limit });
-            }
-        }
-        let heightmap = upload(
-            ctx,
-            "heightmap",
-            wgpu::TextureFormat::R32Float,
-            hf.width(),
-            hf.height(),
-            bytemuck::cast_slice(hf.values()),
-            4,
-        );
-        let color = upload(
-            ctx,
-            "colour texture",
-            wgpu::TextureFormat::Rgba8Unorm,
-            tex.width(),
-            tex.height(),
-            bytemuck::cast_slice(tex.texels()),
-            4,
-        );
+        // The per-texel facade style and storey height; a 1x1 "none" where the scene has
+        // no map (the shader then uses the settings' tile size and style 0).
+        let none = protrude::ColorTexture::new(1, 1, vec![[0, 0, 0, 0]]).expect("a 1x1 texture");
+        let map = scene.facade_map.as_ref().unwrap_or(&none);
+        let size = |w, h| [w, h];
+        let grids = SceneGrids {
+            height: TileGrid::plan("heightmap", size(hf.width(), hf.height()), tiling.tile_texels, 0, limits)?,
+            color: TileGrid::plan(
+                "colour texture",
+                size(tex.width(), tex.height()),
+                tiling.tile_texels,
+                COLOR_APRON,
+                limits,
+            )?,
+            facade: TileGrid::plan("facade map", size(map.width(), map.height()), tiling.tile_texels, 0, limits)?,
+        };
+        // GL makes a one-layer 2D texture a plain 2D texture, which cannot be bound as an
+        // array; give it a second (unused) layer there.
+        let min_layers = if ctx.backend() == wgpu::Backend::Gl { 2 } else { 1 };
+        let heightmap =
+            upload_tiles(ctx, "heightmap", wgpu::TextureFormat::R32Float, &grids.height, hf.values(), min_layers);
+        let color = upload_tiles(ctx, "colour texture", wgpu::TextureFormat::Rgba8Unorm, &grids.color, tex.texels(), min_layers);
+        let facade_map =
+            upload_tiles(ctx, "facade map", wgpu::TextureFormat::Rgba8Unorm, &grids.facade, map.texels(), min_layers);
         let atlas = facade_atlas();
         let facade = upload(
             ctx,
@@ -75,34 +91,44 @@ impl GpuScene {
             bytemuck::cast_slice(atlas.texels()),
             4,
         );
-        // The per-texel facade style and storey height; a 1x1 "none" where the scene has
-        // no map (the shader then uses the settings' tile size and style 0).
-        let none = protrude::ColorTexture::new(1, 1, vec![[0, 0, 0, 0]]).expect("a 1x1 texture");
-        let map = scene.facade_map.as_ref().unwrap_or(&none);
-        let facade_map = upload(
-            ctx,
-            "facade map",
-            wgpu::TextureFormat::Rgba8Unorm,
-            map.width(),
-            map.height(),
-            bytemuck::cast_slice(map.texels()),
-            4,
-        );
         let uniforms = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("frame uniforms"),
             size: std::mem::size_of::<FrameUniforms>() as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        let tiles = SceneTiles { height: grids.height.layout(), color: grids.color.layout(), facade: grids.facade.layout() };
+        let tiles_buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("scene tiles"),
+            size: std::mem::size_of::<SceneTiles>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        ctx.queue.write_buffer(&tiles_buffer, 0, bytemuck::bytes_of(&tiles));
         let placeholder = upload_distance(ctx, &DistanceField { dims: [1, 1, 1], texels: vec![0] });
+        let array = wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        };
         let views = Views {
-            heightmap: heightmap.create_view(&Default::default()),
-            color: color.create_view(&Default::default()),
+            heightmap: heightmap.create_view(&array),
+            color: color.create_view(&array),
             facade: facade.create_view(&Default::default()),
-            facade_map: facade_map.create_view(&Default::default()),
+            facade_map: facade_map.create_view(&array),
+            tiles: tiles_buffer,
         };
         let bind_group = bind_group(ctx, layout, sampler, &uniforms, &views, &placeholder);
-        Ok(GpuScene { uniforms, bind_group, distance_bind_group: Mutex::new(None), views })
+        Ok(GpuScene { uniforms, bind_group, distance_bind_group: Mutex::new(None), views, grids })
+    }
+
+    /// The ground's tiles: the heightmap's grid, one base polygon per tile.
+    pub fn ground_tiles(&self) -> &TileGrid {
+        &self.grids.height
+    }
+
+    /// The colour texture's tile grid.
+    pub fn color_tiles(&self) -> &TileGrid {
+        &self.grids.color
     }
 
     /// The bind group for `method`.
@@ -150,6 +176,7 @@ fn bind_group(
             wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(distance) },
             wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&views.facade) },
             wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&views.facade_map) },
+            wgpu::BindGroupEntry { binding: 7, resource: views.tiles.as_entire_binding() },
         ],
     })
 }
@@ -161,6 +188,30 @@ fn upload_distance(ctx: &GpuContext, field: &DistanceField) -> wgpu::TextureView
     let format = wgpu::TextureFormat::R8Unorm;
     upload_texture(ctx, "distance field", format, wgpu::TextureDimension::D3, size, &field.texels, 1)
         .create_view(&Default::default())
+}
+
+/// Uploads a tiled texture: one layer of a 2D array texture per tile of `grid`, each
+/// with its apron, written layer by layer so no copy of the whole texture is made.
+/// At least `min_layers` layers are allocated.
+fn upload_tiles<T: bytemuck::Pod>(
+    ctx: &GpuContext,
+    label: &str,
+    format: wgpu::TextureFormat,
+    grid: &TileGrid,
+    texels: &[T],
+    min_layers: u32,
+) -> wgpu::Texture {
+    let [width, height] = grid.layer_size();
+    let layers = grid.tile_count();
+    let size = wgpu::Extent3d { width, height, depth_or_array_layers: layers.max(min_layers) };
+    let texture = create_texture(ctx, label, format, wgpu::TextureDimension::D2, size);
+    let bytes_per_texel = std::mem::size_of::<T>() as u32;
+    for layer in 0..layers {
+        let data = grid.layer_texels(texels, layer);
+        let one = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
+        write(ctx, &texture, wgpu::Origin3d { x: 0, y: 0, z: layer }, bytemuck::cast_slice(&data), one, bytes_per_texel);
+    }
+    texture
 }
 
 /// Uploads a 2D texture of tightly packed texels.
@@ -187,7 +238,20 @@ fn upload_texture(
     bytes: &[u8],
     bytes_per_texel: u32,
 ) -> wgpu::Texture {
-    let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+    let texture = create_texture(ctx, label, format, dimension, size);
+    write(ctx, &texture, wgpu::Origin3d::ZERO, bytes, size, bytes_per_texel);
+    texture
+}
+
+/// Creates a texture the shaders sample and the queue writes.
+fn create_texture(
+    ctx: &GpuContext,
+    label: &str,
+    format: wgpu::TextureFormat,
+    dimension: wgpu::TextureDimension,
+    size: wgpu::Extent3d,
+) -> wgpu::Texture {
+    ctx.device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size,
         mip_level_count: 1,
@@ -196,14 +260,20 @@ fn upload_texture(
         format,
         usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
         view_formats: &[],
-    });
+    })
+}
+
+/// Writes tightly packed texels into `size` texels of `texture` from `origin`.
+fn write(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    origin: wgpu::Origin3d,
+    bytes: &[u8],
+    size: wgpu::Extent3d,
+    bytes_per_texel: u32,
+) {
     ctx.queue.write_texture(
-        wgpu::TexelCopyTextureInfo {
-            texture: &texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
+        wgpu::TexelCopyTextureInfo { texture, mip_level: 0, origin, aspect: wgpu::TextureAspect::All },
         bytes,
         wgpu::TexelCopyBufferLayout {
             offset: 0,
@@ -212,5 +282,4 @@ fn upload_texture(
         },
         size,
     );
-    texture
 }

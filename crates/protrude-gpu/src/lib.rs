@@ -21,9 +21,11 @@ mod gpu_scene;
 pub mod readback;
 pub mod renderer;
 pub mod shaders;
+pub mod tiles;
 pub mod uniforms;
 
 pub use context::{AdapterPreference, Backend, GpuContext};
 pub use error::GpuError;
 pub use gpu_scene::GpuScene;
 pub use renderer::{FrameTargets, Renderer};
+pub use tiles::{TileGrid, Tiling};

@@ -6,6 +6,7 @@ use crate::error::GpuError;
 use crate::gpu_scene::GpuScene;
 use crate::readback::{map_read, Readback};
 use crate::shaders;
+use crate::tiles::Tiling;
 use crate::uniforms::FrameUniforms;
 use protrude::{Camera, Frame, ImageSize, Method, PixelClass, RenderSettings, Scene};
 use std::collections::HashMap;
@@ -52,7 +53,7 @@ impl Renderer {
             },
             count: None,
         };
-        use wgpu::TextureViewDimension::{D2, D3};
+        use wgpu::TextureViewDimension::{D2Array, D2, D3};
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene"),
             entries: &[
@@ -66,8 +67,8 @@ impl Renderer {
                     },
                     count: None,
                 },
-                tex_entry(1, false, D2),
-                tex_entry(2, true, D2),
+                tex_entry(1, false, D2Array),
+                tex_entry(2, true, D2Array),
                 wgpu::BindGroupLayoutEntry {
                     binding: 3,
                     visibility: wgpu::ShaderStages::FRAGMENT,
@@ -76,7 +77,17 @@ impl Renderer {
                 },
                 tex_entry(4, true, D3),
                 tex_entry(5, true, D2),
-                tex_entry(6, false, D2),
+                tex_entry(6, false, D2Array),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 7,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
             ],
         });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
@@ -105,9 +116,16 @@ impl Renderer {
         &self.ctx
     }
 
-    /// Uploads a scene's textures.
+    /// Uploads a scene's textures, in tiles of the default size
+    /// ([`crate::tiles::DEFAULT_TILE_TEXELS`]).
     pub fn upload(&self, scene: &Scene) -> Result<GpuScene, GpuError> {
-        GpuScene::new(&self.ctx, &self.layout, &self.sampler, scene)
+        self.upload_tiled(scene, Tiling::default())
+    }
+
+    /// Uploads a scene's textures in tiles of about `tiling.tile_texels` a side
+    /// (within the device's limits: textures larger than it allows are always tiled).
+    pub fn upload_tiled(&self, scene: &Scene, tiling: Tiling) -> Result<GpuScene, GpuError> {
+        GpuScene::new(&self.ctx, &self.layout, &self.sampler, scene, tiling)
     }
 
     /// Renders one frame of `scene` (uploaded as `gpu_scene`) and reads it back.
@@ -175,7 +193,8 @@ impl Renderer {
             let pipelines = &self.pipelines[&method];
             pass.set_bind_group(0, &bind_group, &[]);
             pass.set_pipeline(&pipelines.base);
-            pass.draw(0..4, 0..1);
+            // One instance per ground tile: each its own base polygon (see `tiles`).
+            pass.draw(0..4, 0..gpu_scene.ground_tiles().tile_count());
             if let Some(aux) = &pipelines.aux {
                 // One instance per border edge; the vertex stage drops the unchosen ones.
                 pass.set_pipeline(aux);

@@ -4,6 +4,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec4};
 use protrude::overflow::{aux_face_edges, extended_quad};
 use protrude::scenes::facade::FACADE_STYLES;
+use crate::tiles::TileLayout;
 use protrude::{Camera, ImageSize, Method, RenderSettings, Scene};
 
 /// Per-frame uniforms. Keep in sync with `FrameUniforms` in `shaders/common.wgsl`;
@@ -77,4 +78,18 @@ impl FrameUniforms {
             _pad2: 0,
         }
     }
+}
+
+/// The scene's tile grids (see [`crate::tiles`]), written once when the scene is
+/// uploaded. Keep in sync with `SceneTiles` in `shaders/common.wgsl`; the test
+/// `uniform_layout_matches_wgsl` compares both layouts through naga.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct SceneTiles {
+    /// The heightmap's grid, which is also the ground's: one base polygon per tile.
+    pub height: TileLayout,
+    /// The colour texture's grid.
+    pub color: TileLayout,
+    /// The facade map's grid.
+    pub facade: TileLayout,
 }

@@ -4,7 +4,7 @@
 
 use protrude::Method;
 use protrude_gpu::shaders;
-use protrude_gpu::uniforms::FrameUniforms;
+use protrude_gpu::uniforms::{FrameUniforms, SceneTiles};
 
 fn module_of(file: &str) -> (String, naga::Module, naga::valid::ModuleInfo) {
     let source = shaders::resolve(file).unwrap_or_else(|e| panic!("{file}: {e}"));
@@ -92,4 +92,31 @@ fn uniform_layout_matches_wgsl() {
         assert_eq!(member.name.as_deref(), Some(name), "member order");
         assert_eq!(member.offset as usize, offset, "offset of {name}");
     }
+}
+
+#[test]
+fn scene_tiles_layout_matches_wgsl() {
+    let (_, module, _) = module_of("common.wgsl");
+    let struct_of = |name: &str| {
+        let (_, ty) = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).expect(name);
+        match &ty.inner {
+            naga::TypeInner::Struct { members, span } => (members.clone(), *span as usize),
+            _ => panic!("{name} is not a struct"),
+        }
+    };
+    let (members, span) = struct_of("SceneTiles");
+    assert_eq!(span, std::mem::size_of::<SceneTiles>(), "SceneTiles size");
+    let offsets = [
+        ("height", std::mem::offset_of!(SceneTiles, height)),
+        ("color", std::mem::offset_of!(SceneTiles, color)),
+        ("facade", std::mem::offset_of!(SceneTiles, facade)),
+    ];
+    assert_eq!(members.len(), offsets.len());
+    for (member, (name, offset)) in members.iter().zip(offsets) {
+        assert_eq!((member.name.as_deref(), member.offset as usize), (Some(name), offset));
+    }
+    let (members, span) = struct_of("TileLayout");
+    assert_eq!(span, std::mem::size_of::<protrude_gpu::tiles::TileLayout>(), "TileLayout size");
+    let names: Vec<_> = members.iter().map(|m| (m.name.clone().unwrap(), m.offset)).collect();
+    assert_eq!(names, [("size".to_string(), 0), ("tile".to_string(), 8)]);
 }

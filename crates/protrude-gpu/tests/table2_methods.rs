@@ -288,7 +288,8 @@ fn pom_first_sample_leaves(scene: &Scene, origin: DVec3, a: DVec3, slack: f64) -
 fn a_heightmap_of_ones_is_plain_texture_mapping() {
     // Depth 0 everywhere: nothing is carved, and every method must show the polygon
     // exactly where texture mapping does: the same classes in every pixel, the same
-    // points (to f32 rounding) and the same colours. One published exception: pom never
+    // points (to f32 rounding) and the same colours (to one 8-bit step). One
+    // published exception: pom never
     // reads A itself (its first sample is one step deep), so where that first sample
     // already lies past the texture's edge, where there is no volume (the heightmap
     // reads 0 outside, as for every method), its ray falls to the floor outside the
@@ -334,12 +335,17 @@ fn a_heightmap_of_ones_is_plain_texture_mapping() {
                 );
                 assert_eq!(differ, excused, "[{}] {method}: {m:?}", gpu.name);
                 // The methods compute A back from texture space: f32 rounding only, and
-                // identical colours wherever both show the polygon.
+                // the same colours wherever both show the polygon.
                 assert!(hits.max < 1e-5, "[{}] {method}: {hits:?}", gpu.name);
-                let same_color = (0..size.pixels())
+                let worst = (0..size.pixels())
                     .filter(|&i| frame.class[i] != PixelClass::Background && texture.class[i] != PixelClass::Background)
-                    .all(|i| frame.color[i] == texture.color[i]);
-                assert!(same_color, "[{}] {method}: colours differ", gpu.name);
+                    .flat_map(|i| (0..3).map(move |c| (i, c)))
+                    .map(|(i, c)| frame.color[i][c].abs_diff(texture.color[i][c]))
+                    .max()
+                    .unwrap_or(0);
+                // One 8-bit step: the f32 rounding of uv can move the filter's fixed-point
+                // weight across a step.
+                assert!(worst <= 1, "[{}] {method}: colours differ by {worst}", gpu.name);
             }
         }
     });

@@ -41,13 +41,33 @@ struct FrameUniforms {
     _pad2: u32,
 }
 
+// Tiled ground (src/tiles.rs): the heightmap, the colour texture and the facade map
+// are each split into a grid of equal tiles, one layer of an array texture per tile.
+// Tile (i, j) is layer j * columns + i; the last column and row may hold fewer texels.
+struct TileLayout {
+    // The whole texture's size in texels.
+    size: vec2<u32>,
+    // One tile's size in texels.
+    tile: vec2<u32>,
+}
+
+// Keep in sync with `SceneTiles` in `src/uniforms.rs`.
+struct SceneTiles {
+    // The heightmap's grid, also the ground's: one base polygon per tile.
+    height: TileLayout,
+    color: TileLayout,
+    facade: TileLayout,
+}
+
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
-// R32Float heights in 0..1. Read with textureLoad (nearest texel): the surface is
-// nearest-texel columns with vertical walls, the same surface the exact CPU tracer
-// intersects. textureLoad also needs no sampler, so R32Float (not filterable on GL)
-// works on every backend.
-@group(0) @binding(1) var heightmap: texture_2d<f32>;
-@group(0) @binding(2) var color_map: texture_2d<f32>;
+// R32Float heights in 0..1, one layer per ground tile. Read with textureLoad (nearest
+// texel): the surface is nearest-texel columns with vertical walls, the same surface
+// the exact CPU tracer intersects. textureLoad also needs no sampler, so R32Float (not
+// filterable on GL) works on every backend.
+@group(0) @binding(1) var heightmap: texture_2d_array<f32>;
+// The colour texture, one layer per tile, each with an apron of COLOR_APRON texels
+// copied from its neighbours so bilinear filtering is seamless across tiles.
+@group(0) @binding(2) var color_map: texture_2d_array<f32>;
 @group(0) @binding(3) var color_sampler: sampler;
 // Donnelly's 3D distance texture of the depth volume (the `distance` method only;
 // a 1x1x1 placeholder otherwise). R8Unorm: filterable on every backend.
@@ -56,7 +76,41 @@ struct FrameUniforms {
 @group(0) @binding(5) var facade_atlas: texture_2d<f32>;
 // The scene's facade map, heightmap-sized (1x1 of zeros when it has none): per
 // texel R = facade style + 1 (0 = none), G = storey height in decimetres, B = levels.
-@group(0) @binding(6) var facade_map: texture_2d<f32>;
+@group(0) @binding(6) var facade_map: texture_2d_array<f32>;
+@group(0) @binding(7) var<uniform> tiles: SceneTiles;
+
+// Keep in sync with `COLOR_APRON` in `src/gpu_scene.rs`.
+const COLOR_APRON: f32 = 1.0;
+
+// Tiles across and down.
+fn tile_counts(grid: TileLayout) -> vec2<u32> {
+    return (grid.size + grid.tile - 1u) / grid.tile;
+}
+
+// Where a whole-texture texel lives in a tiled texture read texel by texel.
+struct TileTexel {
+    layer: u32,
+    texel: vec2<u32>,
+}
+
+// The layer and the texel within it that hold whole-texture texel `texel` (in range).
+// Every method addresses the textures in the whole scene's uv space and comes here
+// for each read, so a ray that crosses from one tile into the next reads the next
+// tile's heights: a building across a tile border is found whole, from either side.
+fn tile_texel(grid: TileLayout, texel: vec2<u32>) -> TileTexel {
+    let cell = texel / grid.tile;
+    var out: TileTexel;
+    out.layer = cell.y * tile_counts(grid).x + cell.x;
+    out.texel = texel - cell * grid.tile;
+    return out;
+}
+
+// The nearest texel of `uv` (clamped to the texture) in a tiled texture.
+fn tile_texel_at(grid: TileLayout, uv: vec2<f32>) -> TileTexel {
+    let dims = vec2<i32>(grid.size);
+    let texel = clamp(vec2<i32>(floor(uv * vec2<f32>(dims))), vec2<i32>(0), dims - 1);
+    return tile_texel(grid, vec2<u32>(texel));
+}
 
 // Pixel classes; keep in sync with `PixelClass` in the `protrude` crate.
 const CLASS_BACKGROUND: u32 = 0u;
@@ -137,7 +191,7 @@ fn resampled_uv(uv: vec2<f32>, dims: vec2<f32>) -> vec2<f32> {
 fn height_at(uv_in: vec2<f32>) -> f32 {
     var uv = uv_in;
     if RESAMPLE_OVER_DRAWN {
-        uv = resampled_uv(uv_in, vec2<f32>(textureDimensions(heightmap)));
+        uv = resampled_uv(uv_in, vec2<f32>(tiles.height.size));
     }
     if frame.tiled != 0u {
         uv = fract(uv);
@@ -145,26 +199,35 @@ fn height_at(uv_in: vec2<f32>) -> f32 {
     if !in_unit_square(uv) {
         return 0.0;
     }
-    let dims = vec2<i32>(textureDimensions(heightmap));
-    let texel = clamp(vec2<i32>(floor(uv * vec2<f32>(dims))), vec2<i32>(0), dims - 1);
+    let at = tile_texel_at(tiles.height, uv);
     fetches += 1u;
-    return textureLoad(heightmap, texel, 0).r;
+    return textureLoad(heightmap, at.texel, at.layer, 0).r;
 }
 
 // The colour at `uv`. textureSampleLevel, not textureSample: the uv found by a ray
 // search varies non-uniformly between neighbouring pixels, so implicit derivatives
-// (and the mip level they pick) would be meaningless. Level 0, bilinear, clamped:
-// the CPU tracer samples the same way.
+// (and the mip level they pick) would be meaningless. Level 0, bilinear, clamped to
+// the edge: the CPU tracer samples the same way.
 fn color_at(uv_in: vec2<f32>) -> vec4<f32> {
     var uv = uv_in;
     if RESAMPLE_OVER_DRAWN {
-        uv = resampled_uv(uv_in, vec2<f32>(textureDimensions(color_map)));
+        uv = resampled_uv(uv_in, vec2<f32>(tiles.color.size));
     }
     if frame.tiled != 0u {
         uv = fract(uv);
     }
+    // The tile that holds the point (in whole-texture texels, clamped: the edge of
+    // the texture repeats its last texel), and the point within that tile's layer.
+    // The layer's apron holds the neighbours' texels, so the four texels the filter
+    // reads are those one big texture would give.
+    let size = vec2<f32>(tiles.color.size);
+    let tile = vec2<f32>(tiles.color.tile);
+    let x = clamp(uv * size, vec2<f32>(0.0), size);
+    let cell = min(floor(x / tile), vec2<f32>(tile_counts(tiles.color)) - 1.0);
+    let local = (x - cell * tile + COLOR_APRON) / (tile + 2.0 * COLOR_APRON);
+    let layer = u32(cell.y) * tile_counts(tiles.color).x + u32(cell.x);
     fetches += 1u;
-    return textureSampleLevel(color_map, color_sampler, uv, 0.0);
+    return textureSampleLevel(color_map, color_sampler, local, layer, 0.0);
 }
 
 // The class of a surface point given the heightmap value of its texel.

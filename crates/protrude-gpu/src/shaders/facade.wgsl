@@ -23,11 +23,10 @@ fn facade_at(uv: vec2<f32>) -> Facade {
     var f: Facade;
     f.style = 0u;
     f.tile = frame.facade_tile;
-    let dims = vec2<i32>(textureDimensions(facade_map));
-    if dims.x > 1 {
-        let texel = clamp(vec2<i32>(floor(uv * vec2<f32>(dims))), vec2<i32>(0), dims - 1);
+    if any(tiles.facade.size > vec2<u32>(1u)) {
+        let at = tile_texel_at(tiles.facade, uv);
         fetches += 1u;
-        let m = textureLoad(facade_map, texel, 0);
+        let m = textureLoad(facade_map, at.texel, at.layer, 0);
         let style = u32(round(m.r * 255.0));
         let storey = round(m.g * 255.0) / 10.0;
         if style > 0u && storey > 0.0 {

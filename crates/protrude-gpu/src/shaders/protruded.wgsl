@@ -54,7 +54,7 @@ fn protrude_ray(eye: vec3<f32>, a_ts: vec3<f32>) -> Protruded {
         // Which wall: the binary search converged across a texel boundary between its
         // outside end and the found point; if the boundary is across x, the wall runs
         // along y, and the other way round.
-        let dims = vec2<f32>(textureDimensions(heightmap));
+        let dims = vec2<f32>(tiles.height.size);
         let before = floor((eye + hit.t_out * dir).xy * dims);
         let after = floor(p.xy * dims);
         let along_x = before.x == after.x;
