@@ -76,11 +76,29 @@ impl GpuContext {
         pollster::block_on(Self::new_async(backend, preference))
     }
 
+    /// Opens a device whose limits are the adapter's, lowered by `lower`: how to
+    /// reproduce a smaller device (a WebGL2 browser's 4096-texel textures, say) on a
+    /// large one. Raising a limit above the adapter's fails to open the device.
+    pub fn with_limits(
+        backend: Backend,
+        preference: AdapterPreference,
+        lower: impl FnOnce(&mut wgpu::Limits),
+    ) -> Result<Self, GpuError> {
+        pollster::block_on(async {
+            let instance = Self::instance(backend);
+            Self::open(&instance, backend, preference, None, lower).await
+        })
+    }
+
     async fn new_async(backend: Backend, preference: AdapterPreference) -> Result<Self, GpuError> {
+        let instance = Self::instance(backend);
+        Self::for_instance(&instance, backend, preference, None).await
+    }
+
+    fn instance(backend: Backend) -> wgpu::Instance {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends = backend.backends();
-        let instance = wgpu::Instance::new(desc);
-        Self::for_instance(&instance, backend, preference, None).await
+        wgpu::Instance::new(desc)
     }
 
     /// Opens a device from an existing instance, on an adapter that can present to
@@ -90,6 +108,16 @@ impl GpuContext {
         backend: Backend,
         preference: AdapterPreference,
         surface: Option<&wgpu::Surface<'_>>,
+    ) -> Result<Self, GpuError> {
+        Self::open(instance, backend, preference, surface, |_| {}).await
+    }
+
+    async fn open(
+        instance: &wgpu::Instance,
+        backend: Backend,
+        preference: AdapterPreference,
+        surface: Option<&wgpu::Surface<'_>>,
+        lower: impl FnOnce(&mut wgpu::Limits),
     ) -> Result<Self, GpuError> {
         let backends = backend.backends();
         let mut adapters = instance.enumerate_adapters(backends).await;
@@ -123,11 +151,13 @@ impl GpuContext {
         let adapter_label = describe(&info);
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let required_features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
+        let mut required_limits = adapter.limits();
+        lower(&mut required_limits);
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("protrude"),
                 required_features,
-                required_limits: adapter.limits(),
+                required_limits,
                 experimental_features: wgpu::ExperimentalFeatures::disabled(),
                 memory_hints: wgpu::MemoryHints::Performance,
                 trace: wgpu::Trace::Off,

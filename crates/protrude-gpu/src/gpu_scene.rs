@@ -78,7 +78,14 @@ impl GpuScene {
         let min_layers = if ctx.backend() == wgpu::Backend::Gl { 2 } else { 1 };
         let heightmap =
             upload_tiles(ctx, "heightmap", wgpu::TextureFormat::R32Float, &grids.height, hf.values(), min_layers);
-        let color = upload_tiles(ctx, "colour texture", wgpu::TextureFormat::Rgba8Unorm, &grids.color, tex.texels(), min_layers);
+        let color = upload_tiles(
+            ctx,
+            "colour texture",
+            wgpu::TextureFormat::Rgba8Unorm,
+            &grids.color,
+            tex.texels(),
+            min_layers,
+        );
         let facade_map =
             upload_tiles(ctx, "facade map", wgpu::TextureFormat::Rgba8Unorm, &grids.facade, map.texels(), min_layers);
         let atlas = facade_atlas();
@@ -97,7 +104,8 @@ impl GpuScene {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let tiles = SceneTiles { height: grids.height.layout(), color: grids.color.layout(), facade: grids.facade.layout() };
+        let tiles =
+            SceneTiles { height: grids.height.layout(), color: grids.color.layout(), facade: grids.facade.layout() };
         let tiles_buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("scene tiles"),
             size: std::mem::size_of::<SceneTiles>() as u64,
@@ -106,10 +114,8 @@ impl GpuScene {
         });
         ctx.queue.write_buffer(&tiles_buffer, 0, bytemuck::bytes_of(&tiles));
         let placeholder = upload_distance(ctx, &DistanceField { dims: [1, 1, 1], texels: vec![0] });
-        let array = wgpu::TextureViewDescriptor {
-            dimension: Some(wgpu::TextureViewDimension::D2Array),
-            ..Default::default()
-        };
+        let array =
+            wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() };
         let views = Views {
             heightmap: heightmap.create_view(&array),
             color: color.create_view(&array),
@@ -209,7 +215,14 @@ fn upload_tiles<T: bytemuck::Pod>(
     for layer in 0..layers {
         let data = grid.layer_texels(texels, layer);
         let one = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
-        write(ctx, &texture, wgpu::Origin3d { x: 0, y: 0, z: layer }, bytemuck::cast_slice(&data), one, bytes_per_texel);
+        write(
+            ctx,
+            &texture,
+            wgpu::Origin3d { x: 0, y: 0, z: layer },
+            bytemuck::cast_slice(&data),
+            one,
+            bytes_per_texel,
+        );
     }
     texture
 }

@@ -228,7 +228,8 @@ mod tests {
         // And the side is the smallest that fits: one texel less needs more layers.
         let side = grid.tile[0] - 1;
         assert!(1000u32.div_ceil(side).pow(2) > 6);
-        let too_big = TileGrid::plan("heightmap", [100_000, 100_000], 512, 0, TileLimits { max_side: 4096, max_layers: 64 });
+        let too_big =
+            TileGrid::plan("heightmap", [100_000, 100_000], 512, 0, TileLimits { max_side: 4096, max_layers: 64 });
         let message = too_big.unwrap_err().to_string();
         assert!(message.contains("heightmap") && message.contains("100000x100000"), "{message}");
     }

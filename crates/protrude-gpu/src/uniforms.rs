@@ -1,10 +1,10 @@
 //! The uniform block every method reads.
 
+use crate::tiles::TileLayout;
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec4};
 use protrude::overflow::{aux_face_edges, extended_quad};
 use protrude::scenes::facade::FACADE_STYLES;
-use crate::tiles::TileLayout;
 use protrude::{Camera, ImageSize, Method, RenderSettings, Scene};
 
 /// Per-frame uniforms. Keep in sync with `FrameUniforms` in `shaders/common.wgsl`;

@@ -11,7 +11,7 @@
 #![allow(dead_code)]
 
 use protrude::{Camera, Frame, ImageSize, Method, RenderSettings, Scene};
-use protrude_gpu::{AdapterPreference, Backend, GpuContext, Renderer};
+use protrude_gpu::{AdapterPreference, Backend, GpuContext, Renderer, Tiling};
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 
@@ -33,6 +33,21 @@ impl TestGpu {
     /// Renders one frame of a scene.
     pub fn render(&self, scene: &Scene, camera: &Camera, method: Method, size: ImageSize) -> Frame {
         self.render_with(scene, camera, method, &RenderSettings::default(), size)
+    }
+
+    /// Renders one frame with the scene uploaded in tiles of `tiling`.
+    pub fn render_tiled(
+        &self,
+        scene: &Scene,
+        camera: &Camera,
+        method: Method,
+        tiling: Tiling,
+        size: ImageSize,
+    ) -> Frame {
+        let gpu_scene = self.renderer.upload_tiled(scene, tiling).expect("upload");
+        self.renderer
+            .render(&gpu_scene, scene, camera, method, &RenderSettings::default(), size)
+            .unwrap_or_else(|e| panic!("{}: rendering {method} in tiles of {}: {e}", self.name, tiling.tile_texels))
     }
 
     /// Renders one frame with explicit march settings.
@@ -61,12 +76,18 @@ fn required() -> Vec<String> {
 }
 
 /// Runs `test` once per available backend.
-pub fn for_each_backend(mut test: impl FnMut(&TestGpu)) {
+pub fn for_each_backend(test: impl FnMut(&TestGpu)) {
+    for_each_backend_with(|_| {}, test)
+}
+
+/// Runs `test` once per available backend, on a device whose limits are the
+/// adapter's lowered by `lower` (to play a smaller device).
+pub fn for_each_backend_with(lower: impl Fn(&mut wgpu::Limits), mut test: impl FnMut(&TestGpu)) {
     let required = required();
     let mut ran = 0;
     for &(name, backend) in BACKENDS {
         let lock = GPU_LOCK.lock().unwrap_or_else(|p| p.into_inner());
-        match GpuContext::new(backend, AdapterPreference::Software) {
+        match GpuContext::with_limits(backend, AdapterPreference::Software, &lower) {
             Ok(ctx) => {
                 eprintln!("[{name}] adapter: {}", ctx.adapter_label);
                 let renderer = Renderer::new(ctx).unwrap_or_else(|e| panic!("{name}: {e}"));
