@@ -4,7 +4,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use glam::Vec3;
 use protrude::{scenes, Camera, ImageSize, MarchSettings, RenderSettings, Scene, SteepSettings};
-use protrude_gpu::{AdapterPreference, Backend, GpuContext, Renderer};
+use protrude_gpu::{AdapterPreference, Backend, GpuContext, Renderer, Tiling};
 use std::path::Path;
 
 /// Which scene, at which height scale.
@@ -152,9 +152,19 @@ pub struct GpuArgs {
     /// vulkan, gl, metal, dx12 or auto (default: auto, which honours WGPU_BACKEND).
     #[arg(long)]
     pub backend: Option<String>,
+    /// Side of a ground tile, in heightmap texels: the scene is drawn as one base
+    /// polygon per tile, its textures one layer per tile (default 512; textures larger
+    /// than the device allows are tiled whatever this says).
+    #[arg(long)]
+    pub tile_texels: Option<u32>,
 }
 
 impl GpuArgs {
+    /// The tiling asked for.
+    pub fn tiling(&self) -> Result<Tiling> {
+        tiling(self.tile_texels)
+    }
+
     /// Opens the renderer and says which adapter it uses (on stderr, so `--json`
     /// output stays clean).
     pub fn renderer(&self) -> Result<Renderer> {
@@ -162,5 +172,14 @@ impl GpuArgs {
         let ctx = GpuContext::new(backend, AdapterPreference::HighPerformance)?;
         eprintln!("adapter: {}", ctx.adapter_label);
         Ok(Renderer::new(ctx)?)
+    }
+}
+
+/// The tiling of `--tile-texels`, checked.
+pub fn tiling(tile_texels: Option<u32>) -> Result<Tiling> {
+    match tile_texels {
+        None => Ok(Tiling::default()),
+        Some(0) => bail!("--tile-texels must be at least 1"),
+        Some(tile_texels) => Ok(Tiling { tile_texels }),
     }
 }

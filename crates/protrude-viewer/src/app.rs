@@ -264,7 +264,7 @@ impl View {
         let adapter = ctx.adapter_label.clone();
         let timestamps = ctx.timestamps;
         let renderer = Renderer::new(ctx)?;
-        let gpu_scene = renderer.upload(&scene)?;
+        let gpu_scene = renderer.upload_tiled(&scene, options.tiling)?;
 
         let egui_ctx = egui::Context::default();
         ui::install_fonts(&egui_ctx);
@@ -298,6 +298,11 @@ impl View {
             adapter,
             surface_format: format!("{:?}", config.format),
             scene_name: scene.name.clone(),
+            ground_tiles: {
+                let grid = gpu_scene.ground_tiles();
+                let [across, down] = grid.counts();
+                format!("ground: {across}x{down} tiles of {}x{} texels", grid.tile[0], grid.tile[1])
+            },
             attribution: scene.attribution.clone(),
             ..Default::default()
         };

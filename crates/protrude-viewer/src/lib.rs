@@ -73,7 +73,7 @@ pub use camera::{CameraController, CameraMode};
 pub use error::ViewerError;
 
 use protrude::{Camera, ImageSize, Method, RenderSettings, Scene};
-use protrude_gpu::Backend;
+use protrude_gpu::{Backend, Tiling};
 use std::path::PathBuf;
 
 /// A scripted camera motion, for tests and demos.
@@ -112,6 +112,8 @@ pub struct ViewerOptions {
     pub settings: RenderSettings,
     /// The graphics API.
     pub backend: Backend,
+    /// How the ground is split into tiles (see `protrude_gpu::tiles`).
+    pub tiling: Tiling,
     /// The window's inner size in physical pixels.
     pub window_size: ImageSize,
     /// Exit after drawing this many frames (then save [`Self::screenshot`]).
@@ -149,6 +151,7 @@ impl ViewerOptions {
             method: Method::ProtrudedSteep,
             settings: RenderSettings::default(),
             backend: Backend::Auto,
+            tiling: Tiling::default(),
             window_size: ImageSize { width: 1024, height: 768 },
             frames: None,
             camera_path: None,

@@ -55,6 +55,8 @@ pub struct Readout {
     pub surface_format: String,
     /// The scene's name.
     pub scene_name: String,
+    /// How the ground is tiled, in words.
+    pub ground_tiles: String,
     /// Attribution that must accompany images of the scene.
     pub attribution: Option<String>,
     /// The last screenshot written, or the last error.
@@ -233,6 +235,7 @@ fn panel(ui: &mut egui::Ui, c: &mut Controls, r: &Readout, actions: &mut UiActio
     }
     ui.label(egui::RichText::new(format!("adapter: {}", r.adapter)).small());
     ui.label(egui::RichText::new(format!("surface: {}", r.surface_format)).small());
+    ui.label(egui::RichText::new(&r.ground_tiles).small());
     ui.separator();
 
     if ui.button("screenshot (F12)").clicked() {

@@ -61,7 +61,7 @@ pub fn run(args: CompareArgs) -> Result<()> {
     let camera = args.view.camera(&scene)?;
     let settings = args.march.settings()?;
     let renderer = args.gpu.renderer()?;
-    let gpu_scene = renderer.upload(&scene)?;
+    let gpu_scene = renderer.upload_tiled(&scene, args.gpu.tiling()?)?;
 
     let truth = Truth::trace(&scene, &camera, size, &settings);
     let mut frames = Vec::new();

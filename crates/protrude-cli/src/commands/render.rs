@@ -33,12 +33,19 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let camera = args.view.camera(&scene)?;
     let settings = args.march.settings()?;
     let renderer = args.gpu.renderer()?;
-    let gpu_scene = renderer.upload(&scene)?;
+    let gpu_scene = renderer.upload_tiled(&scene, args.gpu.tiling()?)?;
     let frame = renderer.render(&gpu_scene, &scene, &camera, method, &settings, size)?;
     let out = args.out.unwrap_or_else(|| PathBuf::from(format!("out/{}-{}.png", scene.name, method)));
     frame.save_color_png(&out)?;
     let time = frame.gpu_ms.map(|ms| format!(", {ms:.2} ms GPU")).unwrap_or_default();
-    println!("wrote {} ({} {}x{}, {method}{time})", out.display(), scene.name, size.width, size.height);
+    let [across, down] = gpu_scene.ground_tiles().counts();
+    println!(
+        "wrote {} ({} {}x{}, {method}{time}, ground in {across}x{down} tiles)",
+        out.display(),
+        scene.name,
+        size.width,
+        size.height
+    );
     if let Some(a) = &scene.attribution {
         println!("images of this scene must carry its attribution: {a}");
     }

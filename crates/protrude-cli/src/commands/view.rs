@@ -26,6 +26,10 @@ pub struct ViewArgs {
     /// vulkan, gl, metal, dx12 or auto (default: auto, which honours WGPU_BACKEND).
     #[arg(long)]
     backend: Option<String>,
+    /// Side of a ground tile, in heightmap texels (default 512; textures larger than
+    /// the device allows are tiled whatever this says).
+    #[arg(long)]
+    tile_texels: Option<u32>,
     /// The window's size WxH, in physical pixels.
     #[arg(long, default_value = "1024x768")]
     size: String,
@@ -67,6 +71,7 @@ pub fn run(args: ViewArgs) -> Result<()> {
     options.method = Method::from_name(&args.method)?;
     options.settings = args.march.settings()?;
     options.backend = Backend::parse(args.backend.as_deref().unwrap_or("auto"))?;
+    options.tiling = crate::args::tiling(args.tile_texels)?;
     options.window_size = ImageSize::parse(&args.size).context("--size")?;
     options.frames = args.frames;
     options.camera_path = args.camera_path.as_deref().map(CameraPath::parse).transpose()?;
