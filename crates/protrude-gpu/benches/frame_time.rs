@@ -5,13 +5,16 @@
 //! OpenStreetMap extract). Where the adapter has no timestamps, wall time of
 //! draw + wait is measured instead, and the group name says so.
 //!
+//! A last group times the city with its ground in one tile and in ever smaller tiles,
+//! with each tiling's upload time and texture memory on stderr.
+//!
 //! `cargo bench -p protrude-gpu --bench frame_time` (`WGPU_BACKEND=gl` for GL).
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use protrude::{scenes, Camera, ImageSize, Method, RenderSettings, Scene};
-use protrude_gpu::{AdapterPreference, Backend, FrameTargets, GpuContext, Renderer};
+use protrude_gpu::{AdapterPreference, Backend, FrameTargets, GpuContext, GpuScene, Renderer, Tiling};
 use std::time::{Duration, Instant};
 
 fn camera_for(scene: &Scene) -> Camera {
@@ -35,26 +38,70 @@ fn bench_scene(c: &mut Criterion, renderer: &Renderer, label: &str, scene: &Scen
     let ctx = renderer.context();
     let gpu_scene = renderer.upload(scene).expect("upload");
     let camera = camera_for(scene);
-    let settings = RenderSettings::default();
     let targets = FrameTargets::new(ctx, size);
     let clock = if ctx.timestamps { "gpu" } else { "wall" };
     let mut group = c.benchmark_group(format!("{label}-{}x{}-{clock}", size.width, size.height));
     group.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
     for &method in Method::ALL {
         group.bench_function(BenchmarkId::from_parameter(method.name()), |b| {
+            b.iter_custom(|iters| time_frames(renderer, &targets, &gpu_scene, scene, &camera, method, iters))
+        });
+    }
+    group.finish();
+}
+
+/// The summed GPU time (else wall time) of `iters` frames.
+fn time_frames(
+    renderer: &Renderer,
+    targets: &FrameTargets,
+    gpu_scene: &GpuScene,
+    scene: &Scene,
+    camera: &Camera,
+    method: Method,
+    iters: u64,
+) -> Duration {
+    let ctx = renderer.context();
+    let settings = RenderSettings::default();
+    let mut total = Duration::ZERO;
+    for _ in 0..iters {
+        let start = Instant::now();
+        renderer.draw(targets, gpu_scene, scene, camera, method, &settings).expect("draw");
+        let gpu = targets.gpu_ms(ctx).expect("timestamps");
+        ctx.wait_idle().expect("wait");
+        total += match gpu {
+            Some(ms) => Duration::from_secs_f64(ms * 1e-3),
+            None => start.elapsed(),
+        };
+    }
+    total
+}
+
+/// The cost of tiled ground: the city's frame (protruded-steep) with its ground in
+/// one tile and in tiles of 512 down to 64 texels, and what each tiling holds on the
+/// GPU (layers are padded to whole tiles, and colour layers carry an apron).
+fn bench_tiling(c: &mut Criterion, renderer: &Renderer, scene: &Scene, size: ImageSize) {
+    let ctx = renderer.context();
+    let camera = camera_for(scene);
+    let targets = FrameTargets::new(ctx, size);
+    let clock = if ctx.timestamps { "gpu" } else { "wall" };
+    let mut group = c.benchmark_group(format!("{}-tiles-{}x{}-{clock}", scene.name, size.width, size.height));
+    group.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
+    for tile_texels in [u32::MAX, 512, 256, 128, 64] {
+        let start = Instant::now();
+        let gpu_scene = renderer.upload_tiled(scene, Tiling { tile_texels }).expect("upload");
+        ctx.wait_idle().expect("wait");
+        let upload_ms = start.elapsed().as_secs_f64() * 1e3;
+        let ground = gpu_scene.ground_tiles();
+        let [across, down] = ground.counts();
+        let mib = gpu_scene.tiled_texture_bytes() as f64 / (1 << 20) as f64;
+        eprintln!(
+            "{}: {across}x{down} tiles of {}: upload {upload_ms:.0} ms, {mib:.1} MiB of tiled textures",
+            scene.name, ground.tile[0]
+        );
+        let name = if tile_texels == u32::MAX { "one".to_string() } else { tile_texels.to_string() };
+        group.bench_function(BenchmarkId::from_parameter(name), |b| {
             b.iter_custom(|iters| {
-                let mut total = Duration::ZERO;
-                for _ in 0..iters {
-                    let start = Instant::now();
-                    renderer.draw(&targets, &gpu_scene, scene, &camera, method, &settings).expect("draw");
-                    let gpu = targets.gpu_ms(ctx).expect("timestamps");
-                    ctx.wait_idle().expect("wait");
-                    total += match gpu {
-                        Some(ms) => Duration::from_secs_f64(ms * 1e-3),
-                        None => start.elapsed(),
-                    };
-                }
-                total
+                time_frames(renderer, &targets, &gpu_scene, scene, &camera, Method::ProtrudedSteep, iters)
             })
         });
     }
@@ -70,6 +117,7 @@ fn frame_time(c: &mut Criterion) {
     let city = scenes::builtin("city", None).or_else(|_| scenes::builtin("block", None)).unwrap();
     let big = ImageSize::new(1000, 1000).unwrap();
     bench_scene(c, &renderer, &city.name.clone(), &city, big);
+    bench_tiling(c, &renderer, &city, big);
     if let Some(helsinki) = helsinki() {
         bench_scene(c, &renderer, "helsinki", &helsinki, big);
     }

@@ -137,6 +137,21 @@ impl GpuScene {
         &self.grids.color
     }
 
+    /// The facade map's tile grid (one 1x1 tile where the scene has no map).
+    pub fn facade_tiles(&self) -> &TileGrid {
+        &self.grids.facade
+    }
+
+    /// The bytes the scene's tiled textures hold on the GPU (heightmap, colour
+    /// texture and facade map, layers padded to whole tiles, aprons included).
+    pub fn tiled_texture_bytes(&self) -> u64 {
+        let bytes = |grid: &TileGrid, texel: u64| {
+            let [w, h] = grid.layer_size();
+            u64::from(grid.tile_count()) * u64::from(w) * u64::from(h) * texel
+        };
+        bytes(&self.grids.height, 4) + bytes(&self.grids.color, 4) + bytes(&self.grids.facade, 4)
+    }
+
     /// The bind group for `method`.
     pub(crate) fn bind_group_for(
         &self,

@@ -11,6 +11,11 @@
 //! method writes the depth of the point it shows, not of the polygon, so
 //! protrusions occlude and are occluded correctly by other geometry.
 //!
+//! The ground is tiled ([`tiles`]): each texture is split into array layers and the
+//! base polygon into one quad per heightmap tile, with lookups in the whole scene's uv
+//! space so buildings across tile borders are drawn whole; textures larger than the
+//! device allows are tiled rather than refused.
+//!
 //! Runs on Vulkan, Metal, DX12 and GL; on machines without a GPU, on Mesa's lavapipe
 //! (Vulkan) or llvmpipe (GL).
 

@@ -184,20 +184,11 @@ fn buildings_across_tile_borders_are_drawn_whole_from_every_side() {
     // last column and row are short (12 texels) and the colour tiles (13 of 128) fall
     // on other lines than the heightmap's.
     let tilings = [Tiling { tile_texels: 16 }, Tiling { tile_texels: 13 }];
-    let methods = [
-        Method::Texture,
-        Method::Relief,
-        Method::Pom,
-        Method::Protruded,
-        Method::ProtrudedExtended,
-        Method::ProtrudedAux,
-        Method::ProtrudedSteep,
-    ];
     for_each_backend(|gpu| {
         let uploaded = gpu.renderer.upload_tiled(&scene, tilings[1]).unwrap();
         assert_eq!(uploaded.ground_tiles().counts(), [5, 5], "one base polygon per 13-texel tile");
         assert_eq!(uploaded.color_tiles().counts(), [10, 10]);
-        check_tilings(gpu, "straddling", &scene, &views, &methods, &tilings, size);
+        check_tilings(gpu, "straddling", &scene, &views, Method::ALL, &tilings, size);
     });
 }
 
