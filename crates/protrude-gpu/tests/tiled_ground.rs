@@ -179,7 +179,7 @@ fn buildings_across_tile_borders_are_drawn_whole_from_every_side() {
     let stepped = texel_corner(&scene, 16.0, 48.0);
     views.push(("stepped-close".into(), orbit_about(&scene, stepped.with_z(0.2), 0.8, 140.0, 28.0)));
     let views: Vec<(&str, Camera, Frame)> =
-        views.iter().map(|(n, c)| (n.as_str(), c.clone(), trace(&scene, c, size))).collect();
+        views.iter().map(|(n, c)| (n.as_str(), *c, trace(&scene, c, size))).collect();
     // Tiles of 16 put borders through every building; 13 does not divide 64, so the
     // last column and row are short (12 texels) and the colour tiles (13 of 128) fall
     // on other lines than the heightmap's.
@@ -206,7 +206,7 @@ fn the_city_in_tiles_matches_the_city_in_one_piece() {
         ("close", orbit_about(&scene, centre.with_z(20.0), 160.0, -120.0, 30.0)),
     ];
     let views: Vec<(&str, Camera, Frame)> =
-        views.iter().map(|(n, c)| (*n, c.clone(), trace(&scene, c, size))).collect();
+        views.iter().map(|(n, c)| (*n, *c, trace(&scene, c, size))).collect();
     let tilings = [Tiling::default(), Tiling { tile_texels: 100 }];
     for_each_backend(|gpu| {
         let uploaded = gpu.renderer.upload(&scene).unwrap();
