@@ -1,5 +1,5 @@
-//! The two things a user does first: `protrude` with no arguments, and
-//! `protrude compare --json`, on each backend that is available.
+//! What a user does first: `protrude` with no arguments, `protrude compare --json`
+//! on each backend that is available, `figures`, and importing and rendering Helsinki.
 
 use std::process::Command;
 
@@ -91,4 +91,31 @@ fn figures_writes_every_figure_and_the_measured_table() {
         assert!(report.contains(&format!("| `{method}` |")), "{method} missing from Table 2");
     }
     assert!(report.contains("### Scene `box`") && report.contains("### Scene `block`"));
+}
+
+#[test]
+fn helsinki_imports_and_renders_in_tiles_carrying_its_attribution() {
+    // The path from a fresh clone: import the shipped extract, render it.
+    let dir = scratch("helsinki");
+    let pbf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/helsinki.osm.pbf");
+    let out = protrude(&dir, &["import-osm", pbf.to_str().unwrap(), "--out", "hel"]);
+    assert!(out.status.success(), "import: {}", String::from_utf8_lossy(&out.stderr));
+    let args = ["render", "--scene", "hel/scene.toml", "--method", "protruded-steep", "--size", "200x150"];
+    let out = protrude(&dir, &[&args[..], &["--tile-texels", "256", "--out", "hel.png"]].concat());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success() && stderr.contains("no GPU adapter") && !required("vulkan") {
+        eprintln!("skipped: {stderr}");
+        return;
+    }
+    assert!(out.status.success(), "render: {stderr}");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    // 1051x1696 texels in tiles of 256.
+    assert!(stdout.contains("ground in 5x7 tiles"), "{stdout}");
+    assert!(stdout.contains("OpenStreetMap"), "the attribution is named: {stdout}");
+    let bytes = std::fs::read(dir.join("hel.png")).unwrap();
+    let carried = bytes.windows(b"OpenStreetMap contributors".len()).any(|w| w == b"OpenStreetMap contributors");
+    assert!(carried, "the PNG carries the attribution");
+    let img = image::load_from_memory(&bytes).unwrap().to_rgba8();
+    let lit = img.pixels().filter(|p| p[0] > 0 || p[1] > 0 || p[2] > 0).count();
+    assert!(lit > 200 * 150 / 4, "the city fills the view: {lit} lit pixels");
 }

@@ -205,8 +205,7 @@ fn the_city_in_tiles_matches_the_city_in_one_piece() {
         ("low", orbit_about(&scene, centre, 700.0, 30.0, 14.0)),
         ("close", orbit_about(&scene, centre.with_z(20.0), 160.0, -120.0, 30.0)),
     ];
-    let views: Vec<(&str, Camera, Frame)> =
-        views.iter().map(|(n, c)| (*n, *c, trace(&scene, c, size))).collect();
+    let views: Vec<(&str, Camera, Frame)> = views.iter().map(|(n, c)| (*n, *c, trace(&scene, c, size))).collect();
     let tilings = [Tiling::default(), Tiling { tile_texels: 100 }];
     for_each_backend(|gpu| {
         let uploaded = gpu.renderer.upload(&scene).unwrap();

@@ -788,25 +788,9 @@ impl WindowCapture {
     }
 }
 
-/// Writes a PNG, with `attribution` (if any) in an iTXt "Copyright" chunk so the
-/// credit travels with the file; creates the folder. Errors name the file.
+/// Writes a PNG carrying the scene's attribution.
 fn write_png(image: &image::RgbaImage, attribution: Option<&str>, path: &Path) -> Result<(), ViewerError> {
-    let io = |source: std::io::Error| protrude::Error::Io { path: path.to_owned(), source };
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|source| protrude::Error::Io { path: dir.to_owned(), source })?;
-    }
-    let file = std::fs::File::create(path).map_err(io)?;
-    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), image.width(), image.height());
-    encoder.set_color(png::ColorType::Rgba);
-    encoder.set_depth(png::BitDepth::Eight);
-    let encoding = |e: png::EncodingError| io(std::io::Error::other(e.to_string()));
-    if let Some(text) = attribution {
-        encoder.add_itxt_chunk("Copyright".into(), text.into()).map_err(encoding)?;
-    }
-    let mut writer = encoder.write_header().map_err(encoding)?;
-    writer.write_image_data(image.as_raw()).map_err(encoding)?;
-    writer.finish().map_err(encoding)?;
-    Ok(())
+    Ok(protrude::frame::save_png_attributed(image, attribution, path)?)
 }
 
 /// A non-sRGB 8-bit format if the surface offers one (our colour is stored bytes,
@@ -844,23 +828,6 @@ mod tests {
         assert_eq!(pick_format(&[Bgra8UnormSrgb, Bgra8Unorm]), Some(Bgra8Unorm));
         assert_eq!(pick_format(&[Rgba8UnormSrgb]), Some(Rgba8UnormSrgb));
         assert_eq!(pick_format(&[]), None);
-    }
-
-    #[test]
-    fn screenshots_carry_the_attribution() {
-        let dir = std::env::temp_dir().join(format!("protrude-viewer-png-{}", std::process::id()));
-        let path = dir.join("sub").join("a.png");
-        let img = image::RgbaImage::from_pixel(3, 2, image::Rgba([10, 20, 30, 255]));
-        write_png(&img, Some("© OpenStreetMap contributors"), &path).unwrap();
-        let back = image::open(&path).unwrap().to_rgba8();
-        assert_eq!(back, img);
-        let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
-        let reader = decoder.read_info().unwrap();
-        let texts: Vec<String> = reader.info().utf8_text.iter().map(|t| t.get_text().unwrap_or_default()).collect();
-        assert_eq!(texts, ["© OpenStreetMap contributors"]);
-        std::fs::remove_dir_all(&dir).unwrap();
-        let err = write_png(&img, None, Path::new("/proc/no/such/dir/a.png")).unwrap_err().to_string();
-        assert!(err.contains("/proc/no/such"), "{err}");
     }
 
     #[test]

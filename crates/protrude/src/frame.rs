@@ -186,14 +186,57 @@ impl Frame {
     pub fn save_color_png(&self, path: &Path) -> Result<()> {
         save_png(&self.color_image(), path)
     }
+
+    /// Writes the colour image as PNG carrying `attribution` (see
+    /// [`save_png_attributed`]).
+    pub fn save_color_png_attributed(&self, attribution: Option<&str>, path: &Path) -> Result<()> {
+        save_png_attributed(&self.color_image(), attribution, path)
+    }
 }
 
 /// Writes an image as PNG, creating its folder; errors name the file.
 pub fn save_png(image: &image::RgbaImage, path: &Path) -> Result<()> {
+    save_png_attributed(image, None, path)
+}
+
+/// Writes an image as PNG with `attribution` (if any) in an iTXt `Copyright` chunk,
+/// so the credit a scene's data asks for (OpenStreetMap's, say) travels with every
+/// image made from it. Creates the folder; errors name the file.
+pub fn save_png_attributed(image: &image::RgbaImage, attribution: Option<&str>, path: &Path) -> Result<()> {
+    let io = |source: std::io::Error| Error::Io { path: path.to_owned(), source };
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.to_owned(), source })?;
     }
-    image
-        .save_with_format(path, image::ImageFormat::Png)
-        .map_err(|e| Error::Io { path: path.to_owned(), source: std::io::Error::other(e.to_string()) })
+    let file = std::fs::File::create(path).map_err(io)?;
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), image.width(), image.height());
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    let encoding = |e: png::EncodingError| io(std::io::Error::other(e.to_string()));
+    if let Some(text) = attribution {
+        encoder.add_itxt_chunk("Copyright".into(), text.into()).map_err(encoding)?;
+    }
+    let mut writer = encoder.write_header().map_err(encoding)?;
+    writer.write_image_data(image.as_raw()).map_err(encoding)?;
+    writer.finish().map_err(encoding)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn images_carry_the_scene_attribution() {
+        let dir = std::env::temp_dir().join(format!("protrude-png-{}", std::process::id()));
+        let path = dir.join("sub").join("a.png");
+        let img = image::RgbaImage::from_pixel(3, 2, image::Rgba([10, 20, 30, 255]));
+        save_png_attributed(&img, Some("© OpenStreetMap contributors"), &path).unwrap();
+        assert_eq!(image::open(&path).unwrap().to_rgba8(), img);
+        let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
+        let reader = decoder.read_info().unwrap();
+        let texts: Vec<String> = reader.info().utf8_text.iter().map(|t| t.get_text().unwrap_or_default()).collect();
+        assert_eq!(texts, ["© OpenStreetMap contributors"]);
+        std::fs::remove_dir_all(&dir).unwrap();
+        let err = save_png(&img, Path::new("/proc/no/such/dir/a.png")).unwrap_err().to_string();
+        assert!(err.contains("/proc/no/such"), "{err}");
+    }
 }

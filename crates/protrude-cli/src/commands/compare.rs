@@ -5,7 +5,7 @@ use crate::args::{GpuArgs, MarchArgs, SceneArgs, ViewArgs};
 use crate::measure::{measure, side_by_side, MethodReport, Truth};
 use anyhow::{Context, Result};
 use clap::Args;
-use protrude::{frame::save_png, Method};
+use protrude::{frame::save_png_attributed, Method};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -75,7 +75,8 @@ pub fn run(args: CompareArgs) -> Result<()> {
 
     let out = args.out.unwrap_or_else(|| PathBuf::from(format!("out/compare-{}.png", scene.name)));
     let all: Vec<_> = std::iter::once(&truth.plain).chain(&frames).collect();
-    save_png(&side_by_side(&all), &out).with_context(|| "writing the comparison image")?;
+    save_png_attributed(&side_by_side(&all), scene.attribution.as_deref(), &out)
+        .with_context(|| "writing the comparison image")?;
 
     let report = Report {
         scene: scene.name.clone(),

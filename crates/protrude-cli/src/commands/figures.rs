@@ -8,7 +8,7 @@ use crate::measure::{measure, Truth};
 use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use protrude::frame::save_png;
+use protrude::frame::save_png_attributed;
 use protrude::{scenes, ImageSize, Method, RenderSettings, Scene};
 use std::path::PathBuf;
 
@@ -69,7 +69,7 @@ pub fn run(args: FiguresArgs) -> Result<()> {
         let mut pair = image::RgbaImage::new(size.width * 2, size.height);
         image::imageops::replace(&mut pair, &frame.color_image(), 0, 0);
         image::imageops::replace(&mut pair, &reference.color_image(), size.width as i64, 0);
-        save_png(&pair, &args.out.join(format!("{}.png", fig.id)))?;
+        save_png_attributed(&pair, scene.attribution.as_deref(), &args.out.join(format!("{}.png", fig.id)))?;
         figure_entries.push(FigureEntry { id: fig.id.clone(), caption: fig.caption, metrics });
         bar.inc(1);
     }

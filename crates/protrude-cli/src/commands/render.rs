@@ -36,7 +36,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let gpu_scene = renderer.upload_tiled(&scene, args.gpu.tiling()?)?;
     let frame = renderer.render(&gpu_scene, &scene, &camera, method, &settings, size)?;
     let out = args.out.unwrap_or_else(|| PathBuf::from(format!("out/{}-{}.png", scene.name, method)));
-    frame.save_color_png(&out)?;
+    frame.save_color_png_attributed(scene.attribution.as_deref(), &out)?;
     let time = frame.gpu_ms.map(|ms| format!(", {ms:.2} ms GPU")).unwrap_or_default();
     let [across, down] = gpu_scene.ground_tiles().counts();
     println!(
@@ -47,7 +47,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         size.height
     );
     if let Some(a) = &scene.attribution {
-        println!("images of this scene must carry its attribution: {a}");
+        println!("images of this scene must carry its attribution (written into the PNG): {a}");
     }
     Ok(())
 }
