@@ -53,20 +53,22 @@ impl Renderer {
             },
             count: None,
         };
+        // The frame's uniforms (0) and the scene's tile grids (7), read by both stages.
+        let uniform_entry = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
         use wgpu::TextureViewDimension::{D2Array, D2, D3};
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene"),
             entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
+                uniform_entry(0),
                 tex_entry(1, false, D2Array),
                 tex_entry(2, true, D2Array),
                 wgpu::BindGroupLayoutEntry {
@@ -78,16 +80,7 @@ impl Renderer {
                 tex_entry(4, true, D3),
                 tex_entry(5, true, D2),
                 tex_entry(6, false, D2Array),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 7,
-                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
+                uniform_entry(7),
             ],
         });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
