@@ -61,18 +61,15 @@ impl GpuScene {
         // no map (the shader then uses the settings' tile size and style 0).
         let none = protrude::ColorTexture::new(1, 1, vec![[0, 0, 0, 0]]).expect("a 1x1 texture");
         let map = scene.facade_map.as_ref().unwrap_or(&none);
-        let size = |w, h| [w, h];
+        let t = tiling.tile_texels;
         let grids = SceneGrids {
-            height: TileGrid::plan("heightmap", size(hf.width(), hf.height()), tiling.tile_texels, 0, limits)?,
-            color: TileGrid::plan(
-                "colour texture",
-                size(tex.width(), tex.height()),
-                tiling.tile_texels,
-                COLOR_APRON,
-                limits,
-            )?,
-            facade: TileGrid::plan("facade map", size(map.width(), map.height()), tiling.tile_texels, 0, limits)?,
+            height: TileGrid::plan("heightmap", [hf.width(), hf.height()], t, 0, limits)?,
+            color: TileGrid::plan("colour texture", [tex.width(), tex.height()], t, COLOR_APRON, limits)?,
+            facade: TileGrid::plan("facade map", [map.width(), map.height()], t, 0, limits)?,
         };
+        // A scene too large for the GPU's memory is an error to report, not a panic.
+        let out_of_memory = ctx.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let invalid = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         // GL makes a one-layer 2D texture a plain 2D texture, which cannot be bound as an
         // array; give it a second (unused) layer there.
         let min_layers = if ctx.backend() == wgpu::Backend::Gl { 2 } else { 1 };
@@ -124,6 +121,13 @@ impl GpuScene {
             tiles: tiles_buffer,
         };
         let bind_group = bind_group(ctx, layout, sampler, &uniforms, &views, &placeholder);
+        let failed = |e: wgpu::Error| GpuError::Wgpu { doing: "uploading the scene", message: e.to_string() };
+        if let Some(e) = pollster::block_on(invalid.pop()) {
+            return Err(failed(e));
+        }
+        if let Some(e) = pollster::block_on(out_of_memory.pop()) {
+            return Err(failed(e));
+        }
         Ok(GpuScene { uniforms, bind_group, distance_bind_group: Mutex::new(None), views, grids })
     }
 
