@@ -4,13 +4,14 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use glam::Vec3;
 use protrude::{scenes, Camera, ImageSize, MarchSettings, RenderSettings, Scene, SteepSettings};
-use protrude_gpu::{AdapterPreference, Backend, GpuContext, Renderer, Tiling};
+use protrude_gpu::{AdapterPreference, Backend, GpuContext, GpuScene, Renderer, Tiling};
 use std::path::Path;
 
 /// Which scene, at which height scale.
 #[derive(Args, Clone, Debug)]
 pub struct SceneArgs {
-    /// A built-in scene (box), a TOML scene file, or a greyscale heightmap PNG.
+    /// A built-in scene (box, block, city), a TOML scene file, or a greyscale
+    /// heightmap PNG.
     #[arg(long, default_value = "box")]
     pub scene: String,
     /// World height of a heightmap value of 1 (default: the scene's own).
@@ -181,5 +182,37 @@ pub fn tiling(tile_texels: Option<u32>) -> Result<Tiling> {
         None => Ok(Tiling::default()),
         Some(0) => bail!("--tile-texels must be at least 1"),
         Some(tile_texels) => Ok(Tiling { tile_texels }),
+    }
+}
+
+/// What `render` and `compare` start from: the scene loaded and uploaded, the view
+/// and the settings checked.
+pub struct Prepared {
+    /// The validated scene.
+    pub scene: Scene,
+    /// The image size.
+    pub size: ImageSize,
+    /// The camera.
+    pub camera: Camera,
+    /// The march and steep-wall settings.
+    pub settings: RenderSettings,
+    /// The renderer.
+    pub renderer: Renderer,
+    /// The scene on the GPU, in the tiles asked for.
+    pub gpu_scene: GpuScene,
+}
+
+impl Prepared {
+    /// Loads, checks and uploads, in that order, so bad input is reported before a GPU
+    /// is opened.
+    pub fn new(scene: &SceneArgs, view: &ViewArgs, march: &MarchArgs, gpu: &GpuArgs) -> Result<Self> {
+        let scene = scene.load()?;
+        let size = view.size()?;
+        let camera = view.camera(&scene)?;
+        let settings = march.settings()?;
+        let tiling = gpu.tiling()?;
+        let renderer = gpu.renderer()?;
+        let gpu_scene = renderer.upload_tiled(&scene, tiling)?;
+        Ok(Prepared { scene, size, camera, settings, renderer, gpu_scene })
     }
 }

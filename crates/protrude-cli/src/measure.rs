@@ -4,7 +4,7 @@
 use anyhow::Result;
 use protrude::scenes::facade::facade_atlas;
 use protrude::{Camera, Frame, ImageSize, Method, RenderSettings, Scene};
-use protrude_gpu::{GpuScene, Renderer};
+use protrude_gpu::{FrameTargets, GpuScene, Renderer};
 use protrude_truth::{compare, overflow_recall, trace_with, wall_flip_mean, TraceOptions};
 use serde::Serialize;
 use std::time::Instant;
@@ -88,12 +88,18 @@ pub fn measure(
     repeat: u32,
     truth: &Truth,
 ) -> Result<(Frame, MethodReport)> {
-    let frame = renderer.render(gpu_scene, scene, camera, method, settings, size)?;
+    // One set of targets for the image and every timed render.
+    let targets = FrameTargets::new(renderer.context(), size);
+    let render = || -> Result<Frame> {
+        renderer.draw(&targets, gpu_scene, scene, camera, method, settings)?;
+        Ok(renderer.read_back(&targets)?)
+    };
+    let frame = render()?;
     let mut gpu = Vec::new();
     let mut wall = Vec::new();
     for _ in 0..repeat {
         let start = Instant::now();
-        let f = renderer.render(gpu_scene, scene, camera, method, settings, size)?;
+        let f = render()?;
         wall.push(start.elapsed().as_secs_f64() * 1e3);
         gpu.extend(f.gpu_ms);
     }
@@ -111,6 +117,11 @@ pub fn measure(
         fetches_per_pixel: frame.mean_fetches(),
     };
     Ok((frame, report))
+}
+
+/// An optional figure with `digits` decimals, or "-" where there is none.
+pub fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map(|v| format!("{v:.digits$}")).unwrap_or_else(|| "-".into())
 }
 
 /// The median of some values, if any.

@@ -1,8 +1,8 @@
 //! `protrude compare`: several methods and the exact ground truth from one camera,
 //! side by side, with metrics.
 
-use crate::args::{GpuArgs, MarchArgs, SceneArgs, ViewArgs};
-use crate::measure::{measure, side_by_side, MethodReport, Truth};
+use crate::args::{GpuArgs, MarchArgs, Prepared, SceneArgs, ViewArgs};
+use crate::measure::{measure, opt, side_by_side, MethodReport, Truth};
 use anyhow::{Context, Result};
 use clap::Args;
 use protrude::{frame::save_png_attributed, Method};
@@ -56,12 +56,8 @@ struct Report {
 /// Runs the command.
 pub fn run(args: CompareArgs) -> Result<()> {
     let methods = Method::parse_list(&args.methods)?;
-    let scene = args.scene.load()?;
-    let size = args.view.size()?;
-    let camera = args.view.camera(&scene)?;
-    let settings = args.march.settings()?;
-    let renderer = args.gpu.renderer()?;
-    let gpu_scene = renderer.upload_tiled(&scene, args.gpu.tiling()?)?;
+    let Prepared { scene, size, camera, settings, renderer, gpu_scene } =
+        Prepared::new(&args.scene, &args.view, &args.march, &args.gpu)?;
 
     let truth = Truth::trace(&scene, &camera, size, &settings);
     let mut frames = Vec::new();
@@ -109,7 +105,6 @@ fn print_table(r: &Report) {
         "{:<19} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}",
         "method", "coverage", "flip", "hit_err", "wall_acc", "gpu_ms", "wall_ms", "fetches"
     );
-    let opt = |v: Option<f64>, digits: usize| v.map(|v| format!("{v:.digits$}")).unwrap_or_else(|| "-".into());
     for m in &r.methods {
         println!(
             "{:<19} {:>9.5} {:>9.4} {:>9.4} {:>9} {:>8} {:>8.2} {:>8}",

@@ -1,6 +1,6 @@
 //! `protrude render`: one scene, one method, one PNG.
 
-use crate::args::{GpuArgs, MarchArgs, SceneArgs, ViewArgs};
+use crate::args::{GpuArgs, MarchArgs, Prepared, SceneArgs, ViewArgs};
 use anyhow::Result;
 use clap::Args;
 use protrude::Method;
@@ -17,7 +17,8 @@ pub struct RenderArgs {
     march: MarchArgs,
     #[command(flatten)]
     gpu: GpuArgs,
-    /// The method: texture, relief or protruded.
+    /// The method: texture, parallax-offset, steep-parallax, pom, relief, distance,
+    /// protruded, protruded-extended, protruded-aux or protruded-steep.
     #[arg(long, default_value = "protruded")]
     method: String,
     /// Where to write the PNG (default: out/<scene>-<method>.png).
@@ -28,12 +29,8 @@ pub struct RenderArgs {
 /// Runs the command.
 pub fn run(args: RenderArgs) -> Result<()> {
     let method = Method::from_name(&args.method)?;
-    let scene = args.scene.load()?;
-    let size = args.view.size()?;
-    let camera = args.view.camera(&scene)?;
-    let settings = args.march.settings()?;
-    let renderer = args.gpu.renderer()?;
-    let gpu_scene = renderer.upload_tiled(&scene, args.gpu.tiling()?)?;
+    let Prepared { scene, size, camera, settings, renderer, gpu_scene } =
+        Prepared::new(&args.scene, &args.view, &args.march, &args.gpu)?;
     let frame = renderer.render(&gpu_scene, &scene, &camera, method, &settings, size)?;
     let out = args.out.unwrap_or_else(|| PathBuf::from(format!("out/{}-{}.png", scene.name, method)));
     frame.save_color_png_attributed(scene.attribution.as_deref(), &out)?;

@@ -1,7 +1,7 @@
 //! The figures report, `report.md`: the figures with their measurements, and the
 //! measured Table 2.
 
-use crate::measure::MethodReport;
+use crate::measure::{opt, MethodReport};
 use std::fmt::Write;
 
 /// One rendered figure panel and how it measured.
@@ -38,10 +38,6 @@ pub struct Report {
     pub table: Vec<TableEntry>,
     /// Attributions of the data shown (OpenStreetMap's for Helsinki).
     pub attributions: Vec<String>,
-}
-
-fn opt(v: Option<f64>, digits: usize) -> String {
-    v.map(|v| format!("{v:.digits$}")).unwrap_or_else(|| "-".into())
 }
 
 fn mean(values: impl Iterator<Item = f64>) -> f64 {
