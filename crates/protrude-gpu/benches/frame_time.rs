@@ -86,9 +86,15 @@ fn bench_tiling(c: &mut Criterion, renderer: &Renderer, scene: &Scene, size: Ima
     let clock = if ctx.timestamps { "gpu" } else { "wall" };
     let mut group = c.benchmark_group(format!("{}-tiles-{}x{}-{clock}", scene.name, size.width, size.height));
     group.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
-    for tile_texels in [u32::MAX, 512, 256, 128, 64] {
+    for tiling in [
+        Tiling::WHOLE,
+        Tiling { tile_texels: 512 },
+        Tiling { tile_texels: 256 },
+        Tiling { tile_texels: 128 },
+        Tiling { tile_texels: 64 },
+    ] {
         let start = Instant::now();
-        let gpu_scene = renderer.upload_tiled(scene, Tiling { tile_texels }).expect("upload");
+        let gpu_scene = renderer.upload_tiled(scene, tiling).expect("upload");
         ctx.wait_idle().expect("wait");
         let upload_ms = start.elapsed().as_secs_f64() * 1e3;
         let ground = gpu_scene.ground_tiles();
@@ -98,7 +104,7 @@ fn bench_tiling(c: &mut Criterion, renderer: &Renderer, scene: &Scene, size: Ima
             "{}: {across}x{down} tiles of {}: upload {upload_ms:.0} ms, {mib:.1} MiB of tiled textures",
             scene.name, ground.tile[0]
         );
-        let name = if tile_texels == u32::MAX { "one".to_string() } else { tile_texels.to_string() };
+        let name = if tiling == Tiling::WHOLE { "one".to_string() } else { tiling.tile_texels.to_string() };
         group.bench_function(BenchmarkId::from_parameter(name), |b| {
             b.iter_custom(|iters| {
                 time_frames(renderer, &targets, &gpu_scene, scene, &camera, Method::ProtrudedSteep, iters)

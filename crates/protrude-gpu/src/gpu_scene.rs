@@ -70,21 +70,9 @@ impl GpuScene {
         // A scene too large for the GPU's memory is an error to report, not a panic.
         let out_of_memory = ctx.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let invalid = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        // GL makes a one-layer 2D texture a plain 2D texture, which cannot be bound as an
-        // array; give it a second (unused) layer there.
-        let min_layers = if ctx.backend() == wgpu::Backend::Gl { 2 } else { 1 };
-        let heightmap =
-            upload_tiles(ctx, "heightmap", wgpu::TextureFormat::R32Float, &grids.height, hf.values(), min_layers);
-        let color = upload_tiles(
-            ctx,
-            "colour texture",
-            wgpu::TextureFormat::Rgba8Unorm,
-            &grids.color,
-            tex.texels(),
-            min_layers,
-        );
-        let facade_map =
-            upload_tiles(ctx, "facade map", wgpu::TextureFormat::Rgba8Unorm, &grids.facade, map.texels(), min_layers);
+        let heightmap = upload_tiles(ctx, "heightmap", wgpu::TextureFormat::R32Float, &grids.height, hf.values());
+        let color = upload_tiles(ctx, "colour texture", wgpu::TextureFormat::Rgba8Unorm, &grids.color, tex.texels());
+        let facade_map = upload_tiles(ctx, "facade map", wgpu::TextureFormat::Rgba8Unorm, &grids.facade, map.texels());
         let atlas = facade_atlas();
         let facade = upload(
             ctx,
@@ -217,17 +205,18 @@ fn upload_distance(ctx: &GpuContext, field: &DistanceField) -> wgpu::TextureView
 
 /// Uploads a tiled texture: one layer of a 2D array texture per tile of `grid`, each
 /// with its apron, written layer by layer so no copy of the whole texture is made.
-/// At least `min_layers` layers are allocated.
 fn upload_tiles<T: bytemuck::Pod>(
     ctx: &GpuContext,
     label: &str,
     format: wgpu::TextureFormat,
     grid: &TileGrid,
     texels: &[T],
-    min_layers: u32,
 ) -> wgpu::Texture {
     let [width, height] = grid.layer_size();
     let layers = grid.tile_count();
+    // GL makes a one-layer 2D texture a plain 2D texture, which cannot be bound as an
+    // array; give it a second (unused) layer there.
+    let min_layers = if ctx.backend() == wgpu::Backend::Gl { 2 } else { 1 };
     let size = wgpu::Extent3d { width, height, depth_or_array_layers: layers.max(min_layers) };
     let texture = create_texture(ctx, label, format, wgpu::TextureDimension::D2, size);
     let bytes_per_texel = std::mem::size_of::<T>() as u32;
