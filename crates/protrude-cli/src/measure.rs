@@ -91,7 +91,7 @@ pub fn measure(
     // One set of targets for the image and every timed render.
     let targets = FrameTargets::new(renderer.context(), size);
     let render = || -> Result<Frame> {
-        renderer.draw(&targets, gpu_scene, scene, camera, method, settings)?;
+        renderer.draw(&targets, gpu_scene, camera, method, settings)?;
         Ok(renderer.read_back(&targets)?)
     };
     let frame = render()?;

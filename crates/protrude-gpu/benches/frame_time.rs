@@ -65,7 +65,7 @@ fn time_frames(
     let mut total = Duration::ZERO;
     for _ in 0..iters {
         let start = Instant::now();
-        renderer.draw(targets, gpu_scene, scene, camera, method, &settings).expect("draw");
+        renderer.draw(targets, gpu_scene, camera, method, &settings).expect("draw");
         let gpu = targets.gpu_ms(ctx).expect("timestamps");
         ctx.wait_idle().expect("wait");
         total += match gpu {

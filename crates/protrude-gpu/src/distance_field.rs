@@ -50,7 +50,8 @@
 //! thicker than that is tunnelled through. Subtracting `2h` instead of `h` would remove even that, at the price of
 //! stopping every ray a voxel diagonal short; Donnelly subtracts nothing.
 
-use protrude::Scene;
+use glam::Vec2;
+use protrude::Heightfield;
 
 /// The largest grid side in `u` and `v`, in voxels.
 pub const MAX_SIDE: u32 = 256;
@@ -68,9 +69,12 @@ pub struct DistanceField {
 }
 
 impl DistanceField {
-    /// Builds the field of a scene's heightfield (see the module documentation).
-    pub fn build(scene: &Scene) -> Self {
-        let hf = &scene.heightfield;
+    /// Builds the field of a heightfield laid over a base quad of `base_size` world
+    /// units, raised by `height_scale` (see the module documentation). With
+    /// `periodic`, the heightfield repeats beyond the quad in `u` and `v` (the
+    /// textures' repeat setting, the paper's Fig. 3d): distances are then measured on
+    /// the torus, so a ray near one border sees the columns across the other.
+    pub fn build(hf: &Heightfield, base_size: Vec2, height_scale: f32, periodic: bool) -> Self {
         let (w, h, d) = (grid_side(hf.width()), grid_side(hf.height()), DEPTH_SLICES);
         let (wu, hu, du) = (w as usize, h as usize, d as usize);
         let columns = downsample_max(hf.values(), hf.width() as usize, hf.height() as usize, wu, hu);
@@ -88,11 +92,11 @@ impl DistanceField {
             }
         }
 
-        let size = scene.base.size();
-        let scale = scene.height_scale() as f64;
+        let size = base_size;
+        let scale = height_scale as f64;
         let spacing = [size.x as f64 / w as f64, size.y as f64 / h as f64, scale * slice_step];
         let half_diagonal = 0.5 * spacing.iter().map(|s| s * s).sum::<f64>().sqrt();
-        let squared = squared_distance_transform([wu, hu, du], spacing, &solid);
+        let squared = squared_distance_transform([wu, hu, du], spacing, [periodic, periodic, false], &solid);
         let texels = squared.iter().map(|&sq| quantize(((sq as f64).sqrt() - half_diagonal) / scale)).collect();
         DistanceField { dims: [w, h, d], texels }
     }
@@ -149,12 +153,21 @@ fn downsample_max(src: &[f32], src_w: usize, src_h: usize, w: usize, h: usize) -
 /// nearest `solid` voxel centre, with voxels `spacing` apart on each axis (so the
 /// metric may be anisotropic in voxels and isotropic in the world). Solid voxels get 0;
 /// with no solid voxel at all every value is `f32::INFINITY`. `solid` is indexed like
-/// the field's texels: `(k * dims[1] + j) * dims[0] + i`.
+/// the field's texels: `(k * dims[1] + j) * dims[0] + i`. An axis marked `periodic`
+/// wraps around: voxel `n - 1` neighbours voxel 0 on it.
 ///
 /// Felzenszwalb & Huttenlocher's separable algorithm: the squared distance is a sum of
 /// per-axis squares, so the 3D minimum is three nested 1D minima, each the lower
-/// envelope of parabolas computed exactly in linear time.
-pub fn squared_distance_transform(dims: [usize; 3], spacing: [f64; 3], solid: &[bool]) -> Vec<f32> {
+/// envelope of parabolas computed exactly in linear time. A periodic line is
+/// transformed as three copies of itself end to end, keeping the middle one: no
+/// distance along one axis exceeds the line's length, so the copies hold every
+/// nearest solid voxel.
+pub fn squared_distance_transform(
+    dims: [usize; 3],
+    spacing: [f64; 3],
+    periodic: [bool; 3],
+    solid: &[bool],
+) -> Vec<f32> {
     let [w, h, d] = dims;
     assert_eq!(solid.len(), w * h * d, "the solid mask matches the grid");
     let mut field: Vec<f32> = solid.iter().map(|&s| if s { 0.0 } else { f32::INFINITY }).collect();
@@ -170,10 +183,12 @@ pub fn squared_distance_transform(dims: [usize; 3], spacing: [f64; 3], solid: &[
             if coordinate != 0 {
                 continue;
             }
+            let copies = if periodic[axis] { 3 } else { 1 };
             line.clear();
-            line.extend((0..n).map(|q| field[start + q * stride]));
+            line.extend((0..copies * n).map(|q| field[start + (q % n) * stride]));
             scratch.transform(&line, spacing[axis]);
-            for (q, &v) in scratch.out.iter().enumerate() {
+            let middle = (copies / 2) * n;
+            for (q, &v) in scratch.out[middle..middle + n].iter().enumerate() {
                 field[start + q * stride] = v;
             }
         }
@@ -244,7 +259,27 @@ impl Scratch {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use protrude::{scenes, Heightfield};
+    use protrude::{scenes, Heightfield, Scene};
+
+    fn field_of(scene: &Scene) -> DistanceField {
+        DistanceField::build(&scene.heightfield, scene.base.size(), scene.height_scale(), false)
+    }
+
+    #[test]
+    fn a_periodic_field_sees_columns_across_the_opposite_border() {
+        // One raised column at the left border: with the heightfield repeating, the
+        // voxels at the right border lie one voxel from it; without, most of the width.
+        let hf = Heightfield::from_fn(16, 16, |i, j| if i == 0 && j == 8 { 1.0 } else { 0.0 }).unwrap();
+        let size = Vec2::splat(2.0);
+        let open = DistanceField::build(&hf, size, 0.5, false);
+        let torus = DistanceField::build(&hf, size, 0.5, true);
+        let right = open.dims[0] - 1;
+        let row = 8 * (open.dims[1] / 16) + 2;
+        assert!(torus.value(right, row, 0) < 0.1, "{}", torus.value(right, row, 0));
+        assert!(open.value(right, row, 0) > 0.9, "{}", open.value(right, row, 0));
+        // Away from the borders the two agree.
+        assert_eq!(open.value(40, row, 0), torus.value(40, row, 0));
+    }
 
     /// Brute force: the squared distance from each voxel centre to the nearest solid one.
     fn brute_force(dims: [usize; 3], spacing: [f64; 3], solid: &[bool]) -> Vec<f64> {
@@ -270,7 +305,7 @@ mod tests {
     #[test]
     fn an_empty_volume_is_infinitely_far_everywhere() {
         let dims = [5, 4, 3];
-        let out = squared_distance_transform(dims, [1.0, 1.0, 1.0], &[false; 60]);
+        let out = squared_distance_transform(dims, [1.0, 1.0, 1.0], [false; 3], &[false; 60]);
         assert!(out.iter().all(|v| v.is_infinite()));
     }
 
@@ -280,7 +315,7 @@ mod tests {
         let mut solid = vec![false; 7 * 6 * 5];
         let at = (2 * 6 + 4) * 7 + 3; // voxel (3, 4, 2)
         solid[at] = true;
-        let out = squared_distance_transform(dims, [1.0, 1.0, 1.0], &solid);
+        let out = squared_distance_transform(dims, [1.0, 1.0, 1.0], [false; 3], &solid);
         for k in 0..5 {
             for j in 0..6 {
                 for i in 0..7 {
@@ -303,7 +338,7 @@ mod tests {
         let mut solid = vec![false; 6 * 5 * 4];
         solid[index(1, 2, 3)] = true;
         solid[index(5, 4, 0)] = true;
-        let out = squared_distance_transform(dims, spacing, &solid);
+        let out = squared_distance_transform(dims, spacing, [false; 3], &solid);
         let truth = brute_force(dims, spacing, &solid);
         for (a, (&got, &expected)) in out.iter().zip(&truth).enumerate() {
             assert!((got as f64 - expected).abs() < 1e-4, "voxel {a}: {got} vs {expected}");
@@ -329,7 +364,7 @@ mod tests {
             ];
             let n = dims.iter().product();
             let solid: Vec<bool> = (0..n).map(|_| next() % 11 == 0).collect();
-            let out = squared_distance_transform(dims, spacing, &solid);
+            let out = squared_distance_transform(dims, spacing, [false; 3], &solid);
             for (a, (&got, expected)) in out.iter().zip(brute_force(dims, spacing, &solid)).enumerate() {
                 if expected.is_infinite() {
                     assert!(got.is_infinite(), "{dims:?} voxel {a}");
@@ -377,7 +412,7 @@ mod tests {
             .filter(|&(i, j)| hf.at(i, j) > 0.0)
             .map(|(i, j)| (i, j, hf.at(i, j) as f64))
             .collect();
-        let field = DistanceField::build(scene);
+        let field = field_of(scene);
         let [w, h, d] = field.dims;
         let scale = scene.height_scale() as f64;
         let size = scene.base.size().as_dvec2();
@@ -412,7 +447,7 @@ mod tests {
             _ => 0.0,
         })
         .unwrap();
-        let field = DistanceField::build(&scene);
+        let field = field_of(&scene);
         assert_eq!(field.dims, [256, 252, DEPTH_SLICES], "16 x 21 voxels per texel");
         // Inside the block every voxel is 0, and the floor slice is 0.
         assert_eq!(field.value(6 * 16 + 8, 4 * 21 + 10, 10), 0.0);
@@ -430,7 +465,7 @@ mod tests {
             _ => 0.0,
         })
         .unwrap();
-        assert_eq!(DistanceField::build(&scene).dims, [256, 256, DEPTH_SLICES]);
+        assert_eq!(field_of(&scene).dims, [256, 256, DEPTH_SLICES]);
         let (slack, half_diagonal) = check_against_exact(&scene, 3);
         eprintln!("downsampled: worst slack {slack:.4} (half diagonal {half_diagonal:.4})");
     }
@@ -441,7 +476,7 @@ mod tests {
         let mut scene = scenes::box_scene(0.5).unwrap();
         scene.heightfield =
             Heightfield::from_fn(512, 300, |i, j| if (i, j) == (301, 151) { 1.0 } else { 0.0 }).unwrap();
-        let field = DistanceField::build(&scene);
+        let field = field_of(&scene);
         assert_eq!(field.dims, [256, 256, DEPTH_SLICES]);
         // Column 301 of 512 is cell 150 of 256; row 151 of 300 overlaps rows 128 and 129.
         assert_eq!(field.value(150, 128, 0), 0.0);
@@ -454,7 +489,7 @@ mod tests {
     fn the_box_field_holds_the_expected_distances() {
         let scene = scenes::box_scene(0.5).unwrap();
         let start = std::time::Instant::now();
-        let field = DistanceField::build(&scene);
+        let field = field_of(&scene);
         eprintln!("256x256x{DEPTH_SLICES} field in {:?}", start.elapsed());
         assert_eq!(field.texels.len(), 256 * 256 * DEPTH_SLICES as usize);
         // On the box's top (depth 0) the distance is 0; at the ground's surface near a

@@ -48,6 +48,9 @@ pub enum GpuError {
         /// The device's most array layers.
         max_layers: u32,
     },
+    /// An invalid setting or scene parameter (a height scale, say).
+    #[error(transparent)]
+    Invalid(#[from] protrude::Error),
     /// A shader file could not be assembled.
     #[error(transparent)]
     ShaderSource(#[from] ShaderSourceError),

@@ -1,29 +1,48 @@
 //! The GPU scene: a [`Scene`]'s heightfield, colour texture and facade map uploaded
 //! once, split into tiles ([`crate::tiles`]), with the bind group every method reads.
+//!
+//! A [`GpuScene`] is self-sufficient: it holds what rendering needs besides its
+//! textures (the base quad, the height scale, the tallest column), so
+//! [`crate::Renderer::render`] takes it alone and cannot be handed a mismatched
+//! [`Scene`]. The resources it builds lazily (the `distance` method's field) are
+//! keyed by what they were built from.
 
 use crate::context::GpuContext;
 use crate::distance_field::DistanceField;
 use crate::error::GpuError;
+use crate::pyramid;
 use crate::tiles::{TileGrid, TileLimits, Tiling};
 use crate::uniforms::{FrameUniforms, SceneTiles};
 use protrude::scenes::facade::facade_atlas;
-use protrude::Scene;
+use protrude::{BaseQuad, Heightfield, Scene};
 use std::sync::Mutex;
 
-/// A scene's textures on the GPU, and the uniform buffer and bind group that go
-/// with them. Build it with [`crate::Renderer::upload`].
+/// A scene's textures on the GPU, the uniform buffer and bind group that go with
+/// them, and the scene's geometry. Build it with [`crate::Renderer::upload`].
 pub struct GpuScene {
     pub(crate) uniforms: wgpu::Buffer,
     /// The bind group every method but `distance` uses (with a 1x1x1 placeholder
     /// distance texture).
-    pub(crate) bind_group: wgpu::BindGroup,
+    bind_group: wgpu::BindGroup,
     /// The bind group with the real distance texture, built the first time the
     /// `distance` method draws this scene (it costs CPU time and memory that no
-    /// other method needs), and rebuilt when the height scale changes (the field's
-    /// metric is in world units). Keyed by the height scale's bits.
-    distance_bind_group: Mutex<Option<(u32, wgpu::BindGroup)>>,
+    /// other method needs), and rebuilt when what it was built from changes.
+    distance_bind_group: Mutex<Option<(DistanceKey, wgpu::BindGroup)>>,
     views: Views,
     grids: SceneGrids,
+    base: BaseQuad,
+    height_scale: f32,
+    /// The heightfield, kept on the CPU for the distance field (the only resource
+    /// built after upload from the scene's contents).
+    heightfield: Heightfield,
+}
+
+/// What a distance field depends on besides the heightfield uploaded with the scene:
+/// its metric is in world units, and it wraps when the textures repeat.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct DistanceKey {
+    height_scale_bits: u32,
+    periodic: bool,
 }
 
 /// How each tiled texture is split.
@@ -39,7 +58,12 @@ const COLOR_APRON: u32 = 1;
 
 /// The scene's textures, as bound.
 struct Views {
+    /// The heightmap and its pyramid's atlas, kept to read them back
+    /// ([`GpuScene::read_height_level`]).
+    heightmap_texture: wgpu::Texture,
+    pyramid_texture: wgpu::Texture,
     heightmap: wgpu::TextureView,
+    pyramid: wgpu::TextureView,
     color: wgpu::TextureView,
     facade: wgpu::TextureView,
     facade_map: wgpu::TextureView,
@@ -63,7 +87,7 @@ impl GpuScene {
         let map = scene.facade_map.as_ref().unwrap_or(&none);
         let t = tiling.tile_texels;
         let grids = SceneGrids {
-            height: TileGrid::plan("heightmap", [hf.width(), hf.height()], t, 0, limits)?,
+            height: TileGrid::plan_pow2("heightmap", [hf.width(), hf.height()], t, limits)?,
             color: TileGrid::plan("colour texture", [tex.width(), tex.height()], t, COLOR_APRON, limits)?,
             facade: TileGrid::plan("facade map", [map.width(), map.height()], t, 0, limits)?,
         };
@@ -71,6 +95,7 @@ impl GpuScene {
         let out_of_memory = ctx.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let invalid = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let heightmap = upload_tiles(ctx, "heightmap", wgpu::TextureFormat::R32Float, &grids.height, hf.values());
+        let pyramid = upload_pyramid(ctx, &grids.height, hf.values());
         let color = upload_tiles(ctx, "colour texture", wgpu::TextureFormat::Rgba8Unorm, &grids.color, tex.texels());
         let facade_map = upload_tiles(ctx, "facade map", wgpu::TextureFormat::Rgba8Unorm, &grids.facade, map.texels());
         let atlas = facade_atlas();
@@ -89,8 +114,13 @@ impl GpuScene {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let tiles =
-            SceneTiles { height: grids.height.layout(), color: grids.color.layout(), facade: grids.facade.layout() };
+        let tiles = SceneTiles {
+            height: grids.height.layout(),
+            color: grids.color.layout(),
+            facade: grids.facade.layout(),
+            height_levels: pyramid::level_count(grids.height.tile[0]),
+            _pad: [0; 3],
+        };
         let tiles_buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("scene tiles"),
             size: std::mem::size_of::<SceneTiles>() as u64,
@@ -103,6 +133,9 @@ impl GpuScene {
             wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() };
         let views = Views {
             heightmap: heightmap.create_view(&array),
+            heightmap_texture: heightmap,
+            pyramid: pyramid.create_view(&array),
+            pyramid_texture: pyramid,
             color: color.create_view(&array),
             facade: facade.create_view(&Default::default()),
             facade_map: facade_map.create_view(&array),
@@ -116,7 +149,46 @@ impl GpuScene {
         if let Some(e) = pollster::block_on(out_of_memory.pop()) {
             return Err(failed(e));
         }
-        Ok(GpuScene { uniforms, bind_group, distance_bind_group: Mutex::new(None), views, grids })
+        Ok(GpuScene {
+            uniforms,
+            bind_group,
+            distance_bind_group: Mutex::new(None),
+            views,
+            grids,
+            base: scene.base,
+            height_scale: scene.height_scale(),
+            heightfield: scene.heightfield.clone(),
+        })
+    }
+
+    /// The base polygon the textures lie on.
+    pub fn base(&self) -> BaseQuad {
+        self.base
+    }
+
+    /// World height of a heightfield value of 1.
+    pub fn height_scale(&self) -> f32 {
+        self.height_scale
+    }
+
+    /// Changes the height scale, with the checks of [`Scene::set_height_scale`]; the
+    /// textures stay (heights are stored in heightmap units), resources built in world
+    /// units are rebuilt when next needed.
+    pub fn set_height_scale(&mut self, s: f32) -> Result<(), GpuError> {
+        protrude::scene::check_height_scale(&self.base, s)?;
+        self.height_scale = s;
+        Ok(())
+    }
+
+    /// The largest heightfield value.
+    pub fn max_value(&self) -> f32 {
+        self.heightfield.max_value()
+    }
+
+    /// The axis-aligned box that holds all of the volume: `(min, max)`, as
+    /// [`Scene::bounds`].
+    pub fn bounds(&self) -> (glam::Vec3, glam::Vec3) {
+        (self.base.min.extend(0.0), self.base.max.extend(self.max_value() * self.height_scale))
     }
 
     /// The ground's tiles: the heightmap's grid, one base polygon per tile.
@@ -134,34 +206,77 @@ impl GpuScene {
         &self.grids.facade
     }
 
-    /// The bytes the scene's tiled textures hold on the GPU (heightmap, colour
-    /// texture and facade map, layers padded to whole tiles, aprons included).
+    /// The bytes the scene's tiled textures hold on the GPU (heightmap with its
+    /// pyramid, colour texture and facade map, layers padded to whole tiles, aprons
+    /// included).
     pub fn tiled_texture_bytes(&self) -> u64 {
-        let bytes = |grid: &TileGrid, texel: u64| {
-            let [w, h] = grid.layer_size();
-            u64::from(grid.tile_count()) * u64::from(w) * u64::from(h) * texel
-        };
-        bytes(&self.grids.height, 4) + bytes(&self.grids.color, 4) + bytes(&self.grids.facade, 4)
+        layer_bytes(&self.grids.height, 4)
+            + self.pyramid_bytes()
+            + layer_bytes(&self.grids.color, 4)
+            + layer_bytes(&self.grids.facade, 4)
     }
 
-    /// The bind group for `method`.
+    /// The bytes of the heightmap's level 0 on the GPU (its layers padded to whole
+    /// tiles).
+    pub fn heightmap_bytes(&self) -> u64 {
+        layer_bytes(&self.grids.height, 4)
+    }
+
+    /// The bytes the maximum pyramid adds to the heightmap (its atlas, levels 1 and
+    /// up, [`crate::pyramid`]): 3/16 of [`GpuScene::heightmap_bytes`].
+    pub fn pyramid_bytes(&self) -> u64 {
+        let [w, h] = pyramid::AtlasLayout { side: self.grids.height.tile[0] }.layer_size();
+        u64::from(self.grids.height.tile_count()) * u64::from(w) * u64::from(h) * 2
+    }
+
+    /// Reads level `level` of ground tile `layer`'s maximum pyramid back from the GPU
+    /// ([`crate::pyramid`]): the tile's heights at level 0, the maxima stored above,
+    /// `tile >> level` texels square, row-major. For tests and tools.
+    pub fn read_height_level(&self, ctx: &GpuContext, layer: u32, level: u32) -> Result<Vec<f32>, GpuError> {
+        let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("pyramid") });
+        if level == 0 {
+            let rb =
+                crate::readback::Readback::record_level(ctx, &mut encoder, &self.views.heightmap_texture, 0, layer, 4);
+            ctx.queue.submit([encoder.finish()]);
+            return Ok(bytemuck::cast_slice(&rb.read(ctx)?).to_vec());
+        }
+        let layout = pyramid::AtlasLayout { side: self.grids.height.tile[0] };
+        let rb = crate::readback::Readback::record_level(ctx, &mut encoder, &self.views.pyramid_texture, 0, layer, 2);
+        ctx.queue.submit([encoder.finish()]);
+        let texels: Vec<u16> = bytemuck::cast_slice(&rb.read(ctx)?).to_vec();
+        let ([w, _], [ox, oy], n) = (layout.layer_size(), layout.origin(level), layout.side >> level);
+        let at = |i: u32, j: u32| half::f16::from_bits(texels[((oy + j) * w + ox + i) as usize]).to_f32();
+        Ok((0..n).flat_map(|j| (0..n).map(move |i| (i, j))).map(|(i, j)| at(i, j)).collect())
+    }
+
+    /// The traversal cap of `protruded-exact` for this scene: a ray crosses at most a
+    /// tile's width plus its height of texels at the finest level, and each crossing
+    /// costs at most a climb and a descent per level; four times that is never reached
+    /// by a correct walk (the tests require it) and still ends a runaway one.
+    pub fn iteration_cap(&self) -> u32 {
+        let side = self.grids.height.tile[0];
+        4 * (2 * side + 2) * pyramid::level_count(side)
+    }
+
+    /// The bind group for `method` with `settings`.
     pub(crate) fn bind_group_for(
         &self,
         ctx: &GpuContext,
         layout: &wgpu::BindGroupLayout,
         sampler: &wgpu::Sampler,
-        scene: &Scene,
         method: protrude::Method,
+        settings: &protrude::RenderSettings,
     ) -> wgpu::BindGroup {
         if method != protrude::Method::Distance {
             return self.bind_group.clone();
         }
-        let key = scene.height_scale().to_bits();
+        let key = DistanceKey { height_scale_bits: self.height_scale.to_bits(), periodic: settings.repeat_textures };
         let mut cache = self.distance_bind_group.lock().unwrap_or_else(|p| p.into_inner());
         match &*cache {
             Some((k, group)) if *k == key => group.clone(),
             _ => {
-                let field = upload_distance(ctx, &DistanceField::build(scene));
+                let field = DistanceField::build(&self.heightfield, self.base.size(), self.height_scale, key.periodic);
+                let field = upload_distance(ctx, &field);
                 let group = bind_group(ctx, layout, sampler, &self.uniforms, &self.views, &field);
                 *cache = Some((key, group.clone()));
                 group
@@ -190,6 +305,7 @@ fn bind_group(
             wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&views.facade) },
             wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&views.facade_map) },
             wgpu::BindGroupEntry { binding: 7, resource: views.tiles.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::TextureView(&views.pyramid) },
         ],
     })
 }
@@ -203,6 +319,29 @@ fn upload_distance(ctx: &GpuContext, field: &DistanceField) -> wgpu::TextureView
         .create_view(&Default::default())
 }
 
+/// The bytes of a tiled texture's layers.
+fn layer_bytes(grid: &TileGrid, texel: u64) -> u64 {
+    let [w, h] = grid.layer_size();
+    u64::from(grid.tile_count()) * u64::from(w) * u64::from(h) * texel
+}
+
+/// Uploads the heightmap's maximum pyramid: one R16Float atlas layer per ground tile
+/// ([`pyramid`]), written layer by layer.
+fn upload_pyramid(ctx: &GpuContext, grid: &TileGrid, heights: &[f32]) -> wgpu::Texture {
+    let [width, height] = pyramid::AtlasLayout { side: grid.tile[0] }.layer_size();
+    let layers = grid.tile_count();
+    let allocated = if ctx.backend() == wgpu::Backend::Gl { gl_array_layers(layers, width, height) } else { layers };
+    let size = wgpu::Extent3d { width, height, depth_or_array_layers: allocated };
+    let format = wgpu::TextureFormat::R16Float;
+    let texture = create_texture(ctx, "height pyramid", format, wgpu::TextureDimension::D2, size);
+    for layer in 0..layers {
+        let texels = pyramid::tile_atlas(grid, heights, layer);
+        let one = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
+        write(ctx, &texture, wgpu::Origin3d { x: 0, y: 0, z: layer }, bytemuck::cast_slice(&texels), one, 2);
+    }
+    texture
+}
+
 /// Uploads a tiled texture: one layer of a 2D array texture per tile of `grid`, each
 /// with its apron, written layer by layer so no copy of the whole texture is made.
 fn upload_tiles<T: bytemuck::Pod>(
@@ -214,10 +353,8 @@ fn upload_tiles<T: bytemuck::Pod>(
 ) -> wgpu::Texture {
     let [width, height] = grid.layer_size();
     let layers = grid.tile_count();
-    // GL makes a one-layer 2D texture a plain 2D texture, which cannot be bound as an
-    // array; give it a second (unused) layer there.
-    let min_layers = if ctx.backend() == wgpu::Backend::Gl { 2 } else { 1 };
-    let size = wgpu::Extent3d { width, height, depth_or_array_layers: layers.max(min_layers) };
+    let allocated = if ctx.backend() == wgpu::Backend::Gl { gl_array_layers(layers, width, height) } else { layers };
+    let size = wgpu::Extent3d { width, height, depth_or_array_layers: allocated };
     let texture = create_texture(ctx, label, format, wgpu::TextureDimension::D2, size);
     let bytes_per_texel = std::mem::size_of::<T>() as u32;
     for layer in 0..layers {
@@ -233,6 +370,21 @@ fn upload_tiles<T: bytemuck::Pod>(
         );
     }
     texture
+}
+
+/// The layers to allocate on GL for an array texture of `layers` layers of
+/// `width` x `height`, so that wgpu's GL backend makes it a `TEXTURE_2D_ARRAY`.
+///
+/// GL textures have a fixed target, and wgpu-hal infers it from the descriptor alone:
+/// one layer becomes a plain `TEXTURE_2D`, and a square texture whose layer count is
+/// a multiple of 6 a cube map (array), neither of which can be bound as a 2D array.
+/// Extra layers are allocated, never written and never read.
+pub(crate) fn gl_array_layers(layers: u32, width: u32, height: u32) -> u32 {
+    let mut n = layers.max(2);
+    if width == height && n % 6 == 0 {
+        n += 1;
+    }
+    n
 }
 
 /// Uploads a 2D texture of tightly packed texels.
@@ -279,7 +431,7 @@ fn create_texture(
         sample_count: 1,
         dimension,
         format,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC,
         view_formats: &[],
     })
 }
@@ -303,4 +455,22 @@ fn write(
         },
         size,
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::gl_array_layers;
+
+    #[test]
+    fn gl_array_textures_never_look_like_plain_or_cube_textures() {
+        for layers in 1..=200 {
+            for (w, h) in [(512, 512), (512, 256), (66, 66)] {
+                let n = gl_array_layers(layers, w, h);
+                assert!(n >= layers && n >= 2, "{layers} -> {n}");
+                assert!(!(w == h && n % 6 == 0), "{layers} layers of {w}x{h} -> {n}, cube-compatible");
+                assert!(n <= layers + 1 || layers == 1, "{layers} -> {n}");
+            }
+        }
+        assert_eq!(gl_array_layers(12, 512, 256), 12, "non-square layers are never cube maps");
+    }
 }

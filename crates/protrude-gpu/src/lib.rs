@@ -7,7 +7,10 @@
 //! `protrude-truth` returns, so the two compare in one call.
 //!
 //! The WGSL lives in `src/shaders/`, one file per method (named after the method)
-//! plus shared files, joined by a small `// #import` resolver ([`shaders`]). Each
+//! plus shared files in `src/shaders/shared/`, joined by a small `// #import`
+//! resolver ([`shaders`]). `protruded-exact` draws each ground tile's bounding box
+//! instead of the base polygon and walks the heightmap's maximum pyramid
+//! ([`pyramid`]), stored in the heightmap's mip levels. Each
 //! method writes the depth of the point it shows, not of the polygon, so
 //! protrusions occlude and are occluded correctly by other geometry.
 //!
@@ -23,6 +26,7 @@ pub mod context;
 pub mod distance_field;
 pub mod error;
 mod gpu_scene;
+pub mod pyramid;
 pub mod readback;
 pub mod renderer;
 pub mod shaders;

@@ -14,14 +14,26 @@ pub struct Readback {
 }
 
 impl Readback {
-    /// Records a copy of `texture` (all of mip 0) into a new buffer.
+    /// Records a copy of `texture` (all of mip 0, layer 0) into a new buffer.
     pub fn record(
         ctx: &GpuContext,
         encoder: &mut wgpu::CommandEncoder,
         texture: &wgpu::Texture,
         bytes_per_texel: u32,
     ) -> Self {
-        let (width, height) = (texture.width(), texture.height());
+        Self::record_level(ctx, encoder, texture, 0, 0, bytes_per_texel)
+    }
+
+    /// Records a copy of mip level `mip_level` of array layer `layer` of `texture`.
+    pub fn record_level(
+        ctx: &GpuContext,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        mip_level: u32,
+        layer: u32,
+        bytes_per_texel: u32,
+    ) -> Self {
+        let (width, height) = ((texture.width() >> mip_level).max(1), (texture.height() >> mip_level).max(1));
         let unpadded = width * bytes_per_texel;
         let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let padded_row = unpadded.div_ceil(align) * align;
@@ -34,8 +46,8 @@ impl Readback {
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
+                mip_level,
+                origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
                 aspect: wgpu::TextureAspect::All,
             },
             wgpu::TexelCopyBufferInfo {

@@ -21,11 +21,15 @@ pub const CLASS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Uint;
 pub const HIT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
 /// The fetch-count target's format: texture reads made by each pixel.
 pub const FETCH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+/// The iteration-count target's format: search iterations made by each pixel.
+pub const ITERATION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 /// The depth buffer's format; methods write the depth of the point they show.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-/// A method's pipelines: the base polygon's, and the auxiliary faces' where it has them.
+/// A method's pipelines: its main draw's (the base polygon, or the tile boxes), and
+/// the auxiliary faces' where it has them.
 struct MethodPipelines {
+    geometry: shaders::Geometry,
     base: wgpu::RenderPipeline,
     aux: Option<wgpu::RenderPipeline>,
 }
@@ -45,7 +49,13 @@ impl Renderer {
         let device = &ctx.device;
         let tex_entry = |binding, filterable, view_dimension| wgpu::BindGroupLayoutEntry {
             binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
+            // The heightmap (1) and its pyramid (8) are read by the volume proxy's
+            // vertex stage too.
+            visibility: if binding == 1 || binding == 8 {
+                wgpu::ShaderStages::VERTEX_FRAGMENT
+            } else {
+                wgpu::ShaderStages::FRAGMENT
+            },
             ty: wgpu::BindingType::Texture {
                 sample_type: wgpu::TextureSampleType::Float { filterable },
                 view_dimension,
@@ -81,6 +91,7 @@ impl Renderer {
                 tex_entry(5, true, D2),
                 tex_entry(6, false, D2Array),
                 uniform_entry(7),
+                tex_entry(8, false, D2Array),
             ],
         });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
@@ -121,20 +132,18 @@ impl Renderer {
         GpuScene::new(&self.ctx, &self.layout, &self.sampler, scene, tiling)
     }
 
-    /// Renders one frame of `scene` (uploaded as `gpu_scene`) and reads it back.
-    /// The frame's `gpu_ms` is the render pass's GPU time where the adapter has
-    /// timestamp queries.
+    /// Renders one frame of an uploaded scene and reads it back. The frame's `gpu_ms`
+    /// is the render pass's GPU time where the adapter has timestamp queries.
     pub fn render(
         &self,
         gpu_scene: &GpuScene,
-        scene: &Scene,
         camera: &Camera,
         method: Method,
         settings: &RenderSettings,
         size: ImageSize,
     ) -> Result<Frame, GpuError> {
         let targets = FrameTargets::new(&self.ctx, size);
-        self.draw(&targets, gpu_scene, scene, camera, method, settings)?;
+        self.draw(&targets, gpu_scene, camera, method, settings)?;
         self.read_back(&targets)
     }
 
@@ -144,15 +153,14 @@ impl Renderer {
         &self,
         targets: &FrameTargets,
         gpu_scene: &GpuScene,
-        scene: &Scene,
         camera: &Camera,
         method: Method,
         settings: &RenderSettings,
     ) -> Result<(), GpuError> {
         let device = &self.ctx.device;
-        let bind_group = gpu_scene.bind_group_for(&self.ctx, &self.layout, &self.sampler, scene, method);
+        let bind_group = gpu_scene.bind_group_for(&self.ctx, &self.layout, &self.sampler, method, settings);
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let uniforms = FrameUniforms::new(scene, camera, targets.size, method, settings);
+        let uniforms = FrameUniforms::new(gpu_scene, camera, targets.size, method, settings);
         self.ctx.queue.write_buffer(&gpu_scene.uniforms, 0, bytemuck::bytes_of(&uniforms));
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         {
@@ -169,13 +177,14 @@ impl Renderer {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some(method.name()),
                 color_attachments: &[
-                    attachment(&v[0], black),
-                    attachment(&v[1], wgpu::Color::TRANSPARENT),
-                    attachment(&v[2], wgpu::Color::TRANSPARENT),
-                    attachment(&v[3], wgpu::Color::TRANSPARENT),
+                    attachment(&v.color, black),
+                    attachment(&v.class, wgpu::Color::TRANSPARENT),
+                    attachment(&v.hit, wgpu::Color::TRANSPARENT),
+                    attachment(&v.fetch, wgpu::Color::TRANSPARENT),
+                    attachment(&v.iterations, wgpu::Color::TRANSPARENT),
                 ],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &v[4],
+                    view: &v.depth,
                     depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
                     stencil_ops: None,
                 }),
@@ -186,8 +195,12 @@ impl Renderer {
             let pipelines = &self.pipelines[&method];
             pass.set_bind_group(0, &bind_group, &[]);
             pass.set_pipeline(&pipelines.base);
-            // One instance per ground tile: each its own base polygon (see `tiles`).
-            pass.draw(0..4, 0..gpu_scene.ground_tiles().tile_count());
+            // One instance per ground tile: its base polygon (see `tiles`), or its box.
+            let vertices = match pipelines.geometry {
+                shaders::Geometry::BasePolygon => 4,
+                shaders::Geometry::TileBoxes => 36,
+            };
+            pass.draw(0..vertices, 0..gpu_scene.ground_tiles().tile_count());
             if let Some(aux) = &pipelines.aux {
                 // One instance per border edge; the vertex stage drops the unchosen ones.
                 pass.set_pipeline(aux);
@@ -214,17 +227,20 @@ impl Renderer {
         let class_rb = Readback::record(&self.ctx, &mut encoder, &targets.class, 1);
         let hit_rb = Readback::record(&self.ctx, &mut encoder, &targets.hit, 16);
         let fetch_rb = Readback::record(&self.ctx, &mut encoder, &targets.fetch, 4);
+        let iteration_rb = Readback::record(&self.ctx, &mut encoder, &targets.iterations, 4);
         self.ctx.queue.submit([encoder.finish()]);
 
         let color_bytes = color_rb.read(&self.ctx)?;
         let class_bytes = class_rb.read(&self.ctx)?;
         let hit_bytes = hit_rb.read(&self.ctx)?;
         let fetch_bytes = fetch_rb.read(&self.ctx)?;
+        let iteration_bytes = iteration_rb.read(&self.ctx)?;
 
         let mut frame = Frame::background(size);
         frame.gpu_ms = targets.gpu_ms(&self.ctx)?;
         let hits: &[[f32; 4]] = bytemuck::cast_slice(&hit_bytes);
         frame.fetches = bytemuck::cast_slice::<u8, u32>(&fetch_bytes).to_vec();
+        frame.iterations = bytemuck::cast_slice::<u8, u32>(&iteration_bytes).to_vec();
         for i in 0..size.pixels() {
             let c = PixelClass::from_u8(class_bytes[i]);
             frame.class[i] = c;
@@ -246,8 +262,19 @@ pub struct FrameTargets {
     class: wgpu::Texture,
     hit: wgpu::Texture,
     fetch: wgpu::Texture,
-    views: Vec<wgpu::TextureView>,
+    iterations: wgpu::Texture,
+    views: TargetViews,
     timer: Option<Timer>,
+}
+
+/// The views the render pass draws into, one per target.
+struct TargetViews {
+    color: wgpu::TextureView,
+    class: wgpu::TextureView,
+    hit: wgpu::TextureView,
+    fetch: wgpu::TextureView,
+    iterations: wgpu::TextureView,
+    depth: wgpu::TextureView,
 }
 
 impl FrameTargets {
@@ -273,10 +300,19 @@ impl FrameTargets {
         let class = target("class", CLASS_FORMAT);
         let hit = target("hit", HIT_FORMAT);
         let fetch = target("fetches", FETCH_FORMAT);
+        let iterations = target("iterations", ITERATION_FORMAT);
         let depth = target("depth", DEPTH_FORMAT);
-        let views = [&color, &class, &hit, &fetch, &depth].iter().map(|t| t.create_view(&Default::default())).collect();
+        let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+        let views = TargetViews {
+            color: view(&color),
+            class: view(&class),
+            hit: view(&hit),
+            fetch: view(&fetch),
+            iterations: view(&iterations),
+            depth: view(&depth),
+        };
         let timer = ctx.timestamps.then(|| Timer::new(device));
-        FrameTargets { size, color, class, hit, fetch, views, timer }
+        FrameTargets { size, color, class, hit, fetch, iterations, views, timer }
     }
 
     /// The GPU time of the last frame drawn into these targets, in milliseconds,
@@ -299,7 +335,21 @@ fn build_pipelines(
         label: Some(shader.file),
         source: wgpu::ShaderSource::Wgsl(source.into()),
     });
-    let build = |vertex: &str, fragment: &str| {
+    let build = |vertex: &str, fragment: &str, geometry: shaders::Geometry| {
+        let primitive = match geometry {
+            shaders::Geometry::BasePolygon => wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleStrip,
+                cull_mode: None,
+                ..Default::default()
+            },
+            // Back faces only: they lie behind the eye wherever it is, inside the box too.
+            shaders::Geometry::TileBoxes => wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                front_face: wgpu::FrontFace::Ccw,
+                cull_mode: Some(wgpu::Face::Front),
+                ..Default::default()
+            },
+        };
         let options = wgpu::PipelineCompilationOptions { constants: shader.constants, ..Default::default() };
         let target = |format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL });
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -311,11 +361,7 @@ fn build_pipelines(
                 compilation_options: options.clone(),
                 buffers: &[],
             },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleStrip,
-                cull_mode: None,
-                ..Default::default()
-            },
+            primitive,
             depth_stencil: Some(wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
                 depth_write_enabled: Some(true),
@@ -328,15 +374,22 @@ fn build_pipelines(
                 module: &module,
                 entry_point: Some(fragment),
                 compilation_options: options,
-                targets: &[target(COLOR_FORMAT), target(CLASS_FORMAT), target(HIT_FORMAT), target(FETCH_FORMAT)],
+                targets: &[
+                    target(COLOR_FORMAT),
+                    target(CLASS_FORMAT),
+                    target(HIT_FORMAT),
+                    target(FETCH_FORMAT),
+                    target(ITERATION_FORMAT),
+                ],
             }),
             multiview_mask: None,
             cache: None,
         })
     };
     let pipelines = MethodPipelines {
-        base: build(shader.vertex, shader.fragment),
-        aux: shader.aux.map(|(vertex, fragment)| build(vertex, fragment)),
+        geometry: shader.geometry,
+        base: build(shader.vertex, shader.fragment, shader.geometry),
+        aux: shader.aux.map(|(vertex, fragment)| build(vertex, fragment, shaders::Geometry::BasePolygon)),
     };
     match pollster::block_on(scope.pop()) {
         Some(e) => Err(GpuError::Wgpu { doing: "building a pipeline", message: format!("{}: {e}", shader.file) }),

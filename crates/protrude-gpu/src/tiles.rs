@@ -117,6 +117,40 @@ impl TileGrid {
         Ok(TileGrid { size, tile: [side.min(width.max(1)), side.min(height.max(1))], apron })
     }
 
+    /// Plans the heightmap's grid: like [`TileGrid::plan`] with no apron, but tiles
+    /// are square and a power of two texels a side, the largest power of two not above
+    /// `tile_texels` (and no larger than the texture needs), so that the cells of the
+    /// maximum pyramid ([`crate::pyramid`]) nest in them: cell `(i, j)` of level `k`
+    /// covers texels `2^k i ..` of one tile only. Tiles shrink to the device's largest
+    /// side and double until the layers fit its layer count.
+    pub fn plan_pow2(
+        what: &'static str,
+        size: [u32; 2],
+        tile_texels: u32,
+        limits: TileLimits,
+    ) -> Result<Self, GpuError> {
+        let [width, height] = size;
+        let floor_pow2 = |v: u32| if v == 0 { 1 } else { 1u32 << (31 - v.leading_zeros()) };
+        let largest = floor_pow2(limits.max_side.max(1));
+        let needed = width.max(height).max(1).next_power_of_two();
+        let max_layers = u64::from(limits.max_layers.max(1));
+        let layers = |side: u32| u64::from(width.div_ceil(side)) * u64::from(height.div_ceil(side));
+        let mut side = floor_pow2(tile_texels.max(1)).min(needed).min(largest);
+        while layers(side) > max_layers {
+            if side >= largest {
+                return Err(GpuError::TextureTooLarge {
+                    what,
+                    width,
+                    height,
+                    max_side: limits.max_side,
+                    max_layers: limits.max_layers,
+                });
+            }
+            side *= 2;
+        }
+        Ok(TileGrid { size, tile: [side, side], apron: 0 })
+    }
+
     /// Tiles across and down.
     pub fn counts(&self) -> [u32; 2] {
         [self.size[0].div_ceil(self.tile[0]), self.size[1].div_ceil(self.tile[1])]
@@ -232,6 +266,24 @@ mod tests {
             TileGrid::plan("heightmap", [100_000, 100_000], 512, 0, TileLimits { max_side: 4096, max_layers: 64 });
         let message = too_big.unwrap_err().to_string();
         assert!(message.contains("heightmap") && message.contains("100000x100000"), "{message}");
+    }
+
+    #[test]
+    fn heightmap_tiles_are_square_powers_of_two() {
+        let grid = TileGrid::plan_pow2("heightmap", [1051, 1696], 512, ROOMY).unwrap();
+        assert_eq!((grid.tile, grid.counts()), ([512, 512], [3, 4]));
+        // Asked for 300: the power of two below; a small scene gets one tile its size.
+        assert_eq!(TileGrid::plan_pow2("heightmap", [1000, 1000], 300, ROOMY).unwrap().tile, [256, 256]);
+        assert_eq!(TileGrid::plan_pow2("heightmap", [100, 60], 512, ROOMY).unwrap().tile, [128, 128]);
+        assert_eq!(TileGrid::plan_pow2("heightmap", [64, 64], u32::MAX, ROOMY).unwrap().tile, [64, 64]);
+        // Shrunk to the device, doubled for its layers, refused when neither fits.
+        let small = TileLimits { max_side: 300, max_layers: 256 };
+        assert_eq!(TileGrid::plan_pow2("heightmap", [1024, 1024], 512, small).unwrap().tile, [256, 256]);
+        let few = TileLimits { max_side: 8192, max_layers: 6 };
+        let grid = TileGrid::plan_pow2("heightmap", [1000, 1000], 100, few).unwrap();
+        assert!(grid.tile_count() <= 6 && grid.tile == [512, 512], "{grid:?}");
+        let none = TileLimits { max_side: 256, max_layers: 8 };
+        assert!(TileGrid::plan_pow2("heightmap", [1024, 1024], 512, none).is_err());
     }
 
     #[test]

@@ -1,11 +1,12 @@
 //! The uniform block every method reads.
 
+use crate::gpu_scene::GpuScene;
 use crate::tiles::TileLayout;
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec4};
 use protrude::overflow::{aux_face_edges, extended_quad};
 use protrude::scenes::facade::FACADE_STYLES;
-use protrude::{Camera, ImageSize, Method, RenderSettings, Scene};
+use protrude::{Camera, DebugView, ImageSize, Method, RenderSettings};
 
 /// Per-frame uniforms. Keep in sync with `FrameUniforms` in `shaders/common.wgsl`;
 /// the test `uniform_layout_matches_wgsl` compares both layouts through naga.
@@ -14,6 +15,17 @@ use protrude::{Camera, ImageSize, Method, RenderSettings, Scene};
 pub struct FrameUniforms {
     /// World to clip.
     pub view_proj: [[f32; 4]; 4],
+    /// The pixel rays of the methods that start from the eye (`protruded-exact`):
+    /// the direction through the point `(x, y)` of normalised device coordinates is
+    /// `ray_x * x + ray_y * y + ray_0` (w unused). Derived in f64 from the inverse of
+    /// `view_proj`, so they are the rays the rasteriser and the truth use; a shader
+    /// that inverted the projection in f32 would lose a part in 10^4 of direction to
+    /// cancellation with a near plane this close.
+    pub ray_x: [f32; 4],
+    /// See `ray_x`.
+    pub ray_y: [f32; 4],
+    /// See `ray_x`.
+    pub ray_0: [f32; 4],
     /// Eye position (w unused).
     pub eye: [f32; 4],
     /// Base quad corner with the smallest x, y: where the textures lie.
@@ -25,8 +37,10 @@ pub struct FrameUniforms {
     pub draw_min: [f32; 2],
     /// The drawn polygon's other corner.
     pub draw_max: [f32; 2],
-    /// World size of one facade tile: along the wall, up the wall (one storey).
-    pub facade_tile: [f32; 2],
+    /// World size of one facade panel: along the wall, up the wall (one storey).
+    pub facade_panel: [f32; 2],
+    /// The render target's size in pixels.
+    pub viewport: [f32; 2],
     /// World height of a heightmap value of 1.
     pub height_scale: f32,
     /// Linear search steps.
@@ -40,28 +54,40 @@ pub struct FrameUniforms {
     /// Number of styles in the facade atlas.
     pub facade_styles: u32,
     /// 1: the depth-based methods read the textures as repeating (Fig. 3d).
-    pub tiled: u32,
+    pub repeat_textures: u32,
+    /// The smallest height step, heightmap units, whose face is a wall
+    /// ([`protrude::MIN_WALL_STEP`]).
+    pub min_wall_step: f32,
+    /// The exact method's safety cap on traversal iterations per pixel.
+    pub iteration_cap: u32,
+    /// 1: paint search iterations as a heat map ([`protrude::DebugView::Iterations`]).
+    pub debug_iterations: u32,
+    /// The iteration count painted hottest.
+    pub debug_scale: f32,
     /// Padding to a 16-byte multiple.
     pub _pad0: u32,
-    /// Padding.
-    pub _pad1: u32,
-    /// Padding.
-    pub _pad2: u32,
 }
 
 impl FrameUniforms {
-    /// The uniforms for one frame of `method`.
-    pub fn new(scene: &Scene, camera: &Camera, size: ImageSize, method: Method, settings: &RenderSettings) -> Self {
+    /// The uniforms for one frame of `method` drawing `scene`.
+    pub fn new(scene: &GpuScene, camera: &Camera, size: ImageSize, method: Method, settings: &RenderSettings) -> Self {
         let view_proj: Mat4 = camera.view_proj(size);
-        let drawn = if method == Method::ProtrudedExtended { extended_quad(scene, camera) } else { scene.base };
+        let rays = PixelRayBasis::new(view_proj, camera.eye);
+        let base = scene.base();
+        let top = scene.bounds().1.z;
+        let drawn = if method == Method::ProtrudedExtended { extended_quad(base, top, camera) } else { base };
         FrameUniforms {
             view_proj: view_proj.to_cols_array_2d(),
+            ray_x: rays.x,
+            ray_y: rays.y,
+            ray_0: rays.origin,
             eye: Vec4::from((camera.eye, 1.0)).to_array(),
-            base_min: scene.base.min.to_array(),
-            base_max: scene.base.max.to_array(),
+            base_min: base.min.to_array(),
+            base_max: base.max.to_array(),
             draw_min: drawn.min.to_array(),
             draw_max: drawn.max.to_array(),
-            facade_tile: settings.steep.facade_tile.to_array(),
+            facade_panel: settings.steep.facade_tile.to_array(),
+            viewport: [size.width as f32, size.height as f32],
             height_scale: scene.height_scale(),
             linear_steps: settings.march.linear_steps,
             binary_steps: settings.march.binary_steps,
@@ -69,14 +95,39 @@ impl FrameUniforms {
             aux_edges: match (method.uses_aux_faces(), settings.aux_edges) {
                 (false, _) => 0,
                 (true, Some(mask)) => mask & 0b1111,
-                (true, None) => aux_face_edges(&scene.base, camera),
+                (true, None) => aux_face_edges(&base, camera),
             },
             facade_styles: FACADE_STYLES,
-            tiled: u32::from(settings.tiled && method.is_depth_based()),
+            repeat_textures: u32::from(settings.repeat_textures && method.is_depth_based()),
+            min_wall_step: protrude::MIN_WALL_STEP,
+            iteration_cap: scene.iteration_cap(),
+            debug_iterations: u32::from(settings.debug == DebugView::Iterations),
+            debug_scale: settings.debug_scale.max(1.0),
             _pad0: 0,
-            _pad1: 0,
-            _pad2: 0,
         }
+    }
+}
+
+/// The direction of the ray through normalised device coordinates `(x, y)` is
+/// `x * self.x + y * self.y + self.origin`.
+struct PixelRayBasis {
+    x: [f32; 4],
+    y: [f32; 4],
+    origin: [f32; 4],
+}
+
+impl PixelRayBasis {
+    /// The basis of `view_proj`'s rays from `eye`: a point `(x, y, 1, 1)` of clip space
+    /// is the homogeneous world point `c0 x + c1 y + c2 + c3` (the columns of the
+    /// inverse), so its direction from the eye, `p.xyz - eye p.w`, is linear in x, y.
+    fn new(view_proj: Mat4, eye: glam::Vec3) -> Self {
+        let inv = view_proj.as_dmat4().inverse();
+        let eye = eye.as_dvec3();
+        let dir = |c: glam::DVec4| c.truncate() - eye * c.w;
+        let (x, y, origin) = (dir(inv.x_axis), dir(inv.y_axis), dir(inv.z_axis + inv.w_axis));
+        let scale = 1.0 / origin.length();
+        let out = |v: glam::DVec3| (v * scale).as_vec3().extend(0.0).to_array();
+        PixelRayBasis { x: out(x), y: out(y), origin: out(origin) }
     }
 }
 
@@ -92,4 +143,8 @@ pub struct SceneTiles {
     pub color: TileLayout,
     /// The facade map's grid.
     pub facade: TileLayout,
+    /// The heightmap's mip levels: its maximum pyramid (see [`crate::pyramid`]).
+    pub height_levels: u32,
+    /// Padding to a 16-byte multiple.
+    pub _pad: [u32; 3],
 }

@@ -80,16 +80,15 @@ struct Ray {
     inv_z: f64,
 }
 
+/// The smallest height step, in heightmap units, whose vertical face the truth calls
+/// a [`PixelClass::Wall`]: [`protrude::MIN_WALL_STEP`], defined in the core so the
+/// exact GPU method classes walls by the same rule.
+pub use protrude::MIN_WALL_STEP;
+
 /// The heightfield in grid coordinates, borrowed from a scene.
 ///
 /// Grid coordinates: `gx = (x - min.x) * w / size.x`, `gy = (max.y - y) * h / size.y`,
 /// so texel `(i, j)` is the unit square `[i, i+1] x [j, j+1]`.
-/// The smallest height step, in heightmap units, whose vertical face the truth calls
-/// a [`PixelClass::Wall`]. Lower steps (roof roughness, a parapet's lip, 8-bit
-/// quantisation) are still intersected exactly, but their faces are classed with the
-/// top they belong to: a wall is a building's side, not a ripple in its roof.
-pub const MIN_WALL_STEP: f32 = 0.02;
-
 struct Grid<'a> {
     values: &'a [f32],
     w: i64,

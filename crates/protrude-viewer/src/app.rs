@@ -541,7 +541,7 @@ impl View {
         let camera = self.camera.camera();
         if let Some(targets) = &self.targets {
             let c = &self.controls;
-            match self.renderer.draw(targets, &self.gpu_scene, &self.scene, &camera, c.method, &c.settings) {
+            match self.renderer.draw(targets, &self.gpu_scene, &camera, c.method, &c.settings) {
                 Ok(()) => self.drawn = true,
                 Err(e) => self.readout.status = Some(e.to_string()),
             }
@@ -689,11 +689,11 @@ impl View {
     /// Applies what the panel asked for.
     fn apply(&mut self, actions: UiActions) {
         if actions.height_scale_changed {
-            match self.scene.set_height_scale(self.controls.height_scale) {
-                Ok(()) => self.camera.set_bounds(self.scene.bounds()),
+            match self.gpu_scene.set_height_scale(self.controls.height_scale) {
+                Ok(()) => self.camera.set_bounds(self.gpu_scene.bounds()),
                 Err(e) => {
                     self.readout.status = Some(e.to_string());
-                    self.controls.height_scale = self.scene.height_scale();
+                    self.controls.height_scale = self.gpu_scene.height_scale();
                 }
             }
         }
@@ -733,7 +733,7 @@ impl View {
         let size = ImageSize::new(self.config.width, self.config.height)?;
         let camera = self.camera.camera();
         let c = &self.controls;
-        let frame = self.renderer.render(&self.gpu_scene, &self.scene, &camera, c.method, &c.settings, size)?;
+        let frame = self.renderer.render(&self.gpu_scene, &camera, c.method, &c.settings, size)?;
         let path = match path {
             Some(p) => p,
             None => next_free_path(&self.screenshot_dir, &self.scene.name, c.method),

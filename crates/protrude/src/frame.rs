@@ -114,6 +114,12 @@ pub struct Frame {
     /// Texture reads each pixel made (0 for background), where the renderer counts
     /// them (the GPU renderer does; the CPU tracer leaves this empty).
     pub fetches: Vec<u32>,
+    /// Search iterations each pixel made (0 for background): linear and binary steps,
+    /// sphere-tracing steps, or the exact method's traversal steps, where the renderer
+    /// counts them (the GPU renderer does; the CPU tracer leaves this empty). A pixel
+    /// of the exact method that reached its safety cap holds the cap
+    /// (`protrude_gpu`'s `iteration_cap`).
+    pub iterations: Vec<u32>,
     /// GPU time of the frame in milliseconds, where the renderer could measure it.
     pub gpu_ms: Option<f64>,
 }
@@ -131,6 +137,7 @@ impl Frame {
             class: vec![PixelClass::Background; n],
             hit: vec![[0.0, 0.0, 0.0, f32::INFINITY]; n],
             fetches: Vec::new(),
+            iterations: Vec::new(),
             gpu_ms: None,
         }
     }
@@ -180,6 +187,22 @@ impl Frame {
             .filter(|(_, c)| **c != PixelClass::Background)
             .fold((0u64, 0u64), |(s, n), (f, _)| (s + *f as u64, n + 1));
         Some(if n == 0 { 0.0 } else { sum as f64 / n as f64 })
+    }
+
+    /// The mean and the largest number of search iterations over the pixels that show
+    /// something, if the renderer counted them; `None` too when no pixel shows anything.
+    pub fn iteration_stats(&self) -> Option<(f64, u32)> {
+        if self.iterations.len() != self.class.len() {
+            return None;
+        }
+        let shown = self.iterations.iter().zip(&self.class).filter(|(_, c)| **c != PixelClass::Background);
+        let (sum, n, max) = shown.fold((0u64, 0u64, 0u32), |(s, n, m), (i, _)| (s + *i as u64, n + 1, m.max(*i)));
+        (n > 0).then(|| (sum as f64 / n as f64, max))
+    }
+
+    /// The number of pixels whose iteration count reached `cap`.
+    pub fn pixels_at_cap(&self, cap: u32) -> usize {
+        self.iterations.iter().filter(|&&i| i >= cap).count()
     }
 
     /// Writes the colour image as a PNG.

@@ -19,6 +19,7 @@
 //! a renderer never sees a NaN height scale or an eye sitting on its target.
 
 pub mod camera;
+pub mod debug_view;
 pub mod error;
 pub mod frame;
 pub mod method;
@@ -27,7 +28,8 @@ pub mod scene;
 pub mod scenes;
 
 pub use camera::Camera;
+pub use debug_view::DebugView;
 pub use error::{Error, Result};
 pub use frame::{Frame, ImageSize, PixelClass};
 pub use method::{MarchSettings, Method, RenderSettings, SteepSettings};
-pub use scene::{BaseQuad, ColorTexture, Heightfield, Scene};
+pub use scene::{BaseQuad, ColorTexture, Heightfield, Scene, MIN_WALL_STEP};

@@ -1,5 +1,6 @@
 //! The rendering methods and the settings of their ray search.
 
+use crate::debug_view::DebugView;
 use crate::error::{Error, Result};
 
 /// A per-pixel displacement method. Each has its own WGSL file in `protrude-gpu`'s
@@ -46,6 +47,15 @@ pub enum Method {
     /// `protruded-aux` plus steep-wall detection (§4.2): `b - a > delta` marks a wall
     /// pixel, which gets a tiled facade texture (Fig. 6f).
     ProtrudedSteep,
+    /// Protruded displacement mapping made exact, past the paper (its §6 names the two
+    /// limits this removes: thin features stepped over by the linear search, and eyes
+    /// below the rooftops). The same column surface is walked through a maximum-height
+    /// pyramid of the heightmap (Tevs, Ihrke & Seidel 2008) and intersected exactly at
+    /// the finest level; each ground tile's bounding box is rasterised (back faces) so
+    /// the eye can be anywhere, inside the volume included; walls and roofs are told
+    /// apart by the face the ray entered through, not by a threshold, and walls get
+    /// facades. The project's default method.
+    ProtrudedExact,
 }
 
 impl Method {
@@ -62,7 +72,11 @@ impl Method {
         Method::ProtrudedExtended,
         Method::ProtrudedAux,
         Method::ProtrudedSteep,
+        Method::ProtrudedExact,
     ];
+
+    /// The method used where none is named: the exact one.
+    pub const DEFAULT: Method = Method::ProtrudedExact;
 
     /// The method's name on the command line and in reports.
     pub fn name(self) -> &'static str {
@@ -77,6 +91,7 @@ impl Method {
             Method::ProtrudedExtended => "protruded-extended",
             Method::ProtrudedAux => "protruded-aux",
             Method::ProtrudedSteep => "protruded-steep",
+            Method::ProtrudedExact => "protruded-exact",
         }
     }
 
@@ -91,9 +106,16 @@ impl Method {
         matches!(self, Method::ProtrudedAux | Method::ProtrudedSteep)
     }
 
-    /// Whether the method detects steep walls (and so can output [`crate::PixelClass::Wall`]).
+    /// Whether the method tells walls from tops (and so can output
+    /// [`crate::PixelClass::Wall`]) and paints walls with facades.
     pub fn detects_walls(self) -> bool {
-        matches!(self, Method::ProtrudedSteep)
+        matches!(self, Method::ProtrudedSteep | Method::ProtrudedExact)
+    }
+
+    /// Whether the method's cost is set by the linear and binary step counts (the
+    /// exact method's is not: it has no steps to set).
+    pub fn uses_steps(self) -> bool {
+        !matches!(self, Method::Texture | Method::ParallaxOffset | Method::ProtrudedExact)
     }
 
     /// Looks a method up by name.
@@ -188,7 +210,7 @@ impl Default for SteepSettings {
 }
 
 /// Everything a method's shader can be tuned by.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {
     /// The linear-then-binary search (every searching method; `pom` and
     /// `steep-parallax` use only the linear part, `distance` uses the linear count as
@@ -199,16 +221,36 @@ pub struct RenderSettings {
     /// Read the heightmap and texture as repeating beyond the base quad, as relief
     /// mapping is usually deployed to hide its holes at the border (the paper's
     /// Fig. 3d). Affects the depth-based methods only.
-    pub tiled: bool,
+    pub repeat_textures: bool,
     /// Force the set of auxiliary faces (a mask of `overflow::Edge::bit`) instead of
     /// choosing them from the view, e.g. one face only for the paper's Fig. 6d.
     pub aux_edges: Option<u32>,
+    /// What the colour target shows: the scene, or a debug view of the cost.
+    pub debug: DebugView,
+    /// The iteration count the iteration view paints hottest ([`DebugView::Iterations`]).
+    pub debug_scale: f32,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        RenderSettings {
+            march: MarchSettings::default(),
+            steep: SteepSettings::default(),
+            repeat_textures: false,
+            aux_edges: None,
+            debug: DebugView::Shaded,
+            debug_scale: crate::debug_view::DEFAULT_SCALE,
+        }
+    }
 }
 
 impl RenderSettings {
     /// Checks every part.
     pub fn validate(&self) -> Result<()> {
         MarchSettings::new(self.march.linear_steps, self.march.binary_steps)?;
+        if !(self.debug_scale.is_finite() && self.debug_scale >= 1.0) {
+            return Err(Error::invalid("debug scale", self.debug_scale, "must be a finite number of at least 1"));
+        }
         self.steep.validate()
     }
 }

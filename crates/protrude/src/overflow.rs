@@ -7,7 +7,7 @@
 //! (it is per-view, not per-pixel work).
 
 use crate::camera::Camera;
-use crate::scene::{BaseQuad, Scene};
+use crate::scene::BaseQuad;
 use glam::{Vec2, Vec3};
 
 /// A border edge of the base quad.
@@ -69,10 +69,9 @@ pub const MAX_EXTENSION: f32 = 16.0;
 
 /// The polygon of the extended-surface remedy (§3.2.1, Fig. 9): the base quad grown
 /// toward each edge the view overflows, until the ray through that edge's top corners
-/// lands on it. Returns the base quad unchanged when nothing overflows.
-pub fn extended_quad(scene: &Scene, camera: &Camera) -> BaseQuad {
-    let base = scene.base;
-    let top = scene.heightfield.max_value() * scene.height_scale();
+/// lands on it, `top` being the volume's world height. Returns the base quad
+/// unchanged when nothing overflows.
+pub fn extended_quad(base: BaseQuad, top: f32, camera: &Camera) -> BaseQuad {
     let limit = MAX_EXTENSION * base.size().max_element();
     let eye = camera.eye;
     // How far past the border the ray from the eye through the point `p` (on the
@@ -143,12 +142,13 @@ mod tests {
     #[test]
     fn the_extension_grows_as_the_view_grazes() {
         let scene = crate::scenes::box_scene(0.5).unwrap();
-        let steep = extended_quad(&scene, &cam(Vec3::new(0.0, -3.0, 3.0)));
-        let grazing = extended_quad(&scene, &cam(Vec3::new(0.0, -3.0, 0.8)));
+        let top = scene.bounds().1.z;
+        let steep = extended_quad(scene.base, top, &cam(Vec3::new(0.0, -3.0, 3.0)));
+        let grazing = extended_quad(scene.base, top, &cam(Vec3::new(0.0, -3.0, 0.8)));
         assert_eq!(steep.min.y, -1.0, "no growth toward the near edge");
         assert!(steep.max.y > 1.0 && grazing.max.y > steep.max.y + 0.5, "{steep:?} {grazing:?}");
         // An eye below the top of the volume: the extension hits its cap.
-        let low = extended_quad(&scene, &cam(Vec3::new(0.0, -3.0, 0.3)));
+        let low = extended_quad(scene.base, top, &cam(Vec3::new(0.0, -3.0, 0.3)));
         assert_eq!(low.max.y, 1.0 + MAX_EXTENSION * 2.0);
     }
 }

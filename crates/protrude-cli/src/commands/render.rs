@@ -31,7 +31,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let method = Method::from_name(&args.method)?;
     let Prepared { scene, size, camera, settings, renderer, gpu_scene } =
         Prepared::new(&args.scene, &args.view, &args.march, &args.gpu)?;
-    let frame = renderer.render(&gpu_scene, &scene, &camera, method, &settings, size)?;
+    let frame = renderer.render(&gpu_scene, &camera, method, &settings, size)?;
     let out = args.out.unwrap_or_else(|| PathBuf::from(format!("out/{}-{}.png", scene.name, method)));
     frame.save_color_png_attributed(scene.attribution.as_deref(), &out)?;
     let time = frame.gpu_ms.map(|ms| format!(", {ms:.2} ms GPU")).unwrap_or_default();

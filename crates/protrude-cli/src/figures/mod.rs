@@ -48,7 +48,7 @@ pub const TINY_DELTA: f32 = 0.0005;
 pub fn catalogue() -> Vec<Figure> {
     let d = RenderSettings::default;
     let tiny = RenderSettings { steep: SteepSettings { delta: TINY_DELTA, ..SteepSettings::default() }, ..d() };
-    let tiled = RenderSettings { tiled: true, ..d() };
+    let repeated = RenderSettings { repeat_textures: true, ..d() };
     // Fig. 6d: one auxiliary face, the +y one (the far side from this view).
     let one_face = RenderSettings { aux_edges: Some(Edge::MaxY.bit()), ..d() };
     let f = |id: &str, caption, scene, height_factor, view, method, settings| Figure {
@@ -81,7 +81,7 @@ pub fn catalogue() -> Vec<Figure> {
             Relief,
             d(),
         ),
-        f("fig3d", "Fig. 3d: relief mapping with the surroundings tiled", "box", 1.0, FIG3_VIEW, Relief, tiled),
+        f("fig3d", "Fig. 3d: relief mapping with the surroundings tiled", "box", 1.0, FIG3_VIEW, Relief, repeated),
         f("fig6a", "Fig. 6a: texture mapping", "box", 2.0, FIG6_VIEW, Texture, d()),
         f("fig6b", "Fig. 6b: protruded displacement mapping", "box", 1.0, FIG6_VIEW, Protruded, d()),
         f(

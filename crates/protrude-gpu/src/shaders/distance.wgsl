@@ -18,7 +18,7 @@
 // solid. The volume is the same nearest-texel columns as everywhere else; the
 // distance map sees them at its own resolution, conservatively (a voxel is solid if
 // any column under it reaches into it).
-// #import base_polygon.wgsl
+// #import shared/depth_ray.wgsl
 
 // ---- The distance map --------------------------------------------------------------
 // Keep in sync with `DistanceField` in src/distance_field.rs. Texel (i, j, k): u and
@@ -31,9 +31,14 @@
 // The distance, in world units, from world point `p` to the depth volume: the
 // distance map filtered trilinearly (textureSampleLevel: implicit derivatives are
 // meaningless for a point that moves along a ray, and the map has one level), with
-// the clamp sampler, so points past the map's edge read its border voxels.
+// the clamp sampler, so points past the map's edge read its border voxels. When the
+// textures repeat (Fig. 3d) the map is built periodic (src/distance_field.rs) and read
+// at the wrapped uv.
 fn distance_at(p: vec3<f32>) -> f32 {
-    let ts = to_texture_space(p);
+    var ts = to_texture_space(p);
+    if frame.repeat_textures != 0u {
+        ts = vec3<f32>(fract(ts.xy), ts.z);
+    }
     let slices = f32(textureDimensions(distance_map).z);
     let w = (-ts.z * (slices - 1.0) + 0.5) / slices;
     fetches += 1u;
@@ -42,11 +47,8 @@ fn distance_at(p: vec3<f32>) -> f32 {
 
 @fragment
 fn fs_main(v: BaseVertex) -> MethodOutput {
-    let a_ts = to_texture_space(v.world);
-    // Seen from below the polygon there is no volume in front of the eye: show the
-    // polygon itself, as the exact tracer does.
-    if frame.eye.z <= 0.0 {
-        return shade_hit(v.world, a_ts.xy, CLASS_GROUND);
+    if seen_from_below() {
+        return polygon_underside(v);
     }
 
     // ---- The ray ----------------------------------------------------------------------
@@ -70,6 +72,7 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     // beside it (Donnelly's known weakness at grazing angles).
     var p = v.world;
     for (var i = 0u; i < frame.linear_steps; i = i + 1u) {
+        iterations += 1u;
         p = p + distance_at(p) * dir;
     }
 
@@ -80,8 +83,7 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     // surface, a point in front of a wall lies over the ground texel before it: walls
     // are classed as ground, and coloured from the ground texels at their foot.
     let found = to_texture_space(p);
-    // Outside the texture the published method has nothing to show: a hole.
-    if !in_unit_square(found.xy) {
+    if !shows_texture(found.xy) {
         discard;
     }
     let pixel_class = class_of_height(height_at(found.xy));

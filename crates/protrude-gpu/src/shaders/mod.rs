@@ -1,8 +1,9 @@
 //! The WGSL sources and the one mechanism that joins them.
 //!
-//! Each method has its own file, named after [`Method::name`]; shared code lives in
-//! files of its own (`common.wgsl`, `base_polygon.wgsl`, `march.wgsl`). A file pulls
-//! another in with a line of the form `// #import other.wgsl`: the resolver inlines
+//! Each method has its own file in this folder, named after [`Method::name`]; the code
+//! they share lives in `shared/` (`common.wgsl`, `base_polygon.wgsl`, `depth_ray.wgsl`,
+//! `march.wgsl`, `aux_faces.wgsl`, `facade.wgsl`). A file pulls another in with a line
+//! of the form `// #import shared/other.wgsl` (paths from this folder): the resolver inlines
 //! each imported file once, before the importing file's own text, so every entry
 //! point is a plain, self-contained WGSL module that naga, browsers and other
 //! engines can read. The comment form keeps each file valid WGSL on its own.
@@ -11,11 +12,13 @@ use protrude::Method;
 
 /// Every WGSL file, by name.
 const SOURCES: &[(&str, &str)] = &[
-    ("common.wgsl", include_str!("common.wgsl")),
-    ("base_polygon.wgsl", include_str!("base_polygon.wgsl")),
-    ("march.wgsl", include_str!("march.wgsl")),
-    ("aux_faces.wgsl", include_str!("aux_faces.wgsl")),
-    ("facade.wgsl", include_str!("facade.wgsl")),
+    ("shared/common.wgsl", include_str!("shared/common.wgsl")),
+    ("shared/base_polygon.wgsl", include_str!("shared/base_polygon.wgsl")),
+    ("shared/depth_ray.wgsl", include_str!("shared/depth_ray.wgsl")),
+    ("shared/march.wgsl", include_str!("shared/march.wgsl")),
+    ("shared/aux_faces.wgsl", include_str!("shared/aux_faces.wgsl")),
+    ("shared/facade.wgsl", include_str!("shared/facade.wgsl")),
+    ("shared/volume_proxy.wgsl", include_str!("shared/volume_proxy.wgsl")),
     ("texture.wgsl", include_str!("texture.wgsl")),
     ("parallax_offset.wgsl", include_str!("parallax_offset.wgsl")),
     ("steep_parallax.wgsl", include_str!("steep_parallax.wgsl")),
@@ -23,7 +26,11 @@ const SOURCES: &[(&str, &str)] = &[
     ("relief.wgsl", include_str!("relief.wgsl")),
     ("distance.wgsl", include_str!("distance.wgsl")),
     ("protruded.wgsl", include_str!("protruded.wgsl")),
+    ("protruded_exact.wgsl", include_str!("protruded_exact.wgsl")),
 ];
+
+#[cfg(test)]
+mod validation;
 
 /// The directive that imports another file.
 const IMPORT: &str = "// #import ";
@@ -45,15 +52,28 @@ pub enum ShaderSourceError {
     Cycle(String),
 }
 
+/// What a method rasterises to get its fragments.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Geometry {
+    /// The base polygon, one quad per ground tile (a triangle strip of 4 vertices per
+    /// instance): the paper's methods and the depth-based ones.
+    BasePolygon,
+    /// The back faces of each ground tile's bounding box (a triangle list of 36
+    /// vertices per instance, front faces culled): `protruded-exact`.
+    TileBoxes,
+}
+
 /// How a method is built from the WGSL files: which file, which entry points, and
 /// which pipeline constants specialise it.
 #[derive(Clone, Debug)]
 pub struct MethodShader {
     /// The WGSL file, named after the method (several methods may share one).
     pub file: &'static str,
-    /// The base polygon's vertex stage.
+    /// What its main draw rasterises.
+    pub geometry: Geometry,
+    /// The main draw's vertex stage.
     pub vertex: &'static str,
-    /// The base polygon's fragment stage.
+    /// The main draw's fragment stage.
     pub fragment: &'static str,
     /// The auxiliary faces' vertex and fragment stages, for methods that draw them.
     pub aux: Option<(&'static str, &'static str)>,
@@ -63,7 +83,14 @@ pub struct MethodShader {
 
 /// The shader of a method.
 pub fn method_shader(method: Method) -> MethodShader {
-    let plain = |file| MethodShader { file, vertex: "vs_base", fragment: "fs_main", aux: None, constants: &[] };
+    let plain = |file| MethodShader {
+        file,
+        geometry: Geometry::BasePolygon,
+        vertex: "vs_base",
+        fragment: "fs_main",
+        aux: None,
+        constants: &[],
+    };
     match method {
         Method::Texture => plain("texture.wgsl"),
         Method::ParallaxOffset => plain("parallax_offset.wgsl"),
@@ -78,6 +105,9 @@ pub fn method_shader(method: Method) -> MethodShader {
         Method::ProtrudedAux => MethodShader { aux: Some(("vs_aux", "fs_aux")), ..plain("protruded.wgsl") },
         Method::ProtrudedSteep => {
             MethodShader { aux: Some(("vs_aux", "fs_aux")), constants: &[("STEEP", 1.0)], ..plain("protruded.wgsl") }
+        }
+        Method::ProtrudedExact => {
+            MethodShader { geometry: Geometry::TileBoxes, vertex: "vs_proxy", ..plain("protruded_exact.wgsl") }
         }
         _ => unreachable!("every method has a shader"),
     }

@@ -15,7 +15,7 @@
 // the polygon is the TOP of the volume and the heightmap is read as depth below
 // it. Fed protrusions, the tops stay on the polygon and the ground is shifted as if
 // it lay one height scale below it.
-// #import base_polygon.wgsl
+// #import shared/depth_ray.wgsl
 
 // The bias, as a multiple of the height scale: h_sb = (h + BIAS) * s. Welsh suggests
 // b = -s/2, which centres the relief on the polygon (half of it above, half below).
@@ -29,12 +29,10 @@ const BIAS: f32 = -1.0;
 
 @fragment
 fn fs_main(v: BaseVertex) -> MethodOutput {
-    let a_ts = to_texture_space(v.world);
-    // Seen from below the polygon there is no volume in front of the eye: show the
-    // polygon itself, as the exact tracer does.
-    if frame.eye.z <= 0.0 {
-        return shade_hit(v.world, a_ts.xy, CLASS_GROUND);
+    if seen_from_below() {
+        return polygon_underside(v);
     }
+    let a_ts = depth_ray(v).a;
 
     // ---- The eye vector ------------------------------------------------------
     // The base polygon is an axis-aligned quad, so its tangent frame (T, B, N) is
@@ -64,9 +62,9 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     // surface point over T' at the depth that was read at T (z = h_sb, below the
     // polygon), so depth tests and hit distances see where the method put the
     // surface. The class is that of the heightmap at T', the texel whose colour the
-    // pixel shows. Outside the texture the method has nothing to show: a hole, as
-    // relief mapping leaves.
-    if !in_unit_square(uv) {
+    // pixel shows. Outside the texture (unless it repeats) the method has nothing to
+    // show: a hole, as relief mapping leaves.
+    if !shows_texture(uv) {
         discard;
     }
     let pixel_class = class_of_height(height_at(uv));

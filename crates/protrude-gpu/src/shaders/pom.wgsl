@@ -18,7 +18,7 @@
 // derivatives nor the paper's level-of-detail switch to plain bump mapping beyond a
 // MIP threshold apply; the soft shadows (a second march toward the light) do not
 // apply to our unlit frames.
-// #import base_polygon.wgsl
+// #import shared/depth_ray.wgsl
 
 // The fewest samples, as a fraction of frame.linear_steps (the most): n_min =
 // max(n_max / MIN_DIVISOR, MIN_SAMPLES), never more than n_max. The paper leaves
@@ -29,13 +29,12 @@ const MIN_SAMPLES: u32 = 4u;
 
 @fragment
 fn fs_main(v: BaseVertex) -> MethodOutput {
-    let eye = to_texture_space(frame.eye.xyz);
-    let a_ts = to_texture_space(v.world);
-    // Seen from below the polygon there is no volume in front of the eye: show the
-    // polygon itself, as the exact tracer does.
-    if eye.z <= 0.0 {
-        return shade_hit(v.world, a_ts.xy, CLASS_GROUND);
+    if seen_from_below() {
+        return polygon_underside(v);
     }
+    let ray = depth_ray(v);
+    let eye = ray.eye;
+    let a_ts = ray.a;
 
     // ---- The parallax offset vector ----------------------------------------------
     // Where the ray through A reaches the bottom of the volume, relative to A: in
@@ -73,6 +72,7 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     var r1 = 0.0;
     var m1 = 0.0;
     for (var i = 1u; i <= n; i = i + 1u) {
+        iterations += 1u;
         let r = f32(i) * step;
         let m = 1.0 - height_at(a_ts.xy + r * offset);
         if m < r {
@@ -105,8 +105,7 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     // scale) for depth and hit, its uv for colour, and the heightmap there (one more
     // read: the crossing lies between samples) for the class.
     let p = vec3<f32>(a_ts.xy + depth * offset, -depth);
-    // Outside the texture the published method has nothing to show: a hole.
-    if !in_unit_square(p.xy) {
+    if !shows_texture(p.xy) {
         discard;
     }
     let pixel_class = class_of_height(height_at(p.xy));

@@ -15,10 +15,10 @@
 // shows: colour from the texture at P's uv, depth from P itself. The ground
 // (height 0) is found exactly at A whatever the height scale: doubling the scale
 // doubles the box and leaves the ground where it was (Fig. 6b, 6c).
-// #import base_polygon.wgsl
-// #import aux_faces.wgsl
-// #import march.wgsl
-// #import facade.wgsl
+// #import shared/base_polygon.wgsl
+// #import shared/aux_faces.wgsl
+// #import shared/march.wgsl
+// #import shared/facade.wgsl
 
 // protruded-steep: mark pixels with b - a > delta as walls and give them the facade.
 override STEEP: bool = false;
@@ -60,7 +60,7 @@ fn protrude_ray(eye: vec3<f32>, a_ts: vec3<f32>) -> Protruded {
         let along_x = before.x == after.x;
         result.out.color = vec4<f32>(facade_color(world, along_x, facade_at(p.xy)).rgb, 1.0);
         result.out.pixel_class = CLASS_WALL;
-        result.out.fetches = fetches;
+        result.out = finish(result.out);
     }
     return result;
 }

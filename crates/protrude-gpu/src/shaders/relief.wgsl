@@ -12,25 +12,22 @@
 // the tops sit on the polygon and the ground sinks a whole height scale below
 // it, so the ground moves (and its grid with it) whenever the height scale
 // changes, and rays near the border leave the texture (holes; Fig. 3b, 3c).
-// #import base_polygon.wgsl
-// #import march.wgsl
+// #import shared/depth_ray.wgsl
+// #import shared/march.wgsl
 
 @fragment
 fn fs_main(v: BaseVertex) -> MethodOutput {
-    let eye = to_texture_space(frame.eye.xyz);
-    let a_point = to_texture_space(v.world);
-    // Seen from below the polygon there is no volume in front of the eye: show the
-    // polygon itself, as the exact tracer does.
-    if eye.z <= 0.0 {
-        return shade_hit(v.world, a_point.xy, CLASS_GROUND);
+    if seen_from_below() {
+        return polygon_underside(v);
     }
+    let ray = depth_ray(v);
+    let eye = ray.eye;
+    let a_point = ray.a;
     let dir = a_point - eye;
     // ray(1) = A at depth 0; the ray reaches depth 1 (h = -1) at t = (eye.z + 1) / eye.z.
     let t_floor = (eye.z + 1.0) / eye.z;
     let hit = march(eye, dir, 1.0, t_floor, -1.0);
     let p = eye + hit.t * dir;
-    // Outside the texture the published method has nothing to show: a hole (unless
-    // the textures repeat, Fig. 3d).
     if !shows_texture(p.xy) {
         discard;
     }

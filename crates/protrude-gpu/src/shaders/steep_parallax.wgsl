@@ -22,17 +22,16 @@
 // is read with textureLoad at level 0 (nearest texel), the surface every method and
 // the exact tracer share, so there is no level to choose. Its self-shadowing pass
 // (a second march toward the light) does not apply either: our frames are unlit.
-// #import base_polygon.wgsl
+// #import shared/depth_ray.wgsl
 
 @fragment
 fn fs_main(v: BaseVertex) -> MethodOutput {
-    let eye = to_texture_space(frame.eye.xyz);
-    let a_ts = to_texture_space(v.world);
-    // Seen from below the polygon there is no volume in front of the eye: show the
-    // polygon itself, as the exact tracer does.
-    if eye.z <= 0.0 {
-        return shade_hit(v.world, a_ts.xy, CLASS_GROUND);
+    if seen_from_below() {
+        return polygon_underside(v);
     }
+    let ray = depth_ray(v);
+    let eye = ray.eye;
+    let a_ts = ray.a;
 
     // ---- The ray, parametrised by depth -----------------------------------------
     // In texture space the ray from the eye through A, continued past A, is
@@ -55,6 +54,7 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     var depth = 1.0;
     var found_h = 0.0;
     for (var i = 0u; i <= n; i = i + 1u) {
+        iterations += 1u;
         let d = f32(i) / f32(n);
         let h = height_at(a_ts.xy + d * step.xy);
         if d >= 1.0 - h {
@@ -69,8 +69,7 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     // ray (below the polygon, z = -depth * height scale) for depth and hit, and the
     // heightmap value already read there for the class.
     let p = vec3<f32>(a_ts.xy + depth * step.xy, -depth);
-    // Outside the texture the published method has nothing to show: a hole.
-    if !in_unit_square(p.xy) {
+    if !shows_texture(p.xy) {
         discard;
     }
     return shade_hit(to_world(p), p.xy, class_of_height(found_h));

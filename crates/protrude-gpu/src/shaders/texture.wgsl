@@ -1,6 +1,6 @@
 // texture.wgsl: plain texture mapping (the paper's Fig. 6a and 3a): the pixel
 // shows the polygon point A under it, whatever the heightmap says.
-// #import base_polygon.wgsl
+// #import shared/base_polygon.wgsl
 
 @fragment
 fn fs_main(v: BaseVertex) -> MethodOutput {

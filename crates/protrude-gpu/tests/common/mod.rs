@@ -46,7 +46,7 @@ impl TestGpu {
     ) -> Frame {
         let gpu_scene = self.renderer.upload_tiled(scene, tiling).expect("upload");
         self.renderer
-            .render(&gpu_scene, scene, camera, method, &RenderSettings::default(), size)
+            .render(&gpu_scene, camera, method, &RenderSettings::default(), size)
             .unwrap_or_else(|e| panic!("{}: rendering {method} in tiles of {}: {e}", self.name, tiling.tile_texels))
     }
 
@@ -61,7 +61,7 @@ impl TestGpu {
     ) -> Frame {
         let gpu_scene = self.renderer.upload(scene).expect("upload");
         self.renderer
-            .render(&gpu_scene, scene, camera, method, settings, size)
+            .render(&gpu_scene, camera, method, settings, size)
             .unwrap_or_else(|e| panic!("{}: rendering {method}: {e}", self.name))
     }
 }

@@ -23,6 +23,13 @@ pub use texture::ColorTexture;
 use crate::error::{Error, Result};
 use glam::{Vec2, Vec3};
 
+/// The smallest height step, in heightmap units, whose vertical face is a wall
+/// ([`crate::PixelClass::Wall`]), for the exact tracer and the exact GPU method alike.
+/// Lower steps (roof roughness, a parapet's lip, 8-bit quantisation) are intersected
+/// exactly, but their faces are classed with the top they belong to: a wall is a
+/// building's side, not a ripple in its roof.
+pub const MIN_WALL_STEP: f32 = 0.02;
+
 /// Largest height scale accepted, in multiples of the base quad's larger side.
 /// Beyond it the volume is a needle and every method degenerates.
 pub const MAX_RELATIVE_HEIGHT_SCALE: f32 = 1000.0;
@@ -68,6 +75,19 @@ impl BaseQuad {
         let s = self.size();
         Vec2::new(self.min.x + uv.x * s.x, self.max.y - uv.y * s.y)
     }
+}
+
+/// Checks a height scale for a base quad: finite, `> 0`, and at most
+/// [`MAX_RELATIVE_HEIGHT_SCALE`] times the quad's larger side.
+pub fn check_height_scale(base: &BaseQuad, s: f32) -> Result<()> {
+    let limit = MAX_RELATIVE_HEIGHT_SCALE * base.size().max_element();
+    if !s.is_finite() || s <= 0.0 {
+        return Err(Error::invalid("height scale", s, "must be a finite number greater than 0"));
+    }
+    if s > limit {
+        return Err(Error::invalid("height scale", s, format!("must be at most {limit} for this base quad")));
+    }
+    Ok(())
 }
 
 /// A validated scene. Build it with [`Scene::new`], from a scene file with
@@ -121,13 +141,7 @@ impl Scene {
     /// Changes the height scale. It must be finite and `> 0`, and at most
     /// [`MAX_RELATIVE_HEIGHT_SCALE`] times the quad's larger side.
     pub fn set_height_scale(&mut self, s: f32) -> Result<()> {
-        let limit = MAX_RELATIVE_HEIGHT_SCALE * self.base.size().max_element();
-        if !s.is_finite() || s <= 0.0 {
-            return Err(Error::invalid("height scale", s, "must be a finite number greater than 0"));
-        }
-        if s > limit {
-            return Err(Error::invalid("height scale", s, format!("must be at most {limit} for this base quad")));
-        }
+        check_height_scale(&self.base, s)?;
         self.height_scale = s;
         Ok(())
     }

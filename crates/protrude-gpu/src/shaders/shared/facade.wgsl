@@ -1,37 +1,41 @@
-// facade.wgsl: the tiled facade texture of steep walls, Yoo & Han 2006 §4.2
+// facade.wgsl: the repeating facade texture of steep walls, Yoo & Han 2006 §4.2
 // (Fig. 6f, 15e-f).
 //
 // A wall pixel's colour comes not from the colour texture (whose single texel line
-// would be stretched up the whole wall) but from a small tiled facade texture,
+// would be stretched up the whole wall) but from a small facade texture repeated in
+// panels (one bay by one storey),
 // addressed by where the pixel is ON the wall: the world coordinate along the wall
 // and the found height. Both come from the hit point itself, so windows line up
 // with storeys and stay put when the camera moves.
-// #import common.wgsl
+// #import shared/common.wgsl
 
-// Which facade a building's wall gets: its atlas style and the world size of one
-// tile (one bay along the wall, one storey up it).
+// Which facade a building's wall gets: its atlas style (row) and the world size of
+// one panel (one bay along the wall, one storey up it).
 struct Facade {
     style: u32,
-    tile: vec2<f32>,
+    panel: vec2<f32>,
 }
 
 // The facade of the column at texture-space `uv`: from the scene's facade map where
 // it has an entry there (per building: style, and storey height in decimetres of
 // world units, so floors line up with the building's real storeys; bays as wide as
-// a storey is tall), else style 0 with the settings' tile size.
+// a storey is tall), else style 0 with the settings' panel size.
 fn facade_at(uv: vec2<f32>) -> Facade {
     var f: Facade;
     f.style = 0u;
-    f.tile = frame.facade_tile;
+    f.panel = frame.facade_panel;
     if any(tiles.facade.size > vec2<u32>(1u)) {
         let at = tile_texel_at(tiles.facade, uv);
         fetches += 1u;
         let m = textureLoad(facade_map, at.texel, at.layer, 0);
         let style = u32(round(m.r * 255.0));
         let storey = round(m.g * 255.0) / 10.0;
+        // Keep in sync with protrude's facade map encoding: R = style s in
+        // 1..=FACADE_STYLES (atlas row s - 1), 0 = none; G = storey in decimetres.
+        // Scenes are validated on load, so s never exceeds the atlas.
         if style > 0u && storey > 0.0 {
-            f.style = (style - 1u) % frame.facade_styles;
-            f.tile = vec2<f32>(storey, storey);
+            f.style = min(style - 1u, frame.facade_styles - 1u);
+            f.panel = vec2<f32>(storey, storey);
         }
     }
     return f;
@@ -41,19 +45,19 @@ fn facade_at(uv: vec2<f32>) -> Facade {
 // (`along_x`) or along world y, with facade `f`.
 fn facade_color(p: vec3<f32>, along_x: bool, f: Facade) -> vec4<f32> {
     let style = f.style;
-    let along = select(p.y, p.x, along_x) / f.tile.x;
-    let storeys = max(p.z, 0.0) / f.tile.y;
+    let along = select(p.y, p.x, along_x) / f.panel.x;
+    let storeys = max(p.z, 0.0) / f.panel.y;
     // Column 0 is an upper storey, column 1 the street-level shop front.
     let column = select(0.0, 1.0, storeys < 1.0);
     let row = f32(min(style, frame.facade_styles - 1u));
-    // Tile-local coordinates; v = 0 at the top of the storey. fract() here instead of
-    // a repeating sampler keeps the atlas's neighbouring tiles out of the filter.
+    // Panel-local coordinates; v = 0 at the top of the storey. fract() here instead of
+    // a repeating sampler keeps the atlas's neighbouring panels out of the filter.
     let local = vec2<f32>(fract(along), 1.0 - fract(storeys));
     let texel = vec2<f32>(textureDimensions(facade_atlas));
-    // Keep half a texel from the tile's edges so bilinear filtering stays inside it.
-    let tile = vec2<f32>(texel.x * 0.5, texel.y / f32(frame.facade_styles));
-    let inset = clamp(local * tile, vec2<f32>(0.5), tile - 0.5);
-    let uv = (vec2<f32>(column, row) * tile + inset) / texel;
+    // Keep half a texel from the panel's edges so bilinear filtering stays inside it.
+    let panel = vec2<f32>(texel.x * 0.5, texel.y / f32(frame.facade_styles));
+    let inset = clamp(local * panel, vec2<f32>(0.5), panel - 0.5);
+    let uv = (vec2<f32>(column, row) * panel + inset) / texel;
     fetches += 1u;
     return textureSampleLevel(facade_atlas, color_sampler, uv, 0.0);
 }

@@ -1,10 +1,10 @@
 //! Every WGSL entry point is parsed and validated by naga, through the same import
-//! resolver the renderer uses at run time, and the uniform block's layout is
-//! compared with the Rust struct's.
+//! resolver the renderer uses at run time, and the uniform blocks' layouts are
+//! compared with the Rust structs'.
 
+use crate::shaders;
+use crate::uniforms::{FrameUniforms, SceneTiles};
 use protrude::Method;
-use protrude_gpu::shaders;
-use protrude_gpu::uniforms::{FrameUniforms, SceneTiles};
 
 fn module_of(file: &str) -> (String, naga::Module, naga::valid::ModuleInfo) {
     let source = shaders::resolve(file).unwrap_or_else(|e| panic!("{file}: {e}"));
@@ -60,7 +60,7 @@ fn every_shader_file_validates_on_its_own() {
 
 #[test]
 fn uniform_layout_matches_wgsl() {
-    let (_, module, _) = module_of("common.wgsl");
+    let (_, module, _) = module_of("shared/common.wgsl");
     let (_, ty) = module
         .types
         .iter()
@@ -70,22 +70,28 @@ fn uniform_layout_matches_wgsl() {
     assert_eq!(*span as usize, std::mem::size_of::<FrameUniforms>(), "struct size");
     let rust_offsets = [
         ("view_proj", std::mem::offset_of!(FrameUniforms, view_proj)),
+        ("ray_x", std::mem::offset_of!(FrameUniforms, ray_x)),
+        ("ray_y", std::mem::offset_of!(FrameUniforms, ray_y)),
+        ("ray_0", std::mem::offset_of!(FrameUniforms, ray_0)),
         ("eye", std::mem::offset_of!(FrameUniforms, eye)),
         ("base_min", std::mem::offset_of!(FrameUniforms, base_min)),
         ("base_max", std::mem::offset_of!(FrameUniforms, base_max)),
         ("draw_min", std::mem::offset_of!(FrameUniforms, draw_min)),
         ("draw_max", std::mem::offset_of!(FrameUniforms, draw_max)),
-        ("facade_tile", std::mem::offset_of!(FrameUniforms, facade_tile)),
+        ("facade_panel", std::mem::offset_of!(FrameUniforms, facade_panel)),
+        ("viewport", std::mem::offset_of!(FrameUniforms, viewport)),
         ("height_scale", std::mem::offset_of!(FrameUniforms, height_scale)),
         ("linear_steps", std::mem::offset_of!(FrameUniforms, linear_steps)),
         ("binary_steps", std::mem::offset_of!(FrameUniforms, binary_steps)),
         ("delta", std::mem::offset_of!(FrameUniforms, delta)),
         ("aux_edges", std::mem::offset_of!(FrameUniforms, aux_edges)),
         ("facade_styles", std::mem::offset_of!(FrameUniforms, facade_styles)),
-        ("tiled", std::mem::offset_of!(FrameUniforms, tiled)),
+        ("repeat_textures", std::mem::offset_of!(FrameUniforms, repeat_textures)),
+        ("min_wall_step", std::mem::offset_of!(FrameUniforms, min_wall_step)),
+        ("iteration_cap", std::mem::offset_of!(FrameUniforms, iteration_cap)),
+        ("debug_iterations", std::mem::offset_of!(FrameUniforms, debug_iterations)),
+        ("debug_scale", std::mem::offset_of!(FrameUniforms, debug_scale)),
         ("_pad0", std::mem::offset_of!(FrameUniforms, _pad0)),
-        ("_pad1", std::mem::offset_of!(FrameUniforms, _pad1)),
-        ("_pad2", std::mem::offset_of!(FrameUniforms, _pad2)),
     ];
     assert_eq!(members.len(), rust_offsets.len(), "member count");
     for (member, (name, offset)) in members.iter().zip(rust_offsets) {
@@ -96,7 +102,7 @@ fn uniform_layout_matches_wgsl() {
 
 #[test]
 fn scene_tiles_layout_matches_wgsl() {
-    let (_, module, _) = module_of("common.wgsl");
+    let (_, module, _) = module_of("shared/common.wgsl");
     let struct_of = |name: &str| {
         let (_, ty) = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).expect(name);
         match &ty.inner {
@@ -110,13 +116,16 @@ fn scene_tiles_layout_matches_wgsl() {
         ("height", std::mem::offset_of!(SceneTiles, height)),
         ("color", std::mem::offset_of!(SceneTiles, color)),
         ("facade", std::mem::offset_of!(SceneTiles, facade)),
+        ("height_levels", std::mem::offset_of!(SceneTiles, height_levels)),
     ];
+    // The padding after the last named member.
+    let members: Vec<_> = members.into_iter().filter(|m| !m.name.as_deref().unwrap_or("").starts_with('_')).collect();
     assert_eq!(members.len(), offsets.len());
     for (member, (name, offset)) in members.iter().zip(offsets) {
         assert_eq!((member.name.as_deref(), member.offset as usize), (Some(name), offset));
     }
     let (members, span) = struct_of("TileLayout");
-    assert_eq!(span, std::mem::size_of::<protrude_gpu::tiles::TileLayout>(), "TileLayout size");
+    assert_eq!(span, std::mem::size_of::<crate::tiles::TileLayout>(), "TileLayout size");
     let names: Vec<_> = members.iter().map(|m| (m.name.clone().unwrap(), m.offset)).collect();
     assert_eq!(names, [("size".to_string(), 0), ("tile".to_string(), 8)]);
 }

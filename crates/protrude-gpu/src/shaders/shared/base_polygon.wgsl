@@ -5,7 +5,7 @@
 // from the same texel index, so they meet exactly and every pixel is drawn once.
 // The tiles together span frame.draw_min..draw_max: the base quad itself, or for
 // protruded-extended the enlarged polygon of §3.2.1 (the outer tiles reach out to it).
-// #import common.wgsl
+// #import shared/common.wgsl
 
 struct BaseVertex {
     @builtin(position) clip: vec4<f32>,

@@ -2,7 +2,7 @@
 // which they take from relief mapping (Policarpo et al. 2005). Shared by
 // `protruded` and `relief`: the two differ only in where the volume sits and
 // which segment of the view ray they search.
-// #import common.wgsl
+// #import shared/common.wgsl
 
 // The result of a search along ray(t) = origin + t * dir (texture space).
 struct MarchHit {
@@ -46,6 +46,7 @@ fn march(origin: vec3<f32>, dir: vec3<f32>, t_start: f32, t_end: f32, floor_h: f
     // the step count a run-time setting; textureLoad has no derivative, so it is
     // legal in this non-uniform loop.
     for (var i = 0u; i <= n; i = i + 1u) {
+        iterations += 1u;
         let t = t_start + dt * f32(i);
         let p = origin + t * dir;
         let h = height_at(p.xy);
@@ -63,6 +64,7 @@ fn march(origin: vec3<f32>, dir: vec3<f32>, t_start: f32, t_end: f32, floor_h: f
     // Binary search between the last outside and the first inside sample (the
     // lower half of Fig. 5).
     for (var i = 0u; i < frame.binary_steps; i = i + 1u) {
+        iterations += 1u;
         let t = 0.5 * (t_out + t_in);
         if inside_volume(origin + t * dir, floor_h) {
             t_in = t;

@@ -13,6 +13,12 @@
 // layouts through naga).
 struct FrameUniforms {
     view_proj: mat4x4<f32>,
+    // The pixel rays of the methods that start from the eye (protruded-exact): the
+    // direction through the point (x, y) of normalised device coordinates is
+    // ray_x * x + ray_y * y + ray_0 (w unused), derived on the CPU in f64.
+    ray_x: vec4<f32>,
+    ray_y: vec4<f32>,
+    ray_0: vec4<f32>,
     // World-space eye position (w unused).
     eye: vec4<f32>,
     // The base quad's corners in world x, y: where the textures lie.
@@ -22,8 +28,10 @@ struct FrameUniforms {
     // protruded-extended (§3.2.1).
     draw_min: vec2<f32>,
     draw_max: vec2<f32>,
-    // World size of one facade tile: along the wall, up the wall (one storey).
-    facade_tile: vec2<f32>,
+    // World size of one facade panel: along the wall, up the wall (one storey).
+    facade_panel: vec2<f32>,
+    // The render target's size in pixels.
+    viewport: vec2<f32>,
     // World height of a heightmap value of 1.
     height_scale: f32,
     linear_steps: u32,
@@ -35,10 +43,18 @@ struct FrameUniforms {
     // Number of styles in the facade atlas.
     facade_styles: u32,
     // 1: read the textures as repeating beyond the quad (depth-based methods, Fig. 3d).
-    tiled: u32,
+    repeat_textures: u32,
+    // The smallest height step, in heightmap units, whose vertical face is a wall
+    // (protrude::MIN_WALL_STEP, the exact tracer's rule).
+    min_wall_step: f32,
+    // The most traversal iterations a pixel of protruded-exact may take (a safety
+    // cap; a pixel that reaches it is reported).
+    iteration_cap: u32,
+    // 1: paint each pixel's search iterations as a heat map instead of its colour.
+    debug_iterations: u32,
+    // The iteration count painted hottest in that view.
+    debug_scale: f32,
     _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
 }
 
 // Tiled ground (src/tiles.rs): the heightmap, the colour texture and the facade map
@@ -53,10 +69,18 @@ struct TileLayout {
 
 // Keep in sync with `SceneTiles` in `src/uniforms.rs`.
 struct SceneTiles {
-    // The heightmap's grid, also the ground's: one base polygon per tile.
+    // The heightmap's grid, also the ground's: one base polygon per tile. Its tiles
+    // are square, a power of two texels a side, so the maximum pyramid's cells nest
+    // in them (src/pyramid.rs).
     height: TileLayout,
     color: TileLayout,
     facade: TileLayout,
+    // The levels of each tile's maximum pyramid, level 0 (the heightmap) included:
+    // log2 of the tile's side + 1; level `height_levels - 1` is the tile's maximum.
+    height_levels: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
@@ -75,9 +99,14 @@ struct SceneTiles {
 // The facade atlas (scenes::facade): styles stacked vertically, two tiles each.
 @group(0) @binding(5) var facade_atlas: texture_2d<f32>;
 // The scene's facade map, heightmap-sized (1x1 of zeros when it has none): per
-// texel R = facade style + 1 (0 = none), G = storey height in decimetres, B = levels.
+// texel R = facade style s in 1..=FACADE_STYLES (0 = none), G = storey height in
+// decimetres, B = levels (protrude's facade map encoding).
 @group(0) @binding(6) var facade_map: texture_2d_array<f32>;
 @group(0) @binding(7) var<uniform> tiles: SceneTiles;
+// The maximum pyramid of each ground tile (src/pyramid.rs), protruded-exact's: its
+// levels 1 and up packed into one R16Float layer per tile (volume_proxy.wgsl's
+// max_height reads it), every value rounded up so no maximum is understated.
+@group(0) @binding(8) var height_pyramid: texture_2d_array<f32>;
 
 // Keep in sync with `COLOR_APRON` in `src/gpu_scene.rs`.
 const COLOR_APRON: f32 = 1.0;
@@ -127,16 +156,22 @@ const CLASS_WALL: u32 = 3u;
 // behind the reports' "fetches per pixel"): every read goes through height_at,
 // color_at or the other fetch helpers, which count into the private `fetches`, and
 // shade_hit copies the count out, so call it after the last read (or copy again).
+//
+// `iterations` counts the search's steps the same way (linear and binary steps,
+// sphere-tracing steps, traversal steps): what `--debug iterations` paints.
 struct MethodOutput {
     @location(0) color: vec4<f32>,
     @location(1) pixel_class: u32,
     @location(2) hit: vec4<u32>,
     @location(3) fetches: u32,
+    @location(4) iterations: u32,
     @builtin(frag_depth) depth: f32,
 }
 
 // Texture reads made so far by this invocation (see MethodOutput).
 var<private> fetches: u32 = 0u;
+// Search iterations made so far by this invocation (see MethodOutput).
+var<private> iterations: u32 = 0u;
 
 // World position -> texture space (u, v, h).
 fn to_texture_space(p: vec3<f32>) -> vec3<f32> {
@@ -152,12 +187,6 @@ fn to_texture_space(p: vec3<f32>) -> vec3<f32> {
 fn to_world(p: vec3<f32>) -> vec3<f32> {
     let size = frame.base_max - frame.base_min;
     return vec3<f32>(frame.base_min.x + p.x * size.x, frame.base_max.y - p.y * size.y, p.z * frame.height_scale);
-}
-
-// Whether a found uv shows something: inside the texture, or anywhere when the
-// textures repeat.
-fn shows_texture(uv: vec2<f32>) -> bool {
-    return frame.tiled != 0u || in_unit_square(uv);
 }
 
 fn in_unit_square(uv: vec2<f32>) -> bool {
@@ -193,7 +222,7 @@ fn height_at(uv_in: vec2<f32>) -> f32 {
     if RESAMPLE_OVER_DRAWN {
         uv = resampled_uv(uv_in, vec2<f32>(tiles.height.size));
     }
-    if frame.tiled != 0u {
+    if frame.repeat_textures != 0u {
         uv = fract(uv);
     }
     if !in_unit_square(uv) {
@@ -213,7 +242,7 @@ fn color_at(uv_in: vec2<f32>) -> vec4<f32> {
     if RESAMPLE_OVER_DRAWN {
         uv = resampled_uv(uv_in, vec2<f32>(tiles.color.size));
     }
-    if frame.tiled != 0u {
+    if frame.repeat_textures != 0u {
         uv = fract(uv);
     }
     // The tile that holds the point (in whole-texture texels, clamped: the edge of
@@ -237,12 +266,46 @@ fn class_of_height(h: f32) -> u32 {
 
 // Fills the outputs for the world point `p` with colour from `uv`.
 fn shade_hit(p: vec3<f32>, uv: vec2<f32>, pixel_class: u32) -> MethodOutput {
+    return shade_hit_colored(p, color_at(uv).rgb, pixel_class);
+}
+
+// Fills the outputs for the world point `p` shown in `color`.
+fn shade_hit_colored(p: vec3<f32>, color: vec3<f32>, pixel_class: u32) -> MethodOutput {
     var out: MethodOutput;
-    out.color = vec4<f32>(color_at(uv).rgb, 1.0);
+    out.color = vec4<f32>(color, 1.0);
     out.pixel_class = pixel_class;
-    out.fetches = fetches;
     out.hit = bitcast<vec4<u32>>(vec4<f32>(p, distance(p, frame.eye.xyz)));
     let clip = frame.view_proj * vec4<f32>(p, 1.0);
-    out.depth = clamp(clip.z / clip.w, 0.0, 1.0);
+    // A point at the eye itself (an eye inside a column sees it at distance 0) has
+    // w = 0: it is nearer than anything, depth 0.
+    out.depth = select(0.0, clamp(clip.z / clip.w, 0.0, 1.0), clip.w > 0.0);
+    return finish(out);
+}
+
+// Copies the counters into the outputs, and in the iteration view replaces the
+// colour with the heat map. Call it last, after the final texture read.
+fn finish(out_in: MethodOutput) -> MethodOutput {
+    var out = out_in;
+    out.fetches = fetches;
+    out.iterations = iterations;
+    if frame.debug_iterations != 0u {
+        out.color = vec4<f32>(heat(f32(iterations) / frame.debug_scale), 1.0);
+    }
     return out;
+}
+
+// The heat map of the iteration view: 0 dark blue, 1/4 cyan, 1/2 green, 3/4 yellow,
+// 1 red, 1.25 and past it white. Keep in sync with `heat` in protrude's `debug_view.rs`.
+fn heat(x: f32) -> vec3<f32> {
+    let stops = array<vec3<f32>, 6>(
+        vec3<f32>(0.05, 0.05, 0.35),
+        vec3<f32>(0.0, 0.75, 0.85),
+        vec3<f32>(0.1, 0.8, 0.2),
+        vec3<f32>(0.95, 0.85, 0.1),
+        vec3<f32>(0.85, 0.1, 0.05),
+        vec3<f32>(1.0, 1.0, 1.0),
+    );
+    let s = clamp(x, 0.0, 1.25) * 4.0;
+    let i = min(u32(floor(s)), 4u);
+    return mix(stops[i], stops[i + 1u], s - f32(i));
 }

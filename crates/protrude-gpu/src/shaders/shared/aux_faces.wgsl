@@ -6,7 +6,7 @@
 // has four instances, one per edge; an instance whose edge is not chosen collapses
 // to a point and rasterises nothing. Which edges are chosen is decided per view on
 // the CPU (protrude::overflow::aux_face_edges).
-// #import common.wgsl
+// #import shared/common.wgsl
 
 struct AuxVertex {
     @builtin(position) clip: vec4<f32>,

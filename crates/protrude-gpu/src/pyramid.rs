@@ -1,0 +1,204 @@
+//! The maximum pyramid of the heightmap: what `protruded-exact` walks.
+//!
+//! Level 0 is the heightmap; the texel `(i, j)` of level `k + 1` holds the largest of
+//! the 2x2 texels `(2i..2i+2, 2j..2j+2)` of level `k` (Tevs, Ihrke & Seidel, "Maximum
+//! Mipmaps for Fast, Accurate, and Scalable Dynamic Height Field Rendering", I3D
+//! 2008), so it bounds every column of the `2^k`-texel block under it. A ray that
+//! stays above a cell's maximum misses everything in it and skips it whole.
+//!
+//! There is one pyramid per ground tile ([`crate::tiles`]). Heightmap tiles are square
+//! and a power of two a side ([`TileGrid::plan_pow2`]), so each cell's block lies in one
+//! tile and the pyramid of a tile of `2^n` texels ends in one texel: the tile's
+//! maximum, the height of its box in the volume proxy. Texels past the scene's edge
+//! (the padding of a short last tile) count as height 0, so they never raise a cell.
+//!
+//! ## Storage: an atlas, not mip levels
+//! Levels 1 and up are packed side by side into one layer of a second array texture
+//! ([`AtlasLayout`]), read with `textureLoad` at mip level 0, rather than kept in the
+//! heightmap's own mip levels. A walk reads a different level in each pixel, and
+//! llvmpipe's GL driver (Mesa 22) fetches every pixel of a SIMD group from one
+//! pixel's mip level when the level varies across the group; coordinates may vary
+//! freely everywhere. The atlas stores R16Float, each value rounded **up** to the next
+//! half float ([`round_up_f16`]), so a cell's stored maximum is never below the true
+//! one and no cell the ray touches is ever skipped; the finest level, where columns
+//! are intersected, is the heightmap itself at full f32 precision. The atlas is 3/8 of
+//! a tile's texels at half the bytes: 3/16 of the heightmap's size.
+
+use crate::tiles::TileGrid;
+
+/// The levels of a tile of `side` texels (a power of two), level 0 included:
+/// `log2(side) + 1`, from the tile itself down to its single maximum.
+pub fn level_count(side: u32) -> u32 {
+    side.max(1).ilog2() + 1
+}
+
+/// Where each level of a tile's pyramid lies in its atlas layer: level 1 (`side / 2`
+/// square) at the origin, levels 2 and up in a row below it, each right after the one
+/// before. Keep in sync with `max_height` in `shaders/shared/volume_proxy.wgsl`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AtlasLayout {
+    /// The tile's side in texels, a power of two.
+    pub side: u32,
+}
+
+impl AtlasLayout {
+    /// An atlas layer's width and height: `side / 2` by `side / 2 + side / 4` (1x1 for
+    /// tiles of one texel, which have no level above 0).
+    pub fn layer_size(&self) -> [u32; 2] {
+        [(self.side / 2).max(1), (self.side / 2 + self.side / 4).max(1)]
+    }
+
+    /// The first texel of level `level` (1 and up) in the layer.
+    pub fn origin(&self, level: u32) -> [u32; 2] {
+        let half = self.side / 2;
+        if level <= 1 {
+            [0, 0]
+        } else {
+            [half - (self.side >> (level - 1)), half]
+        }
+    }
+}
+
+/// Levels `1..level_count` of ground tile `layer`: level `k` is `side >> k` texels
+/// square, row-major, each the maximum of the scene's heights under it (`heights` is
+/// the whole heightmap, row-major, `grid.size` texels).
+pub fn tile_levels(grid: &TileGrid, heights: &[f32], layer: u32) -> Vec<Vec<f32>> {
+    let side = grid.tile[0] as usize;
+    let [w, h] = grid.size.map(|s| s as usize);
+    let ([x0, y0], _) = grid.texel_range(layer);
+    let (x0, y0) = (x0 as usize, y0 as usize);
+    let at = |x: usize, y: usize| if x < w && y < h { heights[y * w + x] } else { 0.0 };
+    let mut levels = Vec::new();
+    // Level 1 straight from the heightmap, each later level from the one before.
+    let mut n = side / 2;
+    if n == 0 {
+        return levels;
+    }
+    let mut first = Vec::with_capacity(n * n);
+    for j in 0..n {
+        for i in 0..n {
+            let (x, y) = (x0 + 2 * i, y0 + 2 * j);
+            first.push(at(x, y).max(at(x + 1, y)).max(at(x, y + 1)).max(at(x + 1, y + 1)));
+        }
+    }
+    levels.push(first);
+    while n > 1 {
+        let below = levels.last().expect("one level at least");
+        let m = n / 2;
+        let mut next = Vec::with_capacity(m * m);
+        for j in 0..m {
+            for i in 0..m {
+                let cell = |di: usize, dj: usize| below[(2 * j + dj) * n + 2 * i + di];
+                next.push(cell(0, 0).max(cell(1, 0)).max(cell(0, 1)).max(cell(1, 1)));
+            }
+        }
+        levels.push(next);
+        n = m;
+    }
+    levels
+}
+
+/// The atlas layer of ground tile `layer`: its levels 1 and up packed as
+/// [`AtlasLayout`] says, as half floats rounded up, row-major; texels no level uses
+/// are 0.
+pub fn tile_atlas(grid: &TileGrid, heights: &[f32], layer: u32) -> Vec<u16> {
+    let layout = AtlasLayout { side: grid.tile[0] };
+    let [w, h] = layout.layer_size();
+    let mut out = vec![0u16; (w * h) as usize];
+    for (k, level) in tile_levels(grid, heights, layer).iter().enumerate() {
+        let n = grid.tile[0] >> (k + 1);
+        let [ox, oy] = layout.origin(k as u32 + 1);
+        for j in 0..n {
+            for i in 0..n {
+                out[((oy + j) * w + ox + i) as usize] = round_up_f16(level[(j * n + i) as usize]).to_bits();
+            }
+        }
+    }
+    out
+}
+
+/// The smallest half float not below `v` (for `v` in the half floats' range): a
+/// stored maximum that never undercuts the true one.
+pub fn round_up_f16(v: f32) -> half::f16 {
+    let h = half::f16::from_f32(v);
+    if h.to_f32() >= v || !v.is_finite() {
+        h
+    } else if h.to_bits() & 0x8000 == 0 {
+        half::f16::from_bits(h.to_bits() + 1)
+    } else if h.to_bits() == 0x8001 {
+        half::f16::from_bits(0)
+    } else {
+        half::f16::from_bits(h.to_bits() - 1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tiles::TileLimits;
+
+    #[test]
+    fn every_cell_is_the_maximum_of_the_texels_under_it() {
+        // A 37x21 heightmap of pseudo-random heights in tiles of 16: short last tiles.
+        let (w, h) = (37usize, 21usize);
+        let heights: Vec<f32> = (0..w * h).map(|i| ((i * 7919) % 1000) as f32 / 1000.0).collect();
+        let limits = TileLimits { max_side: 8192, max_layers: 256 };
+        let grid = TileGrid::plan_pow2("heightmap", [w as u32, h as u32], 16, limits).unwrap();
+        assert_eq!(grid.counts(), [3, 2]);
+        for layer in 0..grid.tile_count() {
+            let levels = tile_levels(&grid, &heights, layer);
+            assert_eq!(levels.len() as u32, level_count(16) - 1);
+            let ([x0, y0], _) = grid.texel_range(layer);
+            for (k, level) in levels.iter().enumerate() {
+                let span = 2usize << k;
+                let n = 16 / span;
+                for j in 0..n {
+                    for i in 0..n {
+                        let mut expect = 0.0f32;
+                        for y in y0 as usize + j * span..y0 as usize + (j + 1) * span {
+                            for x in x0 as usize + i * span..x0 as usize + (i + 1) * span {
+                                if x < w && y < h {
+                                    expect = expect.max(heights[y * w + x]);
+                                }
+                            }
+                        }
+                        assert_eq!(level[j * n + i], expect, "layer {layer} level {} cell ({i}, {j})", k + 1);
+                    }
+                }
+            }
+        }
+        assert_eq!((level_count(1), level_count(512)), (1, 10));
+    }
+
+    #[test]
+    fn the_atlas_packs_every_level_without_overlap() {
+        for side in [2u32, 4, 8, 16, 512] {
+            let layout = AtlasLayout { side };
+            let [w, h] = layout.layer_size();
+            let mut used = vec![false; (w * h) as usize];
+            for level in 1..level_count(side) {
+                let n = side >> level;
+                let [ox, oy] = layout.origin(level);
+                for j in 0..n {
+                    for i in 0..n {
+                        let (x, y) = (ox + i, oy + j);
+                        assert!(x < w && y < h, "side {side} level {level} leaves the layer");
+                        assert!(!std::mem::replace(&mut used[(y * w + x) as usize], true), "overlap");
+                    }
+                }
+            }
+        }
+        assert_eq!(AtlasLayout { side: 512 }.layer_size(), [256, 384]);
+    }
+
+    #[test]
+    fn stored_maxima_never_undercut_the_true_ones() {
+        for i in 0..=65535u32 {
+            let v = i as f32 / 65535.0;
+            let h = round_up_f16(v).to_f32();
+            assert!(h >= v && h - v <= v * 1e-3 + 1e-7, "{v} -> {h}");
+        }
+        assert_eq!(round_up_f16(0.0).to_f32(), 0.0);
+        assert_eq!(round_up_f16(1.0).to_f32(), 1.0);
+    }
+}

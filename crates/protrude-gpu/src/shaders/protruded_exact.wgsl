@@ -1,0 +1,264 @@
+// protruded_exact.wgsl: protruded displacement mapping made exact, past Yoo & Han 2006.
+//
+// The volume is the paper's (§3.1): height 0 is the polygon, the columns of the
+// heightmap stand on it. Its §6 names where the paper's linear-then-binary search
+// falls short: a feature narrower than a linear step is stepped over, and an eye
+// below the rooftops gets no polygon pixel under the rays that rise. This method
+// removes both, and the `delta` heuristic of §4.2 with them:
+//
+// 1. Exact traversal. The surface is intersected exactly, texel by texel, as the CPU
+//    truth does (protrude-truth's tracer), but without visiting every texel: a
+//    maximum-height pyramid of the heightmap (each level the maximum of the 2x2
+//    texels below; Tevs, Ihrke & Seidel, "Maximum Mipmaps for Fast, Accurate, and
+//    Scalable Dynamic Height Field Rendering", I3D 2008) lets the walk skip a whole
+//    cell wherever the ray stays above its maximum, and descend only where it may
+//    not. At the finest level the column is intersected in closed form. Crossing
+//    times come from boundary coordinates (never accumulated), and cells are
+//    integers, so long rays keep their precision in f32 and the walk always advances.
+// 2. A volume proxy (shared/volume_proxy.wgsl): each ground tile's box is drawn, back
+//    faces, so the eye may be anywhere: above, beside (the silhouettes the auxiliary
+//    faces of §3.2.2 gave), in a street, inside a courtyard, inside a column, below
+//    the base plane. Each fragment walks its ray inside its own box only.
+// 3. Classes from the geometry: a ray that enters a column through its side hits a
+//    wall, through its top a roof. Walls get the facade (§4.2's texture) with storeys
+//    at their true heights. As in the truth, a step lower than min_wall_step (roof
+//    roughness) is part of the roof it belongs to.
+//
+// Global addressing as everywhere (src/tiles.rs): a tile's pyramid spans exactly that
+// tile, and the walk of one box never leaves it, so no level above a tile is needed;
+// the tiles' maxima, the pyramid's last level, are the boxes' heights.
+// #import shared/volume_proxy.wgsl
+// #import shared/facade.wgsl
+
+// Larger than any crossing time of a ray with the scene (t is 1 at the far plane).
+const NEVER: f32 = 3.0e38;
+
+// How the walk came to the current cell: the axes whose cell boundary the ray lies on
+// at the current t, having crossed it (a side entry), or none (it started there).
+struct Entry {
+    x: bool,
+    y: bool,
+}
+
+@fragment
+fn fs_main(v: ProxyVertex) -> MethodOutput {
+    let tile = ground_tile(v.tile);
+    let origin = vec2<f32>(tile.origin);
+    let extent = vec2<i32>(tile.extent);
+
+    // ---- The ray, in the tile's grid space ------------------------------------------
+    // ray(t) = o + t d, t = 0 at the eye. Tile-local x, y (texel (0, 0) is the tile's
+    // first), so the walk's cells are the layer's own texels.
+    let dir_world = pixel_ray_direction(v.clip.xy);
+    let o = to_grid(frame.eye.xyz) - vec3<f32>(origin, 0.0);
+    let d = grid_direction(dir_world);
+    let moving = d.xy != vec2<f32>(0.0);
+    let inv = select(vec2<f32>(0.0), 1.0 / d.xy, moving);
+    let step = select(vec2<i32>(-1), vec2<i32>(1), d.xy > vec2<f32>(0.0));
+
+    // ---- Clip to the tile's box ---------------------------------------------------------
+    // Slabs in x, y (0..extent) and z (0..top). Which face the ray enters through
+    // decides what a hit right at the entry is; ties go to the top and bottom, as in
+    // the truth.
+    let box_hi = vec3<f32>(vec2<f32>(extent), tile.top);
+    var t0 = 0.0;
+    var t1 = NEVER;
+    var entry = Entry(false, false);
+    var through_z = false;
+    var exit_z = false;
+    for (var axis = 0u; axis < 3u; axis = axis + 1u) {
+        let oa = o[axis];
+        let da = d[axis];
+        if da == 0.0 {
+            if oa < 0.0 || oa > box_hi[axis] {
+                discard;
+            }
+            continue;
+        }
+        let ta = (0.0 - oa) / da;
+        let tb = (box_hi[axis] - oa) / da;
+        let near = min(ta, tb);
+        let far = max(ta, tb);
+        if far <= t1 {
+            t1 = far;
+            exit_z = axis == 2u;
+        }
+        if near > t0 || (axis == 2u && near >= t0 && near > 0.0) {
+            t0 = near;
+            entry = Entry(axis == 0u, axis == 1u);
+            through_z = axis == 2u;
+        }
+    }
+    if t0 > t1 {
+        // The pixel is in the box's margin, not in the box.
+        discard;
+    }
+    let from_eye = t0 == 0.0;
+    if from_eye {
+        entry = Entry(false, false);
+        through_z = false;
+    }
+    // The ray's height at the ends of the segment, exactly: where it enters through the
+    // top it is at the top, where it leaves through the bottom it is on the polygon.
+    // Computed, either could round to just the wrong side of a column's top (of the
+    // ground's 0 in particular), and the walk would skip a cell it touches.
+    let z_start = select(o.z + t0 * d.z, tile.top, through_z && d.z < 0.0);
+    let z_end = select(o.z + t1 * d.z, 0.0, exit_z && d.z < 0.0);
+    // Through the bottom face, from below the base plane: the polygon's underside, as
+    // the truth and every other method show it.
+    if through_z && d.z > 0.0 {
+        let g = vec3<f32>(o.xy + t0 * d.xy + origin, 0.0);
+        return shade_hit(grid_to_world(g), g.xy / vec2<f32>(tiles.height.size), CLASS_GROUND);
+    }
+
+    // ---- The walk -------------------------------------------------------------------------
+    let levels = i32(tiles.height_levels);
+    var level = max(levels - 2, 0);
+    var t = t0;
+    // The first cell at level 0: on an axis the ray entered through the box's side,
+    // the first texel on that side; otherwise the texel under the entry point.
+    let p0 = o.xy + t0 * d.xy;
+    var c0 = clamp(vec2<i32>(floor(p0)), vec2<i32>(0), extent - 1);
+    if entry.x {
+        c0.x = select(extent.x - 1, 0, step.x > 0);
+    }
+    if entry.y {
+        c0.y = select(extent.y - 1, 0, step.y > 0);
+    }
+    var cell = c0 >> vec2<u32>(u32(level));
+    var found = false;
+    var capped = false;
+    var m = 0.0;
+    var t_exit = t1;
+    loop {
+        if iterations >= frame.iteration_cap {
+            capped = true;
+            break;
+        }
+        iterations += 1u;
+        let size = f32(1 << u32(level));
+        // When the ray leaves this cell: the nearer of its exit boundaries on x and y,
+        // computed from their coordinates.
+        let bound = vec2<f32>(cell + select(vec2<i32>(0), vec2<i32>(1), step > vec2<i32>(0))) * size;
+        let t_axis = select(vec2<f32>(NEVER), (bound - o.xy) * inv, moving);
+        t_exit = max(min(min(t_axis.x, t_axis.y), t1), t);
+        // The ray's lowest point in the cell, at one end (z is linear in t).
+        let z_in = select(o.z + t * d.z, z_start, t == t0);
+        let z_out = select(o.z + t_exit * d.z, z_end, t_exit >= t1);
+        let z_low = min(z_in, z_out);
+        m = max_height(cell, tile.layer, level);
+        if z_low > m {
+            // ---- Skip the cell: the ray stays above everything in it. ----
+            if t_exit >= t1 {
+                break;
+            }
+            let cross = vec2<bool>(t_axis.x <= t_axis.y, t_axis.y <= t_axis.x);
+            let next = cell + select(vec2<i32>(0), step, cross);
+            let last = (extent - 1) >> vec2<u32>(u32(level));
+            if any(next < vec2<i32>(0)) || any(next > last) {
+                break;
+            }
+            t = t_exit;
+            entry = Entry(cross.x, cross.y);
+            // Climb one level when the step left the parent block (a new parent may be
+            // skippable whole); the tile's top cell never is, so stop below it.
+            let parent_changed = (next >> vec2<u32>(1u)) != (cell >> vec2<u32>(1u));
+            if level + 2 < levels && any(parent_changed) {
+                level += 1;
+                cell = next >> vec2<u32>(1u);
+                // The ray lies on the parent's boundary only where it crossed one.
+                entry = Entry(entry.x && parent_changed.x, entry.y && parent_changed.y);
+            } else {
+                cell = next;
+            }
+        } else if level > 0 {
+            // ---- Descend into the child the ray is in at t. ----
+            level -= 1;
+            let half = f32(1 << u32(level));
+            let last = (extent - 1) >> vec2<u32>(u32(level));
+            var child = clamp(vec2<i32>(floor((o.xy + t * d.xy) / half)), cell * 2, min(cell * 2 + 1, last));
+            // On an axis whose boundary the ray has just crossed, the child on the side
+            // it came in through, whatever rounding says.
+            if entry.x {
+                child.x = cell.x * 2 + select(1, 0, step.x > 0);
+            }
+            if entry.y {
+                child.y = cell.y * 2 + select(1, 0, step.y > 0);
+            }
+            cell = child;
+        } else {
+            found = true;
+            break;
+        }
+    }
+    if capped {
+        // Reported, never silently wrong: magenta, as background (the class maps
+        // count it as a miss), behind anything else.
+        var out: MethodOutput;
+        out.color = vec4<f32>(1.0, 0.0, 1.0, 1.0);
+        out.pixel_class = CLASS_BACKGROUND;
+        out.hit = bitcast<vec4<u32>>(vec4<f32>(0.0, 0.0, 0.0, 3.0e38));
+        out.depth = 1.0;
+        return finish(out);
+    }
+    if !found {
+        discard;
+    }
+
+    // ---- The column: intersected exactly ---------------------------------------------
+    // The ray is at or below the column's top somewhere in [t, t_exit]: at t itself (it
+    // came in through a wall, or started inside), or where it comes down to the top.
+    let h = m;
+    let global_cell = vec2<i32>(tile.origin) + cell;
+    let uv_cell = (vec2<f32>(global_cell) + 0.5) / vec2<f32>(tiles.height.size);
+    let z_t = select(o.z + t * d.z, z_start, t == t0);
+    var g: vec3<f32>;
+    let pixel_class = class_of_height(h);
+    var wall = false;
+    if z_t <= h {
+        g = o + t * d;
+        if entry.x || entry.y {
+            // Through a side: on the boundary crossed, exactly.
+            let bound = vec2<f32>(cell + select(vec2<i32>(0), vec2<i32>(1), step < vec2<i32>(0)));
+            if entry.x {
+                g.x = bound.x;
+            }
+            if entry.y {
+                g.y = bound.y;
+            }
+            // A wall, unless the ray only touches the top edge, or the step from the
+            // column it came from is roof roughness (the truth's MIN_WALL_STEP rule).
+            let across = select(vec2<i32>(0, step.y), vec2<i32>(step.x, 0), entry.x);
+            let before = global_cell - across;
+            let size = vec2<i32>(tiles.height.size);
+            var h_before = 0.0;
+            if all(before >= vec2<i32>(0)) && all(before < size) {
+                let at = tile_texel(tiles.height, vec2<u32>(before));
+                fetches += 1u;
+                h_before = textureLoad(heightmap, at.texel, at.layer, 0).r;
+            }
+            wall = z_t < h && h - h_before >= frame.min_wall_step;
+        } else if from_eye {
+            // The eye is inside this column: it sees the column, at the eye.
+            g = o;
+        } else {
+            // Came in through the box's top, exactly on this column's top.
+            g.z = h;
+        }
+    } else {
+        // Coming down onto the top (z falls from above h at t to at most h by t_exit).
+        let t_top = clamp((h - o.z) / d.z, t, t_exit);
+        g = o + t_top * d;
+        g.z = h;
+    }
+    g = vec3<f32>(g.xy + origin, g.z);
+    var world = grid_to_world(g);
+    if from_eye && !(entry.x || entry.y) && z_t <= h {
+        world = frame.eye.xyz;
+    }
+    if wall {
+        // A wall crossed in x runs along y.
+        return shade_hit_colored(world, facade_color(world, !entry.x, facade_at(uv_cell)).rgb, CLASS_WALL);
+    }
+    return shade_hit(world, g.xy / vec2<f32>(tiles.height.size), pixel_class);
+}

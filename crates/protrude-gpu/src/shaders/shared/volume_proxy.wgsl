@@ -1,0 +1,124 @@
+// volume_proxy.wgsl: the proxy geometry of protruded-exact: one box per ground tile
+// (src/tiles.rs), its extent from height 0 to the tile's tallest column, so that
+// every pixel whose ray meets the volume gets a fragment, wherever the eye is.
+//
+// The paper rasterises the base polygon (and, for what overflows its border, two
+// auxiliary faces, §3.2.2): a pixel is drawn only where the ray reaches the polygon
+// or a face, so an eye below the rooftops (looking up at a facade, or along a street)
+// sees nothing above the horizon of the polygon. A box around the volume has no such
+// blind spot: we draw its BACK faces (front faces culled), which lie behind the eye
+// even when the eye is inside the box, and each fragment walks only the part of its
+// ray inside its own box. Boxes of neighbouring tiles share faces, so every part of a
+// ray is walked by exactly one fragment, and the depth test keeps the nearest hit.
+// #import shared/common.wgsl
+
+// Grid space: the whole heightmap's texel grid. x and y count texels (texel (i, j) is
+// the unit square [i, i+1] x [j, j+1]; y runs with v, i.e. with -world y), z is in
+// heightmap units (a texel of value h is a column from z = 0 to z = h). World -> grid
+// is a per-axis scale and offset, so a ray keeps its parameter t.
+fn to_grid(p: vec3<f32>) -> vec3<f32> {
+    let ts = to_texture_space(p);
+    return vec3<f32>(ts.xy * vec2<f32>(tiles.height.size), ts.z);
+}
+
+// A world direction in grid space (the linear part of to_grid).
+fn grid_direction(d: vec3<f32>) -> vec3<f32> {
+    let texels = vec2<f32>(tiles.height.size) / (frame.base_max - frame.base_min);
+    return vec3<f32>(d.x * texels.x, -d.y * texels.y, d.z / frame.height_scale);
+}
+
+// Grid -> world; the inverse of to_grid.
+fn grid_to_world(g: vec3<f32>) -> vec3<f32> {
+    return to_world(vec3<f32>(g.xy / vec2<f32>(tiles.height.size), g.z));
+}
+
+// One ground tile: where its texels lie in the whole heightmap, which array layer
+// holds them, and its tallest column (the top of its pyramid).
+struct GroundTile {
+    // The grid coordinates of its first texel.
+    origin: vec2<u32>,
+    // Its texels across and down (the last column and row of tiles may be short).
+    extent: vec2<u32>,
+    layer: u32,
+    // The largest height in the tile, heightmap units.
+    top: f32,
+}
+
+fn ground_tile(layer: u32) -> GroundTile {
+    let grid = tiles.height;
+    let cell = vec2<u32>(layer % tile_counts(grid).x, layer / tile_counts(grid).x);
+    var t: GroundTile;
+    t.origin = cell * grid.tile;
+    t.extent = min(t.origin + grid.tile, grid.size) - t.origin;
+    t.layer = layer;
+    // The pyramid's last level is one texel per tile: the tile's maximum.
+    t.top = max_height(vec2<i32>(0), layer, i32(tiles.height_levels) - 1);
+    return t;
+}
+
+// The maximum pyramid (src/pyramid.rs): the largest height under cell `cell` of
+// level `level` of ground tile `layer`, tile-local. Level 0 is the heightmap itself;
+// levels 1 and up lie in the tile's atlas layer, level 1 at the origin and each
+// later one in a row below it (keep in sync with `AtlasLayout`). Both are read at mip
+// level 0: the level varies from pixel to pixel, and a texture's mip level must not
+// (see src/pyramid.rs).
+fn max_height(cell: vec2<i32>, layer: u32, level: i32) -> f32 {
+    fetches += 1u;
+    if level == 0 {
+        return textureLoad(heightmap, cell, layer, 0).r;
+    }
+    let half = i32(tiles.height.tile.x) >> 1u;
+    var origin = vec2<i32>(0);
+    if level >= 2 {
+        origin = vec2<i32>(half - (i32(tiles.height.tile.x) >> u32(level - 1)), half);
+    }
+    return textureLoad(height_pyramid, origin + cell, layer, 0).r;
+}
+
+// The box's corners, three per triangle, two triangles per face, counter-clockwise
+// seen from outside. Corner c is (x, y, z) = (bit 0, bit 1, bit 2) of c in WORLD
+// axes: 0 the minimum, 1 the maximum.
+const BOX_CORNERS = array<u32, 36>(
+    0u, 4u, 6u, 0u, 6u, 2u, // -x
+    1u, 3u, 7u, 1u, 7u, 5u, // +x
+    0u, 1u, 5u, 0u, 5u, 4u, // -y
+    2u, 6u, 7u, 2u, 7u, 3u, // +y
+    0u, 2u, 3u, 0u, 3u, 1u, // -z (the base polygon's underside)
+    4u, 5u, 7u, 4u, 7u, 6u, // +z
+);
+
+struct ProxyVertex {
+    @builtin(position) clip: vec4<f32>,
+    // Which ground tile's box this is (its array layer).
+    @location(0) @interpolate(flat) tile: u32,
+}
+
+// One instance per ground tile, 36 vertices each. The box is grown by a hair (a
+// ten-thousandth of its size) so that rasterisation, which snaps vertices to a
+// sub-pixel grid, never misses a pixel whose ray grazes it; each fragment clips its
+// ray against the exact box, so the margin adds no surface.
+@vertex
+fn vs_proxy(@builtin(vertex_index) index: u32, @builtin(instance_index) layer: u32) -> ProxyVertex {
+    let tile = ground_tile(layer);
+    // The box in world space; grid y runs with -world y.
+    let lo = grid_to_world(vec3<f32>(f32(tile.origin.x), f32(tile.origin.y + tile.extent.y), 0.0));
+    let hi = grid_to_world(vec3<f32>(f32(tile.origin.x + tile.extent.x), f32(tile.origin.y), tile.top));
+    let margin = 1e-4 * max(max(hi.x - lo.x, hi.y - lo.y), hi.z - lo.z) + 1e-6;
+    let corner = BOX_CORNERS[index];
+    let bits = vec3<bool>((corner & 1u) != 0u, (corner & 2u) != 0u, (corner & 4u) != 0u);
+    let p = select(lo - margin, hi + margin, bits);
+    var out: ProxyVertex;
+    out.clip = frame.view_proj * vec4<f32>(p, 1.0);
+    out.tile = layer;
+    return out;
+}
+
+// The direction of the view ray through the centre of the pixel at framebuffer
+// position `pixel` (@builtin(position).xy), in world space: the ray the rasteriser
+// and the exact tracer use for that pixel. Every fragment of a pixel computes the
+// same ray from the same inputs, so neighbouring boxes agree exactly on where the
+// ray crosses their shared face.
+fn pixel_ray_direction(pixel: vec2<f32>) -> vec3<f32> {
+    let ndc = vec2<f32>(pixel.x / frame.viewport.x * 2.0 - 1.0, 1.0 - pixel.y / frame.viewport.y * 2.0);
+    return (frame.ray_x * ndc.x + frame.ray_y * ndc.y + frame.ray_0).xyz;
+}
