@@ -1,0 +1,419 @@
+//! `protruded-exact` against the exact ground truth, on both backends: random
+//! heightfields (thin features, tall and flat blocks, rough roofs) from random
+//! cameras, eyes inside the volume, at street level, in a courtyard and below the base
+//! plane included; fields of 1-texel poles and walls, where every pole the truth shows
+//! must be shown; ground tiles; and the maximum pyramid checked against a CPU
+//! reduction.
+//!
+//! The targets (issue 9): class mismatch at most 0.1 %, wall/roof accuracy at least
+//! 99.5 %, hit error at most 1e-3, and no pixel at the traversal's safety cap.
+
+mod common;
+
+use common::{dump, for_each_backend, TestGpu};
+use glam::{Vec2, Vec3};
+use protrude::{BaseQuad, Camera, ColorTexture, Frame, Heightfield, ImageSize, Method, PixelClass, Scene};
+use protrude_gpu::pyramid::round_up_f16;
+use protrude_gpu::Tiling;
+use protrude_truth::{compare, trace_with, Metrics, TraceOptions};
+
+/// SplitMix64: a small seeded generator, so every case is repeatable.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn unit(&mut self) -> f32 {
+        (self.next() >> 40) as f32 / (1u64 << 24) as f32
+    }
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.unit()
+    }
+    fn int(&mut self, lo: u32, hi: u32) -> u32 {
+        lo + (self.next() % u64::from(hi - lo + 1)) as u32
+    }
+}
+
+/// What a random heightfield is made of.
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    /// 1-texel poles and 1-texel-thick walls, of random heights.
+    Thin,
+    /// Rectangular blocks, tall and flat, some on top of others.
+    Blocks,
+    /// Blocks whose roofs are rough: steps below and above the wall threshold.
+    Rough,
+}
+
+fn random_scene(rng: &mut Rng, kind: Kind, w: u32, h: u32) -> Scene {
+    let mut heights = vec![0.0f32; (w * h) as usize];
+    let mut fill = |heights: &mut Vec<f32>, x0: u32, y0: u32, x1: u32, y1: u32, v: f32| {
+        for y in y0..y1.min(h) {
+            for x in x0..x1.min(w) {
+                heights[(y * w + x) as usize] = v;
+            }
+        }
+    };
+    match kind {
+        Kind::Thin => {
+            for _ in 0..(w * h / 40) {
+                let (x, y) = (rng.int(0, w - 1), rng.int(0, h - 1));
+                fill(&mut heights, x, y, x + 1, y + 1, rng.range(0.1, 1.0));
+            }
+            for _ in 0..6 {
+                let (x, y, len) = (rng.int(0, w - 1), rng.int(0, h - 1), rng.int(4, w / 2));
+                let v = rng.range(0.2, 0.9);
+                if rng.unit() < 0.5 {
+                    fill(&mut heights, x, y, x + len, y + 1, v);
+                } else {
+                    fill(&mut heights, x, y, x + 1, y + len, v);
+                }
+            }
+        }
+        Kind::Blocks | Kind::Rough => {
+            for _ in 0..12 {
+                let (x, y) = (rng.int(0, w - 2), rng.int(0, h - 2));
+                let (bw, bh) = (rng.int(2, w / 4), rng.int(2, h / 4));
+                fill(&mut heights, x, y, x + bw, y + bh, rng.range(0.05, 1.0));
+            }
+            if let Kind::Rough = kind {
+                for v in heights.iter_mut().filter(|v| **v > 0.0) {
+                    // Roughness: mostly below MIN_WALL_STEP (0.02), sometimes above.
+                    let bump = if rng.unit() < 0.8 { rng.range(0.0, 0.015) } else { rng.range(0.0, 0.06) };
+                    *v = (*v + bump).min(1.0);
+                }
+            }
+        }
+    }
+    let heightfield = Heightfield::new(w, h, heights).unwrap();
+    let texture = ColorTexture::from_fn(w * 2, h * 2, |x, y| {
+        let v = if (x / 3 + y / 3) % 2 == 0 { 210 } else { 70 };
+        [v, (x * 255 / (2 * w)) as u8, (y * 255 / (2 * h)) as u8, 255]
+    })
+    .unwrap();
+    let aspect = w as f32 / h as f32;
+    let base = BaseQuad::new(Vec2::new(-aspect, -1.0), Vec2::new(aspect, 1.0)).unwrap();
+    Scene::new(format!("{kind:?}"), base, heightfield, texture, rng.range(0.2, 0.8)).unwrap()
+}
+
+/// Where a random camera is put.
+#[derive(Clone, Copy, Debug)]
+enum Placement {
+    /// On a sphere about the scene, from below the base plane to nearly overhead.
+    Orbit,
+    /// Anywhere inside the volume's box (possibly inside a column).
+    Inside,
+    /// A little above a ground texel, looking roughly horizontally.
+    Street,
+    /// Below the base plane, looking up.
+    Below,
+}
+
+fn random_camera(rng: &mut Rng, scene: &Scene, placement: Placement) -> Camera {
+    let (lo, hi) = scene.bounds();
+    let size = (hi - lo).truncate();
+    let top = hi.z.max(1e-3);
+    let inside_xy = |rng: &mut Rng| Vec2::new(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y));
+    let (eye, target) = match placement {
+        Placement::Orbit => {
+            let target = inside_xy(rng).extend(rng.range(0.0, top));
+            let (az, el) = (rng.range(-180.0, 180.0), rng.range(-25.0, 85.0));
+            let d = rng.range(0.8, 2.0) * size.length();
+            let (a, e) = (az.to_radians(), el.to_radians());
+            (target + d * Vec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin()), target)
+        }
+        Placement::Inside => {
+            let eye = inside_xy(rng).extend(rng.range(0.01, 0.99) * top);
+            (eye, eye + Vec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-0.6, 0.6)))
+        }
+        Placement::Street => {
+            // A ground texel, if the scene has one.
+            let hf = &scene.heightfield;
+            let mut eye = inside_xy(rng);
+            for _ in 0..200 {
+                let p = inside_xy(rng);
+                if scene.surface_height(p) == Some(0.0) {
+                    eye = p;
+                    break;
+                }
+            }
+            let eye = eye.extend(top * rng.range(0.02, 0.12));
+            let _ = hf;
+            let a = rng.range(-180.0f32, 180.0).to_radians();
+            (eye, eye + Vec3::new(a.cos(), a.sin(), rng.range(-0.1, 0.5)))
+        }
+        Placement::Below => {
+            let target = inside_xy(rng).extend(0.0);
+            (target + Vec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), -rng.range(0.3, 1.5)), target)
+        }
+    };
+    let mut cam = Camera::new(eye, target, rng.range(35.0, 70.0)).unwrap();
+    cam.fit_clip_planes(lo, hi);
+    cam
+}
+
+/// The truth of a view with walls painted as `protruded-exact` paints them.
+fn truth(scene: &Scene, cam: &Camera, size: ImageSize) -> Frame {
+    let facades = (protrude::scenes::facade::facade_atlas(), protrude::SteepSettings::default().facade_tile);
+    trace_with(scene, cam, size, &TraceOptions { facades: Some(facades) })
+}
+
+/// Renders one view with `protruded-exact` in `tiling`, checks it against the truth
+/// (the issue's targets), and returns its metrics.
+fn check_view(gpu: &TestGpu, label: &str, scene: &Scene, cam: &Camera, tiling: Tiling, size: ImageSize) -> Metrics {
+    let truth = truth(scene, cam, size);
+    let gpu_scene = gpu.renderer.upload_tiled(scene, tiling).expect("upload");
+    let frame = gpu
+        .renderer
+        .render(&gpu_scene, cam, Method::ProtrudedExact, &Default::default(), size)
+        .unwrap_or_else(|e| panic!("[{}] {label}: {e}", gpu.name));
+    let m = compare(&truth, &frame).unwrap();
+    let capped = frame.pixels_at_cap(gpu_scene.iteration_cap());
+    // Wall/roof labels wrong, over the pixels that show a protrusion in both.
+    let protrusion = |c: PixelClass| matches!(c, PixelClass::Protrusion | PixelClass::Wall);
+    let both = (0..truth.class.len()).filter(|&i| protrusion(truth.class[i]) && protrusion(frame.class[i]));
+    let (shown, mislabelled) =
+        both.fold((0, 0), |(n, bad), i| (n + 1, bad + usize::from(truth.class[i] != frame.class[i])));
+    let (mean_it, max_it) = frame.iteration_stats().unwrap_or((0.0, 0));
+    let ok = m.coverage_mismatch <= 0.001
+        && (mislabelled as f64 <= 0.005 * shown as f64 || mislabelled <= 1)
+        && m.hit_error_mean <= 1e-3
+        && capped == 0;
+    eprintln!(
+        "[{}] {label}: coverage {:.5} walls {mislabelled}/{shown} hit {:.2e} flip {:.4} iterations {mean_it:.1} (max \
+         {max_it}) capped {capped}",
+        gpu.name, m.coverage_mismatch, m.hit_error_mean, m.flip_mean
+    );
+    if !ok {
+        let dir = dump(&format!("exact-{}-{label}", gpu.name), &truth, &frame);
+        panic!("[{}] {label}: over the targets: {m:?}, {mislabelled}/{shown} mislabelled, {capped} capped; images in {}", gpu.name, dir.display());
+    }
+    m
+}
+
+#[test]
+fn random_heightfields_from_random_cameras_match_the_truth() {
+    let size = ImageSize::new(96, 72).unwrap();
+    let mut rng = Rng(0x5eed_0001);
+    let mut cases = Vec::new();
+    for (k, kind) in [Kind::Thin, Kind::Blocks, Kind::Rough].into_iter().enumerate() {
+        let (w, h) = [(48, 40), (64, 64), (40, 56)][k];
+        let scene = random_scene(&mut rng, kind, w, h);
+        for placement in [Placement::Orbit, Placement::Orbit, Placement::Orbit, Placement::Inside, Placement::Street, Placement::Below] {
+            let cam = random_camera(&mut rng, &scene, placement);
+            cases.push((format!("{kind:?}-{placement:?}-{}", cases.len()), scene.clone(), cam));
+        }
+    }
+    for_each_backend(|gpu| {
+        for (label, scene, cam) in &cases {
+            check_view(gpu, label, scene, cam, Tiling::default(), size);
+        }
+    });
+}
+
+#[test]
+fn ground_tiles_change_nothing_the_truth_can_see() {
+    // 64x48 in tiles of 16 (4x3 boxes) and of 8 (8x6): rays cross many boxes, and
+    // blocks stand across their borders.
+    let size = ImageSize::new(96, 72).unwrap();
+    let mut rng = Rng(0x5eed_0002);
+    let scene = random_scene(&mut rng, Kind::Blocks, 64, 48);
+    let cams: Vec<Camera> = [Placement::Orbit, Placement::Orbit, Placement::Street, Placement::Inside]
+        .iter()
+        .map(|&p| random_camera(&mut rng, &scene, p))
+        .collect();
+    for_each_backend(|gpu| {
+        for tile in [16, 8] {
+            let uploaded = gpu.renderer.upload_tiled(&scene, Tiling { tile_texels: tile }).unwrap();
+            assert_eq!(uploaded.ground_tiles().counts(), [64 / tile, 48 / tile]);
+            for (i, cam) in cams.iter().enumerate() {
+                check_view(gpu, &format!("tiles{tile}-{i}"), &scene, cam, Tiling { tile_texels: tile }, size);
+            }
+        }
+    });
+}
+
+/// A field of 1-texel poles and 1-texel-thick walls: the texels that are raised.
+fn pole_field() -> (Scene, Vec<(u32, u32)>) {
+    let n = 64u32;
+    let mut heights = vec![0.0f32; (n * n) as usize];
+    let mut raised = Vec::new();
+    for j in (3..n - 3).step_by(6) {
+        for i in (3..n - 3).step_by(6) {
+            heights[(j * n + i) as usize] = 0.3 + 0.6 * (((i * 7 + j * 13) % 10) as f32 / 10.0);
+            raised.push((i, j));
+        }
+    }
+    // Two 1-texel-thick walls, one along each axis.
+    for k in 5..40 {
+        heights[(40 * n + k) as usize] = 0.5;
+        heights[(k * n + 50) as usize] = 0.7;
+    }
+    let heightfield = Heightfield::new(n, n, heights).unwrap();
+    let texture = ColorTexture::from_fn(n, n, |i, j| [(i * 4) as u8, (j * 4) as u8, 128, 255]).unwrap();
+    (Scene::new("poles", BaseQuad::UNIT, heightfield, texture, 0.6).unwrap(), raised)
+}
+
+/// The raised texels `frame` shows some part of (a point above the ground within the
+/// texel's cell, walls on its border included).
+fn poles_shown(scene: &Scene, frame: &Frame, poles: &[(u32, u32)]) -> Vec<bool> {
+    let n = scene.heightfield.width() as f32;
+    let mut shown = vec![false; poles.len()];
+    for (i, hit) in frame.hit.iter().enumerate() {
+        if frame.class[i] == PixelClass::Background || hit[2] <= 1e-5 {
+            continue;
+        }
+        let uv = scene.base.uv(Vec2::new(hit[0], hit[1])) * n;
+        for (k, &(pi, pj)) in poles.iter().enumerate() {
+            let e = 1e-3;
+            if uv.x >= pi as f32 - e && uv.x <= pi as f32 + 1.0 + e && uv.y >= pj as f32 - e && uv.y <= pj as f32 + 1.0 + e
+            {
+                shown[k] = true;
+            }
+        }
+    }
+    shown
+}
+
+#[test]
+fn every_thin_pole_the_truth_shows_is_shown() {
+    let (scene, poles) = pole_field();
+    let size = ImageSize::new(200, 150).unwrap();
+    let views: Vec<Camera> = [(20.0f32, -60.0f32), (30.0, 25.0), (40.0, 150.0)]
+        .iter()
+        .map(|&(el, az)| {
+            let mut c = Camera::orbit(Vec3::new(0.0, 0.0, 0.1), 3.0, az, el, 40.0).unwrap();
+            let (lo, hi) = scene.bounds();
+            c.fit_clip_planes(lo, hi);
+            c
+        })
+        .collect();
+    for_each_backend(|gpu| {
+        for (k, cam) in views.iter().enumerate() {
+            let truth = truth(&scene, cam, size);
+            let want = poles_shown(&scene, &truth, &poles);
+            let exact = gpu.render(&scene, cam, Method::ProtrudedExact, size);
+            let got = poles_shown(&scene, &exact, &poles);
+            let aux = gpu.render(&scene, cam, Method::ProtrudedAux, size);
+            let aux_got = poles_shown(&scene, &aux, &poles);
+            let missed = want.iter().zip(&got).filter(|(w, g)| **w && !**g).count();
+            let aux_missed = want.iter().zip(&aux_got).filter(|(w, g)| **w && !**g).count();
+            let m_aux = compare(&truth, &aux).unwrap();
+            eprintln!(
+                "[{}] poles view {k}: truth shows {} poles; exact misses {missed}, protruded-aux (32+8) misses \
+                 {aux_missed} with coverage {:.4}",
+                gpu.name,
+                want.iter().filter(|w| **w).count(),
+                m_aux.coverage_mismatch
+            );
+            assert_eq!(missed, 0, "[{}] view {k}", gpu.name);
+            check_view(gpu, &format!("poles-{k}"), &scene, cam, Tiling::default(), size);
+        }
+    });
+}
+
+/// City blocks with streets between them and a courtyard in one block: the eye one
+/// to two storeys above a street, looking along it, and standing in the courtyard.
+fn street_scene() -> Scene {
+    let n = 72u32;
+    let street = 6u32;
+    let block = 18u32;
+    let heightfield = Heightfield::from_fn(n, n, |i, j| {
+        let (bi, bj) = (i % (block + street), j % (block + street));
+        if bi < street || bj < street {
+            return 0.0;
+        }
+        let (ci, cj) = (i / (block + street), j / (block + street));
+        // The middle block has a courtyard.
+        if (ci, cj) == (1, 1) && (street + 5..street + block - 5).contains(&bi) && (street + 5..street + block - 5).contains(&bj)
+        {
+            return 0.0;
+        }
+        let base = 0.35 + 0.2 * ((ci * 3 + cj * 5) % 4) as f32;
+        // Separate buildings within a block, of different heights.
+        base + if (bi + bj) % 9 < 4 { 0.15 } else { 0.0 }
+    })
+    .unwrap();
+    let texture = ColorTexture::from_fn(n * 2, n * 2, |x, y| [(x * 3) as u8, (y * 3) as u8, 90, 255]).unwrap();
+    let base = BaseQuad::new(Vec2::splat(0.0), Vec2::splat(72.0)).unwrap();
+    // Metres: 1 m texels, the tallest building 40 m.
+    Scene::new("streets", base, heightfield, texture, 40.0).unwrap()
+}
+
+#[test]
+fn street_level_and_courtyard_eyes_see_whole_buildings() {
+    let scene = street_scene();
+    let size = ImageSize::new(120, 90).unwrap();
+    let (lo, hi) = scene.bounds();
+    let view = |eye: Vec3, target: Vec3| {
+        let mut c = Camera::new(eye, target, 60.0).unwrap();
+        c.fit_clip_planes(lo, hi);
+        c
+    };
+    // Texel (x, y) is at world (x + 0.5, 72 - y - 0.5); the streets are x, y in 0..6,
+    // 24..30, 48..54.
+    let views = [
+        ("along-street-3m", view(Vec3::new(27.0, 2.0, 3.0), Vec3::new(27.0, 70.0, 6.0))),
+        ("along-street-6m", view(Vec3::new(2.0, 45.0, 6.0), Vec3::new(70.0, 45.0, 8.0))),
+        ("up-a-facade", view(Vec3::new(27.0, 36.0, 1.5), Vec3::new(34.0, 36.0, 30.0))),
+        ("courtyard", view(Vec3::new(36.0, 36.0, 2.0), Vec3::new(40.0, 38.0, 14.0))),
+        ("crossing", view(Vec3::new(27.0, 45.0, 4.5), Vec3::new(50.0, 30.0, 3.0))),
+    ];
+    for_each_backend(|gpu| {
+        for (name, cam) in &views {
+            let m = check_view(gpu, name, &scene, cam, Tiling::default(), size);
+            // The paper's search from the same eye, for the record (its §6 limit).
+            let truth = truth(&scene, cam, size);
+            let steep = compare(&truth, &gpu.render(&scene, cam, Method::ProtrudedSteep, size)).unwrap();
+            eprintln!(
+                "[{}] {name}: protruded-steep coverage {:.4} wall acc {:.3}; exact {:.5}",
+                gpu.name, steep.coverage_mismatch, steep.wall_accuracy, m.coverage_mismatch
+            );
+        }
+    });
+}
+
+#[test]
+fn the_pyramid_on_the_gpu_is_the_maximum_of_the_texels_under_each_cell() {
+    // 70x50 in tiles of 16: short last tiles, whose padding must count as 0.
+    let mut rng = Rng(0x5eed_0003);
+    let scene = random_scene(&mut rng, Kind::Rough, 70, 50);
+    let hf = &scene.heightfield;
+    for_each_backend(|gpu| {
+        let gpu_scene = gpu.renderer.upload_tiled(&scene, Tiling { tile_texels: 16 }).unwrap();
+        let grid = *gpu_scene.ground_tiles();
+        assert_eq!(grid.counts(), [5, 4]);
+        for layer in 0..grid.tile_count() {
+            let ([x0, y0], _) = grid.texel_range(layer);
+            for level in 0..5u32 {
+                let stored = gpu_scene.read_height_level(gpu.renderer.context(), layer, level).unwrap();
+                let (span, n) = (1u32 << level, 16u32 >> level);
+                assert_eq!(stored.len() as u32, n * n);
+                for j in 0..n {
+                    for i in 0..n {
+                        let mut expect = 0.0f32;
+                        for y in y0 + j * span..y0 + (j + 1) * span {
+                            for x in x0 + i * span..x0 + (i + 1) * span {
+                                if x < hf.width() && y < hf.height() {
+                                    expect = expect.max(hf.at(x, y));
+                                }
+                            }
+                        }
+                        let (inside, got) = (x0 + i * span < hf.width() && y0 + j * span < hf.height(), stored[(j * n + i) as usize]);
+                        if level == 0 && !inside {
+                            continue; // level 0's padding is never read
+                        }
+                        let want = if level == 0 { expect } else { round_up_f16(expect).to_f32() };
+                        assert_eq!(got, want, "[{}] layer {layer} level {level} cell ({i}, {j})", gpu.name);
+                    }
+                }
+            }
+        }
+        assert!(gpu_scene.pyramid_bytes() * 3 <= gpu_scene.heightmap_bytes(), "the pyramid adds at most a third");
+    });
+}
