@@ -42,6 +42,18 @@
 //! corner, printed with every screenshot's path, and written into the PNG as an
 //! iTXt `Copyright` chunk.
 //!
+//! ## Where the code is
+//! - `window`: the platform: the event loop, the window, its surface (configured,
+//!   resized, frames acquired and presented) and the missing-display error;
+//! - `app`: what the viewer holds and draws each frame, and how it reacts;
+//! - `input`: key and mouse state, and what each event asks of the camera or viewer;
+//! - `timing`: frame interval, CPU time and GPU time, for the panel and the report;
+//! - `capture`: screenshots and the window capture;
+//! - `script`: the scripted run (frames, camera path, final screenshot);
+//! - `overlay`: egui's context, input state and renderer;
+//! - [`camera`], [`scale`], [`blit`], [`ui`]: the camera controller, the render
+//!   scale, the blit pipeline and the panel's contents.
+//!
 //! ## Controls
 //! - **Orbit** (default): left-drag turns about the target, the wheel zooms,
 //!   right- or middle-drag pans.
@@ -65,9 +77,15 @@
 mod app;
 pub mod blit;
 pub mod camera;
+mod capture;
 pub mod error;
+mod input;
+mod overlay;
 pub mod scale;
+mod script;
+mod timing;
 pub mod ui;
+mod window;
 
 pub use camera::{CameraController, CameraMode};
 pub use error::ViewerError;
