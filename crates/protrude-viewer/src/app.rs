@@ -4,14 +4,14 @@
 //! the camera (the scripted path, the fly keys), draws the scene into offscreen
 //! targets at the render scale, blits them over the window, runs and paints the
 //! panel ([`crate::overlay`], [`crate::ui`]), presents, and books the times
-//! ([`crate::timing`]). Events are read through [`crate::input`]; images are saved
-//! through [`crate::capture`].
+//! ([`crate::timing`]). How it reacts to events, keys and the panel is in
+//! `events`; images are saved through [`crate::capture`].
 
 use crate::blit::Blit;
 use crate::camera::{CameraController, CameraMode};
 use crate::capture::{Screenshots, WindowCapture};
 use crate::error::ViewerError;
-use crate::input::{self, CameraMove, Command, Input, Key};
+use crate::input::Input;
 use crate::overlay::Overlay;
 use crate::scale::RenderScale;
 use crate::script::Script;
@@ -19,15 +19,15 @@ use crate::timing::{CpuClock, FrameTimer, SETTLE_FRAMES, SETTLE_GPU_SAMPLES};
 use crate::ui::{self, Controls, Readout, UiActions};
 use crate::window::{self, Flow, NextFrame, Surface, WindowApp, WindowSpec};
 use crate::{default_camera, ViewerOptions, ViewerReport};
-use glam::Vec2;
 use protrude::scene::MAX_RELATIVE_HEIGHT_SCALE;
 use protrude::{Camera, ImageSize, Scene};
 use protrude_gpu::{FrameTargets, GpuContext, GpuScene, Renderer};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
-use winit::event::{ElementState, WindowEvent};
-use winit::keyboard::PhysicalKey;
+use winit::event::WindowEvent;
+
+mod events;
 
 /// Opens the window, runs the viewer in it, and once it closes saves the scripted
 /// run's screenshot and reports.
@@ -159,43 +159,6 @@ impl View {
             || (self.camera.mode == CameraMode::Fly && self.input.fly_keys().any())
     }
 
-    /// Carries out a key's command.
-    fn command(&mut self, surface: &Surface, command: Command) -> Flow {
-        match command {
-            Command::ToggleCameraMode => {
-                self.camera.mode = self.camera.mode.toggled();
-                self.controls.camera_mode = self.camera.mode;
-            }
-            Command::ResetCamera => self.reset_camera(),
-            Command::Screenshot => self.screenshot_to_status(surface, None),
-            Command::Quit => return Flow::Exit,
-            Command::TogglePanel => self.controls.show_panel = !self.controls.show_panel,
-            Command::Method(m) => {
-                self.controls.method = m;
-                self.controls.settings.aux_edges = None;
-            }
-        }
-        Flow::Continue
-    }
-
-    /// Moves the camera as the mouse asked.
-    fn move_camera(&mut self, surface: &Surface, motion: CameraMove) {
-        let (_, height) = surface.size();
-        motion.apply(&mut self.camera, height as f32);
-        if let CameraMove::FlySpeed(_) = motion {
-            self.controls.fly_speed = self.camera.fly_speed;
-        }
-        surface.request_redraw();
-    }
-
-    fn reset_camera(&mut self) {
-        let mode = self.camera.mode;
-        let speed = self.camera.fly_speed;
-        self.camera = CameraController::new(&self.initial_camera, &self.scene);
-        self.camera.mode = mode;
-        self.camera.fly_speed = speed;
-    }
-
     /// Draws the scene into the offscreen targets at the render scale (made anew
     /// when that size changes) and notes the sizes for the panel. `None` where the
     /// surface has no valid size.
@@ -240,47 +203,6 @@ impl View {
         }
     }
 
-    /// Applies what the panel asked for.
-    fn apply(&mut self, surface: &Surface, actions: UiActions) {
-        if actions.height_scale_changed {
-            match self.scene.set_height_scale(self.controls.height_scale) {
-                Ok(()) => self.camera.set_bounds(self.scene.bounds()),
-                Err(e) => {
-                    self.readout.status = Some(e.to_string());
-                    self.controls.height_scale = self.scene.height_scale();
-                }
-            }
-        }
-        if actions.camera_changed {
-            self.camera.mode = self.controls.camera_mode;
-            self.camera.fly_speed = self.controls.fly_speed;
-        }
-        if actions.reset_camera {
-            self.reset_camera();
-        }
-        if actions.screenshot {
-            self.screenshot_to_status(surface, None);
-        }
-        // Slider values are in range by construction; keep the settings valid anyway.
-        if let Err(e) = self.controls.settings.validate() {
-            self.readout.status = Some(e.to_string());
-            self.controls.settings = Default::default();
-        }
-        self.controls.camera_mode = self.camera.mode;
-        if actions != UiActions::default() {
-            surface.request_redraw();
-        }
-    }
-
-    /// Takes a screenshot, reporting the outcome in the panel.
-    fn screenshot_to_status(&mut self, surface: &Surface, path: Option<PathBuf>) {
-        self.readout.status = Some(match self.screenshot(surface, path) {
-            Ok(path) => format!("saved {}", path.display()),
-            Err(e) => format!("screenshot failed: {e}"),
-        });
-        surface.request_redraw();
-    }
-
     /// Renders the current view at the window's full size and writes it as a PNG:
     /// to `path`, or to a new numbered file in the screenshot folder.
     fn screenshot(&mut self, surface: &Surface, path: Option<PathBuf>) -> Result<PathBuf, ViewerError> {
@@ -309,54 +231,7 @@ impl View {
 
 impl WindowApp for View {
     fn event(&mut self, surface: &Surface, event: &WindowEvent) -> Flow {
-        let mut flow = Flow::Continue;
-        // Our own keys first (Tab would otherwise move egui's focus), unless egui is
-        // taking keyboard input; releases always, so no key stays held.
-        if let WindowEvent::KeyboardInput { event: key, .. } = event {
-            let pressed = key.state == ElementState::Pressed;
-            let taken = match key.physical_key {
-                PhysicalKey::Code(code) if !pressed || !self.overlay.wants_keyboard() => {
-                    self.input.key(code, pressed, key.repeat)
-                }
-                _ => Key::NotOurs,
-            };
-            if let Key::Ours(command) = taken {
-                if let Some(command) = command {
-                    flow = self.command(surface, command);
-                }
-                if pressed {
-                    surface.request_redraw();
-                    return flow;
-                }
-            }
-        }
-        let response = self.overlay.on_window_event(surface.window(), event);
-        if response.repaint {
-            surface.request_redraw();
-        }
-        match event {
-            WindowEvent::Focused(false) => self.input = Input::default(),
-            WindowEvent::MouseInput { state, button, .. } => {
-                let pressed = *state == ElementState::Pressed;
-                let free = !response.consumed && !self.overlay.wants_pointer();
-                self.input.button(*button, pressed, free);
-            }
-            WindowEvent::CursorMoved { position, .. } => {
-                let position = Vec2::new(position.x as f32, position.y as f32);
-                if let Some((button, delta)) = self.input.cursor_moved(position) {
-                    match input::drag(self.camera.mode, button, delta) {
-                        Some(motion) => self.move_camera(surface, motion),
-                        None => surface.request_redraw(),
-                    }
-                }
-            }
-            WindowEvent::CursorLeft { .. } => self.input.cursor_left(),
-            WindowEvent::MouseWheel { delta, .. } if !response.consumed && !self.overlay.pointer_over() => {
-                self.move_camera(surface, input::wheel(self.camera.mode, *delta));
-            }
-            _ => {}
-        }
-        flow
+        self.on_event(surface, event)
     }
 
     /// One frame: move, draw the scene, blit, panel, present.
