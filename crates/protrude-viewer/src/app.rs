@@ -161,10 +161,10 @@ impl View {
 
     /// Draws the scene into the offscreen targets at the render scale (made anew
     /// when that size changes) and notes the sizes for the panel. `None` where the
-    /// surface has no valid size.
-    fn draw_scene(&mut self, surface: &Surface) -> Option<()> {
+    /// surface has no valid size: then nothing is drawn and `false` comes back.
+    fn draw_scene(&mut self, surface: &Surface) -> bool {
         let (width, height) = surface.size();
-        let window_size = ImageSize::new(width, height).ok()?;
+        let Ok(window_size) = ImageSize::new(width, height) else { return false };
         let internal = self.controls.render_scale.internal_size(window_size);
         if self.targets.as_ref().is_none_or(|t| t.size != internal) {
             let targets = FrameTargets::new(self.renderer.context(), internal);
@@ -183,7 +183,7 @@ impl View {
                 Err(e) => self.readout.status = Some(e.to_string()),
             }
         }
-        Some(())
+        true
     }
 
     /// Reads back an earlier frame's GPU time, now and then; by now that frame is
@@ -214,6 +214,7 @@ impl View {
         self.screenshots.save(&frame.color_image(), &self.scene, c.method, path)
     }
 
+    /// What the session did.
     fn report(&self) -> ViewerReport {
         ViewerReport {
             frames: self.timer.frames(),
@@ -249,7 +250,7 @@ impl WindowApp for View {
         }
 
         self.read_gpu_time(start);
-        if self.draw_scene(surface).is_none() {
+        if !self.draw_scene(surface) {
             return Ok(Flow::Continue);
         }
         if let Some(e) = self.gpu_errors.lock().ok().and_then(|mut slot| slot.take()) {
@@ -311,7 +312,8 @@ impl WindowApp for View {
         // Timings.
         let busy = self.animating() || self.input.dragging();
         let interval = self.timer.frame_done(Instant::now(), cpu_ms, busy);
-        if let (Some(ms), false) = (interval, self.readout.timestamps) {
+        // Without timestamp queries the render scale follows the frame interval.
+        if let Some(ms) = interval.filter(|_| !self.readout.timestamps) {
             self.controls.render_scale.observe(ms, SETTLE_FRAMES);
         }
         self.readout.frame_ms = self.timer.frame_ms();

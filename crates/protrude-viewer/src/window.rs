@@ -75,15 +75,18 @@ pub(crate) struct Opened<A> {
 /// Opens a window as `spec` says, builds the app in it with `make`, and runs the
 /// event loop until the app exits or the window is closed. Returns the app and its
 /// surface (`None` if the window never opened), or the first error.
-pub(crate) fn run<A, F>(spec: WindowSpec, make: F) -> Result<Option<Opened<A>>, ViewerError>
-where
-    A: WindowApp,
-    F: FnOnce(GpuContext, &Surface) -> Result<A, ViewerError>,
-{
+pub(crate) fn run<A: WindowApp>(
+    spec: WindowSpec,
+    make: impl FnOnce(GpuContext, &Surface) -> Result<A, ViewerError> + 'static,
+) -> Result<Option<Opened<A>>, ViewerError> {
     check_display()?;
     let event_loop = event_loop()?;
-    let mut runner =
-        Runner { start: Some((spec, make)), display: event_loop.owned_display_handle(), opened: None, error: None };
+    let mut runner = Runner {
+        start: Some((spec, Box::new(make))),
+        display: event_loop.owned_display_handle(),
+        opened: None,
+        error: None,
+    };
     event_loop.run_app(&mut runner).map_err(|e| ViewerError::Window(e.to_string()))?;
     match runner.error {
         Some(e) => Err(e),
@@ -120,17 +123,20 @@ fn event_loop() -> Result<EventLoop<()>, ViewerError> {
     })
 }
 
+/// Builds the app once its window is open.
+type MakeApp<A> = Box<dyn FnOnce(GpuContext, &Surface) -> Result<A, ViewerError>>;
+
 /// The event loop's handler: opens the window when the loop starts, passes events
 /// to the app, and keeps frames coming as the app asks.
-struct Runner<A, F> {
+struct Runner<A> {
     /// What to open, until it is opened.
-    start: Option<(WindowSpec, F)>,
+    start: Option<(WindowSpec, MakeApp<A>)>,
     display: OwnedDisplayHandle,
     opened: Option<Opened<A>>,
     error: Option<ViewerError>,
 }
 
-impl<A, F> Runner<A, F> {
+impl<A> Runner<A> {
     /// Ends the loop on an error or when the app asks.
     fn follow(&mut self, event_loop: &ActiveEventLoop, flow: Result<Flow, ViewerError>) {
         match flow {
@@ -144,11 +150,7 @@ impl<A, F> Runner<A, F> {
     }
 }
 
-impl<A, F> ApplicationHandler for Runner<A, F>
-where
-    A: WindowApp,
-    F: FnOnce(GpuContext, &Surface) -> Result<A, ViewerError>,
-{
+impl<A: WindowApp> ApplicationHandler for Runner<A> {
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
         let Some((spec, make)) = self.start.take() else { return };
         let opened = Surface::open(event_loop, &spec, self.display.clone())
