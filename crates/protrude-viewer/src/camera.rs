@@ -7,7 +7,7 @@
 //! 2-unit box and on a city kilometres across.
 
 use glam::{Vec2, Vec3};
-use protrude::{Camera, Scene};
+use protrude::Camera;
 
 /// How mouse and keys move the camera.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -95,7 +95,7 @@ pub struct CameraController {
 
 impl CameraController {
     /// A controller that starts at `camera`, in orbit mode about its target.
-    pub fn new(camera: &Camera, scene: &Scene) -> Self {
+    pub fn new(camera: &Camera, bounds: (Vec3, Vec3)) -> Self {
         let offset = camera.target - camera.eye;
         let distance = offset.length().max(1e-6);
         let dir = offset / distance;
@@ -106,7 +106,7 @@ impl CameraController {
             pitch_deg: dir.z.clamp(-1.0, 1.0).asin().to_degrees().clamp(-MAX_PITCH_DEG, MAX_PITCH_DEG),
             distance,
             fov_y_deg: camera.fov_y_deg,
-            bounds: scene.bounds(),
+            bounds,
             fly_speed: 0.25,
             last_good: *camera,
         };
@@ -237,7 +237,7 @@ mod tests {
     fn setup() -> (CameraController, Camera) {
         let scene = scenes::builtin("box", None).unwrap();
         let cam = Camera::orbit(Vec3::new(0.1, -0.2, 0.0), 4.0, 30.0, 45.0, 40.0).unwrap();
-        (CameraController::new(&cam, &scene), cam)
+        (CameraController::new(&cam, scene.bounds()), cam)
     }
 
     #[test]
