@@ -1350,6 +1350,29 @@ mod tests {
         }
     }
 
+    /// FNV-1a, 64 bits: a stable fingerprint of a map's bytes.
+    fn fingerprint(bytes: impl Iterator<Item = u8>) -> u64 {
+        bytes.fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3))
+    }
+
+    /// The default city is pinned: these fingerprints were taken before the generator
+    /// was reorganised (issue 8), so a refactor that changes one texel fails here.
+    /// Change them only with a change that means to alter the city, and say so.
+    #[test]
+    fn the_default_city_is_pinned() {
+        let scene = city();
+        let height = fingerprint(scene.heightfield.values().iter().flat_map(|v| v.to_bits().to_le_bytes()));
+        let texture = fingerprint(scene.texture.texels().iter().flatten().copied());
+        let facade = scene.facade_map.as_ref().unwrap().texels();
+        // The facade map's storey heights, levels and alpha; its styles are pinned below.
+        let storeys = fingerprint(facade.iter().flat_map(|t| [t[1], t[2], t[3]]));
+        let all = fingerprint(facade.iter().flatten().copied());
+        assert_eq!(height, 0x7d2c_1129_e3e7_4c11, "heightfield {height:#018x}");
+        assert_eq!(texture, 0x713c_ab25_0c3d_d7fb, "texture {texture:#018x}");
+        assert_eq!(storeys, 0x6f65_7505_9252_cd9c, "facade storeys and levels {storeys:#018x}");
+        assert_eq!(all, 0xe422_b0d7_3cb5_b705, "facade map {all:#018x}");
+    }
+
     #[test]
     fn any_seed_builds_a_valid_city() {
         for seed in [0, 1, 0xdead_beef, u64::MAX] {
