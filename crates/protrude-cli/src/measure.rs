@@ -2,7 +2,7 @@
 //! behind `compare` and `figures`.
 
 use anyhow::Result;
-use protrude::scenes::facade::facade_atlas;
+use protrude::facade::facade_atlas;
 use protrude::{Camera, Frame, ImageSize, Method, RenderSettings, Scene};
 use protrude_gpu::{FrameTargets, GpuScene, Renderer};
 use protrude_truth::{compare, overflow_recall, trace_with, wall_flip_mean, TraceOptions};
@@ -31,7 +31,7 @@ impl Truth {
             scene,
             camera,
             size,
-            &TraceOptions { facades: Some((facade_atlas(), settings.steep.facade_tile)) },
+            &TraceOptions { facades: Some((facade_atlas(), settings.steep.facade_panel)) },
         );
         Truth { plain, facades, ms }
     }

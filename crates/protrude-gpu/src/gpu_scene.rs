@@ -6,7 +6,7 @@ use crate::distance_field::DistanceField;
 use crate::error::GpuError;
 use crate::tiles::{TileGrid, TileLimits, Tiling};
 use crate::uniforms::{FrameUniforms, SceneTiles};
-use protrude::scenes::facade::facade_atlas;
+use protrude::facade::facade_atlas;
 use protrude::Scene;
 use std::sync::Mutex;
 

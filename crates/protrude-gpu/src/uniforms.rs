@@ -3,8 +3,8 @@
 use crate::tiles::TileLayout;
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec4};
+use protrude::facade::FACADE_STYLES;
 use protrude::overflow::{aux_face_edges, extended_quad};
-use protrude::scenes::facade::FACADE_STYLES;
 use protrude::{Camera, ImageSize, Method, RenderSettings, Scene};
 
 /// Per-frame uniforms. Keep in sync with `FrameUniforms` in `shaders/common.wgsl`;
@@ -61,7 +61,7 @@ impl FrameUniforms {
             base_max: scene.base.max.to_array(),
             draw_min: drawn.min.to_array(),
             draw_max: drawn.max.to_array(),
-            facade_tile: settings.steep.facade_tile.to_array(),
+            facade_tile: settings.steep.facade_panel.to_array(),
             height_scale: scene.height_scale(),
             linear_steps: settings.march.linear_steps,
             binary_steps: settings.march.binary_steps,

@@ -94,8 +94,8 @@ fn steep_detection_finds_walls_with_the_right_delta_and_misfires_with_a_tiny_one
     let cams = [orbit(2.3, -70.0, 40.0), orbit(2.7, 20.0, 30.0)];
     let steep =
         |delta| RenderSettings { steep: SteepSettings { delta, ..SteepSettings::default() }, ..Default::default() };
-    let atlas = protrude::scenes::facade::facade_atlas();
-    let options = TraceOptions { facades: Some((atlas, SteepSettings::default().facade_tile)) };
+    let atlas = protrude::facade::facade_atlas();
+    let options = TraceOptions { facades: Some((atlas, SteepSettings::default().facade_panel)) };
     let truths: Vec<Frame> = cams.iter().map(|c| trace_with(&scene, c, size, &options)).collect();
     for_each_backend(|gpu| {
         for (cam, truth) in cams.iter().zip(&truths) {

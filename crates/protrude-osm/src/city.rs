@@ -1,5 +1,6 @@
 //! The imported city: the rasters, their place in the world, and the report.
 
+use crate::attribution::ATTRIBUTION;
 use crate::error::{Error, Result};
 use crate::features::extract;
 use crate::geometry::Projection;
@@ -8,14 +9,10 @@ use crate::options::ImportOptions;
 use crate::progress::Progress;
 use crate::raster::{rasterise, Grid};
 use crate::report::ImportReport;
-use crate::scene_out::ATTRIBUTION;
 use glam::{DVec2, Vec2};
+use protrude::scene::MAX_IMAGE_SIDE;
 use protrude::{BaseQuad, ColorTexture, Heightfield, Scene};
 use std::time::Instant;
-
-/// The largest heightmap side the importer makes, in texels: the core crate's limit
-/// (`MAX_IMAGE_SIDE` in `protrude::scene`, which it does not export).
-pub const MAX_SIDE: u32 = 16384;
 
 /// A city ready to render or write: heightmap, colour texture and facade map over a base
 /// quad in metres centred on the origin, with x east, y north and z up.
@@ -29,8 +26,8 @@ pub struct City {
     pub heightfield: Heightfield,
     /// Ground, streets, green areas, water and roofs.
     pub texture: ColorTexture,
-    /// Per texel: R facade style (0 = ground), G storey height in decimetres, B levels
-    /// (0 = unknown), A 255.
+    /// Per texel, each building's facade style, storey height and levels, encoded as
+    /// [`protrude::facade::map`] describes; no entry on the ground.
     pub facade_map: ColorTexture,
     /// The tallest building in metres: world height of a heightfield value of 1.
     pub height_scale: f32,
@@ -55,7 +52,7 @@ impl City {
     pub fn to_scene(&self) -> Result<Scene> {
         let mut scene =
             Scene::new(&self.name, self.base, self.heightfield.clone(), self.texture.clone(), self.height_scale)?;
-        scene.facade_map = Some(self.facade_map.clone());
+        scene.set_facade_map(Some(self.facade_map.clone()))?;
         scene.attribution = Some(ATTRIBUTION.into());
         Ok(scene)
     }
@@ -84,9 +81,8 @@ pub fn build_city(data: &OsmData, options: &ImportOptions, progress: &mut dyn Fn
     let size = hi - lo;
     let r = options.resolution_m;
     let need = ((size / r).ceil()).max(DVec2::ONE);
-    let max_side = MAX_SIDE;
-    if need.x > max_side as f64 || need.y > max_side as f64 {
-        let suggested = (size.max_element() / max_side as f64 * 10.0).ceil() / 10.0;
+    if need.x > MAX_IMAGE_SIDE as f64 || need.y > MAX_IMAGE_SIDE as f64 {
+        let suggested = (size.max_element() / MAX_IMAGE_SIDE as f64 * 10.0).ceil() / 10.0;
         return Err(Error::TooLarge {
             source_name: data.source.clone(),
             width_m: size.x,
@@ -94,7 +90,7 @@ pub fn build_city(data: &OsmData, options: &ImportOptions, progress: &mut dyn Fn
             resolution: r,
             width: need.x as u64,
             height: need.y as u64,
-            max: max_side,
+            max: MAX_IMAGE_SIDE,
             suggested,
         });
     }

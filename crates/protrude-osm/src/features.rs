@@ -82,7 +82,7 @@ pub struct StreetClass {
     /// Full width of the stroke, metres.
     pub width_m: f64,
     /// Colour of the stroke.
-    pub colour: [u8; 3],
+    pub color: [u8; 3],
     /// Drawing order: higher ranks are drawn over lower ones.
     pub rank: u8,
 }
@@ -109,7 +109,7 @@ pub fn street_class(tags: &Tags) -> Option<StreetClass> {
         Some(b) => (b, true),
         None => (highway, false),
     };
-    let (width_m, colour, rank) = match base {
+    let (width_m, color, rank) = match base {
         "motorway" => (16.0, MAJOR, 9),
         "trunk" => (14.0, MAJOR, 8),
         "primary" => (12.0, MAJOR, 7),
@@ -126,7 +126,7 @@ pub fn street_class(tags: &Tags) -> Option<StreetClass> {
         }
         _ => (4.0, SERVICE, 2),
     };
-    Some(StreetClass { width_m: if link { width_m * 0.7 } else { width_m }, colour, rank })
+    Some(StreetClass { width_m: if link { width_m * 0.7 } else { width_m }, color, rank })
 }
 
 /// Whether the PBF reader should keep a way with these tags (before knowing relations).

@@ -28,11 +28,11 @@
 //!   nodes) is a warning naming its OSM id, and the rest of the city is imported.
 //! - The library never prints; long steps report [`Progress`] to a callback.
 
+pub mod attribution;
 pub mod city;
 pub mod error;
 pub mod features;
 pub mod geometry;
-mod hash;
 pub mod height;
 pub mod model;
 pub mod options;
@@ -42,13 +42,14 @@ pub mod raster;
 pub mod report;
 pub mod scene_out;
 
+pub use attribution::ATTRIBUTION;
 pub use city::{build_city, City};
 pub use error::{Error, Result};
 pub use model::{ElementId, LatLon, OsmData};
 pub use options::ImportOptions;
 pub use progress::{no_progress, Progress, Stage};
 pub use report::{ImportReport, SkipReason};
-pub use scene_out::{write_scene, ATTRIBUTION};
+pub use scene_out::write_scene;
 
 use std::path::Path;
 use std::time::Instant;

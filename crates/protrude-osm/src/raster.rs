@@ -10,13 +10,11 @@
 //! replaces its own building's outline whatever their heights (see [`crate::features`]).
 
 use crate::features::{AreaKind, Building, Features};
-use crate::hash::mix64;
 use crate::progress::{Progress, Stage};
 use glam::DVec2;
+use protrude::facade::{FacadeTexel, FACADE_STYLES, NO_FACADE};
+use protrude::random::mix64;
 use std::collections::HashMap;
-
-/// Facade styles a building can get: the facade map's R is `1..=FACADE_STYLES`.
-pub const FACADE_STYLES: u8 = 8;
 
 /// The colour of bare ground.
 pub const GROUND: [u8; 3] = [198, 193, 182];
@@ -148,7 +146,7 @@ pub struct Rasters {
     pub heights_m: Vec<f32>,
     /// Colour texture, RGBA8.
     pub texture: Vec<[u8; 4]>,
-    /// Facade map, RGBA8: R style, G storey height in dm, B levels, A 255.
+    /// Facade map, encoded as [`protrude::facade::map`] describes.
     pub facade: Vec<[u8; 4]>,
 }
 
@@ -161,7 +159,7 @@ pub fn rasterise(
     progress: &mut dyn FnMut(Progress),
 ) -> Rasters {
     let n = grid.texels();
-    let mut colour: Vec<[u8; 3]> = vec![GROUND; n];
+    let mut color: Vec<[u8; 3]> = vec![GROUND; n];
     for area in &features.areas {
         let c = match area.kind {
             AreaKind::Green => GREEN,
@@ -169,10 +167,10 @@ pub fn rasterise(
             AreaKind::Water => WATER,
             AreaKind::Pavement => PAVEMENT,
         };
-        fill_rings(grid, &area.rings, |k| colour[k] = c);
+        fill_rings(grid, &area.rings, |k| color[k] = c);
     }
     for street in &features.streets {
-        stroke_line(grid, &street.line, street.class.width_m, |k| colour[k] = street.class.colour);
+        stroke_line(grid, &street.line, street.class.width_m, |k| color[k] = street.class.color);
     }
 
     let buildings = &features.buildings;
@@ -180,7 +178,7 @@ pub fn rasterise(
     let mut done = 0u64;
     let mut tick = |progress: &mut dyn FnMut(Progress)| {
         done += 1;
-        if done % 64 == 0 || done == total {
+        if done.is_multiple_of(64) || done == total {
             progress(Progress { stage: Stage::Rasterise, done, total });
         }
     };
@@ -225,30 +223,34 @@ pub fn rasterise(
 
     // A part shows its host's roof colour and facade style, with its own storeys.
     let look_of = |o: u32| if host[o as usize - 1] != 0 { host[o as usize - 1] } else { o };
-    let roofs: Vec<[u8; 3]> = buildings.iter().map(|b| roof_colour(mix64(b.id.key()))).collect();
-    let facades: Vec<[u8; 4]> = buildings
-        .iter()
-        .map(|b| {
+    let roofs: Vec<[u8; 3]> = buildings.iter().map(|b| roof_color(mix64(b.id.key()))).collect();
+    // Each building's or part's facade texel: its look's style, its own storeys.
+    let styles: Vec<u32> = buildings.iter().map(|b| facade_style(mix64(b.id.key()))).collect();
+    let facades: Vec<[u8; 4]> = (1..=buildings.len() as u32)
+        .map(|o| {
+            let b = &buildings[o as usize - 1];
             let levels = b.height.levels.map_or(0, |l| l.round().clamp(0.0, 255.0) as u8);
-            let style = 1 + (mix64(b.id.key()) >> 8) as u8 % FACADE_STYLES;
-            [style, storey_dm(b), levels, 255]
+            // At least a decimetre, the least the encoding holds.
+            let storey = f32::from(storey_dm(b).max(1)) / 10.0;
+            let style = styles[look_of(o) as usize - 1];
+            FacadeTexel::new(style, storey, levels)
+                .expect("styles of 1..=FACADE_STYLES, storeys of 0.1..=25.5 m")
+                .encode()
         })
         .collect();
     let (w, hgt) = (grid.width as usize, grid.height as usize);
     let mut texture = vec![[0u8; 4]; n];
-    let mut facade = vec![[0u8, 0, 0, 255]; n];
+    let mut facade = vec![NO_FACADE; n];
     let look: Vec<u32> = owner.iter().map(|&o| if o == 0 { 0 } else { look_of(o) }).collect();
     for j in 0..hgt {
         for i in 0..w {
             let k = j * w + i;
             let o = owner[k];
             let c = if o == 0 {
-                colour[k]
+                color[k]
             } else {
                 let l = look[k];
-                let mut f = facades[o as usize - 1];
-                f[0] = facades[l as usize - 1][0];
-                facade[k] = f;
+                facade[k] = facades[o as usize - 1];
                 let roof = roofs[l as usize - 1];
                 // The roof's outline: where the building (or the roof height) changes.
                 let differs = |q: usize| look[q] != l || (heights[q] - heights[k]).abs() > 0.5;
@@ -272,8 +274,13 @@ pub fn rasterise(
     Rasters { heights_m: heights, texture, facade }
 }
 
+/// A building's facade style from its hash: any of the atlas's styles.
+fn facade_style(h: u64) -> u32 {
+    1 + ((h >> 8) % FACADE_STYLES as u64) as u32
+}
+
 /// A roof colour from the palette, each channel moved by up to ±8 by the hash.
-fn roof_colour(h: u64) -> [u8; 3] {
+fn roof_color(h: u64) -> [u8; 3] {
     let base = ROOFS[(h % ROOFS.len() as u64) as usize];
     let mut out = [0u8; 3];
     for (c, (o, b)) in out.iter_mut().zip(base).enumerate() {

@@ -1,16 +1,15 @@
 //! Writing a [`City`] as a scene folder: `scene.toml` beside `heightmap.png` (16-bit
 //! greyscale), `texture.png` (RGB8) and `facade.png` (RGBA8), all the same size. The
-//! scene file is the format `protrude::scene::file` loads; paths in it are relative to it.
+//! scene file is a [`SceneFile`], the format `protrude::scene::file` loads; paths in
+//! it are relative to it.
 
+use crate::attribution::ATTRIBUTION;
 use crate::city::City;
 use crate::error::{Error, Result};
 use crate::progress::{Progress, Stage};
 use image::ExtendedColorType;
-use serde::Serialize;
+use protrude::scene::file::SceneFile;
 use std::path::{Path, PathBuf};
-
-/// The attribution OpenStreetMap's licence asks for, written into every scene file.
-pub const ATTRIBUTION: &str = "© OpenStreetMap contributors, ODbL 1.0";
 /// The scene file's name in the output folder.
 pub const SCENE_FILE: &str = "scene.toml";
 /// The heightmap's file name.
@@ -19,19 +18,6 @@ pub const HEIGHTMAP_FILE: &str = "heightmap.png";
 pub const TEXTURE_FILE: &str = "texture.png";
 /// The facade map's file name.
 pub const FACADE_FILE: &str = "facade.png";
-
-/// The scene file, as `protrude::scene::file` reads it.
-#[derive(Serialize)]
-struct SceneToml<'a> {
-    name: String,
-    heightmap: &'a str,
-    texture: &'a str,
-    height_scale: f32,
-    base_min: [f32; 2],
-    base_max: [f32; 2],
-    facade_map: &'a str,
-    attribution: &'a str,
-}
 
 /// Writes the city into `dir` (created if needed) and returns the files written, the
 /// scene file first.
@@ -66,12 +52,12 @@ pub fn write_scene(city: &City, dir: &Path, progress: &mut dyn FnMut(Progress)) 
 
     let r = &city.report;
     let origin = r.origin.map(|o| format!("{:.7}, {:.7}", o.lat, o.lon)).unwrap_or_else(|| "unknown".into());
-    let header = format!(
-        "# OpenStreetMap buildings of {source}, imported by protrude-osm.\n\
-         # World units are metres: x east, y north, z up; the origin is at lat, lon {origin}.\n\
-         # {w}x{h} texels at {res} m per texel; height_scale is the tallest building in metres.\n\
-         # {n} buildings and {p} building parts: {m} with a measured height, {e} estimated from levels, \
-         {d} at the default height.\n",
+    let comment = format!(
+        "OpenStreetMap buildings of {source}, imported by protrude-osm.\n\
+         World units are metres: x east, y north, z up; the origin is at lat, lon {origin}.\n\
+         {w}x{h} texels at {res} m per texel; height_scale is the tallest building in metres.\n\
+         {n} buildings and {p} building parts: {m} with a measured height, {e} estimated from levels, \
+         {d} at the default height.",
         source = r.source,
         res = r.resolution_m,
         n = r.buildings,
@@ -86,24 +72,29 @@ pub fn write_scene(city: &City, dir: &Path, progress: &mut dyn FnMut(Progress)) 
         .map(|f| f.to_string_lossy().split('.').next().unwrap_or("city").to_owned())
         .filter(|n| !n.is_empty())
         .unwrap_or_else(|| "city".into());
-    let file = SceneToml {
-        name,
-        heightmap: HEIGHTMAP_FILE,
-        texture: TEXTURE_FILE,
+    let file = SceneFile {
+        name: Some(name),
+        heightmap: HEIGHTMAP_FILE.into(),
+        texture: Some(TEXTURE_FILE.into()),
         height_scale: city.height_scale,
-        base_min: city.base.min.to_array(),
-        base_max: city.base.max.to_array(),
-        facade_map: FACADE_FILE,
-        attribution: ATTRIBUTION,
+        base_min: Some(city.base.min.to_array()),
+        base_max: Some(city.base.max.to_array()),
+        facade_map: Some(FACADE_FILE.into()),
+        attribution: Some(ATTRIBUTION.into()),
     };
     let scene = dir.join(SCENE_FILE);
-    let body = toml::to_string(&file).map_err(|e| Error::Write { path: scene.clone(), reason: e.to_string() })?;
-    std::fs::write(&scene, header + &body).map_err(|e| Error::Write { path: scene.clone(), reason: e.to_string() })?;
+    file.save(&scene, &comment).map_err(|e| {
+        let reason = match e {
+            protrude::Error::Write { source, .. } => source.to_string(),
+            other => other.to_string(),
+        };
+        Error::Write { path: scene.clone(), reason }
+    })?;
     tick(progress);
     Ok(vec![scene, heightmap, texture, facade])
 }
 
-fn save_png(path: &Path, bytes: &[u8], w: u32, h: u32, colour: ExtendedColorType) -> Result<()> {
-    image::save_buffer_with_format(path, bytes, w, h, colour, image::ImageFormat::Png)
+fn save_png(path: &Path, bytes: &[u8], w: u32, h: u32, color: ExtendedColorType) -> Result<()> {
+    image::save_buffer_with_format(path, bytes, w, h, color, image::ImageFormat::Png)
         .map_err(|e| Error::Write { path: path.to_owned(), reason: e.to_string() })
 }

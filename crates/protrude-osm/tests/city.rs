@@ -31,7 +31,7 @@ fn facade_at(city: &City, at: LatLon) -> [u8; 4] {
     city.facade_map.texels()[(j * city.facade_map.width() + i) as usize]
 }
 
-fn colour_at(city: &City, at: LatLon) -> [u8; 4] {
+fn color_at(city: &City, at: LatLon) -> [u8; 4] {
     let (i, j) = texel(city, city.world_position(at));
     city.texture.texels()[(j * city.texture.width() + i) as usize]
 }
@@ -65,15 +65,18 @@ fn a_building_becomes_a_column_of_its_height_with_roof_and_facade() {
     // The 40 x 20 m footprint at 1 m per texel, give or take its outline.
     let big = city.heightfield.values().iter().filter(|&&v| v == 1.0).count();
     assert!((big as f64 - 800.0).abs() < 70.0, "{big} texels");
-    // Facade: a style 1..=8, storey height 24 m / 6 levels = 4 m, 6 levels.
+    // Facade: an atlas style, storey height 24 m / 6 levels = 4 m, 6 levels.
     let f = facade_at(&city, ll(60.17, 24.94));
-    assert!((1..=8).contains(&f[0]) && f[1] == 40 && f[2] == 6 && f[3] == 255, "{f:?}");
+    assert!(
+        (1..=protrude::facade::FACADE_STYLES as u8).contains(&f[0]) && f[1] == 40 && f[2] == 6 && f[3] == 255,
+        "{f:?}"
+    );
     assert_eq!(facade_at(&city, ll(60.1705, 24.94))[1..3], [30, 2]);
     assert_eq!(facade_at(&city, ll(60.1695, 24.94))[1..3], [30, 0]);
     assert_eq!(facade_at(&city, ll(60.17, 24.9408)), [0, 0, 0, 255]);
     // Roofs are not the ground colour; the ground is.
-    assert_ne!(colour_at(&city, ll(60.17, 24.94))[..3], protrude_osm::raster::GROUND);
-    assert_eq!(colour_at(&city, ll(60.17, 24.9408))[..3], protrude_osm::raster::GROUND);
+    assert_ne!(color_at(&city, ll(60.17, 24.94))[..3], protrude_osm::raster::GROUND);
+    assert_eq!(color_at(&city, ll(60.17, 24.9408))[..3], protrude_osm::raster::GROUND);
     // The base quad is the extent in metres, centred on the origin, plus the margin.
     assert_eq!(city.base.min, -city.base.max);
     let size = city.base.size();
@@ -349,11 +352,11 @@ fn options_out_of_range_and_oversized_rasters_are_errors() {
     assert!(e.to_string().contains("--resolution 3.5"), "{e}");
     let coarse = ImportOptions { resolution_m: 3.5, ..Default::default() };
     let city = build_city(&s.data, &coarse, &mut no_progress).unwrap();
-    assert!(city.heightfield.width() <= 16384);
+    assert!(city.heightfield.width() <= protrude::scene::MAX_IMAGE_SIDE);
 }
 
 #[test]
-fn streets_water_and_parks_colour_the_ground() {
+fn streets_water_and_parks_color_the_ground() {
     let mut s = Synth::new("ground");
     s.building(60.17, 24.94, 20.0, 20.0, &[]);
     // Buildings to the north and south make the grid cover the park and the pond.
@@ -375,11 +378,40 @@ fn streets_water_and_parks_colour_the_ground() {
     let r = &city.report;
     assert_eq!((r.green_areas, r.water_areas, r.streets), (1, 1, 1), "{r}");
     let ground = protrude_osm::raster::GROUND;
-    let park_colour = colour_at(&city, ll(60.171, 24.94));
-    assert!(park_colour[1] > park_colour[0] && park_colour[1] > park_colour[2], "green: {park_colour:?}");
-    let pond_colour = colour_at(&city, ll(60.1692, 24.9395));
-    assert!(pond_colour[2] > pond_colour[0], "blue: {pond_colour:?}");
-    let street = colour_at(&city, ll(60.17, 24.9388));
+    let park_color = color_at(&city, ll(60.171, 24.94));
+    assert!(park_color[1] > park_color[0] && park_color[1] > park_color[2], "green: {park_color:?}");
+    let pond_color = color_at(&city, ll(60.1692, 24.9395));
+    assert!(pond_color[2] > pond_color[0], "blue: {pond_color:?}");
+    let street = color_at(&city, ll(60.17, 24.9388));
     assert!(street[..3] != ground && street[0] == street[1], "grey asphalt: {street:?}");
-    assert_eq!(colour_at(&city, ll(60.1695, 24.9388))[..3], ground, "tunnels are not drawn");
+    assert_eq!(color_at(&city, ll(60.1695, 24.9388))[..3], ground, "tunnels are not drawn");
+}
+
+#[test]
+fn facade_styles_survive_the_png_the_importer_writes_and_the_loader_reads() {
+    use protrude::facade::{facade_at, FacadeTexel, FACADE_STYLES};
+    let mut s = Synth::new("styles.osm.pbf");
+    // A grid of 48 small buildings: enough that every style is drawn.
+    for k in 0..48 {
+        let (row, col) = ((k / 8) as f64, (k % 8) as f64);
+        s.building(60.17 + row * 0.0003, 24.94 + col * 0.0006, 12.0, 12.0, &[("building:levels", "3")]);
+    }
+    let city = build(&s.data);
+    let dir = common::scratch("facade-round-trip");
+    protrude_osm::write_scene(&city, &dir, &mut no_progress).unwrap();
+    let scene = protrude::scene::file::load(&dir.join("scene.toml")).unwrap();
+    let map = scene.facade_map.as_ref().unwrap();
+    assert_eq!(map, &city.facade_map, "the facade map reads back texel for texel");
+    let mut seen = vec![0usize; FACADE_STYLES as usize + 1];
+    let (w, h) = (map.width(), map.height());
+    for (k, (written, read)) in city.facade_map.texels().iter().zip(map.texels()).enumerate() {
+        let decoded = FacadeTexel::decode(*read).unwrap();
+        assert_eq!(FacadeTexel::decode(*written).unwrap(), decoded);
+        let Some(t) = decoded else { continue };
+        seen[t.style() as usize] += 1;
+        // What the renderers read at this texel is the style written.
+        let uv = Vec2::new((k as u32 % w) as f32 + 0.5, (k as u32 / w) as f32 + 0.5) / Vec2::new(w as f32, h as f32);
+        assert_eq!(facade_at(Some(map), uv, Vec2::ONE), (t.style(), Vec2::splat(3.0)));
+    }
+    assert!(seen[1..].iter().all(|&n| n > 0), "every style is drawn: {seen:?}");
 }

@@ -74,7 +74,8 @@ fn helsinki_imports_into_a_scene_the_renderer_loads() {
     let covered = scene.heightfield.values().iter().filter(|&&v| v > 0.0).count();
     let styled = facade.texels().iter().filter(|t| t[0] > 0).count();
     assert_eq!(covered, styled, "every building texel has a facade style and only those");
-    assert!(facade.texels().iter().all(|t| t[0] <= 8 && t[3] == 255 && (t[0] == 0 || (25..=60).contains(&t[1]))));
+    let styles = protrude::facade::FACADE_STYLES as u8;
+    assert!(facade.texels().iter().all(|t| t[0] <= styles && t[3] == 255 && (t[0] == 0 || (25..=60).contains(&t[1]))));
     // Buildings cover a good part of the city centre.
     let share = covered as f64 / scene.heightfield.values().len() as f64;
     assert!(share > 0.2 && share < 0.6, "{share}");

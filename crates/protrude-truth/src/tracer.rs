@@ -33,7 +33,7 @@
 //! - A heightfield of zeros is a flat bounding box; rays then hit the base polygon.
 
 use glam::{DVec2, DVec3, DVec4, Vec4Swizzles};
-use protrude::scenes::facade::{facade_at, facade_color};
+use protrude::facade::{facade_at, facade_color};
 use protrude::{Camera, Frame, ImageSize, PixelClass, Scene};
 use rayon::prelude::*;
 
@@ -82,14 +82,15 @@ struct Ray {
 
 /// The heightfield in grid coordinates, borrowed from a scene.
 ///
-/// Grid coordinates: `gx = (x - min.x) * w / size.x`, `gy = (max.y - y) * h / size.y`,
-/// so texel `(i, j)` is the unit square `[i, i+1] x [j, j+1]`.
 /// The smallest height step, in heightmap units, whose vertical face the truth calls
 /// a [`PixelClass::Wall`]. Lower steps (roof roughness, a parapet's lip, 8-bit
 /// quantisation) are still intersected exactly, but their faces are classed with the
 /// top they belong to: a wall is a building's side, not a ripple in its roof.
 pub const MIN_WALL_STEP: f32 = 0.02;
 
+/// The scene's heightfield as the tracer walks it, in grid coordinates:
+/// `gx = (x - min.x) * w / size.x`, `gy = (max.y - y) * h / size.y`, so texel `(i, j)`
+/// is the unit square `[i, i+1] x [j, j+1]`.
 struct Grid<'a> {
     values: &'a [f32],
     w: i64,
@@ -402,7 +403,8 @@ pub fn trace(scene: &Scene, camera: &Camera, size: ImageSize) -> Frame {
 /// How [`trace_with`] colours what it hits.
 #[derive(Clone, Debug, Default)]
 pub struct TraceOptions {
-    /// Paint walls with this facade atlas and tile size (world units, along and up)
+    /// Paint walls with this facade atlas and default panel size (world units, along
+    /// and up; where the scene's facade map has no entry)
     /// instead of the colour texture, exactly as `protruded-steep` does (§4.2), so its
     /// colour can be compared with the truth's. `None`: walls show the colour texture.
     pub facades: Option<(protrude::ColorTexture, glam::Vec2)>,
@@ -425,15 +427,15 @@ pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &Tra
                 let (origin, dir) = rays.ray(x as u32, y as u32);
                 if let Some(h) = grid.trace(origin, dir) {
                     let c = match (&options.facades, h.class) {
-                        (Some((atlas, tile)), PixelClass::Wall) => {
+                        (Some((atlas, panel)), PixelClass::Wall) => {
                             // A wall hit lies exactly on a texel boundary; a boundary across
                             // x means the wall runs along y. The wall belongs to the column
                             // the ray moves into.
                             let gx = (h.uv.x * scene.heightfield.width() as f64).fract();
                             let across_x = !(1e-6..=1.0 - 1e-6).contains(&gx);
                             let inside = h.uv + DVec2::new(dir.x, -dir.y).normalize_or_zero() * 1e-7;
-                            let (style, tile) = facade_at(scene.facade_map.as_ref(), inside.as_vec2(), *tile);
-                            facade_color(atlas, h.point.as_vec3(), !across_x, style, tile)
+                            let (style, panel) = facade_at(scene.facade_map.as_ref(), inside.as_vec2(), *panel);
+                            facade_color(atlas, h.point.as_vec3(), !across_x, style, panel)
                         }
                         _ => scene.texture.sample_bilinear(h.uv.as_vec2()),
                     };

@@ -22,6 +22,15 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// A file could not be written. (The OS error is the source, as for [`Error::Io`].)
+    #[error("cannot write {}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
     /// A file was read but is not a usable image (not an image, truncated, corrupt).
     #[error("{} is not a readable {what}: {reason}", path.display())]
     Decode {

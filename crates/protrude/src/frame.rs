@@ -3,8 +3,9 @@
 use crate::error::{Error, Result};
 use std::path::Path;
 
-/// The largest image side accepted, in pixels.
-pub const MAX_IMAGE_SIDE: u32 = 8192;
+/// The largest side of a rendered image (a frame) accepted, in pixels. Input images
+/// (heightmaps, textures) have their own limit, [`crate::scene::MAX_IMAGE_SIDE`].
+pub const MAX_FRAME_SIDE: u32 = 8192;
 
 /// An output image size in pixels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -16,14 +17,14 @@ pub struct ImageSize {
 }
 
 impl ImageSize {
-    /// A size with both sides in `1..=MAX_IMAGE_SIDE`.
+    /// A size with both sides in `1..=MAX_FRAME_SIDE`.
     pub fn new(width: u32, height: u32) -> Result<Self> {
         for side in [width, height] {
-            if side == 0 || side > MAX_IMAGE_SIDE {
+            if side == 0 || side > MAX_FRAME_SIDE {
                 return Err(Error::invalid(
                     "image size",
                     format!("{width}x{height}"),
-                    format!("both sides must be between 1 and {MAX_IMAGE_SIDE} pixels"),
+                    format!("both sides must be between 1 and {MAX_FRAME_SIDE} pixels"),
                 ));
             }
         }

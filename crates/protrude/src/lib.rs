@@ -7,11 +7,13 @@
 //!   (`0..=1`) raise a volume **on top of** that polygon (height 0 is the polygon,
 //!   as in Yoo & Han 2006, §3.1), a height scale in world units, and a colour
 //!   [`ColorTexture`] laid over the polygon;
-//! - the built-in scenes ([`scenes`]) and the scene-file loader ([`scene::file`]);
+//! - the built-in scenes ([`scenes`]) and the scene file ([`scene::file`]);
+//! - the facade map's encoding and the facade atlas of steep walls ([`facade`]);
 //! - the [`Camera`];
 //! - the rendering [`Method`]s and their [`MarchSettings`];
 //! - the [`Frame`]: what every renderer returns, GPU or exact CPU tracer alike
-//!   (colour, the class of what each pixel shows, and where it hit).
+//!   (colour, the class of what each pixel shows, and where it hit);
+//! - the seeded generator and hashes every repeatable choice comes from ([`random`]).
 //!
 //! Data flows one way: inputs → a validated [`Scene`] → (a GPU scene, in
 //! `protrude-gpu`) → a [`Frame`] → PNG, metrics or a viewer. Every constructor here
@@ -20,9 +22,11 @@
 
 pub mod camera;
 pub mod error;
+pub mod facade;
 pub mod frame;
 pub mod method;
 pub mod overflow;
+pub mod random;
 pub mod scene;
 pub mod scenes;
 

@@ -44,7 +44,7 @@ pub enum Method {
     /// the border are right (Fig. 6e).
     ProtrudedAux,
     /// `protruded-aux` plus steep-wall detection (§4.2): `b - a > delta` marks a wall
-    /// pixel, which gets a tiled facade texture (Fig. 6f).
+    /// pixel, which gets a facade of repeated panels (Fig. 6f).
     ProtrudedSteep,
 }
 
@@ -162,28 +162,29 @@ pub struct SteepSettings {
     /// heightmap value at the last linear step before the hit. Larger means fewer
     /// pixels taken for walls; too small and roof pixels are (Fig. 14a, 14c).
     pub delta: f32,
-    /// The world size of one facade tile: along the wall, and up the wall (one storey).
-    pub facade_tile: glam::Vec2,
+    /// The world size of one facade panel (one bay wide, one storey high) where the
+    /// scene's facade map has no entry: along the wall, and up it.
+    pub facade_panel: glam::Vec2,
 }
 
 impl SteepSettings {
-    /// Checks `delta` in `[0, 1]` and a finite, positive tile size.
+    /// Checks `delta` in `[0, 1]` and a finite, positive panel size.
     pub fn validate(&self) -> Result<()> {
         if !(0.0..=1.0).contains(&self.delta) {
             return Err(Error::invalid("delta", self.delta, "must lie in 0..=1 (heightmap units)"));
         }
-        if !(self.facade_tile.is_finite() && self.facade_tile.min_element() > 0.0) {
-            return Err(Error::invalid("facade tile size", self.facade_tile, "must be finite and greater than 0"));
+        if !(self.facade_panel.is_finite() && self.facade_panel.min_element() > 0.0) {
+            return Err(Error::invalid("facade panel size", self.facade_panel, "must be finite and greater than 0"));
         }
         Ok(())
     }
 }
 
 impl Default for SteepSettings {
-    /// `delta` 0.05, facade tiles of 0.125 x 0.0625 world units (the box scene's grid
+    /// `delta` 0.05, facade panels of 0.125 x 0.0625 world units (the box scene's grid
     /// cell wide, eight storeys up its default height).
     fn default() -> Self {
-        SteepSettings { delta: 0.05, facade_tile: glam::Vec2::new(0.125, 0.0625) }
+        SteepSettings { delta: 0.05, facade_panel: glam::Vec2::new(0.125, 0.0625) }
     }
 }
 

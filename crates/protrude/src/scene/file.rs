@@ -1,4 +1,4 @@
-//! Loading scenes from files: heightmap images, colour images and TOML scene files.
+//! Scene files, and the images they name: heightmap images, colour images, facade maps.
 //!
 //! A scene file is a small TOML document; paths in it are relative to the file:
 //!
@@ -9,74 +9,99 @@
 //! height_scale = 0.5         # world height of a heightmap value of 1
 //! base_min = [-1.0, -1.0]    # optional, the base quad's corners (default [-1,1]^2)
 //! base_max = [1.0, 1.0]
-//! facade_map = "facade.png"  # optional RGBA8 PNG, heightmap-sized: R = facade style
-//!                            # (0 = none), G = storey height in decimetres
+//! facade_map = "facade.png"  # optional RGBA8 PNG, heightmap-sized, encoded as
+//!                            # protrude::facade::map describes
 //! attribution = "..."        # optional, shown wherever images of the scene appear
 //! ```
+//!
+//! [`SceneFile`] is that document, read and written: [`SceneFile::read`] parses one,
+//! [`SceneFile::save`] writes one (the OpenStreetMap importer does), and [`load`] reads
+//! one with everything it names into a validated [`Scene`]. Unknown keys are refused,
+//! so a misspelt key is an error rather than a silent default.
 
 use super::{BaseQuad, ColorTexture, Heightfield, Scene};
 use crate::error::{Error, Result};
 use glam::Vec2;
 use image::{DynamicImage, ImageReader};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// The on-disk form of a scene file (see the module docs).
-#[derive(Debug, Deserialize)]
+/// The on-disk form of a scene file (see the module docs). Paths are as written,
+/// relative to the file's folder.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct SceneFile {
-    name: Option<String>,
-    heightmap: PathBuf,
-    texture: Option<PathBuf>,
-    height_scale: f32,
-    base_min: Option<[f32; 2]>,
-    base_max: Option<[f32; 2]>,
-    facade_map: Option<PathBuf>,
-    attribution: Option<String>,
+pub struct SceneFile {
+    /// The scene's name; default: the file's stem.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The heightmap image.
+    pub heightmap: PathBuf,
+    /// The colour image; default: a grey ramp of the heights.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub texture: Option<PathBuf>,
+    /// World height of a heightmap value of 1.
+    pub height_scale: f32,
+    /// The base quad's corner with the smallest x and y; default `[-1, -1]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_min: Option<[f32; 2]>,
+    /// The base quad's corner with the largest x and y; default `[1, 1]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_max: Option<[f32; 2]>,
+    /// The facade map image (see [`crate::facade::map`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub facade_map: Option<PathBuf>,
+    /// Attribution that must accompany images of the scene.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub attribution: Option<String>,
+}
+
+impl SceneFile {
+    /// Reads and parses a scene file, without loading what it names.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+        toml::from_str(&text).map_err(|e| Error::SceneFile { path: path.to_owned(), reason: e.message().to_owned() })
+    }
+
+    /// Writes the scene file to `path`, after `comment` (each of its lines written as a
+    /// TOML comment, `# ...`; empty for none).
+    pub fn save(&self, path: &Path, comment: &str) -> Result<()> {
+        let body = toml::to_string(self)
+            .map_err(|e| Error::SceneFile { path: path.to_owned(), reason: format!("cannot be written: {e}") })?;
+        let header: String = comment.lines().map(|l| format!("# {l}\n").replace("# \n", "#\n")).collect();
+        std::fs::write(path, header + &body).map_err(|source| Error::Write { path: path.to_owned(), source })
+    }
+
+    /// Loads everything the file names, resolving paths against `dir` (the scene file's
+    /// folder), into a validated scene; errors name `path`, the scene file.
+    pub fn to_scene(&self, path: &Path, dir: &Path) -> Result<Scene> {
+        let in_file = |e: Error| Error::SceneFile { path: path.to_owned(), reason: e.to_string() };
+        let heightfield = load_heightmap(&dir.join(&self.heightmap))?;
+        let texture = match &self.texture {
+            Some(t) => load_texture(&dir.join(t))?,
+            None => height_ramp_texture(&heightfield),
+        };
+        let base = BaseQuad::new(
+            Vec2::from(self.base_min.unwrap_or([-1.0, -1.0])),
+            Vec2::from(self.base_max.unwrap_or([1.0, 1.0])),
+        )
+        .map_err(in_file)?;
+        let facade_map = self.facade_map.as_ref().map(|f| load_texture(&dir.join(f))).transpose()?;
+        let name = self.name.clone().unwrap_or_else(|| stem(path));
+        let mut scene = Scene::new(name, base, heightfield, texture, self.height_scale).map_err(in_file)?;
+        if let (Some(file), Some(map)) = (&self.facade_map, facade_map) {
+            scene.set_facade_map(Some(map)).map_err(|e| Error::SceneFile {
+                path: path.to_owned(),
+                reason: format!("facade_map {}: {e}", file.display()),
+            })?;
+        }
+        scene.attribution = self.attribution.clone();
+        Ok(scene)
+    }
 }
 
 /// Loads a TOML scene file and everything it names.
 pub fn load(path: &Path) -> Result<Scene> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
-    let file: SceneFile = toml::from_str(&text)
-        .map_err(|e| Error::SceneFile { path: path.to_owned(), reason: e.message().to_owned() })?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let heightfield = load_heightmap(&dir.join(&file.heightmap))?;
-    let texture = match &file.texture {
-        Some(t) => load_texture(&dir.join(t))?,
-        None => height_ramp_texture(&heightfield),
-    };
-    let base = BaseQuad::new(
-        Vec2::from(file.base_min.unwrap_or([-1.0, -1.0])),
-        Vec2::from(file.base_max.unwrap_or([1.0, 1.0])),
-    )
-    .map_err(|e| Error::SceneFile { path: path.to_owned(), reason: e.to_string() })?;
-    let facade_map = match &file.facade_map {
-        Some(f) => {
-            let map = load_texture(&dir.join(f))?;
-            if (map.width(), map.height()) != (heightfield.width(), heightfield.height()) {
-                return Err(Error::SceneFile {
-                    path: path.to_owned(),
-                    reason: format!(
-                        "facade_map {} is {}x{} but the heightmap is {}x{}; they must match",
-                        f.display(),
-                        map.width(),
-                        map.height(),
-                        heightfield.width(),
-                        heightfield.height()
-                    ),
-                });
-            }
-            Some(map)
-        }
-        None => None,
-    };
-    let name = file.name.clone().unwrap_or_else(|| stem(path));
-    let mut scene = Scene::new(name, base, heightfield, texture, file.height_scale)
-        .map_err(|e| Error::SceneFile { path: path.to_owned(), reason: e.to_string() })?;
-    scene.facade_map = facade_map;
-    scene.attribution = file.attribution;
-    Ok(scene)
+    SceneFile::read(path)?.to_scene(path, path.parent().unwrap_or(Path::new(".")))
 }
 
 /// Loads a scene from a heightmap image alone: unit base quad, the heights shown
@@ -184,7 +209,7 @@ mod tests {
     }
 
     #[test]
-    fn colour_textures_load_from_png_and_jpeg() {
+    fn color_textures_load_from_png_and_jpeg() {
         let dir = scratch("colour");
         let rgb = image::RgbImage::from_fn(8, 4, |x, _| image::Rgb([x as u8 * 30, 100, 200]));
         rgb.save(dir.join("c.png")).unwrap();
@@ -212,5 +237,76 @@ mod tests {
         std::fs::write(dir.join("bad.toml"), "heightmap = \"h.png\"\nheight_scale = 1\ncolour = 3\n").unwrap();
         let err = load(&dir.join("bad.toml")).unwrap_err().to_string();
         assert!(err.contains("bad.toml") && err.contains("colour"), "{err}");
+    }
+
+    #[test]
+    fn a_scene_file_saved_reads_back_the_same() {
+        let dir = scratch("save");
+        let file = SceneFile {
+            name: Some("town".into()),
+            heightmap: "heightmap.png".into(),
+            texture: Some("texture.png".into()),
+            height_scale: 70.0,
+            base_min: Some([-525.5, -848.0]),
+            base_max: Some([525.5, 848.0]),
+            facade_map: Some("facade.png".into()),
+            attribution: Some("© OpenStreetMap contributors, ODbL 1.0".into()),
+        };
+        let path = dir.join("scene.toml");
+        file.save(&path, "Made by a test.\n\nSecond paragraph.").unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.starts_with("# Made by a test.\n#\n# Second paragraph.\nname = \"town\"\n"), "{text}");
+        assert_eq!(SceneFile::read(&path).unwrap(), file);
+        // Optional keys left out are not written.
+        let bare = SceneFile {
+            name: None,
+            texture: None,
+            base_min: None,
+            base_max: None,
+            facade_map: None,
+            attribution: None,
+            ..file
+        };
+        bare.save(&path, "").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "heightmap = \"heightmap.png\"\nheight_scale = 70.0\n");
+        assert_eq!(SceneFile::read(&path).unwrap(), bare);
+    }
+
+    #[test]
+    fn a_facade_map_with_a_style_past_the_atlas_is_refused_naming_file_texel_and_value() {
+        use crate::facade::{FacadeTexel, FACADE_STYLES, NO_FACADE};
+        let dir = scratch("facade-style");
+        image::GrayImage::from_fn(3, 2, |x, _| image::Luma([x as u8 * 80])).save(dir.join("h.png")).unwrap();
+        let good = FacadeTexel::new(FACADE_STYLES, 3.2, 4).unwrap().encode();
+        let write = |bad: [u8; 4]| {
+            image::RgbaImage::from_fn(3, 2, |x, y| {
+                image::Rgba(if (x, y) == (2, 1) {
+                    bad
+                } else if x == 1 {
+                    good
+                } else {
+                    NO_FACADE
+                })
+            })
+            .save(dir.join("f.png"))
+            .unwrap()
+        };
+        std::fs::write(dir.join("s.toml"), "heightmap = \"h.png\"\nheight_scale = 1\nfacade_map = \"f.png\"\n")
+            .unwrap();
+        write(good);
+        let scene = load(&dir.join("s.toml")).unwrap();
+        let map = scene.facade_map.as_ref().unwrap();
+        assert_eq!(map.texels()[5], good);
+        let (style, _) = crate::facade::facade_at(Some(map), Vec2::new(0.9, 0.9), Vec2::ONE);
+        assert_eq!(style, FACADE_STYLES);
+        write([FACADE_STYLES as u8 + 1, 30, 2, 255]);
+        let err = load(&dir.join("s.toml")).unwrap_err().to_string();
+        for part in ["s.toml", "f.png", "(2, 1)", &format!("style {}", FACADE_STYLES + 1)] {
+            assert!(err.contains(part), "{part} missing from: {err}");
+        }
+        // A map of the wrong size names both sizes.
+        image::RgbaImage::from_pixel(2, 2, image::Rgba(NO_FACADE)).save(dir.join("f.png")).unwrap();
+        let err = load(&dir.join("s.toml")).unwrap_err().to_string();
+        assert!(err.contains("f.png") && err.contains("2x2") && err.contains("3x2"), "{err}");
     }
 }

@@ -82,8 +82,9 @@ pub struct Scene {
     pub heightfield: Heightfield,
     /// Colour over the base polygon.
     pub texture: ColorTexture,
-    /// Optional per-texel facade data, heightfield-sized: R = facade style (0 = none),
-    /// G = storey height in decimetres. Used by facade texturing of steep walls.
+    /// Optional per-texel facade data for steep walls, heightfield-sized, encoded as
+    /// [`crate::facade::map`] describes. Set it with [`Scene::set_facade_map`], which
+    /// checks its size and styles.
     pub facade_map: Option<ColorTexture>,
     /// Attribution that must accompany images of this scene (e.g. OpenStreetMap's).
     pub attribution: Option<String>,

@@ -6,8 +6,8 @@
 //! height range), like a heightmap measured from real data: enough that a steep-wall
 //! threshold `delta` that is too small takes roof pixels for walls (Fig. 14a, 14c).
 
-use super::texel_hash as hash;
 use crate::error::Result;
+use crate::random::texel_hash as hash;
 use crate::scene::{BaseQuad, ColorTexture, Heightfield, Scene};
 
 /// The height scale used when none is given.

@@ -19,9 +19,9 @@
 //!   centre, square with stepped setbacks or round. Roofs are flat with a little
 //!   roughness and a 1 m parapet, some with a plant room or solar panels; a few are
 //!   pitched (gable) or ramped (shed).
-//! - **Facade map** ([`Scene::facade_map`]): per building a style `1..=FACADE_STYLES`
-//!   (towers get the last two, concrete ribbon and glass), its storey height in
-//!   decimetres and, per texel, the storeys its column spans.
+//! - **Facade map** ([`Scene::facade_map`], encoded as [`crate::facade::map`] says):
+//!   per building a style `1..=FACADE_STYLES` (towers concrete with ribbon windows or
+//!   glass), its storey height and, per texel, the storeys its column spans.
 //!
 //! Heights are stored as metres over [`DEFAULT_HEIGHT_SCALE`] (150 m, the tallest a tower
 //! may reach), so at the default height scale the scene is in true metres and facade
@@ -29,9 +29,9 @@
 //! through a splitmix64 generator and integer hashes: the same seed gives a bit-identical
 //! scene on every run.
 
-use super::facade::FACADE_STYLES;
-use super::texel_hash as hash;
 use crate::error::Result;
+use crate::facade::{FacadeStyle, FacadeTexel, FACADE_STYLES, NO_FACADE};
+use crate::random::{texel_hash as hash, Rng};
 use crate::scene::{BaseQuad, ColorTexture, Heightfield, Scene};
 use glam::Vec2;
 
@@ -114,11 +114,11 @@ pub fn city_scene(seed: u64, height_scale: Option<f32>) -> Result<Scene> {
         HEIGHT_SIDE,
         maps.heights.iter().map(|h| h / DEFAULT_HEIGHT_SCALE).map(|v| v.clamp(0.0, 1.0)).collect(),
     )?;
-    let texture = colour_texture(&city, &maps, salt)?;
+    let texture = color_texture(&city, &maps, salt)?;
     let facade_map = facade_map(&city, &maps)?;
     let base = BaseQuad::new(Vec2::splat(-(SIDE as f32) / 2.0), Vec2::splat(SIDE as f32 / 2.0))?;
     let mut scene = Scene::new("city", base, heightfield, texture, height_scale.unwrap_or(DEFAULT_HEIGHT_SCALE))?;
-    scene.facade_map = Some(facade_map);
+    scene.set_facade_map(Some(facade_map))?;
     scene.attribution = None;
     Ok(scene)
 }
@@ -126,44 +126,6 @@ pub fn city_scene(seed: u64, height_scale: Option<f32>) -> Result<Scene> {
 /// The city `--scene city` builds: [`DEFAULT_SEED`] at the default height scale.
 pub fn default_city() -> Result<Scene> {
     city_scene(DEFAULT_SEED, None)
-}
-
-/// splitmix64: small, fast, and enough for layout decisions.
-struct Rng(u64);
-
-impl Rng {
-    fn new(seed: u64) -> Self {
-        Rng(seed ^ 0x6a09_e667_f3bc_c909)
-    }
-
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// A value in `[0, 1)`.
-    fn unit(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 / 16_777_216.0
-    }
-
-    fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    /// An integer in `lo..=hi` (`lo` when the range is empty).
-    fn int(&mut self, lo: i32, hi: i32) -> i32 {
-        if hi <= lo {
-            return lo;
-        }
-        lo + (self.next_u64() % (hi - lo + 1) as u64) as i32
-    }
-
-    fn chance(&mut self, p: f32) -> bool {
-        self.unit() < p
-    }
 }
 
 /// A rectangle of heightmap texels (metres), `[x0, x1) x [y0, y1)`, y running south.
@@ -337,7 +299,7 @@ struct Building {
     storey: f32,
     /// Facade style, `1..=FACADE_STYLES`.
     style: u8,
-    roof_colour: [u8; 3],
+    roof_color: [u8; 3],
     tower: bool,
     solar: bool,
 }
@@ -641,7 +603,7 @@ impl City {
                     parts: vec![Part::new(Shape::Rect(seg), height, roof)],
                     storey,
                     style: 0,
-                    roof_colour: roof_colour(palette, rng),
+                    roof_color: roof_color(palette, rng),
                     tower: false,
                     solar: roof == Roof::Flat && rng.chance(0.1),
                 });
@@ -698,19 +660,20 @@ fn storey_height(rng: &mut Rng, lo: f32, hi: f32) -> f32 {
     (rng.range(lo, hi) * 10.0).round() / 10.0
 }
 
-/// The facade style of building `id`: a hash over all styles, towers the last two.
+/// The facade style of building `id`: a hash over all styles; towers concrete with
+/// ribbon windows or a glass curtain wall.
 fn style_of(id: usize, tower: bool) -> u8 {
     let h = (hash(id as u32, 0x0051_71e5, 3) * 65536.0) as u32;
-    let n = FACADE_STYLES.max(1);
-    if tower && n >= 2 {
-        (n - h % 2) as u8
+    let style = if tower {
+        [FacadeStyle::GlassCurtain, FacadeStyle::ConcreteRibbon][(h % 2) as usize].number()
     } else {
-        (1 + h % n) as u8
-    }
+        1 + h % FACADE_STYLES
+    };
+    style as u8
 }
 
 /// A palette colour, each channel jittered by up to 6%.
-fn roof_colour(palette: &[[u8; 3]], rng: &mut Rng) -> [u8; 3] {
+fn roof_color(palette: &[[u8; 3]], rng: &mut Rng) -> [u8; 3] {
     let c = palette[rng.int(0, palette.len() as i32 - 1) as usize];
     c.map(|v| (v as f32 * rng.range(0.94, 1.06)).clamp(0.0, 255.0) as u8)
 }
@@ -786,7 +749,7 @@ fn low_building(lot: Rect, mean: f32, rng: &mut Rng) -> Option<Building> {
         parts,
         storey,
         style: 0,
-        roof_colour: roof_colour(palette, rng),
+        roof_color: roof_color(palette, rng),
         tower: false,
         solar: flat && rng.chance(0.12),
     })
@@ -847,7 +810,7 @@ fn tower(lot: Rect, height: f32, kind: i32, rng: &mut Rng) -> Building {
     let mut plant = Part::new(Shape::Rect(plant), top + TOWER_PLANT_ROOM_M, Roof::Structure);
     plant.on_roof = true;
     parts.push(plant);
-    Building { parts, storey, style: 0, roof_colour: roof_colour(&TOWER_ROOFS, rng), tower: true, solar: false }
+    Building { parts, storey, style: 0, roof_color: roof_color(&TOWER_ROOFS, rng), tower: true, solar: false }
 }
 
 /// The city drawn into per-texel maps at heightmap resolution.
@@ -923,8 +886,8 @@ impl Maps {
     }
 }
 
-/// The facade map: per building texel its style, storey height (dm) and the storeys its
-/// column spans; `[0, 0, 0, 255]` on the ground.
+/// The facade map (see [`crate::facade::map`]): per building texel its style, storey
+/// height and the storeys its column spans; no entry on the ground.
 fn facade_map(city: &City, maps: &Maps) -> Result<ColorTexture> {
     let texels = maps
         .owner
@@ -932,13 +895,13 @@ fn facade_map(city: &City, maps: &Maps) -> Result<ColorTexture> {
         .zip(&maps.level)
         .map(|(&o, &l)| {
             if o == 0 {
-                return [0, 0, 0, 255];
+                return Ok(NO_FACADE);
             }
             let b = &city.buildings[o as usize - 1];
             let levels = (l / b.storey).round().clamp(1.0, 255.0) as u8;
-            [b.style, (b.storey * 10.0).round() as u8, levels, 255]
+            Ok(FacadeTexel::new(b.style as u32, b.storey, levels)?.encode())
         })
-        .collect();
+        .collect::<Result<_>>()?;
     ColorTexture::new(HEIGHT_SIDE, HEIGHT_SIDE, texels)
 }
 
@@ -1006,7 +969,7 @@ fn marking(s: &Street, across: f32, along: f32, to_cross: f32) -> Option<[u8; 3]
     }
 }
 
-fn colour_texture(city: &City, maps: &Maps, salt: u32) -> Result<ColorTexture> {
+fn color_texture(city: &City, maps: &Maps, salt: u32) -> Result<ColorTexture> {
     let cols = street_lookup(&city.x_streets);
     let rows = street_lookup(&city.y_streets);
     let to_x_street = street_distance(&city.x_streets);
@@ -1032,7 +995,7 @@ fn colour_texture(city: &City, maps: &Maps, salt: u32) -> Result<ColorTexture> {
         let o = maps.owner[k];
         if o != 0 {
             let b = &city.buildings[o as usize - 1];
-            let c = b.roof_colour;
+            let c = b.roof_color;
             let flags = maps.flags[k];
             let code = maps.roof[k];
             if flags & FLAG_PARAPET != 0 {
@@ -1370,7 +1333,9 @@ mod tests {
         assert_eq!(height, 0x7d2c_1129_e3e7_4c11, "heightfield {height:#018x}");
         assert_eq!(texture, 0x713c_ab25_0c3d_d7fb, "texture {texture:#018x}");
         assert_eq!(storeys, 0x6f65_7505_9252_cd9c, "facade storeys and levels {storeys:#018x}");
-        assert_eq!(all, 0xe422_b0d7_3cb5_b705, "facade map {all:#018x}");
+        // Before issue 8 the atlas had four styles (fingerprint 0xe422_b0d7_3cb5_b705);
+        // with eight, low buildings draw from all eight: only the R channel changed.
+        assert_eq!(all, 0x769a_d4e4_7905_906d, "facade map {all:#018x}");
     }
 
     #[test]

@@ -3,7 +3,6 @@
 mod block;
 mod box_scene;
 pub mod city;
-pub mod facade;
 
 pub use block::block_scene;
 pub use box_scene::{box_scene, BOX_SQUARE_TEXELS};
@@ -34,14 +33,4 @@ pub fn builtin(name: &str, height_scale: Option<f32>) -> Result<Scene> {
         ("city", Some(s)) => city_scene(city::DEFAULT_SEED, Some(s)),
         _ => Err(Error::UnknownName { kind: "scene", name: name.into(), expected: BUILTIN.join(", ") }),
     }
-}
-
-/// A cheap integer hash of a texel and a seed to a value in `[0, 1)`: the
-/// deterministic "noise" of the generated scenes (roof roughness, colour jitter).
-pub(crate) fn texel_hash(x: u32, y: u32, seed: u32) -> f32 {
-    let mut h = x.wrapping_mul(0x8da6_b343) ^ y.wrapping_mul(0xd816_3841) ^ seed.wrapping_mul(0xcb1a_b31f);
-    h ^= h >> 13;
-    h = h.wrapping_mul(0x5bd1_e995);
-    h ^= h >> 15;
-    (h & 0x00ff_ffff) as f32 / 16_777_216.0
 }

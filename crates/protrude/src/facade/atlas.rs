@@ -1,0 +1,313 @@
+//! The generated facade atlas that steep walls are textured with (paper §4.2, Fig. 6f).
+//!
+//! The atlas holds [`FACADE_STYLES`] styles stacked vertically, style `s` in row
+//! `s - 1` ([`atlas_row`]), each row two panels of [`FACADE_PANEL_TEXELS`] texels:
+//! column 0 is one bay of an upper storey (wall and a window), column 1 the same bay
+//! at street level (a shop front). A panel spans one storey in height and one bay
+//! along the wall; [`facade_color`] (and the shader) repeats it along the wall and up
+//! by storeys.
+
+use super::map::{DEFAULT_STYLE, FACADE_STYLES};
+use crate::scene::ColorTexture;
+use glam::{Vec2, Vec3, Vec4};
+
+/// The side of one panel in the atlas, in texels.
+pub const FACADE_PANEL_TEXELS: u32 = 64;
+
+/// The atlas's styles by name, style `s` being `FacadeStyle::ALL[s - 1]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FacadeStyle {
+    /// Pale render, blue-grey glass.
+    PaleRender = 1,
+    /// Red brick, dark windows.
+    RedBrick = 2,
+    /// Grey concrete with ribbon windows.
+    ConcreteRibbon = 3,
+    /// A glass curtain wall with thin mullions.
+    GlassCurtain = 4,
+    /// Yellow stucco, white-framed windows with green shutters.
+    YellowStucco = 5,
+    /// Dark timber boarding, light window trim.
+    DarkTimber = 6,
+    /// White modern: ribbon windows between light horizontal bands.
+    WhiteBands = 7,
+    /// Sandstone courses with tall narrow windows.
+    Sandstone = 8,
+}
+
+impl FacadeStyle {
+    /// Every style, in facade-map order.
+    pub const ALL: [FacadeStyle; FACADE_STYLES as usize] = [
+        FacadeStyle::PaleRender,
+        FacadeStyle::RedBrick,
+        FacadeStyle::ConcreteRibbon,
+        FacadeStyle::GlassCurtain,
+        FacadeStyle::YellowStucco,
+        FacadeStyle::DarkTimber,
+        FacadeStyle::WhiteBands,
+        FacadeStyle::Sandstone,
+    ];
+
+    /// The style's number in a facade map, `1..=FACADE_STYLES`.
+    pub fn number(self) -> u32 {
+        self as u32
+    }
+}
+
+/// The row of the atlas that draws `style`: `style - 1`, the default style for 0 (no
+/// entry), the last row for anything larger (which a validated facade map never holds).
+/// The shader's `facade_color` uses the same rule.
+pub fn atlas_row(style: u32) -> u32 {
+    let style = if style == 0 { DEFAULT_STYLE } else { style };
+    style.min(FACADE_STYLES) - 1
+}
+
+/// A pattern over the plain wall of a style (never over windows, frames or slabs).
+#[derive(Clone, Copy)]
+enum Wall {
+    /// One colour.
+    Plain,
+    /// Shutters of this colour either side of each upper-storey window.
+    Shutters([u8; 3]),
+    /// Vertical boards: a joint of this colour every eighth of the panel.
+    Boards([u8; 3]),
+    /// A horizontal band of this colour from `v0` to `v1` (0 at the top of the storey).
+    Band([u8; 3], f32, f32),
+    /// Stone courses: joints of this colour every fifth of a storey, staggered.
+    Courses([u8; 3]),
+}
+
+/// One style: wall colour, window colour, frame colour, window width and height as
+/// fractions of the panel, shop-front glass colour, and a pattern on the wall.
+struct Style {
+    wall: [u8; 3],
+    window: [u8; 3],
+    frame: [u8; 3],
+    window_w: f32,
+    window_h: f32,
+    shop: [u8; 3],
+    pattern: Wall,
+}
+
+const STYLES: [Style; FACADE_STYLES as usize] = [
+    // 1: pale render, blue-grey glass.
+    Style {
+        wall: [214, 204, 184],
+        window: [60, 84, 112],
+        frame: [240, 238, 230],
+        window_w: 0.5,
+        window_h: 0.55,
+        shop: [70, 110, 130],
+        pattern: Wall::Plain,
+    },
+    // 2: red brick, dark windows.
+    Style {
+        wall: [150, 70, 52],
+        window: [40, 44, 52],
+        frame: [220, 214, 200],
+        window_w: 0.4,
+        window_h: 0.6,
+        shop: [90, 70, 50],
+        pattern: Wall::Plain,
+    },
+    // 3: grey concrete, ribbon windows.
+    Style {
+        wall: [150, 152, 156],
+        window: [52, 70, 90],
+        frame: [110, 112, 116],
+        window_w: 0.86,
+        window_h: 0.42,
+        shop: [60, 90, 110],
+        pattern: Wall::Plain,
+    },
+    // 4: glass curtain wall, thin mullions.
+    Style {
+        wall: [70, 90, 110],
+        window: [110, 150, 185],
+        frame: [50, 60, 70],
+        window_w: 0.9,
+        window_h: 0.85,
+        shop: [120, 160, 190],
+        pattern: Wall::Plain,
+    },
+    // 5: yellow stucco, white frames, green shutters.
+    Style {
+        wall: [224, 190, 108],
+        window: [54, 64, 78],
+        frame: [246, 242, 230],
+        window_w: 0.34,
+        window_h: 0.52,
+        shop: [84, 100, 90],
+        pattern: Wall::Shutters([64, 108, 76]),
+    },
+    // 6: dark timber boarding, light trim.
+    Style {
+        wall: [92, 62, 42],
+        window: [38, 46, 56],
+        frame: [206, 194, 166],
+        window_w: 0.42,
+        window_h: 0.5,
+        shop: [70, 84, 92],
+        pattern: Wall::Boards([66, 44, 30]),
+    },
+    // 7: white modern, ribbon windows between light grey bands.
+    Style {
+        wall: [238, 238, 234],
+        window: [62, 82, 100],
+        frame: [200, 204, 208],
+        window_w: 0.96,
+        window_h: 0.36,
+        shop: [80, 110, 130],
+        pattern: Wall::Band([188, 192, 198], 0.76, 0.84),
+    },
+    // 8: sandstone, tall narrow windows.
+    Style {
+        wall: [206, 178, 136],
+        window: [48, 54, 64],
+        frame: [230, 214, 184],
+        window_w: 0.24,
+        window_h: 0.7,
+        shop: [76, 80, 84],
+        pattern: Wall::Courses([182, 154, 116]),
+    },
+];
+
+/// Builds the atlas: `2 * FACADE_PANEL_TEXELS` wide, `FACADE_STYLES * FACADE_PANEL_TEXELS`
+/// tall.
+pub fn facade_atlas() -> ColorTexture {
+    let t = FACADE_PANEL_TEXELS;
+    ColorTexture::from_fn(2 * t, FACADE_STYLES * t, panel_texel).expect("the atlas size is valid")
+}
+
+/// Atlas texel `(x, y)`.
+fn panel_texel(x: u32, y: u32) -> [u8; 4] {
+    let t = FACADE_PANEL_TEXELS;
+    let style = &STYLES[(y / t) as usize];
+    let shop_front = x >= t;
+    // Panel-local coordinates in 0..1, v = 0 at the top of the storey.
+    let u = (x % t) as f32 / t as f32 + 0.5 / t as f32;
+    let v = (y % t) as f32 / t as f32 + 0.5 / t as f32;
+    let rgb = |c: [u8; 3]| [c[0], c[1], c[2], 255];
+    // A floor slab line at the bottom of every storey.
+    if v > 0.94 {
+        return rgb(style.frame);
+    }
+    let (w, h, top, glass) = if shop_front {
+        (0.86, 0.7, 0.12, style.shop)
+    } else {
+        (style.window_w, style.window_h, 0.5 - style.window_h * 0.5, style.window)
+    };
+    let (x0, x1) = (0.5 - w * 0.5, 0.5 + w * 0.5);
+    let (y0, y1) = (top, top + h);
+    let inside = u > x0 && u < x1 && v > y0 && v < y1;
+    let border = 0.035;
+    let in_frame = u > x0 - border && u < x1 + border && v > y0 - border && v < y1 + border;
+    if inside {
+        // A little vertical gradient so glass does not read as a flat hole.
+        let k = 1.0 - 0.25 * ((v - y0) / h);
+        return rgb(glass.map(|c| (c as f32 * k) as u8));
+    }
+    if in_frame {
+        return rgb(style.frame);
+    }
+    let pattern = match style.pattern {
+        Wall::Plain => None,
+        Wall::Shutters(c) => {
+            // As wide as half the window, either side of its frame, upper storeys only.
+            let side = w * 0.5;
+            let beside = (u > x0 - border - side && u < x0 - border) || (u > x1 + border && u < x1 + border + side);
+            (!shop_front && beside && v > y0 && v < y1).then_some(c)
+        }
+        Wall::Boards(c) => ((u * 8.0).fract() < 0.12).then_some(c),
+        Wall::Band(c, v0, v1) => (v > v0 && v < v1).then_some(c),
+        Wall::Courses(c) => {
+            let course = v * 5.0;
+            let offset = if (course as u32).is_multiple_of(2) { 0.0 } else { 0.5 };
+            (course.fract() < 0.08 || ((u * 2.0 + offset).fract() < 0.04)).then_some(c)
+        }
+    };
+    rgb(pattern.unwrap_or(style.wall))
+}
+
+/// The facade colour at world point `p` on a wall running along world x (`along_x`)
+/// or y, in facade style `style` (as [`super::facade_at`] returns it: 0 for the
+/// default), with panels of world size `panel` (along, up).
+///
+/// The CPU twin of `facade_color` in protrude-gpu's `shaders/facade.wgsl`; keep the two
+/// in sync (the ground truth paints walls with this, so `protruded-steep` can be
+/// compared with it colour for colour).
+pub fn facade_color(atlas: &ColorTexture, p: Vec3, along_x: bool, style: u32, panel: Vec2) -> Vec4 {
+    let along = if along_x { p.x } else { p.y } / panel.x;
+    let storeys = p.z.max(0.0) / panel.y;
+    // Column 0 is an upper storey, column 1 the street-level shop front.
+    let column = if storeys < 1.0 { 1.0 } else { 0.0 };
+    let row = atlas_row(style) as f32;
+    let local = Vec2::new(along - along.floor(), 1.0 - (storeys - storeys.floor()));
+    let texel = Vec2::new(atlas.width() as f32, atlas.height() as f32);
+    let size = Vec2::new(texel.x * 0.5, texel.y / FACADE_STYLES as f32);
+    // Half a texel from the panel's edges, so bilinear filtering stays inside it.
+    let inset = (local * size).clamp(Vec2::splat(0.5), size - 0.5);
+    let uv = (Vec2::new(column, row) * size + inset) / texel;
+    atlas.sample_bilinear(uv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_atlas_has_a_row_of_two_panels_per_style() {
+        let atlas = facade_atlas();
+        assert_eq!((atlas.width(), atlas.height()), (2 * FACADE_PANEL_TEXELS, FACADE_STYLES * FACADE_PANEL_TEXELS));
+        assert_eq!(FacadeStyle::ALL.len(), FACADE_STYLES as usize);
+        for (k, s) in FacadeStyle::ALL.iter().enumerate() {
+            assert_eq!(s.number(), k as u32 + 1);
+        }
+    }
+
+    #[test]
+    fn every_style_has_its_own_look() {
+        // The mean colour of each style's upper-storey panel: no two alike.
+        let atlas = facade_atlas();
+        let t = FACADE_PANEL_TEXELS as usize;
+        let means: Vec<[f32; 3]> = (0..FACADE_STYLES as usize)
+            .map(|row| {
+                let mut sum = [0.0f32; 3];
+                for y in row * t..(row + 1) * t {
+                    for x in 0..t {
+                        let c = atlas.texels()[y * 2 * t + x];
+                        (0..3).for_each(|i| sum[i] += c[i] as f32 / (t * t) as f32);
+                    }
+                }
+                sum
+            })
+            .collect();
+        for a in 0..means.len() {
+            for b in a + 1..means.len() {
+                let d: f32 = (0..3).map(|i| (means[a][i] - means[b][i]).abs()).sum();
+                assert!(d > 20.0, "styles {} and {} look alike: {:?} {:?}", a + 1, b + 1, means[a], means[b]);
+            }
+        }
+    }
+
+    #[test]
+    fn each_style_is_drawn_from_its_own_row() {
+        let atlas = facade_atlas();
+        let t = FACADE_PANEL_TEXELS as f32;
+        // A point in the middle of an upper storey's wall left of the window, one storey up.
+        let panel = Vec2::new(4.0, 4.0);
+        let p = Vec3::new(0.04 * panel.x, 0.0, panel.y * 1.5);
+        for style in 1..=FACADE_STYLES {
+            let got = facade_color(&atlas, p, true, style, panel);
+            let row = (style - 1) as f32;
+            let want = atlas.sample_bilinear(Vec2::new(
+                (0.04 * t).clamp(0.5, t - 0.5) / (2.0 * t),
+                (row * t + 0.5 * t) / (FACADE_STYLES as f32 * t),
+            ));
+            assert!((got - want).abs().max_element() < 1e-5, "style {style}: {got} vs {want}");
+        }
+        assert_eq!(atlas_row(0), DEFAULT_STYLE - 1);
+        assert_eq!(atlas_row(FACADE_STYLES + 5), FACADE_STYLES - 1);
+        assert_eq!(facade_color(&atlas, p, true, 0, panel), facade_color(&atlas, p, true, DEFAULT_STYLE, panel));
+    }
+}
