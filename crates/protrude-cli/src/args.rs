@@ -77,7 +77,7 @@ impl ViewArgs {
 
     /// The camera: the scene's default view, with any option given replacing its part.
     pub fn camera(&self, scene: &Scene) -> Result<Camera> {
-        let default = default_view(scene);
+        let default = protrude::views::default_view(scene);
         let eye = self.eye.as_deref().map(|t| parse_vec3("--eye", t)).transpose()?.unwrap_or(default.eye);
         let target = self.target.as_deref().map(|t| parse_vec3("--target", t)).transpose()?.unwrap_or(default.target);
         let fov = self.fov.unwrap_or(default.fov_y_deg);
@@ -86,18 +86,6 @@ impl ViewArgs {
         camera.fit_clip_planes(min, max);
         Ok(camera)
     }
-}
-
-/// The view a scene opens with: from the south-south-east, about 50 degrees above
-/// the base plane, looking at the centre. High enough that the box scene does not
-/// overflow the base polygon's border (paper §3.2), which `protruded` alone cannot draw.
-pub fn default_view(scene: &Scene) -> Camera {
-    let (min, max) = scene.bounds();
-    let centre = (min + max) * 0.5;
-    let extent = (max - min).truncate().length();
-    let target = Vec3::new(centre.x, centre.y, 0.25 * (max.z - min.z));
-    let eye = target + extent * Vec3::new(0.42, -0.7, 0.95);
-    Camera::new(eye, target, 40.0).expect("the default view is valid")
 }
 
 fn parse_vec3(option: &str, text: &str) -> Result<Vec3> {

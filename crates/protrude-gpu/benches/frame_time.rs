@@ -13,17 +13,19 @@
 #![allow(missing_docs)] // criterion_group! generates undocumented items.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use protrude::views::View;
 use protrude::{scenes, Camera, ImageSize, Method, RenderSettings, Scene};
 use protrude_gpu::{AdapterPreference, Backend, FrameTargets, GpuContext, GpuScene, Renderer, Tiling};
 use std::time::{Duration, Instant};
 
+/// The benchmarks' view: oblique from the south-south-east, a little closer than
+/// Table 2's oblique view (the camera these benchmarks have always used, as a core
+/// `View`), with a 45-degree field of view.
+const BENCH_VIEW: View = View { name: "bench", distance: 1.5427, azimuth: -61.39, elevation: 35.69 };
+
 fn camera_for(scene: &Scene) -> Camera {
-    let (min, max) = scene.bounds();
-    let centre = (min + max) * 0.5;
-    let extent = (max - min).truncate().length();
-    let target = glam::Vec3::new(centre.x, centre.y, 0.2 * (max.z - min.z));
-    let mut cam = Camera::new(target + extent * glam::Vec3::new(0.3, -0.55, 0.45), target, 45.0).unwrap();
-    cam.fit_clip_planes(min, max);
+    let mut cam = BENCH_VIEW.camera(scene).expect("the bench view is valid");
+    cam.fov_y_deg = 45.0;
     cam
 }
 

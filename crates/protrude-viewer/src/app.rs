@@ -5,7 +5,7 @@ use crate::camera::{CameraController, CameraMode, FlyKeys};
 use crate::error::ViewerError;
 use crate::scale::RenderScale;
 use crate::ui::{self, Controls, Readout, UiActions};
-use crate::{default_camera, CameraPath, ViewerOptions, ViewerReport};
+use crate::{CameraPath, ViewerOptions, ViewerReport};
 use glam::Vec2;
 use protrude::scene::MAX_RELATIVE_HEIGHT_SCALE;
 use protrude::{Camera, ImageSize, Method, Scene};
@@ -277,7 +277,7 @@ impl View {
             Some(max_texture_side),
         );
 
-        let initial_camera = camera.unwrap_or_else(|| default_camera(&scene));
+        let initial_camera = camera.unwrap_or_else(|| protrude::views::default_view(&scene));
         let mut camera = CameraController::new(&initial_camera, &scene);
         camera.mode = CameraMode::Orbit;
         let height_scale = scene.height_scale();

@@ -104,7 +104,7 @@ impl CameraPath {
 pub struct ViewerOptions {
     /// The scene.
     pub scene: Scene,
-    /// The starting view (default: [`default_camera`]).
+    /// The starting view (default: [`protrude::views::default_view`]).
     pub camera: Option<Camera>,
     /// The method drawn first.
     pub method: Method,
@@ -211,20 +211,6 @@ pub struct ViewerReport {
     pub screenshots: Vec<PathBuf>,
     /// The window capture written, if one was asked for and the surface allowed it.
     pub window_capture: Option<PathBuf>,
-}
-
-/// The view a scene opens with: from the south-south-east, about 50 degrees above
-/// the base plane, looking a quarter of the way up the volume at its centre (the
-/// CLI's default view, so `view` opens where `render` looks).
-pub fn default_camera(scene: &Scene) -> Camera {
-    let (min, max) = scene.bounds();
-    let centre = (min + max) * 0.5;
-    let extent = (max - min).truncate().length();
-    let target = glam::Vec3::new(centre.x, centre.y, 0.25 * (max.z - min.z));
-    let eye = target + extent * glam::Vec3::new(0.42, -0.7, 0.95);
-    let mut camera = Camera { eye, target, up: glam::Vec3::Z, fov_y_deg: 40.0, near: 0.01, far: 100.0 };
-    camera.fit_clip_planes(min, max);
-    camera
 }
 
 /// Opens the viewer and runs it until the window is closed, Esc is pressed, or

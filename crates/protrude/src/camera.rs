@@ -110,9 +110,22 @@ impl Camera {
     /// Moves the eye about the target on a sphere: `azimuth` from `+x` toward `+y`,
     /// `elevation` above the base plane, both in degrees.
     pub fn orbit(target: Vec3, distance: f32, azimuth_deg: f32, elevation_deg: f32, fov_y_deg: f32) -> Result<Self> {
+        let cam = Self::orbit_unchecked(target, distance, azimuth_deg, elevation_deg, fov_y_deg);
+        cam.validate()?;
+        Ok(cam)
+    }
+
+    /// [`Camera::orbit`] without the check, for views that are valid by construction.
+    pub(crate) fn orbit_unchecked(
+        target: Vec3,
+        distance: f32,
+        azimuth_deg: f32,
+        elevation_deg: f32,
+        fov_y_deg: f32,
+    ) -> Self {
         let (az, el) = (azimuth_deg.to_radians(), elevation_deg.to_radians());
         let eye = target + distance * Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
-        Camera::new(eye, target, fov_y_deg)
+        Camera { eye, target, up: Vec3::Z, fov_y_deg, near: 0.01, far: 100.0 }
     }
 }
 

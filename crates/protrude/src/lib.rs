@@ -9,7 +9,7 @@
 //!   [`ColorTexture`] laid over the polygon;
 //! - the built-in scenes ([`scenes`]) and the scene file ([`scene::file`]);
 //! - the facade map's encoding and the facade atlas of steep walls ([`facade`]);
-//! - the [`Camera`];
+//! - the [`Camera`], and the views of a scene every tool shares ([`views`]);
 //! - the rendering [`Method`]s and their [`MarchSettings`];
 //! - the [`Frame`]: what every renderer returns, GPU or exact CPU tracer alike
 //!   (colour, the class of what each pixel shows, and where it hit);
@@ -29,6 +29,7 @@ pub mod overflow;
 pub mod random;
 pub mod scene;
 pub mod scenes;
+pub mod views;
 
 pub use camera::Camera;
 pub use error::{Error, Result};

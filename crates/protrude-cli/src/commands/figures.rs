@@ -2,13 +2,14 @@
 //! written with a report.
 
 use crate::args::GpuArgs;
+use crate::figures::catalogue;
 use crate::figures::report::{FigureEntry, Report, TableEntry};
-use crate::figures::{catalogue, views::TABLE_VIEWS};
 use crate::measure::{measure, Truth};
 use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use protrude::frame::save_png_attributed;
+use protrude::views::STANDARD_VIEWS;
 use protrude::{scenes, ImageSize, Method, RenderSettings, Scene};
 use std::path::PathBuf;
 
@@ -35,7 +36,7 @@ pub fn run(args: FiguresArgs) -> Result<()> {
     let renderer = args.gpu.renderer()?;
     let figures = catalogue();
     let table_scenes = ["box", "block"];
-    let total = figures.len() + table_scenes.len() * TABLE_VIEWS.len() * Method::ALL.len();
+    let total = figures.len() + table_scenes.len() * STANDARD_VIEWS.len() * Method::ALL.len();
     let bar = ProgressBar::new(total as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}").expect("a valid template").progress_chars("=> "),
@@ -61,7 +62,7 @@ pub fn run(args: FiguresArgs) -> Result<()> {
             }
         }
         let gpu_scene = renderer.upload(&scene)?;
-        let camera = fig.view.camera(&scene);
+        let camera = fig.view.camera(&scene).with_context(|| format!("figure {}", fig.id))?;
         let truth = Truth::trace(&scene, &camera, size, &fig.settings);
         let (frame, metrics) =
             measure(&renderer, &gpu_scene, &scene, &camera, fig.method, &fig.settings, size, 0, &truth)?;
@@ -79,8 +80,8 @@ pub fn run(args: FiguresArgs) -> Result<()> {
     for name in table_scenes {
         let scene = scenes::builtin(name, None)?;
         let gpu_scene = renderer.upload(&scene)?;
-        for view in &TABLE_VIEWS {
-            let camera = view.camera(&scene);
+        for view in &STANDARD_VIEWS {
+            let camera = view.camera(&scene).with_context(|| format!("view {}", view.name))?;
             let truth = Truth::trace(&scene, &camera, size, &settings);
             for &method in Method::ALL {
                 bar.set_message(format!("{name} {} {method}", view.name));

@@ -1,6 +1,6 @@
 //! `protrude view`: the interactive viewer (winit + egui on wgpu).
 
-use crate::args::{default_view, MarchArgs, SceneArgs};
+use crate::args::{MarchArgs, SceneArgs};
 use anyhow::{Context, Result};
 use clap::Args;
 use protrude::{scenes, ImageSize, Method};
@@ -67,7 +67,7 @@ pub fn run(args: ViewArgs) -> Result<()> {
     };
     let scene = SceneArgs { scene: scene_name, height_scale: args.height_scale }.load()?;
     let mut options = ViewerOptions::new(scene);
-    options.camera = Some(default_view(&options.scene));
+    options.camera = Some(protrude::views::default_view(&options.scene));
     options.method = Method::from_name(&args.method)?;
     options.settings = args.march.settings()?;
     options.backend = Backend::parse(args.backend.as_deref().unwrap_or("auto"))?;

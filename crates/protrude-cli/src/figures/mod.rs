@@ -4,11 +4,10 @@
 //! reproduce it; `commands::figures` renders them and writes the report.
 
 pub mod report;
-pub mod views;
 
 use protrude::overflow::Edge;
+use protrude::views::View;
 use protrude::{Method, RenderSettings, SteepSettings};
-use views::View;
 
 /// One figure panel to render.
 #[derive(Clone, Debug)]

@@ -1,0 +1,166 @@
+//! The views of a scene, defined once for the CLI, the viewer, the figures, the
+//! benchmarks and the tests:
+//!
+//! - [`default_view`]: where `render`, `compare` and `view` look from when no camera
+//!   is given;
+//! - [`View`]: a named orbit about the scene's centre, and [`STANDARD_VIEWS`], the
+//!   five views of the measured Table 2;
+//! - [`street_view`] and [`courtyard_view`]: an eye at street level, in the longest
+//!   street near the centre or in an enclosed courtyard, found in the heightmap.
+//!
+//! Every function here returns a camera for any valid scene, deterministically, with
+//! clip planes fitted to the scene's bounds.
+
+mod search;
+
+use crate::camera::Camera;
+use crate::error::Result;
+use crate::scene::Scene;
+use glam::{Vec2, Vec3};
+
+/// The vertical field of view of the orbit views, degrees.
+pub const ORBIT_FOV_DEG: f32 = 40.0;
+/// The vertical field of view of the street-level views, degrees: wide, as a person's.
+pub const STREET_FOV_DEG: f32 = 60.0;
+/// The street-level eye's height as a fraction of the height scale (see
+/// [`street_eye_height`]).
+pub const STREET_EYE_FRACTION: f32 = 0.03;
+/// How far above the horizontal the courtyard view looks, degrees.
+pub const COURTYARD_PITCH_DEG: f32 = 12.0;
+
+/// The view a scene opens with: from the south-south-east, about 50 degrees above the
+/// base plane, looking a quarter of the way up the volume at its centre. High enough
+/// that the box scene does not overflow the base polygon's border (paper §3.2), which
+/// `protruded` alone cannot draw.
+pub fn default_view(scene: &Scene) -> Camera {
+    let (min, max) = scene.bounds();
+    let centre = (min + max) * 0.5;
+    let extent = (max - min).truncate().length();
+    let target = Vec3::new(centre.x, centre.y, 0.25 * (max.z - min.z));
+    let eye = target + extent * Vec3::new(0.42, -0.7, 0.95);
+    fitted(scene, Camera { eye, target, up: Vec3::Z, fov_y_deg: ORBIT_FOV_DEG, near: 0.01, far: 100.0 })
+}
+
+/// A named camera on a sphere about the scene's centre, looking at a point a fifth of
+/// the way up the volume there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct View {
+    /// Its name in reports.
+    pub name: &'static str,
+    /// Distance from the target, in multiples of the base quad's half diagonal.
+    pub distance: f32,
+    /// Azimuth from +x toward +y, degrees.
+    pub azimuth: f32,
+    /// Elevation above the base plane, degrees.
+    pub elevation: f32,
+}
+
+impl View {
+    /// The camera of this view for a scene (field of view [`ORBIT_FOV_DEG`]); fails for
+    /// a view that cannot form an image (a zero distance, an elevation of ±90°).
+    pub fn camera(&self, scene: &Scene) -> Result<Camera> {
+        let cam = self.camera_unchecked(scene);
+        cam.validate()?;
+        Ok(cam)
+    }
+
+    fn camera_unchecked(&self, scene: &Scene) -> Camera {
+        let (min, max) = scene.bounds();
+        let centre = (min + max) * 0.5;
+        let target = Vec3::new(centre.x, centre.y, 0.2 * (max.z - min.z));
+        let radius = (max - min).truncate().length() * 0.5;
+        let cam = Camera::orbit_unchecked(target, self.distance * radius, self.azimuth, self.elevation, ORBIT_FOV_DEG);
+        fitted(scene, cam)
+    }
+}
+
+/// Table 2's views: head-on (from high above one side), oblique, grazing, across the
+/// border (low, so protrusions near the far border overflow it), and along a diagonal.
+pub const STANDARD_VIEWS: [View; 5] = [
+    View { name: "head-on", distance: 2.4, azimuth: -90.0, elevation: 65.0 },
+    View { name: "oblique", distance: 2.4, azimuth: -60.0, elevation: 45.0 },
+    View { name: "grazing", distance: 2.6, azimuth: -75.0, elevation: 12.0 },
+    View { name: "across-border", distance: 2.0, azimuth: -100.0, elevation: 26.0 },
+    View { name: "diagonal", distance: 2.4, azimuth: -45.0, elevation: 30.0 },
+];
+
+/// What [`street_view`] and [`courtyard_view`] fall back to where the scene has no
+/// street or courtyard: low and oblique, inside the scene's half diagonal.
+pub const LOW_OBLIQUE: View = View { name: "low-oblique", distance: 0.9, azimuth: -60.0, elevation: 15.0 };
+
+/// The height of a street-level eye above the ground: [`STREET_EYE_FRACTION`] (3 %) of
+/// the height scale. That is 4.5 m, a storey and a half, in the generated city
+/// (height scale 150 m, in metres) and 2.1 m in an imported OpenStreetMap scene whose
+/// tallest building is 70 m (the importer's height scale is its tallest building); in
+/// scenes of other units it stays in proportion to the heights.
+pub fn street_eye_height(scene: &Scene) -> f32 {
+    STREET_EYE_FRACTION * scene.height_scale()
+}
+
+/// An eye in a street, [`street_eye_height`] above the ground, looking along it.
+///
+/// The street is the heightmap's best straight run of zero-height texels along x or y
+/// that has buildings on both sides: the run with the most such flanked texels,
+/// weighted by how near the run's line is to the centre (1 on the centre line, falling
+/// linearly to 0 at the border). The eye stands at the run's flanked texel nearest the
+/// centre, moved across to the middle of the street there, and looks horizontally
+/// toward the run's farther end. Where no run of at least eight flanked texels exists,
+/// the view is [`LOW_OBLIQUE`].
+pub fn street_view(scene: &Scene) -> Camera {
+    let grid = search::Grid::new(&scene.heightfield);
+    let Some(street) = grid.street() else { return LOW_OBLIQUE.camera_unchecked(scene) };
+    let eye = ground_point(scene, street.at).extend(street_eye_height(scene));
+    let ahead = world_dir(scene, street.dir) * street.ahead.max(1.0);
+    let cam =
+        Camera { eye, target: eye + ahead.extend(0.0), up: Vec3::Z, fov_y_deg: STREET_FOV_DEG, near: 0.01, far: 100.0 };
+    fitted(scene, cam)
+}
+
+/// An eye in a courtyard, [`street_eye_height`] above the ground, looking at a wall,
+/// [`COURTYARD_PITCH_DEG`] upward.
+///
+/// The courtyard is a zero-height texel whose eight compass rays (along the axes and
+/// the diagonals) all meet a building within a sixteenth of the heightmap's larger
+/// side (at least 8 and at most 128 texels); failing that, seven or six of them. Of
+/// those, the texel farthest from the nearest wall it sees is taken (the middle of the
+/// largest courtyard), then the one nearest the centre. The eye looks along the axis
+/// whose ray runs farthest before meeting its wall, so the wall it looks at is seen
+/// whole. Where no such texel exists, the view is [`LOW_OBLIQUE`].
+pub fn courtyard_view(scene: &Scene) -> Camera {
+    let grid = search::Grid::new(&scene.heightfield);
+    let Some(yard) = grid.courtyard(world_step(scene)) else { return LOW_OBLIQUE.camera_unchecked(scene) };
+    let eye = ground_point(scene, yard.at).extend(street_eye_height(scene));
+    let d = world_dir(scene, yard.dir) * yard.wall;
+    let rise = d.length() * COURTYARD_PITCH_DEG.to_radians().tan();
+    let cam =
+        Camera { eye, target: eye + d.extend(rise), up: Vec3::Z, fov_y_deg: STREET_FOV_DEG, near: 0.01, far: 100.0 };
+    fitted(scene, cam)
+}
+
+/// The camera with its clip planes fitted to the scene's bounds.
+fn fitted(scene: &Scene, mut cam: Camera) -> Camera {
+    let (min, max) = scene.bounds();
+    cam.fit_clip_planes(min, max);
+    cam
+}
+
+/// The world x, y of a point given in heightmap grid units (texel `(i, j)` is the unit
+/// square `[i, i+1] x [j, j+1]`).
+fn ground_point(scene: &Scene, grid: Vec2) -> Vec2 {
+    let hf = &scene.heightfield;
+    scene.base.world(grid / Vec2::new(hf.width() as f32, hf.height() as f32))
+}
+
+/// The world size of one texel step along x and along y.
+fn world_step(scene: &Scene) -> Vec2 {
+    let hf = &scene.heightfield;
+    scene.base.size() / Vec2::new(hf.width() as f32, hf.height() as f32)
+}
+
+/// A step of `texels` (grid units, y running south) as a world displacement.
+fn world_dir(scene: &Scene, texels: Vec2) -> Vec2 {
+    texels * world_step(scene) * Vec2::new(1.0, -1.0)
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,191 @@
+//! Searching a heightmap for places to stand: streets and courtyards.
+//!
+//! Everything here is in heightmap grid units (texel `(i, j)` is the unit square
+//! `[i, i+1] x [j, j+1]`, `j` running south); a texel of height 0 is ground, any other
+//! is a building. The searches are linear sweeps over the grid, deterministic, with
+//! ties going to the first candidate in row-major order.
+
+use crate::scene::Heightfield;
+use glam::Vec2;
+
+/// A ray that meets no building within its cap.
+const MISS: u16 = u16::MAX;
+
+/// The eight compass directions in grid steps: east, north, west, south, then the
+/// diagonals (north is `-j`).
+const COMPASS: [(i32, i32); 8] = [(1, 0), (0, -1), (-1, 0), (0, 1), (1, -1), (-1, -1), (-1, 1), (1, 1)];
+
+/// The fewest texels with buildings on both sides that make a street.
+const MIN_STREET_TEXELS: u32 = 8;
+
+/// A place in a street.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Street {
+    /// Where to stand, grid units.
+    pub at: Vec2,
+    /// Which way the street runs from there (a unit grid step).
+    pub dir: Vec2,
+    /// How far it runs that way, texels.
+    pub ahead: f32,
+}
+
+/// A place in a courtyard.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Courtyard {
+    /// Where to stand, grid units.
+    pub at: Vec2,
+    /// Which way the wall to look at lies (a unit grid step along an axis).
+    pub dir: Vec2,
+    /// How far that wall is, texels.
+    pub wall: f32,
+}
+
+/// The heightmap as ground and buildings.
+pub(super) struct Grid<'a> {
+    values: &'a [f32],
+    w: usize,
+    h: usize,
+}
+
+impl<'a> Grid<'a> {
+    pub fn new(hf: &'a Heightfield) -> Self {
+        Grid { values: hf.values(), w: hf.width() as usize, h: hf.height() as usize }
+    }
+
+    fn building(&self, k: usize) -> bool {
+        self.values[k] > 0.0
+    }
+
+    /// A sensible search radius: the grid's larger side over `fraction`, clamped.
+    fn cap(&self, fraction: usize, lo: usize, hi: usize) -> u16 {
+        (self.w.max(self.h) / fraction).clamp(lo, hi) as u16
+    }
+
+    /// For every texel, how many ground texels lie between it and the first building
+    /// in direction `(di, dj)`, where that building is at most `cap` such texels away;
+    /// [`MISS`] where there is none that near (or only the grid's edge).
+    fn free_run(&self, (di, dj): (i32, i32), cap: u16) -> Vec<u16> {
+        let (w, h) = (self.w as i64, self.h as i64);
+        let mut out = vec![MISS; self.values.len()];
+        // Sweep so that each texel's neighbour in the direction is done before it.
+        let rows: Vec<i64> = if dj > 0 { (0..h).rev().collect() } else { (0..h).collect() };
+        let cols: Vec<i64> = if di > 0 { (0..w).rev().collect() } else { (0..w).collect() };
+        for &j in &rows {
+            for &i in &cols {
+                let (ni, nj) = (i + di as i64, j + dj as i64);
+                if ni < 0 || nj < 0 || ni >= w || nj >= h {
+                    continue;
+                }
+                let n = (nj * w + ni) as usize;
+                out[(j * w + i) as usize] = if self.building(n) {
+                    0
+                } else if out[n] < cap {
+                    out[n] + 1
+                } else {
+                    MISS
+                };
+            }
+        }
+        out
+    }
+
+    /// The best street (see [`super::street_view`]), or `None`.
+    pub fn street(&self) -> Option<Street> {
+        let cap = self.cap(32, 4, 64);
+        let [east, north, west, south, ..] = COMPASS.map(|d| self.free_run(d, cap));
+        // Runs along x are flanked north and south, runs along y east and west.
+        let along_x = Axis { len: self.w, lines: self.h, texel: Box::new(|p, line| line * self.w + p) };
+        let along_y = Axis { len: self.h, lines: self.w, texel: Box::new(|p, line| p * self.w + line) };
+        let mut best: Option<(f32, Street)> = None;
+        for (axis, (left, right), step) in [(&along_x, (&north, &south), Vec2::X), (&along_y, (&west, &east), Vec2::Y)]
+        {
+            for line in 0..axis.lines {
+                let centrality = 1.0 - ((line as f32 + 0.5) / axis.lines as f32 - 0.5).abs() * 2.0;
+                let mut p = 0;
+                while p < axis.len {
+                    if self.building((axis.texel)(p, line)) {
+                        p += 1;
+                        continue;
+                    }
+                    let a = p;
+                    while p < axis.len && !self.building((axis.texel)(p, line)) {
+                        p += 1;
+                    }
+                    let flanked = |q: usize| {
+                        let k = (axis.texel)(q, line);
+                        left[k] != MISS && right[k] != MISS
+                    };
+                    let count = (a..p).filter(|&q| flanked(q)).count() as u32;
+                    let score = count as f32 * centrality;
+                    if count < MIN_STREET_TEXELS || best.as_ref().is_some_and(|(s, _)| *s >= score) {
+                        continue;
+                    }
+                    // Stand at the flanked texel nearest the centre, in the street's middle.
+                    let middle = axis.len as f32 * 0.5;
+                    let q = (a..p).filter(|&q| flanked(q)).min_by(|&x, &y| {
+                        ((x as f32 + 0.5 - middle).abs()).total_cmp(&(y as f32 + 0.5 - middle).abs())
+                    })?;
+                    let k = (axis.texel)(q, line);
+                    let across = line as f32 + 0.5 + (right[k] as f32 - left[k] as f32) * 0.5;
+                    let (forward, back) = (p as f32 - (q as f32 + 0.5), q as f32 + 0.5 - a as f32);
+                    let (dir, ahead) = if forward >= back { (step, forward) } else { (-step, back) };
+                    let at = if step == Vec2::X {
+                        Vec2::new(q as f32 + 0.5, across)
+                    } else {
+                        Vec2::new(across, q as f32 + 0.5)
+                    };
+                    best = Some((score, Street { at, dir, ahead }));
+                }
+            }
+        }
+        best.map(|(_, s)| s)
+    }
+
+    /// The best courtyard (see [`super::courtyard_view`]), or `None`. `step` is the world
+    /// size of a texel along x and y, so distances compare in world units.
+    pub fn courtyard(&self, step: Vec2) -> Option<Courtyard> {
+        let cap = self.cap(32, 8, 128);
+        let runs = COMPASS.map(|d| self.free_run(d, cap));
+        let lengths = COMPASS.map(|(di, dj)| Vec2::new(di as f32 * step.x, dj as f32 * step.y).length());
+        let centre = Vec2::new(self.w as f32, self.h as f32) * 0.5;
+        // (rays that meet a wall, distance to the nearest of those walls, -distance
+        // from the centre), the larger the better.
+        let mut best: Option<((usize, f32, f32), usize)> = None;
+        for k in (0..self.values.len()).filter(|&k| !self.building(k)) {
+            let hits = runs.iter().filter(|r| r[k] != MISS).count();
+            if hits < 6 {
+                continue;
+            }
+            let clearance = (0..8)
+                .filter(|&d| runs[d][k] != MISS)
+                .map(|d| (runs[d][k] as f32 + 0.5) * lengths[d])
+                .fold(f32::INFINITY, f32::min);
+            let p = Vec2::new((k % self.w) as f32 + 0.5, (k / self.w) as f32 + 0.5);
+            let key = (hits, clearance, -p.distance_squared(centre));
+            if best.is_none_or(|(b, _)| key.0 > b.0 || (key.0 == b.0 && (key.1, key.2) > (b.1, b.2))) {
+                best = Some((key, k));
+            }
+        }
+        let (_, k) = best?;
+        // Look along the axis whose wall is farthest (in world units; the first of equals).
+        let mut look: Option<(usize, f32)> = None;
+        for d in (0..4).filter(|&d| runs[d][k] != MISS) {
+            let t = runs[d][k] as f32 + 0.5;
+            if look.is_none_or(|(e, u)| t * lengths[d] > u * lengths[e]) {
+                look = Some((d, t));
+            }
+        }
+        let (d, wall) = look?;
+        let at = Vec2::new((k % self.w) as f32 + 0.5, (k / self.w) as f32 + 0.5);
+        let dir = Vec2::new(COMPASS[d].0 as f32, COMPASS[d].1 as f32);
+        Some(Courtyard { at, dir, wall })
+    }
+}
+
+/// One axis of the grid as lines of texels: `texel(p, line)` is the index of the texel
+/// at position `p` along line `line`.
+struct Axis<'a> {
+    len: usize,
+    lines: usize,
+    texel: Box<dyn Fn(usize, usize) -> usize + 'a>,
+}

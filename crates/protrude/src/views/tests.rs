@@ -1,0 +1,191 @@
+use super::*;
+use crate::scene::{BaseQuad, ColorTexture, Heightfield};
+use crate::scenes;
+use std::sync::OnceLock;
+
+/// The default city, built once for these tests.
+fn city() -> &'static Scene {
+    static SCENE: OnceLock<Scene> = OnceLock::new();
+    SCENE.get_or_init(|| scenes::default_city().unwrap())
+}
+
+/// A scene of `w x h` texels, one world unit each, centred on the origin; `height(i, j)`
+/// in 0..=1, height scale 10.
+fn synthetic(w: u32, h: u32, height: impl Fn(u32, u32) -> f32) -> Scene {
+    let hf = Heightfield::from_fn(w, h, height).unwrap();
+    let texture = ColorTexture::from_fn(w, h, |_, _| [128, 128, 128, 255]).unwrap();
+    let half = Vec2::new(w as f32, h as f32) * 0.5;
+    Scene::new("synthetic", BaseQuad::new(-half, half).unwrap(), hf, texture, 10.0).unwrap()
+}
+
+/// The heightmap texel under a world point.
+fn texel_at(scene: &Scene, p: Vec3) -> (u32, u32) {
+    let uv = scene.base.uv(p.truncate());
+    let hf = &scene.heightfield;
+    let i = ((uv.x * hf.width() as f32).floor() as u32).min(hf.width() - 1);
+    let j = ((uv.y * hf.height() as f32).floor() as u32).min(hf.height() - 1);
+    (i, j)
+}
+
+/// The heights met walking from the eye toward the target (horizontally), one sample
+/// per `step` world units, up to `distance`.
+fn heights_ahead(scene: &Scene, cam: &Camera, step: f32, distance: f32) -> Vec<f32> {
+    let dir = (cam.target - cam.eye).truncate().normalize();
+    (0..(distance / step) as u32)
+        .map(|n| scene.surface_height(cam.eye.truncate() + dir * step * n as f32).unwrap_or(0.0))
+        .collect()
+}
+
+#[test]
+fn the_default_view_looks_at_the_centre_from_the_south_south_east() {
+    for name in scenes::BUILTIN {
+        let scene = scenes::builtin(name, None).unwrap();
+        let cam = default_view(&scene);
+        cam.validate().unwrap();
+        let (min, max) = scene.bounds();
+        let extent = (max - min).truncate().length();
+        assert_eq!(cam.target, Vec3::new(0.0, 0.0, 0.25 * max.z), "{name}");
+        assert!((cam.eye - cam.target - extent * Vec3::new(0.42, -0.7, 0.95)).length() < 1e-3 * extent, "{name}");
+        assert_eq!(cam.fov_y_deg, ORBIT_FOV_DEG);
+        // Clip planes fitted: the whole volume lies between them.
+        assert!(cam.far > cam.eye.distance(min) && cam.far > cam.eye.distance(max) && cam.near < 0.01 * cam.far);
+    }
+}
+
+#[test]
+fn standard_views_are_valid_everywhere_and_bad_views_are_errors() {
+    for name in scenes::BUILTIN {
+        let scene = scenes::builtin(name, None).unwrap();
+        for view in STANDARD_VIEWS.iter().chain([&LOW_OBLIQUE]) {
+            let cam = view.camera(&scene).unwrap_or_else(|e| panic!("{name} {}: {e}", view.name));
+            let (min, max) = scene.bounds();
+            let radius = (max - min).truncate().length() * 0.5;
+            assert!((cam.eye.distance(cam.target) - view.distance * radius).abs() < 1e-3 * radius);
+            let elevation = ((cam.eye.z - cam.target.z) / cam.eye.distance(cam.target)).asin().to_degrees();
+            assert!((elevation - view.elevation).abs() < 0.01, "{elevation}");
+        }
+    }
+    let scene = scenes::box_scene(0.5).unwrap();
+    let straight_down = View { name: "down", distance: 2.0, azimuth: 0.0, elevation: 90.0 };
+    assert!(straight_down.camera(&scene).is_err());
+    assert!(View { distance: 0.0, ..STANDARD_VIEWS[0] }.camera(&scene).is_err());
+}
+
+#[test]
+fn the_street_view_stands_in_the_middle_of_a_street_and_looks_down_it() {
+    // Blocks with a street of rows 30..36 between them: its middle is grid row 33.
+    let scene = synthetic(64, 64, |_, j| if (30..36).contains(&j) { 0.0 } else { 0.5 });
+    let cam = street_view(&scene);
+    cam.validate().unwrap();
+    assert!((cam.eye.z - 0.3).abs() < 1e-6, "3 % of the height scale 10: {}", cam.eye.z);
+    assert!((cam.eye.y - (32.0 - 33.0)).abs() < 1e-5, "the street's middle: {}", cam.eye);
+    let dir = (cam.target - cam.eye).normalize();
+    assert!(dir.x.abs() > 0.9999 && dir.z == 0.0, "along the street, level: {dir}");
+    assert!(heights_ahead(&scene, &cam, 0.5, 30.0).iter().all(|&h| h == 0.0));
+    assert_eq!(cam.fov_y_deg, STREET_FOV_DEG);
+    // The same street running north-south.
+    let scene = synthetic(64, 64, |i, _| if (10..14).contains(&i) { 0.0 } else { 0.5 });
+    let cam = street_view(&scene);
+    assert!((cam.eye.x - (12.0 - 32.0)).abs() < 1e-5, "{}", cam.eye);
+    let dir = (cam.target - cam.eye).normalize();
+    assert!(dir.y.abs() > 0.9999, "{dir}");
+}
+
+#[test]
+fn the_street_view_prefers_the_street_nearer_the_centre() {
+    // Two equal streets across a grid of blocks, one near the border.
+    let scene = synthetic(96, 96, |_, j| if (8..12).contains(&j) || (50..54).contains(&j) { 0.0 } else { 0.4 });
+    let cam = street_view(&scene);
+    let (_, j) = texel_at(&scene, cam.eye);
+    assert!((50..54).contains(&j), "row {j}");
+}
+
+#[test]
+fn the_street_view_of_the_city_is_in_a_street() {
+    let scene = city();
+    let cam = street_view(scene);
+    cam.validate().unwrap();
+    assert!((cam.eye.z - 4.5).abs() < 1e-4, "a storey and a half: {}", cam.eye.z);
+    let (i, j) = texel_at(scene, cam.eye);
+    assert_eq!(scene.heightfield.at(i, j), 0.0);
+    let dir = (cam.target - cam.eye).normalize();
+    assert!(dir.z == 0.0 && (dir.x.abs() > 0.9999 || dir.y.abs() > 0.9999), "{dir}");
+    // Clear for a long way ahead, with buildings on both sides not far off.
+    let clear = heights_ahead(scene, &cam, 1.0, 400.0);
+    assert!(clear.iter().take(100).all(|&h| h == 0.0), "the first 100 m ahead are street");
+    let side = Vec3::new(-dir.y, dir.x, 0.0);
+    for s in [1.0, -1.0] {
+        let near =
+            (1..40).any(|d| scene.surface_height((cam.eye + side * s * d as f32).truncate()).unwrap_or(0.0) > 3.0);
+        assert!(near, "a building within 40 m on the {s} side");
+    }
+    // Near the centre of the city, and the same every time.
+    assert!(cam.eye.truncate().abs().min_element() < 200.0, "{}", cam.eye);
+    assert_eq!(street_view(scene), cam);
+}
+
+#[test]
+fn the_courtyard_view_stands_inside_a_ring_and_looks_up_at_a_wall() {
+    // A square ring of buildings, [16, 48)^2 without [24, 40)^2.
+    let ring = |i: u32, j: u32| {
+        (16..48).contains(&i) && (16..48).contains(&j) && !((24..40).contains(&i) && (24..40).contains(&j))
+    };
+    let scene = synthetic(64, 64, |i, j| if ring(i, j) { 0.6 } else { 0.0 });
+    let cam = courtyard_view(&scene);
+    cam.validate().unwrap();
+    let (i, j) = texel_at(&scene, cam.eye);
+    assert!((30..34).contains(&i) && (30..34).contains(&j), "the courtyard's middle: texel {i}, {j}");
+    assert!((cam.eye.z - 0.3).abs() < 1e-6, "{}", cam.eye.z);
+    let d = cam.target - cam.eye;
+    let pitch = (d.z / d.truncate().length()).atan().to_degrees();
+    assert!((pitch - COURTYARD_PITCH_DEG).abs() < 1e-3, "{pitch}");
+    let h = d.truncate().normalize();
+    assert!(h.x.abs() > 0.9999 || h.y.abs() > 0.9999, "facing a wall square on: {h}");
+    // The target is over the wall it looks at.
+    let wall = scene.surface_height(cam.target.truncate() + h * 0.25).unwrap();
+    assert_eq!(wall, 6.0);
+}
+
+#[test]
+fn the_courtyard_view_of_the_city_is_enclosed() {
+    let scene = city();
+    let cam = courtyard_view(scene);
+    cam.validate().unwrap();
+    let (i, j) = texel_at(scene, cam.eye);
+    assert_eq!(scene.heightfield.at(i, j), 0.0);
+    // Every compass ray meets a building within 32 m.
+    for a in 0..8 {
+        let dir = Vec2::from_angle(a as f32 * std::f32::consts::FRAC_PI_4);
+        let met = (1..=46).any(|d| scene.surface_height(cam.eye.truncate() + dir * d as f32).unwrap_or(0.0) > 3.0);
+        assert!(met, "ray {a} from {} meets no building", cam.eye);
+    }
+    assert_eq!(courtyard_view(scene), cam);
+}
+
+#[test]
+fn without_streets_or_courtyards_the_views_fall_back_to_low_oblique() {
+    let flat = synthetic(32, 32, |_, _| 0.0);
+    let solid = synthetic(32, 32, |_, _| 0.5);
+    let tiny = synthetic(1, 1, |_, _| 0.0);
+    let one_box = scenes::box_scene(0.5).unwrap();
+    for scene in [&flat, &solid, &tiny, &one_box] {
+        let fallback = LOW_OBLIQUE.camera(scene).unwrap();
+        assert_eq!(street_view(scene), fallback);
+        assert_eq!(courtyard_view(scene), fallback);
+    }
+    // A single free texel surrounded by buildings is a courtyard, if a tiny one.
+    let pit = synthetic(9, 9, |i, j| if (i, j) == (4, 4) { 0.0 } else { 1.0 });
+    let cam = courtyard_view(&pit);
+    cam.validate().unwrap();
+    assert_eq!(texel_at(&pit, cam.eye), (4, 4));
+}
+
+#[test]
+fn every_view_of_every_builtin_scene_is_valid() {
+    for name in scenes::BUILTIN {
+        let scene = scenes::builtin(name, None).unwrap();
+        for cam in [default_view(&scene), street_view(&scene), courtyard_view(&scene)] {
+            cam.validate().unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+    }
+}
