@@ -119,13 +119,15 @@ pub fn street_view(scene: &Scene) -> Camera {
 /// An eye in a courtyard, [`street_eye_height`] above the ground, looking at a wall,
 /// [`COURTYARD_PITCH_DEG`] upward.
 ///
-/// The courtyard is a zero-height texel whose eight compass rays (along the axes and
-/// the diagonals) all meet a building within a sixteenth of the heightmap's larger
-/// side (at least 8 and at most 128 texels); failing that, seven or six of them. Of
-/// those, the texel farthest from the nearest wall it sees is taken (the middle of the
-/// largest courtyard), then the one nearest the centre. The eye looks along the axis
-/// whose ray runs farthest before meeting its wall, so the wall it looks at is seen
-/// whole. Where no such texel exists, the view is [`LOW_OBLIQUE`].
+/// A courtyard is ground enclosed by buildings: preferably a region of zero-height
+/// texels that buildings close off from the rest of the ground (the heightmap's edge
+/// included); else a mostly enclosed place, a zero-height texel at least six of whose
+/// eight compass rays (along the axes and the diagonals) meet a building within a
+/// thirty-second of the heightmap's larger side (at least 8 and at most 128 texels).
+/// Of the candidates, the one farthest from the nearest wall its rays meet is taken
+/// (the middle of the largest courtyard), then the one nearest the centre. The eye
+/// looks along the axis whose ray runs farthest before meeting its wall, so that wall
+/// is seen whole. Where there is no such place, the view is [`LOW_OBLIQUE`].
 pub fn courtyard_view(scene: &Scene) -> Camera {
     let grid = search::Grid::new(&scene.heightfield);
     let Some(yard) = grid.courtyard(world_step(scene)) else { return LOW_OBLIQUE.camera_unchecked(scene) };

@@ -144,41 +144,80 @@ impl<'a> Grid<'a> {
     /// The best courtyard (see [`super::courtyard_view`]), or `None`. `step` is the world
     /// size of a texel along x and y, so distances compare in world units.
     pub fn courtyard(&self, step: Vec2) -> Option<Courtyard> {
-        let cap = self.cap(32, 8, 128);
-        let runs = COMPASS.map(|d| self.free_run(d, cap));
+        // Rays run to the grid's edge; on open ground only walls within `reach` count.
+        let reach = self.cap(32, 8, 128);
+        let runs = COMPASS.map(|d| self.free_run(d, self.w.max(self.h).min(MISS as usize - 1) as u16));
+        let closed = self.closed_ground();
         let lengths = COMPASS.map(|(di, dj)| Vec2::new(di as f32 * step.x, dj as f32 * step.y).length());
         let centre = Vec2::new(self.w as f32, self.h as f32) * 0.5;
-        // (rays that meet a wall, distance to the nearest of those walls, -distance
-        // from the centre), the larger the better.
-        let mut best: Option<((usize, f32, f32), usize)> = None;
+        let (runs, closed) = (&runs, &closed);
+        let point = |k: usize| Vec2::new((k % self.w) as f32 + 0.5, (k / self.w) as f32 + 0.5);
+        let walls = |k: usize| (0..8).filter(move |&d| runs[d][k] != MISS && (closed[k] || runs[d][k] <= reach));
+        let distance = |d: usize, k: usize| (runs[d][k] as f32 + 0.5) * lengths[d];
+        // (enclosed, rays that meet a wall, distance to the nearest of those walls,
+        // -distance from the centre): the larger the better, the first of equals.
+        let mut best: Option<((bool, usize, f32, f32), usize)> = None;
         for k in (0..self.values.len()).filter(|&k| !self.building(k)) {
-            let hits = runs.iter().filter(|r| r[k] != MISS).count();
-            if hits < 6 {
+            let hits = walls(k).count();
+            if hits < 6 && !closed[k] {
                 continue;
             }
-            let clearance = (0..8)
-                .filter(|&d| runs[d][k] != MISS)
-                .map(|d| (runs[d][k] as f32 + 0.5) * lengths[d])
-                .fold(f32::INFINITY, f32::min);
-            let p = Vec2::new((k % self.w) as f32 + 0.5, (k / self.w) as f32 + 0.5);
-            let key = (hits, clearance, -p.distance_squared(centre));
-            if best.is_none_or(|(b, _)| key.0 > b.0 || (key.0 == b.0 && (key.1, key.2) > (b.1, b.2))) {
+            let clearance = walls(k).map(|d| distance(d, k)).fold(f32::INFINITY, f32::min);
+            let key = (closed[k], hits, clearance, -point(k).distance_squared(centre));
+            let better = |b: &(bool, usize, f32, f32)| {
+                (key.0, key.1) > (b.0, b.1) || ((key.0, key.1) == (b.0, b.1) && (key.2, key.3) > (b.2, b.3))
+            };
+            if best.as_ref().is_none_or(|(b, _)| better(b)) {
                 best = Some((key, k));
             }
         }
         let (_, k) = best?;
         // Look along the axis whose wall is farthest (in world units; the first of equals).
-        let mut look: Option<(usize, f32)> = None;
-        for d in (0..4).filter(|&d| runs[d][k] != MISS) {
-            let t = runs[d][k] as f32 + 0.5;
-            if look.is_none_or(|(e, u)| t * lengths[d] > u * lengths[e]) {
-                look = Some((d, t));
+        let mut look: Option<usize> = None;
+        for d in walls(k).filter(|&d| d < 4) {
+            if look.is_none_or(|e| distance(d, k) > distance(e, k)) {
+                look = Some(d);
             }
         }
-        let (d, wall) = look?;
-        let at = Vec2::new((k % self.w) as f32 + 0.5, (k / self.w) as f32 + 0.5);
+        let d = look?;
         let dir = Vec2::new(COMPASS[d].0 as f32, COMPASS[d].1 as f32);
-        Some(Courtyard { at, dir, wall })
+        Some(Courtyard { at: point(k), dir, wall: runs[d][k] as f32 + 0.5 })
+    }
+
+    /// For every texel, whether it is ground in a region (4-connected) that does not
+    /// reach the grid's edge: ground enclosed by buildings.
+    fn closed_ground(&self) -> Vec<bool> {
+        let (w, h) = (self.w, self.h);
+        let mut region = vec![usize::MAX; self.values.len()];
+        let mut open = Vec::new();
+        let mut stack = Vec::new();
+        for start in 0..self.values.len() {
+            if self.building(start) || region[start] != usize::MAX {
+                continue;
+            }
+            let id = open.len();
+            let mut touches_edge = false;
+            region[start] = id;
+            stack.push(start);
+            while let Some(k) = stack.pop() {
+                let (i, j) = (k % w, k / w);
+                touches_edge |= i == 0 || j == 0 || i + 1 == w || j + 1 == h;
+                let neighbours = [
+                    (i > 0).then(|| k - 1),
+                    (i + 1 < w).then(|| k + 1),
+                    (j > 0).then(|| k - w),
+                    (j + 1 < h).then(|| k + w),
+                ];
+                for n in neighbours.into_iter().flatten() {
+                    if !self.building(n) && region[n] == usize::MAX {
+                        region[n] = id;
+                        stack.push(n);
+                    }
+                }
+            }
+            open.push(touches_edge);
+        }
+        region.iter().map(|&r| r != usize::MAX && !open[r]).collect()
     }
 }
 
