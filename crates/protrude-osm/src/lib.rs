@@ -36,6 +36,7 @@ pub mod geometry;
 pub mod height;
 pub mod model;
 pub mod options;
+pub mod palette;
 pub mod pbf;
 pub mod progress;
 pub mod raster;

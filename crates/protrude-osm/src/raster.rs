@@ -10,28 +10,12 @@
 //! replaces its own building's outline whatever their heights (see [`crate::features`]).
 
 use crate::features::{AreaKind, Building, Features};
+use crate::palette::{roof_color, FOREST, GREEN, GROUND, PAVEMENT, WATER};
 use crate::progress::{Progress, Stage};
 use glam::DVec2;
 use protrude::facade::{FacadeTexel, FACADE_STYLES, NO_FACADE};
 use protrude::random::mix64;
 use std::collections::HashMap;
-
-/// The colour of bare ground.
-pub const GROUND: [u8; 3] = [198, 193, 182];
-const GREEN: [u8; 3] = [134, 170, 100];
-const FOREST: [u8; 3] = [100, 140, 80];
-const WATER: [u8; 3] = [104, 150, 198];
-const PAVEMENT: [u8; 3] = [184, 178, 168];
-const ROOFS: [[u8; 3]; 8] = [
-    [170, 94, 76],
-    [122, 122, 126],
-    [88, 88, 94],
-    [152, 138, 120],
-    [112, 130, 122],
-    [178, 172, 162],
-    [134, 98, 86],
-    [98, 106, 118],
-];
 
 /// A grid of square texels over a rectangle of the projected plane.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -277,17 +261,6 @@ pub fn rasterise(
 /// A building's facade style from its hash: any of the atlas's styles.
 fn facade_style(h: u64) -> u32 {
     1 + ((h >> 8) % FACADE_STYLES as u64) as u32
-}
-
-/// A roof colour from the palette, each channel moved by up to ±8 by the hash.
-fn roof_color(h: u64) -> [u8; 3] {
-    let base = ROOFS[(h % ROOFS.len() as u64) as usize];
-    let mut out = [0u8; 3];
-    for (c, (o, b)) in out.iter_mut().zip(base).enumerate() {
-        let jitter = ((h >> (24 + 8 * c)) & 15) as i32 - 8;
-        *o = (b as i32 + jitter).clamp(0, 255) as u8;
-    }
-    out
 }
 
 #[cfg(test)]

@@ -75,8 +75,8 @@ fn a_building_becomes_a_column_of_its_height_with_roof_and_facade() {
     assert_eq!(facade_at(&city, ll(60.1695, 24.94))[1..3], [30, 0]);
     assert_eq!(facade_at(&city, ll(60.17, 24.9408)), [0, 0, 0, 255]);
     // Roofs are not the ground colour; the ground is.
-    assert_ne!(color_at(&city, ll(60.17, 24.94))[..3], protrude_osm::raster::GROUND);
-    assert_eq!(color_at(&city, ll(60.17, 24.9408))[..3], protrude_osm::raster::GROUND);
+    assert_ne!(color_at(&city, ll(60.17, 24.94))[..3], protrude_osm::palette::GROUND);
+    assert_eq!(color_at(&city, ll(60.17, 24.9408))[..3], protrude_osm::palette::GROUND);
     // The base quad is the extent in metres, centred on the origin, plus the margin.
     assert_eq!(city.base.min, -city.base.max);
     let size = city.base.size();
@@ -377,7 +377,7 @@ fn streets_water_and_parks_color_the_ground() {
     let city = build(&s.data);
     let r = &city.report;
     assert_eq!((r.green_areas, r.water_areas, r.streets), (1, 1, 1), "{r}");
-    let ground = protrude_osm::raster::GROUND;
+    let ground = protrude_osm::palette::GROUND;
     let park_color = color_at(&city, ll(60.171, 24.94));
     assert!(park_color[1] > park_color[0] && park_color[1] > park_color[2], "green: {park_color:?}");
     let pond_color = color_at(&city, ll(60.1692, 24.9395));

@@ -1,0 +1,186 @@
+//! Buildings and building parts: gathered from closed ways and multipolygons, checked,
+//! projected to the local plane, their heights taken from the tags.
+
+use super::rings::{is_outer, relation_rings};
+use super::tags::{is_building, is_part, relation_is_wanted};
+use crate::error::{Error, Result};
+use crate::geometry::{ring_points, self_intersects, Projection, RingProblem, MAX_LATITUDE};
+use crate::height::{building_height, BuildingHeight, HeightRules, HeightSource};
+use crate::model::{ElementId, LatLon, OsmData, Tags, Way};
+use crate::report::{ImportReport, SkipReason};
+use glam::DVec2;
+use std::collections::{HashMap, HashSet};
+
+/// A building, projected.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Building {
+    /// The way or relation it comes from.
+    pub id: ElementId,
+    /// Outer rings and holes alike (the closing point not repeated); filled even-odd.
+    pub rings: Vec<Vec<DVec2>>,
+    /// Its height.
+    pub height: BuildingHeight,
+    /// Whether a ring crosses or touches itself.
+    pub self_intersecting: bool,
+    /// Whether it is a `building:part` (drawn over the building it lies in).
+    pub part: bool,
+}
+
+/// A building before projection: node-id rings.
+pub(super) struct Candidate<'a> {
+    pub(super) id: ElementId,
+    pub(super) outer: Vec<Vec<i64>>,
+    pub(super) inner: Vec<Vec<i64>>,
+    pub(super) tags: &'a Tags,
+    pub(super) part: bool,
+    /// Problems with its rings, reported if it is drawn, folded into the skip otherwise.
+    pub(super) notes: Vec<String>,
+}
+
+/// The buildings and parts of the data, before projection: closed ways and
+/// multipolygons (a closed way that is also the outer ring of a multipolygon of its kind
+/// is skipped as a duplicate); open ways and relations that cannot be drawn are
+/// reported as skipped.
+pub(super) fn candidates<'a>(
+    data: &'a OsmData,
+    ways: &HashMap<i64, &'a Way>,
+    relation_members: &HashSet<i64>,
+    report: &mut ImportReport,
+) -> Vec<Candidate<'a>> {
+    let mut candidates: Vec<Candidate> = Vec::new();
+    let mut relation_outers: HashSet<(i64, bool)> = HashSet::new();
+    for r in data.relations.iter().filter(|r| relation_is_wanted(&r.tags)) {
+        let part = is_part(&r.tags);
+        if !(part || is_building(&r.tags)) {
+            continue;
+        }
+        let id = ElementId::Relation(r.id);
+        relation_outers.extend(r.members.iter().filter(|m| is_outer(&m.role)).map(|m| (m.id, part)));
+        match relation_rings(r, ways) {
+            Ok((outer, inner, notes)) => candidates.push(Candidate { id, outer, inner, tags: &r.tags, part, notes }),
+            Err((reason, why)) => report.skip(reason, format!("{id}: {why}; skipped")),
+        }
+    }
+    for w in &data.ways {
+        let part = is_part(&w.tags);
+        if !(part || is_building(&w.tags)) {
+            continue;
+        }
+        let id = ElementId::Way(w.id);
+        let what = if part { "building:part" } else { "building" };
+        if relation_outers.contains(&(w.id, part)) && w.is_closed() {
+            report.skip(
+                SkipReason::DuplicateOfRelation,
+                format!("{id}: also the outer ring of a {what} multipolygon; drawn once, as the multipolygon"),
+            );
+        } else if w.is_closed() {
+            candidates.push(Candidate {
+                id,
+                outer: vec![w.nodes.clone()],
+                inner: Vec::new(),
+                tags: &w.tags,
+                part,
+                notes: Vec::new(),
+            });
+        } else if !relation_members.contains(&w.id) {
+            let ends = match (w.nodes.first(), w.nodes.last()) {
+                (Some(a), Some(b)) => format!(" (starts at node {a}, ends at node {b})"),
+                _ => " (it has no nodes)".into(),
+            };
+            report.skip(SkipReason::NotClosed, format!("{id}: tagged {what} but not closed{ends}; skipped"));
+        }
+    }
+    candidates
+}
+
+/// The projection around the buildings; refuses extracts too near a pole.
+pub(super) fn projection_for(data: &OsmData, candidates: &[Candidate]) -> Result<Projection> {
+    let mut points = Vec::new();
+    for c in candidates {
+        for id in c.outer.iter().flatten() {
+            let Some(&p) = data.nodes.get(id) else { continue };
+            if !(p.lat.is_finite() && p.lon.is_finite()) {
+                continue;
+            }
+            if p.lat.abs() > MAX_LATITUDE {
+                return Err(Error::Latitude {
+                    source_name: data.source.clone(),
+                    element: c.id.to_string(),
+                    lat: p.lat,
+                    max: MAX_LATITUDE,
+                });
+            }
+            points.push(p);
+        }
+    }
+    Projection::around(points.iter().copied()).ok_or_else(|| Error::NoBuildings {
+        source_name: data.source.clone(),
+        reason: "none of the building footprints' nodes is in the data".into(),
+    })
+}
+
+pub(super) fn project_building(
+    c: Candidate,
+    nodes: &HashMap<i64, LatLon>,
+    projection: &Projection,
+    rules: &HeightRules,
+    report: &mut ImportReport,
+) -> Option<Building> {
+    let id = c.id;
+    let mut notes = c.notes;
+    let mut first_problem = None;
+    let mut project = |rings: &[Vec<i64>], what: &str, notes: &mut Vec<String>| -> Vec<Vec<DVec2>> {
+        let mut out = Vec::new();
+        for ring in rings {
+            match ring_points(ring, nodes, projection) {
+                Ok(points) => out.push(points),
+                Err(problem) => {
+                    notes.push(format!("an {what} ring was dropped: {problem}"));
+                    first_problem.get_or_insert(problem);
+                }
+            }
+        }
+        out
+    };
+    let mut rings = project(&c.outer, "outer", &mut notes);
+    if rings.is_empty() {
+        let problem = first_problem.expect("a ring failed");
+        let reason = match problem {
+            RingProblem::MissingNodes { .. } => SkipReason::MissingNodes,
+            RingProblem::Degenerate { .. } => SkipReason::Degenerate,
+        };
+        notes.retain(|n| !n.starts_with("an outer ring was dropped"));
+        let also = notes.iter().map(|n| format!("; {n}")).collect::<String>();
+        report.skip(reason, format!("{id}: {problem}{also}; skipped"));
+        return None;
+    }
+    rings.extend(project(&c.inner, "inner", &mut notes));
+    for n in notes {
+        report.warn(format!("{id}: {n}"));
+    }
+    let self_intersecting = rings.iter().any(|r| self_intersects(r));
+    if self_intersecting {
+        report.self_intersecting += 1;
+        report.warn(format!("{id}: the footprint crosses or touches itself; filled by the even-odd rule"));
+    }
+    let (height, problems) = building_height(c.tags, rules);
+    for p in problems {
+        report.warn(format!("{id}: {p}"));
+    }
+    match height.source {
+        HeightSource::Measured => report.measured += 1,
+        HeightSource::Estimated => report.estimated += 1,
+        HeightSource::Defaulted => report.defaulted += 1,
+    }
+    if height.min > 0.0 {
+        report.with_min_height += 1;
+    }
+    match (c.part, id) {
+        (true, _) => report.parts += 1,
+        (false, ElementId::Way(_)) => report.from_ways += 1,
+        (false, ElementId::Relation(_)) => report.from_relations += 1,
+    }
+    report.buildings += usize::from(!c.part);
+    report.max_height_m = report.max_height_m.max(height.top);
+    Some(Building { id, rings, height, self_intersecting, part: c.part })
+}
