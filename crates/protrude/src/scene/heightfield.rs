@@ -48,8 +48,7 @@ impl Heightfield {
 
     /// Builds a heightfield by evaluating `f(i, j)` for every texel.
     pub fn from_fn(width: u32, height: u32, f: impl Fn(u32, u32) -> f32) -> Result<Self> {
-        let values = (0..height).flat_map(|j| (0..width).map(move |i| (i, j))).map(|(i, j)| f(i, j)).collect();
-        Self::new(width, height, values)
+        Self::new(width, height, row_major(width, height, f))
     }
 
     /// Width in texels.
@@ -91,4 +90,10 @@ pub(crate) fn check_side(name: &'static str, side: u32) -> Result<()> {
         return Err(Error::invalid(name, side, format!("must be between 1 and {MAX_IMAGE_SIDE}")));
     }
     Ok(())
+}
+
+/// `f(i, j)` for every texel of a `width x height` grid, row by row: the texels of a
+/// grid built from a function.
+pub(crate) fn row_major<T>(width: u32, height: u32, f: impl Fn(u32, u32) -> T) -> Vec<T> {
+    (0..height).flat_map(|j| (0..width).map(move |i| (i, j))).map(|(i, j)| f(i, j)).collect()
 }

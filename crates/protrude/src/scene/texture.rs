@@ -1,6 +1,6 @@
 //! The colour texture laid over the base polygon.
 
-use super::heightfield::check_side;
+use super::heightfield::{check_side, row_major};
 use crate::error::{Error, Result};
 use glam::{Vec2, Vec4};
 
@@ -30,8 +30,7 @@ impl ColorTexture {
 
     /// Builds a texture by evaluating `f(i, j)` for every texel.
     pub fn from_fn(width: u32, height: u32, f: impl Fn(u32, u32) -> [u8; 4]) -> Result<Self> {
-        let texels = (0..height).flat_map(|j| (0..width).map(move |i| (i, j))).map(|(i, j)| f(i, j)).collect();
-        Self::new(width, height, texels)
+        Self::new(width, height, row_major(width, height, f))
     }
 
     /// Width in texels.
