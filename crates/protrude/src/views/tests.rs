@@ -189,3 +189,22 @@ fn every_view_of_every_builtin_scene_is_valid() {
         }
     }
 }
+
+#[test]
+fn an_enclosed_courtyard_wins_over_a_larger_square_open_to_the_streets() {
+    // Buildings everywhere but a 14 x 14 square open to the west edge by a lane, and a
+    // closed 6 x 6 courtyard.
+    let ground = |i: u32, j: u32| {
+        let square = (4..18).contains(&i) && (4..18).contains(&j);
+        let lane = i < 4 && (10..12).contains(&j);
+        let yard = (40..46).contains(&i) && (40..46).contains(&j);
+        square || lane || yard
+    };
+    let scene = synthetic(64, 64, |i, j| if ground(i, j) { 0.0 } else { 0.5 });
+    let (i, j) = texel_at(&scene, courtyard_view(&scene).eye);
+    assert!((40..46).contains(&i) && (40..46).contains(&j), "texel {i}, {j}");
+    // Without the courtyard, the square (all its rays meet buildings) is the place.
+    let scene = synthetic(64, 64, |i, j| if ground(i, j) && i < 30 { 0.0 } else { 0.5 });
+    let (i, j) = texel_at(&scene, courtyard_view(&scene).eye);
+    assert!((4..18).contains(&i) && (4..18).contains(&j), "texel {i}, {j}");
+}
