@@ -26,8 +26,8 @@
 //! Heights are stored as metres over [`DEFAULT_HEIGHT_SCALE`] (150 m, the tallest a tower
 //! may reach), so at the default height scale the scene is in true metres and facade
 //! storeys line up with the buildings' real heights. Everything comes from the seed
-//! through a splitmix64 generator and integer hashes: the same seed gives a bit-identical
-//! scene on every run.
+//! through the splitmix64 generator and hashes of [`crate::random`]: the same seed
+//! gives a bit-identical scene on every run.
 //!
 //! The generator's private modules, in the order they run: `layout` (streets, blocks and
 //! what stands on them, with `shapes`: rectangles and footprints), `building`
