@@ -99,13 +99,15 @@ pub fn street_eye_height(scene: &Scene) -> f32 {
 
 /// An eye in a street, [`street_eye_height`] above the ground, looking along it.
 ///
-/// The street is the heightmap's best straight run of zero-height texels along x or y
-/// that has buildings on both sides: the run with the most such flanked texels,
-/// weighted by how near the run's line is to the centre (1 on the centre line, falling
-/// linearly to 0 at the border). The eye stands at the run's flanked texel nearest the
-/// centre, moved across to the middle of the street there, and looks horizontally
-/// toward the run's farther end. Where no run of at least eight flanked texels exists,
-/// the view is [`LOW_OBLIQUE`].
+/// A street is a straight stretch of zero-height texels along x or y with buildings on
+/// both sides within a forty-eighth of the heightmap's larger side (at least 4 and at
+/// most 64 texels), broken by a building or by more than twice that of ground without
+/// buildings on both sides (a square, a park; a crossing street is shorter). The stretch
+/// with the most such flanked texels is taken, weighted by how near its line is to the
+/// centre (1 on the centre line, falling linearly to 0 at the border). The eye stands at
+/// its flanked texel nearest the centre, moved across to the middle of the street there,
+/// and looks horizontally toward the stretch's farther end. Where no stretch of at
+/// least eight flanked texels exists, the view is [`LOW_OBLIQUE`].
 pub fn street_view(scene: &Scene) -> Camera {
     let grid = search::Grid::new(&scene.heightfield);
     let Some(street) = grid.street() else { return LOW_OBLIQUE.camera_unchecked(scene) };

@@ -91,54 +91,75 @@ impl<'a> Grid<'a> {
 
     /// The best street (see [`super::street_view`]), or `None`.
     pub fn street(&self) -> Option<Street> {
-        let cap = self.cap(32, 4, 64);
+        let cap = self.cap(48, 4, 64);
         let [east, north, west, south, ..] = COMPASS.map(|d| self.free_run(d, cap));
-        // Runs along x are flanked north and south, runs along y east and west.
-        let along_x = Axis { len: self.w, lines: self.h, texel: Box::new(|p, line| line * self.w + p) };
-        let along_y = Axis { len: self.h, lines: self.w, texel: Box::new(|p, line| p * self.w + line) };
+        // Lines along x are flanked north and south, lines along y east and west.
+        let w = self.w;
+        let along_x = Lines { len: self.w, count: self.h, step: Vec2::X, texel: &|p, line| line * w + p };
+        let along_y = Lines { len: self.h, count: self.w, step: Vec2::Y, texel: &|p, line| p * w + line };
         let mut best: Option<(f32, Street)> = None;
-        for (axis, (left, right), step) in [(&along_x, (&north, &south), Vec2::X), (&along_y, (&west, &east), Vec2::Y)]
-        {
-            for line in 0..axis.lines {
-                let centrality = 1.0 - ((line as f32 + 0.5) / axis.lines as f32 - 0.5).abs() * 2.0;
-                let mut p = 0;
-                while p < axis.len {
-                    if self.building((axis.texel)(p, line)) {
-                        p += 1;
-                        continue;
-                    }
-                    let a = p;
-                    while p < axis.len && !self.building((axis.texel)(p, line)) {
-                        p += 1;
-                    }
-                    let flanked = |q: usize| {
-                        let k = (axis.texel)(q, line);
-                        left[k] != MISS && right[k] != MISS
-                    };
-                    let count = (a..p).filter(|&q| flanked(q)).count() as u32;
+        for (lines, left, right) in [(along_x, &north, &south), (along_y, &west, &east)] {
+            for line in 0..lines.count {
+                let centrality = 1.0 - ((line as f32 + 0.5) / lines.count as f32 - 0.5).abs() * 2.0;
+                for (start, end, count) in self.stretches(&lines, line, |k| left[k] != MISS && right[k] != MISS, cap) {
                     let score = count as f32 * centrality;
                     if count < MIN_STREET_TEXELS || best.as_ref().is_some_and(|(s, _)| *s >= score) {
                         continue;
                     }
                     // Stand at the flanked texel nearest the centre, in the street's middle.
-                    let middle = axis.len as f32 * 0.5;
-                    let q = (a..p).filter(|&q| flanked(q)).min_by(|&x, &y| {
-                        ((x as f32 + 0.5 - middle).abs()).total_cmp(&(y as f32 + 0.5 - middle).abs())
-                    })?;
-                    let k = (axis.texel)(q, line);
-                    let across = line as f32 + 0.5 + (right[k] as f32 - left[k] as f32) * 0.5;
-                    let (forward, back) = (p as f32 - (q as f32 + 0.5), q as f32 + 0.5 - a as f32);
-                    let (dir, ahead) = if forward >= back { (step, forward) } else { (-step, back) };
-                    let at = if step == Vec2::X {
-                        Vec2::new(q as f32 + 0.5, across)
-                    } else {
-                        Vec2::new(across, q as f32 + 0.5)
+                    let middle = lines.len as f32 * 0.5;
+                    let flanked = |q: &usize| {
+                        let k = (lines.texel)(*q, line);
+                        left[k] != MISS && right[k] != MISS
                     };
+                    let q = (start..end)
+                        .filter(flanked)
+                        .min_by(|&x, &y| (x as f32 + 0.5 - middle).abs().total_cmp(&(y as f32 + 0.5 - middle).abs()))?;
+                    let k = (lines.texel)(q, line);
+                    let across = line as f32 + 0.5 + (right[k] as f32 - left[k] as f32) * 0.5;
+                    let (forward, back) = (end as f32 - (q as f32 + 0.5), q as f32 + 0.5 - start as f32);
+                    let (dir, ahead) = if forward >= back { (lines.step, forward) } else { (-lines.step, back) };
+                    let along = q as f32 + 0.5;
+                    let at = if lines.step == Vec2::X { Vec2::new(along, across) } else { Vec2::new(across, along) };
                     best = Some((score, Street { at, dir, ahead }));
                 }
             }
         }
         best.map(|(_, s)| s)
+    }
+
+    /// The stretches of one line that are street: `(start, end, flanked texels)`, each
+    /// from a flanked ground texel to the last one before a building, or before more
+    /// than `2 * cap` ground texels in a row without buildings on both sides (a square,
+    /// a park: a crossing street is shorter).
+    fn stretches(
+        &self,
+        lines: &Lines,
+        line: usize,
+        flanked: impl Fn(usize) -> bool,
+        cap: u16,
+    ) -> Vec<(usize, usize, u32)> {
+        let gap = 2 * cap as usize;
+        let mut out = Vec::new();
+        let mut open: Option<(usize, usize, u32)> = None; // start, last flanked, count
+        for p in 0..lines.len {
+            let k = (lines.texel)(p, line);
+            let building = self.building(k);
+            if let Some((start, last, count)) = open {
+                if building || (flanked(k) && p - last > gap + 1) || (!flanked(k) && p - last > gap) {
+                    out.push((start, last + 1, count));
+                    open = None;
+                }
+            }
+            if !building && flanked(k) {
+                open = Some(match open {
+                    Some((start, _, count)) => (start, p, count + 1),
+                    None => (p, p, 1),
+                });
+            }
+        }
+        out.extend(open.map(|(start, last, count)| (start, last + 1, count)));
+        out
     }
 
     /// The best courtyard (see [`super::courtyard_view`]), or `None`. `step` is the world
@@ -221,10 +242,11 @@ impl<'a> Grid<'a> {
     }
 }
 
-/// One axis of the grid as lines of texels: `texel(p, line)` is the index of the texel
-/// at position `p` along line `line`.
-struct Axis<'a> {
+/// The grid as lines of texels along one axis: `texel(p, line)` is the index of the
+/// texel at position `p` along line `line`; `step` is the way positions run.
+struct Lines<'f> {
     len: usize,
-    lines: usize,
-    texel: Box<dyn Fn(usize, usize) -> usize + 'a>,
+    count: usize,
+    step: Vec2,
+    texel: &'f dyn Fn(usize, usize) -> usize,
 }

@@ -208,3 +208,16 @@ fn an_enclosed_courtyard_wins_over_a_larger_square_open_to_the_streets() {
     let (i, j) = texel_at(&scene, courtyard_view(&scene).eye);
     assert!((4..18).contains(&i) && (4..18).contains(&j), "texel {i}, {j}");
 }
+
+#[test]
+fn a_street_ends_where_it_opens_onto_a_square() {
+    // The street of rows 30..36 runs from the west edge into an empty square at x >= 40.
+    let scene = synthetic(64, 64, |i, j| if i >= 40 || (30..36).contains(&j) { 0.0 } else { 0.5 });
+    let cam = street_view(&scene);
+    let (i, j) = texel_at(&scene, cam.eye);
+    assert!(i < 40 && (30..36).contains(&j), "texel {i}, {j}");
+    // The street is 40 texels long, the eye at its texel nearest the centre (x = 31.5):
+    // it looks west along the street, not east into the square (which a street running
+    // on through the square to the east edge would have it do).
+    assert!(cam.target.x < cam.eye.x && cam.target.x >= -32.0, "{} -> {}", cam.eye, cam.target);
+}
