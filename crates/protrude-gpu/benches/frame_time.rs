@@ -13,17 +13,19 @@
 #![allow(missing_docs)] // criterion_group! generates undocumented items.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use protrude::views::View;
 use protrude::{scenes, Camera, ImageSize, Method, RenderSettings, Scene};
 use protrude_gpu::{AdapterPreference, Backend, FrameTargets, GpuContext, GpuScene, Renderer, Tiling};
 use std::time::{Duration, Instant};
 
+/// The benchmarks' view: oblique from the south-south-east, a little closer than
+/// Table 2's oblique view (the camera these benchmarks have always used, as a core
+/// `View`), with a 45-degree field of view.
+const BENCH_VIEW: View = View { name: "bench", distance: 1.5427, azimuth: -61.39, elevation: 35.69 };
+
 fn camera_for(scene: &Scene) -> Camera {
-    let (min, max) = scene.bounds();
-    let centre = (min + max) * 0.5;
-    let extent = (max - min).truncate().length();
-    let target = glam::Vec3::new(centre.x, centre.y, 0.2 * (max.z - min.z));
-    let mut cam = Camera::new(target + extent * glam::Vec3::new(0.3, -0.55, 0.45), target, 45.0).unwrap();
-    cam.fit_clip_planes(min, max);
+    let mut cam = BENCH_VIEW.camera(scene).expect("the bench view is valid");
+    cam.fov_y_deg = 45.0;
     cam
 }
 
@@ -44,7 +46,7 @@ fn bench_scene(c: &mut Criterion, renderer: &Renderer, label: &str, scene: &Scen
     group.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
     for &method in Method::ALL {
         group.bench_function(BenchmarkId::from_parameter(method.name()), |b| {
-            b.iter_custom(|iters| time_frames(renderer, &targets, &gpu_scene, scene, &camera, method, iters))
+            b.iter_custom(|iters| time_frames(renderer, &targets, &gpu_scene, &camera, method, iters))
         });
     }
     group.finish();
@@ -55,7 +57,6 @@ fn time_frames(
     renderer: &Renderer,
     targets: &FrameTargets,
     gpu_scene: &GpuScene,
-    scene: &Scene,
     camera: &Camera,
     method: Method,
     iters: u64,
@@ -106,9 +107,7 @@ fn bench_tiling(c: &mut Criterion, renderer: &Renderer, scene: &Scene, size: Ima
         );
         let name = if tiling == Tiling::WHOLE { "one".to_string() } else { tiling.tile_texels.to_string() };
         group.bench_function(BenchmarkId::from_parameter(name), |b| {
-            b.iter_custom(|iters| {
-                time_frames(renderer, &targets, &gpu_scene, scene, &camera, Method::ProtrudedSteep, iters)
-            })
+            b.iter_custom(|iters| time_frames(renderer, &targets, &gpu_scene, &camera, Method::ProtrudedSteep, iters))
         });
     }
     group.finish();

@@ -13,7 +13,7 @@ use crate::error::GpuError;
 use crate::pyramid;
 use crate::tiles::{TileGrid, TileLimits, Tiling};
 use crate::uniforms::{FrameUniforms, SceneTiles};
-use protrude::scenes::facade::facade_atlas;
+use protrude::facade::facade_atlas;
 use protrude::{BaseQuad, Heightfield, Scene};
 use std::sync::Mutex;
 

@@ -4,8 +4,8 @@ use crate::gpu_scene::GpuScene;
 use crate::tiles::TileLayout;
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec4};
+use protrude::facade::FACADE_STYLES;
 use protrude::overflow::{aux_face_edges, extended_quad};
-use protrude::scenes::facade::FACADE_STYLES;
 use protrude::{Camera, DebugView, ImageSize, Method, RenderSettings};
 
 /// Per-frame uniforms. Keep in sync with `FrameUniforms` in `shaders/common.wgsl`;
@@ -86,7 +86,7 @@ impl FrameUniforms {
             base_max: base.max.to_array(),
             draw_min: drawn.min.to_array(),
             draw_max: drawn.max.to_array(),
-            facade_panel: settings.steep.facade_tile.to_array(),
+            facade_panel: settings.steep.facade_panel.to_array(),
             viewport: [size.width as f32, size.height as f32],
             height_scale: scene.height_scale(),
             linear_steps: settings.march.linear_steps,

@@ -17,25 +17,21 @@ use protrude_gpu::pyramid::round_up_f16;
 use protrude_gpu::Tiling;
 use protrude_truth::{compare, trace_with, Metrics, TraceOptions};
 
-/// SplitMix64: a small seeded generator, so every case is repeatable.
-struct Rng(u64);
+/// The project's seeded generator, with texel indices: every case is repeatable.
+struct Rng(protrude::random::Rng);
 
 impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+    fn new(seed: u64) -> Self {
+        Rng(protrude::random::Rng::new(seed))
     }
     fn unit(&mut self) -> f32 {
-        (self.next() >> 40) as f32 / (1u64 << 24) as f32
+        self.0.unit()
     }
     fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.unit()
+        self.0.range(lo, hi)
     }
     fn int(&mut self, lo: u32, hi: u32) -> u32 {
-        lo + (self.next() % u64::from(hi - lo + 1)) as u32
+        self.0.int(lo as i32, hi as i32) as u32
     }
 }
 
@@ -52,7 +48,7 @@ enum Kind {
 
 fn random_scene(rng: &mut Rng, kind: Kind, w: u32, h: u32) -> Scene {
     let mut heights = vec![0.0f32; (w * h) as usize];
-    let mut fill = |heights: &mut Vec<f32>, x0: u32, y0: u32, x1: u32, y1: u32, v: f32| {
+    let fill = |heights: &mut Vec<f32>, x0: u32, y0: u32, x1: u32, y1: u32, v: f32| {
         for y in y0..y1.min(h) {
             for x in x0..x1.min(w) {
                 heights[(y * w + x) as usize] = v;
@@ -159,7 +155,7 @@ fn random_camera(rng: &mut Rng, scene: &Scene, placement: Placement) -> Camera {
 
 /// The truth of a view with walls painted as `protruded-exact` paints them.
 fn truth(scene: &Scene, cam: &Camera, size: ImageSize) -> Frame {
-    let facades = (protrude::scenes::facade::facade_atlas(), protrude::SteepSettings::default().facade_tile);
+    let facades = (protrude::facade::facade_atlas(), protrude::SteepSettings::default().facade_panel);
     trace_with(scene, cam, size, &TraceOptions { facades: Some(facades) })
 }
 
@@ -191,7 +187,11 @@ fn check_view(gpu: &TestGpu, label: &str, scene: &Scene, cam: &Camera, tiling: T
     );
     if !ok {
         let dir = dump(&format!("exact-{}-{label}", gpu.name), &truth, &frame);
-        panic!("[{}] {label}: over the targets: {m:?}, {mislabelled}/{shown} mislabelled, {capped} capped; images in {}", gpu.name, dir.display());
+        panic!(
+            "[{}] {label}: over the targets: {m:?}, {mislabelled}/{shown} mislabelled, {capped} capped; images in {}",
+            gpu.name,
+            dir.display()
+        );
     }
     m
 }
@@ -199,12 +199,19 @@ fn check_view(gpu: &TestGpu, label: &str, scene: &Scene, cam: &Camera, tiling: T
 #[test]
 fn random_heightfields_from_random_cameras_match_the_truth() {
     let size = ImageSize::new(96, 72).unwrap();
-    let mut rng = Rng(0x5eed_0001);
+    let mut rng = Rng::new(0x5eed_0001);
     let mut cases = Vec::new();
     for (k, kind) in [Kind::Thin, Kind::Blocks, Kind::Rough].into_iter().enumerate() {
         let (w, h) = [(48, 40), (64, 64), (40, 56)][k];
         let scene = random_scene(&mut rng, kind, w, h);
-        for placement in [Placement::Orbit, Placement::Orbit, Placement::Orbit, Placement::Inside, Placement::Street, Placement::Below] {
+        for placement in [
+            Placement::Orbit,
+            Placement::Orbit,
+            Placement::Orbit,
+            Placement::Inside,
+            Placement::Street,
+            Placement::Below,
+        ] {
             let cam = random_camera(&mut rng, &scene, placement);
             cases.push((format!("{kind:?}-{placement:?}-{}", cases.len()), scene.clone(), cam));
         }
@@ -221,7 +228,7 @@ fn ground_tiles_change_nothing_the_truth_can_see() {
     // 64x48 in tiles of 16 (4x3 boxes) and of 8 (8x6): rays cross many boxes, and
     // blocks stand across their borders.
     let size = ImageSize::new(96, 72).unwrap();
-    let mut rng = Rng(0x5eed_0002);
+    let mut rng = Rng::new(0x5eed_0002);
     let scene = random_scene(&mut rng, Kind::Blocks, 64, 48);
     let cams: Vec<Camera> = [Placement::Orbit, Placement::Orbit, Placement::Street, Placement::Inside]
         .iter()
@@ -271,7 +278,10 @@ fn poles_shown(scene: &Scene, frame: &Frame, poles: &[(u32, u32)]) -> Vec<bool> 
         let uv = scene.base.uv(Vec2::new(hit[0], hit[1])) * n;
         for (k, &(pi, pj)) in poles.iter().enumerate() {
             let e = 1e-3;
-            if uv.x >= pi as f32 - e && uv.x <= pi as f32 + 1.0 + e && uv.y >= pj as f32 - e && uv.y <= pj as f32 + 1.0 + e
+            if uv.x >= pi as f32 - e
+                && uv.x <= pi as f32 + 1.0 + e
+                && uv.y >= pj as f32 - e
+                && uv.y <= pj as f32 + 1.0 + e
             {
                 shown[k] = true;
             }
@@ -330,7 +340,9 @@ fn street_scene() -> Scene {
         }
         let (ci, cj) = (i / (block + street), j / (block + street));
         // The middle block has a courtyard.
-        if (ci, cj) == (1, 1) && (street + 5..street + block - 5).contains(&bi) && (street + 5..street + block - 5).contains(&bj)
+        if (ci, cj) == (1, 1)
+            && (street + 5..street + block - 5).contains(&bi)
+            && (street + 5..street + block - 5).contains(&bj)
         {
             return 0.0;
         }
@@ -381,7 +393,7 @@ fn street_level_and_courtyard_eyes_see_whole_buildings() {
 #[test]
 fn the_pyramid_on_the_gpu_is_the_maximum_of_the_texels_under_each_cell() {
     // 70x50 in tiles of 16: short last tiles, whose padding must count as 0.
-    let mut rng = Rng(0x5eed_0003);
+    let mut rng = Rng::new(0x5eed_0003);
     let scene = random_scene(&mut rng, Kind::Rough, 70, 50);
     let hf = &scene.heightfield;
     for_each_backend(|gpu| {
@@ -404,7 +416,8 @@ fn the_pyramid_on_the_gpu_is_the_maximum_of_the_texels_under_each_cell() {
                                 }
                             }
                         }
-                        let (inside, got) = (x0 + i * span < hf.width() && y0 + j * span < hf.height(), stored[(j * n + i) as usize]);
+                        let (inside, got) =
+                            (x0 + i * span < hf.width() && y0 + j * span < hf.height(), stored[(j * n + i) as usize]);
                         if level == 0 && !inside {
                             continue; // level 0's padding is never read
                         }

@@ -18,7 +18,7 @@ use crate::script::Script;
 use crate::timing::{CpuClock, FrameTimer, SETTLE_FRAMES, SETTLE_GPU_SAMPLES};
 use crate::ui::{self, Controls, Readout, UiActions};
 use crate::window::{self, Flow, NextFrame, Surface, WindowApp, WindowSpec};
-use crate::{default_camera, ViewerOptions, ViewerReport};
+use crate::{ViewerOptions, ViewerReport};
 use protrude::scene::MAX_RELATIVE_HEIGHT_SCALE;
 use protrude::{Camera, ImageSize, Scene};
 use protrude_gpu::{FrameTargets, GpuContext, GpuScene, Renderer};
@@ -98,7 +98,7 @@ impl View {
         let renderer = Renderer::new(ctx)?;
         let gpu_scene = renderer.upload_tiled(&scene, tiling)?;
 
-        let initial_camera = camera.unwrap_or_else(|| default_camera(&scene));
+        let initial_camera = camera.unwrap_or_else(|| protrude::views::default_view(&scene));
         let mut camera = CameraController::new(&initial_camera, scene.bounds());
         camera.mode = CameraMode::Orbit;
         let height_scale = scene.height_scale();

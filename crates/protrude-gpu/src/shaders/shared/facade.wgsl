@@ -9,8 +9,9 @@
 // with storeys and stay put when the camera moves.
 // #import shared/common.wgsl
 
-// Which facade a building's wall gets: its atlas style (row) and the world size of
-// one panel (one bay along the wall, one storey up it).
+// Which facade a building's wall gets: its atlas style (1..=facade_styles, drawn
+// from atlas row style - 1) and the world size of one panel (one bay along the wall,
+// one storey up it).
 struct Facade {
     style: u32,
     panel: vec2<f32>,
@@ -19,10 +20,11 @@ struct Facade {
 // The facade of the column at texture-space `uv`: from the scene's facade map where
 // it has an entry there (per building: style, and storey height in decimetres of
 // world units, so floors line up with the building's real storeys; bays as wide as
-// a storey is tall), else style 0 with the settings' panel size.
+// a storey is tall), else style 1 with the settings' panel size.
 fn facade_at(uv: vec2<f32>) -> Facade {
     var f: Facade;
-    f.style = 0u;
+    // The default: style 1 with the settings' panel size.
+    f.style = 1u;
     f.panel = frame.facade_panel;
     if any(tiles.facade.size > vec2<u32>(1u)) {
         let at = tile_texel_at(tiles.facade, uv);
@@ -30,11 +32,11 @@ fn facade_at(uv: vec2<f32>) -> Facade {
         let m = textureLoad(facade_map, at.texel, at.layer, 0);
         let style = u32(round(m.r * 255.0));
         let storey = round(m.g * 255.0) / 10.0;
-        // Keep in sync with protrude's facade map encoding: R = style s in
-        // 1..=FACADE_STYLES (atlas row s - 1), 0 = none; G = storey in decimetres.
-        // Scenes are validated on load, so s never exceeds the atlas.
+        // The encoding of protrude::facade::map (keep in sync): R = style s in
+        // 1..=FACADE_STYLES, 0 = no entry; G = storey height in decimetres, 0 = no
+        // entry. Scenes are validated on load, so s never exceeds the atlas.
         if style > 0u && storey > 0.0 {
-            f.style = min(style - 1u, frame.facade_styles - 1u);
+            f.style = style;
             f.panel = vec2<f32>(storey, storey);
         }
     }
@@ -49,7 +51,8 @@ fn facade_color(p: vec3<f32>, along_x: bool, f: Facade) -> vec4<f32> {
     let storeys = max(p.z, 0.0) / f.panel.y;
     // Column 0 is an upper storey, column 1 the street-level shop front.
     let column = select(0.0, 1.0, storeys < 1.0);
-    let row = f32(min(style, frame.facade_styles - 1u));
+    // Style s is atlas row s - 1 (protrude::facade::atlas_row).
+    let row = f32(min(max(style, 1u), frame.facade_styles) - 1u);
     // Panel-local coordinates; v = 0 at the top of the storey. fract() here instead of
     // a repeating sampler keeps the atlas's neighbouring panels out of the filter.
     let local = vec2<f32>(fract(along), 1.0 - fract(storeys));
