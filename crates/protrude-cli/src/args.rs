@@ -3,40 +3,36 @@
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use glam::Vec3;
-use protrude::{scenes, Camera, ImageSize, MarchSettings, RenderSettings, Scene, SteepSettings};
+use protrude::{scenes, Camera, DebugView, ImageSize, MarchSettings, RenderSettings, Scene, SteepSettings};
 use protrude_gpu::{AdapterPreference, Backend, GpuContext, GpuScene, Renderer, Tiling};
 use std::path::Path;
 
 /// Which scene, at which height scale.
-#[derive(Args, Clone, Debug)]
+#[derive(Args, Clone, Debug, Default)]
 pub struct SceneArgs {
     /// A built-in scene (box, block, city), a TOML scene file, or a greyscale
-    /// heightmap PNG.
-    #[arg(long, default_value = "box")]
-    pub scene: String,
+    /// heightmap PNG (default: city for render and view, box for compare).
+    #[arg(long)]
+    pub scene: Option<String>,
     /// World height of a heightmap value of 1 (default: the scene's own).
     #[arg(long, allow_negative_numbers = true)]
     pub height_scale: Option<f32>,
 }
 
-impl Default for SceneArgs {
-    fn default() -> Self {
-        SceneArgs { scene: "box".into(), height_scale: None }
-    }
-}
-
 impl SceneArgs {
-    /// Loads and validates the scene.
-    pub fn load(&self) -> Result<Scene> {
-        if scenes::BUILTIN.contains(&self.scene.as_str()) {
-            return Ok(scenes::builtin(&self.scene, self.height_scale)?);
+    /// Loads and validates the scene, `default` (a built-in's name) unless one was
+    /// named.
+    pub fn load(&self, default: &str) -> Result<Scene> {
+        let name = self.scene.as_deref().unwrap_or(default);
+        if scenes::BUILTIN.contains(&name) {
+            return Ok(scenes::builtin(name, self.height_scale)?);
         }
-        let path = Path::new(&self.scene);
+        let path = Path::new(name);
         let is_toml = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
         if !path.exists() {
             bail!(
                 "scene '{}' is neither a built-in scene ({}) nor an existing file",
-                self.scene,
+                name,
                 scenes::BUILTIN.join(", ")
             );
         }
@@ -55,7 +51,14 @@ impl SceneArgs {
 /// Where the camera is and how large the image.
 #[derive(Args, Clone, Debug, Default)]
 pub struct ViewArgs {
-    /// Eye position X,Y,Z (default: the scene's default view).
+    /// A named view of the scene: default (from above, south-south-east), street (an
+    /// eye 1.5 storeys above the longest street, looking along it), courtyard (standing
+    /// in an enclosed yard, looking up at a wall), or one of the standard views
+    /// head-on, oblique, grazing, across-border, diagonal. --eye, --target and --fov
+    /// replace its parts.
+    #[arg(long, default_value = "default")]
+    pub view: String,
+    /// Eye position X,Y,Z (default: the named view's).
     #[arg(long, allow_hyphen_values = true)]
     pub eye: Option<String>,
     /// Point looked at X,Y,Z.
@@ -75,9 +78,9 @@ impl ViewArgs {
         Ok(ImageSize::parse(&self.size)?)
     }
 
-    /// The camera: the scene's default view, with any option given replacing its part.
+    /// The camera: the named view of the scene, with any option given replacing its part.
     pub fn camera(&self, scene: &Scene) -> Result<Camera> {
-        let default = protrude::views::default_view(scene);
+        let default = named_view(scene, &self.view)?;
         let eye = self.eye.as_deref().map(|t| parse_vec3("--eye", t)).transpose()?.unwrap_or(default.eye);
         let target = self.target.as_deref().map(|t| parse_vec3("--target", t)).transpose()?.unwrap_or(default.target);
         let fov = self.fov.unwrap_or(default.fov_y_deg);
@@ -86,6 +89,24 @@ impl ViewArgs {
         camera.fit_clip_planes(min, max);
         Ok(camera)
     }
+}
+
+/// The names `--view` accepts, in the order the help lists them.
+pub const VIEW_NAMES: &[&str] =
+    &["default", "street", "courtyard", "head-on", "oblique", "grazing", "across-border", "diagonal"];
+
+/// The camera of a named view of `scene` (see [`VIEW_NAMES`]).
+pub fn named_view(scene: &Scene, name: &str) -> Result<Camera> {
+    use protrude::views;
+    Ok(match name {
+        "default" => views::default_view(scene),
+        "street" => views::street_view(scene),
+        "courtyard" => views::courtyard_view(scene),
+        _ => match views::STANDARD_VIEWS.iter().find(|v| v.name == name) {
+            Some(v) => v.camera(scene)?,
+            None => bail!("unknown view '{name}' (expected one of: {})", VIEW_NAMES.join(", ")),
+        },
+    })
 }
 
 fn parse_vec3(option: &str, text: &str) -> Result<Vec3> {
@@ -115,6 +136,13 @@ pub struct MarchArgs {
     /// Steep-wall threshold on b - a, in heightmap units (default 0.05; protruded-steep).
     #[arg(long, allow_negative_numbers = true)]
     pub delta: Option<f32>,
+    /// A debug view instead of the scene: none, or iterations (each pixel's search
+    /// iterations as a heat map, with a legend under the image).
+    #[arg(long, default_value = "none")]
+    pub debug: String,
+    /// The iteration count the heat map paints red (default 64).
+    #[arg(long)]
+    pub debug_scale: Option<f32>,
 }
 
 impl MarchArgs {
@@ -129,7 +157,11 @@ impl MarchArgs {
         if let Some(delta) = self.delta {
             steep.delta = delta;
         }
-        let settings = RenderSettings { march, steep, ..Default::default() };
+        let mut settings = RenderSettings { march, steep, ..Default::default() };
+        settings.debug = DebugView::parse(&self.debug)?;
+        if let Some(scale) = self.debug_scale {
+            settings.debug_scale = scale;
+        }
         settings.validate()?;
         Ok(settings)
     }
@@ -191,10 +223,16 @@ pub struct Prepared {
 }
 
 impl Prepared {
-    /// Loads, checks and uploads, in that order, so bad input is reported before a GPU
-    /// is opened.
-    pub fn new(scene: &SceneArgs, view: &ViewArgs, march: &MarchArgs, gpu: &GpuArgs) -> Result<Self> {
-        let scene = scene.load()?;
+    /// Loads (`default_scene` unless a scene was named), checks and uploads, in that
+    /// order, so bad input is reported before a GPU is opened.
+    pub fn new(
+        scene: &SceneArgs,
+        default_scene: &str,
+        view: &ViewArgs,
+        march: &MarchArgs,
+        gpu: &GpuArgs,
+    ) -> Result<Self> {
+        let scene = scene.load(default_scene)?;
         let size = view.size()?;
         let camera = view.camera(&scene)?;
         let settings = march.settings()?;

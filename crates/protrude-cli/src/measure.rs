@@ -72,6 +72,14 @@ pub struct MethodReport {
     pub wall_ms: f64,
     /// Mean texture reads per covered pixel, counted by the shaders.
     pub fetches_per_pixel: Option<f64>,
+    /// Mean search iterations per covered pixel (linear and binary steps, sphere
+    /// tracing steps, or traversal steps), counted by the shaders.
+    pub iterations_mean: Option<f64>,
+    /// The most search iterations any pixel made.
+    pub iterations_max: Option<u32>,
+    /// Pixels of `protruded-exact` that reached the traversal's safety cap (0 for a
+    /// correct walk; reported, never hidden).
+    pub capped: usize,
 }
 
 /// Renders `method` once for the image and `repeat` more times for the timing, and
@@ -115,6 +123,9 @@ pub fn measure(
         gpu_ms: median(&mut gpu).or(frame.gpu_ms),
         wall_ms: median(&mut wall).unwrap_or(f64::NAN),
         fetches_per_pixel: frame.mean_fetches(),
+        iterations_mean: frame.iteration_stats().map(|s| s.0),
+        iterations_max: frame.iteration_stats().map(|s| s.1),
+        capped: if method == Method::ProtrudedExact { frame.pixels_at_cap(gpu_scene.iteration_cap()) } else { 0 },
     };
     Ok((frame, report))
 }

@@ -346,9 +346,9 @@ fn street_scene() -> Scene {
         {
             return 0.0;
         }
-        let base = 0.35 + 0.2 * ((ci * 3 + cj * 5) % 4) as f32;
+        let base = 0.3 + 0.15 * ((ci * 3 + cj * 5) % 4) as f32;
         // Separate buildings within a block, of different heights.
-        base + if (bi + bj) % 9 < 4 { 0.15 } else { 0.0 }
+        base + if (bi + bj) % 9 < 4 { 0.12 } else { 0.0 }
     })
     .unwrap();
     let texture = ColorTexture::from_fn(n * 2, n * 2, |x, y| [(x * 3) as u8, (y * 3) as u8, 90, 255]).unwrap();

@@ -12,13 +12,14 @@ use protrude::{scenes, BaseQuad, Camera, ColorTexture, Frame, Heightfield, Image
 use protrude_gpu::{GpuError, Tiling};
 use protrude_truth::{compare, trace, Metrics};
 
-/// A 64x64 heightmap on a 2x2 quad with buildings placed on the borders of 16-texel
+/// A 60x60 heightmap on a 2x2 quad with buildings placed on the borders of 16-texel
 /// tiles: a slab across a vertical border, a tower on a tile corner, a thin wall
-/// along a horizontal border, and a stepped block across two borders. The colour
-/// texture is twice as fine (128x128) with a texel checker, so its tiles and their
+/// along a horizontal border, and a stepped block across two borders. 60 is no
+/// multiple of the tiles, so the last column and row of tiles are short. The colour
+/// texture is twice as fine (120x120) with a texel checker, so its tiles and their
 /// aprons are tested apart from the heightmap's.
 fn straddling_scene() -> Scene {
-    let n = 64u32;
+    let n = 60u32;
     let mut heights = vec![0.0f32; (n * n) as usize];
     let mut fill = |x0: u32, x1: u32, y0: u32, y1: u32, h: f32| {
         for y in y0..y1 {
@@ -29,7 +30,7 @@ fn straddling_scene() -> Scene {
     };
     fill(10, 22, 4, 12, 0.6); // across x = 16
     fill(29, 35, 29, 35, 1.0); // on the corner (32, 32)
-    fill(38, 60, 47, 49, 0.45); // a thin wall along y = 48
+    fill(38, 58, 47, 49, 0.45); // a thin wall along y = 48
     fill(4, 20, 40, 60, 0.3); // across x = 16 and y = 48 ...
     fill(8, 18, 44, 52, 0.75); // ... with a taller part on the same corner
     let heightfield = Heightfield::new(n, n, heights).unwrap();
@@ -180,13 +181,14 @@ fn buildings_across_tile_borders_are_drawn_whole_from_every_side() {
     views.push(("stepped-close".into(), orbit_about(&scene, stepped.with_z(0.2), 0.8, 140.0, 28.0)));
     let views: Vec<(&str, Camera, Frame)> =
         views.iter().map(|(n, c)| (n.as_str(), *c, trace(&scene, c, size))).collect();
-    // Tiles of 16 put borders through every building; 13 does not divide 64, so the
-    // last column and row are short (12 texels) and the colour tiles (13 of 128) fall
-    // on other lines than the heightmap's.
+    // Tiles of 16 put borders through every building, the last column and row short
+    // (12 texels). Asked for 13, the heightmap's tiles are 8 (a power of two, for the
+    // maximum pyramid; the last ones 4 texels), while the colour tiles are 13 of 120
+    // and fall on other lines than the heightmap's.
     let tilings = [Tiling { tile_texels: 16 }, Tiling { tile_texels: 13 }];
     for_each_backend(|gpu| {
         let uploaded = gpu.renderer.upload_tiled(&scene, tilings[1]).unwrap();
-        assert_eq!(uploaded.ground_tiles().counts(), [5, 5], "one base polygon per 13-texel tile");
+        assert_eq!(uploaded.ground_tiles().counts(), [8, 8], "one base polygon (or box) per 8-texel tile");
         assert_eq!(uploaded.color_tiles().counts(), [10, 10]);
         check_tilings(gpu, "straddling", &scene, &views, Method::ALL, &tilings, size);
     });

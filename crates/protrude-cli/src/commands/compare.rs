@@ -57,7 +57,7 @@ struct Report {
 pub fn run(args: CompareArgs) -> Result<()> {
     let methods = Method::parse_list(&args.methods)?;
     let Prepared { scene, size, camera, settings, renderer, gpu_scene } =
-        Prepared::new(&args.scene, &args.view, &args.march, &args.gpu)?;
+        Prepared::new(&args.scene, "box", &args.view, &args.march, &args.gpu)?;
 
     let truth = Truth::trace(&scene, &camera, size, &settings);
     let mut frames = Vec::new();
@@ -102,12 +102,12 @@ fn print_table(r: &Report) {
     println!("scene {} at {}x{}, adapter {}", r.scene, r.size[0], r.size[1], r.adapter);
     println!("ground truth traced in {:.1} ms (CPU)", r.truth_ms);
     println!(
-        "{:<19} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}",
-        "method", "coverage", "flip", "hit_err", "wall_acc", "gpu_ms", "wall_ms", "fetches"
+        "{:<19} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>7} {:>6}",
+        "method", "coverage", "flip", "hit_err", "wall_acc", "gpu_ms", "wall_ms", "fetches", "it_mean", "it_max"
     );
     for m in &r.methods {
         println!(
-            "{:<19} {:>9.5} {:>9.4} {:>9.4} {:>9} {:>8} {:>8.2} {:>8}",
+            "{:<19} {:>9.5} {:>9.4} {:>9.4} {:>9} {:>8} {:>8.2} {:>8} {:>7} {:>6}",
             m.method,
             m.coverage_mismatch,
             m.flip_mean,
@@ -115,8 +115,13 @@ fn print_table(r: &Report) {
             opt(m.wall_accuracy, 4),
             opt(m.gpu_ms, 2),
             m.wall_ms,
-            opt(m.fetches_per_pixel, 1)
+            opt(m.fetches_per_pixel, 1),
+            opt(m.iterations_mean, 1),
+            m.iterations_max.map(|v| v.to_string()).unwrap_or_else(|| "-".into()),
         );
+        if m.capped > 0 {
+            println!("  {}: {} pixels reached the traversal's safety cap", m.method, m.capped);
+        }
     }
     println!("image (truth, then each method; classes below): {}", r.image);
     if let Some(a) = &r.attribution {

@@ -3,7 +3,7 @@
 
 use crate::args::GpuArgs;
 use crate::figures::catalogue;
-use crate::figures::report::{FigureEntry, Report, TableEntry};
+use crate::figures::report::{FigureEntry, PrecisionEntry, Report, TableEntry};
 use crate::measure::{measure, Truth};
 use anyhow::{Context, Result};
 use clap::Args;
@@ -36,7 +36,10 @@ pub fn run(args: FiguresArgs) -> Result<()> {
     let renderer = args.gpu.renderer()?;
     let figures = catalogue();
     let table_scenes = ["box", "block"];
-    let total = figures.len() + table_scenes.len() * STANDARD_VIEWS.len() * Method::ALL.len();
+    let precision_methods = precision_methods();
+    let total = figures.len()
+        + table_scenes.len() * STANDARD_VIEWS.len() * Method::ALL.len()
+        + PRECISION_SCENES.len() * (STANDARD_VIEWS.len() + 2) * precision_methods.len();
     let bar = ProgressBar::new(total as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}").expect("a valid template").progress_chars("=> "),
@@ -92,6 +95,42 @@ pub fn run(args: FiguresArgs) -> Result<()> {
             }
         }
     }
+
+    // Precision: the exact method beside the paper's full method at its two settings,
+    // on every scene, from the standard views and from the street and a courtyard.
+    let mut precision = Vec::new();
+    for name in PRECISION_SCENES {
+        let scene = if name == "helsinki" {
+            if helsinki.is_none() {
+                helsinki = Some(import_helsinki()?);
+            }
+            helsinki.clone().expect("just imported")
+        } else {
+            scenes::builtin(name, None)?
+        };
+        if let Some(a) = &scene.attribution {
+            if !attributions.contains(a) {
+                attributions.push(a.clone());
+            }
+        }
+        let gpu_scene = renderer.upload(&scene)?;
+        let mut views: Vec<(&'static str, protrude::Camera)> = Vec::new();
+        for view in &STANDARD_VIEWS {
+            views.push((view.name, view.camera(&scene).with_context(|| format!("view {}", view.name))?));
+        }
+        views.push(("street", protrude::views::street_view(&scene)));
+        views.push(("courtyard", protrude::views::courtyard_view(&scene)));
+        for (view, camera) in views {
+            let truth = Truth::trace(&scene, &camera, size, &settings);
+            for (label, method, settings) in &precision_methods {
+                bar.set_message(format!("{name} {view} {label}"));
+                let (_, metrics) =
+                    measure(&renderer, &gpu_scene, &scene, &camera, *method, settings, size, args.repeat, &truth)?;
+                precision.push(PrecisionEntry { scene: name, view, label, metrics });
+                bar.inc(1);
+            }
+        }
+    }
     bar.finish_and_clear();
 
     let report = Report {
@@ -103,12 +142,34 @@ pub fn run(args: FiguresArgs) -> Result<()> {
         ),
         figures: figure_entries,
         table,
+        precision,
         attributions,
     };
     let path = args.out.join("report.md");
     std::fs::write(&path, report.markdown()).with_context(|| format!("writing {}", path.display()))?;
     println!("wrote {} figures and {}", figures.len(), path.display());
     Ok(())
+}
+
+/// The scenes of the precision table: the paper's two and two whole cities.
+const PRECISION_SCENES: [&str; 4] = ["box", "block", "city", "helsinki"];
+
+/// The methods of the precision table: the paper's full method at its two step
+/// counts (32+8, our default, and 50+8, the paper's finer setting), with its wall
+/// detection at 50+8, and the exact one.
+fn precision_methods() -> Vec<(&'static str, Method, RenderSettings)> {
+    let steps = |linear| RenderSettings {
+        march: protrude::MarchSettings { linear_steps: linear, binary_steps: 8 },
+        ..RenderSettings::default()
+    };
+    // protruded-steep is protruded-aux plus §4.2's wall detection: the same search,
+    // so the same coverage, and a wall accuracy to compare.
+    vec![
+        ("protruded-aux 32+8", Method::ProtrudedAux, steps(32)),
+        ("protruded-aux 50+8", Method::ProtrudedAux, steps(50)),
+        ("protruded-steep 50+8", Method::ProtrudedSteep, steps(50)),
+        ("protruded-exact", Method::ProtrudedExact, RenderSettings::default()),
+    ]
 }
 
 /// The shipped Helsinki extract, imported at the default resolution.

@@ -3,7 +3,7 @@
 use crate::args::{GpuArgs, MarchArgs, Prepared, SceneArgs, ViewArgs};
 use anyhow::Result;
 use clap::Args;
-use protrude::Method;
+use protrude::{DebugView, Method};
 use std::path::PathBuf;
 
 /// Options of `protrude render`.
@@ -17,11 +17,13 @@ pub struct RenderArgs {
     march: MarchArgs,
     #[command(flatten)]
     gpu: GpuArgs,
-    /// The method: texture, parallax-offset, steep-parallax, pom, relief, distance,
-    /// protruded, protruded-extended, protruded-aux or protruded-steep.
-    #[arg(long, default_value = "protruded")]
+    /// The method: protruded-exact (the default), texture, parallax-offset,
+    /// steep-parallax, pom, relief, distance, protruded, protruded-extended,
+    /// protruded-aux or protruded-steep.
+    #[arg(long, default_value = "protruded-exact")]
     method: String,
-    /// Where to write the PNG (default: out/<scene>-<method>.png).
+    /// Where to write the PNG (default: out/<scene>-<method>.png, with -iterations
+    /// for the iteration view).
     #[arg(long)]
     out: Option<PathBuf>,
 }
@@ -30,10 +32,17 @@ pub struct RenderArgs {
 pub fn run(args: RenderArgs) -> Result<()> {
     let method = Method::from_name(&args.method)?;
     let Prepared { scene, size, camera, settings, renderer, gpu_scene } =
-        Prepared::new(&args.scene, &args.view, &args.march, &args.gpu)?;
+        Prepared::new(&args.scene, "city", &args.view, &args.march, &args.gpu)?;
     let frame = renderer.render(&gpu_scene, &camera, method, &settings, size)?;
-    let out = args.out.unwrap_or_else(|| PathBuf::from(format!("out/{}-{}.png", scene.name, method)));
-    frame.save_color_png_attributed(scene.attribution.as_deref(), &out)?;
+    let debug = settings.debug == DebugView::Iterations;
+    let suffix = if debug { "-iterations" } else { "" };
+    let out = args.out.unwrap_or_else(|| PathBuf::from(format!("out/{}-{}{suffix}.png", scene.name, method)));
+    if debug {
+        let image = protrude::debug_view::with_legend(&frame.color_image(), settings.debug_scale);
+        protrude::frame::save_png_attributed(&image, scene.attribution.as_deref(), &out)?;
+    } else {
+        frame.save_color_png_attributed(scene.attribution.as_deref(), &out)?;
+    }
     let time = frame.gpu_ms.map(|ms| format!(", {ms:.2} ms GPU")).unwrap_or_default();
     let [across, down] = gpu_scene.ground_tiles().counts();
     println!(
@@ -43,6 +52,11 @@ pub fn run(args: RenderArgs) -> Result<()> {
         size.width,
         size.height
     );
+    if let Some((mean, max)) = frame.iteration_stats() {
+        let capped = frame.pixels_at_cap(gpu_scene.iteration_cap());
+        let capped = if method == Method::ProtrudedExact { format!(", {capped} at the safety cap") } else { String::new() };
+        println!("search iterations per pixel: mean {mean:.1}, max {max}{capped}");
+    }
     if let Some(a) = &scene.attribution {
         println!("images of this scene must carry its attribution (written into the PNG): {a}");
     }

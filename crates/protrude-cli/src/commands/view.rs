@@ -19,8 +19,12 @@ pub struct ViewArgs {
     #[arg(long, allow_negative_numbers = true)]
     height_scale: Option<f32>,
     /// The method shown first (any of them; switch in the window).
-    #[arg(long, default_value = "protruded-steep")]
+    #[arg(long, default_value = "protruded-exact")]
     method: String,
+    /// Where the camera starts: default, street, courtyard, head-on, oblique,
+    /// grazing, across-border or diagonal (see `render --view`).
+    #[arg(long, default_value = "default")]
+    view: String,
     #[command(flatten)]
     march: MarchArgs,
     /// vulkan, gl, metal, dx12 or auto (default: auto, which honours WGPU_BACKEND).
@@ -65,9 +69,9 @@ pub fn run(args: ViewArgs) -> Result<()> {
     } else {
         args.scene.clone()
     };
-    let scene = SceneArgs { scene: scene_name, height_scale: args.height_scale }.load()?;
+    let scene = SceneArgs { scene: Some(scene_name), height_scale: args.height_scale }.load("city")?;
     let mut options = ViewerOptions::new(scene);
-    options.camera = Some(protrude::views::default_view(&options.scene));
+    options.camera = Some(crate::args::named_view(&options.scene, &args.view)?);
     options.method = Method::from_name(&args.method)?;
     options.settings = args.march.settings()?;
     options.backend = Backend::parse(args.backend.as_deref().unwrap_or("auto"))?;

@@ -122,19 +122,22 @@ pub fn catalogue() -> Vec<Figure> {
         f("fig15e", "Fig. 15e: facade texture on the steep walls", "block", 1.0, FIG15_VIEW, ProtrudedSteep, d()),
         f("fig15f", "Fig. 15f: the same, closer", "block", 1.0, FIG15_CLOSE, ProtrudedSteep, d()),
     ];
-    // Fig. 16: a whole city, for the generated city and for Helsinki. 50 linear steps,
-    // the paper's finer setting, as the city's walls are up to 150 heightmap texels tall.
+    // Fig. 16: a whole city, for the generated city and for Helsinki, drawn by the
+    // project's default method, protruded-exact; the close view also by the paper's
+    // own (protruded-steep at 50 linear steps, its finer setting, as the city's walls
+    // are up to 150 heightmap texels tall), where their difference shows.
     let fine = RenderSettings { march: protrude::MarchSettings { linear_steps: 50, binary_steps: 8 }, ..d() };
     for scene in ["city", "helsinki"] {
-        let panels: [(&str, &'static str, View, Method); 8] = [
-            ("a", "Fig. 16a: protruded displacement mapping of a whole city", FIG16_A, ProtrudedSteep),
+        let panels: [(&str, &'static str, View, Method); 9] = [
+            ("a", "Fig. 16a: a whole city, protruded-exact", FIG16_A, ProtrudedExact),
             ("b", "Fig. 16b: the same view, texture mapping alone", FIG16_A, Texture),
-            ("c", "Fig. 16c: another direction", FIG16_C, ProtrudedSteep),
-            ("d", "Fig. 16d: looking straight down", FIG16_D, ProtrudedSteep),
+            ("c", "Fig. 16c: another direction", FIG16_C, ProtrudedExact),
+            ("d", "Fig. 16d: looking straight down", FIG16_D, ProtrudedExact),
             ("e", "Fig. 16e: looking straight down, texture mapping alone", FIG16_D, Texture),
-            ("f", "Fig. 16f: close-up of the centre", FIG16_F, ProtrudedSteep),
-            ("g", "Fig. 16g: close-up from above", FIG16_G, ProtrudedSteep),
-            ("h", "Fig. 16h: close to roofs and walls", FIG16_H, ProtrudedSteep),
+            ("f", "Fig. 16f: close-up of the centre", FIG16_F, ProtrudedExact),
+            ("g", "Fig. 16g: close-up from above", FIG16_G, ProtrudedExact),
+            ("h", "Fig. 16h: close to roofs and walls", FIG16_H, ProtrudedExact),
+            ("h-paper", "Fig. 16h by the paper's method (protruded-steep, 50+8)", FIG16_H, ProtrudedSteep),
         ];
         for (letter, caption, view, method) in panels {
             figures.push(f(&format!("fig16{letter}-{scene}"), caption, scene, 1.0, view, method, fine));

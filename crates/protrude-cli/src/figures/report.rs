@@ -24,6 +24,18 @@ pub struct TableEntry {
     pub metrics: MethodReport,
 }
 
+/// One row of the precision table: a method at a setting, on a scene, from a view.
+pub struct PrecisionEntry {
+    /// Scene name.
+    pub scene: &'static str,
+    /// View name.
+    pub view: &'static str,
+    /// The method and its setting, as the table shows it.
+    pub label: &'static str,
+    /// The measurements.
+    pub metrics: MethodReport,
+}
+
 /// Everything the report says.
 pub struct Report {
     /// The adapter used.
@@ -36,6 +48,8 @@ pub struct Report {
     pub figures: Vec<FigureEntry>,
     /// Table 2 rows.
     pub table: Vec<TableEntry>,
+    /// The precision table's rows.
+    pub precision: Vec<PrecisionEntry>,
     /// Attributions of the data shown (OpenStreetMap's for Helsinki).
     pub attributions: Vec<String>,
 }
@@ -146,6 +160,7 @@ impl Report {
              Tatarchuk 2005 (POM): ▲ distorted, ▲ not bad, X. Policarpo 2005 (relief): ▲ distorted, X \
              ineffective, X. Protruded displacement mapping: ● available, ● good, ● available.\n"
         );
+        self.precision_markdown(&mut md);
         let _ = writeln!(md, "## Per view\n");
         for scene in self.scenes() {
             for view in self.views() {
@@ -174,6 +189,67 @@ impl Report {
             }
         }
         md
+    }
+
+    /// Past the paper: `protruded-exact` beside the paper's full method.
+    fn precision_markdown(&self, md: &mut String) {
+        if self.precision.is_empty() {
+            return;
+        }
+        let _ = writeln!(md, "## Precision: past the paper\n");
+        let _ = writeln!(
+            md,
+            "`protruded-exact` (an exact walk of a maximum pyramid inside per-tile boxes, walls told \
+             from roofs by the face entered) beside `protruded-aux`, the paper's method with its \
+             auxiliary faces, at 32+8 steps (our default) and 50+8 (the paper's finer setting). Means \
+             over the standard views and `street` (an eye 1.5 storeys above the scene's longest \
+             street, looking along it) and `courtyard` (standing in an enclosed yard, looking up at a \
+             wall); the last columns are those two views alone. `iterations` counts search steps per \
+             covered pixel (linear and binary steps, or traversal steps).\n"
+        );
+        let mut scenes: Vec<&'static str> = Vec::new();
+        for e in &self.precision {
+            if !scenes.contains(&e.scene) {
+                scenes.push(e.scene);
+            }
+        }
+        for scene in scenes {
+            let _ = writeln!(md, "### Scene `{scene}`\n");
+            let _ = writeln!(
+                md,
+                "| method | coverage | worst coverage | flip | hit error | wall acc. | GPU ms | fetches/px | \
+                 iterations | street coverage | courtyard coverage |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+            );
+            let mut labels: Vec<&'static str> = Vec::new();
+            for e in self.precision.iter().filter(|e| e.scene == scene) {
+                if !labels.contains(&e.label) {
+                    labels.push(e.label);
+                }
+            }
+            for label in labels {
+                let entries: Vec<&PrecisionEntry> =
+                    self.precision.iter().filter(|e| e.scene == scene && e.label == label).collect();
+                let at = |view: &str| {
+                    entries.iter().find(|e| e.view == view).map(|e| format!("{:.4}", e.metrics.coverage_mismatch))
+                };
+                let rows: Vec<&MethodReport> = entries.iter().map(|e| &e.metrics).collect();
+                let _ = writeln!(
+                    md,
+                    "| `{label}` | {:.4} | {:.4} | {:.4} | {:.4} | {} | {} | {} | {} | {} | {} |",
+                    mean(rows.iter().map(|r| r.coverage_mismatch)),
+                    rows.iter().map(|r| r.coverage_mismatch).fold(0.0, f64::max),
+                    mean(rows.iter().map(|r| r.flip_mean)),
+                    mean(rows.iter().map(|r| r.hit_error_mean)),
+                    opt(mean_opt(rows.iter().map(|r| r.wall_accuracy)), 4),
+                    opt(mean_opt(rows.iter().map(|r| r.gpu_ms)), 2),
+                    opt(mean_opt(rows.iter().map(|r| r.fetches_per_pixel)), 1),
+                    opt(mean_opt(rows.iter().map(|r| r.iterations_mean)), 1),
+                    at("street").unwrap_or_else(|| "-".into()),
+                    at("courtyard").unwrap_or_else(|| "-".into()),
+                );
+            }
+            let _ = writeln!(md);
+        }
     }
 
     fn scenes(&self) -> Vec<&'static str> {
