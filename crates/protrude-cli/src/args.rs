@@ -30,11 +30,7 @@ impl SceneArgs {
         let path = Path::new(name);
         let is_toml = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
         if !path.exists() {
-            bail!(
-                "scene '{}' is neither a built-in scene ({}) nor an existing file",
-                name,
-                scenes::BUILTIN.join(", ")
-            );
+            bail!("scene '{}' is neither a built-in scene ({}) nor an existing file", name, scenes::BUILTIN.join(", "));
         }
         let mut scene = if is_toml {
             protrude::scene::file::load(path)?
@@ -86,7 +82,7 @@ impl ViewArgs {
         let fov = self.fov.unwrap_or(default.fov_y_deg);
         let mut camera = Camera::new(eye, target, fov)?;
         let (min, max) = scene.bounds();
-        camera.fit_clip_planes(min, max);
+        camera.fit_near_plane(min, max);
         Ok(camera)
     }
 }

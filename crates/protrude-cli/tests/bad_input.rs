@@ -122,6 +122,10 @@ fn unknown_names_list_what_is_accepted() {
     fails_with(&["render", "--backend", "glide"], &["glide", "vulkan"]);
     fails_with(&["render", "--linear-steps", "0"], &["linear steps"]);
     fails_with(&["render", "--binary-steps", "99"], &["binary steps"]);
+    fails_with(&["render", "--view", "rooftop"], &["rooftop", "street", "courtyard"]);
+    fails_with(&["render", "--debug", "heat"], &["debug view", "heat", "iterations"]);
+    fails_with(&["render", "--debug", "iterations", "--debug-scale", "0"], &["debug scale"]);
+    fails_with(&["view", "--view", "rooftop"], &["rooftop"]);
 }
 
 #[test]

@@ -19,7 +19,7 @@ fn required(backend: &str) -> bool {
 }
 
 #[test]
-fn no_arguments_renders_the_box_scene_and_says_where() {
+fn no_arguments_renders_the_city_exactly_and_says_where() {
     let dir = scratch("default");
     let out = protrude(&dir, &[]);
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -29,13 +29,14 @@ fn no_arguments_renders_the_box_scene_and_says_where() {
         return;
     }
     assert!(out.status.success(), "stderr: {stderr}");
-    assert!(stdout.contains("wrote out/box-protruded.png"), "stdout: {stdout}");
+    assert!(stdout.contains("wrote out/city-protruded-exact.png"), "stdout: {stdout}");
+    assert!(stdout.contains("0 at the safety cap"), "stdout: {stdout}");
     assert!(stderr.contains("adapter:"), "the adapter is named: {stderr}");
-    let img = image::open(dir.join("out/box-protruded.png")).expect("a PNG was written").to_rgba8();
+    let img = image::open(dir.join("out/city-protruded-exact.png")).expect("a PNG was written").to_rgba8();
     assert_eq!(img.dimensions(), (640, 480));
-    // The box is there: some pixels are the box's blue.
-    let blue = img.pixels().filter(|p| p[2] > 150 && p[0] < 100).count();
-    assert!(blue > 5000, "only {blue} blue pixels");
+    // The city fills most of the view.
+    let shown = img.pixels().filter(|p| p[0] > 0 || p[1] > 0 || p[2] > 0).count();
+    assert!(shown > 640 * 480 / 3, "only {shown} pixels show the city");
 }
 
 #[test]
@@ -86,11 +87,28 @@ fn figures_writes_every_figure_and_the_measured_table() {
         assert!(dir.join(format!("figs/{fig}.png")).exists(), "{fig}.png missing");
         assert!(report.contains(&format!("({fig}.png)")), "{fig} not in the report");
     }
-    for method in ["parallax-offset", "steep-parallax", "pom", "relief", "distance", "protruded-aux", "protruded-steep"]
-    {
+    for method in [
+        "parallax-offset",
+        "steep-parallax",
+        "pom",
+        "relief",
+        "distance",
+        "protruded-aux",
+        "protruded-steep",
+        "protruded-exact",
+    ] {
         assert!(report.contains(&format!("| `{method}` |")), "{method} missing from Table 2");
     }
     assert!(report.contains("### Scene `box`") && report.contains("### Scene `block`"));
+    // The precision table: the exact method beside the paper's, on the cities too.
+    let precision = report.split("## Precision").nth(1).expect("a precision section");
+    for row in ["| `protruded-aux 32+8` |", "| `protruded-aux 50+8` |", "| `protruded-exact` |"] {
+        assert!(precision.contains(row), "{row} missing from the precision table");
+    }
+    assert!(precision.contains("### Scene `city`") && precision.contains("### Scene `helsinki`"));
+    for fig in ["fig16a-city", "fig16h-paper-helsinki"] {
+        assert!(dir.join(format!("figs/{fig}.png")).exists(), "{fig}.png missing");
+    }
 }
 
 #[test]

@@ -54,7 +54,7 @@ struct SceneGrids {
 
 /// Texels of apron around each colour layer: the bilinear filter's reach (see
 /// [`crate::tiles`]). Keep in sync with `COLOR_APRON` in `shaders/common.wgsl`.
-const COLOR_APRON: u32 = 1;
+pub(crate) const COLOR_APRON: u32 = 1;
 
 /// The scene's textures, as bound.
 struct Views {

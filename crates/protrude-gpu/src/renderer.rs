@@ -23,7 +23,8 @@ pub const HIT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
 pub const FETCH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 /// The iteration-count target's format: search iterations made by each pixel.
 pub const ITERATION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
-/// The depth buffer's format; methods write the depth of the point they show.
+/// The depth buffer's format; methods write the depth of the point they show, reverse
+/// depth (see [`protrude::Camera`]): cleared to 0 (infinitely far), greater is nearer.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// A method's pipelines: its main draw's (the base polygon, or the tile boxes), and
@@ -185,7 +186,7 @@ impl Renderer {
                 ],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &v.depth,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Store }),
                     stencil_ops: None,
                 }),
                 timestamp_writes: targets.timer.as_ref().map(|t| t.writes()),
@@ -365,7 +366,7 @@ fn build_pipelines(
             depth_stencil: Some(wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
                 depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
+                depth_compare: Some(wgpu::CompareFunction::Greater),
                 stencil: Default::default(),
                 bias: Default::default(),
             }),

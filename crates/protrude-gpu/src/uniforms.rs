@@ -72,7 +72,7 @@ impl FrameUniforms {
     /// The uniforms for one frame of `method` drawing `scene`.
     pub fn new(scene: &GpuScene, camera: &Camera, size: ImageSize, method: Method, settings: &RenderSettings) -> Self {
         let view_proj: Mat4 = camera.view_proj(size);
-        let rays = PixelRayBasis::new(view_proj, camera.eye);
+        let rays = PixelRayBasis::new(view_proj);
         let base = scene.base();
         let top = scene.bounds().1.z;
         let drawn = if method == Method::ProtrudedExtended { extended_quad(base, top, camera) } else { base };
@@ -117,14 +117,13 @@ struct PixelRayBasis {
 }
 
 impl PixelRayBasis {
-    /// The basis of `view_proj`'s rays from `eye`: a point `(x, y, 1, 1)` of clip space
-    /// is the homogeneous world point `c0 x + c1 y + c2 + c3` (the columns of the
-    /// inverse), so its direction from the eye, `p.xyz - eye p.w`, is linear in x, y.
-    fn new(view_proj: Mat4, eye: glam::Vec3) -> Self {
+    /// The basis of `view_proj`'s rays: the point `(x, y, 0, 1)` of clip space (depth
+    /// 0, infinitely far in the reverse, infinite projection) is the homogeneous world
+    /// point `c0 x + c1 y + c3` (columns of the inverse) with w = 0, a direction: the
+    /// pixel's line's, linear in x and y, and free of the eye (see `Camera::ray`).
+    fn new(view_proj: Mat4) -> Self {
         let inv = view_proj.as_dmat4().inverse();
-        let eye = eye.as_dvec3();
-        let dir = |c: glam::DVec4| c.truncate() - eye * c.w;
-        let (x, y, origin) = (dir(inv.x_axis), dir(inv.y_axis), dir(inv.z_axis + inv.w_axis));
+        let (x, y, origin) = (inv.x_axis.truncate(), inv.y_axis.truncate(), inv.w_axis.truncate());
         let scale = 1.0 / origin.length();
         let out = |v: glam::DVec3| (v * scale).as_vec3().extend(0.0).to_array();
         PixelRayBasis { x: out(x), y: out(y), origin: out(origin) }

@@ -149,7 +149,7 @@ fn random_camera(rng: &mut Rng, scene: &Scene, placement: Placement) -> Camera {
         }
     };
     let mut cam = Camera::new(eye, target, rng.range(35.0, 70.0)).unwrap();
-    cam.fit_clip_planes(lo, hi);
+    cam.fit_near_plane(lo, hi);
     cam
 }
 
@@ -299,7 +299,7 @@ fn every_thin_pole_the_truth_shows_is_shown() {
         .map(|&(el, az)| {
             let mut c = Camera::orbit(Vec3::new(0.0, 0.0, 0.1), 3.0, az, el, 40.0).unwrap();
             let (lo, hi) = scene.bounds();
-            c.fit_clip_planes(lo, hi);
+            c.fit_near_plane(lo, hi);
             c
         })
         .collect();
@@ -364,7 +364,7 @@ fn street_level_and_courtyard_eyes_see_whole_buildings() {
     let (lo, hi) = scene.bounds();
     let view = |eye: Vec3, target: Vec3| {
         let mut c = Camera::new(eye, target, 60.0).unwrap();
-        c.fit_clip_planes(lo, hi);
+        c.fit_near_plane(lo, hi);
         c
     };
     // Texel (x, y) is at world (x + 0.5, 72 - y - 0.5); the streets are x, y in 0..6,

@@ -18,7 +18,7 @@ fn views() -> Vec<(&'static str, f32, Camera)> {
                 Camera { eye: glam::Vec3::new(0.0, 0.0, 4.0), target: glam::Vec3::ZERO, ..orbit(3.0, 0.0, 45.0) };
             c.up = glam::Vec3::Y;
             c.validate().unwrap();
-            c.fit_clip_planes(glam::Vec3::new(-1.0, -1.0, 0.0), glam::Vec3::new(1.0, 1.0, 0.5));
+            c.fit_near_plane(glam::Vec3::new(-1.0, -1.0, 0.0), glam::Vec3::new(1.0, 1.0, 0.5));
             c
         }),
         ("oblique", 0.5, orbit(3.2, -60.0, 50.0)),

@@ -463,7 +463,7 @@ fn pom_reads_more_samples_at_grazing_angles_than_head_on() {
     let head_on = {
         let mut c = Camera { eye: Vec3::new(0.0, 0.0, 3.0), target: Vec3::ZERO, up: Vec3::Y, ..orbit(3.0, 0.0, 45.0) };
         c.validate().unwrap();
-        c.fit_clip_planes(Vec3::new(-1.0, -1.0, -1.0), Vec3::new(1.0, 1.0, 1.0));
+        c.fit_near_plane(Vec3::new(-1.0, -1.0, -1.0), Vec3::new(1.0, 1.0, 1.0));
         c
     };
     let grazing = orbit(3.0, -70.0, 12.0);

@@ -56,7 +56,7 @@ fn texel_corner(scene: &Scene, x: f32, y: f32) -> Vec3 {
 fn orbit_about(scene: &Scene, target: Vec3, distance: f32, azimuth: f32, elevation: f32) -> Camera {
     let mut cam = Camera::orbit(target, distance, azimuth, elevation, 40.0).unwrap();
     let (lo, hi) = scene.bounds();
-    cam.fit_clip_planes(lo, hi);
+    cam.fit_near_plane(lo, hi);
     cam
 }
 
@@ -154,9 +154,11 @@ fn check_tilings(
     }
 }
 
-/// Whether two frames agree with the truth equally well.
+/// Whether two frames agree with the truth equally well: within a few pixels along
+/// the base polygon's outline, which different tilings rasterise as different
+/// triangles (a seam would cost hundreds).
 fn equally_good(one: &Metrics, many: &Metrics) -> bool {
-    (one.coverage_mismatch - many.coverage_mismatch).abs() < 1e-4
+    (one.coverage_mismatch - many.coverage_mismatch).abs() < 3e-4
         && (one.flip_mean - many.flip_mean).abs() < 1e-3
         && (one.hit_error_mean - many.hit_error_mean).abs() < 1e-4
 }

@@ -378,9 +378,10 @@ impl PixelRays {
     pub fn ray(&self, x: u32, y: u32) -> (DVec3, DVec3) {
         let ndc_x = (x as f64 + 0.5) / self.size.width as f64 * 2.0 - 1.0;
         let ndc_y = 1.0 - (y as f64 + 0.5) / self.size.height as f64 * 2.0;
-        let far = self.inv_view_proj * DVec4::new(ndc_x, ndc_y, 1.0, 1.0);
-        let far = far.xyz() / far.w;
-        (self.eye, (far - self.eye).normalize())
+        // The point at infinity of the pixel's line: normalised device depth 0 in the
+        // reverse, infinite projection (see `Camera::ray`).
+        let at_infinity = self.inv_view_proj * DVec4::new(ndc_x, ndc_y, 0.0, 1.0);
+        (self.eye, at_infinity.xyz().normalize())
     }
 }
 
@@ -391,7 +392,7 @@ impl PixelRays {
 /// 8 bits, alpha 255, **unlit**; its class; and `[x, y, z, distance from the eye]`.
 /// Pixels that miss keep [`Frame::background`]'s values. `gpu_ms` is `None`.
 ///
-/// The camera's near and far planes are not applied: every ray runs from the eye to
+/// The camera's near plane is not applied: every ray runs from the eye to
 /// infinity (a rasteriser would clip geometry nearer than `near` or beyond `far`).
 pub fn trace(scene: &Scene, camera: &Camera, size: ImageSize) -> Frame {
     trace_with(scene, camera, size, &TraceOptions::default())

@@ -71,7 +71,6 @@ fn analytic(base: &BaseQuad, top: f64, o: DVec3, d: DVec3) -> Option<(f64, DVec3
 fn camera(eye: Vec3, target: Vec3) -> Camera {
     let mut c = Camera::new(eye, target, 45.0).unwrap();
     c.near = 0.01;
-    c.far = 100.0;
     c
 }
 

@@ -172,7 +172,7 @@ fn inside(rect: ([f32; 2], [f32; 2]), c: [f32; 2], margin: f32) -> bool {
 
 fn down_camera(x: f32, y: f32, z: f32, fov_y_deg: f32) -> Camera {
     let (eye, target) = (Vec3::new(x, y, z), Vec3::new(x, y, 0.0));
-    let cam = Camera { eye, target, up: Vec3::Y, fov_y_deg, near: 0.01, far: 100.0 };
+    let cam = Camera { eye, target, up: Vec3::Y, fov_y_deg, near: 0.01 };
     cam.validate().unwrap();
     cam
 }

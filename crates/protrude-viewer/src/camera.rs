@@ -85,7 +85,7 @@ pub struct CameraController {
     /// Distance from the eye to the point orbited.
     distance: f32,
     fov_y_deg: f32,
-    /// The scene's bounds, for clip planes and speeds.
+    /// The scene's bounds, for the near plane and speeds.
     bounds: (Vec3, Vec3),
     /// Fly speed in scene sizes per second.
     pub fly_speed: f32,
@@ -107,7 +107,7 @@ impl CameraController {
             distance,
             fov_y_deg: camera.fov_y_deg,
             bounds,
-            fly_speed: 0.25,
+            fly_speed: 0.5,
             last_good: *camera,
         };
         // Re-derive the eye from the (possibly clamped) pitch, keeping the target.
@@ -142,18 +142,12 @@ impl CameraController {
         self.eye + self.direction() * self.distance
     }
 
-    /// The camera to draw with: clip planes fitted to the scene. Falls back to the
+    /// The camera to draw with: its near plane fitted to the scene. Falls back to the
     /// last valid camera if the state ever degenerates (it should not).
     pub fn camera(&mut self) -> Camera {
-        let mut cam = Camera {
-            eye: self.eye,
-            target: self.target(),
-            up: Vec3::Z,
-            fov_y_deg: self.fov_y_deg,
-            near: 0.01,
-            far: 100.0,
-        };
-        cam.fit_clip_planes(self.bounds.0, self.bounds.1);
+        let mut cam =
+            Camera { eye: self.eye, target: self.target(), up: Vec3::Z, fov_y_deg: self.fov_y_deg, near: 0.01 };
+        cam.fit_near_plane(self.bounds.0, self.bounds.1);
         if cam.validate().is_ok() {
             self.last_good = cam;
         }
@@ -200,7 +194,10 @@ impl CameraController {
     }
 
     /// Fly: moves the eye for `dt` seconds with `keys` held. Forward and sideways
-    /// stay horizontal, so flying over a city keeps its height.
+    /// stay horizontal, so flying over a city keeps its height. The speed is
+    /// `fly_speed` times the eye's height above the base plane (as in a map viewer:
+    /// fast high up, walking pace in a street), but never below a hundredth of the
+    /// scene, so a walk along the ground still gets somewhere.
     pub fn fly(&mut self, keys: FlyKeys, dt: f32) {
         let dir = self.direction();
         let flat = Vec3::new(dir.x, dir.y, 0.0).normalize_or(Vec3::X);
@@ -209,7 +206,8 @@ impl CameraController {
         let step = flat * axis(keys.forward, keys.back)
             + right * axis(keys.right, keys.left)
             + Vec3::Z * axis(keys.up, keys.down);
-        let speed = self.fly_speed * self.scene_size() * if keys.fast { 4.0 } else { 1.0 };
+        let reach = self.eye.z.abs().max(0.01 * self.scene_size());
+        let speed = self.fly_speed * reach * if keys.fast { 4.0 } else { 1.0 };
         self.eye += step.normalize_or_zero() * speed * dt.clamp(0.0, 0.25);
     }
 
@@ -288,9 +286,28 @@ mod tests {
         c.fly(FlyKeys { forward: true, ..Default::default() }, 0.1);
         let moved = c.eye() - before;
         assert!(moved.z.abs() < 1e-6);
-        assert!((moved.length() - 0.1 * c.fly_speed * c.scene_size()).abs() < 1e-4);
+        let reach = before.z.abs().max(0.01 * c.scene_size());
+        assert!((moved.length() - 0.1 * c.fly_speed * reach).abs() < 1e-4);
         c.fly(FlyKeys { up: true, ..Default::default() }, 0.1);
         assert!(c.eye().z > before.z);
+    }
+
+    #[test]
+    fn flying_slows_down_near_the_ground() {
+        // Over the city: a street-level eye moves at walking pace, a high one fast.
+        let scene = scenes::builtin("city", None).unwrap();
+        let street = protrude::views::street_view(&scene);
+        let mut low = CameraController::new(&street, scene.bounds());
+        let high_cam = protrude::views::default_view(&scene);
+        let mut high = CameraController::new(&high_cam, scene.bounds());
+        let pace = |c: &mut CameraController| {
+            let before = c.eye();
+            c.fly(FlyKeys { forward: true, ..Default::default() }, 0.1);
+            (c.eye() - before).length() / 0.1
+        };
+        let (slow, fast) = (pace(&mut low), pace(&mut high));
+        assert!(slow < 15.0, "{slow} m/s at street level");
+        assert!(fast > 20.0 * slow, "{fast} m/s high up, {slow} m/s in the street");
     }
 
     #[test]

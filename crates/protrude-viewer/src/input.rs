@@ -40,7 +40,9 @@ pub(crate) enum Command {
     Quit,
     /// Hide or show the panel (H).
     TogglePanel,
-    /// Draw this method (1-9, 0 in `Method::ALL` order).
+    /// Switch the iteration view on or off (I).
+    ToggleIterations,
+    /// Draw this method (1-9, 0, - in `Method::ALL` order).
     Method(Method),
 }
 
@@ -112,6 +114,7 @@ impl Input {
             KeyCode::F12 | KeyCode::KeyP => first.then_some(Command::Screenshot),
             KeyCode::Escape if first => Some(Command::Quit),
             KeyCode::KeyH if first => Some(Command::TogglePanel),
+            KeyCode::KeyI if first => Some(Command::ToggleIterations),
             _ => match method_digit(code).and_then(|i| Method::ALL.get(i)) {
                 Some(&m) => first.then_some(Command::Method(m)),
                 None => return Key::NotOurs,
@@ -165,7 +168,7 @@ impl Input {
     }
 }
 
-/// The digit keys 1-9, 0 as indices 0-9.
+/// The digit keys 1-9, 0 and the minus key as indices 0-10.
 fn method_digit(code: KeyCode) -> Option<usize> {
     [
         KeyCode::Digit1,
@@ -178,6 +181,7 @@ fn method_digit(code: KeyCode) -> Option<usize> {
         KeyCode::Digit8,
         KeyCode::Digit9,
         KeyCode::Digit0,
+        KeyCode::Minus,
     ]
     .iter()
     .position(|&d| d == code)
@@ -243,6 +247,7 @@ mod tests {
         let mut input = Input::default();
         assert_eq!(input.key(KeyCode::Digit1, true, false), Key::Ours(Some(Command::Method(Method::ALL[0]))));
         assert_eq!(input.key(KeyCode::Digit0, true, false), Key::Ours(Some(Command::Method(Method::ALL[9]))));
+        assert_eq!(input.key(KeyCode::Minus, true, false), Key::Ours(Some(Command::Method(Method::ProtrudedExact))));
         assert_eq!(input.key(KeyCode::Digit1, false, false), Key::Ours(None));
     }
 

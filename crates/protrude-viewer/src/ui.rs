@@ -6,7 +6,7 @@
 
 use crate::camera::CameraMode;
 use crate::scale::{RenderScale, MIN_SCALE};
-use protrude::{ImageSize, MarchSettings, Method, RenderSettings};
+use protrude::{DebugView, ImageSize, MarchSettings, Method, RenderSettings};
 use std::sync::Arc;
 
 /// What the panel edits.
@@ -26,7 +26,7 @@ pub struct Controls {
     pub continuous: bool,
     /// The camera mode.
     pub camera_mode: CameraMode,
-    /// Fly speed in scene sizes per second.
+    /// Fly speed in eye heights per second (see `CameraController::fly`).
     pub fly_speed: f32,
     /// Whether the panel is shown (H hides it; the attribution stays).
     pub show_panel: bool,
@@ -74,6 +74,8 @@ pub struct UiActions {
     pub height_scale_changed: bool,
     /// The camera mode or fly speed changed.
     pub camera_changed: bool,
+    /// Go down into the scene's longest street, in fly mode.
+    pub street_level: bool,
 }
 
 /// Whether the auxiliary-face and facade toggles apply to a method: the paper's
@@ -121,7 +123,8 @@ Fly: W/A/S/D move, E or Space up, Q or Shift down, Ctrl faster,
      drag to look around, wheel changes speed.
 Tab or C: switch orbit / fly.   R: reset the view.
 F12 or P: save a screenshot.    H: hide / show this panel.
-1-9, 0: pick a method.          Esc: quit.";
+1-9, 0, -: pick a method.       Esc: quit.
+I: the iteration view (each pixel's search steps as a heat map).";
 
 /// Draws the panel and the attribution overlay.
 pub fn show(ctx: &egui::Context, controls: &mut Controls, readout: &Readout) -> UiActions {
@@ -177,9 +180,17 @@ fn panel(ui: &mut egui::Ui, c: &mut Controls, r: &Readout, actions: &mut UiActio
     ui.add(egui::Slider::new(&mut c.settings.march.linear_steps, 1..=512).logarithmic(true).text("linear steps"));
     ui.add(egui::Slider::new(&mut c.settings.march.binary_steps, 0..=MarchSettings::MAX_BINARY).text("binary steps"));
     ui.add_enabled(
-        c.method.detects_walls(),
+        c.method == Method::ProtrudedSteep,
         egui::Slider::new(&mut c.settings.steep.delta, 0.0..=0.5).text("delta (walls)"),
     );
+    let mut iterations = c.settings.debug == DebugView::Iterations;
+    if ui.checkbox(&mut iterations, "iteration view (I)").changed() {
+        c.settings.debug = if iterations { DebugView::Iterations } else { DebugView::Shaded };
+    }
+    if iterations {
+        ui.add(egui::Slider::new(&mut c.settings.debug_scale, 4.0..=512.0).logarithmic(true).text("red at"));
+        legend(ui, c.settings.debug_scale);
+    }
     ui.separator();
 
     let mut scale = c.render_scale.value;
@@ -211,10 +222,13 @@ fn panel(ui: &mut egui::Ui, c: &mut Controls, r: &Readout, actions: &mut UiActio
         if ui.button("reset").clicked() {
             actions.reset_camera = true;
         }
+        if ui.button("street level").clicked() {
+            actions.street_level = true;
+        }
     });
     if c.camera_mode == CameraMode::Fly
         && ui
-            .add(egui::Slider::new(&mut c.fly_speed, 0.005..=5.0).logarithmic(true).text("fly speed (sizes/s)"))
+            .add(egui::Slider::new(&mut c.fly_speed, 0.005..=5.0).logarithmic(true).text("fly speed (eye heights/s)"))
             .changed()
     {
         actions.camera_changed = true;
@@ -245,6 +259,29 @@ fn panel(ui: &mut egui::Ui, c: &mut Controls, r: &Readout, actions: &mut UiActio
         ui.label(egui::RichText::new(status).small());
     }
     ui.collapsing("controls", |ui| ui.monospace(HELP));
+}
+
+/// The iteration view's colour scale: the heat map from 0 to 1.25 times `scale`
+/// search steps, with ticks (the same ramp as the shader's and the CLI's legend).
+fn legend(ui: &mut egui::Ui, scale: f32) {
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(ui.available_width(), 12.0), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    let steps = 48;
+    for k in 0..steps {
+        let x0 = rect.left() + rect.width() * k as f32 / steps as f32;
+        let x1 = rect.left() + rect.width() * (k + 1) as f32 / steps as f32;
+        let c = protrude::debug_view::heat(1.25 * (k as f32 + 0.5) / steps as f32).map(|v| (v * 255.0) as u8);
+        let r = egui::Rect::from_min_max(egui::pos2(x0, rect.top()), egui::pos2(x1, rect.bottom()));
+        painter.rect_filled(r, 0.0, egui::Color32::from_rgb(c[0], c[1], c[2]));
+    }
+    ui.horizontal(|ui| {
+        for k in 0..=4 {
+            ui.label(egui::RichText::new(format!("{:.0}", scale * k as f32 / 4.0)).small());
+            if k < 4 {
+                ui.add_space((rect.width() / 5.0 - 22.0).max(2.0));
+            }
+        }
+    });
 }
 
 #[cfg(test)]

@@ -6,9 +6,15 @@ use glam::{DVec2, Mat4, Vec2, Vec3, Vec4Swizzles};
 
 /// A perspective camera: eye, target, up and vertical field of view.
 ///
-/// The projection is `glam`'s right-handed perspective with depth in `0..=1`
-/// (wgpu's convention); the GPU rasteriser and the CPU tracer both go through
-/// [`Camera::view_proj`], so a pixel centre maps to the same ray in both.
+/// The projection is `glam`'s right-handed perspective with **reverse, infinite**
+/// depth: depth is `near / distance` along the view axis, 1 at the near plane and
+/// falling toward 0 at infinity, so depths are as precise (relative to distance) far
+/// away as close by, and nothing is clipped beyond. A depth test therefore keeps the
+/// *greater* depth. Two hits a ten-thousandth of a metre apart half a kilometre away
+/// still order correctly, which a conventional `[near, far]` depth cannot do with a
+/// near plane close enough for an eye in a street. The GPU rasteriser and the CPU
+/// tracer both go through [`Camera::view_proj`], so a pixel centre maps to the same ray
+/// in both.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
     /// Where the eye is.
@@ -19,32 +25,30 @@ pub struct Camera {
     pub up: Vec3,
     /// Vertical field of view in degrees.
     pub fov_y_deg: f32,
-    /// Distance of the near clip plane.
+    /// Distance of the near clip plane (there is no far one).
     pub near: f32,
-    /// Distance of the far clip plane.
-    pub far: f32,
 }
 
 impl Camera {
-    /// A camera with `+z` up and clip planes at 0.01 and 100; see [`Camera::validate`].
+    /// A camera with `+z` up and the near plane at 0.01; see [`Camera::validate`].
     pub fn new(eye: Vec3, target: Vec3, fov_y_deg: f32) -> Result<Self> {
-        let cam = Camera { eye, target, up: Vec3::Z, fov_y_deg, near: 0.01, far: 100.0 };
+        let cam = Camera { eye, target, up: Vec3::Z, fov_y_deg, near: 0.01 };
         cam.validate()?;
         Ok(cam)
     }
 
-    /// Sets the clip planes to enclose a box seen from this eye: the far plane past its
-    /// farthest corner, the near plane a small fraction of that.
-    pub fn fit_clip_planes(&mut self, min: Vec3, max: Vec3) {
+    /// Sets the near plane for a box seen from this eye: a ten-thousandth of the way to
+    /// its farthest point (so an eye inside the box still sees what is close by).
+    pub fn fit_near_plane(&mut self, min: Vec3, max: Vec3) {
         let centre = (min + max) * 0.5;
         let radius = (max - min).length() * 0.5;
-        self.far = (self.eye.distance(centre) + radius) * 1.5 + 1e-3;
-        self.near = (self.far * 1e-4).max(1e-5);
+        let farthest = self.eye.distance(centre) + radius;
+        self.near = (farthest * 1e-4).max(1e-5);
     }
 
     /// Checks that the camera can form an image: finite values, eye not on the
     /// target, up not along the view direction, field of view in `(0, 180)` degrees,
-    /// `0 < near < far`.
+    /// a finite `near > 0`.
     pub fn validate(&self) -> Result<()> {
         if !(self.eye.is_finite() && self.target.is_finite() && self.up.is_finite()) {
             return Err(Error::InvalidCamera(format!(
@@ -69,10 +73,10 @@ impl Camera {
                 self.fov_y_deg
             )));
         }
-        if !(self.near > 0.0 && self.near < self.far && self.far.is_finite()) {
+        if !(self.near > 0.0 && self.near.is_finite()) {
             return Err(Error::InvalidCamera(format!(
-                "clip planes near {} far {} must satisfy 0 < near < far",
-                self.near, self.far
+                "the near plane {} must be finite and greater than 0",
+                self.near
             )));
         }
         Ok(())
@@ -85,7 +89,7 @@ impl Camera {
 
     /// The view-to-clip matrix for an aspect ratio (width / height).
     pub fn proj(&self, aspect: f32) -> Mat4 {
-        Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, self.near, self.far)
+        Mat4::perspective_infinite_reverse_rh(self.fov_y_deg.to_radians(), aspect, self.near)
     }
 
     /// The world-to-clip matrix for an image size.
@@ -96,15 +100,19 @@ impl Camera {
     /// The world-space ray through a point of the image, given in pixels from the top
     /// left corner (pixel `(x, y)`'s centre is `(x + 0.5, y + 0.5)`). Returns the eye
     /// and a unit direction.
-    /// The inverse is taken in f64: in f32 it loses about 1e-5 of direction with
-    /// typical clip planes.
+    ///
+    /// The direction is the point at infinity of the pixel's line (normalised device
+    /// depth 0 in a reverse, infinite projection) through the inverse of
+    /// [`Camera::view_proj`] taken in f64: the line the rasteriser's `f32` matrix
+    /// really projects to that pixel, whatever the near plane. (Aiming from the eye at
+    /// a point of the near plane instead would magnify the matrix's rounding by the
+    /// eye's distance over the near plane's.)
     pub fn ray(&self, size: ImageSize, pixel: Vec2) -> (Vec3, Vec3) {
         let inv = self.view_proj(size).as_dmat4().inverse();
         let ndc =
             DVec2::new(pixel.x as f64 / size.width as f64 * 2.0 - 1.0, 1.0 - pixel.y as f64 / size.height as f64 * 2.0);
-        let far = inv * ndc.extend(1.0).extend(1.0);
-        let far = far.xyz() / far.w;
-        (self.eye, (far - self.eye.as_dvec3()).normalize().as_vec3())
+        let at_infinity = inv * ndc.extend(0.0).extend(1.0);
+        (self.eye, at_infinity.xyz().normalize().as_vec3())
     }
 
     /// Moves the eye about the target on a sphere: `azimuth` from `+x` toward `+y`,
@@ -125,7 +133,7 @@ impl Camera {
     ) -> Self {
         let (az, el) = (azimuth_deg.to_radians(), elevation_deg.to_radians());
         let eye = target + distance * Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
-        Camera { eye, target, up: Vec3::Z, fov_y_deg, near: 0.01, far: 100.0 }
+        Camera { eye, target, up: Vec3::Z, fov_y_deg, near: 0.01 }
     }
 }
 

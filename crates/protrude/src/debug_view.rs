@@ -132,7 +132,7 @@ mod tests {
         assert_eq!(out.get_pixel(50, 50).0, [9, 9, 9, 255]);
         // The ramp's hot end is to the right of its cold end.
         let row = 103;
-        let (cold, hot) = (out.get_pixel(9, row).0, out.get_pixel(180, row).0);
+        let (cold, hot) = (out.get_pixel(9, row).0, out.get_pixel(155, row).0);
         assert!(hot[0] > cold[0] && cold[2] > hot[2], "{cold:?} {hot:?}");
         assert!(DebugView::parse("iterations").is_ok() && DebugView::parse("heat").is_err());
     }

@@ -9,7 +9,7 @@
 //!   street near the centre or in an enclosed courtyard, found in the heightmap.
 //!
 //! Every function here returns a camera for any valid scene, deterministically, with
-//! clip planes fitted to the scene's bounds.
+//! near plane fitted to the scene's bounds.
 
 mod search;
 
@@ -38,7 +38,7 @@ pub fn default_view(scene: &Scene) -> Camera {
     let extent = (max - min).truncate().length();
     let target = Vec3::new(centre.x, centre.y, 0.25 * (max.z - min.z));
     let eye = target + extent * Vec3::new(0.42, -0.7, 0.95);
-    fitted(scene, Camera { eye, target, up: Vec3::Z, fov_y_deg: ORBIT_FOV_DEG, near: 0.01, far: 100.0 })
+    fitted(scene, Camera { eye, target, up: Vec3::Z, fov_y_deg: ORBIT_FOV_DEG, near: 0.01 })
 }
 
 /// A named camera on a sphere about the scene's centre, looking at a point a fifth of
@@ -113,8 +113,7 @@ pub fn street_view(scene: &Scene) -> Camera {
     let Some(street) = grid.street() else { return LOW_OBLIQUE.camera_unchecked(scene) };
     let eye = ground_point(scene, street.at).extend(street_eye_height(scene));
     let ahead = world_dir(scene, street.dir) * street.ahead.max(1.0);
-    let cam =
-        Camera { eye, target: eye + ahead.extend(0.0), up: Vec3::Z, fov_y_deg: STREET_FOV_DEG, near: 0.01, far: 100.0 };
+    let cam = Camera { eye, target: eye + ahead.extend(0.0), up: Vec3::Z, fov_y_deg: STREET_FOV_DEG, near: 0.01 };
     fitted(scene, cam)
 }
 
@@ -136,15 +135,14 @@ pub fn courtyard_view(scene: &Scene) -> Camera {
     let eye = ground_point(scene, yard.at).extend(street_eye_height(scene));
     let d = world_dir(scene, yard.dir) * yard.wall;
     let rise = d.length() * COURTYARD_PITCH_DEG.to_radians().tan();
-    let cam =
-        Camera { eye, target: eye + d.extend(rise), up: Vec3::Z, fov_y_deg: STREET_FOV_DEG, near: 0.01, far: 100.0 };
+    let cam = Camera { eye, target: eye + d.extend(rise), up: Vec3::Z, fov_y_deg: STREET_FOV_DEG, near: 0.01 };
     fitted(scene, cam)
 }
 
-/// The camera with its clip planes fitted to the scene's bounds.
+/// The camera with its near plane fitted to the scene's bounds.
 fn fitted(scene: &Scene, mut cam: Camera) -> Camera {
     let (min, max) = scene.bounds();
-    cam.fit_clip_planes(min, max);
+    cam.fit_near_plane(min, max);
     cam
 }
 

@@ -54,7 +54,8 @@ pub fn run(args: RenderArgs) -> Result<()> {
     );
     if let Some((mean, max)) = frame.iteration_stats() {
         let capped = frame.pixels_at_cap(gpu_scene.iteration_cap());
-        let capped = if method == Method::ProtrudedExact { format!(", {capped} at the safety cap") } else { String::new() };
+        let capped =
+            if method == Method::ProtrudedExact { format!(", {capped} at the safety cap") } else { String::new() };
         println!("search iterations per pixel: mean {mean:.1}, max {max}{capped}");
     }
     if let Some(a) = &scene.attribution {

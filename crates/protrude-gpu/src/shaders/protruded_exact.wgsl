@@ -40,6 +40,17 @@ struct Entry {
     y: bool,
 }
 
+// The height of whole-heightmap texel `cell`, 0 outside the scene (where there is no
+// volume): the column a ray came from when it enters another through its side.
+fn neighbour_height(cell: vec2<i32>) -> f32 {
+    if any(cell < vec2<i32>(0)) || any(cell >= vec2<i32>(tiles.height.size)) {
+        return 0.0;
+    }
+    let at = tile_texel(tiles.height, vec2<u32>(cell));
+    fetches += 1u;
+    return textureLoad(heightmap, at.texel, at.layer, 0).r;
+}
+
 @fragment
 fn fs_main(v: ProxyVertex) -> MethodOutput {
     let tile = ground_tile(v.tile);
@@ -50,32 +61,37 @@ fn fs_main(v: ProxyVertex) -> MethodOutput {
     // ray(t) = o + t d, t = 0 at the eye. Tile-local x, y (texel (0, 0) is the tile's
     // first), so the walk's cells are the layer's own texels.
     let dir_world = pixel_ray_direction(v.clip.xy);
-    let o = to_grid(frame.eye.xyz) - vec3<f32>(origin, 0.0);
+    let o_scene = to_grid(frame.eye.xyz);
+    let o = o_scene - vec3<f32>(origin, 0.0);
     let d = grid_direction(dir_world);
     let moving = d.xy != vec2<f32>(0.0);
-    let inv = select(vec2<f32>(0.0), 1.0 / d.xy, moving);
+    // Divided by on the axes the ray moves along (1 where it does not, never used).
+    let d_xy = select(vec2<f32>(1.0), d.xy, moving);
     let step = select(vec2<i32>(-1), vec2<i32>(1), d.xy > vec2<f32>(0.0));
 
     // ---- Clip to the tile's box ---------------------------------------------------------
-    // Slabs in x, y (0..extent) and z (0..top). Which face the ray enters through
-    // decides what a hit right at the entry is; ties go to the top and bottom, as in
-    // the truth.
-    let box_hi = vec3<f32>(vec2<f32>(extent), tile.top);
+    // Slabs in x, y and z (0..top). Which face the ray enters through decides what a
+    // hit right at the entry is; ties go to the top and bottom, as in the truth. In the
+    // whole scene's grid coordinates, not the tile's: the fragments of two boxes that
+    // share a face then compute the very same crossing time for it, and no ray can slip
+    // between them (in tile coordinates each would round its own way).
+    let box_lo = vec3<f32>(origin, 0.0);
+    let box_hi = vec3<f32>(origin + vec2<f32>(extent), tile.top);
     var t0 = 0.0;
     var t1 = NEVER;
     var entry = Entry(false, false);
     var through_z = false;
     var exit_z = false;
     for (var axis = 0u; axis < 3u; axis = axis + 1u) {
-        let oa = o[axis];
+        let oa = o_scene[axis];
         let da = d[axis];
         if da == 0.0 {
-            if oa < 0.0 || oa > box_hi[axis] {
+            if oa < box_lo[axis] || oa > box_hi[axis] {
                 discard;
             }
             continue;
         }
-        let ta = (0.0 - oa) / da;
+        let ta = (box_lo[axis] - oa) / da;
         let tb = (box_hi[axis] - oa) / da;
         let near = min(ta, tb);
         let far = max(ta, tb);
@@ -107,7 +123,7 @@ fn fs_main(v: ProxyVertex) -> MethodOutput {
     // Through the bottom face, from below the base plane: the polygon's underside, as
     // the truth and every other method show it.
     if through_z && d.z > 0.0 {
-        let g = vec3<f32>(o.xy + t0 * d.xy + origin, 0.0);
+        let g = vec3<f32>(o_scene.xy + t0 * d.xy, 0.0);
         return shade_hit(grid_to_world(g), g.xy / vec2<f32>(tiles.height.size), CLASS_GROUND);
     }
 
@@ -136,11 +152,13 @@ fn fs_main(v: ProxyVertex) -> MethodOutput {
             break;
         }
         iterations += 1u;
-        let size = f32(1 << u32(level));
         // When the ray leaves this cell: the nearer of its exit boundaries on x and y,
-        // computed from their coordinates.
-        let bound = vec2<f32>(cell + select(vec2<i32>(0), vec2<i32>(1), step > vec2<i32>(0))) * size;
-        let t_axis = select(vec2<f32>(NEVER), (bound - o.xy) * inv, moving);
+        // computed from their coordinates, in the scene's grid and by the same
+        // expression as the box's faces above, so a cell boundary on the tile's border
+        // is crossed at exactly the time the neighbouring box enters.
+        let exit_side = (cell + select(vec2<i32>(0), vec2<i32>(1), step > vec2<i32>(0))) << vec2<u32>(u32(level));
+        let bound = vec2<f32>(vec2<i32>(tile.origin) + exit_side);
+        let t_axis = select(vec2<f32>(NEVER), (bound - o_scene.xy) / d_xy, moving);
         t_exit = max(min(min(t_axis.x, t_axis.y), t1), t);
         // The ray's lowest point in the cell, at one end (z is linear in t).
         let z_in = select(o.z + t * d.z, z_start, t == t0);
@@ -193,12 +211,12 @@ fn fs_main(v: ProxyVertex) -> MethodOutput {
     }
     if capped {
         // Reported, never silently wrong: magenta, as background (the class maps
-        // count it as a miss), behind anything else.
+        // count it as a miss), behind anything else (depth 0 is infinitely far).
         var out: MethodOutput;
         out.color = vec4<f32>(1.0, 0.0, 1.0, 1.0);
         out.pixel_class = CLASS_BACKGROUND;
         out.hit = bitcast<vec4<u32>>(vec4<f32>(0.0, 0.0, 0.0, 3.0e38));
-        out.depth = 1.0;
+        out.depth = 0.0;
         return finish(out);
     }
     if !found {
@@ -228,14 +246,19 @@ fn fs_main(v: ProxyVertex) -> MethodOutput {
             }
             // A wall, unless the ray only touches the top edge, or the step from the
             // column it came from is roof roughness (the truth's MIN_WALL_STEP rule).
-            let across = select(vec2<i32>(0, step.y), vec2<i32>(step.x, 0), entry.x);
-            let before = global_cell - across;
-            let size = vec2<i32>(tiles.height.size);
-            var h_before = 0.0;
-            if all(before >= vec2<i32>(0)) && all(before < size) {
-                let at = tile_texel(tiles.height, vec2<u32>(before));
-                fetches += 1u;
-                h_before = textureLoad(heightmap, at.texel, at.layer, 0).r;
+            // A ray that enters within a hair of the column's corner may have come
+            // from either side of it (which one is rounding's choice), so both count
+            // there: the lower of the two neighbours.
+            let entry_side = bound;
+            let near = abs(g.xy - entry_side) < vec2<f32>(1e-3);
+            let from_x = entry.x || near.x;
+            let from_y = entry.y || near.y;
+            var h_before = 1e30;
+            if from_x {
+                h_before = min(h_before, neighbour_height(global_cell - vec2<i32>(step.x, 0)));
+            }
+            if from_y {
+                h_before = min(h_before, neighbour_height(global_cell - vec2<i32>(0, step.y)));
             }
             wall = z_t < h && h - h_before >= frame.min_wall_step;
         } else if from_eye {

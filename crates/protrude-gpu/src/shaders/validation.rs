@@ -100,6 +100,37 @@ fn uniform_layout_matches_wgsl() {
     }
 }
 
+/// The value of a `const` of integer type declared in a resolved shader file.
+fn const_u32(file: &str, name: &str) -> u32 {
+    let (_, module, _) = module_of(file);
+    let (_, c) = module
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("{file} declares no {name}"));
+    match module.global_expressions[c.init] {
+        naga::Expression::Literal(naga::Literal::U32(v)) => v,
+        naga::Expression::Literal(naga::Literal::F32(v)) => v as u32,
+        ref e => panic!("{name} is {e:?}"),
+    }
+}
+
+#[test]
+fn shader_constants_match_the_rust_definitions() {
+    use protrude::facade::{ATLAS_STYLE_COLUMNS, FACADE_PANEL_TEXELS};
+    assert_eq!(const_u32("shared/facade.wgsl", "FACADE_PANEL_TEXELS"), FACADE_PANEL_TEXELS);
+    assert_eq!(const_u32("shared/facade.wgsl", "ATLAS_STYLE_COLUMNS"), ATLAS_STYLE_COLUMNS);
+    assert_eq!(const_u32("shared/common.wgsl", "COLOR_APRON"), crate::gpu_scene::COLOR_APRON);
+    for (name, class) in [
+        ("CLASS_BACKGROUND", protrude::PixelClass::Background),
+        ("CLASS_GROUND", protrude::PixelClass::Ground),
+        ("CLASS_PROTRUSION", protrude::PixelClass::Protrusion),
+        ("CLASS_WALL", protrude::PixelClass::Wall),
+    ] {
+        assert_eq!(const_u32("shared/common.wgsl", name), class as u32, "{name}");
+    }
+}
+
 #[test]
 fn scene_tiles_layout_matches_wgsl() {
     let (_, module, _) = module_of("shared/common.wgsl");

@@ -108,7 +108,7 @@ pub fn for_each_backend_with(lower: impl Fn(&mut wgpu::Limits), mut test: impl F
 /// A camera on a sphere about the box scene's centre.
 pub fn orbit(distance: f32, azimuth: f32, elevation: f32) -> Camera {
     let mut cam = Camera::orbit(glam::Vec3::new(0.0, 0.0, 0.1), distance, azimuth, elevation, 40.0).unwrap();
-    cam.fit_clip_planes(glam::Vec3::new(-1.0, -1.0, 0.0), glam::Vec3::new(1.0, 1.0, 1.0));
+    cam.fit_near_plane(glam::Vec3::new(-1.0, -1.0, 0.0), glam::Vec3::new(1.0, 1.0, 1.0));
     cam
 }
 

@@ -2,11 +2,12 @@
 //! of its keys, and the actions the panel asks for after its pass.
 
 use super::View;
-use crate::camera::CameraController;
+use crate::camera::{CameraController, CameraMode};
 use crate::input::{self, CameraMove, Command, Input, Key};
 use crate::ui::UiActions;
 use crate::window::{Flow, Surface};
 use glam::Vec2;
+use protrude::DebugView;
 use winit::event::{ElementState, WindowEvent};
 use winit::keyboard::PhysicalKey;
 
@@ -74,6 +75,13 @@ impl View {
             Command::Screenshot => self.screenshot_to_status(surface),
             Command::Quit => return Flow::Exit,
             Command::TogglePanel => self.controls.show_panel = !self.controls.show_panel,
+            Command::ToggleIterations => {
+                let s = &mut self.controls.settings;
+                s.debug = match s.debug {
+                    DebugView::Shaded => DebugView::Iterations,
+                    DebugView::Iterations => DebugView::Shaded,
+                };
+            }
             Command::Method(m) => {
                 self.controls.method = m;
                 self.controls.settings.aux_edges = None;
@@ -106,7 +114,11 @@ impl View {
     pub(super) fn apply(&mut self, surface: &Surface, actions: UiActions) {
         if actions.height_scale_changed {
             match self.gpu_scene.set_height_scale(self.controls.height_scale) {
-                Ok(()) => self.camera.set_bounds(self.gpu_scene.bounds()),
+                Ok(()) => {
+                    // The CPU scene follows, for the views computed from it.
+                    let _ = self.scene.set_height_scale(self.controls.height_scale);
+                    self.camera.set_bounds(self.gpu_scene.bounds());
+                }
                 Err(e) => {
                     self.readout.status = Some(e.to_string());
                     self.controls.height_scale = self.gpu_scene.height_scale();
@@ -119,6 +131,14 @@ impl View {
         }
         if actions.reset_camera {
             self.reset_camera();
+        }
+        if actions.street_level {
+            // Down into the longest street, flying, at walking pace.
+            let street = protrude::views::street_view(&self.scene);
+            let speed = self.camera.fly_speed;
+            self.camera = CameraController::new(&street, self.gpu_scene.bounds());
+            self.camera.mode = CameraMode::Fly;
+            self.camera.fly_speed = speed;
         }
         if actions.screenshot {
             self.screenshot_to_status(surface);

@@ -1,11 +1,12 @@
 //! The generated facade atlas that steep walls are textured with (paper §4.2, Fig. 6f).
 //!
-//! The atlas holds [`FACADE_STYLES`] styles stacked vertically, style `s` in row
-//! `s - 1` ([`atlas_row`]), each row two panels of [`FACADE_PANEL_TEXELS`] texels:
-//! column 0 is one bay of an upper storey (wall and a window), column 1 the same bay
-//! at street level (a shop front). A panel spans one storey in height and one bay
-//! along the wall; [`facade_color`] (and the shader) repeats it along the wall and up
-//! by storeys.
+//! The atlas holds [`FACADE_STYLES`] styles, each two panels of
+//! [`FACADE_PANEL_TEXELS`] texels side by side: the first is one bay of an upper storey
+//! (wall and a window), the second the same bay at street level (a shop front). A
+//! panel spans one storey in height and one bay along the wall; [`facade_color`] (and
+//! the shader) repeats it along the wall and up by storeys. The styles are laid out
+//! [`ATLAS_STYLE_COLUMNS`] across, in reading order ([`panel_origin`]), so the atlas is
+//! square (256x256 texels), within the smallest texture limit a device may have.
 
 use super::map::{DEFAULT_STYLE, FACADE_STYLES};
 use crate::scene::ColorTexture;
@@ -13,6 +14,17 @@ use glam::{Vec2, Vec3, Vec4};
 
 /// The side of one panel in the atlas, in texels.
 pub const FACADE_PANEL_TEXELS: u32 = 64;
+
+/// Styles side by side in one row of the atlas (each two panels wide). Keep in sync
+/// with `ATLAS_STYLE_COLUMNS` in protrude-gpu's `shaders/shared/facade.wgsl`.
+pub const ATLAS_STYLE_COLUMNS: u32 = 2;
+
+/// The panel of style `style` (as [`atlas_row`] reads it) in the atlas, in panels from
+/// its top-left corner: the upper-storey panel, or with `shop_front` the street-level one.
+pub fn panel_origin(style: u32, shop_front: bool) -> [u32; 2] {
+    let index = atlas_row(style);
+    [(index % ATLAS_STYLE_COLUMNS) * 2 + u32::from(shop_front), index / ATLAS_STYLE_COLUMNS]
+}
 
 /// The atlas's styles by name, style `s` being `FacadeStyle::ALL[s - 1]`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -54,9 +66,9 @@ impl FacadeStyle {
     }
 }
 
-/// The row of the atlas that draws `style`: `style - 1`, the default style for 0 (no
-/// entry), the last row for anything larger (which a validated facade map never holds).
-/// The shader's `facade_color` uses the same rule.
+/// The place in the atlas's style order that draws `style`: `style - 1`, the default
+/// style for 0 (no entry), the last style for anything larger (which a validated facade
+/// map never holds). The shader's `facade_color` uses the same rule.
 pub fn atlas_row(style: u32) -> u32 {
     let style = if style == 0 { DEFAULT_STYLE } else { style };
     style.min(FACADE_STYLES) - 1
@@ -172,18 +184,20 @@ const STYLES: [Style; FACADE_STYLES as usize] = [
     },
 ];
 
-/// Builds the atlas: `2 * FACADE_PANEL_TEXELS` wide, `FACADE_STYLES * FACADE_PANEL_TEXELS`
-/// tall.
+/// Builds the atlas: `2 * ATLAS_STYLE_COLUMNS` panels wide, `FACADE_STYLES /
+/// ATLAS_STYLE_COLUMNS` tall.
 pub fn facade_atlas() -> ColorTexture {
     let t = FACADE_PANEL_TEXELS;
-    ColorTexture::from_fn(2 * t, FACADE_STYLES * t, panel_texel).expect("the atlas size is valid")
+    let rows = FACADE_STYLES.div_ceil(ATLAS_STYLE_COLUMNS);
+    ColorTexture::from_fn(2 * ATLAS_STYLE_COLUMNS * t, rows * t, panel_texel).expect("the atlas size is valid")
 }
 
 /// Atlas texel `(x, y)`.
 fn panel_texel(x: u32, y: u32) -> [u8; 4] {
     let t = FACADE_PANEL_TEXELS;
-    let style = &STYLES[(y / t) as usize];
-    let shop_front = x >= t;
+    let index = ((y / t) * ATLAS_STYLE_COLUMNS + x / (2 * t)) as usize;
+    let style = &STYLES[index.min(STYLES.len() - 1)];
+    let shop_front = (x / t) % 2 == 1;
     // Panel-local coordinates in 0..1, v = 0 at the top of the storey.
     let u = (x % t) as f32 / t as f32 + 0.5 / t as f32;
     let v = (y % t) as f32 / t as f32 + 0.5 / t as f32;
@@ -239,15 +253,14 @@ fn panel_texel(x: u32, y: u32) -> [u8; 4] {
 pub fn facade_color(atlas: &ColorTexture, p: Vec3, along_x: bool, style: u32, panel: Vec2) -> Vec4 {
     let along = if along_x { p.x } else { p.y } / panel.x;
     let storeys = p.z.max(0.0) / panel.y;
-    // Column 0 is an upper storey, column 1 the street-level shop front.
-    let column = if storeys < 1.0 { 1.0 } else { 0.0 };
-    let row = atlas_row(style) as f32;
+    // The street-level storey gets the shop front.
+    let [column, row] = panel_origin(style, storeys < 1.0);
     let local = Vec2::new(along - along.floor(), 1.0 - (storeys - storeys.floor()));
     let texel = Vec2::new(atlas.width() as f32, atlas.height() as f32);
-    let size = Vec2::new(texel.x * 0.5, texel.y / FACADE_STYLES as f32);
+    let size = Vec2::splat(FACADE_PANEL_TEXELS as f32);
     // Half a texel from the panel's edges, so bilinear filtering stays inside it.
     let inset = (local * size).clamp(Vec2::splat(0.5), size - 0.5);
-    let uv = (Vec2::new(column, row) * size + inset) / texel;
+    let uv = (Vec2::new(column as f32, row as f32) * size + inset) / texel;
     atlas.sample_bilinear(uv)
 }
 
@@ -256,9 +269,21 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_atlas_has_a_row_of_two_panels_per_style() {
+    fn the_atlas_has_two_panels_per_style_and_fits_a_256_texel_device() {
         let atlas = facade_atlas();
-        assert_eq!((atlas.width(), atlas.height()), (2 * FACADE_PANEL_TEXELS, FACADE_STYLES * FACADE_PANEL_TEXELS));
+        assert_eq!((atlas.width(), atlas.height()), (256, 256));
+        // Every style's two panels have their own place.
+        let mut seen = std::collections::HashSet::new();
+        for s in 1..=FACADE_STYLES {
+            for shop in [false, true] {
+                let [x, y] = panel_origin(s, shop);
+                assert!(
+                    (x + 1) * FACADE_PANEL_TEXELS <= atlas.width() && (y + 1) * FACADE_PANEL_TEXELS <= atlas.height()
+                );
+                assert!(seen.insert((x, y)), "style {s} shares a panel");
+            }
+        }
+        assert_eq!(panel_origin(0, false), panel_origin(DEFAULT_STYLE, false));
         assert_eq!(FacadeStyle::ALL.len(), FACADE_STYLES as usize);
         for (k, s) in FacadeStyle::ALL.iter().enumerate() {
             assert_eq!(s.number(), k as u32 + 1);
@@ -270,12 +295,14 @@ mod tests {
         // The mean colour of each style's upper-storey panel: no two alike.
         let atlas = facade_atlas();
         let t = FACADE_PANEL_TEXELS as usize;
-        let means: Vec<[f32; 3]> = (0..FACADE_STYLES as usize)
-            .map(|row| {
+        let w = atlas.width() as usize;
+        let means: Vec<[f32; 3]> = (1..=FACADE_STYLES)
+            .map(|style| {
+                let [px, py] = panel_origin(style, false).map(|v| v as usize);
                 let mut sum = [0.0f32; 3];
-                for y in row * t..(row + 1) * t {
-                    for x in 0..t {
-                        let c = atlas.texels()[y * 2 * t + x];
+                for y in py * t..(py + 1) * t {
+                    for x in px * t..(px + 1) * t {
+                        let c = atlas.texels()[y * w + x];
                         (0..3).for_each(|i| sum[i] += c[i] as f32 / (t * t) as f32);
                     }
                 }
@@ -291,19 +318,18 @@ mod tests {
     }
 
     #[test]
-    fn each_style_is_drawn_from_its_own_row() {
+    fn each_style_is_drawn_from_its_own_panels() {
         let atlas = facade_atlas();
         let t = FACADE_PANEL_TEXELS as f32;
+        let (w, h) = (atlas.width() as f32, atlas.height() as f32);
         // A point in the middle of an upper storey's wall left of the window, one storey up.
         let panel = Vec2::new(4.0, 4.0);
         let p = Vec3::new(0.04 * panel.x, 0.0, panel.y * 1.5);
         for style in 1..=FACADE_STYLES {
             let got = facade_color(&atlas, p, true, style, panel);
-            let row = (style - 1) as f32;
-            let want = atlas.sample_bilinear(Vec2::new(
-                (0.04 * t).clamp(0.5, t - 0.5) / (2.0 * t),
-                (row * t + 0.5 * t) / (FACADE_STYLES as f32 * t),
-            ));
+            let [col, row] = panel_origin(style, false).map(|v| v as f32);
+            let want = atlas
+                .sample_bilinear(Vec2::new((col * t + (0.04 * t).clamp(0.5, t - 0.5)) / w, (row * t + 0.5 * t) / h));
             assert!((got - want).abs().max_element() < 1e-5, "style {style}: {got} vs {want}");
         }
         assert_eq!(atlas_row(0), DEFAULT_STYLE - 1);

@@ -6,7 +6,7 @@
 //!
 //! | channel | meaning |
 //! |---|---|
-//! | R | `0`: no entry. `s` in `1..=FACADE_STYLES`: atlas style `s`, drawn from row `s - 1` of the atlas ([`super::atlas_row`]). Anything larger is refused. |
+//! | R | `0`: no entry. `s` in `1..=FACADE_STYLES`: atlas style `s`, drawn from its panels in the atlas ([`super::panel_origin`]). Anything larger is refused. |
 //! | G | the storey height in decimetres of world units, `1..=255` (a panel is one storey high and as wide as it is high); `0`: no entry |
 //! | B | the storeys the column spans, `0` when unknown (for tools; renderers do not read it) |
 //! | A | 255 |

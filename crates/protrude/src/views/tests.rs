@@ -48,7 +48,7 @@ fn the_default_view_looks_at_the_centre_from_the_south_south_east() {
         assert!((cam.eye - cam.target - extent * Vec3::new(0.42, -0.7, 0.95)).length() < 1e-3 * extent, "{name}");
         assert_eq!(cam.fov_y_deg, ORBIT_FOV_DEG);
         // Clip planes fitted: the whole volume lies between them.
-        assert!(cam.far > cam.eye.distance(min) && cam.far > cam.eye.distance(max) && cam.near < 0.01 * cam.far);
+        assert!(cam.near > 0.0 && cam.near < 1e-3 * cam.eye.distance(min).max(cam.eye.distance(max)));
     }
 }
 

@@ -276,9 +276,10 @@ fn shade_hit_colored(p: vec3<f32>, color: vec3<f32>, pixel_class: u32) -> Method
     out.pixel_class = pixel_class;
     out.hit = bitcast<vec4<u32>>(vec4<f32>(p, distance(p, frame.eye.xyz)));
     let clip = frame.view_proj * vec4<f32>(p, 1.0);
-    // A point at the eye itself (an eye inside a column sees it at distance 0) has
-    // w = 0: it is nearer than anything, depth 0.
-    out.depth = select(0.0, clamp(clip.z / clip.w, 0.0, 1.0), clip.w > 0.0);
+    // Reverse depth (protrude::Camera): near / distance, greater is nearer. A point at
+    // the eye itself (an eye inside a column sees it at distance 0) has w = 0: it is
+    // nearer than anything, depth 1.
+    out.depth = select(1.0, clamp(clip.z / clip.w, 0.0, 1.0), clip.w > 0.0);
     return finish(out);
 }
 

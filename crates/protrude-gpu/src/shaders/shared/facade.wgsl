@@ -9,6 +9,11 @@
 // with storeys and stay put when the camera moves.
 // #import shared/common.wgsl
 
+// The atlas's layout; keep in sync with protrude::facade::{FACADE_PANEL_TEXELS,
+// ATLAS_STYLE_COLUMNS}.
+const FACADE_PANEL_TEXELS: u32 = 64u;
+const ATLAS_STYLE_COLUMNS: u32 = 2u;
+
 // Which facade a building's wall gets: its atlas style (1..=facade_styles, drawn
 // from atlas row style - 1) and the world size of one panel (one bay along the wall,
 // one storey up it).
@@ -49,16 +54,20 @@ fn facade_color(p: vec3<f32>, along_x: bool, f: Facade) -> vec4<f32> {
     let style = f.style;
     let along = select(p.y, p.x, along_x) / f.panel.x;
     let storeys = max(p.z, 0.0) / f.panel.y;
-    // Column 0 is an upper storey, column 1 the street-level shop front.
-    let column = select(0.0, 1.0, storeys < 1.0);
-    // Style s is atlas row s - 1 (protrude::facade::atlas_row).
-    let row = f32(min(max(style, 1u), frame.facade_styles) - 1u);
+    // The street-level storey gets the shop front.
+    let shop_front = select(0.0, 1.0, storeys < 1.0);
+    // Style s is number s - 1 in the atlas's order (protrude::facade::atlas_row), laid
+    // out ATLAS_STYLE_COLUMNS styles across, each its upper-storey panel then its shop
+    // front (protrude::facade::panel_origin).
+    let index = min(max(style, 1u), frame.facade_styles) - 1u;
+    let column = f32((index % ATLAS_STYLE_COLUMNS) * 2u) + shop_front;
+    let row = f32(index / ATLAS_STYLE_COLUMNS);
     // Panel-local coordinates; v = 0 at the top of the storey. fract() here instead of
     // a repeating sampler keeps the atlas's neighbouring panels out of the filter.
     let local = vec2<f32>(fract(along), 1.0 - fract(storeys));
     let texel = vec2<f32>(textureDimensions(facade_atlas));
     // Keep half a texel from the panel's edges so bilinear filtering stays inside it.
-    let panel = vec2<f32>(texel.x * 0.5, texel.y / f32(frame.facade_styles));
+    let panel = vec2<f32>(f32(FACADE_PANEL_TEXELS));
     let inset = clamp(local * panel, vec2<f32>(0.5), panel - 0.5);
     let uv = (vec2<f32>(column, row) * panel + inset) / texel;
     fetches += 1u;

@@ -93,17 +93,23 @@ struct ProxyVertex {
     @location(0) @interpolate(flat) tile: u32,
 }
 
-// One instance per ground tile, 36 vertices each. The box is grown by a hair (a
-// ten-thousandth of its size) so that rasterisation, which snaps vertices to a
-// sub-pixel grid, never misses a pixel whose ray grazes it; each fragment clips its
-// ray against the exact box, so the margin adds no surface.
+// One instance per ground tile, 36 vertices each. The box is grown by a margin so
+// that rasterisation, which snaps vertices to a sub-pixel grid, never misses a pixel
+// whose ray grazes it; each fragment clips its ray against the exact box, so the
+// margin adds no surface, only fragments that discard at once. The margin is a
+// thousandth of the box's distance from the eye (about a pixel's angle at a thousand
+// pixels across a 60-degree view, a fraction of one at fewer): a flat tile's box is
+// only its ground, and a ray that meets the ground a hair inside the scene's border
+// leaves that box a hair from its edge, which a margin in the box's own size (not
+// the view's) can leave a sub-pixel snap away from the pixel.
 @vertex
 fn vs_proxy(@builtin(vertex_index) index: u32, @builtin(instance_index) layer: u32) -> ProxyVertex {
     let tile = ground_tile(layer);
     // The box in world space; grid y runs with -world y.
     let lo = grid_to_world(vec3<f32>(f32(tile.origin.x), f32(tile.origin.y + tile.extent.y), 0.0));
     let hi = grid_to_world(vec3<f32>(f32(tile.origin.x + tile.extent.x), f32(tile.origin.y), tile.top));
-    let margin = 1e-4 * max(max(hi.x - lo.x, hi.y - lo.y), hi.z - lo.z) + 1e-6;
+    let size = max(max(hi.x - lo.x, hi.y - lo.y), hi.z - lo.z);
+    let margin = 1e-3 * distance(frame.eye.xyz, 0.5 * (lo + hi)) + 1e-4 * size + 1e-6;
     let corner = BOX_CORNERS[index];
     let bits = vec3<bool>((corner & 1u) != 0u, (corner & 2u) != 0u, (corner & 4u) != 0u);
     let p = select(lo - margin, hi + margin, bits);
