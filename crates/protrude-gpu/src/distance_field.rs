@@ -47,8 +47,9 @@
 //! quarter voxel, halfway between the last free centre and the first solid one). So a
 //! sphere-tracing step can end inside the volume by at most `h`, in practice under
 //! `0.42 h` (0.004 world units on the box scene, where `h` = 0.0098), and no feature
-//! thicker than that is tunnelled through. Subtracting `2h` instead of `h` would remove even that, at the price of
-//! stopping every ray a voxel diagonal short; Donnelly subtracts nothing.
+//! thicker than that is tunnelled through. Subtracting `2h` instead of `h` would remove
+//! even that, at the price of stopping every ray a voxel diagonal short; Donnelly
+//! subtracts nothing.
 
 use glam::Vec2;
 use protrude::Heightfield;

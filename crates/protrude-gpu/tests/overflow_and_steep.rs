@@ -72,15 +72,24 @@ fn every_view_quadrant_gets_its_silhouette() {
 }
 
 #[test]
-fn the_extended_surface_covers_the_overflow_but_blurs_at_grazing_angles() {
+fn the_extended_surface_catches_overflow_but_blurs_at_grazing_angles() {
     let size = ImageSize::new(200, 150).unwrap();
     let scene = scenes::box_scene(1.0).unwrap();
     let cam = orbit(3.0, -58.0, 16.0);
     let truth = trace(&scene, &cam, size);
     for_each_backend(|gpu| {
-        let ext = compare(&truth, &gpu.render(&scene, &cam, Method::ProtrudedExtended, size)).unwrap();
+        let extended = gpu.render(&scene, &cam, Method::ProtrudedExtended, size);
+        let ext = compare(&truth, &extended).unwrap();
         let aux = compare(&truth, &gpu.render(&scene, &cam, Method::ProtrudedAux, size)).unwrap();
-        eprintln!("[{}] extended {ext:?}\n[{}] aux {aux:?}", gpu.name, gpu.name);
+        let covered = silhouette(&scene, &cam, &truth, &extended);
+        let plain = silhouette(&scene, &cam, &truth, &gpu.render(&scene, &cam, Method::Protruded, size));
+        eprintln!(
+            "[{}] extended {ext:?}, silhouette {covered:.3} (protruded alone {plain:.3})\n[{}] aux {aux:?}",
+            gpu.name, gpu.name
+        );
+        // The enlarged polygon catches most of the rays that overflow the border (not
+        // all at this grazing angle: the extension is capped, see overflow.rs) ...
+        assert!(covered > 0.5 && plain < 0.05, "[{}] the extension covers {covered} of the overflow", gpu.name);
         // The resolution loss shows in colour: the texture over the enlarged polygon is
         // coarser by the enlargement (about 3x here).
         assert!(ext.flip_mean > 3.0 * aux.flip_mean, "[{}]", gpu.name);

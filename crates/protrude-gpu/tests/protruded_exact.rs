@@ -430,3 +430,59 @@ fn the_pyramid_on_the_gpu_is_the_maximum_of_the_texels_under_each_cell() {
         assert!(gpu_scene.pyramid_bytes() * 3 <= gpu_scene.heightmap_bytes(), "the pyramid adds at most a third");
     });
 }
+
+#[test]
+fn each_facade_style_written_is_the_style_drawn() {
+    // One building per facade style, side by side, each with its style and storey
+    // height in the facade map as the importer writes it: the walls the GPU draws are
+    // the truth's (which paints each style from the atlas), building by building.
+    use protrude::facade::{FacadeTexel, FACADE_STYLES};
+    let n = 8 * FACADE_STYLES + 4;
+    let style_at = |i: u32| (i >= 2 && i < n - 2 && (i - 2) % 8 < 6).then(|| (i - 2) / 8 + 1);
+    let heightfield =
+        Heightfield::from_fn(n, 12, |i, j| if (3..9).contains(&j) && style_at(i).is_some() { 0.8 } else { 0.0 })
+            .unwrap();
+    let texture = ColorTexture::from_fn(n, 12, |_, _| [90, 90, 90, 255]).unwrap();
+    let facade = ColorTexture::from_fn(n, 12, |i, _| match style_at(i) {
+        Some(style) => FacadeTexel::new(style, 1.5, 4).unwrap().encode(),
+        None => protrude::facade::NO_FACADE,
+    })
+    .unwrap();
+    let base = BaseQuad::new(Vec2::new(0.0, 0.0), Vec2::new(n as f32, 12.0)).unwrap();
+    let mut scene = Scene::new("styles", base, heightfield, texture, 7.5).unwrap();
+    scene.set_facade_map(Some(facade)).unwrap();
+    let (lo, hi) = scene.bounds();
+    let mut cam =
+        Camera::new(Vec3::new(n as f32 / 2.0, -30.0, 9.0), Vec3::new(n as f32 / 2.0, 6.0, 3.0), 45.0).unwrap();
+    cam.fit_near_plane(lo, hi);
+    let size = ImageSize::new(240, 90).unwrap();
+    let truth = truth(&scene, &cam, size);
+    for_each_backend(|gpu| {
+        let frame = gpu.render(&scene, &cam, Method::ProtrudedExact, size);
+        // Per style: the mean colour of the wall pixels of its building.
+        let mean = |f: &Frame, style: u32| {
+            let (mut sum, mut k) = ([0.0f64; 3], 0usize);
+            for i in 0..f.class.len() {
+                let x = f.hit[i][0];
+                if f.class[i] == PixelClass::Wall && style_at(x.clamp(0.0, n as f32 - 1.0) as u32) == Some(style) {
+                    (0..3).for_each(|c| sum[c] += f.color[i][c] as f64);
+                    k += 1;
+                }
+            }
+            (sum.map(|v| v / k.max(1) as f64), k)
+        };
+        let mut seen: Vec<[f64; 3]> = Vec::new();
+        for style in 1..=FACADE_STYLES {
+            let ((got, ng), (want, nw)) = (mean(&frame, style), mean(&truth, style));
+            assert!(ng > 50 && nw > 50, "[{}] style {style}: {ng} / {nw} wall pixels", gpu.name);
+            let d = (0..3).map(|c| (got[c] - want[c]).abs()).fold(0.0, f64::max);
+            assert!(d < 6.0, "[{}] style {style} drawn {got:?}, written {want:?}", gpu.name);
+            assert!(
+                seen.iter().all(|s| (0..3).any(|c| (s[c] - got[c]).abs() > 8.0)),
+                "[{}] style {style} repeats another",
+                gpu.name
+            );
+            seen.push(got);
+        }
+    });
+}

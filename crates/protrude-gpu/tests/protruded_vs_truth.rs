@@ -66,17 +66,20 @@ fn protruded_matches_the_ground_truth_from_every_view() {
 }
 
 #[test]
-fn every_method_is_texture_mapping_on_a_flat_heightmap() {
-    // With nothing raised, every method must show the polygon exactly where plain
-    // texture mapping does (relief's volume is then a flat floor one height scale
-    // down, which is not the polygon: it is expected to differ, and does).
+fn every_height_method_is_texture_mapping_on_a_flat_heightmap() {
+    // With nothing raised, every method that reads the heightmap as height above the
+    // polygon must show the polygon exactly where plain texture mapping does. (For the
+    // depth-based ones a heightmap of 0 is a floor one height scale down, not the
+    // polygon: table2_methods.rs checks them against that. protruded-extended reads
+    // its textures resampled over the enlarged polygon, coarser by design: the
+    // resolution loss overflow_and_steep.rs measures.)
     let size = ImageSize::new(160, 120).unwrap();
     let mut scene = scenes::box_scene(0.5).unwrap();
     scene.heightfield = protrude::Heightfield::flat(64, 64, 0.0).unwrap();
     let cam = orbit(3.0, -50.0, 35.0);
     let truth = trace(&scene, &cam, size);
     for_each_backend(|gpu| {
-        for method in [Method::Texture, Method::Protruded] {
+        for method in Method::ALL.iter().copied().filter(|&m| !m.is_depth_based() && m != Method::ProtrudedExtended) {
             let frame = gpu.render(&scene, &cam, method, size);
             let m = compare(&truth, &frame).unwrap();
             assert!(m.coverage_mismatch < 0.002, "[{}] {method}: {m:?}", gpu.name);

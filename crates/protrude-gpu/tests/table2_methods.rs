@@ -543,3 +543,61 @@ fn distance_field_sphere_tracing_stays_out_of_the_box() {
         assert_eq!(inside, 0, "[{}]", gpu.name);
     });
 }
+
+#[test]
+fn repeating_textures_fill_every_depth_method_s_holes_at_the_border() {
+    // The paper's Fig. 3d: relief mapping as usually deployed, its textures repeating
+    // beyond the quad. Seen low over the far border, every depth-based method's search
+    // leaves the texture and so leaves holes; with the textures repeating (the
+    // distance map built periodic), none does.
+    let size = ImageSize::new(160, 120).unwrap();
+    let scene = scenes::box_scene(0.5).unwrap();
+    let cam = orbit(2.6, -90.0, 24.0);
+    let rays = PixelRays::new(&cam, size);
+    let holes = |frame: &Frame| {
+        (0..size.pixels())
+            .filter(|&i| {
+                let (x, y) = ((i % size.width as usize) as u32, (i / size.width as usize) as u32);
+                let (origin, dir) = rays.ray(x, y);
+                // Drawn by the polygon (strictly inside it), yet showing nothing.
+                polygon_point(&scene, origin, dir).is_some_and(|a| a.x.abs() < 0.995 && a.y.abs() < 0.995)
+                    && frame.class[i] == PixelClass::Background
+            })
+            .count()
+    };
+    let repeat = RenderSettings { repeat_textures: true, ..RenderSettings::default() };
+    for_each_backend(|gpu| {
+        for method in DEPTH_BASED {
+            let plain = gpu.render(&scene, &cam, method, size);
+            let repeated = gpu.render_with(&scene, &cam, method, &repeat, size);
+            let (before, after) = (holes(&plain), holes(&repeated));
+            eprintln!("[{}] {method}: {before} holes, {after} with the textures repeating", gpu.name);
+            assert!(before > 0, "[{}] {method}: this view should leave holes without repeating", gpu.name);
+            assert_eq!(after, 0, "[{}] {method} leaves holes with the textures repeating", gpu.name);
+        }
+    });
+}
+
+#[test]
+fn the_distance_field_follows_the_height_scale_and_the_repeat_setting() {
+    // A GPU scene carries what its distance field was built from: changing the height
+    // scale on it, or asking for repeating textures, draws what a fresh upload of the
+    // scene in that state draws, never a stale field.
+    let size = ImageSize::new(120, 90).unwrap();
+    let cam = orbit(3.0, -60.0, 35.0);
+    let repeat = RenderSettings { repeat_textures: true, ..RenderSettings::default() };
+    for_each_backend(|gpu| {
+        let r = &gpu.renderer;
+        let mut reused = r.upload(&scenes::box_scene(0.5).unwrap()).unwrap();
+        let _ = r.render(&reused, &cam, Method::Distance, &RenderSettings::default(), size).unwrap();
+        reused.set_height_scale(0.8).unwrap();
+        let fresh = r.upload(&scenes::box_scene(0.8).unwrap()).unwrap();
+        for settings in [RenderSettings::default(), repeat] {
+            let a = r.render(&reused, &cam, Method::Distance, &settings, size).unwrap();
+            let b = r.render(&fresh, &cam, Method::Distance, &settings, size).unwrap();
+            assert_eq!(a.class, b.class, "[{}] repeat {}", gpu.name, settings.repeat_textures);
+            assert_eq!(a.color, b.color, "[{}] repeat {}", gpu.name, settings.repeat_textures);
+        }
+        assert!(reused.set_height_scale(f32::NAN).is_err(), "bad height scales are refused");
+    });
+}

@@ -226,8 +226,11 @@ fn textures_larger_than_the_device_allows_are_tiled_not_refused() {
     let size = ImageSize::new(200, 150).unwrap();
     let (lo, hi) = scene.bounds();
     let cam = orbit_about(&scene, (lo + hi).with_z(0.0) * 0.5, 800.0, -35.0, 35.0);
+    let methods = [Method::ProtrudedSteep, Method::ProtrudedExact];
     let mut full = Vec::new();
-    for_each_backend(|gpu| full.push(gpu.render_tiled(&scene, &cam, Method::ProtrudedSteep, Tiling::WHOLE, size)));
+    for_each_backend(|gpu| {
+        full.push(methods.map(|m| gpu.render_tiled(&scene, &cam, m, Tiling::WHOLE, size)));
+    });
     let mut backend = 0;
     for_each_backend_with(
         |limits| limits.max_texture_dimension_2d = 256,
@@ -236,13 +239,15 @@ fn textures_larger_than_the_device_allows_are_tiled_not_refused() {
             assert_eq!(uploaded.ground_tiles().counts(), [4, 4]);
             // The colour layers carry a 1-texel apron: 254-texel tiles in 256-texel layers.
             assert_eq!(uploaded.color_tiles().layer_size(), [256, 256]);
-            let small = gpu.render_tiled(&scene, &cam, Method::ProtrudedSteep, Tiling::WHOLE, size);
-            let agree = agreement(&full[backend], &small);
-            eprintln!(
-                "[{}] 256-texel device: {} px of another class, {} of another colour",
-                gpu.name, agree.class_differs, agree.color_differs
-            );
-            assert!(agree.within_rounding(size), "[{}]", gpu.name);
+            for (k, &method) in methods.iter().enumerate() {
+                let small = gpu.render_tiled(&scene, &cam, method, Tiling::WHOLE, size);
+                let agree = agreement(&full[backend][k], &small);
+                eprintln!(
+                    "[{}] {method} on a 256-texel device: {} px of another class, {} of another colour",
+                    gpu.name, agree.class_differs, agree.color_differs
+                );
+                assert!(agree.within_rounding(size), "[{}] {method}", gpu.name);
+            }
             backend += 1;
         },
     );

@@ -7,10 +7,10 @@
 // voxel holds a lower bound on the distance from its centre to the nearest solid
 // point. The shader starts the ray at the polygon point A and repeatedly moves it
 // forward by the distance read where it stands: a sphere of that radius holds no
-// solid (up to the filtering slack that distance_field.rs bounds), so the step cannot
-// pass through the surface, and the steps shrink as the ray nears it. Far from the surface the steps are long (few reads cross empty
-// space); near it they shrink geometrically, so a fixed count of iterations ends
-// close to the surface.
+// solid (up to the filtering slack that distance_field.rs bounds), so no step passes
+// through the surface. Far from it the steps are long, so few reads cross empty
+// space; near it they shrink geometrically, so a fixed count of iterations ends
+// close to it.
 //
 // Depth-based, like every method of the paper's Table 2 here (see relief.wgsl):
 // the polygon is the TOP of the volume and the heightmap is read as depth,
@@ -63,13 +63,13 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     // A fixed number of iterations, frame.linear_steps (Donnelly's demo uses 16), with
     // no early exit, as published: on the hardware of the day a fixed loop was the
     // cheap one, and once the ray is on the surface the reads return 0 and it stays
-    // put. The distances are conservative at the voxel centres (see
-    // distance_field.rs; between them a step can end inside the volume, by at most
-    // half a voxel diagonal and in practice under half that), so the ray ends in front of the surface, or just in it,
-    // by at most the map's margin (half a voxel diagonal) plus what the iterations
-    // leave: little on open ground (the steps shrink geometrically), much for a
-    // grazing ray crawling along a wall, whose every step is limited by the wall
-    // beside it (Donnelly's known weakness at grazing angles).
+    // put. The distances are conservative at the voxel centres; between them a step
+    // can end inside the volume by at most half a voxel diagonal, in practice under
+    // half that (distance_field.rs). So the ray ends just in front of the surface, or
+    // just in it: off by the map's margin (half a voxel diagonal) plus what the
+    // iterations leave, which is little on open ground (the steps shrink
+    // geometrically) and much for a grazing ray crawling along a wall, each of whose
+    // steps the wall beside it limits (Donnelly's known weakness at grazing angles).
     var p = v.world;
     for (var i = 0u; i < frame.linear_steps; i = i + 1u) {
         iterations += 1u;
