@@ -16,27 +16,13 @@
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items.
 
+mod common;
+
+use common::{camera_for, helsinki, time_frames};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use protrude::views::View;
 use protrude::{scenes, Camera, ColorTexture, Heightfield, ImageSize, MarchSettings, Method, RenderSettings, Scene};
-use protrude_gpu::{AdapterPreference, Backend, FrameTargets, GpuContext, GpuScene, Renderer, Tiling};
+use protrude_gpu::{FrameTargets, GpuScene, Renderer, Tiling};
 use std::time::Duration;
-
-/// The benchmarks' view (as in `frame_time`).
-const BENCH_VIEW: View = View { name: "bench", distance: 1.5427, azimuth: -61.39, elevation: 35.69 };
-
-fn camera_for(scene: &Scene) -> Camera {
-    let mut cam = BENCH_VIEW.camera(scene).expect("the bench view is valid");
-    cam.fov_y_deg = 45.0;
-    cam
-}
-
-fn helsinki() -> Option<Scene> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/helsinki.osm.pbf");
-    let data = protrude_osm::pbf::read(&path, &mut |_| {}).ok()?;
-    let city = protrude_osm::build_city(&data, &protrude_osm::ImportOptions::default(), &mut |_| {}).ok()?;
-    city.to_scene().ok()
-}
 
 /// The methods compared, with their settings.
 fn contenders(linear: &[u32]) -> Vec<(String, Method, RenderSettings)> {
@@ -50,31 +36,6 @@ fn contenders(linear: &[u32]) -> Vec<(String, Method, RenderSettings)> {
         .collect();
     out.push(("protruded-exact".into(), Method::ProtrudedExact, RenderSettings::default()));
     out
-}
-
-/// The summed GPU time (else wall time) of `iters` frames.
-fn time_frames(
-    renderer: &Renderer,
-    targets: &FrameTargets,
-    gpu_scene: &GpuScene,
-    camera: &Camera,
-    method: Method,
-    settings: &RenderSettings,
-    iters: u64,
-) -> Duration {
-    let ctx = renderer.context();
-    let mut total = Duration::ZERO;
-    for _ in 0..iters {
-        let start = std::time::Instant::now();
-        renderer.draw(targets, gpu_scene, camera, method, settings).expect("draw");
-        let gpu = targets.gpu_ms(ctx).expect("timestamps");
-        ctx.wait_idle().expect("wait");
-        total += match gpu {
-            Some(ms) => Duration::from_secs_f64(ms * 1e-3),
-            None => start.elapsed(),
-        };
-    }
-    total
 }
 
 /// Times every contender on one uploaded scene, and reports its fetches and
@@ -127,9 +88,7 @@ fn city_at(city: &Scene, side: u32) -> Scene {
 }
 
 fn exact(c: &mut Criterion) {
-    let ctx = GpuContext::new(Backend::Auto, AdapterPreference::HighPerformance).expect("a GPU adapter");
-    eprintln!("adapter: {}", ctx.adapter_label);
-    let renderer = Renderer::new(ctx).expect("renderer");
+    let renderer = common::renderer();
     let big = ImageSize::new(1000, 1000).unwrap();
 
     let city = scenes::default_city().expect("the city");

@@ -12,29 +12,13 @@
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items.
 
+mod common;
+
+use common::{camera_for, helsinki, time_frames};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use protrude::views::View;
-use protrude::{scenes, Camera, ImageSize, Method, RenderSettings, Scene};
-use protrude_gpu::{AdapterPreference, Backend, FrameTargets, GpuContext, GpuScene, Renderer, Tiling};
+use protrude::{scenes, ImageSize, Method, RenderSettings, Scene};
+use protrude_gpu::{FrameTargets, Renderer, Tiling};
 use std::time::{Duration, Instant};
-
-/// The benchmarks' view: oblique from the south-south-east, a little closer than
-/// Table 2's oblique view (the camera these benchmarks have always used, as a core
-/// `View`), with a 45-degree field of view.
-const BENCH_VIEW: View = View { name: "bench", distance: 1.5427, azimuth: -61.39, elevation: 35.69 };
-
-fn camera_for(scene: &Scene) -> Camera {
-    let mut cam = BENCH_VIEW.camera(scene).expect("the bench view is valid");
-    cam.fov_y_deg = 45.0;
-    cam
-}
-
-fn helsinki() -> Option<Scene> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/helsinki.osm.pbf");
-    let data = protrude_osm::pbf::read(&path, &mut |_| {}).ok()?;
-    let city = protrude_osm::build_city(&data, &protrude_osm::ImportOptions::default(), &mut |_| {}).ok()?;
-    city.to_scene().ok()
-}
 
 fn bench_scene(c: &mut Criterion, renderer: &Renderer, label: &str, scene: &Scene, size: ImageSize) {
     let ctx = renderer.context();
@@ -46,35 +30,12 @@ fn bench_scene(c: &mut Criterion, renderer: &Renderer, label: &str, scene: &Scen
     group.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
     for &method in Method::ALL {
         group.bench_function(BenchmarkId::from_parameter(method.name()), |b| {
-            b.iter_custom(|iters| time_frames(renderer, &targets, &gpu_scene, &camera, method, iters))
+            b.iter_custom(|iters| {
+                time_frames(renderer, &targets, &gpu_scene, &camera, method, &RenderSettings::default(), iters)
+            })
         });
     }
     group.finish();
-}
-
-/// The summed GPU time (else wall time) of `iters` frames.
-fn time_frames(
-    renderer: &Renderer,
-    targets: &FrameTargets,
-    gpu_scene: &GpuScene,
-    camera: &Camera,
-    method: Method,
-    iters: u64,
-) -> Duration {
-    let ctx = renderer.context();
-    let settings = RenderSettings::default();
-    let mut total = Duration::ZERO;
-    for _ in 0..iters {
-        let start = Instant::now();
-        renderer.draw(targets, gpu_scene, camera, method, &settings).expect("draw");
-        let gpu = targets.gpu_ms(ctx).expect("timestamps");
-        ctx.wait_idle().expect("wait");
-        total += match gpu {
-            Some(ms) => Duration::from_secs_f64(ms * 1e-3),
-            None => start.elapsed(),
-        };
-    }
-    total
 }
 
 /// The cost of tiled ground: the city's frame (protruded-steep) with its ground in
@@ -107,16 +68,24 @@ fn bench_tiling(c: &mut Criterion, renderer: &Renderer, scene: &Scene, size: Ima
         );
         let name = if tiling == Tiling::WHOLE { "one".to_string() } else { tiling.tile_texels.to_string() };
         group.bench_function(BenchmarkId::from_parameter(name), |b| {
-            b.iter_custom(|iters| time_frames(renderer, &targets, &gpu_scene, &camera, Method::ProtrudedSteep, iters))
+            b.iter_custom(|iters| {
+                time_frames(
+                    renderer,
+                    &targets,
+                    &gpu_scene,
+                    &camera,
+                    Method::ProtrudedSteep,
+                    &RenderSettings::default(),
+                    iters,
+                )
+            })
         });
     }
     group.finish();
 }
 
 fn frame_time(c: &mut Criterion) {
-    let ctx = GpuContext::new(Backend::Auto, AdapterPreference::HighPerformance).expect("a GPU adapter");
-    eprintln!("adapter: {}", ctx.adapter_label);
-    let renderer = Renderer::new(ctx).expect("pipelines");
+    let renderer = common::renderer();
     let box_scene = scenes::box_scene(0.5).unwrap();
     bench_scene(c, &renderer, "box", &box_scene, ImageSize::new(640, 480).unwrap());
     let city = scenes::builtin("city", None).or_else(|_| scenes::builtin("block", None)).unwrap();

@@ -61,6 +61,12 @@ impl TileLimits {
     pub fn of(limits: &wgpu::Limits) -> Self {
         TileLimits { max_side: limits.max_texture_dimension_2d, max_layers: limits.max_texture_array_layers }
     }
+
+    /// The error for texture `what` of `size` texels that no tiling fits into these limits.
+    fn too_large(&self, what: &'static str, size: [u32; 2]) -> GpuError {
+        let [width, height] = size;
+        GpuError::TextureTooLarge { what, width, height, max_side: self.max_side, max_layers: self.max_layers }
+    }
 }
 
 /// One texture split into a grid of equal tiles, tile `(i, j)` (column `i`, row `j`,
@@ -105,13 +111,7 @@ impl TileGrid {
                 side += 1;
             }
             if layers(side) > max_layers {
-                return Err(GpuError::TextureTooLarge {
-                    what,
-                    width,
-                    height,
-                    max_side: limits.max_side,
-                    max_layers: limits.max_layers,
-                });
+                return Err(limits.too_large(what, size));
             }
         }
         Ok(TileGrid { size, tile: [side.min(width.max(1)), side.min(height.max(1))], apron })
@@ -138,13 +138,7 @@ impl TileGrid {
         let mut side = floor_pow2(tile_texels.max(1)).min(needed).min(largest);
         while layers(side) > max_layers {
             if side >= largest {
-                return Err(GpuError::TextureTooLarge {
-                    what,
-                    width,
-                    height,
-                    max_side: limits.max_side,
-                    max_layers: limits.max_layers,
-                });
+                return Err(limits.too_large(what, size));
             }
             side *= 2;
         }

@@ -33,8 +33,6 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
         return polygon_underside(v);
     }
     let ray = depth_ray(v);
-    let eye = ray.eye;
-    let a_ts = ray.a;
 
     // ---- The parallax offset vector ----------------------------------------------
     // Where the ray through A reaches the bottom of the volume, relative to A: in
@@ -43,7 +41,7 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     // limiting this is the true ray: the search below walks exactly along the view
     // ray. In texture space, with the height scale as the unit of depth, it is
     // (A - eye).xy / eye.z.
-    let offset = (a_ts.xy - eye.xy) / eye.z;
+    let offset = (ray.a.xy - ray.eye.xy) / ray.eye.z;
 
     // ---- A view-dependent sample count ---------------------------------------------
     // n = mix(n_max, n_min, dot(N, V)) with V the unit vector to the eye: many samples
@@ -74,7 +72,7 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     for (var i = 1u; i <= n; i = i + 1u) {
         iterations += 1u;
         let r = f32(i) * step;
-        let m = 1.0 - height_at(a_ts.xy + r * offset);
+        let m = 1.0 - height_at(ray.a.xy + r * offset);
         if m < r {
             r1 = r;
             m1 = m;
@@ -104,7 +102,7 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     // The point on the view ray at that depth (below the polygon, z = -depth * height
     // scale) for depth and hit, its uv for colour, and the heightmap there (one more
     // read: the crossing lies between samples) for the class.
-    let p = vec3<f32>(a_ts.xy + depth * offset, -depth);
+    let p = vec3<f32>(ray.a.xy + depth * offset, -depth);
     if !shows_texture(p.xy) {
         discard;
     }

@@ -30,8 +30,6 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
         return polygon_underside(v);
     }
     let ray = depth_ray(v);
-    let eye = ray.eye;
-    let a_ts = ray.a;
 
     // ---- The ray, parametrised by depth -----------------------------------------
     // In texture space the ray from the eye through A, continued past A, is
@@ -39,7 +37,7 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     // coordinate by step.xy = (A - eye).xy / eye.z, the poster's
     // V.xy / V.z * bump scale. Parametrising by depth keeps every sample's depth
     // exact (i / n), so the floor at depth 1 is reached exactly by the last sample.
-    let step = (a_ts - eye) / eye.z;
+    let step = (ray.a - ray.eye) / ray.eye.z;
     let n = max(frame.linear_steps, 1u);
 
     // ---- Linear search in depth ----------------------------------------------
@@ -56,7 +54,7 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     for (var i = 0u; i <= n; i = i + 1u) {
         iterations += 1u;
         let d = f32(i) / f32(n);
-        let h = height_at(a_ts.xy + d * step.xy);
+        let h = height_at(ray.a.xy + d * step.xy);
         if d >= 1.0 - h {
             depth = d;
             found_h = h;
@@ -68,7 +66,7 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     // The sample itself, no refinement: its uv for colour, its point on the view
     // ray (below the polygon, z = -depth * height scale) for depth and hit, and the
     // heightmap value already read there for the class.
-    let p = vec3<f32>(a_ts.xy + depth * step.xy, -depth);
+    let p = vec3<f32>(ray.a.xy + depth * step.xy, -depth);
     if !shows_texture(p.xy) {
         discard;
     }
