@@ -1,8 +1,8 @@
 //! `protrude`: render protruded displacement mapping and hold it against the exact
 //! ground truth.
 //!
-//! - `protrude render`: one method, one image (with no arguments: the built-in box
-//!   scene with `protruded` from a good view).
+//! - `protrude render`: one method, one image (with no arguments: the built-in city
+//!   with `protruded-exact`, the default method, from its default view).
 //! - `protrude compare`: several methods and the ground truth from one camera,
 //!   side by side, with metrics (`--json` for machines).
 //! - `protrude figures`: the paper's figures and a measured Table 2.
@@ -44,7 +44,7 @@ enum Command {
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        // No command at all: `render` with every default (the box scene, protruded).
+        // No command at all: `render` with every default (the city, protruded-exact).
         None => match Cli::parse_from(["protrude", "render"]).command {
             Some(Command::Render(args)) => commands::render::run(args),
             _ => unreachable!("parsing `render` gives the render command"),

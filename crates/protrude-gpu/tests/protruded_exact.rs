@@ -125,7 +125,7 @@ fn random_camera(rng: &mut Rng, scene: &Scene, placement: Placement) -> Camera {
         }
         Placement::Inside => {
             let eye = inside_xy(rng).extend(rng.range(0.01, 0.99) * top);
-            (eye, eye + Vec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-0.6, 0.6)))
+            (eye, eye + Vec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-0.8, 0.3)))
         }
         Placement::Street => {
             // A ground texel, if the scene has one.
@@ -201,19 +201,15 @@ fn random_heightfields_from_random_cameras_match_the_truth() {
     let size = ImageSize::new(96, 72).unwrap();
     let mut rng = Rng::new(0x5eed_0001);
     let mut cases = Vec::new();
-    for (k, kind) in [Kind::Thin, Kind::Blocks, Kind::Rough].into_iter().enumerate() {
-        let (w, h) = [(48, 40), (64, 64), (40, 56)][k];
+    use Placement::*;
+    let placements = [Orbit, Orbit, Orbit, Orbit, Orbit, Inside, Inside, Inside, Street, Street, Below, Below];
+    let kinds = [Kind::Thin, Kind::Blocks, Kind::Rough, Kind::Thin, Kind::Blocks, Kind::Rough];
+    for (k, kind) in kinds.into_iter().enumerate() {
+        let (w, h) = [(48, 40), (64, 64), (40, 56), (100, 37), (33, 90), (128, 128)][k];
         let scene = random_scene(&mut rng, kind, w, h);
-        for placement in [
-            Placement::Orbit,
-            Placement::Orbit,
-            Placement::Orbit,
-            Placement::Inside,
-            Placement::Street,
-            Placement::Below,
-        ] {
+        for placement in placements {
             let cam = random_camera(&mut rng, &scene, placement);
-            cases.push((format!("{kind:?}-{placement:?}-{}", cases.len()), scene.clone(), cam));
+            cases.push((format!("{kind:?}-{w}x{h}-{placement:?}-{}", cases.len()), scene.clone(), cam));
         }
     }
     for_each_backend(|gpu| {
