@@ -40,6 +40,7 @@ fn contenders(linear: &[u32]) -> Vec<(String, Method, RenderSettings)> {
 
 /// Times every contender on one uploaded scene, and reports its fetches and
 /// iterations per pixel on stderr.
+#[allow(clippy::too_many_arguments)]
 fn bench_contenders(
     c: &mut Criterion,
     renderer: &Renderer,

@@ -381,7 +381,7 @@ fn upload_tiles<T: bytemuck::Pod>(
 /// Extra layers are allocated, never written and never read.
 pub(crate) fn gl_array_layers(layers: u32, width: u32, height: u32) -> u32 {
     let mut n = layers.max(2);
-    if width == height && n % 6 == 0 {
+    if width == height && n.is_multiple_of(6) {
         n += 1;
     }
     n
@@ -467,7 +467,7 @@ mod tests {
             for (w, h) in [(512, 512), (512, 256), (66, 66)] {
                 let n = gl_array_layers(layers, w, h);
                 assert!(n >= layers && n >= 2, "{layers} -> {n}");
-                assert!(!(w == h && n % 6 == 0), "{layers} layers of {w}x{h} -> {n}, cube-compatible");
+                assert!(!(w == h && n.is_multiple_of(6)), "{layers} layers of {w}x{h} -> {n}, cube-compatible");
                 assert!(n <= layers + 1 || layers == 1, "{layers} -> {n}");
             }
         }

@@ -48,7 +48,7 @@ fn tiled_scene(counts: [u32; 2]) -> Scene {
 
 /// A factorisation of `n` as columns x rows, as square as it goes (primes are one row).
 fn grid_of(n: u32) -> [u32; 2] {
-    let rows = (1..=n).filter(|r| n % r == 0 && r * r <= n).max().unwrap_or(1);
+    let rows = (1..=n).filter(|r| n.is_multiple_of(*r) && r * r <= n).max().unwrap_or(1);
     [n / rows, rows]
 }
 
