@@ -187,6 +187,17 @@ fn check_view(gpu: &TestGpu, label: &str, scene: &Scene, cam: &Camera, tiling: T
     );
     if !ok {
         let dir = dump(&format!("exact-{}-{label}", gpu.name), &truth, &frame);
+        let mut worst: Vec<(f32, usize)> = (0..truth.hit.len())
+            .filter(|&i| truth.class[i] != PixelClass::Background && frame.class[i] != PixelClass::Background)
+            .map(|i| ((truth.hit[i][3] - frame.hit[i][3]).abs() / truth.hit[i][3].max(1e-9), i))
+            .collect();
+        worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+        for &(e, i) in worst.iter().take(5) {
+            eprintln!(
+                "  pixel {i}: relative distance error {e:.2e}: truth {:?} {:?}, GPU {:?} {:?}",
+                truth.class[i], truth.hit[i], frame.class[i], frame.hit[i]
+            );
+        }
         panic!(
             "[{}] {label}: over the targets: {m:?}, {mislabelled}/{shown} mislabelled, {capped} capped; images in {}",
             gpu.name,
@@ -198,23 +209,42 @@ fn check_view(gpu: &TestGpu, label: &str, scene: &Scene, cam: &Camera, tiling: T
 
 #[test]
 fn random_heightfields_from_random_cameras_match_the_truth() {
+    // Six scenes of odd and even sizes, twelve cameras each. PROTRUDE_RANDOM_SCENES=N
+    // adds N more scenes of random kinds, sizes and ground tilings (a longer sweep for
+    // a developer's machine; CI runs the six).
     let size = ImageSize::new(96, 72).unwrap();
     let mut rng = Rng::new(0x5eed_0001);
     let mut cases = Vec::new();
     use Placement::*;
     let placements = [Orbit, Orbit, Orbit, Orbit, Orbit, Inside, Inside, Inside, Street, Street, Below, Below];
-    let kinds = [Kind::Thin, Kind::Blocks, Kind::Rough, Kind::Thin, Kind::Blocks, Kind::Rough];
-    for (k, kind) in kinds.into_iter().enumerate() {
-        let (w, h) = [(48, 40), (64, 64), (40, 56), (100, 37), (33, 90), (128, 128)][k];
+    let mut scenes: Vec<(Kind, u32, u32, Tiling)> = [
+        (Kind::Thin, 48, 40),
+        (Kind::Blocks, 64, 64),
+        (Kind::Rough, 40, 56),
+        (Kind::Thin, 100, 37),
+        (Kind::Blocks, 33, 90),
+        (Kind::Rough, 128, 128),
+    ]
+    .into_iter()
+    .map(|(k, w, h)| (k, w, h, Tiling::default()))
+    .collect();
+    let extra: usize = std::env::var("PROTRUDE_RANDOM_SCENES").ok().and_then(|v| v.parse().ok()).unwrap_or(0);
+    for _ in 0..extra {
+        let kind = [Kind::Thin, Kind::Blocks, Kind::Rough][rng.int(0, 2) as usize];
+        let tiling = Tiling { tile_texels: [8, 16, 32, 512][rng.int(0, 3) as usize] };
+        scenes.push((kind, rng.int(9, 130), rng.int(9, 130), tiling));
+    }
+    for (kind, w, h, tiling) in scenes {
         let scene = random_scene(&mut rng, kind, w, h);
         for placement in placements {
             let cam = random_camera(&mut rng, &scene, placement);
-            cases.push((format!("{kind:?}-{w}x{h}-{placement:?}-{}", cases.len()), scene.clone(), cam));
+            let label = format!("{kind:?}-{w}x{h}-tiles{}-{placement:?}-{}", tiling.tile_texels, cases.len());
+            cases.push((label, scene.clone(), cam, tiling));
         }
     }
     for_each_backend(|gpu| {
-        for (label, scene, cam) in &cases {
-            check_view(gpu, label, scene, cam, Tiling::default(), size);
+        for (label, scene, cam, tiling) in &cases {
+            check_view(gpu, label, scene, cam, *tiling, size);
         }
     });
 }

@@ -289,11 +289,11 @@ fn a_heightmap_of_ones_is_plain_texture_mapping() {
     // Depth 0 everywhere: nothing is carved, and every method must show the polygon
     // exactly where texture mapping does: the same classes in every pixel, the same
     // points (to f32 rounding) and the same colours (to one 8-bit step). One
-    // published exception: pom never
-    // reads A itself (its first sample is one step deep), so where that first sample
-    // already lies past the texture's edge, where there is no volume (the heightmap
-    // reads 0 outside, as for every method), its ray falls to the floor outside the
-    // texture and leaves a hole: a band along the far border, one sample step wide.
+    // published exception: pom never reads A itself (its first sample is one step
+    // deep), so where that first sample already lies past the texture's edge, where
+    // there is no volume (the heightmap reads 0 outside, as for every method), its ray
+    // falls to the floor outside the texture and leaves a hole: a band along the far
+    // border, one sample step wide.
     let size = ImageSize::new(160, 120).unwrap();
     let scene = with_heightfield(Heightfield::flat(64, 64, 1.0).unwrap(), 0.5);
     let cams = [orbit(3.0, -50.0, 35.0), orbit(3.0, 120.0, 12.0)];

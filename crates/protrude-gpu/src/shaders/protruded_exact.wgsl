@@ -196,12 +196,13 @@ fn fs_main(v: ProxyVertex) -> MethodOutput {
             let last = (extent - 1) >> vec2<u32>(u32(level));
             var child = clamp(vec2<i32>(floor((o.xy + t * d.xy) / half)), cell * 2, min(cell * 2 + 1, last));
             // On an axis whose boundary the ray has just crossed, the child on the side
-            // it came in through, whatever rounding says.
+            // it came in through, whatever rounding says (the last one that holds
+            // texels, where the tile ends inside the cell).
             if entry.x {
-                child.x = cell.x * 2 + select(1, 0, step.x > 0);
+                child.x = min(cell.x * 2 + select(1, 0, step.x > 0), last.x);
             }
             if entry.y {
-                child.y = cell.y * 2 + select(1, 0, step.y > 0);
+                child.y = min(cell.y * 2 + select(1, 0, step.y > 0), last.y);
             }
             cell = child;
         } else {
