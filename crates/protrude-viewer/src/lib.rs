@@ -59,14 +59,17 @@
 //!   right- or middle-drag pans.
 //! - **Fly**: W/A/S/D move (horizontally), E or Space up, Q or Shift down, Ctrl
 //!   four times faster; drag to look around; the wheel changes the speed, which is
-//!   in scene sizes per second.
-//! - **Tab** or **C** switches orbit / fly; **R** resets the view; **1**-**9**, **0**
-//!   pick a method in `Method::ALL` order; **F12** or **P** saves a screenshot;
+//!   in eye heights per second (walking pace in a street, fast high up; see
+//!   [`camera::CameraController::fly`]).
+//! - **Tab** or **C** switches orbit / fly; **R** resets the view; **1**-**9**, **0**,
+//!   **-** pick a method in `Method::ALL` order (`-` is `protruded-exact`, the
+//!   default); **I** switches the iteration view; **F12** or **P** saves a screenshot;
 //!   **H** hides or shows the panel (the attribution stays); **Esc** quits.
 //! - The panel: method, auxiliary faces and facades (for the protruded methods:
 //!   `protruded` / `protruded-aux` / `protruded-steep`, the last also without
-//!   auxiliary faces), height scale, linear and binary steps, delta, render scale,
-//!   camera mode, timings, adapter and attribution.
+//!   auxiliary faces), height scale, linear and binary steps, delta, the iteration
+//!   view with its legend, render scale, camera mode (and "street level", which flies
+//!   down into the scene's longest street), timings, adapter and attribution.
 //!
 //! ## Errors
 //! Nothing here panics on bad input: no display server, no adapter, a surface that
