@@ -57,15 +57,18 @@ fn fs_main(v: ProxyVertex) -> MethodOutput {
     let origin = vec2<f32>(tile.origin);
     let extent = vec2<i32>(tile.extent);
 
-    // ---- The ray, in the tile's grid space ------------------------------------------
-    // ray(t) = o + t d, t = 0 at the eye. Tile-local x, y (texel (0, 0) is the tile's
-    // first), so the walk's cells are the layer's own texels.
+    // ---- The ray, in grid space -----------------------------------------------------
+    // ray(t) = o + t d, t = 0 at the eye. Crossing times are taken in the scene's grid
+    // (o_scene, see below); which cell a point lies in, in the tile's (o, with texel
+    // (0, 0) the tile's first), so the walk's cells are the layer's own texels and
+    // points near them keep their precision.
     let dir_world = pixel_ray_direction(v.clip.xy);
     let o_scene = to_grid(frame.eye.xyz);
     let o = o_scene - vec3<f32>(origin, 0.0);
     let d = grid_direction(dir_world);
     let moving = d.xy != vec2<f32>(0.0);
-    // Divided by on the axes the ray moves along (1 where it does not, never used).
+    // The divisor of crossing times: d on the axes the ray moves along, 1 (never
+    // used) where it does not.
     let d_xy = select(vec2<f32>(1.0), d.xy, moving);
     let step = select(vec2<i32>(-1), vec2<i32>(1), d.xy > vec2<f32>(0.0));
 
