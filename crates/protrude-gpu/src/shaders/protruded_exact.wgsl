@@ -53,7 +53,7 @@ fn neighbour_height(cell: vec2<i32>) -> f32 {
 
 @fragment
 fn fs_main(v: ProxyVertex) -> MethodOutput {
-    let tile = ground_tile(v.tile);
+    let tile = ground_tile_with_top(v.tile, v.top);
     let origin = vec2<f32>(tile.origin);
     let extent = vec2<i32>(tile.extent);
 

@@ -44,15 +44,21 @@ struct GroundTile {
     top: f32,
 }
 
+// Ground tile `layer`, its top read from the pyramid's last level (one texel per
+// tile: the tile's maximum).
 fn ground_tile(layer: u32) -> GroundTile {
+    return ground_tile_with_top(layer, max_height(vec2<i32>(0), layer, i32(tiles.height_levels) - 1));
+}
+
+// Ground tile `layer` with its top already known.
+fn ground_tile_with_top(layer: u32, top: f32) -> GroundTile {
     let grid = tiles.height;
     let cell = vec2<u32>(layer % tile_counts(grid).x, layer / tile_counts(grid).x);
     var t: GroundTile;
     t.origin = cell * grid.tile;
     t.extent = min(t.origin + grid.tile, grid.size) - t.origin;
     t.layer = layer;
-    // The pyramid's last level is one texel per tile: the tile's maximum.
-    t.top = max_height(vec2<i32>(0), layer, i32(tiles.height_levels) - 1);
+    t.top = top;
     return t;
 }
 
@@ -91,6 +97,8 @@ struct ProxyVertex {
     @builtin(position) clip: vec4<f32>,
     // Which ground tile's box this is (its array layer).
     @location(0) @interpolate(flat) tile: u32,
+    // The tile's top, read once per vertex rather than once per fragment.
+    @location(1) @interpolate(flat) top: f32,
 }
 
 // One instance per ground tile, 36 vertices each. The box is grown by a margin so
@@ -116,6 +124,7 @@ fn vs_proxy(@builtin(vertex_index) index: u32, @builtin(instance_index) layer: u
     var out: ProxyVertex;
     out.clip = frame.view_proj * vec4<f32>(p, 1.0);
     out.tile = layer;
+    out.top = tile.top;
     return out;
 }
 
