@@ -326,24 +326,16 @@ fn layer_bytes(grid: &TileGrid, texel: u64) -> u64 {
 }
 
 /// Uploads the heightmap's maximum pyramid: one R16Float atlas layer per ground tile
-/// ([`pyramid`]), written layer by layer.
+/// ([`pyramid`]).
 fn upload_pyramid(ctx: &GpuContext, grid: &TileGrid, heights: &[f32]) -> wgpu::Texture {
-    let [width, height] = pyramid::AtlasLayout { side: grid.tile[0] }.layer_size();
-    let layers = grid.tile_count();
-    let allocated = if ctx.backend() == wgpu::Backend::Gl { gl_array_layers(layers, width, height) } else { layers };
-    let size = wgpu::Extent3d { width, height, depth_or_array_layers: allocated };
-    let format = wgpu::TextureFormat::R16Float;
-    let texture = create_texture(ctx, "height pyramid", format, wgpu::TextureDimension::D2, size);
-    for layer in 0..layers {
-        let texels = pyramid::tile_atlas(grid, heights, layer);
-        let one = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
-        write(ctx, &texture, wgpu::Origin3d { x: 0, y: 0, z: layer }, bytemuck::cast_slice(&texels), one, 2);
-    }
-    texture
+    let layer_size = pyramid::AtlasLayout { side: grid.tile[0] }.layer_size();
+    upload_layers(ctx, "height pyramid", wgpu::TextureFormat::R16Float, layer_size, grid.tile_count(), |layer| {
+        pyramid::tile_atlas(grid, heights, layer)
+    })
 }
 
 /// Uploads a tiled texture: one layer of a 2D array texture per tile of `grid`, each
-/// with its apron, written layer by layer so no copy of the whole texture is made.
+/// with its apron.
 fn upload_tiles<T: bytemuck::Pod>(
     ctx: &GpuContext,
     label: &str,
@@ -351,23 +343,29 @@ fn upload_tiles<T: bytemuck::Pod>(
     grid: &TileGrid,
     texels: &[T],
 ) -> wgpu::Texture {
-    let [width, height] = grid.layer_size();
-    let layers = grid.tile_count();
+    upload_layers(ctx, label, format, grid.layer_size(), grid.tile_count(), |layer| grid.layer_texels(texels, layer))
+}
+
+/// Creates a 2D array texture of `layers` layers of `layer_size` texels (more on GL,
+/// see [`gl_array_layers`]) and writes layer `i` with `texels_of(i)`, one layer at a
+/// time so no copy of the whole texture is ever made.
+fn upload_layers<T: bytemuck::Pod>(
+    ctx: &GpuContext,
+    label: &str,
+    format: wgpu::TextureFormat,
+    layer_size: [u32; 2],
+    layers: u32,
+    texels_of: impl Fn(u32) -> Vec<T>,
+) -> wgpu::Texture {
+    let [width, height] = layer_size;
     let allocated = if ctx.backend() == wgpu::Backend::Gl { gl_array_layers(layers, width, height) } else { layers };
     let size = wgpu::Extent3d { width, height, depth_or_array_layers: allocated };
     let texture = create_texture(ctx, label, format, wgpu::TextureDimension::D2, size);
-    let bytes_per_texel = std::mem::size_of::<T>() as u32;
+    let one = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
     for layer in 0..layers {
-        let data = grid.layer_texels(texels, layer);
-        let one = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
-        write(
-            ctx,
-            &texture,
-            wgpu::Origin3d { x: 0, y: 0, z: layer },
-            bytemuck::cast_slice(&data),
-            one,
-            bytes_per_texel,
-        );
+        let data = texels_of(layer);
+        let origin = wgpu::Origin3d { x: 0, y: 0, z: layer };
+        write(ctx, &texture, origin, bytemuck::cast_slice(&data), one, std::mem::size_of::<T>() as u32);
     }
     texture
 }

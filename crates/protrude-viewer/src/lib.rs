@@ -161,15 +161,14 @@ pub struct ViewerOptions {
 }
 
 impl ViewerOptions {
-    /// Options for `scene`: `protruded-steep` (the paper's full method: auxiliary
-    /// faces at the border and facades on steep walls), default settings, automatic
+    /// Options for `scene`: [`Method::DEFAULT`] (`protruded-exact`), default settings, automatic
     /// backend, a 1024x768 window, half-resolution rendering with automatic scale,
     /// screenshots into `out/`.
     pub fn new(scene: Scene) -> Self {
         ViewerOptions {
             scene,
             camera: None,
-            method: Method::ProtrudedSteep,
+            method: Method::DEFAULT,
             settings: RenderSettings::default(),
             backend: Backend::Auto,
             tiling: Tiling::default(),

@@ -112,12 +112,6 @@ impl Method {
         matches!(self, Method::ProtrudedSteep | Method::ProtrudedExact)
     }
 
-    /// Whether the method's cost is set by the linear and binary step counts (the
-    /// exact method's is not: it has no steps to set).
-    pub fn uses_steps(self) -> bool {
-        !matches!(self, Method::Texture | Method::ParallaxOffset | Method::ProtrudedExact)
-    }
-
     /// Looks a method up by name.
     pub fn from_name(name: &str) -> Result<Self> {
         Self::ALL.iter().copied().find(|m| m.name() == name).ok_or_else(|| Error::UnknownName {

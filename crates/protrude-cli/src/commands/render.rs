@@ -20,8 +20,8 @@ pub struct RenderArgs {
     /// The method: protruded-exact (the default), texture, parallax-offset,
     /// steep-parallax, pom, relief, distance, protruded, protruded-extended,
     /// protruded-aux or protruded-steep.
-    #[arg(long, default_value = "protruded-exact")]
-    method: String,
+    #[arg(long)]
+    method: Option<String>,
     /// Where to write the PNG (default: out/<scene>-<method>.png, with -iterations
     /// for the iteration view).
     #[arg(long)]
@@ -30,7 +30,7 @@ pub struct RenderArgs {
 
 /// Runs the command.
 pub fn run(args: RenderArgs) -> Result<()> {
-    let method = Method::from_name(&args.method)?;
+    let method = args.method.as_deref().map(Method::from_name).transpose()?.unwrap_or(Method::DEFAULT);
     let Prepared { scene, size, camera, settings, renderer, gpu_scene } =
         Prepared::new(&args.scene, "city", &args.view, &args.march, &args.gpu)?;
     let frame = renderer.render(&gpu_scene, &camera, method, &settings, size)?;

@@ -18,9 +18,10 @@ pub struct ViewArgs {
     /// World height of a heightmap value of 1 (default: the scene's own).
     #[arg(long, allow_negative_numbers = true)]
     height_scale: Option<f32>,
-    /// The method shown first (any of them; switch in the window).
-    #[arg(long, default_value = "protruded-exact")]
-    method: String,
+    /// The method shown first (default protruded-exact; any of them, switch in the
+    /// window).
+    #[arg(long)]
+    method: Option<String>,
     /// Where the camera starts: default, street, courtyard, head-on, oblique,
     /// grazing, across-border or diagonal (see `render --view`).
     #[arg(long, default_value = "default")]
@@ -72,7 +73,7 @@ pub fn run(args: ViewArgs) -> Result<()> {
     let scene = SceneArgs { scene: Some(scene_name), height_scale: args.height_scale }.load("city")?;
     let mut options = ViewerOptions::new(scene);
     options.camera = Some(crate::args::named_view(&options.scene, &args.view)?);
-    options.method = Method::from_name(&args.method)?;
+    options.method = args.method.as_deref().map(Method::from_name).transpose()?.unwrap_or(Method::DEFAULT);
     options.settings = args.march.settings()?;
     options.backend = Backend::parse(args.backend.as_deref().unwrap_or("auto"))?;
     options.tiling = crate::args::tiling(args.tile_texels)?;

@@ -30,7 +30,8 @@
 // #import shared/volume_proxy.wgsl
 // #import shared/facade.wgsl
 
-// Larger than any crossing time of a ray with the scene (t is 1 at the far plane).
+// Larger than any crossing time of a ray with the scene (t is about the distance along
+// the view axis, the ray's direction being of unit length there).
 const NEVER: f32 = 3.0e38;
 
 // How the walk came to the current cell: the axes whose cell boundary the ray lies on
@@ -250,23 +251,23 @@ fn fs_main(v: ProxyVertex) -> MethodOutput {
             }
             // A wall, unless the ray only touches the top edge, or the step from the
             // column it came from is roof roughness (the truth's MIN_WALL_STEP rule).
-            // A ray that enters within a hair of the column's corner may have come
-            // from either side of it (which one is rounding's choice), so both count
-            // there: the lower of the two neighbours.
-            let entry_side = bound;
-            let near = abs(g.xy - entry_side) < vec2<f32>(1e-3);
-            let from_x = entry.x || near.x;
-            let from_y = entry.y || near.y;
+            // The column it came from lies across each entry side the point is on; a
+            // ray entering within a hair of the column's corner may have come from
+            // either side of it (which one is rounding's choice), so both count there:
+            // the lower of the two neighbours. (On a side just crossed, g was snapped
+            // onto it above.)
+            let came_across = abs(g.xy - bound) < vec2<f32>(1e-3);
             var h_before = 1e30;
-            if from_x {
+            if came_across.x {
                 h_before = min(h_before, neighbour_height(global_cell - vec2<i32>(step.x, 0)));
             }
-            if from_y {
+            if came_across.y {
                 h_before = min(h_before, neighbour_height(global_cell - vec2<i32>(0, step.y)));
             }
             wall = z_t < h && h - h_before >= frame.min_wall_step;
         } else if from_eye {
-            // The eye is inside this column: it sees the column, at the eye.
+            // The eye is inside this column: it sees the column, at the eye (`world`
+            // below is the eye itself, not its grid round trip).
             g = o;
         } else {
             // Came in through the box's top, exactly on this column's top.

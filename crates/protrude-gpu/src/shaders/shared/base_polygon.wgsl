@@ -16,7 +16,7 @@ struct BaseVertex {
 @vertex
 fn vs_base(@builtin(vertex_index) index: u32, @builtin(instance_index) tile: u32) -> BaseVertex {
     let grid = tiles.height;
-    let cell = vec2<u32>(tile % tile_counts(grid).x, tile / tile_counts(grid).x);
+    let cell = tile_cell(grid, tile);
     // Strip order: (min,min) (max,min) (min,max) (max,max) in texel space.
     let corner = vec2<u32>(index & 1u, index >> 1u);
     let texel = min((cell + corner) * grid.tile, grid.size);

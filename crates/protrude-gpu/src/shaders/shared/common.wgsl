@@ -116,6 +116,12 @@ fn tile_counts(grid: TileLayout) -> vec2<u32> {
     return (grid.size + grid.tile - 1u) / grid.tile;
 }
 
+// The column and row of tile `layer` in `grid` (tile (i, j) is layer j * columns + i).
+fn tile_cell(grid: TileLayout, layer: u32) -> vec2<u32> {
+    let columns = tile_counts(grid).x;
+    return vec2<u32>(layer % columns, layer / columns);
+}
+
 // Where a whole-texture texel lives in a tiled texture read texel by texel.
 struct TileTexel {
     layer: u32,

@@ -53,7 +53,7 @@ fn ground_tile(layer: u32) -> GroundTile {
 // Ground tile `layer` with its top already known.
 fn ground_tile_with_top(layer: u32, top: f32) -> GroundTile {
     let grid = tiles.height;
-    let cell = vec2<u32>(layer % tile_counts(grid).x, layer / tile_counts(grid).x);
+    let cell = tile_cell(grid, layer);
     var t: GroundTile;
     t.origin = cell * grid.tile;
     t.extent = min(t.origin + grid.tile, grid.size) - t.origin;
