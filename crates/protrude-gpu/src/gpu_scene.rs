@@ -8,6 +8,7 @@
 //! keyed by what they were built from.
 
 use crate::context::GpuContext;
+use crate::culling::Aabb;
 use crate::distance_field::DistanceField;
 use crate::error::GpuError;
 use crate::pyramid;
@@ -35,6 +36,9 @@ pub struct GpuScene {
     /// The heightfield, kept on the CPU for the distance field (the only resource
     /// built after upload from the scene's contents).
     heightfield: Heightfield,
+    /// Each ground tile's tallest column, heightmap units, by layer: the tiles' boxes
+    /// for culling ([`crate::culling`]).
+    tile_tops: Vec<f32>,
 }
 
 /// What a distance field depends on besides the heightfield uploaded with the scene:
@@ -149,7 +153,9 @@ impl GpuScene {
         if let Some(e) = pollster::block_on(out_of_memory.pop()) {
             return Err(failed(e));
         }
+        let tile_tops = tile_tops(&grids.height, hf);
         Ok(GpuScene {
+            tile_tops,
             uniforms,
             bind_group,
             distance_bind_group: Mutex::new(None),
@@ -159,6 +165,22 @@ impl GpuScene {
             height_scale: scene.height_scale(),
             heightfield: scene.heightfield.clone(),
         })
+    }
+
+    /// Ground tile `layer`'s volume in world space: its part of the base quad, from
+    /// height 0 to its tallest column.
+    pub fn tile_volume(&self, layer: u32) -> Aabb {
+        let grid = &self.grids.height;
+        let (start, end) = grid.texel_range(layer);
+        let [w, h] = grid.size.map(|v| v as f32);
+        let (lo, hi) = (self.base.min, self.base.max);
+        // u runs with +x, v with -y.
+        let x = |t: u32| lo.x + (hi.x - lo.x) * (t as f32 / w);
+        let y = |t: u32| hi.y - (hi.y - lo.y) * (t as f32 / h);
+        Aabb {
+            min: glam::Vec3::new(x(start[0]), y(end[1]), 0.0),
+            max: glam::Vec3::new(x(end[0]), y(start[1]), self.tile_tops[layer as usize] * self.height_scale),
+        }
     }
 
     /// The base polygon the textures lie on.
@@ -230,22 +252,23 @@ impl GpuScene {
     }
 
     /// Reads level `level` of ground tile `layer`'s maximum pyramid back from the GPU
-    /// ([`crate::pyramid`]): the tile's heights at level 0, the maxima stored above,
-    /// `tile >> level` texels square, row-major. For tests and tools.
-    pub fn read_height_level(&self, ctx: &GpuContext, layer: u32, level: u32) -> Result<Vec<f32>, GpuError> {
+    /// ([`crate::pyramid`]): the tile's heights at level 0 (every texel flat), the
+    /// maxima stored above (rounded up) and their flat flags, `tile >> level` cells
+    /// square, row-major. For tests and tools.
+    pub fn read_height_level(&self, ctx: &GpuContext, layer: u32, level: u32) -> Result<Vec<(f32, bool)>, GpuError> {
         let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("pyramid") });
         if level == 0 {
             let rb =
                 crate::readback::Readback::record_level(ctx, &mut encoder, &self.views.heightmap_texture, 0, layer, 4);
             ctx.queue.submit([encoder.finish()]);
-            return Ok(bytemuck::cast_slice(&rb.read(ctx)?).to_vec());
+            return Ok(bytemuck::cast_slice::<u8, f32>(&rb.read(ctx)?).iter().map(|&h| (h, true)).collect());
         }
         let layout = pyramid::AtlasLayout { side: self.grids.height.tile[0] };
         let rb = crate::readback::Readback::record_level(ctx, &mut encoder, &self.views.pyramid_texture, 0, layer, 2);
         ctx.queue.submit([encoder.finish()]);
         let texels: Vec<u16> = bytemuck::cast_slice(&rb.read(ctx)?).to_vec();
         let ([w, _], [ox, oy], n) = (layout.layer_size(), layout.origin(level), layout.side >> level);
-        let at = |i: u32, j: u32| half::f16::from_bits(texels[((oy + j) * w + ox + i) as usize]).to_f32();
+        let at = |i: u32, j: u32| pyramid::PyramidCell::decode(texels[((oy + j) * w + ox + i) as usize]);
         Ok((0..n).flat_map(|j| (0..n).map(move |i| (i, j))).map(|(i, j)| at(i, j)).collect())
     }
 
@@ -319,17 +342,30 @@ fn upload_distance(ctx: &GpuContext, field: &DistanceField) -> wgpu::TextureView
         .create_view(&Default::default())
 }
 
+/// The largest height in each ground tile, by layer.
+fn tile_tops(grid: &TileGrid, hf: &Heightfield) -> Vec<f32> {
+    (0..grid.tile_count())
+        .map(|layer| {
+            let (start, end) = grid.texel_range(layer);
+            (start[1]..end[1])
+                .flat_map(|y| (start[0]..end[0]).map(move |x| (x, y)))
+                .map(|(x, y)| hf.at(x, y))
+                .fold(0.0, f32::max)
+        })
+        .collect()
+}
+
 /// The bytes of a tiled texture's layers.
 fn layer_bytes(grid: &TileGrid, texel: u64) -> u64 {
     let [w, h] = grid.layer_size();
     u64::from(grid.tile_count()) * u64::from(w) * u64::from(h) * texel
 }
 
-/// Uploads the heightmap's maximum pyramid: one R16Float atlas layer per ground tile
+/// Uploads the heightmap's maximum pyramid: one R16Uint atlas layer per ground tile
 /// ([`pyramid`]).
 fn upload_pyramid(ctx: &GpuContext, grid: &TileGrid, heights: &[f32]) -> wgpu::Texture {
     let layer_size = pyramid::AtlasLayout { side: grid.tile[0] }.layer_size();
-    upload_layers(ctx, "height pyramid", wgpu::TextureFormat::R16Float, layer_size, grid.tile_count(), |layer| {
+    upload_layers(ctx, "height pyramid", wgpu::TextureFormat::R16Uint, layer_size, grid.tile_count(), |layer| {
         pyramid::tile_atlas(grid, heights, layer)
     })
 }

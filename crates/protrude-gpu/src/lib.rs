@@ -23,6 +23,7 @@
 //! (Vulkan) or llvmpipe (GL).
 
 pub mod context;
+pub mod culling;
 pub mod distance_field;
 pub mod error;
 mod gpu_scene;

@@ -2,6 +2,7 @@
 //! reading back a [`Frame`].
 
 use crate::context::GpuContext;
+use crate::culling;
 use crate::error::GpuError;
 use crate::gpu_scene::GpuScene;
 use crate::readback::{map_read, Readback};
@@ -92,7 +93,15 @@ impl Renderer {
                 tex_entry(5, true, D2),
                 tex_entry(6, false, D2Array),
                 uniform_entry(7),
-                tex_entry(8, false, D2Array),
+                // The pyramid's cells are 16-bit words (maximum and flat flag).
+                wgpu::BindGroupLayoutEntry {
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Uint,
+                        view_dimension: D2Array,
+                        multisampled: false,
+                    },
+                    ..tex_entry(8, false, D2Array)
+                },
             ],
         });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
@@ -196,12 +205,15 @@ impl Renderer {
             let pipelines = &self.pipelines[&method];
             pass.set_bind_group(0, &bind_group, &[]);
             pass.set_pipeline(&pipelines.base);
-            // One instance per ground tile: its base polygon (see `tiles`), or its box.
+            // One instance per ground tile in view: its base polygon (see `tiles`), or
+            // its box.
             let vertices = match pipelines.geometry {
                 shaders::Geometry::BasePolygon => 4,
                 shaders::Geometry::TileBoxes => 36,
             };
-            pass.draw(0..vertices, 0..gpu_scene.ground_tiles().tile_count());
+            for run in visible_tiles(gpu_scene, camera, targets.size, method, pipelines.geometry) {
+                pass.draw(0..vertices, run);
+            }
             if let Some(aux) = &pipelines.aux {
                 // One instance per border edge; the vertex stage drops the unchosen ones.
                 pass.set_pipeline(aux);
@@ -252,6 +264,37 @@ impl Renderer {
         }
         Ok(frame)
     }
+}
+
+/// The runs of ground tiles a frame of `method` draws: those whose geometry the view
+/// frustum may see ([`crate::culling`]). The base polygon of a tile is flat; the box
+/// of `protruded-exact` reaches the tile's top, grown by more than the margin its
+/// vertex stage adds. `protruded-extended`'s outer tiles reach out to its enlarged
+/// polygon: it draws every tile.
+fn visible_tiles(
+    gpu_scene: &GpuScene,
+    camera: &Camera,
+    size: ImageSize,
+    method: Method,
+    geometry: shaders::Geometry,
+) -> Vec<std::ops::Range<u32>> {
+    let count = gpu_scene.ground_tiles().tile_count();
+    if method == Method::ProtrudedExtended {
+        return vec![0..count];
+    }
+    let frustum = culling::Frustum::from_view_proj(camera.view_proj(size));
+    let boxes: Vec<culling::Aabb> = (0..count)
+        .map(|layer| {
+            let mut b = gpu_scene.tile_volume(layer);
+            if geometry == shaders::Geometry::BasePolygon {
+                b.max.z = 0.0;
+            }
+            let size = (b.max - b.min).max_element();
+            let margin = 2e-3 * camera.eye.distance(0.5 * (b.min + b.max)) + 1e-3 * size + 1e-6;
+            culling::Aabb { min: b.min - margin, max: b.max + margin }
+        })
+        .collect();
+    culling::visible_runs(&frustum, &boxes)
 }
 
 /// The render targets of one frame size, on the GPU; reuse them frame after frame.

@@ -271,6 +271,30 @@ fn ground_tiles_change_nothing_the_truth_can_see() {
     });
 }
 
+#[test]
+fn flat_blocks_met_at_coarse_levels_match_the_truth() {
+    // Random blocks at 24x20, each texel made 8x8 (192x160 in tiles of 64, short last
+    // ones): the walk meets roofs, walls and ground as flat cells of levels 1 to 3 and
+    // intersects them there, without descending; the truth walks texel by texel.
+    let size = ImageSize::new(96, 72).unwrap();
+    let mut rng = Rng::new(0x5eed_0004);
+    let small = random_scene(&mut rng, Kind::Blocks, 24, 20);
+    let k = 8;
+    let hf = &small.heightfield;
+    let heightfield = Heightfield::from_fn(24 * k, 20 * k, |x, y| hf.at(x / k, y / k)).unwrap();
+    let scene = Scene::new("upsampled", small.base, heightfield, small.texture.clone(), small.height_scale()).unwrap();
+    use Placement::*;
+    let cams: Vec<Camera> = [Orbit, Orbit, Orbit, Orbit, Inside, Street, Street, Below]
+        .iter()
+        .map(|&p| random_camera(&mut rng, &scene, p))
+        .collect();
+    for_each_backend(|gpu| {
+        for (i, cam) in cams.iter().enumerate() {
+            check_view(gpu, &format!("upsampled-{i}"), &scene, cam, Tiling { tile_texels: 64 }, size);
+        }
+    });
+}
+
 /// A field of 1-texel poles and 1-texel-thick walls: the texels that are raised.
 fn pole_field() -> (Scene, Vec<(u32, u32)>) {
     let n = 64u32;
@@ -434,12 +458,11 @@ fn the_pyramid_on_the_gpu_is_the_maximum_of_the_texels_under_each_cell() {
                 assert_eq!(stored.len() as u32, n * n);
                 for j in 0..n {
                     for i in 0..n {
-                        let mut expect = 0.0f32;
+                        let (mut expect, mut low) = (0.0f32, f32::MAX);
                         for y in y0 + j * span..y0 + (j + 1) * span {
                             for x in x0 + i * span..x0 + (i + 1) * span {
-                                if x < hf.width() && y < hf.height() {
-                                    expect = expect.max(hf.at(x, y));
-                                }
+                                let h = if x < hf.width() && y < hf.height() { hf.at(x, y) } else { 0.0 };
+                                (expect, low) = (expect.max(h), low.min(h));
                             }
                         }
                         let (inside, got) =
@@ -447,7 +470,7 @@ fn the_pyramid_on_the_gpu_is_the_maximum_of_the_texels_under_each_cell() {
                         if level == 0 && !inside {
                             continue; // level 0's padding is never read
                         }
-                        let want = if level == 0 { expect } else { round_up_f16(expect).to_f32() };
+                        let want = (if level == 0 { expect } else { round_up_f16(expect).to_f32() }, expect == low);
                         assert_eq!(got, want, "[{}] layer {layer} level {level} cell ({i}, {j})", gpu.name);
                     }
                 }

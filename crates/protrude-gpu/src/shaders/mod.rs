@@ -2,7 +2,8 @@
 //!
 //! Each method has its own file in this folder, named after [`Method::name`]; the code
 //! they share lives in `shared/` (`common.wgsl`, `base_polygon.wgsl`, `depth_ray.wgsl`,
-//! `march.wgsl`, `aux_faces.wgsl`, `facade.wgsl`). A file pulls another in with a line
+//! `march.wgsl`, `aux_faces.wgsl`, `facade.wgsl`, `pyramid.wgsl`, `tile_bounds.wgsl`,
+//! `volume_proxy.wgsl`). A file pulls another in with a line
 //! of the form `// #import shared/other.wgsl` (paths from this folder): the resolver inlines
 //! each imported file once, before the importing file's own text, so every entry
 //! point is a plain, self-contained WGSL module that naga, browsers and other
@@ -18,6 +19,8 @@ const SOURCES: &[(&str, &str)] = &[
     ("shared/march.wgsl", include_str!("shared/march.wgsl")),
     ("shared/aux_faces.wgsl", include_str!("shared/aux_faces.wgsl")),
     ("shared/facade.wgsl", include_str!("shared/facade.wgsl")),
+    ("shared/pyramid.wgsl", include_str!("shared/pyramid.wgsl")),
+    ("shared/tile_bounds.wgsl", include_str!("shared/tile_bounds.wgsl")),
     ("shared/volume_proxy.wgsl", include_str!("shared/volume_proxy.wgsl")),
     ("texture.wgsl", include_str!("texture.wgsl")),
     ("parallax_offset.wgsl", include_str!("parallax_offset.wgsl")),

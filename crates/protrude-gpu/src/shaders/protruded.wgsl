@@ -18,6 +18,7 @@
 // #import shared/base_polygon.wgsl
 // #import shared/aux_faces.wgsl
 // #import shared/march.wgsl
+// #import shared/tile_bounds.wgsl
 // #import shared/facade.wgsl
 
 // protruded-steep: mark pixels with b - a > delta as walls and give them the facade.
@@ -38,7 +39,20 @@ fn protrude_ray(eye: vec3<f32>, a_ts: vec3<f32>) -> Protruded {
     // B: ray(t) reaches h = 1 at t = (eye.z - 1) / eye.z; A is t = 1. An eye below
     // the top plane (the paper leaves this case open, §6) starts at the eye itself.
     let t_top = max((eye.z - 1.0) / eye.z, 0.0);
-    let hit = march(eye, dir, t_top, 1.0, 0.0);
+    // Past the paper: the search skips what lies above every tile under the ray
+    // (shared/tile_bounds.wgsl); where the ray never comes down to a raised tile's
+    // top, A itself is what it finds. Not over repeated or resampled textures, whose
+    // heights the tiles do not bound.
+    var t_first = t_top;
+    if frame.repeat_textures == 0u && !RESAMPLE_OVER_DRAWN {
+        t_first = first_reachable(eye, dir, t_top, 1.0);
+    }
+    var hit: MarchHit;
+    if t_first >= 1.0 {
+        hit = MarchHit(1.0, 1.0, 0.0, 0.0);
+    } else {
+        hit = march(eye, dir, t_top, 1.0, 0.0, t_first);
+    }
     let p = eye + hit.t * dir;
     let world = to_world(p);
     let inside_quad = in_unit_square(p.xy);

@@ -12,7 +12,9 @@
 //    texels below; Tevs, Ihrke & Seidel, "Maximum Mipmaps for Fast, Accurate, and
 //    Scalable Dynamic Height Field Rendering", I3D 2008) lets the walk skip a whole
 //    cell wherever the ray stays above its maximum, and descend only where it may
-//    not. At the finest level the column is intersected in closed form. Crossing
+//    not. At the finest level the column is intersected in closed form; so is a
+//    flat cell (every texel under it of one height: a roof, open ground) at any
+//    level, which is one block of the same surface. Crossing
 //    times come from boundary coordinates (never accumulated), and cells are
 //    integers, so long rays keep their precision in f32 and the walk always advances.
 // 2. A volume proxy (shared/volume_proxy.wgsl): each ground tile's box is drawn, back
@@ -168,7 +170,14 @@ fn fs_main(v: ProxyVertex) -> MethodOutput {
         let z_in = select(o.z + t * d.z, z_start, t == t0);
         let z_out = select(o.z + t_exit * d.z, z_end, t_exit >= t1);
         let z_low = min(z_in, z_out);
-        m = max_height(cell, tile.layer, level);
+        let here = pyramid_cell(cell, tile.layer, level);
+        m = here.max;
+        if here.flat && level > 0 && z_low <= m {
+            // A flat cell the ray may reach: its exact height, from any texel under it
+            // (the stored maximum is rounded up).
+            fetches += 1u;
+            m = textureLoad(heightmap, cell << vec2<u32>(u32(level)), tile.layer, 0).r;
+        }
         if z_low > m {
             // ---- Skip the cell: the ray stays above everything in it. ----
             if t_exit >= t1 {
@@ -193,7 +202,7 @@ fn fs_main(v: ProxyVertex) -> MethodOutput {
             } else {
                 cell = next;
             }
-        } else if level > 0 {
+        } else if level > 0 && !here.flat {
             // ---- Descend into the child the ray is in at t. ----
             level -= 1;
             let half = f32(1 << u32(level));
@@ -210,6 +219,25 @@ fn fs_main(v: ProxyVertex) -> MethodOutput {
             }
             cell = child;
         } else {
+            // ---- A column, or a flat block of them, that the ray reaches. ----
+            if level > 0 {
+                // Every texel of a flat cell is the same column: the one the ray meets
+                // first is the texel it is in where it reaches the block, at t (through
+                // a side: the first texel on that side) or where it comes down to the
+                // top, within the cell's texels.
+                let lo = cell << vec2<u32>(u32(level));
+                let hi = min(((cell + 1) << vec2<u32>(u32(level))) - 1, extent - 1);
+                let side_hit = z_in <= m;
+                let t_hit = select(clamp((m - o.z) / d.z, t, t_exit), t, side_hit);
+                var texel = clamp(vec2<i32>(floor(o.xy + t_hit * d.xy)), lo, hi);
+                if side_hit && entry.x {
+                    texel.x = select(hi.x, lo.x, step.x > 0);
+                }
+                if side_hit && entry.y {
+                    texel.y = select(hi.y, lo.y, step.y > 0);
+                }
+                cell = texel;
+            }
             found = true;
             break;
         }

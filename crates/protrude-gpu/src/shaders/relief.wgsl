@@ -24,7 +24,7 @@ fn fs_main(v: BaseVertex) -> MethodOutput {
     let dir = ray.a - ray.eye;
     // ray(1) = A at depth 0; the ray reaches depth 1 (h = -1) at t = (eye.z + 1) / eye.z.
     let t_floor = (ray.eye.z + 1.0) / ray.eye.z;
-    let hit = march(ray.eye, dir, 1.0, t_floor, -1.0);
+    let hit = march(ray.eye, dir, 1.0, t_floor, -1.0, 1.0);
     let p = ray.eye + hit.t * dir;
     if !shows_texture(p.xy) {
         discard;

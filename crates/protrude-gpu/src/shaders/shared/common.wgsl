@@ -104,9 +104,10 @@ struct SceneTiles {
 @group(0) @binding(6) var facade_map: texture_2d_array<f32>;
 @group(0) @binding(7) var<uniform> tiles: SceneTiles;
 // The maximum pyramid of each ground tile (src/pyramid.rs), protruded-exact's: its
-// levels 1 and up packed into one R16Float layer per tile (volume_proxy.wgsl's
-// max_height reads it), every value rounded up so no maximum is understated.
-@group(0) @binding(8) var height_pyramid: texture_2d_array<f32>;
+// levels 1 and up packed into one R16Uint layer per tile (volume_proxy.wgsl's
+// pyramid_cell reads it): per cell the maximum as half-float bits, rounded up so no
+// maximum is understated, and in bit 15 whether the cell is flat.
+@group(0) @binding(8) var height_pyramid: texture_2d_array<u32>;
 
 // Keep in sync with `COLOR_APRON` in `src/gpu_scene.rs`.
 const COLOR_APRON: f32 = 1.0;

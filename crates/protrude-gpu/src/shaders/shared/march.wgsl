@@ -26,7 +26,10 @@ fn inside_volume(p: vec3<f32>, floor_h: f32) -> bool {
     return p.z <= height_at(p.xy) + floor_h;
 }
 
-// Searches ray(t) for t in [t_start, t_end] for the first point inside the volume.
+// Searches ray(t) for t in [t_start, t_end] for the first point inside the volume,
+// knowing that none lies before t_first (t_start where nothing is known; see
+// shared/tile_bounds.wgsl): the samples before it are skipped, not changed, so the
+// result is what the search from t_start finds.
 // Linear steps first: the samples are t_start itself (the paper's B, Fig. 5) and
 // `frame.linear_steps` equal steps in t (hence in height) after it, stopping at the
 // first sample inside; then `frame.binary_steps` bisections of the last interval,
@@ -36,16 +39,23 @@ fn inside_volume(p: vec3<f32>, floor_h: f32) -> bool {
 // Testing B itself matters for flat tops at height 1, such as the box's: a ray
 // that enters the volume through such a top does so at B, and its next sample may
 // already lie beyond the top's far edge.
-fn march(origin: vec3<f32>, dir: vec3<f32>, t_start: f32, t_end: f32, floor_h: f32) -> MarchHit {
+fn march(origin: vec3<f32>, dir: vec3<f32>, t_start: f32, t_end: f32, floor_h: f32, t_first: f32) -> MarchHit {
     let n = max(frame.linear_steps, 1u);
     let dt = (t_end - t_start) / f32(n);
     var t_out = t_start;
     var t_in = t_end;
     var a = 0.0;
+    // The first sample searched: the last one before t_first (it sets the paper's `a`
+    // and the binary search's outside end as the full search would), one earlier
+    // still for rounding.
+    var first = 0u;
+    if t_first > t_start && dt > 0.0 {
+        first = u32(max(floor((t_first - t_start) / dt) - 1.0, 0.0));
+    }
     // Linear search (the upper half of Fig. 5). A loop bound from a uniform keeps
     // the step count a run-time setting; textureLoad has no derivative, so it is
     // legal in this non-uniform loop.
-    for (var i = 0u; i <= n; i = i + 1u) {
+    for (var i = min(first, n); i <= n; i = i + 1u) {
         iterations += 1u;
         let t = t_start + dt * f32(i);
         let p = origin + t * dir;

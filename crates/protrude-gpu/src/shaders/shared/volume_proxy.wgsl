@@ -10,7 +10,7 @@
 // even when the eye is inside the box, and each fragment walks only the part of its
 // ray inside its own box. Boxes of neighbouring tiles share faces, so every part of a
 // ray is walked by exactly one fragment, and the depth test keeps the nearest hit.
-// #import shared/common.wgsl
+// #import shared/pyramid.wgsl
 
 // Grid space: the whole heightmap's texel grid. x and y count texels (texel (i, j) is
 // the unit square [i, i+1] x [j, j+1]; y runs with v, i.e. with -world y), z is in
@@ -44,10 +44,9 @@ struct GroundTile {
     top: f32,
 }
 
-// Ground tile `layer`, its top read from the pyramid's last level (one texel per
-// tile: the tile's maximum).
+// Ground tile `layer`, its top read from its pyramid.
 fn ground_tile(layer: u32) -> GroundTile {
-    return ground_tile_with_top(layer, max_height(vec2<i32>(0), layer, i32(tiles.height_levels) - 1));
+    return ground_tile_with_top(layer, tile_top(layer));
 }
 
 // Ground tile `layer` with its top already known.
@@ -60,25 +59,6 @@ fn ground_tile_with_top(layer: u32, top: f32) -> GroundTile {
     t.layer = layer;
     t.top = top;
     return t;
-}
-
-// The maximum pyramid (src/pyramid.rs): the largest height under cell `cell` of
-// level `level` of ground tile `layer`, tile-local. Level 0 is the heightmap itself;
-// levels 1 and up lie in the tile's atlas layer, level 1 at the origin and each
-// later one in a row below it (keep in sync with `AtlasLayout`). Both are read at mip
-// level 0: the level varies from pixel to pixel, and a texture's mip level must not
-// (see src/pyramid.rs).
-fn max_height(cell: vec2<i32>, layer: u32, level: i32) -> f32 {
-    fetches += 1u;
-    if level == 0 {
-        return textureLoad(heightmap, cell, layer, 0).r;
-    }
-    let half = i32(tiles.height.tile.x) >> 1u;
-    var origin = vec2<i32>(0);
-    if level >= 2 {
-        origin = vec2<i32>(half - (i32(tiles.height.tile.x) >> u32(level - 1)), half);
-    }
-    return textureLoad(height_pyramid, origin + cell, layer, 0).r;
 }
 
 // The box's corners, three per triangle, two triangles per face, counter-clockwise
