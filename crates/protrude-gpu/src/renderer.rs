@@ -211,7 +211,12 @@ impl Renderer {
                 shaders::Geometry::BasePolygon => 4,
                 shaders::Geometry::TileBoxes => 36,
             };
-            for run in visible_tiles(gpu_scene, camera, targets.size, method, pipelines.geometry) {
+            let runs = if settings.cull_tiles {
+                visible_tiles(gpu_scene, camera, targets.size, method, pipelines.geometry)
+            } else {
+                vec![0..gpu_scene.ground_tiles().tile_count()]
+            };
+            for run in runs {
                 pass.draw(0..vertices, run);
             }
             if let Some(aux) = &pipelines.aux {

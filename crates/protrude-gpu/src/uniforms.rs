@@ -64,8 +64,9 @@ pub struct FrameUniforms {
     pub debug_iterations: u32,
     /// The iteration count painted hottest.
     pub debug_scale: f32,
-    /// Padding to a 16-byte multiple.
-    pub _pad0: u32,
+    /// 1: the protruded searches start at the first tile top the ray comes down to
+    /// ([`protrude::RenderSettings::tile_bounds`]).
+    pub tile_bounds: u32,
 }
 
 impl FrameUniforms {
@@ -103,7 +104,7 @@ impl FrameUniforms {
             iteration_cap: scene.iteration_cap(),
             debug_iterations: u32::from(settings.debug == DebugView::Iterations),
             debug_scale: settings.debug_scale.max(1.0),
-            _pad0: 0,
+            tile_bounds: u32::from(settings.tile_bounds),
         }
     }
 }

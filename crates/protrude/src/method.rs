@@ -224,6 +224,14 @@ pub struct RenderSettings {
     pub debug: DebugView,
     /// The iteration count the iteration view paints hottest ([`DebugView::Iterations`]).
     pub debug_scale: f32,
+    /// Past the paper: start the protruded methods' search where the ray first comes
+    /// down to the top of a ground tile under it, rather than at the top plane (§3.1's
+    /// B). Only samples that cannot be inside the volume are skipped, so what is found
+    /// is the same; off, the search runs as published (to measure the difference).
+    pub tile_bounds: bool,
+    /// Skip the ground tiles whose volume lies outside the view frustum (nothing they
+    /// could draw is visible); off, every tile is drawn.
+    pub cull_tiles: bool,
 }
 
 impl Default for RenderSettings {
@@ -235,6 +243,8 @@ impl Default for RenderSettings {
             aux_edges: None,
             debug: DebugView::Shaded,
             debug_scale: crate::debug_view::DEFAULT_SCALE,
+            tile_bounds: true,
+            cull_tiles: true,
         }
     }
 }

@@ -44,7 +44,7 @@ fn protrude_ray(eye: vec3<f32>, a_ts: vec3<f32>) -> Protruded {
     // top, A itself is what it finds. Not over repeated or resampled textures, whose
     // heights the tiles do not bound.
     var t_first = t_top;
-    if frame.repeat_textures == 0u && !RESAMPLE_OVER_DRAWN {
+    if frame.tile_bounds != 0u && frame.repeat_textures == 0u && !RESAMPLE_OVER_DRAWN {
         t_first = first_reachable(eye, dir, t_top, 1.0);
     }
     var hit: MarchHit;

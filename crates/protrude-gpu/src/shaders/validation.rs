@@ -91,7 +91,7 @@ fn uniform_layout_matches_wgsl() {
         ("iteration_cap", std::mem::offset_of!(FrameUniforms, iteration_cap)),
         ("debug_iterations", std::mem::offset_of!(FrameUniforms, debug_iterations)),
         ("debug_scale", std::mem::offset_of!(FrameUniforms, debug_scale)),
-        ("_pad0", std::mem::offset_of!(FrameUniforms, _pad0)),
+        ("tile_bounds", std::mem::offset_of!(FrameUniforms, tile_bounds)),
     ];
     assert_eq!(members.len(), rust_offsets.len(), "member count");
     for (member, (name, offset)) in members.iter().zip(rust_offsets) {

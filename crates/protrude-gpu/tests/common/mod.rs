@@ -10,6 +10,8 @@
 
 #![allow(dead_code)]
 
+pub mod random;
+
 use protrude::{Camera, Frame, ImageSize, Method, RenderSettings, Scene};
 use protrude_gpu::{AdapterPreference, Backend, GpuContext, Renderer, Tiling};
 use std::path::PathBuf;

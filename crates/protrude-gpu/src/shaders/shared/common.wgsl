@@ -54,7 +54,9 @@ struct FrameUniforms {
     debug_iterations: u32,
     // The iteration count painted hottest in that view.
     debug_scale: f32,
-    _pad0: u32,
+    // 1: the protruded searches start at the first tile top the ray comes down to
+    // (shared/tile_bounds.wgsl); 0: at the top plane, as published.
+    tile_bounds: u32,
 }
 
 // Tiled ground (src/tiles.rs): the heightmap, the colour texture and the facade map
