@@ -139,6 +139,14 @@ pub struct MarchArgs {
     /// The iteration count the heat map paints red (default 64).
     #[arg(long)]
     pub debug_scale: Option<f32>,
+    /// Start the protruded methods' search at the top plane, as published, instead of
+    /// where the ray first comes down to the tallest column of the 32-texel block under
+    /// it (same image, more steps: to measure the difference).
+    #[arg(long)]
+    pub no_tile_bounds: bool,
+    /// Draw every ground tile, also those outside the view (same image).
+    #[arg(long)]
+    pub no_culling: bool,
 }
 
 impl MarchArgs {
@@ -153,7 +161,13 @@ impl MarchArgs {
         if let Some(delta) = self.delta {
             steep.delta = delta;
         }
-        let mut settings = RenderSettings { march, steep, ..Default::default() };
+        let mut settings = RenderSettings {
+            march,
+            steep,
+            tile_bounds: !self.no_tile_bounds,
+            cull_tiles: !self.no_culling,
+            ..Default::default()
+        };
         settings.debug = DebugView::parse(&self.debug)?;
         if let Some(scale) = self.debug_scale {
             settings.debug_scale = scale;

@@ -64,7 +64,7 @@ pub struct FrameUniforms {
     pub debug_iterations: u32,
     /// The iteration count painted hottest.
     pub debug_scale: f32,
-    /// 1: the protruded searches start at the first tile top the ray comes down to
+    /// 1: the protruded searches start at the first block top the ray comes down to
     /// ([`protrude::RenderSettings::tile_bounds`]).
     pub tile_bounds: u32,
 }

@@ -1,5 +1,5 @@
 //! Past the paper, for speed only: the protruded searches start at the first ground
-//! tile top the ray comes down to (`RenderSettings::tile_bounds`), and tiles outside
+//! block top the ray comes down to (`RenderSettings::tile_bounds`), and tiles outside
 //! the view frustum are not drawn (`RenderSettings::cull_tiles`). Neither may change a
 //! single pixel: on seeded random scenes in small tiles (some empty, some tall), from
 //! cameras about, inside and below the volume, every frame must be identical to the
@@ -23,7 +23,9 @@ fn tile_bounds_and_culling_change_no_pixel() {
     let mut rng = Rng::new(0x5eed_0010);
     use Placement::*;
     let mut cases = Vec::new();
-    for (kind, w, h, tile) in [(Kind::Blocks, 64, 48, 8), (Kind::Rough, 40, 56, 16), (Kind::Thin, 72, 40, 8)] {
+    let scenes =
+        [(Kind::Blocks, 64, 48, 8), (Kind::Rough, 40, 56, 16), (Kind::Thin, 72, 40, 8), (Kind::Blocks, 150, 96, 64)];
+    for (kind, w, h, tile) in scenes {
         let scene = random_scene(&mut rng, kind, w, h);
         for placement in [Orbit, Orbit, Orbit, Street, Inside, Below] {
             let cam = random_camera(&mut rng, &scene, placement);

@@ -225,9 +225,11 @@ pub struct RenderSettings {
     /// The iteration count the iteration view paints hottest ([`DebugView::Iterations`]).
     pub debug_scale: f32,
     /// Past the paper: start the protruded methods' search where the ray first comes
-    /// down to the top of a ground tile under it, rather than at the top plane (§3.1's
-    /// B). Only samples that cannot be inside the volume are skipped, so what is found
-    /// is the same; off, the search runs as published (to measure the difference).
+    /// down to the tallest column of the block under it (a 32-texel cell of the
+    /// maximum pyramid, or the ground tile where tiles are smaller), rather than at the
+    /// top plane (§3.1's B). Only samples that cannot be inside the volume are skipped,
+    /// so what is found is the same; off, the search runs as published (to measure the
+    /// difference).
     pub tile_bounds: bool,
     /// Skip the ground tiles whose volume lies outside the view frustum (nothing they
     /// could draw is visible); off, every tile is drawn.

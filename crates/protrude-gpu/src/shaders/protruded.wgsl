@@ -39,10 +39,10 @@ fn protrude_ray(eye: vec3<f32>, a_ts: vec3<f32>) -> Protruded {
     // B: ray(t) reaches h = 1 at t = (eye.z - 1) / eye.z; A is t = 1. An eye below
     // the top plane (the paper leaves this case open, §6) starts at the eye itself.
     let t_top = max((eye.z - 1.0) / eye.z, 0.0);
-    // Past the paper: the search skips what lies above every tile under the ray
-    // (shared/tile_bounds.wgsl); where the ray never comes down to a raised tile's
+    // Past the paper: the search skips what lies above every block under the ray
+    // (shared/tile_bounds.wgsl); where the ray never comes down to a raised block's
     // top, A itself is what it finds. Not over repeated or resampled textures, whose
-    // heights the tiles do not bound.
+    // heights the pyramid does not bound.
     var t_first = t_top;
     if frame.tile_bounds != 0u && frame.repeat_textures == 0u && !RESAMPLE_OVER_DRAWN {
         t_first = first_reachable(eye, dir, t_top, 1.0);

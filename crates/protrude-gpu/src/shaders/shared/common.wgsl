@@ -54,7 +54,7 @@ struct FrameUniforms {
     debug_iterations: u32,
     // The iteration count painted hottest in that view.
     debug_scale: f32,
-    // 1: the protruded searches start at the first tile top the ray comes down to
+    // 1: the protruded searches start at the first block top the ray comes down to
     // (shared/tile_bounds.wgsl); 0: at the top plane, as published.
     tile_bounds: u32,
 }

@@ -1,23 +1,35 @@
 // tile_bounds.wgsl: where the search of the paper's methods may begin. Past the paper
 // (issue 10): §3.1 searches from B, where the ray crosses the top plane h = 1, down to
 // the polygon point A; but over a low part of the scene the ray spends most of that
-// segment above everything under it. Each ground tile's tallest column (the top of
-// its maximum pyramid, shared/pyramid.wgsl) bounds the volume over the tile, so no
-// point of the ray is inside the volume before the first point where it is at or
-// below the top of the tile under it. The linear search skips the samples before that
-// point, which cannot be inside: it finds exactly what it found from B, in fewer
-// steps, and a ray that never comes down to a raised tile's top is the plain texture.
+// segment above everything under it. The maximum pyramid (shared/pyramid.wgsl) bounds
+// the volume over each of its cells, each ground tile's tallest column over the tile,
+// so no point of the ray is inside the volume before the first point where it is at or
+// below the maximum of the cell under it. The linear search skips the samples before
+// that point, which cannot be inside: it finds exactly what it found from B, in fewer
+// steps, and a ray that never comes down to a raised cell is the plain texture.
+//
+// The cells walked are BOUND_LEVEL's (32 texels a side) or whole tiles where tiles are
+// smaller: coarse enough that the walk costs a few steps, fine enough that a tall
+// building raises the bound over its own block only, not over its whole tile.
 // #import shared/pyramid.wgsl
 
+// The pyramid level whose cells bound the search: 2^5 = 32 texels a side.
+const BOUND_LEVEL: u32 = 5u;
+
 // The first t in [t_start, t_end] at which texture-space ray(t) = origin + t dir can
-// be inside the volume standing on the polygon: the first point at or below the top
-// of the ground tile under it. t_end where there is none (over the polygon's
+// be inside the volume standing on the polygon: the first point at or below the
+// maximum of the bounding cell under it. t_end where there is none (over the polygon's
 // extension, where the auxiliary faces search, heights are 0). The ray must descend
-// (dir.z < 0). The walk visits the tiles under the segment in order: a few at most.
+// (dir.z < 0). The walk visits the cells under the segment in order, one iteration
+// each.
 fn first_reachable(origin: vec3<f32>, dir: vec3<f32>, t_start: f32, t_end: f32) -> f32 {
     let grid = tiles.height;
-    // The ray's xy in tile units: tile (i, j) is the square [i, i+1] x [j, j+1].
-    let per_uv = vec2<f32>(grid.size) / vec2<f32>(grid.tile);
+    let level = min(BOUND_LEVEL, tiles.height_levels - 1u);
+    let side = 1u << level;
+    // The cells' grid: tiles are square powers of two, so cells nest in them.
+    let per_tile = grid.tile.x / side;
+    // The ray's xy in cell units: cell (i, j) is the square [i, i+1] x [j, j+1].
+    let per_uv = vec2<f32>(grid.size) / f32(side);
     let o = origin.xy * per_uv;
     let d = dir.xy * per_uv;
     // Clip the segment to the scene (uv in the unit square).
@@ -38,19 +50,22 @@ fn first_reachable(origin: vec3<f32>, dir: vec3<f32>, t_start: f32, t_end: f32) 
     if ta > tb {
         return t_end;
     }
-    let counts = vec2<i32>(tile_counts(grid));
+    let counts = vec2<i32>((grid.size + side - 1u) / side);
+    let tiles_across = tile_counts(grid).x;
     let step = select(vec2<i32>(-1), vec2<i32>(1), d > vec2<f32>(0.0));
     let moving = d != vec2<f32>(0.0);
     var cell = clamp(vec2<i32>(floor(o + ta * d)), vec2<i32>(0), counts - 1);
     var t = ta;
     for (var n = 0; n < counts.x + counts.y; n = n + 1) {
-        // Where the ray leaves this tile.
+        iterations += 1u;
+        // Where the ray leaves this cell.
         let bound = vec2<f32>(cell + select(vec2<i32>(0), vec2<i32>(1), step > vec2<i32>(0)));
         let t_axis = select(vec2<f32>(3.0e38), (bound - o) / select(vec2<f32>(1.0), d, moving), moving);
         let t_leave = min(min(t_axis.x, t_axis.y), tb);
-        let top = tile_top(u32(cell.y * counts.x + cell.x));
+        let tile = vec2<u32>(cell) / per_tile;
+        let top = max_height(vec2<i32>(vec2<u32>(cell) - tile * per_tile), tile.y * tiles_across + tile.x, i32(level));
         if origin.z + t_leave * dir.z <= top {
-            // The ray comes down to this tile's top here (or is below it on entry).
+            // The ray comes down to this cell's maximum here (or is below it on entry).
             return clamp((top - origin.z) / dir.z, t, t_leave);
         }
         if t_leave >= tb {
