@@ -140,8 +140,8 @@ pub struct MarchArgs {
     #[arg(long)]
     pub debug_scale: Option<f32>,
     /// Start the protruded methods' search at the top plane, as published, instead of
-    /// where the ray first comes down to the tallest column of the 32-texel block under
-    /// it (same image, more steps: to measure the difference).
+    /// where the ray first comes down to the tallest column of the block of the maximum
+    /// pyramid under it (same image, more steps: to measure the difference).
     #[arg(long)]
     pub no_tile_bounds: bool,
     /// Draw every ground tile, also those outside the view (same image).

@@ -225,8 +225,8 @@ pub struct RenderSettings {
     /// The iteration count the iteration view paints hottest ([`DebugView::Iterations`]).
     pub debug_scale: f32,
     /// Past the paper: start the protruded methods' search where the ray first comes
-    /// down to the tallest column of the block under it (a 32-texel cell of the
-    /// maximum pyramid, or the ground tile where tiles are smaller), rather than at the
+    /// down to the tallest column of the block under it (a cell of the maximum
+    /// pyramid about an eighth of the ray's search segment across), rather than at the
     /// top plane (§3.1's B). Only samples that cannot be inside the volume are skipped,
     /// so what is found is the same; off, the search runs as published (to measure the
     /// difference).

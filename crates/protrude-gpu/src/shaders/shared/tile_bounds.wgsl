@@ -8,13 +8,14 @@
 // that point, which cannot be inside: it finds exactly what it found from B, in fewer
 // steps, and a ray that never comes down to a raised cell is the plain texture.
 //
-// The cells walked are BOUND_LEVEL's (32 texels a side) or whole tiles where tiles are
-// smaller: coarse enough that the walk costs a few steps, fine enough that a tall
-// building raises the bound over its own block only, not over its whole tile.
+// The cells walked are of the pyramid level whose cells are about an eighth of the
+// segment's length across (whole tiles at most): the walk costs a few steps whatever
+// the heightmap's resolution and the view, and a tall building raises the bound over
+// its own block only, not over its whole tile.
 // #import shared/pyramid.wgsl
 
-// The pyramid level whose cells bound the search: 2^5 = 32 texels a side.
-const BOUND_LEVEL: u32 = 5u;
+// About how many cells the walk crosses along a whole segment.
+const BOUND_CELLS: f32 = 8.0;
 
 // The first t in [t_start, t_end] at which texture-space ray(t) = origin + t dir can
 // be inside the volume standing on the polygon: the first point at or below the
@@ -24,7 +25,9 @@ const BOUND_LEVEL: u32 = 5u;
 // each.
 fn first_reachable(origin: vec3<f32>, dir: vec3<f32>, t_start: f32, t_end: f32) -> f32 {
     let grid = tiles.height;
-    let level = min(BOUND_LEVEL, tiles.height_levels - 1u);
+    let texels = length(dir.xy * vec2<f32>(grid.size)) * (t_end - t_start);
+    let wanted = u32(clamp(ceil(log2(max(texels / BOUND_CELLS, 1.0))), 0.0, 31.0));
+    let level = min(wanted, tiles.height_levels - 1u);
     let side = 1u << level;
     // The cells' grid: tiles are square powers of two, so cells nest in them.
     let per_tile = grid.tile.x / side;
