@@ -47,7 +47,8 @@ impl SceneArgs {
 /// Where the camera is and how large the image.
 #[derive(Args, Clone, Debug, Default)]
 pub struct ViewArgs {
-    /// A named view of the scene: default (from above, south-south-east), street (an
+    /// A named view of the scene: default (from above, south-south-east), close (half as
+    /// far, over the north-east quarter), street (an
     /// eye 1.5 storeys above the longest street, looking along it), courtyard (standing
     /// in an enclosed yard, looking up at a wall), or one of the standard views
     /// head-on, oblique, grazing, across-border, diagonal. --eye, --target and --fov
@@ -89,13 +90,14 @@ impl ViewArgs {
 
 /// The names `--view` accepts, in the order the help lists them.
 pub const VIEW_NAMES: &[&str] =
-    &["default", "street", "courtyard", "head-on", "oblique", "grazing", "across-border", "diagonal"];
+    &["default", "close", "street", "courtyard", "head-on", "oblique", "grazing", "across-border", "diagonal"];
 
 /// The camera of a named view of `scene` (see [`VIEW_NAMES`]).
 pub fn named_view(scene: &Scene, name: &str) -> Result<Camera> {
     use protrude::views;
     Ok(match name {
         "default" => views::default_view(scene),
+        "close" => views::close_view(scene),
         "street" => views::street_view(scene),
         "courtyard" => views::courtyard_view(scene),
         _ => match views::STANDARD_VIEWS.iter().find(|v| v.name == name) {

@@ -2,7 +2,7 @@
 //! benchmarks and the tests:
 //!
 //! - [`default_view`]: where `render`, `compare` and `view` look from when no camera
-//!   is given;
+//!   is given, and [`close_view`], half as far over a quarter of the scene;
 //! - [`View`]: a named orbit about the scene's centre, and [`STANDARD_VIEWS`], the
 //!   five views of the measured Table 2;
 //! - [`street_view`] and [`courtyard_view`]: an eye at street level, in the longest
@@ -39,6 +39,17 @@ pub fn default_view(scene: &Scene) -> Camera {
     let target = Vec3::new(centre.x, centre.y, 0.25 * (max.z - min.z));
     let eye = target + extent * Vec3::new(0.42, -0.7, 0.95);
     fitted(scene, Camera { eye, target, up: Vec3::Z, fov_y_deg: ORBIT_FOV_DEG, near: 0.01 })
+}
+
+/// The default view's direction, half as far, aimed at the centre of the scene's
+/// north-east quarter: about a quarter of the scene fills the image. What culling and
+/// the search bounds are measured on (the view sees a part of the scene, closer).
+pub fn close_view(scene: &Scene) -> Camera {
+    let whole = default_view(scene);
+    let (min, max) = scene.bounds();
+    let quarter = Vec3::new(0.25 * min.x + 0.75 * max.x, 0.25 * min.y + 0.75 * max.y, whole.target.z);
+    let eye = quarter + 0.5 * (whole.eye - whole.target);
+    fitted(scene, Camera { eye, target: quarter, ..whole })
 }
 
 /// A named camera on a sphere about the scene's centre, looking at a point a fifth of

@@ -53,6 +53,21 @@ fn the_default_view_looks_at_the_centre_from_the_south_south_east() {
 }
 
 #[test]
+fn the_close_view_looks_at_the_north_east_quarter_from_half_as_far() {
+    for name in scenes::BUILTIN {
+        let scene = scenes::builtin(name, None).unwrap();
+        let (whole, close) = (default_view(&scene), close_view(&scene));
+        close.validate().unwrap();
+        let (min, max) = scene.bounds();
+        let quarter = (0.75 * max + 0.25 * min).truncate();
+        assert!((close.target.truncate() - quarter).length() < 1e-4 * (max - min).length(), "{name}");
+        let (d_whole, d_close) = (whole.eye.distance(whole.target), close.eye.distance(close.target));
+        assert!((d_close / d_whole - 0.5).abs() < 1e-4, "{name}: {d_close} vs {d_whole}");
+        assert_eq!(close.fov_y_deg, whole.fov_y_deg);
+    }
+}
+
+#[test]
 fn standard_views_are_valid_everywhere_and_bad_views_are_errors() {
     for name in scenes::BUILTIN {
         let scene = scenes::builtin(name, None).unwrap();
