@@ -6,10 +6,13 @@
 //! - `protrude compare`: several methods and the ground truth from one camera,
 //!   side by side, with metrics (`--json` for machines).
 //! - `protrude figures`: the paper's figures and a measured Table 2.
+//! - `protrude bench`: every method timed on the benchmark scenes, sizes and views,
+//!   with `bench.md` and charts.
 //! - `protrude import-osm`: an OpenStreetMap extract to a scene.
 //! - `protrude view`: the interactive viewer.
 
 mod args;
+mod bench;
 mod commands;
 mod figures;
 mod measure;
@@ -34,6 +37,10 @@ enum Command {
     Compare(commands::compare::CompareArgs),
     /// Render the paper's figures and measure its Table 2, with a report.
     Figures(commands::figures::FiguresArgs),
+    /// Time every method on the benchmark scenes, sizes and views; print a table and
+    /// write bench.md and charts of frame time per method and size and against
+    /// heightmap size.
+    Bench(commands::bench::BenchArgs),
     /// Turn an OpenStreetMap extract into a scene (heightmap, texture, facade map).
     ImportOsm(commands::import_osm::ImportOsmArgs),
     /// Open the interactive viewer: orbit or fly over a scene, switch methods and
@@ -52,6 +59,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::Render(args)) => commands::render::run(args),
         Some(Command::Compare(args)) => commands::compare::run(args),
         Some(Command::Figures(args)) => commands::figures::run(args),
+        Some(Command::Bench(args)) => commands::bench::run(args),
         Some(Command::ImportOsm(args)) => commands::import_osm::run(args),
         Some(Command::View(args)) => commands::view::run(args),
     };

@@ -5,9 +5,10 @@
 //!   benchmarks' view, `protruded-aux` at 32+8 and 50+8 steps (the paper's finer
 //!   setting) and `protruded-exact`;
 //! - `scaling`: the same content at 256², 1024², 4096² and 8192² heightmap texels
-//!   (the city sampled down to 256² and blown back up texel by texel, so every size
-//!   holds the very same columns), `protruded-aux` at 50+8 and `protruded-exact`, in
-//!   the default 512-texel ground tiles and in one tile per texture.
+//!   (`protrude::scenes::upsampled`: the city sampled down to 256² and blown back up
+//!   texel by texel, so every size holds the very same columns), `protruded-aux` at
+//!   50+8 and `protruded-exact`, in the default 512-texel ground tiles and in one tile
+//!   per texture.
 //!
 //! Fetches and iterations per pixel, and the bytes the pyramid adds, go to stderr.
 //!
@@ -20,7 +21,7 @@ mod common;
 
 use common::{camera_for, helsinki, time_frames};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use protrude::{scenes, Camera, ColorTexture, Heightfield, ImageSize, MarchSettings, Method, RenderSettings, Scene};
+use protrude::{scenes, Camera, ImageSize, MarchSettings, Method, RenderSettings};
 use protrude_gpu::{FrameTargets, GpuScene, Renderer, Tiling};
 use std::time::Duration;
 
@@ -72,22 +73,6 @@ fn bench_contenders(
     group.finish();
 }
 
-/// The city's columns at `side`² texels: sampled down to 256² (every fourth texel),
-/// then each of those blown up to a block of `side / 256` texels, so every size holds
-/// the same columns over the same ground.
-fn city_at(city: &Scene, side: u32) -> Scene {
-    let hf = &city.heightfield;
-    let step = hf.width() / 256;
-    let k = side / 256;
-    let heightfield = Heightfield::from_fn(side, side, |i, j| hf.at((i / k) * step, (j / k) * step)).unwrap();
-    let texture = ColorTexture::from_fn(1024, 1024, |i, j| {
-        let t = city.texture.texels()[((j / 4 * 4) * city.texture.width() + i / 4 * 4) as usize];
-        t
-    })
-    .unwrap();
-    Scene::new(format!("city-{side}"), city.base, heightfield, texture, city.height_scale()).unwrap()
-}
-
 fn exact(c: &mut Criterion) {
     let renderer = common::renderer();
     let big = ImageSize::new(1000, 1000).unwrap();
@@ -111,7 +96,7 @@ fn exact(c: &mut Criterion) {
 
     let camera = camera_for(&city);
     for side in [256, 1024, 4096, 8192] {
-        let scene = city_at(&city, side);
+        let scene = scenes::upsampled(&city, side).expect("a multiple of 256");
         for (tiling_name, tiling) in [("tiles512", Tiling::default()), ("one-tile", Tiling::WHOLE)] {
             let gpu_scene = match renderer.upload_tiled(&scene, tiling) {
                 Ok(s) => s,

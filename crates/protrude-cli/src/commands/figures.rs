@@ -173,7 +173,7 @@ fn precision_methods() -> Vec<(&'static str, Method, RenderSettings)> {
 }
 
 /// The shipped Helsinki extract, imported at the default resolution.
-fn import_helsinki() -> Result<Scene> {
+pub(crate) fn import_helsinki() -> Result<Scene> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/helsinki.osm.pbf");
     let path = if path.exists() { path } else { PathBuf::from("data/helsinki.osm.pbf") };
     let data = protrude_osm::pbf::read(&path, &mut |_| {})?;

@@ -3,10 +3,12 @@
 mod block;
 mod box_scene;
 pub mod city;
+mod upsampled;
 
 pub use block::block_scene;
 pub use box_scene::{box_scene, BOX_SQUARE_TEXELS};
 pub use city::{city_scene, default_city};
+pub use upsampled::{upsampled, UPSAMPLED_COARSE_SIDE};
 
 use crate::error::{Error, Result};
 use crate::scene::Scene;
