@@ -32,7 +32,7 @@ pub fn methods_chart(summary: &[Summary], clock: &str) -> Result<String> {
         for (area, scene) in root.split_evenly((scenes.len().max(1), 1)).iter().zip(&scenes) {
             let of_scene: Vec<&Summary> = summary.iter().filter(|s| &s.scene == scene).collect();
             let max_ms = of_scene.iter().map(|s| s.ms).filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-3);
-            // The contender axis in thousandths of a group: plotters formats integer
+            // Room on the right for the legend. The contender axis in thousandths of a group: plotters formats integer
             // axes with key points of our choosing, and bars need fractions of a group.
             let n = contenders.len() as i32;
             let top = (n - 1) * UNIT;
@@ -42,7 +42,7 @@ pub fn methods_chart(summary: &[Summary], clock: &str) -> Result<String> {
                 .x_label_area_size(35)
                 .y_label_area_size(150)
                 .build_cartesian_2d(
-                    0.0..max_ms * 1.08,
+                    0.0..max_ms * 1.3,
                     (-UNIT / 2..top + UNIT / 2).with_key_points((0..n).map(|i| i * UNIT).collect()),
                 )?;
             let names = contenders.clone();
