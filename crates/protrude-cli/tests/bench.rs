@@ -93,7 +93,11 @@ fn bench_json_holds_the_fields_of_every_measurement_and_the_ratios() {
     assert_eq!(json["spread"], "min-max");
     let rows = json["rows"].as_array().unwrap();
     let labels: Vec<&str> = rows.iter().map(|r| r["contender"].as_str().unwrap()).collect();
-    assert_eq!(labels, ["protruded-aux 32+8", "protruded-aux 50+8"], "the paper's setting comes with protruded-aux");
+    assert_eq!(
+        labels,
+        ["protruded-aux 32+8", "protruded-aux 50+8", "protruded-aux 50+8 paper"],
+        "the paper's setting comes with protruded-aux, bounded and as published"
+    );
     for r in rows {
         assert_eq!(r["method"], "protruded-aux");
         assert_eq!((r["scene"].as_str(), r["view"].as_str()), (Some("box"), Some("oblique")));
@@ -108,8 +112,10 @@ fn bench_json_holds_the_fields_of_every_measurement_and_the_ratios() {
         assert!(r["ratio_to_aux_50_8"].as_f64().unwrap() > 0.0, "{r}");
         assert!(r["ratio_to_mesh"].is_null() || r["ratio_to_mesh"].as_f64().is_some(), "{r}");
     }
-    assert_eq!(rows[1]["ratio_to_aux_50_8"].as_f64(), Some(1.0));
-    assert_eq!(rows[1]["linear_steps"], 50);
+    assert_eq!(rows[2]["ratio_to_aux_50_8"].as_f64(), Some(1.0));
+    assert_eq!((&rows[1]["linear_steps"], &rows[2]["linear_steps"]), (&50.into(), &50.into()));
+    // The bounds skip steps, never pixels: the two 50+8 rows cover the same.
+    assert_eq!(rows[1]["coverage_mismatch"], rows[2]["coverage_mismatch"]);
     assert!(json["scaling"].as_array().unwrap().is_empty());
     assert!(dir.join("j/gpu-ms.svg").exists() && !dir.join("j/scaling.svg").exists());
 }

@@ -1,7 +1,7 @@
 //! `bench.md`: the run's setting, the charts, the summary over views, every
 //! measurement, and the heightmap-size series.
 
-use super::contenders::{MESH, REFERENCE};
+use super::contenders::{BOUNDED, MESH, REFERENCE};
 use super::report::{distinct, summarise, Report};
 use super::table::timing_note;
 use crate::measure::opt;
@@ -30,8 +30,10 @@ pub fn markdown(r: &Report, charts: &ChartLinks) -> String {
     let _ = writeln!(s, "- clock: {clock}; {}", timing_note(r));
     let _ = writeln!(
         s,
-        "- contenders at their default settings; `{REFERENCE}` is `protruded-aux` at the paper's setting, the \
-         reference of the `× aux 50+8` ratios; `× mesh` is the ratio to `{MESH}` where it ran"
+        "- contenders at their default settings; `{REFERENCE}` is `protruded-aux` at the paper's setting, \
+         searching as published (from the top plane), the reference of the `× aux 50+8` ratios; `{BOUNDED}` is the \
+         same with the project's search bounds (the same image, fewer steps); `× mesh` is the ratio to `{MESH}` \
+         where it ran"
     );
     // Filled in when the mesh method's statistics come from its GPU scene.
     let _ = writeln!(s, "- mesh statistics (triangles, bytes, build time): TODO mesh statistics\n");

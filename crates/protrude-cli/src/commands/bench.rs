@@ -32,7 +32,8 @@ const SCALING_VIEW: &str = "oblique";
 #[derive(Args, Clone, Debug)]
 pub struct BenchArgs {
     /// Methods, comma separated, or `all`. Each runs at its default settings;
-    /// `protruded-aux` also at the paper's 50+8 steps, the reference of the ratios.
+    /// `protruded-aux` also at the paper's 50+8 steps, with the search bounds and as
+    /// published (the reference of the ratios).
     #[arg(long, default_value = "all")]
     methods: String,
     /// Scenes, comma separated: box, block, city, helsinki (imported from
