@@ -5,18 +5,20 @@
 //! textures (the base quad, the height scale, the tallest column), so
 //! [`crate::Renderer::render`] takes it alone and cannot be handed a mismatched
 //! [`Scene`]. The resources it builds lazily (the `distance` method's field) are
-//! keyed by what they were built from.
+//! keyed by what they were built from; the `mesh` method's triangles, also built
+//! lazily, depend on nothing that can change after upload ([`crate::mesh`]).
 
 use crate::context::GpuContext;
 use crate::culling::Aabb;
 use crate::distance_field::DistanceField;
 use crate::error::GpuError;
+use crate::mesh::{GpuMesh, MeshStats};
 use crate::pyramid;
 use crate::tiles::{TileGrid, TileLimits, Tiling};
 use crate::uniforms::{FrameUniforms, SceneTiles};
 use protrude::facade::facade_atlas;
 use protrude::{BaseQuad, Heightfield, Scene};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 /// A scene's textures on the GPU, the uniform buffer and bind group that go with
 /// them, and the scene's geometry. Build it with [`crate::Renderer::upload`].
@@ -29,12 +31,15 @@ pub struct GpuScene {
     /// `distance` method draws this scene (it costs CPU time and memory that no
     /// other method needs), and rebuilt when what it was built from changes.
     distance_bind_group: Mutex<Option<(DistanceKey, wgpu::BindGroup)>>,
+    /// The column surface as triangles, built the first time the `mesh` method draws
+    /// this scene (like the distance field, a cost no other method needs).
+    mesh: Mutex<Option<Arc<GpuMesh>>>,
     views: Views,
     grids: SceneGrids,
     base: BaseQuad,
     height_scale: f32,
-    /// The heightfield, kept on the CPU for the distance field (the only resource
-    /// built after upload from the scene's contents).
+    /// The heightfield, kept on the CPU for the distance field and the mesh (the
+    /// resources built after upload from the scene's contents).
     heightfield: Heightfield,
     /// Each ground tile's tallest column, heightmap units, by layer: the tiles' boxes
     /// for culling ([`crate::culling`]).
@@ -159,6 +164,7 @@ impl GpuScene {
             uniforms,
             bind_group,
             distance_bind_group: Mutex::new(None),
+            mesh: Mutex::new(None),
             views,
             grids,
             base: scene.base,
@@ -279,6 +285,31 @@ impl GpuScene {
     pub fn iteration_cap(&self) -> u32 {
         let side = self.grids.height.tile[0];
         4 * (2 * side + 2) * pyramid::level_count(side)
+    }
+
+    /// Builds the `mesh` method's triangles if they are not built yet (the method's
+    /// first draw does it otherwise), and says what they hold and cost. A scene whose
+    /// mesh would exceed [`crate::mesh::MESH_BYTE_BUDGET`], or the device's largest
+    /// buffer in a tile, is an error saying so.
+    pub fn build_mesh(&self, ctx: &GpuContext) -> Result<MeshStats, GpuError> {
+        Ok(self.mesh(ctx)?.stats())
+    }
+
+    /// What the `mesh` method's triangles hold and what building them cost, once they
+    /// are built (`None` before).
+    pub fn mesh_stats(&self) -> Option<MeshStats> {
+        self.mesh.lock().unwrap_or_else(|p| p.into_inner()).as_ref().map(|m| m.stats())
+    }
+
+    /// The mesh, built on first use.
+    pub(crate) fn mesh(&self, ctx: &GpuContext) -> Result<Arc<GpuMesh>, GpuError> {
+        let mut cache = self.mesh.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(mesh) = &*cache {
+            return Ok(mesh.clone());
+        }
+        let mesh = Arc::new(GpuMesh::build(ctx, &self.heightfield, &self.grids.height)?);
+        *cache = Some(mesh.clone());
+        Ok(mesh)
     }
 
     /// The bind group for `method` with `settings`.

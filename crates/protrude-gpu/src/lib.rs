@@ -12,7 +12,9 @@
 //! instead of the base polygon and walks the heightmap's maximum pyramid
 //! ([`pyramid`]), stored in the heightmap's mip levels. Each
 //! method writes the depth of the point it shows, not of the polygon, so
-//! protrusions occlude and are occluded correctly by other geometry.
+//! protrusions occlude and are occluded correctly by other geometry. `mesh`, the
+//! explicit-geometry baseline, rasterises the same surface as triangles instead
+//! ([`mesh`]), built once per scene.
 //!
 //! The ground is tiled ([`tiles`]): each texture is split into array layers and the
 //! base polygon into one quad per heightmap tile, with lookups in the whole scene's uv
@@ -27,6 +29,7 @@ pub mod culling;
 pub mod distance_field;
 pub mod error;
 mod gpu_scene;
+pub mod mesh;
 pub mod pyramid;
 pub mod readback;
 pub mod renderer;
@@ -37,5 +40,6 @@ pub mod uniforms;
 pub use context::{AdapterPreference, Backend, GpuContext};
 pub use error::GpuError;
 pub use gpu_scene::GpuScene;
+pub use mesh::MeshStats;
 pub use renderer::{FrameTargets, Renderer};
 pub use tiles::{TileGrid, Tiling};

@@ -1,5 +1,5 @@
-//! The renderer: one pipeline per method, drawing the base polygon offscreen and
-//! reading back a [`Frame`].
+//! The renderer: one pipeline per method, drawing the base polygon (or the tiles'
+//! boxes, or the mesh) offscreen and reading back a [`Frame`].
 
 use crate::context::GpuContext;
 use crate::culling;
@@ -168,6 +168,12 @@ impl Renderer {
         settings: &RenderSettings,
     ) -> Result<(), GpuError> {
         let device = &self.ctx.device;
+        let pipelines = &self.pipelines[&method];
+        // The mesh is built the first time a scene is drawn with it.
+        let mesh = match pipelines.geometry {
+            shaders::Geometry::Mesh => Some(gpu_scene.mesh(&self.ctx)?),
+            _ => None,
+        };
         let bind_group = gpu_scene.bind_group_for(&self.ctx, &self.layout, &self.sampler, method, settings);
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let uniforms = FrameUniforms::new(gpu_scene, camera, targets.size, method, settings);
@@ -202,17 +208,20 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            let pipelines = &self.pipelines[&method];
             pass.set_bind_group(0, &bind_group, &[]);
             pass.set_pipeline(&pipelines.base);
             // One instance per ground tile in view: its base polygon (see `tiles`), or
-            // its box.
+            // its box; or the tile's chunk of the mesh.
             let vertices = match pipelines.geometry {
                 shaders::Geometry::BasePolygon => 4,
                 shaders::Geometry::TileBoxes => 36,
+                shaders::Geometry::Mesh => 0,
             };
             for run in visible_tiles(gpu_scene, camera, targets.size, method, pipelines.geometry) {
-                pass.draw(0..vertices, run);
+                match &mesh {
+                    Some(mesh) => mesh.draw(&mut pass, run),
+                    None => pass.draw(0..vertices, run),
+                }
             }
             if let Some(aux) = &pipelines.aux {
                 // One instance per border edge; the vertex stage drops the unchosen ones.
@@ -269,7 +278,8 @@ impl Renderer {
 /// The runs of ground tiles a frame of `method` draws: those whose geometry the view
 /// frustum may see ([`crate::culling`]). The base polygon of a tile is flat; the box
 /// of `protruded-exact` reaches the tile's top, grown by more than the margin its
-/// vertex stage adds. `protruded-extended`'s outer tiles reach out to its enlarged
+/// vertex stage adds; a tile's chunk of the mesh lies in that box (without the margin).
+/// `protruded-extended`'s outer tiles reach out to its enlarged
 /// polygon: it draws every tile.
 fn visible_tiles(
     gpu_scene: &GpuScene,
@@ -393,7 +403,17 @@ fn build_pipelines(
                 cull_mode: Some(wgpu::Face::Front),
                 ..Default::default()
             },
+            // The mesh's faces look outward (counter-clockwise seen from outside) and
+            // close the volume, ground and underside included: back faces are hidden.
+            shaders::Geometry::Mesh => wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                front_face: wgpu::FrontFace::Ccw,
+                cull_mode: Some(wgpu::Face::Back),
+                ..Default::default()
+            },
         };
+        let buffers: &[Option<wgpu::VertexBufferLayout>] =
+            if geometry == shaders::Geometry::Mesh { &[Some(crate::mesh::VERTEX_LAYOUT)] } else { &[] };
         let options = wgpu::PipelineCompilationOptions { constants: shader.constants, ..Default::default() };
         let target = |format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL });
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -403,7 +423,7 @@ fn build_pipelines(
                 module: &module,
                 entry_point: Some(vertex),
                 compilation_options: options.clone(),
-                buffers: &[],
+                buffers,
             },
             primitive,
             depth_stencil: Some(wgpu::DepthStencilState {

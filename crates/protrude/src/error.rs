@@ -70,6 +70,19 @@ pub enum Error {
     /// A camera that cannot produce an image.
     #[error("invalid camera: {0}")]
     InvalidCamera(String),
+    /// The `mesh` method's triangles of a scene would not fit the memory they may use
+    /// (a byte budget, or the largest buffer a device allows).
+    #[error("the column mesh {part} needs {needed} bytes, more than the {limit} bytes allowed ({hint})")]
+    MeshTooLarge {
+        /// Which part: "of the scene", or "of ground tile N" and its buffer.
+        part: String,
+        /// The bytes it needs, or at least needs (the build stops when it knows).
+        needed: u64,
+        /// The limit it passed.
+        limit: u64,
+        /// What to do about it.
+        hint: &'static str,
+    },
     /// A name (scene, method) that is not known.
     #[error("unknown {kind} '{name}' (expected one of: {expected})")]
     UnknownName {

@@ -11,6 +11,7 @@
 //! - the facade map's encoding and the facade atlas of steep walls ([`facade`]);
 //! - the [`Camera`], and the views of a scene every tool shares ([`views`]);
 //! - the rendering [`Method`]s and their [`MarchSettings`];
+//! - the column surface as triangles, the `mesh` method's geometry ([`mesh`]);
 //! - the [`Frame`]: what every renderer returns, GPU or exact CPU tracer alike
 //!   (colour, the class of what each pixel shows, and where it hit);
 //! - the seeded generator and hashes every repeatable choice comes from ([`random`]).
@@ -25,6 +26,7 @@ pub mod debug_view;
 pub mod error;
 pub mod facade;
 pub mod frame;
+pub mod mesh;
 pub mod method;
 pub mod overflow;
 pub mod random;

@@ -56,11 +56,19 @@ pub enum Method {
     /// apart by the face the ray entered through, not by a threshold, and walls get
     /// facades. The project's default method.
     ProtrudedExact,
+    /// Not a displacement method: the explicit-geometry baseline. The same
+    /// nearest-texel column surface built as triangles ([`crate::mesh`]): tops merged
+    /// into maximal rectangles, walls into runs along their grid lines, split where
+    /// faces meet so no crack shows, one chunk per ground tile, rasterised with the
+    /// depth buffer. Colours, classes and facades as `protruded-exact`'s. Exact
+    /// geometry, so it is also a check of the CPU truth independent of any ray walk.
+    Mesh,
 }
 
 impl Method {
     /// Every method, in the order they are reported: texture mapping, the depth-based
-    /// methods of Table 2 in the paper's order, then the paper's own.
+    /// methods of Table 2 in the paper's order, then the paper's own, then the
+    /// explicit-geometry baseline.
     pub const ALL: &'static [Method] = &[
         Method::Texture,
         Method::ParallaxOffset,
@@ -73,6 +81,7 @@ impl Method {
         Method::ProtrudedAux,
         Method::ProtrudedSteep,
         Method::ProtrudedExact,
+        Method::Mesh,
     ];
 
     /// The method used where none is named: the exact one.
@@ -92,6 +101,7 @@ impl Method {
             Method::ProtrudedAux => "protruded-aux",
             Method::ProtrudedSteep => "protruded-steep",
             Method::ProtrudedExact => "protruded-exact",
+            Method::Mesh => "mesh",
         }
     }
 
@@ -109,7 +119,7 @@ impl Method {
     /// Whether the method tells walls from tops (and so can output
     /// [`crate::PixelClass::Wall`]) and paints walls with facades.
     pub fn detects_walls(self) -> bool {
-        matches!(self, Method::ProtrudedSteep | Method::ProtrudedExact)
+        matches!(self, Method::ProtrudedSteep | Method::ProtrudedExact | Method::Mesh)
     }
 
     /// Looks a method up by name.

@@ -30,6 +30,7 @@ const SOURCES: &[(&str, &str)] = &[
     ("distance.wgsl", include_str!("distance.wgsl")),
     ("protruded.wgsl", include_str!("protruded.wgsl")),
     ("protruded_exact.wgsl", include_str!("protruded_exact.wgsl")),
+    ("mesh.wgsl", include_str!("mesh.wgsl")),
 ];
 
 #[cfg(test)]
@@ -64,6 +65,9 @@ pub enum Geometry {
     /// The back faces of each ground tile's bounding box (a triangle list of 36
     /// vertices per instance, front faces culled): `protruded-exact`.
     TileBoxes,
+    /// The column surface as triangles, one indexed vertex buffer per ground tile
+    /// (`crate::mesh`), back faces culled: `mesh`.
+    Mesh,
 }
 
 /// How a method is built from the WGSL files: which file, which entry points, and
@@ -111,6 +115,9 @@ pub fn method_shader(method: Method) -> MethodShader {
         }
         Method::ProtrudedExact => {
             MethodShader { geometry: Geometry::TileBoxes, vertex: "vs_proxy", ..plain("protruded_exact.wgsl") }
+        }
+        Method::Mesh => {
+            MethodShader { geometry: Geometry::Mesh, vertex: "vs_mesh", fragment: "fs_mesh", ..plain("mesh.wgsl") }
         }
         _ => unreachable!("every method has a shader"),
     }
