@@ -35,8 +35,27 @@ pub fn markdown(r: &Report, charts: &ChartLinks) -> String {
          same with the project's search bounds (the same image, fewer steps); `× mesh` is the ratio to `{MESH}` \
          where it ran"
     );
-    // Filled in when the mesh method's statistics come from its GPU scene.
-    let _ = writeln!(s, "- mesh statistics (triangles, bytes, build time): TODO mesh statistics\n");
+    if r.meshes.is_empty() {
+        let _ = writeln!(s);
+    } else {
+        let _ = writeln!(s, "\n`{MESH}`'s triangles (greedy-meshed column surface, one chunk per ground tile):\n");
+        let _ = writeln!(s, "| scene | triangles | vertex MiB | index MiB | chunks | build ms |");
+        let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|");
+        let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
+        for m in &r.meshes {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.2} | {:.2} | {} | {:.0} |",
+                m.scene,
+                m.triangles,
+                mib(m.vertex_bytes),
+                mib(m.index_bytes),
+                m.chunks,
+                m.build_ms
+            );
+        }
+        let _ = writeln!(s);
+    }
     if let Some(p) = charts.methods {
         let _ = writeln!(s, "![GPU ms per method and image size, median over the views]({p})\n");
     }

@@ -94,8 +94,41 @@ pub struct Report {
     /// Measurements that could not be made, and why (e.g. a heightmap too large for
     /// the device).
     pub skipped: Vec<String>,
+    /// The `mesh` method's triangles, per scene it drew.
+    pub meshes: Vec<MeshRow>,
     /// The files written.
     pub files: Vec<String>,
+}
+
+/// What the `mesh` method built for one scene.
+#[derive(Clone, Debug, Serialize)]
+pub struct MeshRow {
+    /// The scene.
+    pub scene: String,
+    /// Triangles drawn (two per merged quad).
+    pub triangles: u64,
+    /// Vertex buffer bytes.
+    pub vertex_bytes: u64,
+    /// Index buffer bytes.
+    pub index_bytes: u64,
+    /// Chunks (one per ground tile).
+    pub chunks: u32,
+    /// CPU time to build and upload it, milliseconds.
+    pub build_ms: f64,
+}
+
+impl MeshRow {
+    /// The row of a scene's mesh statistics.
+    pub fn new(scene: &str, s: &protrude_gpu::mesh::MeshStats) -> Self {
+        MeshRow {
+            scene: scene.into(),
+            triangles: s.triangles,
+            vertex_bytes: s.vertex_bytes,
+            index_bytes: s.index_bytes,
+            chunks: s.chunks,
+            build_ms: s.build_ms,
+        }
+    }
 }
 
 /// What the heightmap-size series rendered.

@@ -10,13 +10,13 @@ pub fn text(r: &Report) -> String {
     let _ = writeln!(s, "adapter {} ({}), {} clock, {}", r.adapter, r.backend, r.clock, timing_note(r));
     let _ = writeln!(
         s,
-        "{:<8} {:>9} {:<13} {:<20} {:>9} {:>19} {:>8} {:>8} {:>9} {:>8} {:>7}",
+        "{:<8} {:>9} {:<13} {:<24} {:>9} {:>19} {:>8} {:>8} {:>9} {:>8} {:>7}",
         "scene", "size", "view", "contender", "ms", "min-max", "fetch/px", "iter/px", "coverage", "x aux50", "x mesh"
     );
     for row in &r.rows {
         let _ = writeln!(
             s,
-            "{:<8} {:>9} {:<13} {:<20} {:>9.3} {:>19} {:>8} {:>8} {:>9} {:>8} {:>7}",
+            "{:<8} {:>9} {:<13} {:<24} {:>9.3} {:>19} {:>8} {:>8} {:>9} {:>8} {:>7}",
             row.scene,
             format!("{}x{}", row.size[0], row.size[1]),
             row.view,
@@ -38,13 +38,13 @@ pub fn text(r: &Report) -> String {
         );
         let _ = writeln!(
             s,
-            "{:<20} {:>10} {:>7} {:>9} {:>19} {:>8} {:>8}",
+            "{:<24} {:>10} {:>7} {:>9} {:>19} {:>8} {:>8}",
             "contender", "heightmap", "tiles", "ms", "min-max", "fetch/px", "iter/px"
         );
         for row in &r.scaling {
             let _ = writeln!(
                 s,
-                "{:<20} {:>10} {:>7} {:>9.3} {:>19} {:>8} {:>8}",
+                "{:<24} {:>10} {:>7} {:>9.3} {:>19} {:>8} {:>8}",
                 row.contender,
                 format!("{}²", row.side),
                 format!("{}x{}", row.ground_tiles[0], row.ground_tiles[1]),
@@ -54,6 +54,17 @@ pub fn text(r: &Report) -> String {
                 opt(row.iterations_per_pixel, 1),
             );
         }
+    }
+    for m in &r.meshes {
+        let _ = writeln!(
+            s,
+            "mesh of {}: {} triangles, {:.2} MiB of vertices and indices in {} chunks, built in {:.0} ms",
+            m.scene,
+            m.triangles,
+            (m.vertex_bytes + m.index_bytes) as f64 / (1u64 << 20) as f64,
+            m.chunks,
+            m.build_ms
+        );
     }
     for skipped in &r.skipped {
         let _ = writeln!(s, "skipped: {skipped}");

@@ -7,7 +7,7 @@ use crate::args::{named_view, GpuArgs, SceneArgs, VIEW_NAMES};
 use crate::bench::charts::{methods_chart, scaling_chart};
 use crate::bench::contenders::{contenders, scaling_contenders, Contender};
 use crate::bench::markdown::{markdown, utc_date, ChartLinks};
-use crate::bench::report::{fill_ratios, summarise, Report, Row, ScalingRow, ScalingSetup};
+use crate::bench::report::{fill_ratios, summarise, MeshRow, Report, Row, ScalingRow, ScalingSetup};
 use crate::bench::table;
 use crate::bench::timing::{coverage_mismatch, time_contender};
 use crate::commands::figures::import_helsinki;
@@ -173,6 +173,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     );
 
     let mut rows = Vec::new();
+    let mut meshes = Vec::new();
     for name in &plan.scenes {
         bar.set_message(format!("loading {name}"));
         let scene = load_scene(name)?;
@@ -210,6 +211,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
                 }
             }
         }
+        meshes.extend(gpu_scene.mesh_stats().map(|s| MeshRow::new(&scene.name, &s)));
     }
     fill_ratios(&mut rows);
 
@@ -243,6 +245,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         }),
         scaling,
         skipped,
+        meshes,
         files: Vec::new(),
     };
 
