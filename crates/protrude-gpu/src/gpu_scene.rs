@@ -301,6 +301,12 @@ impl GpuScene {
         self.mesh.lock().unwrap_or_else(|p| p.into_inner()).as_ref().map(|m| m.stats())
     }
 
+    /// The triangles of each ground tile's chunk of the `mesh` method's triangles, by
+    /// layer, once they are built (`None` before).
+    pub fn mesh_chunk_triangles(&self) -> Option<Vec<u64>> {
+        self.mesh.lock().unwrap_or_else(|p| p.into_inner()).as_ref().map(|m| m.chunk_triangles())
+    }
+
     /// The mesh, built on first use.
     pub(crate) fn mesh(&self, ctx: &GpuContext) -> Result<Arc<GpuMesh>, GpuError> {
         let mut cache = self.mesh.lock().unwrap_or_else(|p| p.into_inner());

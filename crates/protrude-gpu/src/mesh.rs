@@ -106,6 +106,11 @@ impl GpuMesh {
         self.stats
     }
 
+    /// Each chunk's triangles, by ground tile.
+    pub(crate) fn chunk_triangles(&self) -> Vec<u64> {
+        self.chunks.iter().map(|c| u64::from(c.index_count / 3)).collect()
+    }
+
     /// Draws the chunks of ground tiles `layers`.
     pub(crate) fn draw(&self, pass: &mut wgpu::RenderPass<'_>, layers: std::ops::Range<u32>) {
         for chunk in &self.chunks[layers.start as usize..layers.end as usize] {

@@ -278,9 +278,9 @@ impl Renderer {
 /// The runs of ground tiles a frame of `method` draws: those whose geometry the view
 /// frustum may see ([`crate::culling`]). The base polygon of a tile is flat; the box
 /// of `protruded-exact` reaches the tile's top, grown by more than the margin its
-/// vertex stage adds; a tile's chunk of the mesh lies in that box (without the margin).
-/// `protruded-extended`'s outer tiles reach out to its enlarged
-/// polygon: it draws every tile.
+/// vertex stage adds; a tile's chunk of the mesh lies inside that box.
+/// `protruded-extended`'s outer tiles reach out to its enlarged polygon: it draws
+/// every tile.
 fn visible_tiles(
     gpu_scene: &GpuScene,
     camera: &Camera,

@@ -4,7 +4,11 @@
 //! for a few pixels on edges: at most 0.05 % from every view (issue 10), on the
 //! built-in scenes from every standard view, the street and a courtyard, and on random
 //! heightfields in small tiles (so chunks meet) from orbits, eyes in the volume's box,
-//! at street level and below the base plane.
+//! at street level and below the base plane. And every pixel that differs must be one
+//! whose centre lies within the rasteriser's rounding of a class boundary the truth
+//! sees, so a bug cannot hide under the 0.05 %: left unsplit, the T-junctions of the
+//! greedy mesh show as one to five such unexplained pixels in most views of the block
+//! and the city (cracks), and none once split.
 //!
 //! Left out: an eye *inside* a column. The truth shows the column at the eye; a mesh
 //! seen from inside shows its back faces, culled, and so what lies beyond. That is
@@ -327,6 +331,8 @@ fn the_mesh_is_built_once_and_outlives_a_new_height_scale() {
         render(&gpu_scene).unwrap();
         let built = gpu_scene.mesh_stats().expect("built by the first draw");
         assert!(built.triangles >= 2 * built.quads && built.vertex_bytes >= 64 * built.quads);
+        let chunks = gpu_scene.mesh_chunk_triangles().unwrap();
+        assert_eq!((chunks.len() as u32, chunks.iter().sum::<u64>()), (built.chunks, built.triangles));
         render(&gpu_scene).unwrap();
         assert_eq!(gpu_scene.mesh_stats(), Some(built), "not rebuilt");
         // Heights in heightmap units: a new height scale needs no new mesh.
@@ -372,4 +378,41 @@ fn a_mesh_larger_than_the_device_allows_is_a_clear_error() {
             assert_eq!(tiled.mesh_stats().unwrap().chunks, 16);
         },
     );
+}
+
+#[test]
+#[ignore = "a measurement: run with --release -- --ignored --nocapture"]
+fn the_meshes_of_the_scenes_measured() {
+    // Helsinki as the benchmarks import it, where the extract is there.
+    let helsinki = || {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/helsinki.osm.pbf");
+        let data = protrude_osm::pbf::read(&path, &mut |_| {}).ok()?;
+        let city = protrude_osm::build_city(&data, &protrude_osm::ImportOptions::default(), &mut |_| {}).ok()?;
+        city.to_scene().ok()
+    };
+    let mut scenes: Vec<Scene> = scenes::BUILTIN.iter().map(|n| scenes::builtin(n, None).unwrap()).collect();
+    scenes.extend(helsinki());
+    for_each_backend(|gpu| {
+        for scene in &scenes {
+            let gpu_scene = gpu.renderer.upload(scene).unwrap();
+            let s = gpu_scene.build_mesh(gpu.renderer.context()).unwrap();
+            let texels = u64::from(scene.heightfield.width()) * u64::from(scene.heightfield.height());
+            eprintln!(
+                "[{}] {} ({}x{}): {} faces, {} triangles ({:.2} per texel) in {} chunks (largest {}), vertices {:.1} \
+                 MB, indices {:.1} MB, built in {:.0} ms",
+                gpu.name,
+                scene.name,
+                scene.heightfield.width(),
+                scene.heightfield.height(),
+                s.quads,
+                s.triangles,
+                s.triangles as f64 / texels as f64,
+                s.chunks,
+                s.largest_chunk_triangles,
+                s.vertex_bytes as f64 / 1e6,
+                s.index_bytes as f64 / 1e6,
+                s.build_ms
+            );
+        }
+    });
 }

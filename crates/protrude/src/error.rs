@@ -72,11 +72,11 @@ pub enum Error {
     InvalidCamera(String),
     /// The `mesh` method's triangles of a scene would not fit the memory they may use
     /// (a byte budget, or the largest buffer a device allows).
-    #[error("the column mesh {part} needs {needed} bytes, more than the {limit} bytes allowed ({hint})")]
+    #[error("the column mesh {part} needs at least {needed} bytes, more than the {limit} bytes allowed ({hint})")]
     MeshTooLarge {
         /// Which part: "of the scene", or "of ground tile N" and its buffer.
         part: String,
-        /// The bytes it needs, or at least needs (the build stops when it knows).
+        /// The bytes it needs at least (the build stops as soon as it knows).
         needed: u64,
         /// The limit it passed.
         limit: u64,

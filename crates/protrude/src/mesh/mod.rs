@@ -40,9 +40,9 @@
 //! a fan from that corner; any other a fan from its centre.
 //!
 //! ## Chunks and limits
-//! One [`MeshChunk`] per ground tile (row-major, as [`crate`]'s renderers number their
-//! tiles), built in parallel, so a very large scene stays within a device's buffer
-//! size per chunk. [`MeshLimits`] caps the total and each chunk's buffers; a scene
+//! One [`MeshChunk`] per ground tile (row-major, the order in which `protrude-gpu`
+//! numbers its ground tiles), built in parallel, so a very large scene stays within a
+//! device's buffer size per chunk. [`MeshLimits`] caps the total and each chunk's buffers; a scene
 //! over them is an [`Error::MeshTooLarge`], found before the memory is spent.
 
 mod greedy;

@@ -2,36 +2,45 @@
 
 use super::{face_code, Corner, MeshChunk, MeshVertex, Quad};
 
+/// A corner as three sortable words, in some order of its x, y and height bits.
+type Key = (u32, u32, u32);
+
 /// A set of corners indexed by the axis-parallel lines they lie on, so the corners
 /// strictly inside an edge are a range search. Heights are non-negative, so their
 /// bits sort as their values do.
 pub(super) struct Corners {
     /// `(y, z, x)`: the lines along x.
-    along_x: Vec<(u32, u32, u32)>,
+    along_x: Vec<Key>,
     /// `(x, z, y)`: the lines along y.
-    along_y: Vec<(u32, u32, u32)>,
+    along_y: Vec<Key>,
     /// `(x, y, z)`: the vertical lines.
-    along_z: Vec<(u32, u32, u32)>,
+    along_z: Vec<Key>,
 }
 
 impl Corners {
     pub fn new(corners: Vec<Corner>) -> Self {
-        let index = |key: fn(&Corner) -> (u32, u32, u32)| {
-            let mut v: Vec<_> = corners.iter().map(key).collect();
+        // Most corners are shared by several faces: sorted and deduplicated once, the
+        // other two orders are sorts of the distinct ones.
+        let mut along_z: Vec<Key> = corners.iter().map(|c| (c.x, c.y, c.z.to_bits())).collect();
+        along_z.sort_unstable();
+        along_z.dedup();
+        let index = |key: fn(&Key) -> Key| {
+            let mut v: Vec<_> = along_z.iter().map(key).collect();
             v.sort_unstable();
-            v.dedup();
             v
         };
-        Corners {
-            along_x: index(|c| (c.y, c.z.to_bits(), c.x)),
-            along_y: index(|c| (c.x, c.z.to_bits(), c.y)),
-            along_z: index(|c| (c.x, c.y, c.z.to_bits())),
-        }
+        let along_x = index(|&(x, y, z)| (y, z, x));
+        let along_y = index(|&(x, y, z)| (x, z, y));
+        Corners { along_x, along_y, along_z }
     }
 
     /// Calls `out` with each corner strictly between `a` and `b` (which differ in one
     /// coordinate), in order from `a` to `b`.
     fn between(&self, a: Corner, b: Corner, out: &mut impl FnMut(Corner)) {
+        // Corners lie on the integer grid in x and y: a unit edge across them holds none.
+        if a.x.abs_diff(b.x) == 1 || a.y.abs_diff(b.y) == 1 {
+            return;
+        }
         let (list, key, from, to, make): (_, _, _, _, &dyn Fn(u32) -> Corner) = if a.x != b.x {
             (&self.along_x, (a.y, a.z.to_bits()), a.x, b.x, &|x| Corner { x, ..a })
         } else if a.y != b.y {
