@@ -92,6 +92,9 @@ pub enum Placement {
     Orbit,
     /// Anywhere inside the volume's box (possibly inside a column).
     Inside,
+    /// Inside the volume's box, above the surface (never inside a column): where an
+    /// eye of explicit geometry can be.
+    Open,
     /// A little above a ground texel, looking roughly horizontally.
     Street,
     /// Below the base plane, looking up.
@@ -113,6 +116,14 @@ pub fn random_camera(rng: &mut Rng, scene: &Scene, placement: Placement) -> Came
         }
         Placement::Inside => {
             let eye = inside_xy(rng).extend(rng.range(0.01, 0.99) * top);
+            (eye, eye + Vec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-0.8, 0.3)))
+        }
+        Placement::Open => {
+            // Drawn until the eye is above the column under it.
+            let eye = (0..1000)
+                .map(|_| inside_xy(rng).extend(rng.range(0.01, 0.99) * top))
+                .find(|e| scene.surface_height(e.truncate()).is_some_and(|s| e.z > s + 1e-3 * top))
+                .expect("a point of the box above the surface");
             (eye, eye + Vec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-0.8, 0.3)))
         }
         Placement::Street => {
