@@ -42,7 +42,7 @@ pub(crate) enum Command {
     TogglePanel,
     /// Switch the iteration view on or off (I).
     ToggleIterations,
-    /// Draw this method (1-9, 0, - in `Method::ALL` order).
+    /// Draw this method (1-9, 0, -, = in `Method::ALL` order).
     Method(Method),
 }
 
@@ -168,7 +168,7 @@ impl Input {
     }
 }
 
-/// The digit keys 1-9, 0 and the minus key as indices 0-10.
+/// The digit keys 1-9, 0, the minus key and the equals key as indices 0-11.
 fn method_digit(code: KeyCode) -> Option<usize> {
     [
         KeyCode::Digit1,
@@ -182,6 +182,7 @@ fn method_digit(code: KeyCode) -> Option<usize> {
         KeyCode::Digit9,
         KeyCode::Digit0,
         KeyCode::Minus,
+        KeyCode::Equal,
     ]
     .iter()
     .position(|&d| d == code)
@@ -248,6 +249,7 @@ mod tests {
         assert_eq!(input.key(KeyCode::Digit1, true, false), Key::Ours(Some(Command::Method(Method::ALL[0]))));
         assert_eq!(input.key(KeyCode::Digit0, true, false), Key::Ours(Some(Command::Method(Method::ALL[9]))));
         assert_eq!(input.key(KeyCode::Minus, true, false), Key::Ours(Some(Command::Method(Method::ProtrudedExact))));
+        assert_eq!(input.key(KeyCode::Equal, true, false), Key::Ours(Some(Command::Method(Method::Mesh))));
         assert_eq!(input.key(KeyCode::Digit1, false, false), Key::Ours(None));
     }
 

@@ -62,8 +62,8 @@
 //!   in eye heights per second (walking pace in a street, fast high up; see
 //!   [`camera::CameraController::fly`]).
 //! - **Tab** or **C** switches orbit / fly; **R** resets the view; **1**-**9**, **0**,
-//!   **-** pick a method in `Method::ALL` order (`-` is `protruded-exact`, the
-//!   default); **I** switches the iteration view; **F12** or **P** saves a screenshot;
+//!   **-**, **=** pick a method in `Method::ALL` order (`-` is `protruded-exact`, the
+//!   default, `=` the `mesh` baseline); **I** switches the iteration view; **F12** or **P** saves a screenshot;
 //!   **H** hides or shows the panel (the attribution stays); **Esc** quits.
 //! - The panel: method, auxiliary faces and facades (for the protruded methods:
 //!   `protruded` / `protruded-aux` / `protruded-steep`, the last also without

@@ -123,7 +123,7 @@ Fly: W/A/S/D move, E or Space up, Q or Shift down, Ctrl faster,
      drag to look around, wheel changes speed.
 Tab or C: switch orbit / fly.   R: reset the view.
 F12 or P: save a screenshot.    H: hide / show this panel.
-1-9, 0, -: pick a method.       Esc: quit.
+1-9, 0, -, =: pick a method.    Esc: quit.
 I: the iteration view (each pixel's search steps as a heat map).";
 
 /// Draws the panel and the attribution overlay.

@@ -19,7 +19,7 @@ pub struct RenderArgs {
     gpu: GpuArgs,
     /// The method: protruded-exact (the default), texture, parallax-offset,
     /// steep-parallax, pom, relief, distance, protruded, protruded-extended,
-    /// protruded-aux or protruded-steep.
+    /// protruded-aux, protruded-steep or mesh (the explicit-geometry baseline).
     #[arg(long)]
     method: Option<String>,
     /// Where to write the PNG (default: out/<scene>-<method>.png, with -iterations
