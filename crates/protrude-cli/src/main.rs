@@ -7,12 +7,14 @@
 //!   side by side, with metrics (`--json` for machines).
 //! - `protrude figures`: the paper's figures and a measured Table 2.
 //! - `protrude import-osm`: an OpenStreetMap extract to a scene.
+//! - `protrude import-dsm`: a GeoTIFF elevation raster (DSM or DEM) to a scene.
 //! - `protrude view`: the interactive viewer.
 
 mod args;
 mod commands;
 mod figures;
 mod measure;
+mod progress;
 
 use clap::{Parser, Subcommand};
 
@@ -36,6 +38,8 @@ enum Command {
     Figures(commands::figures::FiguresArgs),
     /// Turn an OpenStreetMap extract into a scene (heightmap, texture, facade map).
     ImportOsm(commands::import_osm::ImportOsmArgs),
+    /// Turn a GeoTIFF elevation raster (a DSM or DEM) into a scene (heightmap, texture).
+    ImportDsm(commands::import_dsm::ImportDsmArgs),
     /// Open the interactive viewer: orbit or fly over a scene, switch methods and
     /// settings live, save screenshots.
     View(commands::view::ViewArgs),
@@ -53,6 +57,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::Compare(args)) => commands::compare::run(args),
         Some(Command::Figures(args)) => commands::figures::run(args),
         Some(Command::ImportOsm(args)) => commands::import_osm::run(args),
+        Some(Command::ImportDsm(args)) => commands::import_dsm::run(args),
         Some(Command::View(args)) => commands::view::run(args),
     };
     match result {

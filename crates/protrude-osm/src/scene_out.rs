@@ -1,14 +1,14 @@
 //! Writing a [`City`] as a scene folder: `scene.toml` beside `heightmap.png` (16-bit
 //! greyscale), `texture.png` (RGB8) and `facade.png` (RGBA8), all the same size. The
 //! scene file is a [`SceneFile`], the format `protrude::scene::file` loads; paths in
-//! it are relative to it.
+//! it are relative to it. The images are written by `protrude::scene::file`'s
+//! `save_heightmap` and `save_texture`, beside the loaders that read them back.
 
 use crate::attribution::ATTRIBUTION;
 use crate::city::City;
 use crate::error::{Error, Result};
 use crate::progress::{Progress, Stage};
-use image::ExtendedColorType;
-use protrude::scene::file::SceneFile;
+use protrude::scene::file::{self, SceneFile};
 use std::path::{Path, PathBuf};
 /// The scene file's name in the output folder.
 pub const SCENE_FILE: &str = "scene.toml";
@@ -30,24 +30,16 @@ pub fn write_scene(city: &City, dir: &Path, progress: &mut dyn FnMut(Progress)) 
         progress(Progress { stage: Stage::Write, done: step, total: 4 });
     };
 
-    let heights: Vec<u8> = city
-        .heightfield
-        .values()
-        .iter()
-        .flat_map(|&v| ((v.clamp(0.0, 1.0) * 65535.0).round() as u16).to_ne_bytes())
-        .collect();
     let heightmap = dir.join(HEIGHTMAP_FILE);
-    save_png(&heightmap, &heights, w, h, ExtendedColorType::L16)?;
+    file::save_heightmap(&heightmap, &city.heightfield).map_err(|e| write_error(&heightmap, e))?;
     tick(progress);
 
-    let rgb: Vec<u8> = city.texture.texels().iter().flat_map(|t| [t[0], t[1], t[2]]).collect();
     let texture = dir.join(TEXTURE_FILE);
-    save_png(&texture, &rgb, w, h, ExtendedColorType::Rgb8)?;
+    file::save_texture(&texture, &city.texture, false).map_err(|e| write_error(&texture, e))?;
     tick(progress);
 
-    let rgba: Vec<u8> = city.facade_map.texels().iter().flatten().copied().collect();
     let facade = dir.join(FACADE_FILE);
-    save_png(&facade, &rgba, w, h, ExtendedColorType::Rgba8)?;
+    file::save_texture(&facade, &city.facade_map, true).map_err(|e| write_error(&facade, e))?;
     tick(progress);
 
     let r = &city.report;
@@ -83,18 +75,16 @@ pub fn write_scene(city: &City, dir: &Path, progress: &mut dyn FnMut(Progress)) 
         attribution: Some(ATTRIBUTION.into()),
     };
     let scene = dir.join(SCENE_FILE);
-    file.save(&scene, &comment).map_err(|e| {
-        let reason = match e {
-            protrude::Error::Write { source, .. } => source.to_string(),
-            other => other.to_string(),
-        };
-        Error::Write { path: scene.clone(), reason }
-    })?;
+    file.save(&scene, &comment).map_err(|e| write_error(&scene, e))?;
     tick(progress);
     Ok(vec![scene, heightmap, texture, facade])
 }
 
-fn save_png(path: &Path, bytes: &[u8], w: u32, h: u32, color: ExtendedColorType) -> Result<()> {
-    image::save_buffer_with_format(path, bytes, w, h, color, image::ImageFormat::Png)
-        .map_err(|e| Error::Write { path: path.to_owned(), reason: e.to_string() })
+/// The importer's write error for a core error about `path`, with the OS's reason.
+fn write_error(path: &Path, e: protrude::Error) -> Error {
+    let reason = match e {
+        protrude::Error::Write { source, .. } => source.to_string(),
+        other => other.to_string(),
+    };
+    Error::Write { path: path.to_owned(), reason }
 }

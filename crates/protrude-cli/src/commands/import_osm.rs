@@ -1,9 +1,9 @@
 //! `protrude import-osm`: an OpenStreetMap extract (`.osm.pbf`) to a scene folder that
 //! `render` and `compare` load.
 
+use crate::progress::StageBars;
 use anyhow::Result;
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
 use protrude_osm::{import_file, ImportOptions, Progress, Stage};
 use std::path::PathBuf;
 
@@ -35,28 +35,11 @@ pub fn run(args: ImportOsmArgs) -> Result<()> {
         default_height_m: args.default_height,
         ..ImportOptions::default()
     };
-    // One bar per stage on stderr (drawn only when stderr is a terminal).
-    let mut bar: Option<(Stage, ProgressBar)> = None;
+    let mut bars = StageBars::default();
     let result = import_file(&args.file, &args.out, &options, &mut |p: Progress| {
-        if bar.as_ref().map(|(stage, _)| *stage) != Some(p.stage) {
-            if let Some((_, old)) = bar.take() {
-                old.finish_and_clear();
-            }
-            let template = if p.stage == Stage::ScanFile {
-                "{msg:24} [{bar:40}] {binary_bytes}/{binary_total_bytes}"
-            } else {
-                "{msg:24} [{bar:40}] {pos}/{len}"
-            };
-            let style = ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar());
-            bar = Some((p.stage, ProgressBar::new(p.total).with_style(style).with_message(p.stage.to_string())));
-        }
-        if let Some((_, b)) = &bar {
-            b.set_position(p.done);
-        }
+        bars.update(&p.stage.to_string(), p.stage == Stage::ScanFile, p.done, p.total);
     });
-    if let Some((_, b)) = bar {
-        b.finish_and_clear();
-    }
+    bars.finish();
     let report = result?;
     print!("{report}");
     let scene = report.files.first().cloned().unwrap_or_else(|| args.out.join("scene.toml"));

@@ -2,6 +2,7 @@
 
 pub mod compare;
 pub mod figures;
+pub mod import_dsm;
 pub mod import_osm;
 pub mod render;
 pub mod view;

@@ -17,7 +17,9 @@
 //! [`SceneFile`] is that document, read and written: [`SceneFile::read`] parses one,
 //! [`SceneFile::save`] writes one (the OpenStreetMap importer does), and [`load`] reads
 //! one with everything it names into a validated [`Scene`]. Unknown keys are refused,
-//! so a misspelt key is an error rather than a silent default.
+//! so a misspelt key is an error rather than a silent default. The images are read by
+//! [`load_heightmap`] and [`load_texture`] and written, in the same formats, by
+//! [`save_heightmap`] and [`save_texture`] (the importers do).
 
 use super::{BaseQuad, ColorTexture, Heightfield, Scene};
 use crate::error::{Error, Result};
@@ -138,6 +140,65 @@ pub fn load_heightmap(path: &Path) -> Result<Heightfield> {
     Heightfield::new(w, h, values).map_err(|e| Error::UnsupportedImage { path: path.to_owned(), reason: e.to_string() })
 }
 
+/// Writes a heightfield as the 16-bit greyscale PNG that [`load_heightmap`] reads:
+/// value `v` is stored as `round(v * 65535)`, so a value read back is within
+/// `0.5 / 65535` of the one written. Rows are encoded as they are produced, without a
+/// second copy of the image in memory.
+pub fn save_heightmap(path: &Path, heightfield: &Heightfield) -> Result<()> {
+    let (w, h) = (heightfield.width(), heightfield.height());
+    write_png(path, w, h, png::ColorType::Grayscale, png::BitDepth::Sixteen, |j, row| {
+        let values = &heightfield.values()[j * w as usize..(j + 1) * w as usize];
+        for (out, &v) in row.chunks_exact_mut(2).zip(values) {
+            out.copy_from_slice(&((v.clamp(0.0, 1.0) * 65535.0).round() as u16).to_be_bytes());
+        }
+    })
+}
+
+/// Writes a colour texture as an 8-bit PNG that [`load_texture`] reads: RGB (alpha
+/// dropped) or, with `alpha`, RGBA. Rows are encoded as they are produced.
+pub fn save_texture(path: &Path, texture: &ColorTexture, alpha: bool) -> Result<()> {
+    let (w, h) = (texture.width(), texture.height());
+    let (color, channels) = if alpha { (png::ColorType::Rgba, 4) } else { (png::ColorType::Rgb, 3) };
+    write_png(path, w, h, color, png::BitDepth::Eight, |j, row| {
+        let texels = &texture.texels()[j * w as usize..(j + 1) * w as usize];
+        for (out, t) in row.chunks_exact_mut(channels).zip(texels) {
+            out.copy_from_slice(&t[..channels]);
+        }
+    })
+}
+
+/// Encodes a PNG row by row: `fill(j, row)` writes row `j`'s bytes (big-endian samples).
+fn write_png(
+    path: &Path,
+    width: u32,
+    height: u32,
+    color: png::ColorType,
+    depth: png::BitDepth,
+    mut fill: impl FnMut(usize, &mut [u8]),
+) -> Result<()> {
+    let fail = |e: std::io::Error| Error::Write { path: path.to_owned(), source: e };
+    let png_fail = |e: png::EncodingError| match e {
+        png::EncodingError::IoError(e) => fail(e),
+        other => fail(std::io::Error::other(other.to_string())),
+    };
+    let file = std::fs::File::create(path).map_err(fail)?;
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), width, height);
+    encoder.set_color(color);
+    encoder.set_depth(depth);
+    let mut writer = encoder.write_header().map_err(png_fail)?;
+    let bytes_per_texel = color.samples() * if depth == png::BitDepth::Sixteen { 2 } else { 1 };
+    let mut row = vec![0u8; width as usize * bytes_per_texel];
+    {
+        let mut stream = writer.stream_writer().map_err(png_fail)?;
+        for j in 0..height as usize {
+            fill(j, &mut row);
+            std::io::Write::write_all(&mut stream, &row).map_err(fail)?;
+        }
+        stream.finish().map_err(png_fail)?;
+    }
+    writer.finish().map_err(png_fail)
+}
+
 /// Reads a colour texture from a PNG or JPEG (any layout; converted to RGBA8).
 pub fn load_texture(path: &Path) -> Result<ColorTexture> {
     let image = decode(path, "colour image")?.into_rgba8();
@@ -206,6 +267,25 @@ mod tests {
         let pla = dir.join("hla.png");
         image::GrayAlphaImage::from_fn(2, 2, |_, _| image::LumaA([255, 7])).save(&pla).unwrap();
         assert_eq!(load_heightmap(&pla).unwrap().max_value(), 1.0);
+    }
+
+    #[test]
+    fn heightmaps_and_textures_saved_load_back() {
+        let dir = scratch("save-images");
+        let hf = Heightfield::from_fn(5, 3, |i, j| (i * 3 + j) as f32 / 14.0).unwrap();
+        save_heightmap(&dir.join("h.png"), &hf).unwrap();
+        let back = load_heightmap(&dir.join("h.png")).unwrap();
+        for (a, b) in back.values().iter().zip(hf.values()) {
+            assert!((a - b).abs() <= 0.5 / 65535.0 + 1e-7, "{a} vs {b}");
+        }
+        let tex = ColorTexture::from_fn(4, 2, |i, j| [i as u8 * 50, j as u8 * 90, 7, 128]).unwrap();
+        save_texture(&dir.join("rgb.png"), &tex, false).unwrap();
+        save_texture(&dir.join("rgba.png"), &tex, true).unwrap();
+        let rgb = load_texture(&dir.join("rgb.png")).unwrap();
+        assert_eq!(rgb.texels()[5], [50, 90, 7, 255]);
+        assert_eq!(load_texture(&dir.join("rgba.png")).unwrap(), tex);
+        let err = save_heightmap(&dir.join("missing/h.png"), &hf).unwrap_err().to_string();
+        assert!(err.contains("missing/h.png"), "{err}");
     }
 
     #[test]

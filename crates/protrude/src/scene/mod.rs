@@ -14,6 +14,7 @@
 //!   `(i + 0.5) / w`, exactly as a linear-filtering GPU sampler does.
 
 pub mod file;
+pub mod folder;
 mod heightfield;
 mod texture;
 
