@@ -252,10 +252,10 @@ impl GeoInfo {
 
     /// A short description of the CRS, e.g. "EPSG:25832 (projected, metre)".
     pub fn crs_description(&self) -> String {
-        let code = |c: Option<u16>| c.map(|c| format!("EPSG:{c} ")).unwrap_or_default();
+        let code = |c: Option<u16>| c.map(|c| format!("EPSG:{c}")).unwrap_or_else(|| "no EPSG code".into());
         match self.crs {
-            Crs::Projected { epsg, unit } => format!("{}(projected, {})", code(epsg), unit.name),
-            Crs::Geographic { epsg } => format!("{}(geographic, degrees)", code(epsg)),
+            Crs::Projected { epsg, unit } => format!("{} (projected, {})", code(epsg), unit.name),
+            Crs::Geographic { epsg } => format!("{} (geographic, degrees)", code(epsg)),
             Crs::Unknown => "unknown CRS".into(),
         }
     }
@@ -412,9 +412,12 @@ pub fn place(geo: &GeoInfo, width: u32, height: u32, path: &Path) -> Result<Plac
             let per_lat = projection.project(LatLon { lat: lat + 1e-3, lon }).y / 1e-3;
             let sx = ((t.a * per_lon).powi(2) + (t.d * per_lat).powi(2)).sqrt();
             let sy = ((t.b * per_lon).powi(2) + (t.e * per_lat).powi(2)).sqrt();
+            let (ns, ew) = (if lat < 0.0 { 'S' } else { 'N' }, if lon < 0.0 { 'W' } else { 'E' });
             let desc = format!(
-                "{}, converted to metres about the centre {lat:.6}°N {lon:.6}°E ({:.3e}° x {:.3e}° texels)",
+                "{}, converted to metres about the centre {:.6}°{ns} {:.6}°{ew} ({:.3e}° x {:.3e}° texels)",
                 geo_desc(geo, crs),
+                lat.abs(),
+                lon.abs(),
                 t.a.abs(),
                 t.e.abs()
             );

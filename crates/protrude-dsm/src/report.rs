@@ -116,7 +116,7 @@ impl fmt::Display for DsmReport {
             self.filled
         )?;
         let step = if self.step_m <= crate::ground::TARGET_STEP_M {
-            format!("16-bit steps of {:.4} m", self.step_m)
+            format!("16-bit steps of {:.3} mm", self.step_m * 1000.0)
         } else {
             format!(
                 "16-bit steps of {:.3} m: coarser than {} m (the range exceeds {:.1} m)",

@@ -12,9 +12,16 @@ use crate::progress::Progress;
 use crate::read::{open, read_elevation};
 use crate::report::DsmReport;
 use glam::Vec2;
+use protrude::facade::FacadeTexel;
 use protrude::{BaseQuad, ColorTexture, Heightfield, Scene};
 use std::path::Path;
 use std::time::Instant;
+
+/// The facade style of every wall of an imported raster (the atlas's first).
+pub const FACADE_STYLE: u32 = 1;
+/// The storey height of every wall of an imported raster, metres (the OpenStreetMap
+/// importer's default storey).
+pub const STOREY_M: f32 = 3.0;
 
 /// A terrain ready to render or write: x east, y north (along the raster's columns and
 /// rows), z up, metres; the base quad centred on the origin, height 0 at the ground.
@@ -28,6 +35,11 @@ pub struct Terrain {
     pub heightfield: Heightfield,
     /// The hillshade or the ortho image, heightmap-sized.
     pub texture: ColorTexture,
+    /// The facade map: every texel [`FACADE_STYLE`] with storeys of [`STOREY_M`], so the
+    /// walls of a DSM's buildings get windows at a real storey's scale (a raster says
+    /// nothing of styles or storeys; without a map the renderer's default panel is sized
+    /// for unit scenes, centimetres here).
+    pub facade_map: ColorTexture,
     /// The range above the ground in metres: world height of a heightfield value of 1.
     pub height_scale: f32,
     /// Attribution from the file's `Copyright` tag, if it has one.
@@ -41,6 +53,7 @@ impl Terrain {
     pub fn to_scene(&self) -> Result<Scene> {
         let mut scene =
             Scene::new(&self.name, self.base, self.heightfield.clone(), self.texture.clone(), self.height_scale)?;
+        scene.set_facade_map(Some(self.facade_map.clone()))?;
         scene.attribution = self.attribution.clone();
         Ok(scene)
     }
@@ -139,11 +152,14 @@ pub fn build_terrain(input: &Path, options: &ImportOptions, progress: &mut dyn F
         .map(|s| s.to_string_lossy().into_owned())
         .filter(|s| !s.is_empty())
         .unwrap_or_else(|| "terrain".into());
+    let facade = FacadeTexel::new(FACADE_STYLE, STOREY_M, 0).expect("a valid style and storey").encode();
+    let facade_map = ColorTexture::new(w, h, vec![facade; w as usize * h as usize])?;
     Ok(Terrain {
         name,
         base,
         heightfield,
         texture,
+        facade_map,
         height_scale: level.height_scale_m as f32,
         attribution: geo.copyright.clone(),
         report,

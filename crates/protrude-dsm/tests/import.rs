@@ -204,3 +204,25 @@ fn colour_images_all_nodata_and_absurd_sizes_are_refused() {
     let e = error_of(&zero.to_bytes(), "zero-texel.tif");
     assert!(e.contains("bad georeference"), "{e}");
 }
+
+#[test]
+fn an_rgb_geotiff_ortho_is_read_and_a_tall_range_says_what_16_bits_lose() {
+    let dir = scratch("ortho-tiff");
+    let mut tiff = TestTiff::new(Format::I16);
+    // Ground at 0 m, a summit at 8000 m: 16-bit steps of 0.12 m.
+    tiff.values.iter_mut().enumerate().for_each(|(k, v)| *v = if k == 100 { 8000.0 } else { (k % 7) as f64 });
+    let input = tiff.write(&dir, "range.tif");
+    let ortho = dir.join("ortho.tif");
+    let rgb: Vec<u8> = (0..64 * 48).flat_map(|k| [(k % 64) as u8 * 4, 100, 200]).collect();
+    let mut file = std::fs::File::create(&ortho).unwrap();
+    tiff::encoder::TiffEncoder::new(&mut file)
+        .unwrap()
+        .with_compression(tiff::encoder::Compression::Lzw)
+        .write_image::<tiff::encoder::colortype::RGB8>(64, 48, &rgb)
+        .unwrap();
+    let options = ImportOptions { ortho: Some(ortho), ground: Ground::Metres(0.0), ..Default::default() };
+    let t = build_terrain(&input, &options, &mut no_progress).unwrap();
+    assert_eq!(t.texture.texels()[64 + 5], [20, 100, 200, 255]);
+    let text = t.report.to_string();
+    assert!(text.contains("coarser than 0.1 m") && text.contains("0.122 m"), "{text}");
+}

@@ -20,8 +20,8 @@ pub struct ImportDsmArgs {
     /// elevations) or an elevation in metres.
     #[arg(long, default_value = "auto", allow_negative_numbers = true)]
     ground: String,
-    /// The folder to write scene.toml, heightmap.png and texture.png into. It must not
-    /// exist, or be empty, unless --force is given.
+    /// The folder to write scene.toml, heightmap.png, texture.png and facade.png into.
+    /// It must not exist, or be empty, unless --force is given.
     #[arg(long)]
     out: PathBuf,
     /// Replace the output folder if it exists.
