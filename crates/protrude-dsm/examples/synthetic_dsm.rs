@@ -41,7 +41,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let (bi, bj) = (i / block, j / block);
                 let (li, lj) = (i % block, j % block);
                 let lot = hash(bi * 4 + li / 42, bj * 4 + lj / 42);
-                let built = li >= 12 && lj >= 12 && li % 42 < 38 && lj % 42 < 38 && lot % 5 != 0;
+                let built = li >= 12 && lj >= 12 && li % 42 < 38 && lj % 42 < 38 && !lot.is_multiple_of(5);
                 let hole = (x - 0.7).powi(2) + (y - 0.3).powi(2) < 0.0032;
                 data.push(if hole {
                     -9999.0

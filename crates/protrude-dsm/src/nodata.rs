@@ -19,9 +19,10 @@ pub fn fill_holes(values: &mut [f32], width: u32, height: u32, progress: &mut dy
     }
     let neighbours = |k: usize| {
         let (i, j) = ((k % w) as i64, (k / w) as i64);
-        (-1i64..=1).flat_map(move |dj| (-1i64..=1).map(move |di| (i + di, j + dj))).filter_map(move |(x, y)| {
-            ((x, y) != (i, j) && x >= 0 && y >= 0 && x < w as i64 && y < h as i64).then(|| y as usize * w + x as usize)
-        })
+        (-1i64..=1)
+            .flat_map(move |dj| (-1i64..=1).map(move |di| (i + di, j + dj)))
+            .filter(move |&(x, y)| (x, y) != (i, j) && x >= 0 && y >= 0 && x < w as i64 && y < h as i64)
+            .map(move |(x, y)| y as usize * w + x as usize)
     };
     // The first front: holes next to a known texel.
     let mut front: Vec<usize> =
