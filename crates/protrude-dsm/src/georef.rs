@@ -7,7 +7,8 @@
 //! - the `GeoKeyDirectory` (34735) with its double (34736) and ASCII (34737) parameters:
 //!   the model type (1024: projected or geographic), the CRS codes (3072 projected,
 //!   2048 geographic, 4096 vertical), the projected linear unit (3076, size in 3077) and
-//!   the vertical unit (4099);
+//!   the vertical unit (4099; without it, the feet of the vertical CRSs NAVD88 ftUS 6360
+//!   and ft 8228);
 //! - `GDAL_NODATA` (42113, ASCII), and `Copyright` (33432) as the scene's attribution.
 //!
 //! A projected CRS in metres is used as it is; one in feet is converted. A geographic CRS
@@ -231,12 +232,21 @@ impl GeoInfo {
             _ if keys.get(2048).is_some() => Crs::Geographic { epsg: keys.get(2048) },
             _ => Crs::Unknown,
         };
-        let vertical = keys.get(4099).map(|code| {
-            Unit::from_epsg(code, None).unwrap_or_else(|| {
-                warnings.push(format!("vertical unit EPSG:{code} is unknown; metres assumed"));
-                Unit::METRE
+        let vertical = keys
+            .get(4099)
+            .map(|code| {
+                Unit::from_epsg(code, None).unwrap_or_else(|| {
+                    warnings.push(format!("vertical unit EPSG:{code} is unknown; metres assumed"));
+                    Unit::METRE
+                })
             })
-        });
+            .or_else(|| match keys.get(4096) {
+                // Vertical CRSs whose unit is a foot, named without a unit key: NAVD88
+                // height in US survey feet (6360) and in international feet (8228).
+                Some(6360) => Unit::from_epsg(9003, None),
+                Some(8228) => Unit::from_epsg(9002, None),
+                _ => None,
+            });
         let citation = keys.ascii(1026).or_else(|| keys.ascii(3073)).or_else(|| keys.ascii(2049));
         Ok(GeoInfo {
             transform,

@@ -117,3 +117,14 @@ fn nodata_and_nan_holes_are_filled_from_their_neighbours_and_counted() {
         }
     }
 }
+
+#[test]
+fn bigtiff_files_read_back() {
+    let dir = scratch("bigtiff");
+    for format in [Format::I16, Format::F32] {
+        let mut tiff = TestTiff::new(format);
+        tiff.big = true;
+        tiff.comp = Comp::Deflate;
+        check(&tiff, &format!("{format:?}-big.tif"), &dir);
+    }
+}

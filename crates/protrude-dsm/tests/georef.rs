@@ -91,3 +91,11 @@ fn missing_georeference_and_keys_are_assumed_and_said() {
     assert_eq!(t.report.resolution_m, [2.0, 2.0]);
     assert!(t.report.warnings.iter().any(|w| w.contains("projected metres")), "{:?}", t.report.warnings);
 }
+
+#[test]
+fn a_navd88_feet_vertical_crs_without_a_unit_key_is_in_feet() {
+    let mut tiff = TestTiff::new(Format::F32);
+    tiff.vertical_crs = Some(6360);
+    let t = import(&tiff, "navd88-ftus");
+    assert!(close(t.height_scale as f64, 50.0 * 1200.0 / 3937.0, 1e-5), "{}", t.height_scale);
+}

@@ -178,8 +178,12 @@ pub struct TestTiff {
     pub georef: Georef,
     /// The VerticalUnitsGeoKey, if written.
     pub vertical_unit: Option<u16>,
+    /// The VerticalCSTypeGeoKey, if written.
+    pub vertical_crs: Option<u16>,
     /// Whether the GDAL_NODATA tag is written (with the format's nodata value).
     pub nodata_tag: bool,
+    /// Whether the file is a BigTIFF (64-bit offsets; strips by the encoder only).
+    pub big: bool,
 }
 
 /// The test terrain in metres: a ground sloping from 10 to about 17 m eastwards, three
@@ -225,7 +229,9 @@ impl TestTiff {
             pred: Pred::None,
             georef: Georef::Projected { epsg: 25832, texel: [0.5, 0.5], corner: [386_000.0, 6_672_000.0], unit: None },
             vertical_unit: None,
+            vertical_crs: None,
             nodata_tag: false,
+            big: false,
         }
     }
 
@@ -255,13 +261,18 @@ impl TestTiff {
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut cursor = Cursor::new(Vec::new());
         match (self.layout, self.pred) {
-            (Layout::Strips(rows), Pred::None | Pred::Horizontal) => self.encode_strips(&mut cursor, rows),
+            (Layout::Strips(rows), Pred::None | Pred::Horizontal) if self.big => {
+                self.encode_strips(TiffEncoder::new_big(&mut cursor).unwrap(), rows)
+            }
+            (Layout::Strips(rows), Pred::None | Pred::Horizontal) => {
+                self.encode_strips(TiffEncoder::new(&mut cursor).unwrap(), rows)
+            }
             _ => self.assemble(&mut cursor),
         }
         cursor.into_inner()
     }
 
-    fn encode_strips(&self, cursor: &mut Cursor<Vec<u8>>, rows: u32) {
+    fn encode_strips<W: Write + Seek, K: TiffKind>(&self, tiff: TiffEncoder<W, K>, rows: u32) {
         let compression = match self.comp {
             Comp::None => Compression::Uncompressed,
             Comp::Lzw => Compression::Lzw,
@@ -269,7 +280,7 @@ impl TestTiff {
             Comp::PackBits => Compression::Packbits,
         };
         let predictor = if self.pred == Pred::Horizontal { Predictor::Horizontal } else { Predictor::None };
-        let mut tiff = TiffEncoder::new(cursor).unwrap().with_compression(compression).with_predictor(predictor);
+        let mut tiff = tiff.with_compression(compression).with_predictor(predictor);
         macro_rules! encode {
             ($color:ty, $t:ty) => {{
                 let data: Vec<$t> = self.values.iter().map(|&v| v as $t).collect();
@@ -423,6 +434,9 @@ impl TestTiff {
                 dir.write_tag(Tag::ModelPixelScaleTag, &[texel[0], texel[1], 0.0][..]).unwrap();
                 dir.write_tag(Tag::ModelTiepointTag, &[0.0, 0.0, 0.0, corner[0], corner[1], 0.0][..]).unwrap();
             }
+        }
+        if let Some(v) = self.vertical_crs {
+            keys.push([4096, 0, 1, v]);
         }
         if let Some(v) = self.vertical_unit {
             keys.push([4099, 0, 1, v]);
