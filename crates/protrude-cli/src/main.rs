@@ -9,6 +9,7 @@
 //! - `protrude bench`: every method timed on the benchmark scenes, sizes and views,
 //!   with `bench.md` and charts.
 //! - `protrude import-osm`: an OpenStreetMap extract to a scene.
+//! - `protrude import-dsm`: a GeoTIFF elevation raster (DSM or DEM) to a scene.
 //! - `protrude view`: the interactive viewer.
 
 mod args;
@@ -16,6 +17,7 @@ mod bench;
 mod commands;
 mod figures;
 mod measure;
+mod progress;
 
 use clap::{Parser, Subcommand};
 
@@ -43,6 +45,8 @@ enum Command {
     Bench(commands::bench::BenchArgs),
     /// Turn an OpenStreetMap extract into a scene (heightmap, texture, facade map).
     ImportOsm(commands::import_osm::ImportOsmArgs),
+    /// Turn a GeoTIFF elevation raster (a DSM or DEM) into a scene (heightmap, texture).
+    ImportDsm(commands::import_dsm::ImportDsmArgs),
     /// Open the interactive viewer: orbit or fly over a scene, switch methods and
     /// settings live, save screenshots.
     View(commands::view::ViewArgs),
@@ -61,6 +65,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::Figures(args)) => commands::figures::run(args),
         Some(Command::Bench(args)) => commands::bench::run(args),
         Some(Command::ImportOsm(args)) => commands::import_osm::run(args),
+        Some(Command::ImportDsm(args)) => commands::import_dsm::run(args),
         Some(Command::View(args)) => commands::view::run(args),
     };
     match result {
