@@ -48,7 +48,8 @@ impl SceneArgs {
 #[derive(Args, Clone, Debug, Default)]
 pub struct ViewArgs {
     /// A named view of the scene: default (from above, south-south-east), close (half as
-    /// far, over the north-east quarter), street (an
+    /// far, over the north-east quarter), corner (the default view slid toward the
+    /// north-east corner until a quarter of the scene is in view), street (an
     /// eye 1.5 storeys above the longest street, looking along it), courtyard (standing
     /// in an enclosed yard, looking up at a wall), or one of the standard views
     /// head-on, oblique, grazing, across-border, diagonal. --eye, --target and --fov
@@ -89,8 +90,18 @@ impl ViewArgs {
 }
 
 /// The names `--view` accepts, in the order the help lists them.
-pub const VIEW_NAMES: &[&str] =
-    &["default", "close", "street", "courtyard", "head-on", "oblique", "grazing", "across-border", "diagonal"];
+pub const VIEW_NAMES: &[&str] = &[
+    "default",
+    "close",
+    "corner",
+    "street",
+    "courtyard",
+    "head-on",
+    "oblique",
+    "grazing",
+    "across-border",
+    "diagonal",
+];
 
 /// The camera of a named view of `scene` (see [`VIEW_NAMES`]).
 pub fn named_view(scene: &Scene, name: &str) -> Result<Camera> {
@@ -98,6 +109,7 @@ pub fn named_view(scene: &Scene, name: &str) -> Result<Camera> {
     Ok(match name {
         "default" => views::default_view(scene),
         "close" => views::close_view(scene),
+        "corner" => views::corner_view(scene),
         "street" => views::street_view(scene),
         "courtyard" => views::courtyard_view(scene),
         _ => match views::STANDARD_VIEWS.iter().find(|v| v.name == name) {

@@ -52,6 +52,49 @@ pub fn close_view(scene: &Scene) -> Camera {
     fitted(scene, Camera { eye, target: quarter, ..whole })
 }
 
+/// The default view slid sideways toward the scene's north-east corner, at the same
+/// distance and in the same direction, until a quarter of the base polygon is in view (at
+/// a 4:3 aspect): a quarter of the scene at the scale the whole is seen at. What "a view
+/// that sees a quarter of the scene" costs against the whole view is measured on
+/// (`protrude bench --views default,corner`).
+pub fn corner_view(scene: &Scene) -> Camera {
+    let whole = default_view(scene);
+    let (_, max) = scene.bounds();
+    let towards = Vec3::new(max.x - whole.target.x, max.y - whole.target.y, 0.0);
+    let slid =
+        |s: f32| fitted(scene, Camera { eye: whole.eye + s * towards, target: whole.target + s * towards, ..whole });
+    // The fraction in view falls as the view slides off the scene: bisect for a quarter.
+    let (mut lo, mut hi) = (0.0_f32, 4.0_f32);
+    for _ in 0..24 {
+        let mid = 0.5 * (lo + hi);
+        if ground_fraction_in_view(scene, &slid(mid), 4.0 / 3.0) > 0.25 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    slid(0.5 * (lo + hi))
+}
+
+/// The fraction of the base polygon, sampled at height 0 on a 64 x 64 grid, that projects
+/// inside the image of `camera` at the aspect ratio `aspect` (width over height).
+pub fn ground_fraction_in_view(scene: &Scene, camera: &Camera, aspect: f32) -> f64 {
+    let view_proj = camera.proj(aspect) * camera.view();
+    let (min, max) = scene.bounds();
+    const N: usize = 64;
+    let mut inside = 0;
+    for j in 0..N {
+        for i in 0..N {
+            let t = (Vec2::new(i as f32, j as f32) + 0.5) / N as f32;
+            let p = min.truncate() + t * (max - min).truncate();
+            let clip = view_proj * p.extend(0.0).extend(1.0);
+            let ndc = clip.truncate() / clip.w;
+            inside += usize::from(clip.w > 0.0 && ndc.x.abs() <= 1.0 && ndc.y.abs() <= 1.0);
+        }
+    }
+    inside as f64 / (N * N) as f64
+}
+
 /// A named camera on a sphere about the scene's centre, looking at a point a fifth of
 /// the way up the volume there.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -72,6 +72,10 @@ pub struct BenchArgs {
     /// Print one JSON object on stdout instead of the table.
     #[arg(long)]
     json: bool,
+    /// Draw every ground tile, even those outside the view (culling off for every
+    /// contender), to measure what culling saves.
+    #[arg(long)]
+    no_culling: bool,
     #[command(flatten)]
     gpu: GpuArgs,
 }
@@ -130,7 +134,11 @@ impl Plan {
         };
         let scaling_size = ImageSize::parse(&args.scaling_size).context("--scaling-size")?;
         args.gpu.tiling()?;
-        Ok(Plan { contenders: contenders(&methods), scenes, sizes, views, scaling_sides, scaling_size })
+        let mut contenders = contenders(&methods);
+        if args.no_culling {
+            contenders.iter_mut().for_each(|c| c.settings.cull_tiles = false);
+        }
+        Ok(Plan { contenders, scenes, sizes, views, scaling_sides, scaling_size })
     }
 
     /// Measurements in all, for the progress bar.

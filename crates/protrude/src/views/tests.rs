@@ -68,6 +68,25 @@ fn the_close_view_looks_at_the_north_east_quarter_from_half_as_far() {
 }
 
 #[test]
+fn the_corner_view_sees_a_quarter_of_the_scene_at_the_default_views_scale() {
+    for name in scenes::BUILTIN {
+        let scene = scenes::builtin(name, None).unwrap();
+        let (whole, corner) = (default_view(&scene), corner_view(&scene));
+        corner.validate().unwrap();
+        assert!((corner.eye - corner.target).abs_diff_eq(whole.eye - whole.target, 1e-3), "{name}");
+        let (min, max) = scene.bounds();
+        let (centre, corner_xy) = ((0.5 * (min + max)).truncate(), max.truncate());
+        let slide = corner.target.truncate() - whole.target.truncate();
+        assert!(slide.normalize().abs_diff_eq((corner_xy - centre).normalize(), 1e-3), "{name}: toward the NE corner");
+        let aspect = 4.0 / 3.0;
+        let (seen_whole, seen_corner) =
+            (ground_fraction_in_view(&scene, &whole, aspect), ground_fraction_in_view(&scene, &corner, aspect));
+        assert!(seen_whole > 0.95, "{name}: the default view sees {seen_whole}");
+        assert!((seen_corner - 0.25).abs() < 0.01, "{name}: the corner view sees {seen_corner}");
+    }
+}
+
+#[test]
 fn standard_views_are_valid_everywhere_and_bad_views_are_errors() {
     for name in scenes::BUILTIN {
         let scene = scenes::builtin(name, None).unwrap();
