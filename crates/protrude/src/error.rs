@@ -83,6 +83,14 @@ pub enum Error {
         /// What to do about it.
         hint: &'static str,
     },
+    /// A model file (glTF) is unreadable, malformed or holds nothing drawable.
+    #[error("model {}: {reason}", path.display())]
+    Model {
+        /// The model file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
     /// A name (scene, method) that is not known.
     #[error("unknown {kind} '{name}' (expected one of: {expected})")]
     UnknownName {

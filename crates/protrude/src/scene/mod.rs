@@ -111,6 +111,8 @@ pub struct Scene {
     pub attribution: Option<String>,
     /// World height of a heightfield value of 1.
     height_scale: f32,
+    /// Triangle meshes standing in the scene ([`Scene::add_model`]).
+    models: Vec<crate::model::Model>,
 }
 
 impl Scene {
@@ -130,6 +132,7 @@ impl Scene {
             facade_map: None,
             attribution: None,
             height_scale: 1.0,
+            models: Vec::new(),
         };
         scene.set_height_scale(height_scale)?;
         Ok(scene)
@@ -152,6 +155,28 @@ impl Scene {
     pub fn bounds(&self) -> (Vec3, Vec3) {
         let top = self.heightfield.max_value() * self.height_scale;
         (self.base.min.extend(0.0), self.base.max.extend(top))
+    }
+
+    /// The triangle meshes standing in the scene, in the order they were added.
+    pub fn models(&self) -> &[crate::model::Model] {
+        &self.models
+    }
+
+    /// Puts a model in the scene. Fails when all the models together would hold more
+    /// than [`crate::model::MAX_TRIANGLES`] triangles.
+    pub fn add_model(&mut self, model: crate::model::Model) -> Result<()> {
+        let total: usize = self.models.iter().map(|m| m.triangle_count()).sum::<usize>() + model.triangle_count();
+        if total > crate::model::MAX_TRIANGLES {
+            return Err(crate::Error::Model {
+                path: model.source.clone(),
+                reason: format!(
+                    "the scene's models would hold {total} triangles together, more than the {} allowed",
+                    crate::model::MAX_TRIANGLES
+                ),
+            });
+        }
+        self.models.push(model);
+        Ok(())
     }
 
     /// The world height of the surface at a world point's x, y (nearest texel), or

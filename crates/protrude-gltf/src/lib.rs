@@ -1,0 +1,260 @@
+//! glTF 2.0 files (`.glb` or `.gltf`) as [`protrude::Model`]s: every triangle of the
+//! file's default scene, in world space, with its material's base colour.
+//!
+//! What is read: the default scene (or the first, or, in a file without scenes, every
+//! mesh), its node hierarchy's transforms, primitives of the modes `TRIANGLES`,
+//! `TRIANGLE_STRIP` and `TRIANGLE_FAN`, their `POSITION`s and indices, the material's
+//! `baseColorFactor` and, where present, the `COLOR_0` vertex colours (averaged over
+//! each triangle). Textures, skins, morph targets and animations are not: a model is
+//! drawn in its rest pose with one colour a triangle.
+//!
+//! Axes: glTF is +Y up, metres; a protrude world is +Z up. A file's point `(x, y, z)`
+//! goes to `(x, -z, y)`, scaled and moved to the placement's position, so a model built
+//! standing on its origin stands on that point, its front (+Z in glTF) facing -y
+//! (south).
+//!
+//! Every failure is one [`protrude::Error::Model`] naming the file: a missing or
+//! unreadable file, a malformed document, a buffer or accessor that points outside its
+//! data, an index past the last vertex, a primitive mode that is not triangles, a
+//! required extension (Draco, meshopt compression) this reader does not decode, or no
+//! triangle at all. The reader checks every accessor's byte range before reading it,
+//! so no malformed file reaches a slice out of bounds.
+
+use glam::{Mat4, Vec3, Vec4};
+use gltf::accessor::{DataType, Dimensions};
+use gltf::mesh::Mode;
+use protrude::model::{Model, ModelPlacement, MAX_TRIANGLES};
+use protrude::Error;
+use std::path::Path;
+
+/// The largest model file read (bytes): far above any model that belongs in a street.
+pub const MAX_FILE_BYTES: u64 = 512 << 20;
+
+/// The deepest node hierarchy followed (a hierarchy deeper than this is malformed or
+/// hostile; real files are a few levels deep).
+pub const MAX_NODE_DEPTH: usize = 64;
+
+/// Reads the model `placement` names and puts it where it says, at `default_position`
+/// where it gives none.
+pub fn load_placed(placement: &ModelPlacement, default_position: Vec3) -> Result<Model, Error> {
+    let position = placement.position.unwrap_or(default_position);
+    let to_world = Mat4::from_translation(position)
+        * Mat4::from_scale(Vec3::splat(placement.scale))
+        // glTF's +Y up, +Z toward the viewer, to protrude's +Z up: (x, y, z) -> (x, -z, y).
+        * Mat4::from_cols(Vec4::X, Vec4::Z, -Vec4::Y, Vec4::W);
+    load(&placement.path, to_world)
+}
+
+/// Reads every triangle of the glTF file at `path`, each corner taken through its node
+/// transforms and then `to_world`.
+pub fn load(path: &Path, to_world: Mat4) -> Result<Model, Error> {
+    let bad = |reason: String| Error::Model { path: path.to_path_buf(), reason };
+    let io = |source| Error::Io { path: path.to_path_buf(), source };
+    let len = std::fs::metadata(path).map_err(io)?.len();
+    if len > MAX_FILE_BYTES {
+        return Err(bad(format!("{len} bytes, more than the {MAX_FILE_BYTES} a model file may have")));
+    }
+    let bytes = std::fs::read(path).map_err(io)?;
+    let invalid = |e: gltf::Error| bad(format!("not a valid glTF 2.0 file: {e}"));
+    let gltf::Gltf { document, blob } = gltf::Gltf::from_slice_without_validation(&bytes).map_err(invalid)?;
+    // gltf-json's own validation indexes the accessors with each POSITION's index
+    // before checking it (and panics on a bad one): check that first.
+    let json = document.as_json();
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            if let Some(index) =
+                primitive.attributes.get(&gltf::json::validation::Checked::Valid(gltf::Semantic::Positions))
+            {
+                if index.value() >= json.accessors.len() {
+                    return Err(bad(format!(
+                        "not a valid glTF 2.0 file: mesh {m} primitive {p}: POSITION names accessor {}, of {}",
+                        index.value(),
+                        json.accessors.len()
+                    )));
+                }
+            }
+        }
+    }
+    let document = gltf::Document::from_json(document.into_json()).map_err(invalid)?;
+    if let Some(ext) = document.extensions_required().find(|e| !SUPPORTED_EXTENSIONS.contains(e)) {
+        return Err(bad(format!("requires the extension {ext}, which this reader does not decode")));
+    }
+    let base = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let buffers =
+        gltf::import_buffers(&document, Some(base), blob).map_err(|e| bad(format!("cannot load its buffers: {e}")))?;
+    let buffers: Vec<&[u8]> = buffers.iter().map(|b| &b.0[..]).collect();
+
+    let mut out = Triangles::default();
+    let roots: Vec<(gltf::Node, Mat4)> = match document.default_scene().or_else(|| document.scenes().next()) {
+        Some(scene) => scene.nodes().map(|n| (n, to_world)).collect(),
+        None => Vec::new(),
+    };
+    if roots.is_empty() && document.scenes().len() == 0 {
+        // No scene: every mesh where it is defined.
+        for mesh in document.meshes() {
+            read_mesh(&mesh, to_world, &buffers, &mut out).map_err(bad)?;
+        }
+    }
+    // Depth-first over the hierarchy, with the depth guarded (a malformed file may
+    // make a node its own ancestor).
+    let mut stack: Vec<(gltf::Node, Mat4, usize)> = roots.into_iter().map(|(n, m)| (n, m, 0)).collect();
+    while let Some((node, parent, depth)) = stack.pop() {
+        if depth >= MAX_NODE_DEPTH {
+            return Err(bad(format!("its node hierarchy is deeper than {MAX_NODE_DEPTH} levels (a cycle?)")));
+        }
+        let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+        let transform = parent * local;
+        if !transform.is_finite() {
+            return Err(bad(format!("node {} has a transform that is not finite", node.index())));
+        }
+        if let Some(mesh) = node.mesh() {
+            read_mesh(&mesh, transform, &buffers, &mut out).map_err(bad)?;
+        }
+        stack.extend(node.children().map(|c| (c, transform, depth + 1)));
+    }
+    if out.colors.is_empty() {
+        return Err(bad(
+            "holds no triangles (no mesh with a TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN primitive in its scene)"
+                .into(),
+        ));
+    }
+    Model::new(path, out.positions, out.colors)
+}
+
+/// Required extensions that change nothing this reader reads.
+const SUPPORTED_EXTENSIONS: &[&str] = &["KHR_materials_unlit", "KHR_texture_transform", "KHR_mesh_quantization"];
+
+/// The triangles read so far.
+#[derive(Default)]
+struct Triangles {
+    positions: Vec<Vec3>,
+    colors: Vec<[u8; 4]>,
+}
+
+/// Reads the triangles of every primitive of `mesh`, corners through `transform`.
+fn read_mesh(mesh: &gltf::Mesh, transform: Mat4, buffers: &[&[u8]], out: &mut Triangles) -> Result<(), String> {
+    for primitive in mesh.primitives() {
+        let at = || format!("mesh {} primitive {}", mesh.index(), primitive.index());
+        let mode = primitive.mode();
+        if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
+            return Err(format!("{}: the primitive mode {mode:?} is not supported (only triangles)", at()));
+        }
+        let position = primitive.get(&gltf::Semantic::Positions).ok_or_else(|| format!("{} has no POSITION", at()))?;
+        check_accessor(&position, &[Dimensions::Vec3], &[DataType::F32], buffers)
+            .map_err(|e| format!("{}: POSITION {e}", at()))?;
+        let index = primitive.indices();
+        if let Some(a) = &index {
+            check_accessor(a, &[Dimensions::Scalar], &[DataType::U8, DataType::U16, DataType::U32], buffers)
+                .map_err(|e| format!("{}: indices {e}", at()))?;
+        }
+        let color = primitive.get(&gltf::Semantic::Colors(0));
+        if let Some(a) = &color {
+            check_accessor(
+                a,
+                &[Dimensions::Vec3, Dimensions::Vec4],
+                &[DataType::F32, DataType::U8, DataType::U16],
+                buffers,
+            )
+            .map_err(|e| format!("{}: COLOR_0 {e}", at()))?;
+        }
+        let reader = primitive.reader(|b| buffers.get(b.index()).copied());
+        let corners: Vec<Vec3> = reader
+            .read_positions()
+            .ok_or_else(|| format!("{}: POSITION cannot be read", at()))?
+            .map(|p| transform.transform_point3(Vec3::from(p)))
+            .collect();
+        let vertex_colors: Option<Vec<[f32; 4]>> = match color {
+            Some(_) => reader.read_colors(0).map(|c| c.into_rgba_f32().collect()),
+            None => None,
+        };
+        let indices: Vec<u32> = match index {
+            Some(_) => {
+                reader.read_indices().ok_or_else(|| format!("{}: indices cannot be read", at()))?.into_u32().collect()
+            }
+            None => (0..corners.len() as u32).collect(),
+        };
+        if let Some(i) = indices.iter().find(|&&i| i as usize >= corners.len()) {
+            return Err(format!("{}: index {i} is out of range ({} vertices)", at(), corners.len()));
+        }
+        let triangles = match mode {
+            Mode::Triangles => indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect::<Vec<_>>(),
+            // Strips alternate their winding so every triangle faces the same way.
+            Mode::TriangleStrip => (2..indices.len())
+                .map(|k| {
+                    if k % 2 == 0 {
+                        [indices[k - 2], indices[k - 1], indices[k]]
+                    } else {
+                        [indices[k - 1], indices[k - 2], indices[k]]
+                    }
+                })
+                .collect(),
+            _ => (2..indices.len()).map(|k| [indices[0], indices[k - 1], indices[k]]).collect(),
+        };
+        if out.colors.len() + triangles.len() > MAX_TRIANGLES {
+            return Err(format!("more than the {MAX_TRIANGLES} triangles a model may have"));
+        }
+        let factor = Vec4::from(primitive.material().pbr_metallic_roughness().base_color_factor());
+        for t in triangles {
+            let mut linear = factor;
+            if let Some(vc) = &vertex_colors {
+                let mean = t.iter().map(|&i| Vec4::from(vc[i as usize])).sum::<Vec4>() / 3.0;
+                linear *= mean;
+            }
+            out.positions.extend(t.iter().map(|&i| corners[i as usize]));
+            out.colors.push(display_color(linear));
+        }
+    }
+    Ok(())
+}
+
+/// Checks that an accessor is of one of the expected shapes and that every byte it
+/// reads lies inside its buffer view and the view inside its buffer.
+fn check_accessor(
+    accessor: &gltf::Accessor,
+    dimensions: &[Dimensions],
+    types: &[DataType],
+    buffers: &[&[u8]],
+) -> Result<(), String> {
+    if !dimensions.contains(&accessor.dimensions()) || !types.contains(&accessor.data_type()) {
+        return Err(format!(
+            "is {:?} of {:?}, expected one of {dimensions:?} of {types:?}",
+            accessor.dimensions(),
+            accessor.data_type()
+        ));
+    }
+    if accessor.sparse().is_some() {
+        return Err("is a sparse accessor, which this reader does not support".into());
+    }
+    let view = accessor.view().ok_or("has no buffer view")?;
+    let buffer = buffers.get(view.buffer().index()).ok_or("names a buffer that does not exist")?;
+    let view_end = view.offset().checked_add(view.length()).ok_or("has a buffer view past any size")?;
+    if view_end > buffer.len() {
+        return Err(format!("reads bytes {}..{view_end} of a buffer of {} bytes", view.offset(), buffer.len()));
+    }
+    let size = accessor.size();
+    let stride = view.stride().unwrap_or(size);
+    if stride < size {
+        return Err(format!("has a byte stride of {stride}, less than its element's {size} bytes"));
+    }
+    if accessor.count() > 0 {
+        let end = (accessor.count() - 1)
+            .checked_mul(stride)
+            .and_then(|b| b.checked_add(accessor.offset()))
+            .and_then(|b| b.checked_add(size))
+            .ok_or("reads past any size")?;
+        if end > view.length() {
+            return Err(format!("reads {end} bytes of a buffer view of {}", view.length()));
+        }
+    }
+    Ok(())
+}
+
+/// A linear RGBA colour as the 8-bit, sRGB-encoded value images store.
+fn display_color(linear: Vec4) -> [u8; 4] {
+    let encode = |c: f32| {
+        let c = c.clamp(0.0, 1.0);
+        let s = if c <= 0.003_130_8 { 12.92 * c } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 };
+        (s * 255.0).round() as u8
+    };
+    [encode(linear.x), encode(linear.y), encode(linear.z), 255]
+}
