@@ -17,12 +17,24 @@ pub struct SceneArgs {
     /// World height of a heightmap value of 1 (default: the scene's own).
     #[arg(long, allow_negative_numbers = true)]
     pub height_scale: Option<f32>,
+    /// A glTF 2.0 model (.glb or .gltf) to stand in the scene, FILE[@X,Y,Z[,SCALE]]:
+    /// its origin at world X,Y,Z (default: the centre of the base polygon, on the
+    /// ground), scaled from metres by SCALE. Repeatable.
+    #[arg(long = "mesh", value_name = "FILE[@X,Y,Z[,SCALE]]", allow_hyphen_values = true)]
+    pub meshes: Vec<String>,
 }
 
 impl SceneArgs {
     /// Loads and validates the scene, `default` (a built-in's name) unless one was
-    /// named.
+    /// named, with the `--mesh` models standing in it.
     pub fn load(&self, default: &str) -> Result<Scene> {
+        let mut scene = self.load_surface(default)?;
+        add_models(&mut scene, &self.meshes)?;
+        Ok(scene)
+    }
+
+    /// The scene without models.
+    fn load_surface(&self, default: &str) -> Result<Scene> {
         let name = self.scene.as_deref().unwrap_or(default);
         if scenes::BUILTIN.contains(&name) {
             return Ok(scenes::builtin(name, self.height_scale)?);
@@ -42,6 +54,17 @@ impl SceneArgs {
         }
         Ok(scene)
     }
+}
+
+/// Reads each `FILE[@X,Y,Z[,SCALE]]` of `specs` and stands it in `scene`.
+pub fn add_models(scene: &mut Scene, specs: &[String]) -> Result<()> {
+    let centre = ((scene.base.min + scene.base.max) * 0.5).extend(0.0);
+    for spec in specs {
+        let placement = protrude::ModelPlacement::parse(spec)?;
+        let model = protrude_gltf::load_placed(&placement, centre)?;
+        scene.add_model(model)?;
+    }
+    Ok(())
 }
 
 /// Where the camera is and how large the image.

@@ -13,6 +13,7 @@ use crate::culling::Aabb;
 use crate::distance_field::DistanceField;
 use crate::error::GpuError;
 use crate::mesh::{GpuMesh, MeshStats};
+use crate::models::GpuModels;
 use crate::pyramid;
 use crate::tiles::{TileGrid, TileLimits, Tiling};
 use crate::uniforms::{FrameUniforms, SceneTiles};
@@ -44,6 +45,8 @@ pub struct GpuScene {
     /// Each ground tile's tallest column, heightmap units, by layer: the tiles' boxes
     /// for culling ([`crate::culling`]).
     tile_tops: Vec<f32>,
+    /// The scene's models, drawn with every method (`None`: the scene has none).
+    models: Option<GpuModels>,
 }
 
 /// What a distance field depends on besides the heightfield uploaded with the scene:
@@ -159,8 +162,10 @@ impl GpuScene {
             return Err(failed(e));
         }
         let tile_tops = tile_tops(&grids.height, hf);
+        let models = GpuModels::upload(ctx, scene.models())?;
         Ok(GpuScene {
             tile_tops,
+            models,
             uniforms,
             bind_group,
             distance_bind_group: Mutex::new(None),
@@ -171,6 +176,11 @@ impl GpuScene {
             height_scale: scene.height_scale(),
             heightfield: scene.heightfield.clone(),
         })
+    }
+
+    /// The scene's models on the GPU, if it has any.
+    pub(crate) fn models(&self) -> Option<&GpuModels> {
+        self.models.as_ref()
     }
 
     /// Ground tile `layer`'s volume in world space: its part of the base quad, from

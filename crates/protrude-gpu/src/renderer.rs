@@ -42,6 +42,8 @@ pub struct Renderer {
     layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
     pipelines: HashMap<Method, MethodPipelines>,
+    /// Draws the scene's models beside every method.
+    models: wgpu::RenderPipeline,
 }
 
 impl Renderer {
@@ -122,7 +124,8 @@ impl Renderer {
         for &method in Method::ALL {
             pipelines.insert(method, build_pipelines(&ctx, &pipeline_layout, method)?);
         }
-        Ok(Renderer { ctx, layout, sampler, pipelines })
+        let models = crate::models::pipeline(&ctx, &pipeline_layout)?;
+        Ok(Renderer { ctx, layout, sampler, pipelines, models })
     }
 
     /// The GPU context this renderer draws on.
@@ -232,6 +235,11 @@ impl Renderer {
                 // One instance per border edge; the vertex stage drops the unchosen ones.
                 pass.set_pipeline(aux);
                 pass.draw(0..4, 0..4);
+            }
+            if let Some(models) = gpu_scene.models() {
+                // The scene's models, composited with the method by depth.
+                pass.set_pipeline(&self.models);
+                models.draw(&mut pass);
             }
         }
         if let Some(t) = &targets.timer {

@@ -11,13 +11,17 @@
 //!   **unlit**: a pixel's colour is the colour texture's bilinear sample at the hit's uv
 //!   (walls included), the same rule every GPU method follows, so a difference in
 //!   colour is a difference in *where* the ray landed. [`trace_with`] can paint walls
-//!   with the facade atlas instead, as `protruded-steep` does.
+//!   with the facade atlas instead, as `protruded-steep` does. The scene's models
+//!   ([`protrude::model`]) are intersected too ([`models`]): a triangle nearer than the
+//!   volume's point shows, class [`protrude::PixelClass::Mesh`], in its own colour.
 //! - [`compare`] ([`metrics`]) measures a frame against the reference: coverage
 //!   (what each pixel shows), FLIP (how different it looks) and depth (whether what it
 //!   shows is at the right distance).
 
 pub mod metrics;
+pub mod models;
 pub mod tracer;
 
 pub use metrics::{compare, overflow_recall, wall_flip_mean, Metrics, MetricsError};
+pub use models::{ModelHit, ModelSet};
 pub use tracer::{trace, trace_ray, trace_with, Hit, PixelRays, TraceOptions, MIN_WALL_STEP};

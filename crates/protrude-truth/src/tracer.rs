@@ -411,6 +411,7 @@ pub struct TraceOptions {
 /// [`trace`] with options.
 pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &TraceOptions) -> Frame {
     let grid = Grid::new(scene);
+    let models = crate::models::ModelSet::new(scene.models());
     let rays = PixelRays::new(camera, size);
     let mut frame = Frame::background(size);
     let w = size.width as usize;
@@ -423,7 +424,14 @@ pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &Tra
         .for_each(|(y, ((color, class), hit))| {
             for x in 0..w {
                 let (origin, dir) = rays.ray(x as u32, y as u32);
-                if let Some(h) = grid.trace(origin, dir) {
+                let volume = grid.trace(origin, dir);
+                // A model triangle nearer than the volume's point hides it.
+                let t_max = volume.map_or(f64::INFINITY, |h| h.t);
+                if let Some(m) = models.intersect(origin, dir, t_max) {
+                    color[x] = m.color;
+                    class[x] = PixelClass::Mesh;
+                    hit[x] = [m.point.x as f32, m.point.y as f32, m.point.z as f32, m.t as f32];
+                } else if let Some(h) = volume {
                     let c = match (&options.facades, h.class) {
                         (Some((atlas, panel)), PixelClass::Wall) => {
                             // A wall hit lies exactly on a texel boundary; a boundary across

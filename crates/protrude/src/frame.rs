@@ -65,6 +65,9 @@ pub enum PixelClass {
     /// The vertical side of a raised column (the exact tracer counts steps of at
     /// least `protrude_truth::MIN_WALL_STEP` of the height range).
     Wall = 3,
+    /// A triangle of one of the scene's models ([`crate::model`]), drawn by the
+    /// rasteriser beside the method.
+    Mesh = 4,
 }
 
 impl PixelClass {
@@ -74,6 +77,7 @@ impl PixelClass {
             1 => PixelClass::Ground,
             2 => PixelClass::Protrusion,
             3 => PixelClass::Wall,
+            4 => PixelClass::Mesh,
             _ => PixelClass::Background,
         }
     }
@@ -94,6 +98,7 @@ impl PixelClass {
             PixelClass::Ground => [90, 160, 90, 255],
             PixelClass::Protrusion => [230, 120, 40, 255],
             PixelClass::Wall => [200, 60, 200, 255],
+            PixelClass::Mesh => [60, 140, 230, 255],
         }
     }
 }

@@ -162,7 +162,7 @@ fn load_scene(name: &str) -> Result<Scene> {
     if name == HELSINKI {
         return import_helsinki().context("importing Helsinki");
     }
-    SceneArgs { scene: Some(name.to_string()), height_scale: None }.load(name)
+    SceneArgs { scene: Some(name.to_string()), ..SceneArgs::default() }.load(name)
 }
 
 /// Runs the command.

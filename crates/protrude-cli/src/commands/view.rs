@@ -18,6 +18,10 @@ pub struct ViewArgs {
     /// World height of a heightmap value of 1 (default: the scene's own).
     #[arg(long, allow_negative_numbers = true)]
     height_scale: Option<f32>,
+    /// A glTF 2.0 model to stand in the scene, FILE[@X,Y,Z[,SCALE]] (see `render
+    /// --mesh`). Repeatable.
+    #[arg(long = "mesh", value_name = "FILE[@X,Y,Z[,SCALE]]", allow_hyphen_values = true)]
+    meshes: Vec<String>,
     /// The method shown first (default protruded-exact; any of them, switch in the
     /// window).
     #[arg(long)]
@@ -70,7 +74,8 @@ pub fn run(args: ViewArgs) -> Result<()> {
     } else {
         args.scene.clone()
     };
-    let scene = SceneArgs { scene: Some(scene_name), height_scale: args.height_scale }.load("city")?;
+    let scene = SceneArgs { scene: Some(scene_name), height_scale: args.height_scale, meshes: args.meshes.clone() }
+        .load("city")?;
     let mut options = ViewerOptions::new(scene);
     options.camera = Some(crate::args::named_view(&options.scene, &args.view)?);
     options.method = args.method.as_deref().map(Method::from_name).transpose()?.unwrap_or(Method::DEFAULT);

@@ -31,6 +31,7 @@ const SOURCES: &[(&str, &str)] = &[
     ("protruded.wgsl", include_str!("protruded.wgsl")),
     ("protruded_exact.wgsl", include_str!("protruded_exact.wgsl")),
     ("mesh.wgsl", include_str!("mesh.wgsl")),
+    ("models.wgsl", include_str!("models.wgsl")),
 ];
 
 #[cfg(test)]

@@ -155,6 +155,7 @@ const CLASS_BACKGROUND: u32 = 0u;
 const CLASS_GROUND: u32 = 1u;
 const CLASS_PROTRUSION: u32 = 2u;
 const CLASS_WALL: u32 = 3u;
+const CLASS_MESH: u32 = 4u;
 
 // What every method's fragment shader writes: an unlit colour, the class of what
 // the pixel shows, the world point it shows (xyz) with its distance from the eye

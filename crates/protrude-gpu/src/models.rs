@@ -1,0 +1,132 @@
+//! The scene's models ([`protrude::model`]) on the GPU: one vertex buffer of every
+//! triangle, uploaded with the scene, and the pipeline that draws them into a frame
+//! beside any method (`shaders/models.wgsl`).
+
+use crate::context::GpuContext;
+use crate::error::GpuError;
+use bytemuck::{Pod, Zeroable};
+use protrude::Model;
+use wgpu::util::DeviceExt;
+
+/// One corner of a model triangle. Keep in sync with `ModelVertex` in
+/// `shaders/models.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub(crate) struct ModelVertex {
+    /// World position.
+    position: [f32; 3],
+    /// The triangle's display colour, RGBA8.
+    color: [u8; 4],
+}
+
+/// The vertex layout of [`ModelVertex`]: position (3 x f32) and colour (4 x unorm8).
+pub(crate) const VERTEX_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+    array_stride: std::mem::size_of::<ModelVertex>() as wgpu::BufferAddress,
+    step_mode: wgpu::VertexStepMode::Vertex,
+    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Unorm8x4],
+};
+
+/// Every model triangle of a scene, three vertices each.
+pub(crate) struct GpuModels {
+    vertices: wgpu::Buffer,
+    count: u32,
+}
+
+impl GpuModels {
+    /// Uploads `models`; `None` when there are none. Fails, saying so, when the
+    /// triangles do not fit the device's largest buffer.
+    pub(crate) fn upload(ctx: &GpuContext, models: &[Model]) -> Result<Option<Self>, GpuError> {
+        let vertices: Vec<ModelVertex> = models
+            .iter()
+            .flat_map(|m| {
+                m.positions()
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| ModelVertex { position: p.to_array(), color: m.colors()[i / 3] })
+            })
+            .collect();
+        if vertices.is_empty() {
+            return Ok(None);
+        }
+        let bytes = (vertices.len() * std::mem::size_of::<ModelVertex>()) as u64;
+        let limit = ctx.device.limits().max_buffer_size;
+        if bytes > limit {
+            return Err(GpuError::Wgpu {
+                doing: "uploading the scene's models",
+                message: format!(
+                    "{} triangles need {bytes} bytes of vertices, more than the device's largest buffer ({limit} bytes)",
+                    vertices.len() / 3
+                ),
+            });
+        }
+        let buffer = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("model vertices"),
+            contents: bytemuck::cast_slice(&vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        Ok(Some(GpuModels { vertices: buffer, count: vertices.len() as u32 }))
+    }
+
+    /// Draws every triangle (the pipeline from [`pipeline`] and the scene's bind
+    /// group set).
+    pub(crate) fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
+        pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.draw(0..self.count, 0..1);
+    }
+}
+
+/// The pipeline that draws models (`shaders/models.wgsl`) into a frame's targets,
+/// with the methods' pipeline layout, depth test and formats. Triangles are two-sided,
+/// as the exact tracer takes them: a model file's winding is not relied on.
+pub(crate) fn pipeline(ctx: &GpuContext, layout: &wgpu::PipelineLayout) -> Result<wgpu::RenderPipeline, GpuError> {
+    use crate::renderer::{CLASS_FORMAT, COLOR_FORMAT, DEPTH_FORMAT, FETCH_FORMAT, HIT_FORMAT, ITERATION_FORMAT};
+    let device = &ctx.device;
+    let source = crate::shaders::resolve("models.wgsl")?;
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("models.wgsl"),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let target = |format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL });
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("models"),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs_model"),
+            compilation_options: Default::default(),
+            buffers: &[Some(VERTEX_LAYOUT)],
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            cull_mode: None,
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Greater),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs_model"),
+            compilation_options: Default::default(),
+            targets: &[
+                target(COLOR_FORMAT),
+                target(CLASS_FORMAT),
+                target(HIT_FORMAT),
+                target(FETCH_FORMAT),
+                target(ITERATION_FORMAT),
+            ],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    match pollster::block_on(scope.pop()) {
+        Some(e) => Err(GpuError::Wgpu { doing: "building a pipeline", message: format!("models.wgsl: {e}") }),
+        None => Ok(pipeline),
+    }
+}
