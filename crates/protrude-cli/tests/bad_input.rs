@@ -136,3 +136,28 @@ fn an_unwritable_output_names_the_path() {
     let out = blocker.join("image.png");
     fails_with(&["render", "--size", "32x24", "--out", s(&out)], &["file"]);
 }
+
+#[test]
+fn bad_models_name_the_file_or_the_option() {
+    let dir = scratch("models");
+    let missing = dir.join("car.glb");
+    fails_with(&["render", "--scene", "box", "--mesh", s(&missing), "--out", s(&dir.join("a.png"))], &["car.glb", "cannot read"]);
+    let corrupt = dir.join("corrupt.glb");
+    std::fs::write(&corrupt, b"glTF\x02\x00\x00\x00garbage").unwrap();
+    fails_with(&["compare", "--scene", "box", "--mesh", s(&corrupt)], &["corrupt.glb", "not a valid glTF"]);
+    let text = dir.join("lines.gltf");
+    // A document whose one primitive is lines: nothing to draw.
+    std::fs::write(
+        &text,
+        r#"{"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+           "meshes":[{"primitives":[{"attributes":{"POSITION":0},"mode":1}]}],
+           "buffers":[{"byteLength":24,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAA"}],
+           "bufferViews":[{"buffer":0,"byteLength":24}],
+           "accessors":[{"bufferView":0,"componentType":5126,"count":2,"type":"VEC3","min":[0,0,0],"max":[1,0,0]}]}"#,
+    )
+    .unwrap();
+    fails_with(&["render", "--scene", "box", "--mesh", s(&text), "--out", s(&dir.join("b.png"))], &["lines.gltf", "Lines is not supported"]);
+    let position = format!("{}@1,two,3", s(&missing));
+    fails_with(&["render", "--scene", "box", "--mesh", &position, "--out", s(&dir.join("c.png"))], &["--mesh", "X,Y,Z"]);
+    assert!(!dir.join("a.png").exists() && !dir.join("b.png").exists());
+}
