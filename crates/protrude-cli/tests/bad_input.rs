@@ -141,7 +141,10 @@ fn an_unwritable_output_names_the_path() {
 fn bad_models_name_the_file_or_the_option() {
     let dir = scratch("models");
     let missing = dir.join("car.glb");
-    fails_with(&["render", "--scene", "box", "--mesh", s(&missing), "--out", s(&dir.join("a.png"))], &["car.glb", "cannot read"]);
+    fails_with(
+        &["render", "--scene", "box", "--mesh", s(&missing), "--out", s(&dir.join("a.png"))],
+        &["car.glb", "cannot read"],
+    );
     let corrupt = dir.join("corrupt.glb");
     std::fs::write(&corrupt, b"glTF\x02\x00\x00\x00garbage").unwrap();
     fails_with(&["compare", "--scene", "box", "--mesh", s(&corrupt)], &["corrupt.glb", "not a valid glTF"]);
@@ -156,8 +159,14 @@ fn bad_models_name_the_file_or_the_option() {
            "accessors":[{"bufferView":0,"componentType":5126,"count":2,"type":"VEC3","min":[0,0,0],"max":[1,0,0]}]}"#,
     )
     .unwrap();
-    fails_with(&["render", "--scene", "box", "--mesh", s(&text), "--out", s(&dir.join("b.png"))], &["lines.gltf", "Lines is not supported"]);
+    fails_with(
+        &["render", "--scene", "box", "--mesh", s(&text), "--out", s(&dir.join("b.png"))],
+        &["lines.gltf", "Lines is not supported"],
+    );
     let position = format!("{}@1,two,3", s(&missing));
-    fails_with(&["render", "--scene", "box", "--mesh", &position, "--out", s(&dir.join("c.png"))], &["--mesh", "X,Y,Z"]);
+    fails_with(
+        &["render", "--scene", "box", "--mesh", &position, "--out", s(&dir.join("c.png"))],
+        &["--mesh", "X,Y,Z"],
+    );
     assert!(!dir.join("a.png").exists() && !dir.join("b.png").exists());
 }

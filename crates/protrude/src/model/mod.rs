@@ -10,6 +10,8 @@ use crate::error::{Error, Result};
 use glam::Vec3;
 use std::path::{Path, PathBuf};
 
+pub mod props;
+
 /// The most triangles all of a scene's models may hold together (vertex buffers of
 /// about 16 bytes a corner: 240 MiB at the limit).
 pub const MAX_TRIANGLES: usize = 5_000_000;
