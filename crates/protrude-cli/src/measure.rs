@@ -51,14 +51,22 @@ impl Truth {
 pub struct MethodReport {
     /// The method's name.
     pub method: &'static str,
+    /// Pixels compared: those the coverage mismatch and the FLIP mean are over.
+    pub pixels: usize,
     /// Fraction of pixels whose class differs from the truth.
     pub coverage_mismatch: f64,
     /// Mean FLIP error of the colour against the truth.
     pub flip_mean: f64,
-    /// Mean relative error of the distance to the point shown.
-    pub hit_error_mean: f64,
-    /// Wall detection accuracy, for methods that detect walls.
+    /// Mean relative error of the distance to the point shown; `None` (null in
+    /// JSON) where no pixel shows something in both the truth and the method.
+    pub hit_error_mean: Option<f64>,
+    /// The pixels the hit error is over.
+    pub hit_error_pixels: usize,
+    /// Wall detection accuracy, for methods that detect walls; `None` for the
+    /// others and where no pixel shows a protrusion in both.
     pub wall_accuracy: Option<f64>,
+    /// The pixels the wall accuracy is over (0 for methods that detect no walls).
+    pub wall_pixels: usize,
     /// Mean FLIP error over the truth's wall pixels, against the truth with facades:
     /// how well steep faces are drawn (paper §4).
     pub wall_flip: f64,
@@ -114,10 +122,13 @@ pub fn measure(
     let m = compare(truth.for_method(method), &frame)?;
     let report = MethodReport {
         method: method.name(),
+        pixels: m.pixels,
         coverage_mismatch: m.coverage_mismatch,
         flip_mean: m.flip_mean,
-        hit_error_mean: m.hit_error_mean,
-        wall_accuracy: method.detects_walls().then_some(m.wall_accuracy),
+        hit_error_mean: m.hit_error.value,
+        hit_error_pixels: m.hit_error.pixels,
+        wall_accuracy: m.walls.value.filter(|_| method.detects_walls()),
+        wall_pixels: if method.detects_walls() { m.walls.pixels } else { 0 },
         wall_flip: wall_flip_mean(&truth.facades, &frame)?,
         silhouette: overflow_recall(scene, camera, &truth.plain, &frame)?,
         gpu_ms: median(&mut gpu).or(frame.gpu_ms),

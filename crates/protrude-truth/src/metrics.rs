@@ -2,11 +2,45 @@
 //!
 //! Three numbers, each answering one question (see [`Metrics`]):
 //! does the frame show the right *thing* in each pixel (coverage), does it *look* the
-//! same (FLIP), and is what it shows at the right *depth* (hit distance).
+//! same (FLIP), and is what it shows at the right *depth* (hit distance); a fourth,
+//! wall accuracy, for the methods that tell walls from tops.
+//!
+//! A metric taken over some of the pixels only (the hit distance, the walls) is a
+//! [`Measured`]: its value *and* the number of pixels it is over, with no value at
+//! all over no pixels, so a view where a method draws nothing to measure does not
+//! read as a perfect score.
 
 use protrude::{Frame, ImageSize};
 
-/// How far a test frame is from a reference frame. All are 0 for identical frames.
+/// A metric over a set of pixels that may be empty.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measured {
+    /// The mean or fraction; `None` over no pixels (nothing to measure, which is
+    /// neither a perfect nor a failing score).
+    pub value: Option<f64>,
+    /// How many pixels it is over.
+    pub pixels: usize,
+}
+
+impl Measured {
+    /// The mean of values summing to `sum` over `pixels` pixels.
+    pub fn mean(sum: f64, pixels: usize) -> Self {
+        Measured { value: (pixels > 0).then(|| sum / pixels as f64), pixels }
+    }
+
+    /// The fraction `count / pixels`.
+    pub fn fraction(count: usize, pixels: usize) -> Self {
+        Self::mean(count as f64, pixels)
+    }
+
+    /// The value with `digits` decimals, or "-" over no pixels.
+    pub fn format(&self, digits: usize) -> String {
+        self.value.map(|v| format!("{v:.digits$}")).unwrap_or_else(|| "-".into())
+    }
+}
+
+/// How far a test frame is from a reference frame. All are 0 for identical frames
+/// (wall accuracy 1), the partial ones where they have pixels to be over.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Metrics {
     /// Fraction of all pixels whose [`PixelClass::coverage`](protrude::PixelClass::coverage)
@@ -17,20 +51,26 @@ pub struct Metrics {
     /// [`nv_flip::DEFAULT_PIXELS_PER_DEGREE`]; 0 (identical) to 1.
     pub flip_mean: f64,
     /// Mean relative distance error, `|d_test - d_ref| / d_ref` with `d` the distance
-    /// from the eye, over the pixels that are not background in *both* frames (0 if
-    /// there are none). It measures whether a method puts what it shows at the right
+    /// from the eye, over the pixels that are not background in *both* frames (no
+    /// value if there are none). It measures whether a method puts what it shows at the right
     /// depth: a method can paint the right colour at the wrong place (relief mapping's
     /// sunken ground) and only this number sees it. A reference distance of 0 (the
     /// eye inside a column) counts the absolute difference instead; a non-finite test
     /// distance on a non-background pixel makes the mean infinite.
+    pub hit_error: Measured,
+    /// [`Self::hit_error`]'s value, 0 over no pixels: a plain number for thresholds
+    /// in tests. Reports print `hit_error`, which says when there is nothing to measure.
     pub hit_error_mean: f64,
     /// Wall detection accuracy: over the pixels that show a protrusion (top or wall)
     /// in both frames, the fraction whose wall / top label agrees with the reference.
-    /// 1 when no pixel is in question. Only meaningful for methods that detect walls
+    /// No value when no pixel is in question. Only meaningful for methods that detect walls
     /// (see `Method::detects_walls`); for the others it is the fraction of protrusion
     /// pixels that are tops.
+    pub walls: Measured,
+    /// [`Self::walls`]'s value, 1 over no pixels: a plain number for thresholds in
+    /// tests. Reports print `walls`, which says when there is nothing to measure.
     pub wall_accuracy: f64,
-    /// Number of pixels compared.
+    /// Number of pixels compared: those coverage and FLIP are over.
     pub pixels: usize,
 }
 
@@ -124,9 +164,11 @@ pub fn compare(reference: &Frame, test: &Frame) -> Result<Metrics, MetricsError>
 
     Ok(Metrics {
         coverage_mismatch: mismatched as f64 / n,
-        wall_accuracy: if wall_total == 0 { 1.0 } else { wall_agree as f64 / wall_total as f64 },
+        walls: Measured::fraction(wall_agree, wall_total),
+        wall_accuracy: Measured::fraction(wall_agree, wall_total).value.unwrap_or(1.0),
         flip_mean: flip_sum / n,
-        hit_error_mean: if depth_count == 0 { 0.0 } else { depth_sum / depth_count as f64 },
+        hit_error: Measured::mean(depth_sum, depth_count),
+        hit_error_mean: Measured::mean(depth_sum, depth_count).value.unwrap_or(0.0),
         pixels,
     })
 }

@@ -3,7 +3,7 @@
 use glam::Vec3;
 use protrude::{Camera, ImageSize, PixelClass};
 use protrude_truth::tracer::PixelRays;
-use protrude_truth::{compare, trace, trace_ray, Metrics, MetricsError};
+use protrude_truth::{compare, trace, trace_ray, Measured, Metrics, MetricsError};
 
 fn oblique() -> Camera {
     Camera::orbit(Vec3::ZERO, 3.0, 30.0, 35.0, 45.0).unwrap()
@@ -40,12 +40,17 @@ fn box_scene_shows_top_walls_and_ground() {
     }
 
     let same = compare(&frame, &frame).unwrap();
+    let hit_pixels = frame.class.iter().filter(|c| **c != PixelClass::Background).count();
+    let protrusion_pixels = frame.class.iter().filter(|c| c.coverage() == PixelClass::Protrusion).count();
+    assert!(hit_pixels > 0 && protrusion_pixels > 0);
     assert_eq!(
         same,
         Metrics {
             coverage_mismatch: 0.0,
             flip_mean: 0.0,
+            hit_error: Measured { value: Some(0.0), pixels: hit_pixels },
             hit_error_mean: 0.0,
+            walls: Measured { value: Some(1.0), pixels: protrusion_pixels },
             wall_accuracy: 1.0,
             pixels: size.pixels()
         }

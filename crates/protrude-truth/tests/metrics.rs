@@ -2,7 +2,7 @@
 
 use protrude::{Frame, ImageSize, PixelClass};
 use protrude_truth::metrics::difference_image;
-use protrude_truth::{compare, MetricsError};
+use protrude_truth::{compare, Measured, MetricsError};
 
 /// A fixed-seed linear congruential generator.
 struct Lcg(u64);
@@ -72,7 +72,7 @@ fn walls_count_as_protrusion() {
 fn flip_of_identical_and_opposite_images() {
     let reference = random_frame(3);
     let m = compare(&reference, &reference.clone()).unwrap();
-    assert_eq!((m.flip_mean, m.coverage_mismatch, m.hit_error_mean), (0.0, 0.0, 0.0));
+    assert_eq!((m.flip_mean, m.coverage_mismatch, m.hit_error.value.unwrap_or(0.0)), (0.0, 0.0, 0.0));
 
     let size = ImageSize::new(40, 30).unwrap();
     let black = Frame::background(size);
@@ -103,12 +103,15 @@ fn hit_error_is_relative_and_only_where_both_hit() {
     reference.hit[2][3] = 4.0;
     test.hit[3][3] = 5.0;
     let m = compare(&reference, &test).unwrap();
-    assert!((m.hit_error_mean - 0.05).abs() < 1e-6, "{}", m.hit_error_mean);
+    let err = m.hit_error.value.unwrap();
+    assert!((err - 0.05).abs() < 1e-6, "{err}");
+    assert_eq!(m.hit_error.pixels, 2, "over the pixels both hit");
     assert_eq!(m.coverage_mismatch, 0.5);
 
-    // No pixel hit in both: 0.
+    // No pixel hit in both: no value, over no pixels (not a perfect 0).
     let m = compare(&Frame::background(size), &test).unwrap();
-    assert_eq!(m.hit_error_mean, 0.0);
+    assert_eq!(m.hit_error, Measured { value: None, pixels: 0 });
+    assert_eq!(m.hit_error.format(4), "-");
 }
 
 #[test]
@@ -152,8 +155,13 @@ fn wall_accuracy_counts_agreeing_wall_labels_over_shared_protrusion() {
     let mut reference = protrude::Frame::background(size);
     reference.class = vec![PixelClass::Wall, PixelClass::Wall, PixelClass::Protrusion, PixelClass::Ground];
     let mut test = reference.clone();
-    assert_eq!(compare(&reference, &test).unwrap().wall_accuracy, 1.0);
+    assert_eq!(compare(&reference, &test).unwrap().walls, Measured { value: Some(1.0), pixels: 3 });
     // One wall called a top, and the ground pixel (not shared protrusion) ignored.
     test.class = vec![PixelClass::Protrusion, PixelClass::Wall, PixelClass::Protrusion, PixelClass::Wall];
-    assert!((compare(&reference, &test).unwrap().wall_accuracy - 2.0 / 3.0).abs() < 1e-12);
+    let walls = compare(&reference, &test).unwrap().walls;
+    assert!((walls.value.unwrap() - 2.0 / 3.0).abs() < 1e-12 && walls.pixels == 3);
+    // A method that draws no protrusion has no wall accuracy at all (not 1.0).
+    let mut flat = reference.clone();
+    flat.class.fill(PixelClass::Ground);
+    assert_eq!(compare(&reference, &flat).unwrap().walls, Measured { value: None, pixels: 0 });
 }

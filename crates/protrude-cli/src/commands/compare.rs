@@ -101,18 +101,35 @@ pub fn run(args: CompareArgs) -> Result<()> {
 fn print_table(r: &Report) {
     println!("scene {} at {}x{}, adapter {}", r.scene, r.size[0], r.size[1], r.adapter);
     println!("ground truth traced in {:.1} ms (CPU)", r.truth_ms);
+    // Coverage and FLIP are over every pixel; the hit error and wall accuracy over
+    // the pixels in their `_px` columns, "-" where there are none.
+    let all = r.size[0] as usize * r.size[1] as usize;
+    println!("coverage and flip over all {all} pixels; hit_err and wall_acc over the pixels counted beside them");
     println!(
-        "{:<19} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>7} {:>6}",
-        "method", "coverage", "flip", "hit_err", "wall_acc", "gpu_ms", "wall_ms", "fetches", "it_mean", "it_max"
+        "{:<19} {:>9} {:>9} {:>9} {:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} {:>6}",
+        "method",
+        "coverage",
+        "flip",
+        "hit_err",
+        "hit_px",
+        "wall_acc",
+        "wall_px",
+        "gpu_ms",
+        "wall_ms",
+        "fetches",
+        "it_mean",
+        "it_max"
     );
     for m in &r.methods {
         println!(
-            "{:<19} {:>9.5} {:>9.4} {:>9.4} {:>9} {:>8} {:>8.2} {:>8} {:>7} {:>6}",
+            "{:<19} {:>9.5} {:>9.4} {:>9} {:>8} {:>9} {:>8} {:>8} {:>8.2} {:>8} {:>7} {:>6}",
             m.method,
             m.coverage_mismatch,
             m.flip_mean,
-            m.hit_error_mean,
+            opt(m.hit_error_mean, 4),
+            m.hit_error_pixels,
             opt(m.wall_accuracy, 4),
+            m.wall_pixels,
             opt(m.gpu_ms, 2),
             m.wall_ms,
             opt(m.fetches_per_pixel, 1),

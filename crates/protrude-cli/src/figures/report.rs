@@ -138,11 +138,11 @@ impl Report {
                 let worst = rows.iter().map(|m| m.coverage_mismatch).fold(0.0, f64::max);
                 let _ = writeln!(
                     md,
-                    "| `{method}` | {:.4} | {:.4} | {:.4} | {:.4} | {} | {} | {:.4} | {} | {} |",
+                    "| `{method}` | {:.4} | {:.4} | {:.4} | {} | {} | {} | {:.4} | {} | {} |",
                     mean(rows.iter().map(|m| m.coverage_mismatch)),
                     worst,
                     mean(rows.iter().map(|m| m.flip_mean)),
-                    mean(rows.iter().map(|m| m.hit_error_mean)),
+                    opt(mean_opt(rows.iter().map(|m| m.hit_error_mean)), 4),
                     opt(mean_opt(rows.iter().filter_map(|m| m.silhouette.map(Some))), 3),
                     opt(mean_opt(rows.iter().map(|m| m.wall_accuracy)), 3),
                     mean(rows.iter().map(|m| m.wall_flip)),
@@ -173,11 +173,11 @@ impl Report {
                     let m = &e.metrics;
                     let _ = writeln!(
                         md,
-                        "| `{}` | {:.4} | {:.4} | {:.4} | {} | {} | {:.4} | {} | {} |",
+                        "| `{}` | {:.4} | {:.4} | {} | {} | {} | {:.4} | {} | {} |",
                         m.method,
                         m.coverage_mismatch,
                         m.flip_mean,
-                        m.hit_error_mean,
+                        opt(m.hit_error_mean, 4),
                         opt(m.silhouette, 3),
                         opt(m.wall_accuracy, 3),
                         m.wall_flip,
@@ -235,11 +235,11 @@ impl Report {
                 let rows: Vec<&MethodReport> = entries.iter().map(|e| &e.metrics).collect();
                 let _ = writeln!(
                     md,
-                    "| `{label}` | {:.4} | {:.4} | {:.4} | {:.4} | {} | {} | {} | {} | {} | {} |",
+                    "| `{label}` | {:.4} | {:.4} | {:.4} | {} | {} | {} | {} | {} | {} | {} |",
                     mean(rows.iter().map(|r| r.coverage_mismatch)),
                     rows.iter().map(|r| r.coverage_mismatch).fold(0.0, f64::max),
                     mean(rows.iter().map(|r| r.flip_mean)),
-                    mean(rows.iter().map(|r| r.hit_error_mean)),
+                    opt(mean_opt(rows.iter().map(|r| r.hit_error_mean)), 4),
                     opt(mean_opt(rows.iter().map(|r| r.wall_accuracy)), 4),
                     opt(mean_opt(rows.iter().map(|r| r.gpu_ms)), 2),
                     opt(mean_opt(rows.iter().map(|r| r.fetches_per_pixel)), 1),
