@@ -167,6 +167,20 @@ impl Renderer {
         method: Method,
         settings: &RenderSettings,
     ) -> Result<(), GpuError> {
+        self.draw_jittered(targets, gpu_scene, camera, method, settings, glam::Vec2::ZERO)
+    }
+
+    /// As [`Renderer::draw`], the image shifted by `jitter` pixels (see
+    /// [`FrameUniforms::jittered`]): a viewer averages such frames for anti-aliasing.
+    pub fn draw_jittered(
+        &self,
+        targets: &FrameTargets,
+        gpu_scene: &GpuScene,
+        camera: &Camera,
+        method: Method,
+        settings: &RenderSettings,
+        jitter: glam::Vec2,
+    ) -> Result<(), GpuError> {
         let device = &self.ctx.device;
         let pipelines = &self.pipelines[&method];
         // The mesh is built the first time a scene is drawn with it.
@@ -176,7 +190,7 @@ impl Renderer {
         };
         let bind_group = gpu_scene.bind_group_for(&self.ctx, &self.layout, &self.sampler, method, settings);
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let uniforms = FrameUniforms::new(gpu_scene, camera, targets.size, method, settings);
+        let uniforms = FrameUniforms::jittered(gpu_scene, camera, targets.size, method, settings, jitter);
         self.ctx.queue.write_buffer(&gpu_scene.uniforms, 0, bytemuck::bytes_of(&uniforms));
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         {
@@ -372,6 +386,12 @@ impl FrameTargets {
         };
         let timer = ctx.timestamps.then(|| Timer::new(device));
         FrameTargets { size, color, class, hit, fetch, iterations, views, timer }
+    }
+
+    /// The per-pixel class target ([`CLASS_FORMAT`], `PixelClass` values); sampleable,
+    /// so a viewer can tell the background from the scene.
+    pub fn class(&self) -> &wgpu::Texture {
+        &self.class
     }
 
     /// The GPU time of the last frame drawn into these targets, in milliseconds,

@@ -3,7 +3,7 @@
 use crate::gpu_scene::GpuScene;
 use crate::tiles::TileLayout;
 use bytemuck::{Pod, Zeroable};
-use glam::{Mat4, Vec4};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 use protrude::facade::FACADE_STYLES;
 use protrude::overflow::{aux_face_edges, extended_quad};
 use protrude::{Camera, DebugView, ImageSize, Method, RenderSettings};
@@ -72,7 +72,28 @@ pub struct FrameUniforms {
 impl FrameUniforms {
     /// The uniforms for one frame of `method` drawing `scene`.
     pub fn new(scene: &GpuScene, camera: &Camera, size: ImageSize, method: Method, settings: &RenderSettings) -> Self {
-        let view_proj: Mat4 = camera.view_proj(size);
+        Self::jittered(scene, camera, size, method, settings, Vec2::ZERO)
+    }
+
+    /// As [`FrameUniforms::new`], with the image shifted by `jitter` pixels (right and
+    /// down): the sub-pixel offsets a viewer averages over for anti-aliasing. The
+    /// projection and the pixel rays move together, so every method samples the
+    /// shifted pixel centres; a zero jitter leaves the matrix untouched (bit-identical
+    /// to `new`).
+    pub fn jittered(
+        scene: &GpuScene,
+        camera: &Camera,
+        size: ImageSize,
+        method: Method,
+        settings: &RenderSettings,
+        jitter: Vec2,
+    ) -> Self {
+        let mut view_proj: Mat4 = camera.view_proj(size);
+        if jitter != Vec2::ZERO {
+            // Clip x runs right and y up; a shift of one pixel is 2 / side in NDC.
+            let ndc = Vec3::new(2.0 * jitter.x / size.width as f32, -2.0 * jitter.y / size.height as f32, 0.0);
+            view_proj = Mat4::from_translation(ndc) * view_proj;
+        }
         let rays = PixelRayBasis::new(view_proj);
         let base = scene.base();
         let top = scene.bounds().1.z;

@@ -1,14 +1,18 @@
 //! The app: what the viewer holds and draws each frame, and how it reacts.
 //!
 //! [`View`] is the [`WindowApp`] that [`crate::window`] runs. Each frame it moves
-//! the camera (the scripted path, the fly keys), draws the scene into offscreen
-//! targets at the render scale, blits them over the window, runs and paints the
-//! panel ([`crate::overlay`], [`crate::ui`]), presents, and books the times
-//! ([`crate::timing`]). How it reacts to events, keys and the panel is in
+//! the camera (the scripted path, the keys by their hold time, the damped zoom and
+//! orbit), asks [`crate::refine`] what to draw (at the render scale while moving; at
+//! full resolution, then jittered samples, once still), draws the scene into
+//! offscreen targets, composes them (sky, running mean: [`crate::compose`]), blits
+//! the result over the window, runs and paints the panel ([`crate::overlay`],
+//! [`crate::ui`]), presents, and books the times ([`crate::timing`]). How it reacts to events, keys and the panel is in
 //! `events`; images are saved through [`crate::capture`].
 
 use crate::blit::Blit;
 use crate::camera::{CameraController, CameraMode};
+use crate::compose::Compose;
+use crate::refine::{Pass, Refiner, ViewKey};
 use crate::capture::{Screenshots, WindowCapture};
 use crate::error::ViewerError;
 use crate::input::Input;
@@ -16,11 +20,11 @@ use crate::overlay::Overlay;
 use crate::scale::RenderScale;
 use crate::script::Script;
 use crate::timing::{CpuClock, FrameTimer, SETTLE_FRAMES, SETTLE_GPU_SAMPLES};
-use crate::ui::{self, Controls, Readout, UiActions};
+use crate::ui::{self, Controls, Place, Readout, UiActions};
 use crate::window::{self, Flow, NextFrame, Surface, WindowApp, WindowSpec};
 use crate::{ViewerOptions, ViewerReport};
 use protrude::scene::MAX_RELATIVE_HEIGHT_SCALE;
-use protrude::{Camera, ImageSize, Scene};
+use protrude::{Camera, ImageSize, Method, Scene};
 use protrude_gpu::{FrameTargets, GpuContext, GpuScene, Renderer};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -55,6 +59,7 @@ struct View {
     // platform's and go after the view).
     overlay: Overlay,
     blit: Blit,
+    compose: Compose,
     targets: Option<FrameTargets>,
     /// Whether `targets` has been drawn into since it was made.
     drawn: bool,
@@ -74,12 +79,26 @@ struct View {
     /// When egui wants its next repaint, if it asked for one.
     repaint_at: Option<Instant>,
     timer: FrameTimer,
+    refiner: Refiner,
+    /// The kind of the last frame drawn into the targets.
+    last_pass: Pass,
+    /// Whether the display texture has a frame the present pass has not composed.
+    compose_n: Option<u32>,
+    /// Stored viewpoints (V), and the one B went to last.
+    viewpoints: Vec<Camera>,
+    viewpoint: usize,
+    /// How to load the scene again (for screenshots' view records).
+    scene_source: String,
+    tile_texels: u32,
+    /// Print a line per frame (for tests and scripts).
+    trace: bool,
 }
 
 impl View {
     /// Uploads the scene to `ctx` and sets up the panel for `surface`.
     fn new(options: ViewerOptions, ctx: GpuContext, surface: &Surface) -> Result<Self, ViewerError> {
         let ViewerOptions { scene, camera, method, settings, tiling, .. } = options;
+        let scene_source = options.scene_source.clone().unwrap_or_else(|| scene.name.clone());
 
         // Errors outside an error scope would otherwise panic: show them instead.
         let gpu_errors = Arc::new(Mutex::new(None));
@@ -92,6 +111,7 @@ impl View {
         }));
 
         let blit = Blit::new(&ctx.device, surface.format())?;
+        let compose = Compose::new(&ctx.device)?;
         let overlay = Overlay::new(&ctx.device, surface.format(), surface.window());
         let adapter = ctx.adapter_label.clone();
         let timestamps = ctx.timestamps;
@@ -100,7 +120,10 @@ impl View {
 
         let initial_camera = camera.unwrap_or_else(|| protrude::views::default_view(&scene));
         let mut camera = CameraController::new(&initial_camera, scene.bounds());
-        camera.mode = CameraMode::Orbit;
+        camera.mode = options.camera_mode;
+        if camera.mode == CameraMode::Walk {
+            camera.walk_by(&scene, glam::Vec2::ZERO);
+        }
         let height_scale = scene.height_scale();
         let limit = MAX_RELATIVE_HEIGHT_SCALE * scene.base.size().max_element();
         let controls = Controls {
@@ -113,6 +136,7 @@ impl View {
             camera_mode: camera.mode,
             fly_speed: camera.fly_speed,
             show_panel: true,
+            show_help: false,
         };
         let readout = Readout {
             timestamps,
@@ -133,6 +157,7 @@ impl View {
         Ok(View {
             overlay,
             blit,
+            compose,
             targets: None,
             drawn: false,
             gpu_scene,
@@ -149,26 +174,45 @@ impl View {
             gpu_errors,
             repaint_at: None,
             timer: FrameTimer::default(),
+            refiner: Refiner::default(),
+            last_pass: Pass::Moving,
+            compose_n: None,
+            viewpoints: Vec::new(),
+            viewpoint: 0,
+            scene_source,
+            tile_texels: tiling.tile_texels,
+            trace: options.trace,
         })
     }
 
     /// Whether frames should follow each other without waiting for input.
     fn animating(&self) -> bool {
-        self.controls.continuous
-            || self.script.drives_frames()
-            || (self.camera.mode == CameraMode::Fly && self.input.fly_keys().any())
+        self.controls.continuous || self.script.drives_frames() || self.input.moving() || self.camera.is_settling()
     }
 
-    /// Draws the scene into the offscreen targets at the render scale (made anew
-    /// when that size changes) and notes the sizes for the panel. `None` where the
-    /// surface has no valid size: then nothing is drawn and `false` comes back.
-    fn draw_scene(&mut self, surface: &Surface) -> bool {
+    /// Draws the scene into the offscreen targets as `pass` says: at the render
+    /// scale while moving, at the window's size (jittered past the first sample)
+    /// once still, nothing new when the refinement is done. The targets are made
+    /// anew when the size changes. Returns `false` where the surface has no valid
+    /// size: then nothing is drawn.
+    fn draw_scene(&mut self, surface: &Surface, pass: Pass) -> bool {
         let (width, height) = surface.size();
         let Ok(window_size) = ImageSize::new(width, height) else { return false };
-        let internal = self.controls.render_scale.internal_size(window_size);
+        let (internal, n, jitter) = match pass {
+            Pass::Moving => (self.controls.render_scale.internal_size(window_size), 1, glam::Vec2::ZERO),
+            Pass::Full { n, jitter } => (window_size, n, jitter),
+            Pass::Done => match &self.targets {
+                Some(t) if self.drawn => {
+                    self.readout.internal = Some(t.size);
+                    return true;
+                }
+                _ => (window_size, 1, glam::Vec2::ZERO),
+            },
+        };
         if self.targets.as_ref().is_none_or(|t| t.size != internal) {
             let targets = FrameTargets::new(self.renderer.context(), internal);
-            self.blit.set_source(&self.renderer.context().device, &targets.color);
+            let display = self.compose.set_source(&self.renderer.context().device, &targets);
+            self.blit.set_source(&self.renderer.context().device, display);
             self.targets = Some(targets);
             self.drawn = false;
         }
@@ -178,8 +222,12 @@ impl View {
         let camera = self.camera.camera();
         if let Some(targets) = &self.targets {
             let c = &self.controls;
-            match self.renderer.draw(targets, &self.gpu_scene, &camera, c.method, &c.settings) {
-                Ok(()) => self.drawn = true,
+            match self.renderer.draw_jittered(targets, &self.gpu_scene, &camera, c.method, &c.settings, jitter) {
+                Ok(()) => {
+                    self.drawn = true;
+                    self.compose_n = Some(n);
+                    self.last_pass = pass;
+                }
                 Err(e) => self.readout.status = Some(e.to_string()),
             }
         }
@@ -196,7 +244,10 @@ impl View {
         match self.timer.gpu_time(start, targets.gpu_ms(self.renderer.context())) {
             Ok(Some(ms)) => {
                 self.readout.gpu_ms = Some(ms);
-                self.controls.render_scale.observe(ms as f32, SETTLE_GPU_SAMPLES);
+                // Only frames at the render scale tell the scale anything.
+                if self.last_pass == Pass::Moving {
+                    self.controls.render_scale.observe(ms as f32, SETTLE_GPU_SAMPLES);
+                }
             }
             Ok(None) => {}
             Err(e) => self.readout.status = Some(format!("GPU timer: {e}")),
@@ -211,7 +262,73 @@ impl View {
         let camera = self.camera.camera();
         let c = &self.controls;
         let frame = self.renderer.render(&self.gpu_scene, &camera, c.method, &c.settings, size)?;
-        self.screenshots.save(&frame.color_image(), &self.scene, c.method, path)
+        let info = crate::shot::ShotInfo {
+            scene: self.scene_source.clone(),
+            height_scale: self.gpu_scene.height_scale(),
+            method: c.method,
+            settings: c.settings,
+            camera,
+            size,
+            tile_texels: self.tile_texels,
+        };
+        self.screenshots.save(&frame.color_image(), &self.scene, &info, path)
+    }
+
+    /// The where-am-I readout and the hint, from the camera now.
+    fn update_place(&mut self, window_height: f32, pixels_per_point: f32) {
+        let eye = self.camera.eye();
+        let (yaw, _) = self.camera.angles();
+        let in_metres = crate::ground::metre(&self.scene) == 1.0;
+        self.readout.place = Some(Place {
+            position: eye,
+            heading_deg: (90.0 - yaw).rem_euclid(360.0),
+            above_ground: self.camera.height_above_ground(&self.scene),
+            units_per_point: self.camera.units_per_pixel(window_height) * pixels_per_point,
+            unit: if in_metres { "m" } else { "units" },
+        });
+        let top = self.gpu_scene.bounds().1.z;
+        let method = self.controls.method;
+        let paper = !matches!(method, Method::ProtrudedExact | Method::Mesh | Method::Texture);
+        let inside = self.scene.base.uv(eye.truncate()).cmpge(glam::Vec2::ZERO).all()
+            && self.scene.base.uv(eye.truncate()).cmple(glam::Vec2::ONE).all();
+        self.readout.hint = (paper && inside && eye.z < top).then(|| {
+            format!(
+                "{method} cannot draw from below the rooftops (the paper's §6 limit): press - for protruded-exact"
+            )
+        });
+        self.readout.viewpoints = self.viewpoints.len();
+        self.readout.refinement = if self.refiner.samples() == 0 {
+            format!("moving: scale {:.2}", self.controls.render_scale.value)
+        } else if self.refiner.done() {
+            format!("still: full, {} sample(s)", self.refiner.samples())
+        } else {
+            format!("refining: {} sample(s)", self.refiner.samples())
+        };
+    }
+
+    /// One line about the frame just drawn, for tests and scripts.
+    fn trace_line(&self) {
+        let e = self.camera.eye();
+        let size = self.readout.internal.map(|s| format!("{}x{}", s.width, s.height)).unwrap_or_default();
+        let pass = match self.last_pass {
+            Pass::Moving => "moving".to_owned(),
+            Pass::Full { n, .. } => format!("full{n}"),
+            Pass::Done => "done".to_owned(),
+        };
+        println!(
+            "TRACE frame={} pass={pass} samples={} scale={:.2} size={size} eye={},{},{} ground={} mode={} speed={} help={} viewpoints={}",
+            self.timer.frames(),
+            self.refiner.samples(),
+            self.controls.render_scale.value,
+            e.x,
+            e.y,
+            e.z,
+            self.camera.height_above_ground(&self.scene),
+            self.camera.mode.name(),
+            self.camera.fly_speed,
+            u8::from(self.controls.show_help),
+            self.viewpoints.len(),
+        );
     }
 
     /// What the session did.
@@ -239,18 +356,33 @@ impl WindowApp for View {
     fn redraw(&mut self, surface: &mut Surface) -> Result<Flow, ViewerError> {
         let start = Instant::now();
         let mut cpu = CpuClock::new(start);
-        let dt = self.timer.since_last(start);
+        // Damped motion plays out by the time since the last frame (at most a
+        // twentieth of a second a frame, so it stays smooth after an idle wait).
+        let dt = self.timer.since_last(start).min(0.05);
         self.repaint_at = None;
 
-        // Move the camera.
+        // Move the camera: the script, the keys by how long they were held, and
+        // what is left of a damped zoom or orbit.
         self.script.step(&mut self.camera);
-        let keys = self.input.fly_keys();
-        if self.camera.mode == CameraMode::Fly && keys.any() {
-            self.camera.fly(keys, dt);
+        let motion = self.input.take_motion(start);
+        if motion.any() {
+            self.camera.apply_motion(motion, &self.scene);
         }
+        let settling = self.camera.settle(dt);
 
         self.read_gpu_time(start);
-        if !self.draw_scene(surface) {
+        let (width, height) = surface.size();
+        let key = ViewKey {
+            camera: self.camera.camera(),
+            method: self.controls.method,
+            settings: self.controls.settings,
+            height_scale: self.gpu_scene.height_scale(),
+            window: ImageSize::new(width, height).unwrap_or(ImageSize { width: 1, height: 1 }),
+        };
+        let busy = motion.any() || settling || self.input.dragging() || self.controls.continuous;
+        let busy = busy || self.script.drives_frames() && self.script.moves();
+        let pass = self.refiner.plan(key, start, busy);
+        if !self.draw_scene(surface, pass) {
             return Ok(Flow::Continue);
         }
         if let Some(e) = self.gpu_errors.lock().ok().and_then(|mut slot| slot.take()) {
@@ -261,7 +393,8 @@ impl WindowApp for View {
         let Some(frame) = cpu.wait(|| surface.acquire())? else { return Ok(Flow::Continue) };
 
         // The panel.
-        let (width, height) = surface.size();
+        let pixels_per_point = surface.window().scale_factor() as f32;
+        self.update_place(height as f32, pixels_per_point.max(0.1));
         let mut actions = UiActions::default();
         let mut painted = self.overlay.run(surface.window(), [width, height], |ctx| {
             actions = ui::show(ctx, &mut self.controls, &self.readout);
@@ -274,6 +407,9 @@ impl WindowApp for View {
         let mut commands = self.overlay.upload(device, queue, &mut encoder, &mut painted);
         let capture = self.script.is_last_frame(self.timer.frames()) && self.window_capture.wanted(surface.copyable());
         let view = frame.texture.create_view(&Default::default());
+        if let Some(n) = self.compose_n.take() {
+            self.compose.record(&mut encoder, n);
+        }
         {
             let mut pass = encoder
                 .begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -283,7 +419,8 @@ impl WindowApp for View {
                         depth_slice: None,
                         resolve_target: None,
                         ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                            // Sky blue where nothing is drawn yet (the scene covers it).
+                            load: wgpu::LoadOp::Clear(wgpu::Color { r: 0.36, g: 0.55, b: 0.80, a: 1.0 }),
                             store: wgpu::StoreOp::Store,
                         },
                     })],
@@ -310,26 +447,30 @@ impl WindowApp for View {
         }
 
         // Timings.
-        let busy = self.animating() || self.input.dragging();
-        let interval = self.timer.frame_done(Instant::now(), cpu_ms, busy);
-        // Without timestamp queries the render scale follows the frame interval.
-        if let Some(ms) = interval.filter(|_| !self.readout.timestamps) {
+        let busy = self.animating() || self.input.dragging() || self.refiner.next_frame().is_some();
+        let interval = self.timer.frame_done(start, Instant::now(), cpu_ms, busy);
+        // Without timestamp queries the render scale follows the frame interval of
+        // frames at the render scale.
+        if let Some(ms) = interval.filter(|_| !self.readout.timestamps && pass == Pass::Moving) {
             self.controls.render_scale.observe(ms, SETTLE_FRAMES);
         }
         self.readout.frame_ms = self.timer.frame_ms();
         self.readout.cpu_ms = self.timer.cpu_ms();
 
         self.apply(surface, actions);
+        if self.trace {
+            self.trace_line();
+        }
         Ok(if self.script.is_done(self.timer.frames()) { Flow::Exit } else { Flow::Continue })
     }
 
     fn next_frame(&self) -> NextFrame {
         if self.animating() {
-            NextFrame::Now
-        } else if let Some(at) = self.repaint_at {
-            NextFrame::At(at)
-        } else {
-            NextFrame::OnInput
+            return NextFrame::Now;
+        }
+        match [self.repaint_at, self.refiner.next_frame()].into_iter().flatten().min() {
+            Some(at) => NextFrame::At(at),
+            None => NextFrame::OnInput,
         }
     }
 }

@@ -5,9 +5,17 @@
 //! turns the eye about that point, flying moves the eye and carries the point along.
 //! Speeds are in multiples of the scene's size, so the same gestures work on the
 //! 2-unit box and on a city kilometres across.
+//!
+//! Walk mode is fly mode held at eye height ([`crate::ground::EYE_HEIGHT_M`]) above
+//! the ground under the eye, its steps checked against the heightfield on the CPU
+//! ([`crate::ground::walk`]). Motion comes as the seconds each key was held since the
+//! last frame ([`Motion`]), so it is proportional to hold time at any frame rate.
+//! Wheel zoom and drag orbit are damped: they are queued and played out over the
+//! next frames ([`CameraController::settle`]).
 
+use crate::ground;
 use glam::{Vec2, Vec3};
-use protrude::Camera;
+use protrude::{Camera, Scene};
 
 /// How mouse and keys move the camera.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -16,15 +24,23 @@ pub enum CameraMode {
     Orbit,
     /// WASD to move, Q/E or Space/Shift down and up, drag to look around.
     Fly,
+    /// Fly at eye height above the ground: walls stop, kerbs are climbed.
+    Walk,
 }
 
 impl CameraMode {
-    /// The other mode.
+    /// The next mode: orbit, fly, walk, orbit.
     pub fn toggled(self) -> Self {
         match self {
             CameraMode::Orbit => CameraMode::Fly,
-            CameraMode::Fly => CameraMode::Orbit,
+            CameraMode::Fly => CameraMode::Walk,
+            CameraMode::Walk => CameraMode::Orbit,
         }
+    }
+
+    /// Whether the keys move the eye (fly and walk) rather than orbit it.
+    pub fn moves_eye(self) -> bool {
+        self != CameraMode::Orbit
     }
 
     /// The mode's name, for the panel.
@@ -32,6 +48,7 @@ impl CameraMode {
         match self {
             CameraMode::Orbit => "orbit",
             CameraMode::Fly => "fly",
+            CameraMode::Walk => "walk",
         }
     }
 }
@@ -62,6 +79,42 @@ impl FlyKeys {
     }
 }
 
+/// Seconds each movement key was held since the last frame, net (forward less back,
+/// and so on): the camera moves by speed times these.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Motion {
+    /// Forward (W) less back (S), seconds.
+    pub forward: f32,
+    /// Right (D) less left (A), seconds.
+    pub right: f32,
+    /// Up (E, Space) less down (Q, Shift), seconds.
+    pub up: f32,
+    /// Turn left (left arrow) less right, seconds.
+    pub turn: f32,
+    /// Tilt up (up arrow, orbit mode) less down, seconds.
+    pub tilt: f32,
+    /// Zoom in (numpad +, page up) less out, seconds.
+    pub zoom: f32,
+    /// Ctrl was held: four times faster.
+    pub fast: bool,
+}
+
+impl Motion {
+    /// Whether it moves anything.
+    pub fn any(&self) -> bool {
+        [self.forward, self.right, self.up, self.turn, self.tilt, self.zoom].iter().any(|v| *v != 0.0)
+    }
+}
+
+/// Degrees a held arrow key turns per second.
+const TURN_DEG_PER_S: f32 = 60.0;
+/// Wheel steps a held zoom key makes per second.
+const ZOOM_STEPS_PER_S: f32 = 4.0;
+/// A walker's pace, metres per second (Ctrl: four times).
+const WALK_M_PER_S: f32 = 1.4;
+/// Time constant of the damped zoom and orbit, seconds.
+const DAMPING_S: f32 = 0.08;
+
 /// Degrees of turn per pixel dragged.
 const ORBIT_DEG_PER_PIXEL: f32 = 0.3;
 /// Degrees of turn per pixel when looking around in fly mode.
@@ -91,6 +144,10 @@ pub struct CameraController {
     pub fly_speed: f32,
     /// The last camera that validated, returned if an update ever produced a bad one.
     last_good: Camera,
+    /// Wheel steps of zoom still to play out, and the point zoomed toward.
+    pending_zoom: (f32, Option<Vec3>),
+    /// Degrees of orbit (yaw, pitch) still to play out.
+    pending_orbit: Vec2,
 }
 
 impl CameraController {
@@ -109,6 +166,8 @@ impl CameraController {
             bounds,
             fly_speed: 0.5,
             last_good: *camera,
+            pending_zoom: (0.0, None),
+            pending_orbit: Vec2::ZERO,
         };
         // Re-derive the eye from the (possibly clamped) pitch, keeping the target.
         let target = camera.target;
@@ -154,9 +213,170 @@ impl CameraController {
         self.last_good
     }
 
-    /// Orbit: turns the eye about the target by a drag of `delta` pixels.
+    /// Orbit: turns the eye about the target by a drag of `delta` pixels, damped
+    /// (played out by [`Self::settle`]).
     pub fn orbit_drag(&mut self, delta: Vec2) {
-        self.rotate_about_target(-delta.x * ORBIT_DEG_PER_PIXEL, -delta.y * ORBIT_DEG_PER_PIXEL);
+        self.pending_orbit += -delta * ORBIT_DEG_PER_PIXEL;
+    }
+
+    /// Queues a damped zoom of `steps` wheel steps toward `about` (a point of the
+    /// scene under the cursor), or toward the target.
+    pub fn zoom_toward(&mut self, steps: f32, about: Option<Vec3>) {
+        if about.is_some() {
+            self.pending_zoom.1 = about;
+        }
+        self.pending_zoom.0 += steps;
+    }
+
+    /// Plays out `dt` seconds of the queued zoom and orbit; returns whether any is
+    /// left (more frames wanted).
+    pub fn settle(&mut self, dt: f32) -> bool {
+        let k = 1.0 - (-dt.max(0.0) / DAMPING_S).exp();
+        let (steps, about) = self.pending_zoom;
+        if steps != 0.0 {
+            let now = if steps.abs() < 0.01 { steps } else { steps * k };
+            match about {
+                Some(p) => self.zoom_about(now, p),
+                None => self.zoom(now),
+            }
+            self.pending_zoom.0 -= now;
+            if self.pending_zoom.0 == 0.0 {
+                self.pending_zoom.1 = None;
+            }
+        }
+        if self.pending_orbit != Vec2::ZERO {
+            let now = if self.pending_orbit.length() < 0.05 { self.pending_orbit } else { self.pending_orbit * k };
+            self.rotate_about_target(now.x, now.y);
+            self.pending_orbit -= now;
+        }
+        self.is_settling()
+    }
+
+    /// Whether a damped zoom or orbit is still playing out.
+    pub fn is_settling(&self) -> bool {
+        self.pending_zoom.0 != 0.0 || self.pending_orbit != Vec2::ZERO
+    }
+
+    /// Zooms by `steps` wheel steps about the point `p`: eye and target move toward
+    /// it by the same factor, so `p` stays where it is on screen.
+    pub fn zoom_about(&mut self, steps: f32, p: Vec3) {
+        let size = self.scene_size();
+        let f = ZOOM_PER_STEP.powf(steps);
+        let distance = (self.distance * f).clamp(1e-3 * size, 20.0 * size);
+        let f = distance / self.distance;
+        self.eye = p + (self.eye - p) * f;
+        self.distance = distance;
+    }
+
+    /// Turns to look at `p` and goes halfway there (a double-click's focus), in
+    /// orbit mode about it.
+    pub fn focus(&mut self, p: Vec3) {
+        let to = p - self.eye;
+        let d = to.length();
+        if !(d.is_finite() && d > 1e-6) {
+            return;
+        }
+        let dir = to / d;
+        self.yaw_deg = dir.y.atan2(dir.x).to_degrees();
+        self.pitch_deg = dir.z.clamp(-1.0, 1.0).asin().to_degrees().clamp(-MAX_PITCH_DEG, MAX_PITCH_DEG);
+        self.distance = (0.5 * d).max(1e-3 * self.scene_size());
+        self.eye = p - self.direction() * self.distance;
+        self.pending_zoom = (0.0, None);
+        self.pending_orbit = Vec2::ZERO;
+    }
+
+    /// Orbit about the centre of the scene's bounds from the current direction, far
+    /// enough that the whole scene is in view (the fit-all view).
+    pub fn fit_all(&mut self, aspect: f32) {
+        let (min, max) = self.bounds;
+        let centre = 0.5 * (min + max);
+        let radius = 0.5 * (max - min).length();
+        let half_fov = 0.5 * self.fov_y_deg.to_radians();
+        let half = half_fov.min((half_fov.tan() * aspect.clamp(0.1, 10.0)).atan());
+        self.pitch_deg = self.pitch_deg.min(-20.0);
+        self.distance = radius / half.sin().max(1e-3);
+        self.eye = centre - self.direction() * self.distance;
+        self.pending_zoom = (0.0, None);
+        self.pending_orbit = Vec2::ZERO;
+    }
+
+    /// The yaw and pitch of the view direction, degrees.
+    pub fn angles(&self) -> (f32, f32) {
+        (self.yaw_deg, self.pitch_deg)
+    }
+
+    /// The vertical field of view, degrees.
+    pub fn fov_y_deg(&self) -> f32 {
+        self.fov_y_deg
+    }
+
+    /// Scene units per pixel at the target's distance in a viewport `height`
+    /// pixels tall (for the scale bar).
+    pub fn units_per_pixel(&self, height: f32) -> f32 {
+        2.0 * self.distance * (self.fov_y_deg.to_radians() * 0.5).tan() / height.max(1.0)
+    }
+
+    /// Moves the camera by `motion` in the current mode: orbit (arrows turn about
+    /// the target, zoom keys zoom), fly (WASD, Q/E; arrows turn the view) or walk
+    /// (as fly, horizontally, at eye height over `scene`'s ground).
+    pub fn apply_motion(&mut self, motion: Motion, scene: &Scene) {
+        let fast = if motion.fast { 4.0 } else { 1.0 };
+        match self.mode {
+            CameraMode::Orbit => {
+                self.rotate_about_target(motion.turn * TURN_DEG_PER_S * fast, motion.tilt * TURN_DEG_PER_S * fast);
+                if motion.zoom != 0.0 {
+                    self.zoom(motion.zoom * ZOOM_STEPS_PER_S * fast);
+                }
+                // WASD pan the target across the ground in orbit mode too.
+                if motion.forward != 0.0 || motion.right != 0.0 {
+                    let (flat, right) = self.flat_axes();
+                    let speed = 0.5 * self.distance * fast;
+                    self.eye += (flat * motion.forward + right * motion.right) * speed;
+                }
+            }
+            CameraMode::Fly | CameraMode::Walk => {
+                self.yaw_deg = wrap_degrees(self.yaw_deg + motion.turn * TURN_DEG_PER_S);
+                self.pitch_deg = (self.pitch_deg + motion.tilt * TURN_DEG_PER_S).clamp(-MAX_PITCH_DEG, MAX_PITCH_DEG);
+                let (flat, right) = self.flat_axes();
+                if self.mode == CameraMode::Fly {
+                    let reach = self.eye.z.abs().max(0.01 * self.scene_size());
+                    let speed = self.fly_speed * reach * fast;
+                    self.eye += (flat * motion.forward + right * motion.right + Vec3::Z * motion.up) * speed;
+                    if motion.zoom != 0.0 {
+                        self.change_fly_speed(motion.zoom * ZOOM_STEPS_PER_S);
+                    }
+                } else {
+                    let m = ground::metre(scene);
+                    let step = (flat * motion.forward + right * motion.right).truncate() * WALK_M_PER_S * m * fast;
+                    self.walk_by(scene, step);
+                }
+            }
+        }
+    }
+
+    /// The horizontal forward and right unit vectors.
+    fn flat_axes(&self) -> (Vec3, Vec3) {
+        let dir = self.direction();
+        let flat = Vec3::new(dir.x, dir.y, 0.0).normalize_or(Vec3::X);
+        (flat, flat.cross(Vec3::Z))
+    }
+
+    /// Walk: moves the eye horizontally by `step` over `scene`'s ground (walls stop
+    /// it, kerbs are climbed) and sets it at eye height over the ground it ends on.
+    pub fn walk_by(&mut self, scene: &Scene, step: Vec2) {
+        let m = ground::metre(scene);
+        let eye_height = ground::EYE_HEIGHT_M * m;
+        let here = self.eye.truncate();
+        // Feet where the eye is: the ground under it, unless the eye is lower than
+        // that plus the eye height (just switched to walking inside a wall: stand on top).
+        let feet = ground::height_at(scene, here);
+        let (p, feet) = ground::walk(scene, here, feet, step);
+        self.eye = p.extend(feet + eye_height);
+    }
+
+    /// The eye's height above the ground under it.
+    pub fn height_above_ground(&self, scene: &Scene) -> f32 {
+        self.eye.z - ground::height_at(scene, self.eye.truncate())
     }
 
     /// Turns the eye about the target: `yaw` degrees about `+z`, `pitch` degrees up
@@ -193,7 +413,7 @@ impl CameraController {
         self.pitch_deg = (self.pitch_deg - delta.y * LOOK_DEG_PER_PIXEL).clamp(-MAX_PITCH_DEG, MAX_PITCH_DEG);
     }
 
-    /// Fly: moves the eye for `dt` seconds with `keys` held. Forward and sideways
+    /// Fly: moves the eye as if `keys` were held for `dt` seconds. Forward and sideways
     /// stay horizontal, so flying over a city keeps its height. The speed is
     /// `fly_speed` times the eye's height above the base plane (as in a map viewer:
     /// fast high up, walking pace in a street), but never below a hundredth of the
@@ -208,7 +428,7 @@ impl CameraController {
             + Vec3::Z * axis(keys.up, keys.down);
         let reach = self.eye.z.abs().max(0.01 * self.scene_size());
         let speed = self.fly_speed * reach * if keys.fast { 4.0 } else { 1.0 };
-        self.eye += step.normalize_or_zero() * speed * dt.clamp(0.0, 0.25);
+        self.eye += step.normalize_or_zero() * speed * dt.max(0.0);
     }
 
     /// Fly: the wheel changes the speed.

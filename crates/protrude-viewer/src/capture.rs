@@ -1,9 +1,11 @@
 //! Images saved from the viewer: screenshots (F12 or P, the panel's button, and the
 //! one a scripted run ends with), which are the scene rendered afresh at the window's
 //! size, and the window capture, a copy of a frame as it was presented (scene, blit
-//! and panel). Both carry the scene's attribution in the PNG.
+//! and panel). Both carry the scene's attribution in the PNG, screenshots also the
+//! view they show ([`crate::shot`]), so `render --from-screenshot` redraws them.
 
 use crate::error::ViewerError;
+use crate::shot::{write_png, ShotInfo};
 use protrude::{Method, Scene};
 use protrude_gpu::readback::Readback;
 use protrude_gpu::GpuContext;
@@ -22,17 +24,26 @@ impl Screenshots {
         Screenshots { dir, written: Vec::new() }
     }
 
-    /// Writes `image`, a screenshot of `scene` drawn with `method`, to `path`, or to
-    /// a new numbered file in the folder, and says so on stdout.
+    /// Writes `image`, a screenshot of `scene` drawn as `info` says (recorded in
+    /// the PNG), to `path`, whose folder must exist, or to a new numbered file in
+    /// the screenshot folder (made if need be), and says so on stdout.
     pub fn save(
         &mut self,
         image: &image::RgbaImage,
         scene: &Scene,
-        method: Method,
+        info: &ShotInfo,
         path: Option<PathBuf>,
     ) -> Result<PathBuf, ViewerError> {
-        let path = path.unwrap_or_else(|| next_free_path(&self.dir, &scene.name, method));
-        write_png(image, scene.attribution.as_deref(), &path)?;
+        let method = info.method;
+        let path = match path {
+            Some(path) => path,
+            None => {
+                std::fs::create_dir_all(&self.dir)
+                    .map_err(|e| ViewerError::Write { path: self.dir.clone(), reason: e.to_string() })?;
+                next_free_path(&self.dir, &scene.name, method)
+            }
+        };
+        write_png(image, scene.attribution.as_deref(), Some(info), &path)?;
         let credit = scene.attribution.as_deref().map(|a| format!(" ({a})")).unwrap_or_default();
         println!("screenshot: {} ({}x{}, {method}){credit}", path.display(), image.width(), image.height());
         self.written.push(path.clone());
@@ -87,7 +98,7 @@ impl WindowCapture {
     ) -> Result<(), ViewerError> {
         let Some(path) = self.path.clone() else { return Ok(()) };
         let image = copy.read(ctx, format)?;
-        write_png(&image, attribution, &path)?;
+        write_png(&image, attribution, None, &path)?;
         println!("window capture: {} ({}x{})", path.display(), image.width(), image.height());
         self.written = Some(path);
         Ok(())
@@ -113,10 +124,6 @@ impl CaptureCopy {
     }
 }
 
-/// Writes a PNG carrying the scene's attribution.
-fn write_png(image: &image::RgbaImage, attribution: Option<&str>, path: &Path) -> Result<(), ViewerError> {
-    Ok(protrude::frame::save_png_attributed(image, attribution, path)?)
-}
 
 /// `DIR/view-SCENE-METHOD-NNN.png` with the first number not yet taken.
 fn next_free_path(dir: &Path, scene: &str, method: Method) -> PathBuf {

@@ -24,6 +24,25 @@ pub enum ViewerError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A file (a screenshot) could not be written.
+    #[error("cannot write {}: {reason}", path.display())]
+    Write {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// A file (a screenshot's view record) could not be read.
+    #[error("cannot read {}: {reason}", path.display())]
+    Read {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// A screenshot's view record is malformed.
+    #[error("the view record is malformed: {0}")]
+    Metadata(String),
     /// The GPU side failed (no adapter, a shader, a readback).
     #[error(transparent)]
     Gpu(#[from] GpuError),

@@ -5,14 +5,119 @@
 //! module what an event means and applies the answer. Whether egui takes an event
 //! first is the app's call too; it says so in the arguments (`free`).
 
-use crate::camera::{CameraController, CameraMode, FlyKeys};
+use crate::camera::{CameraController, CameraMode, Motion};
 use glam::Vec2;
 use protrude::Method;
+use std::time::{Duration, Instant};
 use winit::event::{MouseButton, MouseScrollDelta};
 use winit::keyboard::KeyCode;
 
 /// Pixels of a pixel-precise scroll (a touchpad's) that make one wheel step.
 const PIXELS_PER_WHEEL_STEP: f32 = 50.0;
+/// On X11, winit reports a wheel notch sent as button 4 or 5 (XTest's, and servers
+/// without smooth scrolling) twice: once for the press and once for the release,
+/// back to back. A second identical line step this soon after a first is that
+/// release, and is dropped.
+const WHEEL_RELEASE_WINDOW: Duration = Duration::from_millis(15);
+/// Two clicks of the left button this close together and this near are a double-click.
+const DOUBLE_CLICK: Duration = Duration::from_millis(400);
+const DOUBLE_CLICK_PIXELS: f32 = 6.0;
+
+/// The directions a held key moves in, as indices into [`HoldClock`]'s sums.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Axis {
+    Forward,
+    Back,
+    Left,
+    Right,
+    Up,
+    Down,
+    TurnLeft,
+    TurnRight,
+    TiltUp,
+    TiltDown,
+    ZoomIn,
+    ZoomOut,
+}
+const AXES: usize = 12;
+
+/// The movement key of `code`, if it is one: W/A/S/D, E/Space up, Q/Shift down,
+/// the arrows turn and tilt, numpad +/- and Page Up/Down zoom.
+fn axis(code: KeyCode) -> Option<Axis> {
+    Some(match code {
+        KeyCode::KeyW => Axis::Forward,
+        KeyCode::KeyS => Axis::Back,
+        KeyCode::KeyA => Axis::Left,
+        KeyCode::KeyD => Axis::Right,
+        KeyCode::KeyE | KeyCode::Space => Axis::Up,
+        KeyCode::KeyQ | KeyCode::ShiftLeft | KeyCode::ShiftRight => Axis::Down,
+        KeyCode::ArrowLeft => Axis::TurnLeft,
+        KeyCode::ArrowRight => Axis::TurnRight,
+        KeyCode::ArrowUp => Axis::TiltUp,
+        KeyCode::ArrowDown => Axis::TiltDown,
+        KeyCode::NumpadAdd | KeyCode::PageUp => Axis::ZoomIn,
+        KeyCode::NumpadSubtract | KeyCode::PageDown => Axis::ZoomOut,
+        _ => return None,
+    })
+}
+
+/// How long each movement key has been held: the press time of each key down, and
+/// the seconds of keys pressed and released since the last [`HoldClock::take`]. A
+/// frame moves the camera by exactly the hold time since the one before, however
+/// long frames take and however long the viewer idled before the press.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct HoldClock {
+    held: Vec<(KeyCode, Instant)>,
+    banked: [f32; AXES],
+    last_take: Option<Instant>,
+}
+
+impl HoldClock {
+    /// The part of a hold from `pressed` to `until` not yet taken, seconds.
+    fn span(&self, pressed: Instant, until: Instant) -> f32 {
+        let from = self.last_take.map_or(pressed, |t| t.max(pressed));
+        until.saturating_duration_since(from).as_secs_f32()
+    }
+
+    /// A movement key went down at `at` (an auto-repeat changes nothing).
+    pub fn press(&mut self, code: KeyCode, at: Instant) {
+        if !self.held.iter().any(|(c, _)| *c == code) {
+            self.held.push((code, at));
+        }
+    }
+
+    /// A movement key went up at `at`: its hold since the last take is banked.
+    pub fn release(&mut self, code: KeyCode, at: Instant) {
+        if let Some(i) = self.held.iter().position(|(c, _)| *c == code) {
+            let (code, pressed) = self.held.remove(i);
+            if let Some(a) = axis(code) {
+                self.banked[a as usize] += self.span(pressed, at);
+            }
+        }
+    }
+
+    /// Whether a movement key is down.
+    pub fn any_held(&self) -> bool {
+        !self.held.is_empty()
+    }
+
+    /// Whether there is motion to take (a key down, or a hold banked).
+    pub fn pending(&self) -> bool {
+        self.any_held() || self.banked.iter().any(|&s| s > 0.0)
+    }
+
+    /// The seconds each direction was held since the last take, up to `now`.
+    fn take(&mut self, now: Instant) -> [f32; AXES] {
+        let mut out = std::mem::take(&mut self.banked);
+        for &(code, pressed) in &self.held {
+            if let Some(a) = axis(code) {
+                out[a as usize] += self.span(pressed, now);
+            }
+        }
+        self.last_take = Some(now);
+        out
+    }
+}
 
 /// Mouse and key state between events.
 #[derive(Clone, Debug, Default)]
@@ -20,11 +125,12 @@ pub(crate) struct Input {
     /// The button of a drag that started outside the panel.
     drag: Option<MouseButton>,
     cursor: Option<Vec2>,
-    keys: FlyKeys,
-    shift: bool,
-    space: bool,
-    q: bool,
-    e: bool,
+    clock: HoldClock,
+    fast: bool,
+    /// The last wheel line step and when it came, until its release twin is dropped.
+    last_wheel: Option<(Instant, f32)>,
+    /// The last left click: when and where.
+    last_click: Option<(Instant, Vec2)>,
 }
 
 /// A one-off request made with a key.
@@ -44,6 +150,16 @@ pub(crate) enum Command {
     ToggleIterations,
     /// Draw this method (1-9, 0, -, = in `Method::ALL` order).
     Method(Method),
+    /// Open or close the overlay of every binding (?, F1).
+    ToggleHelp,
+    /// The whole scene in view (F).
+    FitAll,
+    /// Walk mode on or off (G).
+    ToggleWalk,
+    /// Store the current viewpoint (V).
+    SaveViewpoint,
+    /// Go to the next stored viewpoint (B).
+    NextViewpoint,
 }
 
 /// How a key event was taken.
@@ -78,16 +194,36 @@ impl CameraMove {
             CameraMove::Orbit(delta) => camera.orbit_drag(delta),
             CameraMove::Pan(delta) => camera.pan(delta, viewport_height),
             CameraMove::Look(delta) => camera.look(delta),
-            CameraMove::Zoom(steps) => camera.zoom(steps),
+            CameraMove::Zoom(steps) => camera.zoom_toward(steps, None),
             CameraMove::FlySpeed(steps) => camera.change_fly_speed(steps),
         }
     }
 }
 
 impl Input {
-    /// The fly movement keys held.
-    pub fn fly_keys(&self) -> FlyKeys {
-        self.keys
+    /// Whether a movement key is down or a hold is still to be taken.
+    pub fn moving(&self) -> bool {
+        self.clock.pending()
+    }
+
+    /// The motion the movement keys made since the last call, up to `now`.
+    pub fn take_motion(&mut self, now: Instant) -> Motion {
+        let s = self.clock.take(now);
+        let net = |a: Axis, b: Axis| s[a as usize] - s[b as usize];
+        Motion {
+            forward: net(Axis::Forward, Axis::Back),
+            right: net(Axis::Right, Axis::Left),
+            up: net(Axis::Up, Axis::Down),
+            turn: net(Axis::TurnLeft, Axis::TurnRight),
+            tilt: net(Axis::TiltUp, Axis::TiltDown),
+            zoom: net(Axis::ZoomIn, Axis::ZoomOut),
+            fast: self.fast,
+        }
+    }
+
+    /// Where the cursor is, if in the window.
+    pub fn cursor(&self) -> Option<Vec2> {
+        self.cursor
     }
 
     /// Whether a drag is under way.
@@ -96,15 +232,21 @@ impl Input {
     }
 
     /// Notes a key press (`pressed`, `repeat` for the keyboard's auto-repeat) or
-    /// release and says whether it was one of the viewer's keys. Movement and
-    /// modifier keys are always ours; Tab, C, F12, P and the method digits are ours
-    /// pressed or not (a command only on the first press); R, Esc and H only on the
-    /// first press.
-    pub fn key(&mut self, code: KeyCode, pressed: bool, repeat: bool) -> Key {
-        if let Some(held) = self.held(code) {
-            *held = pressed;
-            self.keys.up = self.e || self.space;
-            self.keys.down = self.q || self.shift;
+    /// release at `at` and says whether it was one of the viewer's keys. Movement
+    /// and modifier keys are always ours; Tab, C, F12, P and the method digits are
+    /// ours pressed or not (a command only on the first press); R, Esc, H and the
+    /// other command keys only on the first press.
+    pub fn key(&mut self, code: KeyCode, pressed: bool, repeat: bool, at: Instant) -> Key {
+        if axis(code).is_some() {
+            if pressed {
+                self.clock.press(code, at);
+            } else {
+                self.clock.release(code, at);
+            }
+            return Key::Ours(None);
+        }
+        if matches!(code, KeyCode::ControlLeft | KeyCode::ControlRight) {
+            self.fast = pressed;
             return Key::Ours(None);
         }
         let first = pressed && !repeat;
@@ -115,6 +257,11 @@ impl Input {
             KeyCode::Escape if first => Some(Command::Quit),
             KeyCode::KeyH if first => Some(Command::TogglePanel),
             KeyCode::KeyI if first => Some(Command::ToggleIterations),
+            KeyCode::Slash | KeyCode::F1 if first => Some(Command::ToggleHelp),
+            KeyCode::KeyF if first => Some(Command::FitAll),
+            KeyCode::KeyG if first => Some(Command::ToggleWalk),
+            KeyCode::KeyV if first => Some(Command::SaveViewpoint),
+            KeyCode::KeyB if first => Some(Command::NextViewpoint),
             _ => match method_digit(code).and_then(|i| Method::ALL.get(i)) {
                 Some(&m) => first.then_some(Command::Method(m)),
                 None => return Key::NotOurs,
@@ -123,31 +270,44 @@ impl Input {
         Key::Ours(command)
     }
 
-    /// The state of a movement or modifier key.
-    fn held(&mut self, code: KeyCode) -> Option<&mut bool> {
-        Some(match code {
-            KeyCode::KeyW => &mut self.keys.forward,
-            KeyCode::KeyS => &mut self.keys.back,
-            KeyCode::KeyA => &mut self.keys.left,
-            KeyCode::KeyD => &mut self.keys.right,
-            KeyCode::KeyE => &mut self.e,
-            KeyCode::KeyQ => &mut self.q,
-            KeyCode::Space => &mut self.space,
-            KeyCode::ShiftLeft | KeyCode::ShiftRight => &mut self.shift,
-            KeyCode::ControlLeft | KeyCode::ControlRight => &mut self.keys.fast,
-            _ => return None,
-        })
-    }
-
-    /// Notes a mouse button: a press starts a drag where it is `free` (the panel
-    /// did not take it), the release of the dragging button ends it.
-    pub fn button(&mut self, button: MouseButton, pressed: bool, free: bool) {
+    /// Notes a mouse button at `at`: a press starts a drag where it is `free` (the
+    /// panel did not take it), the release of the dragging button ends it. Returns
+    /// the cursor position of a free left double-click.
+    pub fn button(&mut self, button: MouseButton, pressed: bool, free: bool, at: Instant) -> Option<Vec2> {
         if pressed {
             if free {
                 self.drag = Some(button);
             }
+            if free && button == MouseButton::Left {
+                let here = self.cursor?;
+                let double = self.last_click.is_some_and(|(t, p)| {
+                    at.saturating_duration_since(t) < DOUBLE_CLICK && p.distance(here) < DOUBLE_CLICK_PIXELS
+                });
+                self.last_click = if double { None } else { Some((at, here)) };
+                return double.then_some(here);
+            }
         } else if self.drag == Some(button) {
             self.drag = None;
+        }
+        None
+    }
+
+    /// The wheel steps of a wheel event at `at`, `None` for the release twin of an
+    /// X11 button-wheel notch (see [`WHEEL_RELEASE_WINDOW`]).
+    pub fn wheel_steps(&mut self, delta: MouseScrollDelta, at: Instant) -> Option<f32> {
+        match delta {
+            MouseScrollDelta::LineDelta(_, y) => {
+                let twin = self
+                    .last_wheel
+                    .is_some_and(|(t, last)| last == y && at.saturating_duration_since(t) < WHEEL_RELEASE_WINDOW);
+                if twin {
+                    self.last_wheel = None;
+                    return None;
+                }
+                self.last_wheel = Some((at, y));
+                Some(y)
+            }
+            MouseScrollDelta::PixelDelta(p) => Some(p.y as f32 / PIXELS_PER_WHEEL_STEP),
         }
     }
 
@@ -189,81 +349,147 @@ fn method_digit(code: KeyCode) -> Option<usize> {
 }
 
 /// What a drag with `button` by `delta` pixels does in `mode`: orbit with the left
-/// button, pan with the right or middle one; look around in fly mode.
+/// button, pan with the right or middle one; look around in fly and walk mode.
 pub(crate) fn drag(mode: CameraMode, button: MouseButton, delta: Vec2) -> Option<CameraMove> {
     match (mode, button) {
         (CameraMode::Orbit, MouseButton::Left) => Some(CameraMove::Orbit(delta)),
         (CameraMode::Orbit, MouseButton::Right | MouseButton::Middle) => Some(CameraMove::Pan(delta)),
-        (CameraMode::Fly, _) => Some(CameraMove::Look(delta)),
+        (CameraMode::Fly | CameraMode::Walk, _) => Some(CameraMove::Look(delta)),
         _ => None,
     }
 }
 
-/// What the wheel does in `mode`: zoom in orbit mode, change the speed in fly mode.
-pub(crate) fn wheel(mode: CameraMode, delta: MouseScrollDelta) -> CameraMove {
-    let steps = match delta {
-        MouseScrollDelta::LineDelta(_, y) => y,
-        MouseScrollDelta::PixelDelta(p) => p.y as f32 / PIXELS_PER_WHEEL_STEP,
-    };
+/// What `steps` wheel steps do in `mode`: zoom in orbit mode (toward the cursor,
+/// which the app adds), change the speed in fly and walk mode.
+pub(crate) fn wheel(mode: CameraMode, steps: f32) -> CameraMove {
     match mode {
         CameraMode::Orbit => CameraMove::Zoom(steps),
-        CameraMode::Fly => CameraMove::FlySpeed(steps),
+        CameraMode::Fly | CameraMode::Walk => CameraMove::FlySpeed(steps),
     }
 }
+
+/// Every key and mouse binding, for the help overlay (`?`): (keys, what they do).
+pub const BINDINGS: &[(&str, &str)] = &[
+    ("left-drag", "orbit: turn about the target; fly/walk: look around"),
+    ("right/middle-drag", "orbit: pan"),
+    ("wheel", "orbit: zoom toward the cursor; fly/walk: speed"),
+    ("double-click", "focus the point under the cursor"),
+    ("W A S D", "move (orbit: pan the target)"),
+    ("E / Space, Q / Shift", "fly: up, down"),
+    ("Ctrl (held)", "four times faster"),
+    ("arrow keys", "turn and tilt"),
+    ("numpad + / -, PgUp / PgDn", "zoom (fly: speed)"),
+    ("Tab or C", "next mode: orbit, fly, walk"),
+    ("G", "walk on or off (1.7 m above the ground)"),
+    ("R", "reset the view"),
+    ("F", "fit the whole scene"),
+    ("V", "store this viewpoint"),
+    ("B", "go to the next stored viewpoint"),
+    ("F12 or P", "screenshot (camera and method in its PNG)"),
+    ("1-9, 0, -, =", "pick a method (- exact, = mesh)"),
+    ("I", "iteration view"),
+    ("H", "hide / show the panel"),
+    ("? or F1", "this help"),
+    ("Esc", "quit"),
+];
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn at(ms: u64) -> Instant {
+        thread_local!(static T0: Instant = Instant::now());
+        T0.with(|t| *t + Duration::from_millis(ms))
+    }
+
     #[test]
-    fn movement_keys_are_held_until_released() {
+    fn motion_is_the_hold_time_whatever_the_frames() {
         let mut input = Input::default();
-        assert_eq!(input.key(KeyCode::KeyW, true, false), Key::Ours(None));
-        assert_eq!(input.key(KeyCode::Space, true, false), Key::Ours(None));
-        assert!(input.fly_keys().forward && input.fly_keys().up && !input.fly_keys().down);
-        input.key(KeyCode::Space, false, false);
-        input.key(KeyCode::KeyE, true, false);
-        assert!(input.fly_keys().up, "E also lifts");
-        input.key(KeyCode::KeyE, false, false);
-        input.key(KeyCode::KeyW, false, false);
-        assert!(!input.fly_keys().any());
+        // Idle for a long time, then W held 2 s with frames every 0.4 s, then a tap.
+        input.take_motion(at(0));
+        assert_eq!(input.key(KeyCode::KeyW, true, false, at(10_000)), Key::Ours(None));
+        let mut forward = 0.0;
+        for k in 1..=5 {
+            forward += input.take_motion(at(10_000 + 400 * k)).forward;
+        }
+        assert!((forward - 2.0).abs() < 1e-3, "{forward}");
+        // Released between two frames: the part after the last frame still counts.
+        input.key(KeyCode::KeyW, false, false, at(12_300));
+        assert!(input.moving(), "a banked hold is still to be taken");
+        assert!((input.take_motion(at(12_500)).forward - 0.3).abs() < 1e-3);
+        assert!(!input.moving());
+        // A 50 ms tap between two frames moves 50 ms, not a frame's worth.
+        input.key(KeyCode::KeyS, true, false, at(13_000));
+        input.key(KeyCode::KeyS, true, true, at(13_020));
+        input.key(KeyCode::KeyS, false, false, at(13_050));
+        assert!((input.take_motion(at(14_000)).forward + 0.05).abs() < 1e-3);
+        // E and Space both lift; Shift lowers.
+        input.key(KeyCode::Space, true, false, at(15_000));
+        input.key(KeyCode::ShiftLeft, true, false, at(15_000));
+        let m = input.take_motion(at(15_500));
+        assert_eq!(m.up, 0.0, "up and down cancel");
+        input.key(KeyCode::ShiftLeft, false, false, at(15_500));
+        assert!((input.take_motion(at(16_000)).up - 0.5).abs() < 1e-3);
+    }
+
+    #[test]
+    fn a_wheel_notch_is_one_step() {
+        let mut input = Input::default();
+        let line = MouseScrollDelta::LineDelta(0.0, 1.0);
+        // X11: press and release of button 4 both arrive as a line step.
+        assert_eq!(input.wheel_steps(line, at(0)), Some(1.0));
+        assert_eq!(input.wheel_steps(line, at(1)), None);
+        // The next notch, later, counts.
+        assert_eq!(input.wheel_steps(line, at(120)), Some(1.0));
+        assert_eq!(input.wheel_steps(MouseScrollDelta::LineDelta(0.0, -1.0), at(125)), Some(-1.0));
+    }
+
+    #[test]
+    fn double_clicks_are_close_in_time_and_place() {
+        let mut input = Input::default();
+        input.cursor_moved(Vec2::new(100.0, 100.0));
+        assert_eq!(input.button(MouseButton::Left, true, true, at(0)), None);
+        input.button(MouseButton::Left, false, true, at(50));
+        assert_eq!(input.button(MouseButton::Left, true, true, at(200)), Some(Vec2::new(100.0, 100.0)));
+        input.button(MouseButton::Left, false, true, at(250));
+        assert_eq!(input.button(MouseButton::Left, true, true, at(2000)), None, "too late");
     }
 
     #[test]
     fn commands_come_on_the_first_press_only() {
         let mut input = Input::default();
-        assert_eq!(input.key(KeyCode::Tab, true, false), Key::Ours(Some(Command::ToggleCameraMode)));
-        assert_eq!(input.key(KeyCode::Tab, true, true), Key::Ours(None));
-        assert_eq!(input.key(KeyCode::Tab, false, false), Key::Ours(None));
-        assert_eq!(input.key(KeyCode::F12, true, false), Key::Ours(Some(Command::Screenshot)));
-        assert_eq!(input.key(KeyCode::Escape, true, false), Key::Ours(Some(Command::Quit)));
+        assert_eq!(input.key(KeyCode::Tab, true, false, at(0)), Key::Ours(Some(Command::ToggleCameraMode)));
+        assert_eq!(input.key(KeyCode::Tab, true, true, at(0)), Key::Ours(None));
+        assert_eq!(input.key(KeyCode::Tab, false, false, at(0)), Key::Ours(None));
+        assert_eq!(input.key(KeyCode::F12, true, false, at(0)), Key::Ours(Some(Command::Screenshot)));
+        assert_eq!(input.key(KeyCode::Escape, true, false, at(0)), Key::Ours(Some(Command::Quit)));
         // R, Esc and H are the panel's once they are no longer a first press.
-        assert_eq!(input.key(KeyCode::Escape, false, false), Key::NotOurs);
-        assert_eq!(input.key(KeyCode::KeyR, true, true), Key::NotOurs);
-        assert_eq!(input.key(KeyCode::KeyX, true, false), Key::NotOurs);
+        assert_eq!(input.key(KeyCode::Escape, false, false, at(0)), Key::NotOurs);
+        assert_eq!(input.key(KeyCode::KeyR, true, true, at(0)), Key::NotOurs);
+        assert_eq!(input.key(KeyCode::KeyX, true, false, at(0)), Key::NotOurs);
     }
 
     #[test]
     fn digits_pick_methods_in_order() {
         let mut input = Input::default();
-        assert_eq!(input.key(KeyCode::Digit1, true, false), Key::Ours(Some(Command::Method(Method::ALL[0]))));
-        assert_eq!(input.key(KeyCode::Digit0, true, false), Key::Ours(Some(Command::Method(Method::ALL[9]))));
-        assert_eq!(input.key(KeyCode::Minus, true, false), Key::Ours(Some(Command::Method(Method::ProtrudedExact))));
-        assert_eq!(input.key(KeyCode::Equal, true, false), Key::Ours(Some(Command::Method(Method::Mesh))));
-        assert_eq!(input.key(KeyCode::Digit1, false, false), Key::Ours(None));
+        assert_eq!(input.key(KeyCode::Digit1, true, false, at(0)), Key::Ours(Some(Command::Method(Method::ALL[0]))));
+        assert_eq!(input.key(KeyCode::Digit0, true, false, at(0)), Key::Ours(Some(Command::Method(Method::ALL[9]))));
+        assert_eq!(input.key(KeyCode::Minus, true, false, at(0)), Key::Ours(Some(Command::Method(Method::ProtrudedExact))));
+        assert_eq!(input.key(KeyCode::Equal, true, false, at(0)), Key::Ours(Some(Command::Method(Method::Mesh))));
+        assert_eq!(input.key(KeyCode::Digit1, false, false, at(0)), Key::Ours(None));
     }
 
     #[test]
     fn a_drag_reports_its_motion_until_its_button_is_released() {
         let mut input = Input::default();
         assert_eq!(input.cursor_moved(Vec2::new(10.0, 10.0)), None);
-        input.button(MouseButton::Left, true, false);
+        input.button(MouseButton::Left, true, false, at(0));
         assert!(!input.dragging(), "a press the panel took starts no drag");
-        input.button(MouseButton::Left, true, true);
+        input.button(MouseButton::Left, true, true, at(1000));
         assert_eq!(input.cursor_moved(Vec2::new(13.0, 6.0)), Some((MouseButton::Left, Vec2::new(3.0, -4.0))));
-        input.button(MouseButton::Right, false, true);
+        input.button(MouseButton::Right, false, true, at(1000));
         assert!(input.dragging(), "another button's release does not end it");
-        input.button(MouseButton::Left, false, true);
+        input.button(MouseButton::Left, false, true, at(1000));
         assert_eq!(input.cursor_moved(Vec2::new(20.0, 6.0)), None);
     }
 
@@ -274,8 +500,9 @@ mod tests {
         assert_eq!(drag(CameraMode::Orbit, MouseButton::Middle, d), Some(CameraMove::Pan(d)));
         assert_eq!(drag(CameraMode::Orbit, MouseButton::Back, d), None);
         assert_eq!(drag(CameraMode::Fly, MouseButton::Right, d), Some(CameraMove::Look(d)));
-        assert_eq!(wheel(CameraMode::Orbit, MouseScrollDelta::LineDelta(0.0, 2.0)), CameraMove::Zoom(2.0));
+        assert_eq!(wheel(CameraMode::Orbit, 2.0), CameraMove::Zoom(2.0));
+        assert_eq!(wheel(CameraMode::Walk, 2.0), CameraMove::FlySpeed(2.0));
         let pixels = MouseScrollDelta::PixelDelta(winit::dpi::PhysicalPosition::new(0.0, 100.0));
-        assert_eq!(wheel(CameraMode::Fly, pixels), CameraMove::FlySpeed(2.0));
+        assert_eq!(Input::default().wheel_steps(pixels, at(0)), Some(2.0));
     }
 }

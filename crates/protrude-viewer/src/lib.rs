@@ -19,7 +19,10 @@
 //!
 //! Frames are drawn on input, while something moves, or continuously when asked
 //! (the panel's "redraw continuously", `frames`, a camera path); an idle viewer
-//! waits and costs nothing.
+//! waits and costs nothing. Once the view has rested for 150 ms it is refined
+//! (`refine`): one frame at the window's full resolution, and with the exact method
+//! a few more with sub-pixel jittered cameras, averaged (`compose`, which also
+//! paints a sky where the renderer leaves the background black).
 //!
 //! On a software rasteriser (Mesa lavapipe or llvmpipe) the per-pixel ray search
 //! costs tens of milliseconds per megapixel, so the scene starts at half the
@@ -55,16 +58,27 @@
 //!   scale, the blit pipeline and the panel's contents.
 //!
 //! ## Controls
-//! - **Orbit** (default): left-drag turns about the target, the wheel zooms,
-//!   right- or middle-drag pans.
+//! **?** (or F1) opens an overlay of every binding (`input::BINDINGS`). In short:
+//! - **Orbit** (default): left-drag turns about the target (damped), the wheel
+//!   zooms toward the point under the cursor (damped), right- or middle-drag pans,
+//!   double-click focuses the point clicked, arrows turn and tilt, numpad +/- or
+//!   Page Up/Down zoom.
 //! - **Fly**: W/A/S/D move (horizontally), E or Space up, Q or Shift down, Ctrl
-//!   four times faster; drag to look around; the wheel changes the speed, which is
-//!   in eye heights per second (walking pace in a street, fast high up; see
-//!   [`camera::CameraController::fly`]).
-//! - **Tab** or **C** switches orbit / fly; **R** resets the view; **1**-**9**, **0**,
-//!   **-**, **=** pick a method in `Method::ALL` order (`-` is `protruded-exact`, the
-//!   default, `=` the `mesh` baseline); **I** switches the iteration view; **F12** or **P** saves a screenshot;
+//!   four times faster, by exactly as long as each key is held; drag or the arrows
+//!   look around; the wheel changes the speed, in eye heights per second (walking
+//!   pace in a street, fast high up; see [`camera::CameraController::fly`]).
+//! - **Walk** (G, or Tab twice): fly at 1.7 m above the ground under the eye
+//!   ([`ground`]): walls stop the walker, kerbs up to 0.5 m are climbed.
+//! - **Tab** or **C** cycles orbit / fly / walk; **R** resets the view, **F** fits
+//!   the whole scene; **V** stores the viewpoint, **B** goes to the next stored one;
+//!   **1**-**9**, **0**, **-**, **=** pick a method in `Method::ALL` order (`-` is
+//!   `protruded-exact`, the default, `=` the `mesh` baseline); **I** switches the
+//!   iteration view; **F12** or **P** saves a screenshot (camera and method in its
+//!   PNG: `protrude render --from-screenshot FILE.png` draws it again);
 //!   **H** hides or shows the panel (the attribution stays); **Esc** quits.
+//! - Bottom left: position, heading, height above ground, compass and scale bar;
+//!   a hint at the top when the method cannot draw from the eye (below the
+//!   rooftops, the paper's methods cannot).
 //! - The panel: method, auxiliary faces and facades (for the protruded methods:
 //!   `protruded` / `protruded-aux` / `protruded-steep`, the last also without
 //!   auxiliary faces), height scale, linear and binary steps, delta, the iteration
@@ -81,11 +95,15 @@ mod app;
 pub mod blit;
 pub mod camera;
 mod capture;
+pub mod compose;
 pub mod error;
+pub mod ground;
 mod input;
 mod overlay;
+mod refine;
 pub mod scale;
 mod script;
+pub mod shot;
 mod timing;
 pub mod ui;
 mod window;
@@ -154,6 +172,14 @@ pub struct ViewerOptions {
     pub render_scale: f32,
     /// Whether the render scale follows the frame time.
     pub auto_scale: bool,
+    /// The camera mode to start in.
+    pub camera_mode: CameraMode,
+    /// How to load the scene again (a built-in's name or a file's path), recorded in
+    /// screenshots for `render --from-screenshot` (default: the scene's name).
+    pub scene_source: Option<String>,
+    /// Print one `TRACE` line per frame on stdout (pass, samples, render scale,
+    /// eye, mode, ...): for tests and scripts that drive the window.
+    pub trace: bool,
     /// The time the automatic render scale aims for, in milliseconds: the method
     /// pass's GPU time where the adapter has timestamp queries, else the frame
     /// interval.
@@ -180,6 +206,9 @@ impl ViewerOptions {
             screenshot_dir: PathBuf::from("out"),
             render_scale: 0.5,
             auto_scale: true,
+            camera_mode: CameraMode::Orbit,
+            scene_source: None,
+            trace: false,
             frame_budget_ms: 20.0,
         }
     }
@@ -203,6 +232,10 @@ impl ViewerOptions {
             });
         }
         self.settings.validate()?;
+        // A mistyped folder is an error now, not a new folder or a failure at exit.
+        for path in [&self.screenshot, &self.window_capture].into_iter().flatten() {
+            shot::check_writable(path)?;
+        }
         if let Some(camera) = &self.camera {
             camera.validate()?;
         }

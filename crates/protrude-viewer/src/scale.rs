@@ -69,7 +69,8 @@ impl RenderScale {
         let wanted = if s > 1.2 * self.budget_ms {
             self.value * (self.budget_ms / s).sqrt().max(0.7)
         } else if s < 0.6 * self.budget_ms {
-            self.value * 1.1
+            // At least one grid step up: 0.20 x 1.1 rounds back to 0.20 on the grid.
+            (self.value * 1.1).max(self.value + STEP)
         } else {
             return false;
         };
@@ -126,6 +127,15 @@ mod tests {
             s.observe(1000.0, 1);
         }
         assert!((s.value - MIN_AUTO_SCALE).abs() < 1e-6, "auto stops at {MIN_AUTO_SCALE}: {}", s.value);
+    }
+
+    #[test]
+    fn cheap_frames_raise_the_scale_back_to_one_from_the_bottom() {
+        let mut s = RenderScale::new(MIN_AUTO_SCALE, true, 20.0);
+        for _ in 0..100 {
+            s.observe(2.5, 2);
+        }
+        assert_eq!(s.value, 1.0, "2.5 ms frames at a 20 ms budget go back to full resolution");
     }
 
     #[test]

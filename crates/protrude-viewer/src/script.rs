@@ -29,6 +29,11 @@ impl Script {
         self.frames.is_some() || self.path.is_some()
     }
 
+    /// Whether the script moves the camera (a path), so its frames are not still.
+    pub fn moves(&self) -> bool {
+        self.path.is_some()
+    }
+
     /// Moves the camera one frame's step along the path.
     pub fn step(&self, camera: &mut CameraController) {
         if let Some(CameraPath::Orbit) = self.path {

@@ -74,7 +74,7 @@ pub(crate) struct FrameTimer {
     /// Whether the last frame was to be followed straight away, so the interval to
     /// the next measures drawing, not waiting for input.
     busy: bool,
-    frame_ms: f32,
+    frame_ms: Option<f32>,
     cpu_ms: f32,
     mean_frame_ms: Mean,
     mean_cpu_ms: Mean,
@@ -87,7 +87,8 @@ impl FrameTimer {
         self.frames
     }
 
-    /// Seconds from the end of the last frame to `now` (0 before the first).
+    /// Seconds from the end of the last frame to `now` (0 before the first): the
+    /// time step of damped motion (key motion is timed by the keys' own clock).
     pub fn since_last(&self, now: Instant) -> f32 {
         self.last_frame_at.map(|t| (now - t).as_secs_f32()).unwrap_or(0.0)
     }
@@ -110,19 +111,26 @@ impl FrameTimer {
         Ok(ms)
     }
 
-    /// Counts a frame that ended at `now` after `cpu_ms` of CPU time; `busy`: the
-    /// next frame is to follow straight away. Returns the interval since the last
-    /// frame where it measures drawing (the last frame was busy), ms.
-    pub fn frame_done(&mut self, now: Instant, cpu_ms: f64, busy: bool) -> Option<f32> {
+    /// Counts a frame that started at `start` and ended at `now` after `cpu_ms` of
+    /// CPU time; `busy`: the next frame is to follow straight away. Returns the
+    /// interval since the last frame where it measures drawing (the last frame was
+    /// busy), ms. The panel's frame time is that interval, or for a frame drawn on
+    /// demand after a wait, the frame's own time from start to end (what the frame
+    /// cost; the wait before it is not drawing).
+    pub fn frame_done(&mut self, start: Instant, now: Instant, cpu_ms: f64, busy: bool) -> Option<f32> {
         self.frames += 1;
         let warm = self.frames > WARM_UP_FRAMES;
         let interval = self.last_frame_at.filter(|_| self.busy).map(|last| (now - last).as_secs_f64() * 1e3);
         if let Some(ms) = interval {
-            self.frame_ms = smooth(self.frame_ms, ms as f32);
             if warm {
                 self.mean_frame_ms.add(ms);
             }
         }
+        let shown = interval.unwrap_or_else(|| now.saturating_duration_since(start).as_secs_f64() * 1e3) as f32;
+        self.frame_ms = Some(match self.frame_ms {
+            Some(old) if interval.is_some() => smooth(old, shown),
+            _ => shown,
+        });
         self.cpu_ms = smooth(self.cpu_ms, cpu_ms as f32);
         if warm {
             self.mean_cpu_ms.add(cpu_ms);
@@ -132,8 +140,9 @@ impl FrameTimer {
         interval.map(|ms| ms as f32)
     }
 
-    /// The frame interval, smoothed, ms (0 before the first measured).
-    pub fn frame_ms(&self) -> f32 {
+    /// The frame time, smoothed while frames follow each other, ms; `None` before
+    /// the first frame.
+    pub fn frame_ms(&self) -> Option<f32> {
         self.frame_ms
     }
 
@@ -176,18 +185,33 @@ mod tests {
         let mut timer = FrameTimer::default();
         let t0 = Instant::now();
         let at = |ms: u64| t0 + Duration::from_millis(ms);
-        assert_eq!(timer.frame_done(at(0), 1.0, false), None, "no interval before the first frame");
-        assert_eq!(timer.frame_done(at(1000), 1.0, true), None, "the last frame waited for input");
-        let ms = timer.frame_done(at(1010), 1.0, true).unwrap();
+        assert_eq!(timer.frame_done(at(0), at(0), 1.0, false), None, "no interval before the first frame");
+        assert_eq!(timer.frame_done(at(990), at(1000), 1.0, true), None, "the last frame waited for input");
+        let ms = timer.frame_done(at(1000), at(1010), 1.0, true).unwrap();
         assert!((ms - 10.0).abs() < 1e-3, "{ms}");
         assert_eq!(timer.frames(), 3);
         assert_eq!(timer.mean_frame_ms(), None, "warm-up frames are not averaged");
         for i in 0..4 {
-            timer.frame_done(at(1020 + 10 * i), 2.0, true);
+            timer.frame_done(at(1010 + 10 * i), at(1020 + 10 * i), 2.0, true);
         }
         assert_eq!(timer.mean_cpu_ms(), Some(2.0));
         assert!((timer.mean_frame_ms().unwrap() - 10.0).abs() < 1e-6);
         assert!(timer.cpu_ms() > 1.0 && timer.cpu_ms() < 2.0, "smoothed: {}", timer.cpu_ms());
+    }
+
+    #[test]
+    fn the_frame_time_is_known_from_the_first_frame_and_follows_frames_on_demand() {
+        let mut timer = FrameTimer::default();
+        assert_eq!(timer.frame_ms(), None, "nothing to show before a frame");
+        let t0 = Instant::now();
+        let at = |ms: u64| t0 + Duration::from_millis(ms);
+        timer.frame_done(at(0), at(40), 1.0, false);
+        assert!((timer.frame_ms().unwrap() - 40.0).abs() < 1e-3, "the first frame's own time");
+        // Frames on demand, seconds apart: each shows its own cost, not the wait.
+        timer.frame_done(at(5000), at(5012), 1.0, false);
+        assert!((timer.frame_ms().unwrap() - 12.0).abs() < 1e-3, "{:?}", timer.frame_ms());
+        timer.frame_done(at(9000), at(9030), 1.0, false);
+        assert!((timer.frame_ms().unwrap() - 30.0).abs() < 1e-3, "{:?}", timer.frame_ms());
     }
 
     #[test]
@@ -196,7 +220,7 @@ mod tests {
         let t0 = Instant::now();
         assert!(timer.gpu_time_due(t0), "due at the start");
         assert_eq!(timer.gpu_time::<()>(t0, Ok(Some(0.0))), Ok(None));
-        timer.frame_done(t0, 1.0, true);
+        timer.frame_done(t0, t0, 1.0, true);
         assert!(!timer.gpu_time_due(t0), "just read, frame 1");
         assert!(timer.gpu_time_due(t0 + Duration::from_secs(1)), "an old reading is due again");
         assert_eq!(timer.gpu_time(t0, Err("lost")), Err("lost"));

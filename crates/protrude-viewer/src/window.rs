@@ -118,9 +118,25 @@ fn event_loop() -> Result<EventLoop<()>, ViewerError> {
         builder.with_any_thread(true);
     }
     builder.build().map_err(|e| match e {
-        winit::error::EventLoopError::Os(os) => ViewerError::NoDisplay(os.to_string()),
-        other => ViewerError::Window(other.to_string()),
+        winit::error::EventLoopError::Os(os) => ViewerError::NoDisplay(without_source_path(&os.to_string())),
+        other => ViewerError::Window(without_source_path(&other.to_string())),
     })
+}
+
+/// A winit message without the source location winit puts in front of an OS
+/// error ("os error at src/platform_impl/linux/x11/mod.rs:123: ..."): users need
+/// the reason, not winit's file name.
+fn without_source_path(message: &str) -> String {
+    let mut out = message.to_owned();
+    while let Some(start) = out.find("os error at ") {
+        let rest = &out[start + "os error at ".len()..];
+        // The location ends at the first ": " after ".rs:LINE".
+        match rest.find(".rs:").and_then(|i| rest[i..].find(": ").map(|j| i + j + 2)) {
+            Some(end) => out = format!("{}{}", &out[..start], &rest[end..]),
+            None => break,
+        }
+    }
+    out
 }
 
 /// Builds the app once its window is open.
@@ -223,7 +239,7 @@ impl Surface {
         let attributes = Window::default_attributes()
             .with_title(spec.title.as_str())
             .with_inner_size(PhysicalSize::new(spec.size.width, spec.size.height));
-        let window = Arc::new(event_loop.create_window(attributes).map_err(|e| ViewerError::Window(e.to_string()))?);
+        let window = Arc::new(event_loop.create_window(attributes).map_err(|e| ViewerError::Window(without_source_path(&e.to_string())))?);
 
         let backend = spec.backend;
         let mut desc = wgpu::InstanceDescriptor::new_with_display_handle_from_env(Box::new(display));
@@ -357,6 +373,14 @@ fn pick_format(formats: &[wgpu::TextureFormat]) -> Option<wgpu::TextureFormat> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn winit_source_paths_are_left_out_of_messages() {
+        let m = "os error at /root/.cargo/registry/src/index/winit-0.30.13/src/platform_impl/linux/x11/mod.rs:805: \
+                 failed to open display \":4711\"";
+        assert_eq!(without_source_path(m), "failed to open display \":4711\"");
+        assert_eq!(without_source_path("no display"), "no display");
+    }
 
     #[test]
     fn unorm_formats_are_preferred() {

@@ -7,7 +7,8 @@ use crate::input::{self, CameraMove, Command, Input, Key};
 use crate::ui::UiActions;
 use crate::window::{Flow, Surface};
 use glam::Vec2;
-use protrude::DebugView;
+use protrude::{DebugView, ImageSize};
+use std::time::Instant;
 use winit::event::{ElementState, WindowEvent};
 use winit::keyboard::PhysicalKey;
 
@@ -15,13 +16,14 @@ impl View {
     /// Answers a window event other than a redraw.
     pub(super) fn on_event(&mut self, surface: &Surface, event: &WindowEvent) -> Flow {
         let mut flow = Flow::Continue;
+        let now = Instant::now();
         // Our own keys first (Tab would otherwise move egui's focus), unless egui is
         // taking keyboard input; releases always, so no key stays held.
         if let WindowEvent::KeyboardInput { event: key, .. } = event {
             let pressed = key.state == ElementState::Pressed;
             let taken = match key.physical_key {
                 PhysicalKey::Code(code) if !pressed || !self.overlay.wants_keyboard() => {
-                    self.input.key(code, pressed, key.repeat)
+                    self.input.key(code, pressed, key.repeat, now)
                 }
                 _ => Key::NotOurs,
             };
@@ -44,7 +46,13 @@ impl View {
             WindowEvent::MouseInput { state, button, .. } => {
                 let pressed = *state == ElementState::Pressed;
                 let free = !response.consumed && !self.overlay.wants_pointer();
-                self.input.button(*button, pressed, free);
+                if let Some(at) = self.input.button(*button, pressed, free, now) {
+                    if let Some(p) = self.pick(surface, at) {
+                        self.camera.focus(p);
+                        self.camera.mode = CameraMode::Orbit;
+                    }
+                    surface.request_redraw();
+                }
             }
             WindowEvent::CursorMoved { position, .. } => {
                 let position = Vec2::new(position.x as f32, position.y as f32);
@@ -57,7 +65,16 @@ impl View {
             }
             WindowEvent::CursorLeft { .. } => self.input.cursor_left(),
             WindowEvent::MouseWheel { delta, .. } if !response.consumed && !self.overlay.pointer_over() => {
-                self.move_camera(surface, input::wheel(self.camera.mode, *delta));
+                let Some(steps) = self.input.wheel_steps(*delta, now) else { return flow };
+                match input::wheel(self.camera.mode, steps) {
+                    // Zoom toward the point under the cursor, as map viewers do.
+                    CameraMove::Zoom(steps) => {
+                        let about = self.input.cursor().and_then(|c| self.pick(surface, c));
+                        self.camera.zoom_toward(steps, about);
+                        surface.request_redraw();
+                    }
+                    motion => self.move_camera(surface, motion),
+                }
             }
             _ => {}
         }
@@ -67,10 +84,16 @@ impl View {
     /// Carries out a key's command.
     fn command(&mut self, surface: &Surface, command: Command) -> Flow {
         match command {
-            Command::ToggleCameraMode => {
-                self.camera.mode = self.camera.mode.toggled();
-                self.controls.camera_mode = self.camera.mode;
-            }
+            Command::ToggleCameraMode => self.set_mode(self.camera.mode.toggled()),
+            Command::ToggleWalk => self.set_mode(if self.camera.mode == CameraMode::Walk {
+                CameraMode::Fly
+            } else {
+                CameraMode::Walk
+            }),
+            Command::ToggleHelp => self.controls.show_help = !self.controls.show_help,
+            Command::FitAll => self.fit_all(surface),
+            Command::SaveViewpoint => self.save_viewpoint(),
+            Command::NextViewpoint => self.next_viewpoint(),
             Command::ResetCamera => self.reset_camera(),
             Command::Screenshot => self.screenshot_to_status(surface),
             Command::Quit => return Flow::Exit,
@@ -88,6 +111,62 @@ impl View {
             }
         }
         Flow::Continue
+    }
+
+    /// Switches the camera mode; walking starts at eye height over the ground.
+    fn set_mode(&mut self, mode: CameraMode) {
+        self.camera.mode = mode;
+        if mode == CameraMode::Walk {
+            self.camera.walk_by(&self.scene, Vec2::ZERO);
+        }
+        self.controls.camera_mode = mode;
+    }
+
+    /// The point of the scene under the window pixel `at`, found on the CPU.
+    fn pick(&mut self, surface: &Surface, at: Vec2) -> Option<glam::Vec3> {
+        let (width, height) = surface.size();
+        let size = ImageSize::new(width, height).ok()?;
+        let (origin, dir) = self.camera.camera().ray(size, at);
+        crate::ground::pick(&self.scene, origin, dir)
+    }
+
+    /// The whole scene in view, orbiting.
+    fn fit_all(&mut self, surface: &Surface) {
+        let (width, height) = surface.size();
+        self.camera.fit_all(width as f32 / height.max(1) as f32);
+        self.set_mode(CameraMode::Orbit);
+    }
+
+    /// Stores the current viewpoint and prints it as `render` options.
+    fn save_viewpoint(&mut self) {
+        let c = self.camera.camera();
+        self.viewpoints.push(c);
+        self.viewpoint = self.viewpoints.len() - 1;
+        let v = |v: glam::Vec3| format!("{},{},{}", v.x, v.y, v.z);
+        let line = format!(
+            "viewpoint {}: --eye {} --target {} --fov {}",
+            self.viewpoints.len(),
+            v(c.eye),
+            v(c.target),
+            c.fov_y_deg
+        );
+        println!("{line}");
+        self.readout.status = Some(line);
+    }
+
+    /// Goes to the next stored viewpoint (after the last, the first), in the same mode.
+    fn next_viewpoint(&mut self) {
+        if self.viewpoints.is_empty() {
+            self.readout.status = Some("no viewpoint stored yet: V stores one".into());
+            return;
+        }
+        self.viewpoint = (self.viewpoint + 1) % self.viewpoints.len();
+        let mode = self.camera.mode;
+        let speed = self.camera.fly_speed;
+        self.camera = CameraController::new(&self.viewpoints[self.viewpoint], self.gpu_scene.bounds());
+        self.camera.mode = mode;
+        self.camera.fly_speed = speed;
+        self.readout.status = Some(format!("viewpoint {} of {}", self.viewpoint + 1, self.viewpoints.len()));
     }
 
     /// Moves the camera as the mouse asked.
@@ -126,8 +205,17 @@ impl View {
             }
         }
         if actions.camera_changed {
-            self.camera.mode = self.controls.camera_mode;
+            self.set_mode(self.controls.camera_mode);
             self.camera.fly_speed = self.controls.fly_speed;
+        }
+        if actions.fit_all {
+            self.fit_all(surface);
+        }
+        if actions.save_viewpoint {
+            self.save_viewpoint();
+        }
+        if actions.next_viewpoint {
+            self.next_viewpoint();
         }
         if actions.reset_camera {
             self.reset_camera();
