@@ -125,6 +125,13 @@ struct ChildRun {
 /// Runs `viewer_child` in a new process with `vars` set, DISPLAY as given (or
 /// removed), and no Wayland, within [`CHILD_TIMEOUT`].
 fn run_child(name: &str, display: Option<&str>, vars: &[(&str, String)]) -> ChildRun {
+    let (child, log) = spawn_child(name, display, vars);
+    wait_child(child, &log)
+}
+
+/// Starts `viewer_child` as [`run_child`] does; returns it and its log file (its
+/// stdout and stderr, written as it runs).
+fn spawn_child(name: &str, display: Option<&str>, vars: &[(&str, String)]) -> (Child, PathBuf) {
     let exe = std::env::current_exe().expect("the test binary's path");
     let out_dir = std::env::temp_dir().join(format!("protrude-viewer-child-{}", std::process::id()));
     std::fs::create_dir_all(&out_dir).expect("a temp folder");
@@ -145,7 +152,11 @@ fn run_child(name: &str, display: Option<&str>, vars: &[(&str, String)]) -> Chil
     for (k, v) in vars {
         cmd.env(k, v);
     }
-    let mut child = cmd.spawn().expect("the test binary runs");
+    (cmd.spawn().expect("the test binary runs"), log)
+}
+
+/// Waits for a child of [`spawn_child`] (killed after [`CHILD_TIMEOUT`]) and reads its log.
+fn wait_child(mut child: Child, log: &Path) -> ChildRun {
     let start = Instant::now();
     let status = loop {
         match child.try_wait().expect("waiting for the child") {
@@ -158,8 +169,8 @@ fn run_child(name: &str, display: Option<&str>, vars: &[(&str, String)]) -> Chil
             None => std::thread::sleep(Duration::from_millis(100)),
         }
     };
-    let output = std::fs::read_to_string(&log).unwrap_or_default();
-    let _ = std::fs::remove_file(&log);
+    let output = std::fs::read_to_string(log).unwrap_or_default();
+    let _ = std::fs::remove_file(log);
     if status.is_none() {
         return ChildRun { success: false, output: format!("{output}\n(killed after {CHILD_TIMEOUT:?})") };
     }
@@ -301,6 +312,185 @@ fn an_absent_x_server_is_a_clear_error() {
     let run = run_child("absent-server", Some(":4711"), &[("PROTRUDE_VIEWER_EXPECT_ERROR", "no-display".into())]);
     assert!(run.success, "{}", run.output);
     assert!(run.output.contains("no display"), "{}", run.output);
+    let message = run.output.lines().find(|l| l.contains("expected error")).unwrap_or_default();
+    assert!(!message.contains(".rs:"), "winit's source path is in the message: {message}");
+}
+
+/// One `TRACE` line of the child (see `ViewerOptions::trace`), parsed.
+#[derive(Clone, Debug, Default)]
+struct Trace {
+    pass: String,
+    samples: u32,
+    scale: f32,
+    size: String,
+    eye: [f32; 3],
+    ground: f32,
+    mode: String,
+    speed: f32,
+    help: bool,
+}
+
+fn traces(log: &Path) -> Vec<Trace> {
+    let text = std::fs::read_to_string(log).unwrap_or_default();
+    text.lines()
+        .filter_map(|l| l.strip_prefix("TRACE "))
+        .map(|l| {
+            let mut t = Trace::default();
+            for (k, v) in l.split(' ').filter_map(|kv| kv.split_once('=')) {
+                match k {
+                    "pass" => t.pass = v.into(),
+                    "samples" => t.samples = v.parse().unwrap_or(0),
+                    "scale" => t.scale = v.parse().unwrap_or(0.0),
+                    "size" => t.size = v.into(),
+                    "eye" => {
+                        let p: Vec<f32> = v.split(',').filter_map(|x| x.parse().ok()).collect();
+                        if p.len() == 3 {
+                            t.eye = [p[0], p[1], p[2]];
+                        }
+                    }
+                    "ground" => t.ground = v.parse().unwrap_or(0.0),
+                    "mode" => t.mode = v.into(),
+                    "speed" => t.speed = v.parse().unwrap_or(0.0),
+                    "help" => t.help = v == "1",
+                    _ => {}
+                }
+            }
+            t
+        })
+        .collect()
+}
+
+/// Waits (up to `secs`) until the child's last trace line satisfies `ok`.
+fn wait_for(log: &Path, secs: f32, what: &str, ok: impl Fn(&Trace) -> bool) -> Trace {
+    let start = Instant::now();
+    loop {
+        if let Some(t) = traces(log).last().filter(|t| ok(t)) {
+            return t.clone();
+        }
+        if start.elapsed().as_secs_f32() > secs {
+            let text = std::fs::read_to_string(log).unwrap_or_default();
+            let tail: Vec<&str> = text.lines().rev().take(15).collect();
+            panic!("waited {secs} s for {what}; last lines:\n{}", tail.into_iter().rev().collect::<Vec<_>>().join("\n"));
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// Runs `xdotool` with `args` on `display`; `None` where it is not installed.
+fn xdotool(display: &str, args: &[&str]) -> Option<String> {
+    let out = Command::new("xdotool").env("DISPLAY", display).args(args).output().ok()?;
+    assert!(out.status.success(), "xdotool {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    Some(String::from_utf8_lossy(&out.stdout).trim().to_owned())
+}
+
+/// Holds `keys` (xdotool's names, `+` joined) for `secs` seconds.
+fn hold(display: &str, keys: &str, secs: f32) {
+    xdotool(display, &["keydown", keys]);
+    std::thread::sleep(Duration::from_secs_f32(secs));
+    xdotool(display, &["keyup", keys]);
+}
+
+/// Real input events (XTest, through `xdotool`) on a real X server drive the viewer:
+/// F1 opens and closes the help overlay; one wheel notch is one speed step; motion
+/// is proportional to how long a key is held; the automatic render scale climbs from
+/// 0.20 back to 1.0 on a cheap scene; a still view refines to full resolution and
+/// several samples; walking stops at the box's wall, at eye height above the ground.
+#[test]
+fn real_input_events_drive_the_viewer() {
+    let test = "real_input_events_drive_the_viewer";
+    let _lock = VIEWER_LOCK.lock().unwrap_or_else(|p| p.into_inner());
+    if Command::new("xdotool").arg("version").output().is_err() {
+        say(&format!("{test}: skipped: xdotool is not installed (apt-get install xdotool)"));
+        return;
+    }
+    let Some(xvfb) = display_or_skip(test) else { return };
+    let d = xvfb.display.clone();
+    let (child, log) = spawn_child(test, Some(&d), &[("PROTRUDE_VIEWER_SCENARIO", "input".into())]);
+    let first = wait_for(&log, 120.0, "the first frame", |_| true);
+    assert_eq!(first.mode, "fly");
+    let window = xdotool(&d, &["search", "--sync", "--name", "protrude view"]).unwrap_or_default();
+    let window = window.lines().next().unwrap_or_default().to_owned();
+    xdotool(&d, &["windowfocus", "--sync", &window]);
+    xdotool(&d, &["mousemove", "--window", &window, "400", "200"]);
+
+    // The help overlay.
+    xdotool(&d, &["key", "F1"]);
+    wait_for(&log, 10.0, "the help overlay", |t| t.help);
+    xdotool(&d, &["key", "F1"]);
+    wait_for(&log, 10.0, "the help overlay to close", |t| !t.help);
+
+    // One wheel notch: one speed step (x1.25), not two.
+    let before = traces(&log).last().unwrap().speed;
+    xdotool(&d, &["click", "4"]);
+    std::thread::sleep(Duration::from_millis(300));
+    xdotool(&d, &["mousemove", "--window", &window, "401", "200"]);
+    let after = wait_for(&log, 10.0, "the speed to change", |t| t.speed != before).speed;
+    std::thread::sleep(Duration::from_millis(300));
+    let after = traces(&log).last().map_or(after, |t| t.speed);
+    assert!((after / before - 1.25).abs() < 1e-3, "one notch took the speed from {before} to {after}");
+
+    // Motion proportional to hold time: A (sideways, along +y) for 0.3 s, then 1.2 s.
+    let y = |log: &Path| traces(log).last().unwrap().eye[1];
+    let settle = |log: &Path| {
+        std::thread::sleep(Duration::from_millis(400));
+        y(log)
+    };
+    let y0 = settle(&log);
+    hold(&d, "a", 0.3);
+    let y1 = settle(&log);
+    hold(&d, "a", 1.2);
+    let y2 = settle(&log);
+    let (short, long) = (y1 - y0, y2 - y1);
+    eprintln!("{test}: 0.3 s moved {short}, 1.2 s moved {long}: ratio {}", long / short);
+    // Each xdotool call takes some tens of ms to start, so each hold is a little
+    // longer than asked; the extra 0.9 s of the long one must be 0.9 s of motion.
+    let speed = after * first.eye[2];
+    assert!(short > 0.0 && (3.0..4.8).contains(&(long / short)), "0.3 s: {short}, 1.2 s: {long}");
+    let slope = (long - short) / 0.9;
+    assert!((slope / speed - 1.0).abs() < 0.15, "{slope} per second held, not {speed}");
+
+    // The scale climbs back to 1.0 while moving over a cheap scene (tilting up,
+    // which leaves the eye where it is).
+    let start = Instant::now();
+    xdotool(&d, &["keydown", "Up"]);
+    let climbed = loop {
+        let t = traces(&log);
+        if t.iter().any(|t| t.pass == "moving" && t.scale >= 0.999) {
+            break true;
+        }
+        if start.elapsed() > Duration::from_secs(20) {
+            break false;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    xdotool(&d, &["keyup", "Up"]);
+    let scales: Vec<f32> = traces(&log).iter().filter(|t| t.pass == "moving").map(|t| t.scale).collect();
+    assert!(climbed, "the scale stuck: {:?}", &scales[scales.len().saturating_sub(20)..]);
+
+    // Still: full resolution, then five samples, within a second or two.
+    let stopped = Instant::now();
+    let refined = wait_for(&log, 10.0, "the refinement", |t| t.samples == 5 && t.size == "480x360");
+    eprintln!("{test}: refined to {} samples at {} in {:?}", refined.samples, refined.size, stopped.elapsed());
+
+    // Walk (G): at eye height over the ground; Ctrl+W toward the box stops at its wall.
+    xdotool(&d, &["key", "g"]);
+    let walking = wait_for(&log, 10.0, "walk mode", |t| t.mode == "walk");
+    let eye_height = 1.7 * 0.5 / 150.0;
+    assert!((walking.ground - eye_height).abs() < 1e-4, "walking {} above the ground", walking.ground);
+    let x0 = walking.eye[0];
+    assert!(walking.eye[1].abs() < 0.3, "the walker should face the box's west wall: {:?}", walking.eye);
+    hold(&d, "ctrl+w", 2.5);
+    std::thread::sleep(Duration::from_millis(300));
+    let end = traces(&log).last().unwrap().clone();
+    eprintln!("{test}: walked from x {x0} to {}", end.eye[0]);
+    assert!(end.eye[0] > x0 + 0.01, "the walker hardly moved: {x0} -> {}", end.eye[0]);
+    assert!(end.eye[0] < -0.375, "walked through the wall at x = -0.375: {}", end.eye[0]);
+    assert!((end.ground - eye_height).abs() < 1e-4, "not at eye height: {}", end.ground);
+
+    xdotool(&d, &["key", "Escape"]);
+    let run = wait_child(child, &log);
+    drop(xvfb);
+    assert!(run.success, "{test}: the viewer failed:\n{}", run.output);
 }
 
 /// The child: one viewer session as the parent's variables describe. Does nothing
@@ -313,6 +503,26 @@ fn viewer_child() {
     }
     let var = |name: &str| std::env::var(name).ok();
     let scene = scenes::builtin("box", None).expect("the box scene");
+    if var("PROTRUDE_VIEWER_SCENARIO").as_deref() == Some("input") {
+        // Driven by the parent's input events: a fly camera at x = -0.40, 0.025 in
+        // front of the box's west wall, looking east at it; the scale starting at
+        // its floor; a line per frame.
+        let mut options = ViewerOptions::new(scene);
+        options.backend = Backend::parse("vulkan").unwrap();
+        options.window_size = ImageSize::new(480, 360).unwrap();
+        options.camera = Some(
+            protrude::Camera::new(glam::Vec3::new(-0.40, 0.0, 0.2), glam::Vec3::new(0.0, 0.0, 0.2), 60.0).unwrap(),
+        );
+        options.camera_mode = protrude_viewer::CameraMode::Fly;
+        options.render_scale = 0.2;
+        // A budget the box meets at full resolution even on a loaded machine: the
+        // scale is to climb back from its floor (it once stuck at 0.20).
+        options.frame_budget_ms = 250.0;
+        options.trace = true;
+        let report = protrude_viewer::run(options).expect("the viewer runs");
+        println!("REPORT frames={}", report.frames);
+        return;
+    }
     let mut options = ViewerOptions::new(scene);
     options.backend = Backend::parse(&var("PROTRUDE_VIEWER_BACKEND").unwrap_or_else(|| "vulkan".into())).unwrap();
     options.method = Method::ProtrudedAux;

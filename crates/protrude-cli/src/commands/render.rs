@@ -4,7 +4,7 @@ use crate::args::{GpuArgs, MarchArgs, Prepared, SceneArgs, ViewArgs};
 use anyhow::Result;
 use clap::Args;
 use protrude::{DebugView, Method};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Options of `protrude render`.
 #[derive(Args, Clone, Debug)]
@@ -23,13 +23,21 @@ pub struct RenderArgs {
     #[arg(long)]
     method: Option<String>,
     /// Where to write the PNG (default: out/<scene>-<method>.png, with -iterations
-    /// for the iteration view).
+    /// for the iteration view; with --from-screenshot, out/<file>-again.png).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Draw again what a screenshot of `protrude view` shows: its scene, height
+    /// scale, camera, method, settings and size come from the view recorded in the
+    /// PNG (only --backend, --out and the scene's file location may still be given).
+    #[arg(long)]
+    from_screenshot: Option<PathBuf>,
 }
 
 /// Runs the command.
 pub fn run(args: RenderArgs) -> Result<()> {
+    if let Some(shot) = &args.from_screenshot {
+        return from_screenshot(&args, shot);
+    }
     let method = args.method.as_deref().map(Method::from_name).transpose()?.unwrap_or(Method::DEFAULT);
     let Prepared { scene, size, camera, settings, renderer, gpu_scene } =
         Prepared::new(&args.scene, "city", &args.view, &args.march, &args.gpu)?;
@@ -61,5 +69,34 @@ pub fn run(args: RenderArgs) -> Result<()> {
     if let Some(a) = &scene.attribution {
         println!("images of this scene must carry its attribution (written into the PNG): {a}");
     }
+    Ok(())
+}
+
+/// `render --from-screenshot FILE.png`: the view recorded in a viewer screenshot,
+/// drawn again exactly (same scene, camera bit for bit, method, settings, size and
+/// ground tiles), so on the same adapter the pixels are the screenshot's.
+fn from_screenshot(args: &RenderArgs, shot: &Path) -> Result<()> {
+    let info = protrude_viewer::shot::read_info(shot)?;
+    // --scene may point at the scene's file where it has moved since.
+    let source = args.scene.scene.clone().unwrap_or_else(|| info.scene.clone());
+    let scene = SceneArgs { scene: Some(source), height_scale: Some(info.height_scale) }.load("city")?;
+    let gpu = GpuArgs { backend: args.gpu.backend.clone(), tile_texels: Some(info.tile_texels) };
+    let renderer = gpu.renderer()?;
+    let gpu_scene = renderer.upload_tiled(&scene, gpu.tiling()?)?;
+    let frame = renderer.render(&gpu_scene, &info.camera, info.method, &info.settings, info.size)?;
+    let out = args.out.clone().unwrap_or_else(|| {
+        let stem = shot.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "screenshot".into());
+        PathBuf::from(format!("out/{stem}-again.png"))
+    });
+    frame.save_color_png_attributed(scene.attribution.as_deref(), &out)?;
+    println!(
+        "wrote {} ({} {}x{}, {}, from the view recorded in {})",
+        out.display(),
+        scene.name,
+        info.size.width,
+        info.size.height,
+        info.method,
+        shot.display()
+    );
     Ok(())
 }

@@ -5,7 +5,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use protrude::{scenes, ImageSize, Method};
 use protrude_gpu::Backend;
-use protrude_viewer::{CameraPath, ViewerOptions};
+use protrude_viewer::{CameraMode, CameraPath, ViewerOptions};
 use std::path::PathBuf;
 
 /// Options of `protrude view`.
@@ -26,6 +26,22 @@ pub struct ViewArgs {
     /// grazing, across-border or diagonal (see `render --view`).
     #[arg(long, default_value = "default")]
     view: String,
+    /// Eye position X,Y,Z (default: the named view's), as on `render`.
+    #[arg(long, allow_hyphen_values = true)]
+    eye: Option<String>,
+    /// Point looked at X,Y,Z, as on `render`.
+    #[arg(long, allow_hyphen_values = true)]
+    target: Option<String>,
+    /// Vertical field of view in degrees, as on `render`.
+    #[arg(long, allow_negative_numbers = true)]
+    fov: Option<f32>,
+    /// The camera mode to start in: orbit, fly or walk.
+    #[arg(long, default_value = "orbit")]
+    mode: String,
+    /// Print one line per frame (pass, samples, render scale, eye): for scripts and
+    /// tests that drive the window.
+    #[arg(long, hide = true)]
+    trace: bool,
     #[command(flatten)]
     march: MarchArgs,
     /// vulkan, gl, metal, dx12 or auto (default: auto, which honours WGPU_BACKEND).
@@ -70,9 +86,25 @@ pub fn run(args: ViewArgs) -> Result<()> {
     } else {
         args.scene.clone()
     };
-    let scene = SceneArgs { scene: Some(scene_name), height_scale: args.height_scale }.load("city")?;
+    let scene = SceneArgs { scene: Some(scene_name.clone()), height_scale: args.height_scale }.load("city")?;
     let mut options = ViewerOptions::new(scene);
-    options.camera = Some(crate::args::named_view(&options.scene, &args.view)?);
+    let view = crate::args::ViewArgs {
+        view: args.view.clone(),
+        eye: args.eye.clone(),
+        target: args.target.clone(),
+        fov: args.fov,
+        size: args.size.clone(),
+    };
+    options.camera = Some(view.camera(&options.scene)?);
+    options.camera_mode = match args.mode.as_str() {
+        "orbit" => CameraMode::Orbit,
+        "fly" => CameraMode::Fly,
+        "walk" => CameraMode::Walk,
+        other => anyhow::bail!("--mode '{other}': expected orbit, fly or walk"),
+    };
+    // Screenshots record how to load the scene again (`render --from-screenshot`).
+    options.scene_source = Some(scene_source(&scene_name));
+    options.trace = args.trace;
     options.method = args.method.as_deref().map(Method::from_name).transpose()?.unwrap_or(Method::DEFAULT);
     options.settings = args.march.settings()?;
     options.backend = Backend::parse(args.backend.as_deref().unwrap_or("auto"))?;
@@ -98,4 +130,13 @@ pub fn run(args: ViewArgs) -> Result<()> {
         ms(report.mean_gpu_ms),
     );
     Ok(())
+}
+
+/// How a screenshot names the scene to load it again: a built-in's name, or the
+/// file's absolute path (so `render --from-screenshot` works from any folder).
+fn scene_source(name: &str) -> String {
+    if scenes::BUILTIN.contains(&name) {
+        return name.to_owned();
+    }
+    std::fs::canonicalize(name).map(|p| p.display().to_string()).unwrap_or_else(|_| name.to_owned())
 }

@@ -1,0 +1,122 @@
+//! `protrude view` screenshots record their view, and `protrude render
+//! --from-screenshot` draws exactly the same pixels from it (under Xvfb, on
+//! lavapipe); a screenshot path in a missing folder is an error before any window.
+//!
+//! Skipped with a message without Xvfb, unless `PROTRUDE_REQUIRE_DISPLAY=1`.
+
+use std::io::{BufRead, BufReader};
+use std::process::{Command, Stdio};
+use std::sync::mpsc;
+use std::time::Duration;
+
+fn protrude(dir: &std::path::Path, display: Option<&str>, args: &[&str]) -> std::process::Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_protrude"));
+    cmd.current_dir(dir).args(args).env_remove("WAYLAND_DISPLAY");
+    match display {
+        Some(d) => cmd.env("DISPLAY", d),
+        None => cmd.env_remove("DISPLAY"),
+    };
+    cmd.output().expect("run protrude")
+}
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("protrude-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// An Xvfb on a free display, killed on drop.
+struct Xvfb(std::process::Child, String);
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn xvfb() -> Option<Xvfb> {
+    let spawned = Command::new("Xvfb")
+        .args(["-displayfd", "1", "-screen", "0", "640x480x24", "-nolisten", "tcp"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn();
+    let Ok(mut child) = spawned else {
+        if std::env::var("PROTRUDE_REQUIRE_DISPLAY").is_ok_and(|v| v == "1") {
+            panic!("PROTRUDE_REQUIRE_DISPLAY=1 but Xvfb is not installed");
+        }
+        eprintln!("skipped: Xvfb is not installed");
+        return None;
+    };
+    let stdout = child.stdout.take().unwrap();
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        let mut line = String::new();
+        let _ = BufReader::new(stdout).read_line(&mut line);
+        let _ = tx.send(line);
+    });
+    let line = rx.recv_timeout(Duration::from_secs(30)).expect("Xvfb reports its display");
+    Some(Xvfb(child, format!(":{}", line.trim())))
+}
+
+#[test]
+fn a_screenshot_is_drawn_again_pixel_for_pixel_from_its_record() {
+    let Some(x) = xvfb() else { return };
+    let dir = scratch("from-screenshot");
+    let shot = dir.join("shot.png");
+    let again = dir.join("again.png");
+    let view = protrude(
+        &dir,
+        Some(&x.1),
+        &[
+            "view",
+            "--scene",
+            "box",
+            "--size",
+            "96x72",
+            "--backend",
+            "vulkan",
+            "--frames",
+            "3",
+            "--method",
+            "protruded-steep",
+            "--eye",
+            "1.3,-1.7,0.9",
+            "--target",
+            "0.05,0.1,0.1",
+            "--fov",
+            "50",
+            "--screenshot",
+            shot.to_str().unwrap(),
+        ],
+    );
+    drop(x);
+    let text = format!("{}{}", String::from_utf8_lossy(&view.stdout), String::from_utf8_lossy(&view.stderr));
+    assert!(view.status.success(), "view failed:\n{text}");
+    let render = protrude(
+        &dir,
+        None,
+        &["render", "--from-screenshot", shot.to_str().unwrap(), "--out", again.to_str().unwrap(), "--backend", "vulkan"],
+    );
+    let text = format!("{}{}", String::from_utf8_lossy(&render.stdout), String::from_utf8_lossy(&render.stderr));
+    assert!(render.status.success(), "render --from-screenshot failed:\n{text}");
+    let a = image::open(&shot).unwrap().to_rgba8();
+    let b = image::open(&again).unwrap().to_rgba8();
+    assert_eq!(a.dimensions(), (96, 72));
+    let differing = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+    assert_eq!(differing, 0, "{differing} pixels differ between the screenshot and its redraw");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_screenshot_in_a_missing_folder_is_an_error_before_any_window() {
+    let dir = scratch("screenshot-missing-folder");
+    let out = protrude(&dir, None, &["view", "--scene", "box", "--screenshot", "/nonexistent-dir/x.png"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("cannot write /nonexistent-dir/x.png") && err.contains("does not exist"), "{err}");
+    assert!(!std::path::Path::new("/nonexistent-dir").exists(), "the folder was created");
+    let _ = std::fs::remove_dir_all(&dir);
+}
