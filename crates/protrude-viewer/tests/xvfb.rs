@@ -259,6 +259,8 @@ fn viewer_shows_the_box(backend: &str) {
     let dir = std::env::temp_dir().join(format!("protrude-viewer-test-{}-{backend}", std::process::id()));
     let shot: PathBuf = dir.join(format!("box-{backend}.png"));
     let capture: PathBuf = dir.join(format!("window-{backend}.png"));
+    // Screenshots go into existing folders only.
+    std::fs::create_dir_all(&dir).expect("a temp folder");
     let _ = std::fs::remove_file(&shot);
     let _ = std::fs::remove_file(&capture);
     let run = run_child(
@@ -413,9 +415,21 @@ fn real_input_events_drive_the_viewer() {
     xdotool(&d, &["windowfocus", "--sync", &window]);
     xdotool(&d, &["mousemove", "--window", &window, "400", "200"]);
 
-    // The help overlay.
-    xdotool(&d, &["key", "F1"]);
-    wait_for(&log, 10.0, "the help overlay", |t| t.help);
+    // The help overlay. (The first key may come before the window has the focus on
+    // a busy machine: press again until it opens.)
+    std::thread::sleep(Duration::from_millis(500));
+    for attempt in 0.. {
+        xdotool(&d, &["windowfocus", "--sync", &window]);
+        xdotool(&d, &["key", "F1"]);
+        if attempt == 3 {
+            wait_for(&log, 10.0, "the help overlay", |t| t.help);
+            break;
+        }
+        std::thread::sleep(Duration::from_secs(2));
+        if traces(&log).last().is_some_and(|t| t.help) {
+            break;
+        }
+    }
     xdotool(&d, &["key", "F1"]);
     wait_for(&log, 10.0, "the help overlay to close", |t| !t.help);
 
