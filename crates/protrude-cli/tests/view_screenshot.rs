@@ -98,7 +98,15 @@ fn a_screenshot_is_drawn_again_pixel_for_pixel_from_its_record() {
     let render = protrude(
         &dir,
         None,
-        &["render", "--from-screenshot", shot.to_str().unwrap(), "--out", again.to_str().unwrap(), "--backend", "vulkan"],
+        &[
+            "render",
+            "--from-screenshot",
+            shot.to_str().unwrap(),
+            "--out",
+            again.to_str().unwrap(),
+            "--backend",
+            "vulkan",
+        ],
     );
     let text = format!("{}{}", String::from_utf8_lossy(&render.stdout), String::from_utf8_lossy(&render.stderr));
     assert!(render.status.success(), "render --from-screenshot failed:\n{text}");

@@ -11,12 +11,12 @@
 
 use crate::blit::Blit;
 use crate::camera::{CameraController, CameraMode};
-use crate::compose::Compose;
-use crate::refine::{Pass, Refiner, ViewKey};
 use crate::capture::{Screenshots, WindowCapture};
+use crate::compose::Compose;
 use crate::error::ViewerError;
 use crate::input::Input;
 use crate::overlay::Overlay;
+use crate::refine::{Pass, Refiner, ViewKey};
 use crate::scale::RenderScale;
 use crate::script::Script;
 use crate::timing::{CpuClock, FrameTimer, SETTLE_FRAMES, SETTLE_GPU_SAMPLES};
@@ -92,6 +92,8 @@ struct View {
     tile_texels: u32,
     /// Print a line per frame (for tests and scripts).
     trace: bool,
+    /// When the viewer opened (the trace's clock).
+    opened_at: Instant,
 }
 
 impl View {
@@ -182,6 +184,7 @@ impl View {
             scene_source,
             tile_texels: tiling.tile_texels,
             trace: options.trace,
+            opened_at: Instant::now(),
         })
     }
 
@@ -292,9 +295,7 @@ impl View {
         let inside = self.scene.base.uv(eye.truncate()).cmpge(glam::Vec2::ZERO).all()
             && self.scene.base.uv(eye.truncate()).cmple(glam::Vec2::ONE).all();
         self.readout.hint = (paper && inside && eye.z < top).then(|| {
-            format!(
-                "{method} cannot draw from below the rooftops (the paper's §6 limit): press - for protruded-exact"
-            )
+            format!("{method} cannot draw from below the rooftops (the paper's §6 limit): press - for protruded-exact")
         });
         self.readout.viewpoints = self.viewpoints.len();
         self.readout.refinement = if self.refiner.samples() == 0 {
@@ -316,8 +317,9 @@ impl View {
             Pass::Done => "done".to_owned(),
         };
         println!(
-            "TRACE frame={} pass={pass} samples={} scale={:.2} size={size} eye={},{},{} ground={} mode={} speed={} help={} viewpoints={}",
+            "TRACE frame={} t={:.3} pass={pass} samples={} scale={:.2} size={size} eye={},{},{} ground={} mode={} speed={} help={} viewpoints={}",
             self.timer.frames(),
+            self.opened_at.elapsed().as_secs_f64(),
             self.refiner.samples(),
             self.controls.render_scale.value,
             e.x,

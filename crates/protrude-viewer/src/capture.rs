@@ -124,7 +124,6 @@ impl CaptureCopy {
     }
 }
 
-
 /// `DIR/view-SCENE-METHOD-NNN.png` with the first number not yet taken.
 fn next_free_path(dir: &Path, scene: &str, method: Method) -> PathBuf {
     let scene: String =

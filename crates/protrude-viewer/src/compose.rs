@@ -90,11 +90,7 @@ impl Compose {
     pub fn set_source(&mut self, device: &wgpu::Device, targets: &FrameTargets) -> &wgpu::Texture {
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("display"),
-            size: wgpu::Extent3d {
-                width: targets.size.width,
-                height: targets.size.height,
-                depth_or_array_layers: 1,
-            },
+            size: wgpu::Extent3d { width: targets.size.width, height: targets.size.height, depth_or_array_layers: 1 },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,

@@ -35,9 +35,9 @@ pub fn height_at(scene: &Scene, p: Vec2) -> f32 {
 /// The highest ground within `radius` of `p` (the centre and eight points on the
 /// circle): what a body of that radius standing at `p` would touch.
 fn height_around(scene: &Scene, p: Vec2, radius: f32) -> f32 {
-    (0..8).map(|k| std::f32::consts::FRAC_PI_4 * k as f32).fold(height_at(scene, p), |h, a| {
-        h.max(height_at(scene, p + radius * Vec2::new(a.cos(), a.sin())))
-    })
+    (0..8)
+        .map(|k| std::f32::consts::FRAC_PI_4 * k as f32)
+        .fold(height_at(scene, p), |h, a| h.max(height_at(scene, p + radius * Vec2::new(a.cos(), a.sin()))))
 }
 
 /// Where a walker whose feet are at `feet` (ground height) ends after trying to

@@ -474,7 +474,10 @@ mod tests {
         let mut input = Input::default();
         assert_eq!(input.key(KeyCode::Digit1, true, false, at(0)), Key::Ours(Some(Command::Method(Method::ALL[0]))));
         assert_eq!(input.key(KeyCode::Digit0, true, false, at(0)), Key::Ours(Some(Command::Method(Method::ALL[9]))));
-        assert_eq!(input.key(KeyCode::Minus, true, false, at(0)), Key::Ours(Some(Command::Method(Method::ProtrudedExact))));
+        assert_eq!(
+            input.key(KeyCode::Minus, true, false, at(0)),
+            Key::Ours(Some(Command::Method(Method::ProtrudedExact)))
+        );
         assert_eq!(input.key(KeyCode::Equal, true, false, at(0)), Key::Ours(Some(Command::Method(Method::Mesh))));
         assert_eq!(input.key(KeyCode::Digit1, false, false, at(0)), Key::Ours(None));
     }

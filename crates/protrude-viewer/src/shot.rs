@@ -102,8 +102,11 @@ impl ShotInfo {
         let size = ImageSize::parse(get("size")?).map_err(|e| bad(e.to_string()))?;
         let method = Method::from_name(get("method")?).map_err(|e| bad(e.to_string()))?;
         let mut settings = RenderSettings {
-            march: MarchSettings::new(num("linear_steps", get("linear_steps")?)?, num("binary_steps", get("binary_steps")?)?)
-                .map_err(|e| bad(e.to_string()))?,
+            march: MarchSettings::new(
+                num("linear_steps", get("linear_steps")?)?,
+                num("binary_steps", get("binary_steps")?)?,
+            )
+            .map_err(|e| bad(e.to_string()))?,
             ..Default::default()
         };
         settings.steep.delta = num("delta", get("delta")?)?;
@@ -184,8 +187,7 @@ mod tests {
     use super::*;
 
     fn info() -> ShotInfo {
-        let mut settings = RenderSettings::default();
-        settings.aux_edges = Some(5);
+        let mut settings = RenderSettings { aux_edges: Some(5), ..Default::default() };
         settings.steep.delta = 0.123_456_79;
         ShotInfo {
             scene: "city".into(),

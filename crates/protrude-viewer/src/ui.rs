@@ -333,9 +333,11 @@ fn rendering_section(ui: &mut egui::Ui, c: &mut Controls, r: &Readout, actions: 
     }
     ui.add_enabled(
         c.render_scale.auto,
-        egui::Slider::new(&mut c.render_scale.budget_ms, 2.0..=200.0)
-            .logarithmic(true)
-            .text(if r.timestamps { "GPU ms" } else { "frame ms" }),
+        egui::Slider::new(&mut c.render_scale.budget_ms, 2.0..=200.0).logarithmic(true).text(if r.timestamps {
+            "GPU ms"
+        } else {
+            "frame ms"
+        }),
     );
     ui.checkbox(&mut c.continuous, "redraw continuously");
 }
@@ -354,7 +356,10 @@ fn timing_section(ui: &mut egui::Ui, _c: &mut Controls, r: &Readout, _actions: &
     };
     line(ui, egui::RichText::new(format!("frame        {frame}")).monospace());
     if let (Some(i), Some(w)) = (r.internal, r.window) {
-        line(ui, egui::RichText::new(format!("drawn {}x{} of {}x{}", i.width, i.height, w.width, w.height)).monospace());
+        line(
+            ui,
+            egui::RichText::new(format!("drawn {}x{} of {}x{}", i.width, i.height, w.width, w.height)).monospace(),
+        );
     }
     line(ui, egui::RichText::new(&r.refinement).monospace());
 }
@@ -373,10 +378,9 @@ fn about_section(ui: &mut egui::Ui, _c: &mut Controls, r: &Readout, _actions: &m
 /// ground, a compass and a scale bar.
 fn where_am_i(ctx: &egui::Context, r: &Readout) {
     let Some(place) = &r.place else { return };
-    egui::Area::new(egui::Id::unique("where"))
-        .anchor(egui::Align2::LEFT_BOTTOM, [8.0, -8.0])
-        .interactable(false)
-        .show(ctx, |ui| {
+    egui::Area::new(egui::Id::unique("where")).anchor(egui::Align2::LEFT_BOTTOM, [8.0, -8.0]).interactable(false).show(
+        ctx,
+        |ui| {
             egui::Frame::new().fill(egui::Color32::from_black_alpha(170)).inner_margin(6.0).show(ui, |ui| {
                 ui.horizontal(|ui| {
                     compass(ui, place.heading_deg);
@@ -396,7 +400,8 @@ fn where_am_i(ctx: &egui::Context, r: &Readout) {
                     });
                 });
             });
-        });
+        },
+    );
 }
 
 /// A compass rose: the needle points to north (+y) as seen with `heading_deg`

@@ -239,7 +239,11 @@ impl Surface {
         let attributes = Window::default_attributes()
             .with_title(spec.title.as_str())
             .with_inner_size(PhysicalSize::new(spec.size.width, spec.size.height));
-        let window = Arc::new(event_loop.create_window(attributes).map_err(|e| ViewerError::Window(without_source_path(&e.to_string())))?);
+        let window = Arc::new(
+            event_loop
+                .create_window(attributes)
+                .map_err(|e| ViewerError::Window(without_source_path(&e.to_string())))?,
+        );
 
         let backend = spec.backend;
         let mut desc = wgpu::InstanceDescriptor::new_with_display_handle_from_env(Box::new(display));

@@ -372,7 +372,10 @@ fn wait_for(log: &Path, secs: f32, what: &str, ok: impl Fn(&Trace) -> bool) -> T
         if start.elapsed().as_secs_f32() > secs {
             let text = std::fs::read_to_string(log).unwrap_or_default();
             let tail: Vec<&str> = text.lines().rev().take(15).collect();
-            panic!("waited {secs} s for {what}; last lines:\n{}", tail.into_iter().rev().collect::<Vec<_>>().join("\n"));
+            panic!(
+                "waited {secs} s for {what}; last lines:\n{}",
+                tail.into_iter().rev().collect::<Vec<_>>().join("\n")
+            );
         }
         std::thread::sleep(Duration::from_millis(50));
     }

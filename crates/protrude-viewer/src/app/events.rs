@@ -85,11 +85,9 @@ impl View {
     fn command(&mut self, surface: &Surface, command: Command) -> Flow {
         match command {
             Command::ToggleCameraMode => self.set_mode(self.camera.mode.toggled()),
-            Command::ToggleWalk => self.set_mode(if self.camera.mode == CameraMode::Walk {
-                CameraMode::Fly
-            } else {
-                CameraMode::Walk
-            }),
+            Command::ToggleWalk => {
+                self.set_mode(if self.camera.mode == CameraMode::Walk { CameraMode::Fly } else { CameraMode::Walk })
+            }
             Command::ToggleHelp => self.controls.show_help = !self.controls.show_help,
             Command::FitAll => self.fit_all(surface),
             Command::SaveViewpoint => self.save_viewpoint(),
