@@ -137,3 +137,31 @@ fn helsinki_imports_and_renders_in_tiles_carrying_its_attribution() {
     let lit = img.pixels().filter(|p| p[0] > 0 || p[1] > 0 || p[2] > 0).count();
     assert!(lit > 200 * 150 / 4, "the city fills the view: {lit} lit pixels");
 }
+
+/// A view of nothing but sky: the metrics over the pixels a method draws have no
+/// value (null in JSON, "-" in the table) over 0 pixels, not a perfect 0 or 1.
+#[test]
+fn compare_metrics_over_no_pixels_have_no_value() {
+    let dir = scratch("compare-nothing");
+    let view = ["--size", "64x48", "--repeat", "0", "--backend", "vulkan", "--methods", "relief,protruded-steep"];
+    let sky = ["--eye", "0.9,0.9,0.05", "--target", "3,3,3"];
+    let out = protrude(&dir, &[&["compare", "--json"][..], &view, &sky].concat());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success() && stderr.contains("no GPU adapter") && !required("vulkan") {
+        eprintln!("skipped: {stderr}");
+        return;
+    }
+    assert!(out.status.success(), "stderr: {stderr}");
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is one JSON object");
+    for m in json["methods"].as_array().unwrap() {
+        assert_eq!(m["pixels"], 64 * 48, "{m}");
+        assert!(m["hit_error_mean"].is_null() && m["hit_error_pixels"] == 0, "{m}");
+        assert!(m["wall_accuracy"].is_null() && m["wall_pixels"] == 0, "{m}");
+    }
+    let out = protrude(&dir, &[&["compare"][..], &view, &sky].concat());
+    let table = String::from_utf8_lossy(&out.stdout);
+    let row = table.lines().find(|l| l.starts_with("protruded-steep")).unwrap_or_default();
+    let cells: Vec<&str> = row.split_whitespace().collect();
+    assert_eq!((cells[3], cells[4], cells[5], cells[6]), ("-", "0", "-", "0"), "{table}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
