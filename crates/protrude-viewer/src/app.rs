@@ -82,6 +82,8 @@ struct View {
     refiner: Refiner,
     /// The kind of the last frame drawn into the targets.
     last_pass: Pass,
+    /// What this frame did (for the trace): drew as `last_pass`, or nothing new.
+    frame_pass: Pass,
     /// Whether the display texture has a frame the present pass has not composed.
     compose_n: Option<u32>,
     /// Stored viewpoints (V), and the one B went to last.
@@ -178,6 +180,7 @@ impl View {
             timer: FrameTimer::default(),
             refiner: Refiner::default(),
             last_pass: Pass::Moving,
+            frame_pass: Pass::Moving,
             compose_n: None,
             viewpoints: Vec::new(),
             viewpoint: 0,
@@ -311,7 +314,7 @@ impl View {
     fn trace_line(&self) {
         let e = self.camera.eye();
         let size = self.readout.internal.map(|s| format!("{}x{}", s.width, s.height)).unwrap_or_default();
-        let pass = match self.last_pass {
+        let pass = match self.frame_pass {
             Pass::Moving => "moving".to_owned(),
             Pass::Full { n, .. } => format!("full{n}"),
             Pass::Done => "done".to_owned(),
@@ -384,6 +387,7 @@ impl WindowApp for View {
         let busy = motion.any() || settling || self.input.dragging() || self.controls.continuous;
         let busy = busy || self.script.drives_frames() && self.script.moves();
         let pass = self.refiner.plan(key, start, busy);
+        self.frame_pass = pass;
         if !self.draw_scene(surface, pass) {
             return Ok(Flow::Continue);
         }
