@@ -300,8 +300,8 @@ fn view_section(ui: &mut egui::Ui, c: &mut Controls, r: &Readout, actions: &mut 
     });
     ui.horizontal(|ui| {
         actions.save_viewpoint |= ui.button("store view").clicked();
-        actions.next_viewpoint |= ui.add_enabled(r.viewpoints > 0, egui::Button::new("next view")).clicked();
-        line(ui, format!("{} stored", r.viewpoints));
+        let next = egui::Button::new(format!("next view ({})", r.viewpoints));
+        actions.next_viewpoint |= ui.add_enabled(r.viewpoints > 0, next).clicked();
     });
     if c.camera_mode.moves_eye()
         && ui.add(egui::Slider::new(&mut c.fly_speed, 0.005..=5.0).logarithmic(true).text("speed")).changed()
@@ -407,17 +407,17 @@ fn where_am_i(ctx: &egui::Context, r: &Readout) {
 /// A compass rose: the needle points to north (+y) as seen with `heading_deg`
 /// (clockwise from north) straight ahead.
 fn compass(ui: &mut egui::Ui, heading_deg: f32) {
-    let (rect, _) = ui.allocate_exact_size(egui::vec2(44.0, 44.0), egui::Sense::hover());
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(56.0, 56.0), egui::Sense::hover());
     let painter = ui.painter_at(rect);
     let c = rect.center();
-    painter.circle_stroke(c, 20.0, egui::Stroke::new(1.5, egui::Color32::WHITE));
+    painter.circle_stroke(c, 18.0, egui::Stroke::new(1.5, egui::Color32::WHITE));
     // North is `heading` degrees anticlockwise of straight ahead (screen up).
     let a = (-heading_deg).to_radians();
     let dir = egui::vec2(a.sin(), -a.cos());
-    painter.line_segment([c, c + dir * 17.0], egui::Stroke::new(3.0, egui::Color32::from_rgb(230, 60, 50)));
-    painter.line_segment([c, c - dir * 12.0], egui::Stroke::new(2.0, egui::Color32::LIGHT_GRAY));
+    painter.line_segment([c, c + dir * 15.0], egui::Stroke::new(3.0, egui::Color32::from_rgb(230, 60, 50)));
+    painter.line_segment([c, c - dir * 11.0], egui::Stroke::new(2.0, egui::Color32::LIGHT_GRAY));
     painter.text(
-        c + dir * 28.0,
+        c + dir * 24.0,
         egui::Align2::CENTER_CENTER,
         "N",
         egui::FontId::proportional(11.0),
