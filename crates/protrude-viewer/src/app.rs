@@ -24,7 +24,7 @@ use crate::ui::{self, Controls, Place, Readout, UiActions};
 use crate::window::{self, Flow, NextFrame, Surface, WindowApp, WindowSpec};
 use crate::{ViewerOptions, ViewerReport};
 use protrude::scene::MAX_RELATIVE_HEIGHT_SCALE;
-use protrude::{Camera, ImageSize, Method, Scene};
+use protrude::{Camera, ImageSize, Scene};
 use protrude_gpu::{FrameTargets, GpuContext, GpuScene, Renderer};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -293,13 +293,9 @@ impl View {
             unit: if in_metres { "m" } else { "units" },
         });
         let top = self.gpu_scene.bounds().1.z;
-        let method = self.controls.method;
-        let paper = !matches!(method, Method::ProtrudedExact | Method::Mesh | Method::Texture);
-        let inside = self.scene.base.uv(eye.truncate()).cmpge(glam::Vec2::ZERO).all()
-            && self.scene.base.uv(eye.truncate()).cmple(glam::Vec2::ONE).all();
-        self.readout.hint = (paper && inside && eye.z < top).then(|| {
-            format!("{method} cannot draw from below the rooftops (the paper's §6 limit): press - for protruded-exact")
-        });
+        let uv = self.scene.base.uv(eye.truncate());
+        let inside = uv.cmpge(glam::Vec2::ZERO).all() && uv.cmple(glam::Vec2::ONE).all();
+        self.readout.hint = ui::method_hint(self.controls.method, inside && eye.z < top);
         self.readout.viewpoints = self.viewpoints.len();
         self.readout.refinement = if self.refiner.samples() == 0 {
             format!("moving: scale {:.2}", self.controls.render_scale.value)

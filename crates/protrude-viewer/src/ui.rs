@@ -254,6 +254,17 @@ fn show_with(
     (actions_out, panel)
 }
 
+/// The hint shown when `method` cannot draw what an eye below the rooftops (inside
+/// the scene's volume) sees: the paper's methods and the other depth-based ones
+/// start their search at the top plane, which such an eye is below (§6). Names the
+/// methods that can.
+pub fn method_hint(method: Method, eye_below_roofs: bool) -> Option<String> {
+    let can = matches!(method, Method::ProtrudedExact | Method::Mesh | Method::Texture);
+    (eye_below_roofs && !can).then(|| {
+        format!("{method} cannot draw from below the rooftops (the paper's §6 limit): press - for protruded-exact")
+    })
+}
+
 /// A line that never wraps.
 fn line(ui: &mut egui::Ui, text: impl Into<egui::WidgetText>) {
     ui.add(egui::Label::new(text).wrap_mode(egui::TextWrapMode::Truncate));
@@ -551,6 +562,15 @@ mod tests {
         // A short window: the panel scrolls instead of running off.
         let (panel, screen) = panel_rect(640.0, 360.0, &mut c, &r);
         assert!(panel.bottom() <= screen.bottom() + 1.0, "{panel:?} in {screen:?}");
+    }
+
+    #[test]
+    fn the_hint_names_the_method_that_can_draw_from_the_street() {
+        let hint = method_hint(Method::ProtrudedSteep, true).unwrap();
+        assert!(hint.contains("protruded-steep") && hint.contains("protruded-exact"), "{hint}");
+        assert_eq!(method_hint(Method::ProtrudedExact, true), None);
+        assert_eq!(method_hint(Method::Mesh, true), None);
+        assert_eq!(method_hint(Method::Relief, false), None, "from above every method draws");
     }
 
     #[test]
