@@ -2,7 +2,11 @@
 //! llvmpipe (GL), driven by a scripted orbit (one full turn), ending with a
 //! screenshot that must show the box scene, and a capture of the presented window
 //! (where the surface allows copies: lavapipe does, GL does not) that must show the
-//! box in its true colours beside the panel.
+//! box in its true colours beside the panel. And one session driven by real input
+//! events (XTest through `xdotool`, skipped with a message where it is not
+//! installed), read back through the viewer's per-frame `TRACE` lines: the help
+//! overlay, one speed step per wheel notch, motion proportional to hold time, the
+//! render scale climbing back to 1.0, refinement when still, walk-mode collision.
 //!
 //! winit allows one event loop per process, so each viewer runs in a child process:
 //! this same test binary, re-run with `--exact viewer_child` and the child's
@@ -410,8 +414,21 @@ fn real_input_events_drive_the_viewer() {
     }
     let Some(xvfb) = display_or_skip(test) else { return };
     let d = xvfb.display.clone();
-    let (child, log) = spawn_child(test, Some(&d), &[("PROTRUDE_VIEWER_SCENARIO", "input".into())]);
-    let first = wait_for(&log, 120.0, "the first frame", |_| true);
+    let (mut child, log) = spawn_child(test, Some(&d), &[("PROTRUDE_VIEWER_SCENARIO", "input".into())]);
+    // Without a Vulkan adapter the child ends at once: skip, as the other tests do.
+    let start = Instant::now();
+    while traces(&log).is_empty() && start.elapsed() < CHILD_TIMEOUT {
+        if child.try_wait().ok().flatten().is_some() {
+            let output = std::fs::read_to_string(&log).unwrap_or_default();
+            if output.contains("no GPU adapter found") && !backend_required("vulkan") {
+                say(&format!("{test}: skipped: no vulkan adapter (PROTRUDE_REQUIRE_BACKENDS=vulkan makes this fail)"));
+                return;
+            }
+            panic!("{test}: the viewer ended before its first frame:\n{output}");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let first = wait_for(&log, 1.0, "the first frame", |_| true);
     assert_eq!(first.mode, "fly");
     let window = xdotool(&d, &["search", "--sync", "--name", "protrude view"]).unwrap_or_default();
     let window = window.lines().next().unwrap_or_default().to_owned();
