@@ -5,9 +5,10 @@
 set -euo pipefail
 
 need=()
-# xvfb and the X client libraries winit loads: the viewer's test runs a real window.
+# xvfb and the X client libraries winit loads: the viewer's test runs a real window,
+# driven by real input events through xdotool (XTest).
 for pkg in mesa-vulkan-drivers libvulkan1 libegl1 libegl-mesa0 libgl1-mesa-dri \
-  xvfb xauth libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0; do
+  xvfb xauth xdotool libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need+=("$pkg")
 done
 if ((${#need[@]})); then

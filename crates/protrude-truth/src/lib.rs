@@ -22,6 +22,6 @@ pub mod metrics;
 pub mod models;
 pub mod tracer;
 
-pub use metrics::{compare, overflow_recall, wall_flip_mean, Metrics, MetricsError};
+pub use metrics::{compare, overflow_recall, wall_flip_mean, Measured, Metrics, MetricsError};
 pub use models::{ModelHit, ModelSet};
 pub use tracer::{trace, trace_ray, trace_with, Hit, PixelRays, TraceOptions, MIN_WALL_STEP};
