@@ -392,11 +392,11 @@ fn xdotool(display: &str, args: &[&str]) -> Option<String> {
     Some(String::from_utf8_lossy(&out.stdout).trim().to_owned())
 }
 
-/// Holds `keys` (xdotool's names, `+` joined) for `secs` seconds.
+/// Holds `keys` (xdotool's names, `+` joined) for `secs` seconds: press, wait and
+/// release chained in one xdotool process, so a busy machine's process start-up does
+/// not lengthen the hold.
 fn hold(display: &str, keys: &str, secs: f32) {
-    xdotool(display, &["keydown", keys]);
-    std::thread::sleep(Duration::from_secs_f32(secs));
-    xdotool(display, &["keyup", keys]);
+    xdotool(display, &["keydown", keys, "sleep", &format!("{secs}"), "keyup", keys]);
 }
 
 /// Real input events (XTest, through `xdotool`) on a real X server drive the viewer:
@@ -481,8 +481,7 @@ fn real_input_events_drive_the_viewer() {
     let y2 = settle(&log);
     let (short, long) = (y1 - y0, y2 - y1);
     eprintln!("{test}: 0.3 s moved {short}, 1.2 s moved {long}: ratio {}", long / short);
-    // Each xdotool call takes some tens of ms to start, so each hold is a little
-    // longer than asked; the extra 0.9 s of the long one must be 0.9 s of motion.
+    // The extra 0.9 s of the long hold must be 0.9 s of motion.
     let speed = after * first.eye[2];
     assert!(short > 0.0 && (3.0..4.8).contains(&(long / short)), "0.3 s: {short}, 1.2 s: {long}");
     let slope = (long - short) / 0.9;
