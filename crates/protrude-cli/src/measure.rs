@@ -25,13 +25,13 @@ impl Truth {
     /// Traces both.
     pub fn trace(scene: &Scene, camera: &Camera, size: ImageSize, settings: &RenderSettings) -> Self {
         let start = Instant::now();
-        let plain = trace_with(scene, camera, size, &TraceOptions::default());
+        let plain = trace_with(scene, camera, size, &TraceOptions { light: settings.light, ..Default::default() });
         let ms = start.elapsed().as_secs_f64() * 1e3;
         let facades = trace_with(
             scene,
             camera,
             size,
-            &TraceOptions { facades: Some((facade_atlas(), settings.steep.facade_panel)) },
+            &TraceOptions { facades: Some((facade_atlas(), settings.steep.facade_panel)), light: settings.light },
         );
         Truth { plain, facades, ms }
     }

@@ -17,6 +17,11 @@ use std::collections::HashMap;
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// The class target's format: one [`PixelClass`] value per pixel.
 pub const CLASS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Uint;
+/// The bit of the class target that marks a lit frame's pixel as out of the sun (in a
+/// shadow, or on a face turned away from it): the lit/shadow state the truth's is
+/// compared with, at no extra target. Keep in sync with `SHADOW_BIT` in
+/// `shaders/shared/common.wgsl`.
+pub const SHADOW_BIT: u8 = 0x80;
 /// The hit target's format: the bits of world xyz and distance from the eye as four
 /// f32 (integer, because 32-bit float targets are not renderable on GL).
 pub const HIT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
@@ -42,6 +47,8 @@ pub struct Renderer {
     layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
     pipelines: HashMap<Method, MethodPipelines>,
+    /// The sky behind lit frames (`shaders/sky.wgsl`).
+    sky: wgpu::RenderPipeline,
 }
 
 impl Renderer {
@@ -122,7 +129,8 @@ impl Renderer {
         for &method in Method::ALL {
             pipelines.insert(method, build_pipelines(&ctx, &pipeline_layout, method)?);
         }
-        Ok(Renderer { ctx, layout, sampler, pipelines })
+        let sky = build_sky_pipeline(&ctx, &pipeline_layout)?;
+        Ok(Renderer { ctx, layout, sampler, pipelines, sky })
     }
 
     /// The GPU context this renderer draws on.
@@ -209,6 +217,12 @@ impl Renderer {
                 multiview_mask: None,
             });
             pass.set_bind_group(0, &bind_group, &[]);
+            targets.lit.store(settings.light.lit, std::sync::atomic::Ordering::Relaxed);
+            if settings.light.lit {
+                // The sky first, under everything (unlit frames keep their black).
+                pass.set_pipeline(&self.sky);
+                pass.draw(0..3, 0..1);
+            }
             pass.set_pipeline(&pipelines.base);
             // One instance per ground tile in view: its base polygon (see `tiles`), or
             // its box; or the tile's chunk of the mesh.
@@ -265,12 +279,21 @@ impl Renderer {
 
         let mut frame = Frame::background(size);
         frame.gpu_ms = targets.gpu_ms(&self.ctx)?;
+        let lit = targets.lit.load(std::sync::atomic::Ordering::Relaxed);
+        if lit {
+            frame.shadow = vec![false; size.pixels()];
+        }
         let hits: &[[f32; 4]] = bytemuck::cast_slice(&hit_bytes);
         frame.fetches = bytemuck::cast_slice::<u8, u32>(&fetch_bytes).to_vec();
         frame.iterations = bytemuck::cast_slice::<u8, u32>(&iteration_bytes).to_vec();
         for i in 0..size.pixels() {
-            let c = PixelClass::from_u8(class_bytes[i]);
+            let c = PixelClass::from_u8(class_bytes[i] & !SHADOW_BIT);
             frame.class[i] = c;
+            if lit {
+                // The sky, or the lit surface, and whether it is out of the sun.
+                frame.color[i] = [color_bytes[4 * i], color_bytes[4 * i + 1], color_bytes[4 * i + 2], 255];
+                frame.shadow[i] = class_bytes[i] & SHADOW_BIT != 0;
+            }
             if c != PixelClass::Background {
                 frame.color[i] = [color_bytes[4 * i], color_bytes[4 * i + 1], color_bytes[4 * i + 2], 255];
                 frame.hit[i] = hits[i];
@@ -324,6 +347,9 @@ pub struct FrameTargets {
     iterations: wgpu::Texture,
     views: TargetViews,
     timer: Option<Timer>,
+    /// Whether the last frame drawn into them was lit (it then has a sky and shadow
+    /// bits to read back).
+    lit: std::sync::atomic::AtomicBool,
 }
 
 /// The views the render pass draws into, one per target.
@@ -371,7 +397,7 @@ impl FrameTargets {
             depth: view(&depth),
         };
         let timer = ctx.timestamps.then(|| Timer::new(device));
-        FrameTargets { size, color, class, hit, fetch, iterations, views, timer }
+        FrameTargets { size, color, class, hit, fetch, iterations, views, timer, lit: Default::default() }
     }
 
     /// The GPU time of the last frame drawn into these targets, in milliseconds,
@@ -463,6 +489,57 @@ fn build_pipelines(
     match pollster::block_on(scope.pop()) {
         Some(e) => Err(GpuError::Wgpu { doing: "building a pipeline", message: format!("{}: {e}", shader.file) }),
         None => Ok(pipelines),
+    }
+}
+
+/// The sky's pipeline: a triangle over the viewport, into the same targets as the
+/// methods (background in all but colour), under them: no depth test or write.
+fn build_sky_pipeline(ctx: &GpuContext, layout: &wgpu::PipelineLayout) -> Result<wgpu::RenderPipeline, GpuError> {
+    let device = &ctx.device;
+    let file = "sky.wgsl";
+    let source = shaders::resolve(file)?;
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(file),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let target = |format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL });
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("sky"),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs_sky"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleList, ..Default::default() },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(false),
+            depth_compare: Some(wgpu::CompareFunction::Always),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs_sky"),
+            compilation_options: Default::default(),
+            targets: &[
+                target(COLOR_FORMAT),
+                target(CLASS_FORMAT),
+                target(HIT_FORMAT),
+                target(FETCH_FORMAT),
+                target(ITERATION_FORMAT),
+            ],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    match pollster::block_on(scope.pop()) {
+        Some(e) => Err(GpuError::Wgpu { doing: "building a pipeline", message: format!("{file}: {e}") }),
+        None => Ok(pipeline),
     }
 }
 

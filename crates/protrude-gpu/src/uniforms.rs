@@ -67,6 +67,15 @@ pub struct FrameUniforms {
     /// 1: the protruded searches start at the first block top the ray comes down to
     /// ([`protrude::RenderSettings::tile_bounds`]).
     pub tile_bounds: u32,
+    /// The unit world direction toward the sun (w unused; [`protrude::Sun::direction`]).
+    pub sun: [f32; 4],
+    /// Bit 0: lit; bit 1: cast shadows ([`protrude::Lighting`]). 0: unlit, today's image.
+    pub light: u32,
+    /// The tallest column of the scene, heightmap units: where shadow rays leave the
+    /// volume.
+    pub volume_top: f32,
+    /// Padding to a 16-byte multiple.
+    pub _light_pad: [u32; 2],
 }
 
 impl FrameUniforms {
@@ -105,6 +114,10 @@ impl FrameUniforms {
             debug_iterations: u32::from(settings.debug == DebugView::Iterations),
             debug_scale: settings.debug_scale.max(1.0),
             tile_bounds: u32::from(settings.tile_bounds),
+            sun: settings.light.sun.direction().extend(0.0).to_array(),
+            light: u32::from(settings.light.lit) | (u32::from(settings.light.shadows) << 1),
+            volume_top: top / scene.height_scale(),
+            _light_pad: [0; 2],
         }
     }
 }

@@ -79,7 +79,8 @@ fn case(scene: Scene, tiling: Tiling) -> Case {
         .into_iter()
         .map(|cam| {
             let plain = trace_with(&scene, &cam, size, &TraceOptions::default());
-            let facades = trace_with(&scene, &cam, size, &TraceOptions { facades: Some(atlas.clone()) });
+            let facades =
+                trace_with(&scene, &cam, size, &TraceOptions { facades: Some(atlas.clone()), ..Default::default() });
             (cam, plain, facades)
         })
         .collect();

@@ -30,7 +30,7 @@ const MAX_CLASS_MISMATCH: f64 = 0.0005;
 /// The truth of a view with walls painted as `mesh` paints them.
 fn truth(scene: &Scene, cam: &Camera, size: ImageSize) -> Frame {
     let facades = (protrude::facade::facade_atlas(), protrude::SteepSettings::default().facade_panel);
-    trace_with(scene, cam, size, &TraceOptions { facades: Some(facades) })
+    trace_with(scene, cam, size, &TraceOptions { facades: Some(facades), ..Default::default() })
 }
 
 /// What one view's check found.

@@ -104,7 +104,7 @@ fn steep_detection_finds_walls_with_the_right_delta_and_misfires_with_a_tiny_one
     let steep =
         |delta| RenderSettings { steep: SteepSettings { delta, ..SteepSettings::default() }, ..Default::default() };
     let atlas = protrude::facade::facade_atlas();
-    let options = TraceOptions { facades: Some((atlas, SteepSettings::default().facade_panel)) };
+    let options = TraceOptions { facades: Some((atlas, SteepSettings::default().facade_panel)), ..Default::default() };
     let truths: Vec<Frame> = cams.iter().map(|c| trace_with(&scene, c, size, &options)).collect();
     for_each_backend(|gpu| {
         for (cam, truth) in cams.iter().zip(&truths) {

@@ -21,7 +21,7 @@ use protrude_truth::{compare, trace_with, Metrics, TraceOptions};
 /// The truth of a view with walls painted as `protruded-exact` paints them.
 fn truth(scene: &Scene, cam: &Camera, size: ImageSize) -> Frame {
     let facades = (protrude::facade::facade_atlas(), protrude::SteepSettings::default().facade_panel);
-    trace_with(scene, cam, size, &TraceOptions { facades: Some(facades) })
+    trace_with(scene, cam, size, &TraceOptions { facades: Some(facades), ..Default::default() })
 }
 
 /// Renders one view with `protruded-exact` in `tiling`, checks it against the truth

@@ -2,7 +2,8 @@
 //!
 //! Three numbers, each answering one question (see [`Metrics`]):
 //! does the frame show the right *thing* in each pixel (coverage), does it *look* the
-//! same (FLIP), and is what it shows at the right *depth* (hit distance).
+//! same (FLIP), and is what it shows at the right *depth* (hit distance); and of lit
+//! frames a fourth: is each visible point in sun or shadow as in the truth.
 
 use protrude::{Frame, ImageSize};
 
@@ -32,6 +33,13 @@ pub struct Metrics {
     pub wall_accuracy: f64,
     /// Number of pixels compared.
     pub pixels: usize,
+    /// Of two lit frames (both with a `shadow` buffer, see [`protrude::light`]): the
+    /// fraction of the [`Metrics::shadow_pixels`] whose lit/shadow state differs
+    /// from the reference's. `None` when either frame is unlit.
+    pub shadow_mismatch: Option<f64>,
+    /// The pixels `shadow_mismatch` is over: those visible (not background) in both
+    /// frames; 0 when either frame is unlit.
+    pub shadow_pixels: usize,
 }
 
 /// Why two frames cannot be compared.
@@ -122,7 +130,28 @@ pub fn compare(reference: &Frame, test: &Frame) -> Result<Metrics, MetricsError>
         }
     }
 
+    let lit = |f: &Frame| f.shadow.len() == pixels;
+    let (mut shadow_differs, mut shadow_pixels) = (0usize, 0usize);
+    if lit(reference) && lit(test) {
+        for i in 0..pixels {
+            let background = protrude::PixelClass::Background;
+            if reference.class[i] != background && test.class[i] != background {
+                shadow_pixels += 1;
+                shadow_differs += usize::from(reference.shadow[i] != test.shadow[i]);
+            }
+        }
+    }
+    let shadow_mismatch = (lit(reference) && lit(test)).then(|| {
+        if shadow_pixels == 0 {
+            0.0
+        } else {
+            shadow_differs as f64 / shadow_pixels as f64
+        }
+    });
+
     Ok(Metrics {
+        shadow_mismatch,
+        shadow_pixels,
         coverage_mismatch: mismatched as f64 / n,
         wall_accuracy: if wall_total == 0 { 1.0 } else { wall_agree as f64 / wall_total as f64 },
         flip_mean: flip_sum / n,

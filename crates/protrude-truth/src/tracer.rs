@@ -406,43 +406,111 @@ pub struct TraceOptions {
     /// instead of the colour texture, exactly as `protruded-steep` does (§4.2), so its
     /// colour can be compared with the truth's. `None`: walls show the colour texture.
     pub facades: Option<(protrude::ColorTexture, glam::Vec2)>,
+    /// Lit or unlit ([`protrude::light`]). Lit: each hit is shaded from its face
+    /// normal, with a shadow ray toward the sun through the same exact tracer where
+    /// shadows are on, the frame's `shadow` says which pixels are out of the sun, and
+    /// the pixels that miss show the sky.
+    pub light: protrude::Lighting,
 }
 
 /// [`trace`] with options.
 pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &TraceOptions) -> Frame {
     let grid = Grid::new(scene);
     let rays = PixelRays::new(camera, size);
+    let light = options.light;
+    let sun = light.sun.direction();
     let mut frame = Frame::background(size);
+    if light.lit {
+        frame.shadow = vec![false; size.pixels()];
+    }
     let w = size.width as usize;
+    // An empty shadow buffer (unlit) is chunked as one empty chunk per row.
+    let shadow_chunk = if light.lit { w } else { 1 };
+    let mut no_shadow = vec![false; size.height as usize];
+    let shadow_rows = if light.lit { &mut frame.shadow } else { &mut no_shadow };
     frame
         .color
         .par_chunks_mut(w)
         .zip(frame.class.par_chunks_mut(w))
         .zip(frame.hit.par_chunks_mut(w))
+        .zip(shadow_rows.par_chunks_mut(shadow_chunk))
         .enumerate()
-        .for_each(|(y, ((color, class), hit))| {
+        .for_each(|(y, (((color, class), hit), shadow))| {
             for x in 0..w {
                 let (origin, dir) = rays.ray(x as u32, y as u32);
-                if let Some(h) = grid.trace(origin, dir) {
-                    let c = match (&options.facades, h.class) {
-                        (Some((atlas, panel)), PixelClass::Wall) => {
-                            // A wall hit lies exactly on a texel boundary; a boundary across
-                            // x means the wall runs along y. The wall belongs to the column
-                            // the ray moves into.
-                            let gx = (h.uv.x * scene.heightfield.width() as f64).fract();
-                            let across_x = !(1e-6..=1.0 - 1e-6).contains(&gx);
-                            let inside = h.uv + DVec2::new(dir.x, -dir.y).normalize_or_zero() * 1e-7;
-                            let (style, panel) = facade_at(scene.facade_map.as_ref(), inside.as_vec2(), *panel);
-                            facade_color(atlas, h.point.as_vec3(), !across_x, style, panel)
-                        }
-                        _ => scene.texture.sample_bilinear(h.uv.as_vec2()),
-                    };
-                    let to_u8 = |v: f32| (v * 255.0).round().clamp(0.0, 255.0) as u8;
-                    color[x] = [to_u8(c.x), to_u8(c.y), to_u8(c.z), 255];
-                    class[x] = h.class;
-                    hit[x] = [h.point.x as f32, h.point.y as f32, h.point.z as f32, h.t as f32];
+                let Some(h) = grid.trace(origin, dir) else {
+                    if light.lit {
+                        color[x] = protrude::light::to_rgba8(protrude::light::sky(dir.as_vec3(), sun));
+                    }
+                    continue;
+                };
+                // A wall hit lies exactly on a texel boundary; a boundary across x means
+                // the wall runs along y.
+                let gx = (h.uv.x * scene.heightfield.width() as f64).fract();
+                let across_x = !(1e-6..=1.0 - 1e-6).contains(&gx);
+                let c = match (&options.facades, h.class) {
+                    (Some((atlas, panel)), PixelClass::Wall) => {
+                        // The wall belongs to the column the ray moves into.
+                        let inside = h.uv + DVec2::new(dir.x, -dir.y).normalize_or_zero() * 1e-7;
+                        let (style, panel) = facade_at(scene.facade_map.as_ref(), inside.as_vec2(), *panel);
+                        facade_color(atlas, h.point.as_vec3(), !across_x, style, panel)
+                    }
+                    _ => scene.texture.sample_bilinear(h.uv.as_vec2()),
+                };
+                let mut c = c.truncate();
+                if light.lit {
+                    let normal = grid.normal(&h, dir, across_x);
+                    let in_sun = protrude::light::faces_sun(normal.as_vec3(), sun)
+                        && !(light.shadows && grid.shadowed(&h, dir, normal, sun.as_dvec3()));
+                    shadow[x] = !in_sun;
+                    c = protrude::light::shade(c, normal.as_vec3(), in_sun, sun);
                 }
+                let to_u8 = |v: f32| (v * 255.0).round().clamp(0.0, 255.0) as u8;
+                color[x] = [to_u8(c.x), to_u8(c.y), to_u8(c.z), 255];
+                class[x] = h.class;
+                hit[x] = [h.point.x as f32, h.point.y as f32, h.point.z as f32, h.t as f32];
             }
         });
     frame
+}
+
+impl Grid<'_> {
+    /// The unit world face normal at a hit of the ray along `dir`: a wall's faces back
+    /// along the axis it was crossed in (`across_x`: a boundary of constant x), the
+    /// base polygon's underside (seen from below) down, every top up.
+    fn normal(&self, h: &Hit, dir: DVec3, across_x: bool) -> DVec3 {
+        match h.class {
+            PixelClass::Wall if across_x => DVec3::new(-dir.x.signum(), 0.0, 0.0),
+            PixelClass::Wall => DVec3::new(0.0, -dir.y.signum(), 0.0),
+            _ if h.point.z == 0.0 && dir.z > 0.0 => DVec3::NEG_Z,
+            _ => DVec3::Z,
+        }
+    }
+
+    /// Whether the shadow ray of hit `h` of the ray along `dir` (face normal `normal`)
+    /// toward the unit sun direction `sun` meets a column. It starts a small offset off
+    /// the surface, as the GPU's does ([`protrude::light::SHADOW_OFFSET_TEXELS`] across,
+    /// [`protrude::light::SHADOW_OFFSET_HEIGHT`] up): out of a wall and up; from a top,
+    /// up, inside the column hit (the texel the ray moves into), from the column's top
+    /// where the point is on the side of a step too low to be a wall (roof roughness
+    /// counts as the roof). One that leaves the volume reaches the sun.
+    fn shadowed(&self, h: &Hit, dir: DVec3, normal: DVec3, sun: DVec3) -> bool {
+        let across = protrude::light::SHADOW_OFFSET_TEXELS as f64 / self.k;
+        let up = protrude::light::SHADOW_OFFSET_HEIGHT as f64 * self.scale;
+        let mut start = h.point + DVec3::new(normal.x * across.x, normal.y * across.y, up);
+        if h.class != PixelClass::Wall && normal.z > 0.0 {
+            // The texel the point belongs to, in grid coordinates, and its column.
+            let g = DVec2::new((h.point.x - self.x0) * self.k.x, (self.y1 - h.point.y) * self.k.y);
+            let inside = g + DVec2::new(dir.x * self.k.x, -dir.y * self.k.y).normalize_or_zero() * 1e-7;
+            let (i, j) = (inside.x.floor() as i64, inside.y.floor() as i64);
+            let hc = self.height(i, j);
+            if hc.is_finite() {
+                let off = protrude::light::SHADOW_OFFSET_TEXELS as f64;
+                let gx = g.x.clamp(i as f64 + off, (i + 1) as f64 - off);
+                let gy = g.y.clamp(j as f64 + off, (j + 1) as f64 - off);
+                start = DVec3::new(self.x0 + gx / self.k.x, self.y1 - gy / self.k.y, h.point.z.max(hc) + up);
+            }
+        }
+        self.trace(start, sun).is_some()
+    }
 }

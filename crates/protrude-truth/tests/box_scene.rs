@@ -47,7 +47,9 @@ fn box_scene_shows_top_walls_and_ground() {
             flip_mean: 0.0,
             hit_error_mean: 0.0,
             wall_accuracy: 1.0,
-            pixels: size.pixels()
+            pixels: size.pixels(),
+            shadow_mismatch: None,
+            shadow_pixels: 0,
         }
     );
 

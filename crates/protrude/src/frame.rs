@@ -121,6 +121,10 @@ pub struct Frame {
     /// of the exact method that reached its safety cap holds the cap
     /// (`protrude_gpu`'s `iteration_cap`).
     pub iterations: Vec<u32>,
+    /// Of a lit frame ([`crate::Lighting`]), whether each pixel's point is out of the
+    /// sun: in a shadow, or on a face turned away from it (false for background);
+    /// empty for an unlit frame.
+    pub shadow: Vec<bool>,
     /// GPU time of the frame in milliseconds, where the renderer could measure it.
     pub gpu_ms: Option<f64>,
 }
@@ -139,6 +143,7 @@ impl Frame {
             hit: vec![[0.0, 0.0, 0.0, f32::INFINITY]; n],
             fetches: Vec::new(),
             iterations: Vec::new(),
+            shadow: Vec::new(),
             gpu_ms: None,
         }
     }

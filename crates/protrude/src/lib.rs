@@ -11,6 +11,7 @@
 //! - the facade map's encoding and the facade atlas of steep walls ([`facade`]);
 //! - the [`Camera`], and the views of a scene every tool shares ([`views`]);
 //! - the rendering [`Method`]s and their [`MarchSettings`];
+//! - sunlight: the sun, lit or unlit frames and the one shading rule ([`light`]);
 //! - the column surface as triangles, the `mesh` method's geometry ([`mesh`]);
 //! - the [`Frame`]: what every renderer returns, GPU or exact CPU tracer alike
 //!   (colour, the class of what each pixel shows, and where it hit);
@@ -26,6 +27,7 @@ pub mod debug_view;
 pub mod error;
 pub mod facade;
 pub mod frame;
+pub mod light;
 pub mod mesh;
 pub mod method;
 pub mod overflow;
@@ -38,5 +40,6 @@ pub use camera::Camera;
 pub use debug_view::DebugView;
 pub use error::{Error, Result};
 pub use frame::{Frame, ImageSize, PixelClass};
+pub use light::{Lighting, Sun};
 pub use method::{MarchSettings, Method, RenderSettings, SteepSettings};
 pub use scene::{BaseQuad, ColorTexture, Heightfield, Scene, MIN_WALL_STEP};

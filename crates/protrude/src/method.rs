@@ -244,6 +244,9 @@ pub struct RenderSettings {
     /// Skip the ground tiles whose volume lies outside the view frustum (nothing they
     /// could draw is visible); off, every tile is drawn.
     pub cull_tiles: bool,
+    /// Lit by the sun (with shadows where the method casts them) or unlit; unlit by
+    /// default, the image every geometry measurement was made on.
+    pub light: crate::Lighting,
 }
 
 impl Default for RenderSettings {
@@ -257,6 +260,7 @@ impl Default for RenderSettings {
             debug_scale: crate::debug_view::DEFAULT_SCALE,
             tile_bounds: true,
             cull_tiles: true,
+            light: crate::Lighting::UNLIT,
         }
     }
 }

@@ -87,6 +87,19 @@ fn wall_texel(g: vec3<f32>, facing: u32) -> vec2<i32> {
     return clamp(cell, vec2<i32>(0), size - 1);
 }
 
+// The world unit normal of a face facing `facing` (lit frames; the mesh casts no
+// shadows).
+fn facing_normal(facing: u32) -> vec3<f32> {
+    switch facing {
+        case FACING_DOWN: { return vec3<f32>(0.0, 0.0, -1.0); }
+        case FACING_MINUS_X: { return vec3<f32>(-1.0, 0.0, 0.0); }
+        case FACING_PLUS_X: { return vec3<f32>(1.0, 0.0, 0.0); }
+        case FACING_MINUS_Y: { return vec3<f32>(0.0, -1.0, 0.0); }
+        case FACING_PLUS_Y: { return vec3<f32>(0.0, 1.0, 0.0); }
+        default: { return vec3<f32>(0.0, 0.0, 1.0); }
+    }
+}
+
 @fragment
 fn fs_mesh(v: MeshFragment) -> MeshOutput {
     let pixel_class = v.face & ((1u << FACE_CLASS_BITS) - 1u);
@@ -99,10 +112,12 @@ fn fs_mesh(v: MeshFragment) -> MeshOutput {
         let cell = wall_texel(to_grid(v.world), facing);
         let uv_cell = (vec2<f32>(cell) + 0.5) / vec2<f32>(tiles.height.size);
         let along_x = facing == FACING_MINUS_Y || facing == FACING_PLUS_Y;
-        shaded = shade_hit_colored(v.world, facade_color(v.world, along_x, facade_at(uv_cell)).rgb, CLASS_WALL);
+        let albedo = facade_color(v.world, along_x, facade_at(uv_cell)).rgb;
+        shaded = shade_surface(v.world, albedo, CLASS_WALL, facing_normal(facing), true);
     } else {
         // Tops, the underside and low steps: the colour texture at the point.
-        shaded = shade_hit(v.world, to_texture_space(v.world).xy, pixel_class);
+        let albedo = color_at(to_texture_space(v.world).xy).rgb;
+        shaded = shade_surface(v.world, albedo, pixel_class, facing_normal(facing), true);
     }
     var out: MeshOutput;
     out.color = shaded.color;

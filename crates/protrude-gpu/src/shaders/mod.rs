@@ -3,7 +3,7 @@
 //! Each method has its own file in this folder, named after [`Method::name`]; the code
 //! they share lives in `shared/` (`common.wgsl`, `base_polygon.wgsl`, `depth_ray.wgsl`,
 //! `march.wgsl`, `aux_faces.wgsl`, `facade.wgsl`, `pyramid.wgsl`, `tile_bounds.wgsl`,
-//! `volume_proxy.wgsl`). A file pulls another in with a line
+//! `volume_proxy.wgsl`, `shadow.wgsl`; the lit frames' sky is `sky.wgsl`). A file pulls another in with a line
 //! of the form `// #import shared/other.wgsl` (paths from this folder): the resolver inlines
 //! each imported file once, before the importing file's own text, so every entry
 //! point is a plain, self-contained WGSL module that naga, browsers and other
@@ -22,6 +22,8 @@ const SOURCES: &[(&str, &str)] = &[
     ("shared/pyramid.wgsl", include_str!("shared/pyramid.wgsl")),
     ("shared/tile_bounds.wgsl", include_str!("shared/tile_bounds.wgsl")),
     ("shared/volume_proxy.wgsl", include_str!("shared/volume_proxy.wgsl")),
+    ("shared/shadow.wgsl", include_str!("shared/shadow.wgsl")),
+    ("sky.wgsl", include_str!("sky.wgsl")),
     ("texture.wgsl", include_str!("texture.wgsl")),
     ("parallax_offset.wgsl", include_str!("parallax_offset.wgsl")),
     ("steep_parallax.wgsl", include_str!("steep_parallax.wgsl")),

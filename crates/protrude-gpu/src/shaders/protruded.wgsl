@@ -72,9 +72,11 @@ fn protrude_ray(eye: vec3<f32>, a_ts: vec3<f32>) -> Protruded {
         let before = floor((eye + hit.t_out * dir).xy * dims);
         let after = floor(p.xy * dims);
         let along_x = before.x == after.x;
-        result.out.color = vec4<f32>(facade_color(world, along_x, facade_at(p.xy)).rgb, 1.0);
-        result.out.pixel_class = CLASS_WALL;
-        result.out = finish(result.out);
+        // Lit frames: the wall's normal faces back along the axis crossed (a wall
+        // along x was crossed in y); the paper's search casts no shadows here.
+        let view = to_world(eye + dir) - to_world(eye);
+        let albedo = facade_color(world, along_x, facade_at(p.xy)).rgb;
+        result.out = shade_surface(world, albedo, CLASS_WALL, wall_normal(!along_x, view), true);
     }
     return result;
 }

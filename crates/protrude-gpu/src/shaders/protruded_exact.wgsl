@@ -25,12 +25,16 @@
 //    wall, through its top a roof. Walls get the facade (§4.2's texture) with storeys
 //    at their true heights. As in the truth, a step lower than min_wall_step (roof
 //    roughness) is part of the roof it belongs to.
+// 4. Sunlight (issue 11): the found point's face normal (up, or the wall's, along x or
+//    y) and a shadow ray toward the sun through the same pyramid (shared/shadow.wgsl),
+//    from a small offset off the surface, as the truth casts it.
 //
 // Global addressing as everywhere (src/tiles.rs): a tile's pyramid spans exactly that
 // tile, and the walk of one box never leaves it, so no level above a tile is needed;
 // the tiles' maxima, the pyramid's last level, are the boxes' heights.
 // #import shared/volume_proxy.wgsl
 // #import shared/facade.wgsl
+// #import shared/shadow.wgsl
 
 // Larger than any crossing time of a ray with the scene (t is about the distance along
 // the view axis, the ray's direction being of unit length there).
@@ -130,7 +134,9 @@ fn fs_main(v: ProxyVertex) -> MethodOutput {
     // the truth and every other method show it.
     if through_z && d.z > 0.0 {
         let g = vec3<f32>(o_scene.xy + t0 * d.xy, 0.0);
-        return shade_hit(grid_to_world(g), g.xy / vec2<f32>(tiles.height.size), CLASS_GROUND);
+        // It faces down, away from any sun above the horizon: in shade.
+        let albedo = color_at(g.xy / vec2<f32>(tiles.height.size)).rgb;
+        return shade_surface(grid_to_world(g), albedo, CLASS_GROUND, vec3<f32>(0.0, 0.0, -1.0), true);
     }
 
     // ---- The walk -------------------------------------------------------------------------
@@ -312,9 +318,32 @@ fn fs_main(v: ProxyVertex) -> MethodOutput {
     if from_eye && !(entry.x || entry.y) && z_t <= h {
         world = frame.eye.xyz;
     }
+    // ---- Light: the face normal and the shadow ray (issue 11) -----------------------
+    // The ray starts a small offset off the surface (protrude::light's SHADOW_OFFSET_*,
+    // the truth's): up from a top, so the top it starts on cannot block it, and out of
+    // a wall into the street (and up, off the ground at a wall's foot). A top's start
+    // is kept inside the hit texel, so rounding at a roof's edge or a wall's foot
+    // cannot put it in the neighbouring column; on the side of a step too low to be a
+    // wall (roof roughness, part of the roof) it starts from the column's top.
+    var normal = vec3<f32>(0.0, 0.0, 1.0);
+    var start = vec3<f32>(g.xy, g.z + SHADOW_OFFSET_HEIGHT);
+    if wall {
+        normal = wall_normal(entry.x, dir_world);
+        let out_grid = select(vec2<f32>(0.0, -f32(step.y)), vec2<f32>(-f32(step.x), 0.0), entry.x);
+        start = vec3<f32>(g.xy + out_grid * SHADOW_OFFSET_TEXELS, g.z + SHADOW_OFFSET_HEIGHT);
+    } else {
+        let lo = vec2<f32>(global_cell) + SHADOW_OFFSET_TEXELS;
+        start = vec3<f32>(clamp(g.xy, lo, lo + 1.0 - 2.0 * SHADOW_OFFSET_TEXELS), max(g.z, h) + SHADOW_OFFSET_HEIGHT);
+    }
+    var reaches_sun = true;
+    if casts_shadows() && faces_sun(normal) {
+        reaches_sun = !shadowed(start, grid_direction(frame.sun.xyz));
+    }
     if wall {
         // A wall crossed in x runs along y.
-        return shade_hit_colored(world, facade_color(world, !entry.x, facade_at(uv_cell)).rgb, CLASS_WALL);
+        let albedo = facade_color(world, !entry.x, facade_at(uv_cell)).rgb;
+        return shade_surface(world, albedo, CLASS_WALL, normal, reaches_sun);
     }
-    return shade_hit(world, g.xy / vec2<f32>(tiles.height.size), pixel_class);
+    let albedo = color_at(g.xy / vec2<f32>(tiles.height.size)).rgb;
+    return shade_surface(world, albedo, pixel_class, normal, reaches_sun);
 }

@@ -92,6 +92,11 @@ fn uniform_layout_matches_wgsl() {
         ("debug_iterations", std::mem::offset_of!(FrameUniforms, debug_iterations)),
         ("debug_scale", std::mem::offset_of!(FrameUniforms, debug_scale)),
         ("tile_bounds", std::mem::offset_of!(FrameUniforms, tile_bounds)),
+        ("sun", std::mem::offset_of!(FrameUniforms, sun)),
+        ("light", std::mem::offset_of!(FrameUniforms, light)),
+        ("volume_top", std::mem::offset_of!(FrameUniforms, volume_top)),
+        ("_light_pad0", std::mem::offset_of!(FrameUniforms, _light_pad)),
+        ("_light_pad1", std::mem::offset_of!(FrameUniforms, _light_pad) + 4),
     ];
     assert_eq!(members.len(), rust_offsets.len(), "member count");
     for (member, (name, offset)) in members.iter().zip(rust_offsets) {

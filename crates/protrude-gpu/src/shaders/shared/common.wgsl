@@ -57,6 +57,16 @@ struct FrameUniforms {
     // 1: the protruded searches start at the first block top the ray comes down to
     // (shared/tile_bounds.wgsl); 0: at the top plane, as published.
     tile_bounds: u32,
+    // ---- Light (issue 11; protrude::light) ----
+    // The unit world direction toward the sun (w unused).
+    sun: vec4<f32>,
+    // Bit 0 (LIGHT_LIT): lit; bit 1 (LIGHT_SHADOWS): cast shadows.
+    light: u32,
+    // The tallest column of the whole scene, heightmap units: a shadow ray that rises
+    // above it has left the volume and reaches the sun.
+    volume_top: f32,
+    _light_pad0: u32,
+    _light_pad1: u32,
 }
 
 // Tiled ground (src/tiles.rs): the heightmap, the colour texture and the facade map
@@ -273,16 +283,34 @@ fn class_of_height(h: f32) -> u32 {
     return select(CLASS_GROUND, CLASS_PROTRUSION, h > 0.0);
 }
 
-// Fills the outputs for the world point `p` with colour from `uv`.
+// Fills the outputs for the world point `p` with colour from `uv`, on a face that
+// looks up (ground, roofs), lit where lit and unshadowed (the methods that cast no
+// shadows).
 fn shade_hit(p: vec3<f32>, uv: vec2<f32>, pixel_class: u32) -> MethodOutput {
     return shade_hit_colored(p, color_at(uv).rgb, pixel_class);
 }
 
-// Fills the outputs for the world point `p` shown in `color`.
+// Fills the outputs for the world point `p` shown in `color`, on a face that looks
+// up, unshadowed.
 fn shade_hit_colored(p: vec3<f32>, color: vec3<f32>, pixel_class: u32) -> MethodOutput {
+    return shade_surface(p, color, pixel_class, vec3<f32>(0.0, 0.0, 1.0), true);
+}
+
+// The one path from a found surface point to the outputs: the point `p`, its colour
+// `albedo` (texture, facade or, later, a mesh's filtered base colour), its unit
+// world face normal, and whether its shadow ray reached the sun (`reaches_sun`;
+// true where no shadow ray is cast). Unlit frames show the albedo as it is; lit
+// ones `shade` it and mark the class with SHADOW_BIT where the point is out of the
+// sun.
+fn shade_surface(p: vec3<f32>, albedo: vec3<f32>, pixel_class: u32, normal: vec3<f32>, reaches_sun: bool) -> MethodOutput {
     var out: MethodOutput;
-    out.color = vec4<f32>(color, 1.0);
+    out.color = vec4<f32>(albedo, 1.0);
     out.pixel_class = pixel_class;
+    if is_lit() {
+        let in_sun = reaches_sun && faces_sun(normal);
+        out.color = vec4<f32>(shade(albedo, normal, in_sun), 1.0);
+        out.pixel_class = select(pixel_class | SHADOW_BIT, pixel_class, in_sun);
+    }
     out.hit = bitcast<vec4<u32>>(vec4<f32>(p, distance(p, frame.eye.xyz)));
     let clip = frame.view_proj * vec4<f32>(p, 1.0);
     // Reverse depth (protrude::Camera): near / distance, greater is nearer. A point at
@@ -290,6 +318,75 @@ fn shade_hit_colored(p: vec3<f32>, color: vec3<f32>, pixel_class: u32) -> Method
     // nearer than anything, depth 1.
     out.depth = select(1.0, clamp(clip.z / clip.w, 0.0, 1.0), clip.w > 0.0);
     return finish(out);
+}
+
+// ---- Light (issue 11) ---------------------------------------------------------------
+// Sunlight on a surface: Lambert's cosine law from the face normal, an ambient term
+// (sky light, more on faces that look up; light bounced off the ground, more on
+// walls), and the shadow; the sky behind the scene. The GPU twin of protrude's
+// `light.rs` (`shade`, `sky`, and these constants: keep in sync).
+
+// The class target's bit that marks a lit frame's pixel as out of the sun (in a
+// shadow, or on a face turned away); keep in sync with protrude_gpu's SHADOW_BIT.
+const SHADOW_BIT: u32 = 0x80u;
+const LIGHT_LIT: u32 = 1u;
+const LIGHT_SHADOWS: u32 = 2u;
+const SUN_COLOR = vec3<f32>(1.0, 0.9, 0.75);
+const SKY_AMBIENT = vec3<f32>(0.34, 0.40, 0.50);
+const BOUNCE_AMBIENT = vec3<f32>(0.10, 0.09, 0.07);
+const SKY_HORIZON = vec3<f32>(0.78, 0.85, 0.93);
+const SKY_ZENITH = vec3<f32>(0.25, 0.45, 0.80);
+const SKY_BELOW = vec3<f32>(0.62, 0.66, 0.68);
+const SUN_GLOW = vec3<f32>(0.45, 0.35, 0.15);
+
+fn is_lit() -> bool {
+    return (frame.light & LIGHT_LIT) != 0u;
+}
+
+// Lit, and casting shadows.
+fn casts_shadows() -> bool {
+    return (frame.light & (LIGHT_LIT | LIGHT_SHADOWS)) == (LIGHT_LIT | LIGHT_SHADOWS);
+}
+
+// Whether a face of unit normal `normal` turns toward the sun (one turned away is in
+// its own shadow, no ray needed).
+fn faces_sun(normal: vec3<f32>) -> bool {
+    return dot(normal, frame.sun.xyz) > 0.0;
+}
+
+// The lit colour of `albedo` on a face of unit normal `normal`, `in_sun` when it
+// receives the sun.
+fn shade(albedo: vec3<f32>, normal: vec3<f32>, in_sun: bool) -> vec3<f32> {
+    let cosine = select(0.0, max(dot(normal, frame.sun.xyz), 0.0), in_sun);
+    let up = 0.5 + 0.5 * normal.z;
+    let light = SUN_COLOR * cosine + SKY_AMBIENT * up + BOUNCE_AMBIENT * (1.5 - up);
+    return clamp(albedo * light, vec3<f32>(0.0), vec3<f32>(1.0));
+}
+
+// The sky seen along the unit world direction `dir`: pale at the horizon, deeper
+// blue up to the zenith, a haze below the horizon, a warm glow around the sun.
+fn sky(dir: vec3<f32>) -> vec3<f32> {
+    var base: vec3<f32>;
+    if dir.z >= 0.0 {
+        base = mix(SKY_HORIZON, SKY_ZENITH, sqrt(min(dir.z, 1.0)));
+    } else {
+        base = mix(SKY_HORIZON, SKY_BELOW, min(-dir.z * 8.0, 1.0));
+    }
+    // cos^32 by five squarings (pow of 0 is not defined everywhere).
+    var glow = max(dot(dir, frame.sun.xyz), 0.0);
+    for (var i = 0; i < 5; i += 1) {
+        glow *= glow;
+    }
+    return clamp(base + SUN_GLOW * glow, vec3<f32>(0.0), vec3<f32>(1.0));
+}
+
+// The outward unit world normal of a wall the view ray `dir` (world) met: a wall
+// crossed in x (running along y) faces back along x, one crossed in y along y.
+fn wall_normal(crossed_x: bool, dir: vec3<f32>) -> vec3<f32> {
+    if crossed_x {
+        return vec3<f32>(-sign(dir.x), 0.0, 0.0);
+    }
+    return vec3<f32>(0.0, -sign(dir.y), 0.0);
 }
 
 // Copies the counters into the outputs, and in the iteration view replaces the

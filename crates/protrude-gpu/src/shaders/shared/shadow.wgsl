@@ -1,0 +1,187 @@
+// shadow.wgsl: shadow rays through the maximum pyramid (issue 11): whether a point
+// sees the sun. protruded-exact's primary walk (protruded_exact.wgsl) finds the FIRST
+// surface point and stays inside one tile's box; a shadow ray only needs to know
+// whether ANY column stands in its way, anywhere between the point and the sun, so
+// it walks from tile to tile:
+//
+// - Over the ground tiles: a 2D DDA over the tile grid along the ray. The ray rises
+//   (the sun is above the horizon), so a tile whose tallest column (its pyramid's top
+//   cell) lies below the ray where it enters the tile is skipped whole, and once the
+//   ray is above the whole scene's tallest column it has left the volume: lit.
+// - Within a tile: the same maximum-pyramid walk as the primary ray (Tevs et al. 2008),
+//   skipping every cell whose maximum lies below the ray where it enters the cell (a
+//   rising ray is lowest there) and descending where it may not; at the finest level,
+//   or in a flat cell, a ray at or below the top has met the column: in shadow. It
+//   stops at the first occluder and needs no hit point, class or colour.
+//
+// The columns are closed sets, as in the truth: a ray that touches one is blocked.
+// The walk starts a small offset off the surface (see protruded_exact.wgsl), so the
+// surface it starts on never blocks it.
+// #import shared/volume_proxy.wgsl
+
+// How far off the surface a shadow ray starts: across a wall, in texels, and up, in
+// heightmap units. Keep in sync with protrude::light's SHADOW_OFFSET_TEXELS and
+// SHADOW_OFFSET_HEIGHT (the truth's).
+const SHADOW_OFFSET_TEXELS: f32 = 2e-3;
+const SHADOW_OFFSET_HEIGHT: f32 = 1e-4;
+
+// Larger than any crossing time (see protruded_exact.wgsl's NEVER).
+const SHADOW_NEVER: f32 = 3.0e38;
+
+// The shadow ray's constants, in the scene's grid (volume_proxy.wgsl's to_grid).
+struct ShadowRay {
+    // The start, and the direction (d.z > 0).
+    o: vec3<f32>,
+    d: vec3<f32>,
+    // Whether the ray moves along x, y; the divisor of crossing times (1 where not).
+    moving: vec2<bool>,
+    d_xy: vec2<f32>,
+    step: vec2<i32>,
+}
+
+// When a ray along `r` leaves the block of cells [lo, hi) (grid coordinates) in x
+// and y, from the boundary coordinates (never accumulated): the crossing time per axis.
+fn shadow_exit_times(r: ShadowRay, lo: vec2<i32>, hi: vec2<i32>) -> vec2<f32> {
+    let bound = vec2<f32>(select(lo, hi, r.step > vec2<i32>(0)));
+    return select(vec2<f32>(SHADOW_NEVER), (bound - r.o.xy) / r.d_xy, r.moving);
+}
+
+// Whether the ray `r` meets a column of ground tile `tile` while it is inside the
+// tile, between t = t_in (where it entered the tile: through a side on the axes in
+// `entered`) and t_out. Counts its steps in `*steps`, at most `cap`; a walk that
+// reaches the cap reports no occluder.
+fn shadow_in_tile(r: ShadowRay, tile: GroundTile, t_in: f32, t_out: f32, entered: vec2<bool>, steps: ptr<function, u32>, cap: u32) -> bool {
+    let origin = vec2<i32>(tile.origin);
+    let extent = vec2<i32>(tile.extent);
+    let levels = i32(tiles.height_levels);
+    var level = max(levels - 2, 0);
+    var t = t_in;
+    // The first texel: the one under the point at t_in; on an axis entered through the
+    // tile's side, the first texel on that side, whatever rounding says.
+    let p0 = r.o.xy + t_in * r.d.xy - vec2<f32>(origin);
+    var c0 = clamp(vec2<i32>(floor(p0)), vec2<i32>(0), extent - 1);
+    if entered.x {
+        c0.x = select(extent.x - 1, 0, r.step.x > 0);
+    }
+    if entered.y {
+        c0.y = select(extent.y - 1, 0, r.step.y > 0);
+    }
+    var cell = c0 >> vec2<u32>(u32(level));
+    var entry = entered;
+    loop {
+        if *steps >= cap {
+            return false;
+        }
+        *steps += 1u;
+        let span = 1 << u32(level);
+        let lo = origin + cell * span;
+        let t_axis = shadow_exit_times(r, lo, lo + span);
+        let t_exit = max(min(min(t_axis.x, t_axis.y), t_out), t);
+        // A rising ray is lowest where it enters the cell.
+        let z_low = r.o.z + t * r.d.z;
+        let here = pyramid_cell(cell, tile.layer, level);
+        var m = here.max;
+        if here.flat && level > 0 && z_low <= m {
+            // The exact height of a flat block (the stored maximum is rounded up).
+            fetches += 1u;
+            m = textureLoad(heightmap, cell << vec2<u32>(u32(level)), tile.layer, 0).r;
+        }
+        if z_low > m {
+            // Above everything in the cell: on to the next one.
+            if t_exit >= t_out {
+                return false;
+            }
+            let cross = vec2<bool>(t_axis.x <= t_axis.y, t_axis.y <= t_axis.x);
+            let next = cell + select(vec2<i32>(0), r.step, cross);
+            let last = (extent - 1) >> vec2<u32>(u32(level));
+            if any(next < vec2<i32>(0)) || any(next > last) {
+                return false;
+            }
+            t = t_exit;
+            entry = cross;
+            let parent_changed = (next >> vec2<u32>(1u)) != (cell >> vec2<u32>(1u));
+            if level + 2 < levels && any(parent_changed) {
+                level += 1;
+                cell = next >> vec2<u32>(1u);
+                entry = entry & parent_changed;
+            } else {
+                cell = next;
+            }
+        } else if level > 0 && !here.flat {
+            // Into the child the ray is in at t (on a boundary just crossed, the child
+            // on the side it came in through).
+            level -= 1;
+            let half = f32(1 << u32(level));
+            let last = (extent - 1) >> vec2<u32>(u32(level));
+            let local = r.o.xy + t * r.d.xy - vec2<f32>(origin);
+            var child = clamp(vec2<i32>(floor(local / half)), cell * 2, min(cell * 2 + 1, last));
+            if entry.x {
+                child.x = min(cell.x * 2 + select(1, 0, r.step.x > 0), last.x);
+            }
+            if entry.y {
+                child.y = min(cell.y * 2 + select(1, 0, r.step.y > 0), last.y);
+            }
+            cell = child;
+        } else {
+            // At or below a column's top inside its footprint: blocked.
+            return true;
+        }
+    }
+    return false;
+}
+
+// Whether the ray from grid point `o` along grid direction `d` (d.z > 0: toward a sun
+// above the horizon) meets a column before it leaves the volume. Its steps are added
+// to `iterations` (what the iteration view and the reports count).
+fn shadowed(o: vec3<f32>, d: vec3<f32>) -> bool {
+    var r: ShadowRay;
+    r.o = o;
+    r.d = d;
+    r.moving = d.xy != vec2<f32>(0.0);
+    r.d_xy = select(vec2<f32>(1.0), d.xy, r.moving);
+    r.step = select(vec2<i32>(-1), vec2<i32>(1), d.xy > vec2<f32>(0.0));
+    let size = vec2<i32>(tiles.height.size);
+    let side = vec2<i32>(tiles.height.tile);
+    let counts = vec2<i32>(tile_counts(tiles.height));
+    // Where the ray leaves the volume: through the scene's side, or above its tallest
+    // column.
+    let t_scene = shadow_exit_times(r, vec2<i32>(0), size);
+    let t_top = (frame.volume_top - o.z) / d.z;
+    let t_end = min(min(t_scene.x, t_scene.y), t_top);
+    var tile = clamp(vec2<i32>(floor(o.xy / vec2<f32>(side))), vec2<i32>(0), counts - 1);
+    var t = 0.0;
+    var entered = vec2<bool>(false);
+    var steps = 0u;
+    let cap = frame.iteration_cap;
+    loop {
+        if t >= t_end || steps >= cap {
+            break;
+        }
+        steps += 1u;
+        let layer = u32(tile.y * counts.x + tile.x);
+        let ground = ground_tile(layer);
+        let lo = vec2<i32>(ground.origin);
+        let t_axis = shadow_exit_times(r, lo, lo + vec2<i32>(ground.extent));
+        let t_leave = min(min(t_axis.x, t_axis.y), t_end);
+        // Within this tile only while the ray is not above its tallest column.
+        if r.o.z + t * d.z <= ground.top {
+            let t_above = (ground.top - o.z) / d.z;
+            if shadow_in_tile(r, ground, t, min(t_leave, max(t_above, t)), entered, &steps, cap) {
+                iterations += steps;
+                return true;
+            }
+        }
+        if t_leave >= t_end {
+            break;
+        }
+        let cross = vec2<bool>(t_axis.x <= t_axis.y, t_axis.y <= t_axis.x);
+        tile += select(vec2<i32>(0), r.step, cross);
+        if any(tile < vec2<i32>(0)) || any(tile >= counts) {
+            break;
+        }
+        t = t_leave;
+        entered = cross;
+    }
+    iterations += steps;
+    return false;
+}
