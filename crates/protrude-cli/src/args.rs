@@ -3,7 +3,9 @@
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use glam::Vec3;
-use protrude::{scenes, Camera, DebugView, ImageSize, MarchSettings, RenderSettings, Scene, SteepSettings};
+use protrude::{
+    scenes, Camera, DebugView, ImageSize, Lighting, MarchSettings, RenderSettings, Scene, SteepSettings, Sun,
+};
 use protrude_gpu::{AdapterPreference, Backend, GpuContext, GpuScene, Renderer, Tiling};
 use std::path::Path;
 
@@ -149,6 +151,44 @@ pub struct MarchArgs {
     /// Draw every ground tile, also those outside the view (same image).
     #[arg(long)]
     pub no_culling: bool,
+    #[command(flatten)]
+    pub light: LightArgs,
+}
+
+/// Sunlight: `--light`, `--sun`, `--no-shadows`.
+#[derive(Args, Clone, Debug, Default)]
+pub struct LightArgs {
+    /// lit (sun, shadows where the method casts them, ambient light, a sky) or unlit
+    /// (the texture's colour on black, the image of the geometry measurements;
+    /// default for render, compare and bench; the viewer starts lit).
+    #[arg(long)]
+    pub light: Option<String>,
+    /// The sun's azimuth (degrees clockwise from north, +y) and elevation (degrees
+    /// above the horizon, more than 0), AZIMUTH,ELEVATION (default 225,35: a
+    /// mid-afternoon sun in the south-west).
+    #[arg(long, allow_hyphen_values = true)]
+    pub sun: Option<String>,
+    /// Lit, but cast no shadows.
+    #[arg(long)]
+    pub no_shadows: bool,
+}
+
+impl LightArgs {
+    /// The lighting asked for; lit unless `--light unlit` where `lit_by_default`,
+    /// else unlit unless `--light lit`.
+    pub fn lighting(&self, lit_by_default: bool) -> Result<Lighting> {
+        let lit = match self.light.as_deref() {
+            None => lit_by_default,
+            Some("lit") => true,
+            Some("unlit") => false,
+            Some(other) => bail!("--light '{other}': expected lit or unlit"),
+        };
+        let sun = match self.sun.as_deref() {
+            None => Sun::AFTERNOON,
+            Some(text) => Sun::parse(text).context("--sun")?,
+        };
+        Ok(Lighting { lit, sun, shadows: !self.no_shadows })
+    }
 }
 
 impl MarchArgs {
@@ -174,6 +214,7 @@ impl MarchArgs {
         if let Some(scale) = self.debug_scale {
             settings.debug_scale = scale;
         }
+        settings.light = self.light.lighting(false)?;
         settings.validate()?;
         Ok(settings)
     }

@@ -77,6 +77,11 @@ pub struct MethodReport {
     pub iterations_mean: Option<f64>,
     /// The most search iterations any pixel made.
     pub iterations_max: Option<u32>,
+    /// Of a lit frame: the fraction of the visible pixels (those of
+    /// `shadow_pixels`) whose lit/shadow state differs from the truth's; `None` unlit.
+    pub shadow_mismatch: Option<f64>,
+    /// The pixels `shadow_mismatch` is over: visible in the frame and the truth.
+    pub shadow_pixels: usize,
     /// Pixels of `protruded-exact` that reached the traversal's safety cap (0 for a
     /// correct walk; reported, never hidden).
     pub capped: usize,
@@ -125,6 +130,8 @@ pub fn measure(
         fetches_per_pixel: frame.mean_fetches(),
         iterations_mean: frame.iteration_stats().map(|s| s.0),
         iterations_max: frame.iteration_stats().map(|s| s.1),
+        shadow_mismatch: m.shadow_mismatch,
+        shadow_pixels: m.shadow_pixels,
         capped: if method == Method::ProtrudedExact { frame.pixels_at_cap(gpu_scene.iteration_cap()) } else { 0 },
     };
     Ok((frame, report))

@@ -18,17 +18,17 @@ use crate::error::{Error, Result};
 use glam::Vec3;
 
 /// The sun's colour times its strength: a warm afternoon sun.
-pub const SUN_COLOR: [f32; 3] = [1.0, 0.9, 0.75];
+pub const SUN_COLOR: [f32; 3] = [0.95, 0.86, 0.7];
 /// The sky's ambient light on a face looking straight up.
-pub const SKY_AMBIENT: [f32; 3] = [0.34, 0.40, 0.50];
+pub const SKY_AMBIENT: [f32; 3] = [0.4, 0.46, 0.56];
 /// The light bounced off the ground onto a wall (half of it on a face looking up).
-pub const BOUNCE_AMBIENT: [f32; 3] = [0.10, 0.09, 0.07];
+pub const BOUNCE_AMBIENT: [f32; 3] = [0.12, 0.1, 0.08];
 /// The sky's colour at the horizon.
 pub const SKY_HORIZON: [f32; 3] = [0.78, 0.85, 0.93];
 /// The sky's colour at the zenith.
 pub const SKY_ZENITH: [f32; 3] = [0.25, 0.45, 0.80];
-/// The colour of the haze below the horizon (rays that miss the scene downward).
-pub const SKY_BELOW: [f32; 3] = [0.62, 0.66, 0.68];
+/// The colour of the haze far below the horizon (rays that miss the scene downward).
+pub const SKY_BELOW: [f32; 3] = [0.7, 0.78, 0.86];
 /// The warm glow around the sun's disc in the sky.
 pub const SUN_GLOW: [f32; 3] = [0.45, 0.35, 0.15];
 
@@ -147,7 +147,7 @@ pub fn sky(dir: Vec3, sun: Vec3) -> Vec3 {
     let base = if dir.z >= 0.0 {
         v(SKY_HORIZON).lerp(v(SKY_ZENITH), dir.z.min(1.0).sqrt())
     } else {
-        v(SKY_HORIZON).lerp(v(SKY_BELOW), (-dir.z * 8.0).min(1.0))
+        v(SKY_HORIZON).lerp(v(SKY_BELOW), (-dir.z * 3.0).min(1.0))
     };
     let glow = (0..5).fold(dir.dot(sun).max(0.0), |g, _| g * g);
     (base + v(SUN_GLOW) * glow).clamp(Vec3::ZERO, Vec3::ONE)

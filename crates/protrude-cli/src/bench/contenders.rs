@@ -48,6 +48,17 @@ impl Contender {
         }
     }
 
+    /// The same contender lit by `light`, labelled "LABEL lit" (or "LABEL lit, no
+    /// shadows").
+    pub fn lit(&self, light: protrude::Lighting) -> Self {
+        let suffix = if light.shadows { "lit" } else { "lit, no shadows" };
+        Contender {
+            label: format!("{} {suffix}", self.label),
+            method: self.method,
+            settings: RenderSettings { light, ..self.settings },
+        }
+    }
+
     /// `protruded-aux` at 50+8 with the search bounds: [`BOUNDED`].
     pub fn bounded() -> Self {
         let paper = Contender::reference();

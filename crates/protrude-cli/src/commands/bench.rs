@@ -3,7 +3,7 @@
 //! `bench.md`, and two charts: frame time per method and size, and frame time
 //! against heightmap size.
 
-use crate::args::{named_view, GpuArgs, SceneArgs, VIEW_NAMES};
+use crate::args::{named_view, GpuArgs, LightArgs, SceneArgs, VIEW_NAMES};
 use crate::bench::charts::{methods_chart, scaling_chart};
 use crate::bench::contenders::{contenders, scaling_contenders, Contender};
 use crate::bench::markdown::{markdown, utc_date, ChartLinks};
@@ -74,6 +74,11 @@ pub struct BenchArgs {
     json: bool,
     #[command(flatten)]
     gpu: GpuArgs,
+    /// `--light lit`: time every method also lit (a second row, "METHOD lit", by the
+    /// `--sun`, with shadows unless `--no-shadows`), to measure what light costs; the
+    /// main rows stay unlit.
+    #[command(flatten)]
+    light: LightArgs,
 }
 
 /// What the options ask for, checked before anything is loaded or a GPU opened.
@@ -130,7 +135,12 @@ impl Plan {
         };
         let scaling_size = ImageSize::parse(&args.scaling_size).context("--scaling-size")?;
         args.gpu.tiling()?;
-        Ok(Plan { contenders: contenders(&methods), scenes, sizes, views, scaling_sides, scaling_size })
+        let light = args.light.lighting(false)?;
+        let mut all = contenders(&methods);
+        if light.lit {
+            all = all.into_iter().flat_map(|c| [c.clone(), c.lit(light)]).collect();
+        }
+        Ok(Plan { contenders: all, scenes, sizes, views, scaling_sides, scaling_size })
     }
 
     /// Measurements in all, for the progress bar.

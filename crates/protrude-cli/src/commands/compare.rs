@@ -47,6 +47,10 @@ struct Report {
     height_scale: f32,
     linear_steps: u32,
     binary_steps: u32,
+    /// Lit or unlit, and the sun (azimuth, elevation in degrees) and shadows when lit.
+    light: &'static str,
+    sun: [f32; 2],
+    shadows: bool,
     truth_ms: f64,
     image: String,
     attribution: Option<String>,
@@ -85,6 +89,9 @@ pub fn run(args: CompareArgs) -> Result<()> {
         height_scale: scene.height_scale(),
         linear_steps: settings.march.linear_steps,
         binary_steps: settings.march.binary_steps,
+        light: if settings.light.lit { "lit" } else { "unlit" },
+        sun: [settings.light.sun.azimuth, settings.light.sun.elevation],
+        shadows: settings.light.shadows,
         truth_ms: truth.ms,
         image: out.display().to_string(),
         attribution: scene.attribution.clone(),
@@ -101,6 +108,10 @@ pub fn run(args: CompareArgs) -> Result<()> {
 fn print_table(r: &Report) {
     println!("scene {} at {}x{}, adapter {}", r.scene, r.size[0], r.size[1], r.adapter);
     println!("ground truth traced in {:.1} ms (CPU)", r.truth_ms);
+    if r.light == "lit" {
+        let shadows = if r.shadows { "with shadows" } else { "without shadows" };
+        println!("lit by a sun at azimuth {} and elevation {} degrees, {shadows}", r.sun[0], r.sun[1]);
+    }
     println!(
         "{:<19} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>7} {:>6}",
         "method", "coverage", "flip", "hit_err", "wall_acc", "gpu_ms", "wall_ms", "fetches", "it_mean", "it_max"
@@ -119,6 +130,9 @@ fn print_table(r: &Report) {
             opt(m.iterations_mean, 1),
             m.iterations_max.map(|v| v.to_string()).unwrap_or_else(|| "-".into()),
         );
+        if let Some(s) = m.shadow_mismatch {
+            println!("  {}: shadow mismatch {s:.5} over {} visible pixels", m.method, m.shadow_pixels);
+        }
         if m.capped > 0 {
             println!("  {}: {} pixels reached the traversal's safety cap", m.method, m.capped);
         }

@@ -1,7 +1,7 @@
 //! `protrude figures`: the paper's figures and its Table 2, rendered, measured and
 //! written with a report.
 
-use crate::args::GpuArgs;
+use crate::args::{GpuArgs, LightArgs};
 use crate::figures::catalogue;
 use crate::figures::report::{FigureEntry, PrecisionEntry, Report, TableEntry};
 use crate::measure::{measure, Truth};
@@ -27,11 +27,16 @@ pub struct FiguresArgs {
     repeat: u32,
     #[command(flatten)]
     gpu: GpuArgs,
+    /// The sun of the lit figures (`--sun`; `--light` and `--no-shadows` are ignored:
+    /// the geometry figures stay unlit, the lit ones cast shadows).
+    #[command(flatten)]
+    light: LightArgs,
 }
 
 /// Runs the command.
 pub fn run(args: FiguresArgs) -> Result<()> {
     let size = ImageSize::parse(&args.size)?;
+    let sun = args.light.lighting(true)?.sun;
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let renderer = args.gpu.renderer()?;
     let figures = catalogue();
@@ -65,10 +70,17 @@ pub fn run(args: FiguresArgs) -> Result<()> {
             }
         }
         let gpu_scene = renderer.upload(&scene)?;
-        let camera = fig.view.camera(&scene).with_context(|| format!("figure {}", fig.id))?;
-        let truth = Truth::trace(&scene, &camera, size, &fig.settings);
-        let (frame, metrics) =
-            measure(&renderer, &gpu_scene, &scene, &camera, fig.method, &fig.settings, size, 0, &truth)?;
+        let camera = if fig.street {
+            protrude::views::street_view(&scene)
+        } else {
+            fig.view.camera(&scene).with_context(|| format!("figure {}", fig.id))?
+        };
+        let mut settings = fig.settings;
+        if fig.lit {
+            settings.light = protrude::Lighting::lit(sun);
+        }
+        let truth = Truth::trace(&scene, &camera, size, &settings);
+        let (frame, metrics) = measure(&renderer, &gpu_scene, &scene, &camera, fig.method, &settings, size, 0, &truth)?;
         let reference = truth.for_method(fig.method);
         let mut pair = image::RgbaImage::new(size.width * 2, size.height);
         image::imageops::replace(&mut pair, &frame.color_image(), 0, 0);

@@ -75,6 +75,8 @@ pub fn run(args: ViewArgs) -> Result<()> {
     options.camera = Some(crate::args::named_view(&options.scene, &args.view)?);
     options.method = args.method.as_deref().map(Method::from_name).transpose()?.unwrap_or(Method::DEFAULT);
     options.settings = args.march.settings()?;
+    // The viewer starts lit (--light unlit for the geometry's colours).
+    options.settings.light = args.march.light.lighting(true)?;
     options.backend = Backend::parse(args.backend.as_deref().unwrap_or("auto"))?;
     options.tiling = crate::args::tiling(args.tile_texels)?;
     options.window_size = ImageSize::parse(&args.size).context("--size")?;

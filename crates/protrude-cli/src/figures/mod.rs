@@ -26,6 +26,10 @@ pub struct Figure {
     pub method: Method,
     /// Its settings.
     pub settings: RenderSettings,
+    /// From the street ([`protrude::views::street_view`]) instead of `view`.
+    pub street: bool,
+    /// Lit by the sun (`figures --sun`, with shadows) instead of unlit.
+    pub lit: bool,
 }
 
 /// A view for the box's Fig. 3: oblique and fairly high, like the paper's.
@@ -58,6 +62,8 @@ pub fn catalogue() -> Vec<Figure> {
         view,
         method,
         settings,
+        street: false,
+        lit: false,
     };
     use Method::*;
     let mut figures = vec![
@@ -142,6 +148,18 @@ pub fn catalogue() -> Vec<Figure> {
         for (letter, caption, view, method) in panels {
             figures.push(f(&format!("fig16{letter}-{scene}"), caption, scene, 1.0, view, method, fine));
         }
+    }
+    // Past the paper (issue 11): the cities in sunlight, protruded-exact with its
+    // shadow rays, from the air and from a street.
+    for scene in ["city", "helsinki"] {
+        let lit = |id: &str, caption, view, street| Figure {
+            lit: true,
+            street,
+            ..f(&format!("{id}-{scene}"), caption, scene, 1.0, view, ProtrudedExact, d())
+        };
+        figures.push(lit("lit-air", "Sunlit, from the air (protruded-exact, shadows)", FIG16_F, false));
+        figures.push(lit("lit-above", "Sunlit, a whole city (protruded-exact, shadows)", FIG16_A, false));
+        figures.push(lit("lit-street", "Sunlit, from a street (protruded-exact, shadows)", FIG16_H, true));
     }
     figures
 }

@@ -101,7 +101,7 @@ impl Report {
             let m = &f.metrics;
             let _ = writeln!(
                 md,
-                "### {}\n\n![{}]({}.png)\n\n`{}`: coverage {:.4}, flip {:.4}, wall acc. {}, fetches {}\n",
+                "### {}\n\n![{}]({}.png)\n\n`{}`: coverage {:.4}, flip {:.4}, wall acc. {}, fetches {}{}\n",
                 f.caption,
                 f.caption,
                 f.id,
@@ -109,7 +109,10 @@ impl Report {
                 m.coverage_mismatch,
                 m.flip_mean,
                 opt(m.wall_accuracy, 3),
-                opt(m.fetches_per_pixel, 1)
+                opt(m.fetches_per_pixel, 1),
+                m.shadow_mismatch
+                    .map(|s| format!(", shadow mismatch {s:.4} over {} pixels", m.shadow_pixels))
+                    .unwrap_or_default()
             );
         }
         let _ = writeln!(md, "## Table 2, measured\n");

@@ -165,3 +165,44 @@ fn scene_tiles_layout_matches_wgsl() {
     let names: Vec<_> = members.iter().map(|m| (m.name.clone().unwrap(), m.offset)).collect();
     assert_eq!(names, [("size".to_string(), 0), ("tile".to_string(), 8)]);
 }
+
+/// The value of a `const` of type `vec3<f32>` (or `f32`, as one component) declared
+/// in a resolved shader file.
+fn const_f32s(file: &str, name: &str) -> Vec<f32> {
+    let (_, module, _) = module_of(file);
+    let (_, c) = module
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("{file} declares no {name}"));
+    let literal = |e: naga::Handle<naga::Expression>| match module.global_expressions[e] {
+        naga::Expression::Literal(naga::Literal::F32(v)) => v,
+        naga::Expression::Literal(naga::Literal::AbstractFloat(v)) => v as f32,
+        ref e => panic!("{name}: {e:?} is not a float literal"),
+    };
+    match &module.global_expressions[c.init] {
+        naga::Expression::Compose { components, .. } => components.iter().map(|&e| literal(e)).collect(),
+        _ => vec![literal(c.init)],
+    }
+}
+
+#[test]
+fn light_constants_match_protrude_light() {
+    use protrude::light;
+    let common = "shared/common.wgsl";
+    for (name, rust) in [
+        ("SUN_COLOR", light::SUN_COLOR),
+        ("SKY_AMBIENT", light::SKY_AMBIENT),
+        ("BOUNCE_AMBIENT", light::BOUNCE_AMBIENT),
+        ("SKY_HORIZON", light::SKY_HORIZON),
+        ("SKY_ZENITH", light::SKY_ZENITH),
+        ("SKY_BELOW", light::SKY_BELOW),
+        ("SUN_GLOW", light::SUN_GLOW),
+    ] {
+        assert_eq!(const_f32s(common, name), rust.to_vec(), "{name}");
+    }
+    let shadow = "shared/shadow.wgsl";
+    assert_eq!(const_f32s(shadow, "SHADOW_OFFSET_TEXELS"), [light::SHADOW_OFFSET_TEXELS]);
+    assert_eq!(const_f32s(shadow, "SHADOW_OFFSET_HEIGHT"), [light::SHADOW_OFFSET_HEIGHT]);
+    assert_eq!(const_u32(common, "SHADOW_BIT"), u32::from(crate::renderer::SHADOW_BIT));
+}

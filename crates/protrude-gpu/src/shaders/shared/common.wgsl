@@ -331,12 +331,12 @@ fn shade_surface(p: vec3<f32>, albedo: vec3<f32>, pixel_class: u32, normal: vec3
 const SHADOW_BIT: u32 = 0x80u;
 const LIGHT_LIT: u32 = 1u;
 const LIGHT_SHADOWS: u32 = 2u;
-const SUN_COLOR = vec3<f32>(1.0, 0.9, 0.75);
-const SKY_AMBIENT = vec3<f32>(0.34, 0.40, 0.50);
-const BOUNCE_AMBIENT = vec3<f32>(0.10, 0.09, 0.07);
+const SUN_COLOR = vec3<f32>(0.95, 0.86, 0.7);
+const SKY_AMBIENT = vec3<f32>(0.4, 0.46, 0.56);
+const BOUNCE_AMBIENT = vec3<f32>(0.12, 0.1, 0.08);
 const SKY_HORIZON = vec3<f32>(0.78, 0.85, 0.93);
 const SKY_ZENITH = vec3<f32>(0.25, 0.45, 0.80);
-const SKY_BELOW = vec3<f32>(0.62, 0.66, 0.68);
+const SKY_BELOW = vec3<f32>(0.7, 0.78, 0.86);
 const SUN_GLOW = vec3<f32>(0.45, 0.35, 0.15);
 
 fn is_lit() -> bool {
@@ -370,7 +370,7 @@ fn sky(dir: vec3<f32>) -> vec3<f32> {
     if dir.z >= 0.0 {
         base = mix(SKY_HORIZON, SKY_ZENITH, sqrt(min(dir.z, 1.0)));
     } else {
-        base = mix(SKY_HORIZON, SKY_BELOW, min(-dir.z * 8.0, 1.0));
+        base = mix(SKY_HORIZON, SKY_BELOW, min(-dir.z * 3.0, 1.0));
     }
     // cos^32 by five squarings (pow of 0 is not defined everywhere).
     var glow = max(dot(dir, frame.sun.xyz), 0.0);
