@@ -136,3 +136,20 @@ fn an_unwritable_output_names_the_path() {
     let out = blocker.join("image.png");
     fails_with(&["render", "--size", "32x24", "--out", s(&out)], &["file"]);
 }
+
+#[test]
+fn a_sun_at_or_below_the_horizon_is_refused_on_every_command() {
+    for command in ["render", "compare", "figures", "bench", "view"] {
+        for sun in ["225,0", "225,-10"] {
+            fails_with(&[command, "--sun", sun], &["--sun", sun, "above the horizon"]);
+        }
+    }
+}
+
+#[test]
+fn a_non_numeric_or_incomplete_sun_is_refused() {
+    for sun in ["south,30", "225,high", "225", "225,nan"] {
+        fails_with(&["render", "--sun", sun], &["--sun", sun]);
+    }
+    fails_with(&["compare", "--light", "dim"], &["--light", "dim", "lit or unlit"]);
+}

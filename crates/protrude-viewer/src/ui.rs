@@ -1,4 +1,4 @@
-//! The egui panel: method, settings, camera mode, timings, adapter, attribution.
+//! The egui panel: method, settings, sunlight, camera mode, timings, adapter, attribution.
 //!
 //! The panel edits a [`Controls`] value and reports one-off requests in
 //! [`UiActions`]; the viewer applies them after the UI pass, so the UI code never
@@ -192,6 +192,8 @@ fn panel(ui: &mut egui::Ui, c: &mut Controls, r: &Readout, actions: &mut UiActio
         legend(ui, c.settings.debug_scale);
     }
     ui.separator();
+    sun_controls(ui, &mut c.settings.light);
+    ui.separator();
 
     let mut scale = c.render_scale.value;
     ui.horizontal(|ui| {
@@ -259,6 +261,19 @@ fn panel(ui: &mut egui::Ui, c: &mut Controls, r: &Readout, actions: &mut UiActio
         ui.label(egui::RichText::new(status).small());
     }
     ui.collapsing("controls", |ui| ui.monospace(HELP));
+}
+
+/// Sunlight (issue 11): lit or unlit, shadows on or off, and the sun's azimuth and
+/// elevation. Shadows are cast by protruded-exact; the other methods are lit without.
+fn sun_controls(ui: &mut egui::Ui, light: &mut protrude::Lighting) {
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut light.lit, "sunlight");
+        ui.add_enabled(light.lit, egui::Checkbox::new(&mut light.shadows, "shadows (protruded-exact)"));
+    });
+    ui.add_enabled_ui(light.lit, |ui| {
+        ui.add(egui::Slider::new(&mut light.sun.azimuth, 0.0..=360.0).text("sun azimuth (from north)"));
+        ui.add(egui::Slider::new(&mut light.sun.elevation, 1.0..=90.0).text("sun elevation"));
+    });
 }
 
 /// The iteration view's colour scale: the heat map from 0 to 1.25 times `scale`

@@ -77,7 +77,11 @@ impl Sun {
         let (a, e) = text.split_once(',').ok_or_else(bad)?;
         let a = a.trim().parse::<f32>().map_err(|_| bad())?;
         let e = e.trim().parse::<f32>().map_err(|_| bad())?;
-        Self::new(a, e)
+        // Out of range: the reason, with the value as the user wrote it.
+        Self::new(a, e).map_err(|err| match err {
+            Error::InvalidValue { reason, .. } => Error::invalid("sun", text, reason),
+            other => other,
+        })
     }
 
     /// The unit world direction toward the sun (z up, y north).

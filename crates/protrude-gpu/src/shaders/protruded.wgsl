@@ -15,6 +15,7 @@
 // shows: colour from the texture at P's uv, depth from P itself. The ground
 // (height 0) is found exactly at A whatever the height scale: doubling the scale
 // doubles the box and leaves the ground where it was (Fig. 6b, 6c).
+// Lit frames: shadows by relief mapping's own light-ray search (relief_shadowed).
 // #import shared/base_polygon.wgsl
 // #import shared/aux_faces.wgsl
 // #import shared/march.wgsl
@@ -30,6 +31,26 @@ struct Protruded {
     // Whether the found point is on a protrusion (not the ground, not outside the
     // base quad): what the auxiliary faces and the extension keep.
     on_protrusion: bool,
+}
+
+// ---- Shadows (issue 11), as relief mapping casts them ---------------------------------
+// Policarpo et al. 2005 (§ "self-shadowing"): the light ray that reaches the found
+// point P enters the volume through its top plane at L; the same linear-then-binary
+// search, run from L toward P, finds the first point of that ray inside the volume.
+// If that point lies before P (by more than half a linear step, the search's own
+// resolution), something stands between P and the sun. It inherits the search's
+// limits: an occluder thinner than a step can be stepped over, as a feature can be
+// in the view ray's search.
+fn relief_shadowed(p: vec3<f32>) -> bool {
+    let size = frame.base_max - frame.base_min;
+    let sun = vec3<f32>(frame.sun.x / size.x, -frame.sun.y / size.y, frame.sun.z / frame.height_scale);
+    if p.z >= 1.0 {
+        // On the top plane: nothing above it.
+        return false;
+    }
+    let l = p + sun * ((1.0 - p.z) / sun.z);
+    let hit = march(l, p - l, 0.0, 1.0, 0.0, 0.0);
+    return hit.t < 1.0 - 0.5 / f32(max(frame.linear_steps, 1u));
 }
 
 // Searches the ray from the eye (texture space) toward the polygon-plane point
@@ -59,7 +80,11 @@ fn protrude_ray(eye: vec3<f32>, a_ts: vec3<f32>) -> Protruded {
     let h = height_at(p.xy);
     var result: Protruded;
     result.on_protrusion = inside_quad && h > 0.0;
-    result.out = shade_hit(world, p.xy, class_of_height(h));
+    var reaches_sun = true;
+    if casts_shadows() {
+        reaches_sun = !relief_shadowed(p);
+    }
+    result.out = shade_surface(world, color_at(p.xy).rgb, class_of_height(h), vec3<f32>(0.0, 0.0, 1.0), reaches_sun);
     // §4.2, steep displacement detection: a = the heightmap value at the last linear
     // step before the search stopped, b = the height found by the binary search. On a
     // gentle slope they agree; on a wall the last step was still over the ground in
@@ -76,7 +101,7 @@ fn protrude_ray(eye: vec3<f32>, a_ts: vec3<f32>) -> Protruded {
         // along x was crossed in y); the paper's search casts no shadows here.
         let view = to_world(eye + dir) - to_world(eye);
         let albedo = facade_color(world, along_x, facade_at(p.xy)).rgb;
-        result.out = shade_surface(world, albedo, CLASS_WALL, wall_normal(!along_x, view), true);
+        result.out = shade_surface(world, albedo, CLASS_WALL, wall_normal(!along_x, view), reaches_sun);
     }
     return result;
 }

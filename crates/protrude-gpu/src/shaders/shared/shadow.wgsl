@@ -9,6 +9,7 @@
 //   cell) lies below the ray where it enters the tile is skipped whole, and once the
 //   ray is above the whole scene's tallest column it has left the volume: lit.
 // - Within a tile: the same maximum-pyramid walk as the primary ray (Tevs et al. 2008),
+//   but from the bottom up in the first tile (from the start texel, climbing),
 //   skipping every cell whose maximum lies below the ray where it enters the cell (a
 //   rising ray is lowest there) and descending where it may not; at the finest level,
 //   or in a flat cell, a ray at or below the top has met the column: in shadow. It
@@ -48,13 +49,13 @@ fn shadow_exit_times(r: ShadowRay, lo: vec2<i32>, hi: vec2<i32>) -> vec2<f32> {
 
 // Whether the ray `r` meets a column of ground tile `tile` while it is inside the
 // tile, between t = t_in (where it entered the tile: through a side on the axes in
-// `entered`) and t_out. Counts its steps in `*steps`, at most `cap`; a walk that
-// reaches the cap reports no occluder.
-fn shadow_in_tile(r: ShadowRay, tile: GroundTile, t_in: f32, t_out: f32, entered: vec2<bool>, steps: ptr<function, u32>, cap: u32) -> bool {
+// `entered`) and t_out, starting at pyramid level `start_level`. Counts its steps in
+// `*steps`, at most `cap`; a walk that reaches the cap reports no occluder.
+fn shadow_in_tile(r: ShadowRay, tile: GroundTile, t_in: f32, t_out: f32, entered: vec2<bool>, start_level: i32, steps: ptr<function, u32>, cap: u32) -> bool {
     let origin = vec2<i32>(tile.origin);
     let extent = vec2<i32>(tile.extent);
     let levels = i32(tiles.height_levels);
-    var level = max(levels - 2, 0);
+    var level = clamp(start_level, 0, max(levels - 2, 0));
     var t = t_in;
     // The first texel: the one under the point at t_in; on an axis entered through the
     // tile's side, the first texel on that side, whatever rounding says.
@@ -153,6 +154,7 @@ fn shadowed(o: vec3<f32>, d: vec3<f32>) -> bool {
     var entered = vec2<bool>(false);
     var steps = 0u;
     let cap = frame.iteration_cap;
+    let levels = i32(tiles.height_levels);
     loop {
         if t >= t_end || steps >= cap {
             break;
@@ -166,7 +168,13 @@ fn shadowed(o: vec3<f32>, d: vec3<f32>) -> bool {
         // Within this tile only while the ray is not above its tallest column.
         if r.o.z + t * d.z <= ground.top {
             let t_above = (ground.top - o.z) / d.z;
-            if shadow_in_tile(r, ground, t, min(t_leave, max(t_above, t)), entered, &steps, cap) {
+            // The first tile's walk starts at the start texel itself (level 0) and
+            // climbs as the ray rises: a point on the ground or at a wall's foot lies
+            // below nearly every cell's maximum, and descending to it from the tile's
+            // top would cost a step per level. A tile entered later is entered from
+            // its side, high up: from near its top.
+            let start_level = select(levels - 2, 0, t == 0.0);
+            if shadow_in_tile(r, ground, t, min(t_leave, max(t_above, t)), entered, start_level, &steps, cap) {
                 iterations += steps;
                 return true;
             }
