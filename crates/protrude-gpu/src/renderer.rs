@@ -218,11 +218,6 @@ impl Renderer {
             });
             pass.set_bind_group(0, &bind_group, &[]);
             targets.lit.store(settings.light.lit, std::sync::atomic::Ordering::Relaxed);
-            if settings.light.lit {
-                // The sky first, under everything (unlit frames keep their black).
-                pass.set_pipeline(&self.sky);
-                pass.draw(0..3, 0..1);
-            }
             pass.set_pipeline(&pipelines.base);
             // One instance per ground tile in view: its base polygon (see `tiles`), or
             // its box; or the tile's chunk of the mesh.
@@ -246,6 +241,12 @@ impl Renderer {
                 // One instance per border edge; the vertex stage drops the unchosen ones.
                 pass.set_pipeline(aux);
                 pass.draw(0..4, 0..4);
+            }
+            if settings.light.lit {
+                // The sky last, where nothing was drawn (depth still the cleared 0), so
+                // only background pixels shade it; unlit frames keep their black.
+                pass.set_pipeline(&self.sky);
+                pass.draw(0..3, 0..1);
             }
         }
         if let Some(t) = &targets.timer {
@@ -492,8 +493,10 @@ fn build_pipelines(
     }
 }
 
-/// The sky's pipeline: a triangle over the viewport, into the same targets as the
-/// methods (background in all but colour), under them: no depth test or write.
+/// The sky's pipeline: a triangle over the viewport at depth 0 (infinitely far),
+/// drawn last with an equal depth test and no depth write, so it covers only the
+/// pixels nothing was drawn in; it writes colour only (the other targets keep the
+/// background their clear gave them).
 fn build_sky_pipeline(ctx: &GpuContext, layout: &wgpu::PipelineLayout) -> Result<wgpu::RenderPipeline, GpuError> {
     let device = &ctx.device;
     let file = "sky.wgsl";
@@ -503,7 +506,8 @@ fn build_sky_pipeline(ctx: &GpuContext, layout: &wgpu::PipelineLayout) -> Result
         label: Some(file),
         source: wgpu::ShaderSource::Wgsl(source.into()),
     });
-    let target = |format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL });
+    let target = |format, write_mask| Some(wgpu::ColorTargetState { format, blend: None, write_mask });
+    let none = wgpu::ColorWrites::empty();
     let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("sky"),
         layout: Some(layout),
@@ -517,7 +521,7 @@ fn build_sky_pipeline(ctx: &GpuContext, layout: &wgpu::PipelineLayout) -> Result
         depth_stencil: Some(wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
             depth_write_enabled: Some(false),
-            depth_compare: Some(wgpu::CompareFunction::Always),
+            depth_compare: Some(wgpu::CompareFunction::Equal),
             stencil: Default::default(),
             bias: Default::default(),
         }),
@@ -527,11 +531,11 @@ fn build_sky_pipeline(ctx: &GpuContext, layout: &wgpu::PipelineLayout) -> Result
             entry_point: Some("fs_sky"),
             compilation_options: Default::default(),
             targets: &[
-                target(COLOR_FORMAT),
-                target(CLASS_FORMAT),
-                target(HIT_FORMAT),
-                target(FETCH_FORMAT),
-                target(ITERATION_FORMAT),
+                target(COLOR_FORMAT, wgpu::ColorWrites::ALL),
+                target(CLASS_FORMAT, none),
+                target(HIT_FORMAT, none),
+                target(FETCH_FORMAT, none),
+                target(ITERATION_FORMAT, none),
             ],
         }),
         multiview_mask: None,

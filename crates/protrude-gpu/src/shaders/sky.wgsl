@@ -1,7 +1,7 @@
 // sky.wgsl: the sky behind a lit frame (issue 11): one triangle over the whole
-// target, drawn before the method's geometry without depth test or write, so the
-// method's fragments cover it wherever they show something. Unlit frames do not
-// draw it and keep their black background.
+// target at depth 0 (infinitely far), drawn after the method's geometry with an
+// equal depth test, so only the pixels nothing covered shade it. Unlit frames do
+// not draw it and keep their black background.
 // #import shared/common.wgsl
 
 struct SkyVertex {
@@ -9,7 +9,8 @@ struct SkyVertex {
 }
 
 // What the sky writes to the frame's targets: its colour, and background everywhere
-// else (class 0, no hit, no reads, no iterations), as the cleared targets hold.
+// else (class 0, no hit, no reads, no iterations), as the cleared targets hold (the
+// pipeline masks those writes off; they are here so every target has an output).
 struct SkyOutput {
     @location(0) color: vec4<f32>,
     @location(1) pixel_class: u32,

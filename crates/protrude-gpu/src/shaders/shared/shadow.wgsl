@@ -9,7 +9,7 @@
 //   cell) lies below the ray where it enters the tile is skipped whole, and once the
 //   ray is above the whole scene's tallest column it has left the volume: lit.
 // - Within a tile: the same maximum-pyramid walk as the primary ray (Tevs et al. 2008),
-//   but from the bottom up in the first tile (from the start texel, climbing),
+//   starting, in the first tile, at the coarsest level the ray can skip at once,
 //   skipping every cell whose maximum lies below the ray where it enters the cell (a
 //   rising ray is lowest there) and descending where it may not; at the finest level,
 //   or in a flat cell, a ray at or below the top has met the column: in shadow. It
@@ -49,13 +49,14 @@ fn shadow_exit_times(r: ShadowRay, lo: vec2<i32>, hi: vec2<i32>) -> vec2<f32> {
 
 // Whether the ray `r` meets a column of ground tile `tile` while it is inside the
 // tile, between t = t_in (where it entered the tile: through a side on the axes in
-// `entered`) and t_out, starting at pyramid level `start_level`. Counts its steps in
-// `*steps`, at most `cap`; a walk that reaches the cap reports no occluder.
-fn shadow_in_tile(r: ShadowRay, tile: GroundTile, t_in: f32, t_out: f32, entered: vec2<bool>, start_level: i32, steps: ptr<function, u32>, cap: u32) -> bool {
+// `entered`) and t_out; `from_start`: t_in is the shadow ray's start, inside the
+// tile. Counts its steps in `*steps`, at most `cap`; a walk that reaches the cap
+// reports no occluder.
+fn shadow_in_tile(r: ShadowRay, tile: GroundTile, t_in: f32, t_out: f32, entered: vec2<bool>, from_start: bool, steps: ptr<function, u32>, cap: u32) -> bool {
     let origin = vec2<i32>(tile.origin);
     let extent = vec2<i32>(tile.extent);
     let levels = i32(tiles.height_levels);
-    var level = clamp(start_level, 0, max(levels - 2, 0));
+    var level = max(levels - 2, 0);
     var t = t_in;
     // The first texel: the one under the point at t_in; on an axis entered through the
     // tile's side, the first texel on that side, whatever rounding says.
@@ -66,6 +67,27 @@ fn shadow_in_tile(r: ShadowRay, tile: GroundTile, t_in: f32, t_out: f32, entered
     }
     if entered.y {
         c0.y = select(extent.y - 1, 0, r.step.y > 0);
+    }
+    if from_start {
+        // From the start point, the walk starts at the coarsest level whose cell
+        // under it lies wholly below it: the ray rises, so that cell is skipped at
+        // once. Found by bisection over the levels (a cell's maximum never falls as
+        // the level rises), a few reads instead of a step per level, whether the walk
+        // would descend to the start from the tile's top or climb from its texel. A
+        // point on the ground or at a wall's foot starts low, one on open ground or a
+        // roof above its surroundings high.
+        let z0 = r.o.z + t_in * r.d.z;
+        var lo = 0;
+        var hi = level;
+        while lo < hi {
+            let mid = (lo + hi + 1) / 2;
+            if z0 > max_height(c0 >> vec2<u32>(u32(mid)), tile.layer, mid) {
+                lo = mid;
+            } else {
+                hi = mid - 1;
+            }
+        }
+        level = lo;
     }
     var cell = c0 >> vec2<u32>(u32(level));
     var entry = entered;
@@ -154,7 +176,6 @@ fn shadowed(o: vec3<f32>, d: vec3<f32>) -> bool {
     var entered = vec2<bool>(false);
     var steps = 0u;
     let cap = frame.iteration_cap;
-    let levels = i32(tiles.height_levels);
     loop {
         if t >= t_end || steps >= cap {
             break;
@@ -168,13 +189,9 @@ fn shadowed(o: vec3<f32>, d: vec3<f32>) -> bool {
         // Within this tile only while the ray is not above its tallest column.
         if r.o.z + t * d.z <= ground.top {
             let t_above = (ground.top - o.z) / d.z;
-            // The first tile's walk starts at the start texel itself (level 0) and
-            // climbs as the ray rises: a point on the ground or at a wall's foot lies
-            // below nearly every cell's maximum, and descending to it from the tile's
-            // top would cost a step per level. A tile entered later is entered from
-            // its side, high up: from near its top.
-            let start_level = select(levels - 2, 0, t == 0.0);
-            if shadow_in_tile(r, ground, t, min(t_leave, max(t_above, t)), entered, start_level, &steps, cap) {
+            // A tile entered later is entered from its side: its walk starts at the
+            // tile's top cell's children, as the primary walk's does.
+            if shadow_in_tile(r, ground, t, min(t_leave, max(t_above, t)), entered, t == 0.0, &steps, cap) {
                 iterations += steps;
                 return true;
             }
