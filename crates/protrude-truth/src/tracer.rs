@@ -389,8 +389,9 @@ impl PixelRays {
 /// intersected with [`trace_ray`]'s algorithm, rows in parallel.
 ///
 /// Each pixel that hits gets the texture's bilinear sample at the hit's uv, rounded to
-/// 8 bits, alpha 255, **unlit**; its class; and `[x, y, z, distance from the eye]`.
-/// Pixels that miss keep [`Frame::background`]'s values. `gpu_ms` is `None`.
+/// 8 bits, alpha 255, **unlit** (see [`TraceOptions::light`] for lit frames); its class;
+/// and `[x, y, z, distance from the eye]`. Pixels that miss keep
+/// [`Frame::background`]'s values. `gpu_ms` is `None`.
 ///
 /// The camera's near plane is not applied: every ray runs from the eye to
 /// infinity (a rasteriser would clip geometry nearer than `near` or beyond `far`).

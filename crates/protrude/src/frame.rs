@@ -105,7 +105,8 @@ impl PixelClass {
 pub struct Frame {
     /// The image size.
     pub size: ImageSize,
-    /// Unlit colour, RGBA8. Background pixels are [`Frame::BACKGROUND`].
+    /// Colour, RGBA8: unlit, with background pixels [`Frame::BACKGROUND`]; or, of a
+    /// lit frame ([`crate::light`]), shaded, with the sky behind.
     pub color: Vec<[u8; 4]>,
     /// What each pixel shows.
     pub class: Vec<PixelClass>,
