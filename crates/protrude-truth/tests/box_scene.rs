@@ -52,7 +52,9 @@ fn box_scene_shows_top_walls_and_ground() {
             hit_error_mean: 0.0,
             walls: Measured { value: Some(1.0), pixels: protrusion_pixels },
             wall_accuracy: 1.0,
-            pixels: size.pixels()
+            pixels: size.pixels(),
+            shadow_mismatch: None,
+            shadow_pixels: 0,
         }
     );
 

@@ -1,7 +1,7 @@
-//! The egui panel (method, view, rendering, timing, about: one collapsible section
-//! each, in a scroll area narrower than a quarter of the window), the where-am-I
-//! overlay (position, heading, height above ground, compass, scale bar), the hint
-//! line, the help overlay and the attribution.
+//! The egui panel (method, view, sunlight, rendering, timing, about: one collapsible
+//! section each, in a scroll area narrower than a quarter of the window), the
+//! where-am-I overlay (position, heading, height above ground, compass, scale bar), the
+//! hint line, the help overlay and the attribution.
 //!
 //! The panel edits a [`Controls`] value and reports one-off requests in
 //! [`UiActions`]; the viewer applies them after the UI pass, so the UI code never
@@ -159,6 +159,7 @@ pub type Section = (&'static str, bool, fn(&mut egui::Ui, &mut Controls, &Readou
 pub const SECTIONS: &[Section] = &[
     ("method", true, method_section),
     ("view", true, view_section),
+    ("sunlight", true, sunlight_section),
     ("rendering", false, rendering_section),
     ("timing", false, timing_section),
     ("about", false, about_section),
@@ -469,6 +470,23 @@ pub fn nice_length(units_per_point: f32, target: f32) -> Option<(f32, f32)> {
     let p = 10f32.powf(want.log10().floor());
     let length = [5.0, 2.0, 1.0].iter().map(|m| m * p).find(|&l| l <= want).unwrap_or(p);
     Some((length, length / units_per_point))
+}
+
+fn sunlight_section(ui: &mut egui::Ui, c: &mut Controls, _r: &Readout, _actions: &mut UiActions) {
+    sun_controls(ui, &mut c.settings.light);
+}
+
+/// Sunlight (issue 11): lit or unlit, shadows on or off, and the sun's azimuth and
+/// elevation. Shadows are cast by protruded-exact; the other methods are lit without.
+fn sun_controls(ui: &mut egui::Ui, light: &mut protrude::Lighting) {
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut light.lit, "sunlight");
+        ui.add_enabled(light.lit, egui::Checkbox::new(&mut light.shadows, "shadows"));
+    });
+    ui.add_enabled_ui(light.lit, |ui| {
+        ui.add(egui::Slider::new(&mut light.sun.azimuth, 0.0..=360.0).text("sun azimuth (from north)"));
+        ui.add(egui::Slider::new(&mut light.sun.elevation, 1.0..=90.0).text("sun elevation"));
+    });
 }
 
 /// The iteration view's colour scale: the heat map from 0 to 1.25 times `scale`

@@ -92,6 +92,11 @@ fn uniform_layout_matches_wgsl() {
         ("debug_iterations", std::mem::offset_of!(FrameUniforms, debug_iterations)),
         ("debug_scale", std::mem::offset_of!(FrameUniforms, debug_scale)),
         ("tile_bounds", std::mem::offset_of!(FrameUniforms, tile_bounds)),
+        ("sun", std::mem::offset_of!(FrameUniforms, sun)),
+        ("light", std::mem::offset_of!(FrameUniforms, light)),
+        ("volume_top", std::mem::offset_of!(FrameUniforms, volume_top)),
+        ("_light_pad0", std::mem::offset_of!(FrameUniforms, _light_pad)),
+        ("_light_pad1", std::mem::offset_of!(FrameUniforms, _light_pad) + 4),
     ];
     assert_eq!(members.len(), rust_offsets.len(), "member count");
     for (member, (name, offset)) in members.iter().zip(rust_offsets) {
@@ -159,4 +164,45 @@ fn scene_tiles_layout_matches_wgsl() {
     assert_eq!(span, std::mem::size_of::<crate::tiles::TileLayout>(), "TileLayout size");
     let names: Vec<_> = members.iter().map(|m| (m.name.clone().unwrap(), m.offset)).collect();
     assert_eq!(names, [("size".to_string(), 0), ("tile".to_string(), 8)]);
+}
+
+/// The value of a `const` of type `vec3<f32>` (or `f32`, as one component) declared
+/// in a resolved shader file.
+fn const_f32s(file: &str, name: &str) -> Vec<f32> {
+    let (_, module, _) = module_of(file);
+    let (_, c) = module
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("{file} declares no {name}"));
+    let literal = |e: naga::Handle<naga::Expression>| match module.global_expressions[e] {
+        naga::Expression::Literal(naga::Literal::F32(v)) => v,
+        naga::Expression::Literal(naga::Literal::AbstractFloat(v)) => v as f32,
+        ref e => panic!("{name}: {e:?} is not a float literal"),
+    };
+    match &module.global_expressions[c.init] {
+        naga::Expression::Compose { components, .. } => components.iter().map(|&e| literal(e)).collect(),
+        _ => vec![literal(c.init)],
+    }
+}
+
+#[test]
+fn light_constants_match_protrude_light() {
+    use protrude::light;
+    let common = "shared/common.wgsl";
+    for (name, rust) in [
+        ("SUN_COLOR", light::SUN_COLOR),
+        ("SKY_AMBIENT", light::SKY_AMBIENT),
+        ("BOUNCE_AMBIENT", light::BOUNCE_AMBIENT),
+        ("SKY_HORIZON", light::SKY_HORIZON),
+        ("SKY_ZENITH", light::SKY_ZENITH),
+        ("SKY_BELOW", light::SKY_BELOW),
+        ("SUN_GLOW", light::SUN_GLOW),
+    ] {
+        assert_eq!(const_f32s(common, name), rust.to_vec(), "{name}");
+    }
+    let shadow = "shared/shadow.wgsl";
+    assert_eq!(const_f32s(shadow, "SHADOW_OFFSET_TEXELS"), [light::SHADOW_OFFSET_TEXELS]);
+    assert_eq!(const_f32s(shadow, "SHADOW_OFFSET_HEIGHT"), [light::SHADOW_OFFSET_HEIGHT]);
+    assert_eq!(const_u32(common, "SHADOW_BIT"), u32::from(crate::renderer::SHADOW_BIT));
 }
