@@ -14,6 +14,12 @@
 //! attribution = "..."        # optional, shown wherever images of the scene appear
 //! ```
 //!
+//! What a scene may hold is bounded so that everything derived from it stays finite in
+//! f32 (see [`super::BaseQuad::new`] and [`super::check_height_scale`]): corners within
+//! ±10⁶ world units, sides at least 10⁻³ and the quad within 100 sides of the origin,
+//! the height scale between 10⁻⁶ and 10³ times the larger side, images at most
+//! [`super::MAX_IMAGE_SIDE`] texels a side.
+//!
 //! [`SceneFile`] is that document, read and written: [`SceneFile::read`] parses one,
 //! [`SceneFile::save`] writes one (the OpenStreetMap importer does), and [`load`] reads
 //! one with everything it names into a validated [`Scene`]. Unknown keys are refused,
@@ -87,7 +93,7 @@ impl SceneFile {
             Vec2::from(self.base_max.unwrap_or([1.0, 1.0])),
         )
         .map_err(in_file)?;
-        let facade_map = self.facade_map.as_ref().map(|f| load_texture(&dir.join(f))).transpose()?;
+        let facade_map = self.facade_map.as_ref().map(|f| load_facade_map(&dir.join(f))).transpose()?;
         let name = self.name.clone().unwrap_or_else(|| stem(path));
         let mut scene = Scene::new(name, base, heightfield, texture, self.height_scale).map_err(in_file)?;
         if let (Some(file), Some(map)) = (&self.facade_map, facade_map) {
@@ -211,6 +217,29 @@ pub fn load_texture(path: &Path) -> Result<ColorTexture> {
         .map_err(|e| Error::UnsupportedImage { path: path.to_owned(), reason: e.to_string() })
 }
 
+/// Reads a facade map: an 8-bit RGBA PNG in the encoding of [`crate::facade::map`].
+/// Any other layout (a greyscale heightmap given by mistake, RGB, 16 bits) is refused
+/// with what it is and what it must be, rather than converted into styles nobody
+/// wrote. (Its size and styles are checked when a scene gets it.)
+pub fn load_facade_map(path: &Path) -> Result<ColorTexture> {
+    let image = decode(path, "facade map")?;
+    let DynamicImage::ImageRgba8(image) = image else {
+        let bits = image.color().bits_per_pixel() / image.color().channel_count() as u16;
+        return Err(Error::UnsupportedImage {
+            path: path.to_owned(),
+            reason: format!(
+                "a facade map must be an RGBA PNG of 8 bits per channel (R: style, G: storey height in \
+                 decimetres, B: storeys, A: 255); this image has {} channels of {bits} bits ({:?})",
+                image.color().channel_count(),
+                image.color()
+            ),
+        });
+    };
+    let (w, h) = image.dimensions();
+    ColorTexture::new(w, h, image.pixels().map(|p| p.0).collect())
+        .map_err(|e| Error::UnsupportedImage { path: path.to_owned(), reason: e.to_string() })
+}
+
 /// Opens and fully decodes an image, turning every failure into an error that names
 /// the file: missing, unreadable, not an image, truncated or corrupt.
 fn decode(path: &Path, what: &'static str) -> Result<DynamicImage> {
@@ -323,6 +352,27 @@ mod tests {
     }
 
     #[test]
+    fn a_scene_file_beyond_the_limits_is_refused_naming_the_file() {
+        let dir = scratch("limits");
+        image::GrayImage::from_fn(4, 4, |x, _| image::Luma([x as u8 * 80])).save(dir.join("h.png")).unwrap();
+        let cases = [
+            ("base_min = [-1e30, -1e30]\nbase_max = [1e30, 1e30]\n", "within ±"),
+            ("base_min = [0, 0]\nbase_max = [1e-5, 1]\n", "at least 0.001"),
+            ("base_min = [5000, 0]\nbase_max = [5001, 1]\n", "of the origin"),
+        ];
+        for (i, (corners, needle)) in cases.iter().enumerate() {
+            let path = dir.join(format!("s{i}.toml"));
+            std::fs::write(&path, format!("heightmap = \"h.png\"\nheight_scale = 1\n{corners}")).unwrap();
+            let err = load(&path).unwrap_err().to_string();
+            assert!(err.contains(&format!("s{i}.toml")) && err.contains(needle), "{needle}: {err}");
+        }
+        let path = dir.join("flat.toml");
+        std::fs::write(&path, "heightmap = \"h.png\"\nheight_scale = 1e-9\n").unwrap();
+        let err = load(&path).unwrap_err().to_string();
+        assert!(err.contains("flat.toml") && err.contains("at least"), "{err}");
+    }
+
+    #[test]
     fn a_scene_file_saved_reads_back_the_same() {
         let dir = scratch("save");
         let file = SceneFile {
@@ -387,6 +437,11 @@ mod tests {
         for part in ["s.toml", "f.png", "(2, 1)", &format!("style {}", FACADE_STYLES + 1)] {
             assert!(err.contains(part), "{part} missing from: {err}");
         }
+        // A greyscale image (a heightmap given by mistake) is refused with what a
+        // facade map must be.
+        image::GrayImage::from_pixel(3, 2, image::Luma([9])).save(dir.join("f.png")).unwrap();
+        let err = load(&dir.join("s.toml")).unwrap_err().to_string();
+        assert!(err.contains("f.png") && err.contains("RGBA") && err.contains("1 channels of 8 bits"), "{err}");
         // A map of the wrong size names both sizes.
         image::RgbaImage::from_pixel(2, 2, image::Rgba(NO_FACADE)).save(dir.join("f.png")).unwrap();
         let err = load(&dir.join("s.toml")).unwrap_err().to_string();

@@ -35,6 +35,28 @@ pub const MIN_WALL_STEP: f32 = 0.02;
 /// Beyond it the volume is a needle and every method degenerates.
 pub const MAX_RELATIVE_HEIGHT_SCALE: f32 = 1000.0;
 
+/// Smallest height scale accepted, in multiples of the base quad's larger side (a
+/// millimetre over a kilometre). Below it the volume is a film whose heights, and what
+/// the shaders divide by them, leave f32's normal range.
+pub const MIN_RELATIVE_HEIGHT_SCALE: f32 = 1.0e-6;
+
+/// Largest magnitude of a base quad corner's coordinate, in world units (1000 km in
+/// metres). With the limits below, every quantity derived from a scene (its bounds and
+/// diagonal, the views' eyes, near planes and matrices, the frame uniforms, the texel
+/// sizes) stays finite in f32, squares of distances included: the largest is the
+/// top of a height scale of [`MAX_RELATIVE_HEIGHT_SCALE`] times a 2·10⁶ side, 2·10⁹.
+pub const MAX_COORDINATE: f32 = 1.0e6;
+
+/// Smallest side of the base quad, in world units. Smaller quads' texels and the
+/// cameras' distances to them fall below what the camera checks tell apart.
+pub const MIN_BASE_SIDE: f32 = 1.0e-3;
+
+/// Largest distance of the base quad from the origin, per axis, in multiples of its
+/// side along that axis. Further out, f32 positions no longer resolve a texel of a
+/// large heightmap (f32 keeps about 7 digits: 100 sides out, a side still has 10⁵
+/// steps).
+pub const MAX_OFFSET_RATIO: f32 = 100.0;
+
 /// The flat base polygon: an axis-aligned rectangle in the `z = 0` plane.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BaseQuad {
@@ -48,13 +70,36 @@ impl BaseQuad {
     /// The paper's quad, `[-1, 1] x [-1, 1]`.
     pub const UNIT: BaseQuad = BaseQuad { min: Vec2::splat(-1.0), max: Vec2::splat(1.0) };
 
-    /// A quad from two corners; fails unless `min < max` on both axes and all finite.
+    /// A quad from two corners; fails unless `min < max` on both axes and all finite,
+    /// within the limits that keep what is derived from it finite in f32: coordinates
+    /// within ±[`MAX_COORDINATE`], sides at least [`MIN_BASE_SIDE`], and no further from
+    /// the origin than [`MAX_OFFSET_RATIO`] sides on either axis.
     pub fn new(min: Vec2, max: Vec2) -> Result<Self> {
+        let shown = format!("[{}, {}] .. [{}, {}]", min.x, min.y, max.x, max.y);
         if !(min.is_finite() && max.is_finite() && min.x < max.x && min.y < max.y) {
+            return Err(Error::invalid("base quad", shown, "corners must be finite with min < max on both axes"));
+        }
+        if min.abs().max_element().max(max.abs().max_element()) > MAX_COORDINATE {
             return Err(Error::invalid(
                 "base quad",
-                format!("[{}, {}] .. [{}, {}]", min.x, min.y, max.x, max.y),
-                "corners must be finite with min < max on both axes",
+                shown,
+                format!("corner coordinates must lie within ±{MAX_COORDINATE} world units"),
+            ));
+        }
+        let size = max - min;
+        if size.min_element() < MIN_BASE_SIDE {
+            return Err(Error::invalid(
+                "base quad",
+                shown,
+                format!("its sides must be at least {MIN_BASE_SIDE} world units"),
+            ));
+        }
+        let offset = min.abs().max(max.abs());
+        if offset.x > MAX_OFFSET_RATIO * size.x || offset.y > MAX_OFFSET_RATIO * size.y {
+            return Err(Error::invalid(
+                "base quad",
+                shown,
+                format!("it must lie within {MAX_OFFSET_RATIO} of its sides of the origin on each axis"),
             ));
         }
         Ok(BaseQuad { min, max })
@@ -78,15 +123,20 @@ impl BaseQuad {
     }
 }
 
-/// Checks a height scale for a base quad: finite, `> 0`, and at most
-/// [`MAX_RELATIVE_HEIGHT_SCALE`] times the quad's larger side.
+/// Checks a height scale for a base quad: finite, `> 0`, and between
+/// [`MIN_RELATIVE_HEIGHT_SCALE`] and [`MAX_RELATIVE_HEIGHT_SCALE`] times the quad's
+/// larger side.
 pub fn check_height_scale(base: &BaseQuad, s: f32) -> Result<()> {
-    let limit = MAX_RELATIVE_HEIGHT_SCALE * base.size().max_element();
+    let side = base.size().max_element();
+    let (least, limit) = (MIN_RELATIVE_HEIGHT_SCALE * side, MAX_RELATIVE_HEIGHT_SCALE * side);
     if !s.is_finite() || s <= 0.0 {
         return Err(Error::invalid("height scale", s, "must be a finite number greater than 0"));
     }
     if s > limit {
         return Err(Error::invalid("height scale", s, format!("must be at most {limit} for this base quad")));
+    }
+    if s < least {
+        return Err(Error::invalid("height scale", s, format!("must be at least {least} for this base quad")));
     }
     Ok(())
 }
