@@ -182,7 +182,9 @@ impl MarchArgs {
 /// Which GPU backend.
 #[derive(Args, Clone, Debug, Default)]
 pub struct GpuArgs {
-    /// vulkan, gl, metal, dx12 or auto (default: auto, which honours WGPU_BACKEND).
+    /// vulkan, gl, metal, dx12, cpu or auto (default: auto, which honours WGPU_BACKEND,
+    /// and renders with the exact CPU tracer when there is no GPU adapter at all). cpu:
+    /// the exact CPU tracer, no GPU (render, compare: the truth only, figures).
     #[arg(long)]
     pub backend: Option<String>,
     /// Side of a ground tile, in heightmap texels: the scene is drawn as one base
@@ -201,11 +203,38 @@ impl GpuArgs {
     /// Opens the renderer and says which adapter it uses (on stderr, so `--json`
     /// output stays clean).
     pub fn renderer(&self) -> Result<Renderer> {
+        if self.is_cpu() {
+            bail!("this command needs a GPU: --backend cpu is for render, compare and figures");
+        }
         let backend = Backend::parse(self.backend.as_deref().unwrap_or("auto"))?;
         let ctx = GpuContext::new(backend, AdapterPreference::HighPerformance)?;
         eprintln!("adapter: {}", ctx.adapter_label);
         Ok(Renderer::new(ctx)?)
     }
+
+    /// The GPU renderer, or `None` for the exact CPU tracer: when `--backend cpu` asks
+    /// for it, or when `auto` finds no GPU adapter at all (said in one line on stderr).
+    pub fn renderer_or_cpu(&self) -> Result<Option<Renderer>> {
+        if self.is_cpu() {
+            eprintln!("backend: the exact CPU tracer");
+            return Ok(None);
+        }
+        match self.renderer() {
+            Err(e) if self.backend.as_deref().is_none_or(|b| b.eq_ignore_ascii_case("auto")) && no_adapter(&e) => {
+                eprintln!("no GPU adapter found: rendering with the exact CPU tracer instead");
+                Ok(None)
+            }
+            other => other.map(Some),
+        }
+    }
+
+    fn is_cpu(&self) -> bool {
+        self.backend.as_deref().is_some_and(|b| b.eq_ignore_ascii_case("cpu"))
+    }
+}
+
+fn no_adapter(e: &anyhow::Error) -> bool {
+    matches!(e.downcast_ref::<protrude_gpu::error::GpuError>(), Some(protrude_gpu::error::GpuError::NoAdapter { .. }))
 }
 
 /// The tiling of `--tile-texels`, checked.
@@ -228,10 +257,9 @@ pub struct Prepared {
     pub camera: Camera,
     /// The march and steep-wall settings.
     pub settings: RenderSettings,
-    /// The renderer.
-    pub renderer: Renderer,
-    /// The scene on the GPU, in the tiles asked for.
-    pub gpu_scene: GpuScene,
+    /// The renderer and the scene on the GPU, in the tiles asked for; `None` where the
+    /// exact CPU tracer draws instead (see [`GpuArgs::renderer_or_cpu`]).
+    pub gpu: Option<(Renderer, GpuScene)>,
 }
 
 impl Prepared {
@@ -249,8 +277,13 @@ impl Prepared {
         let camera = view.camera(&scene)?;
         let settings = march.settings()?;
         let tiling = gpu.tiling()?;
-        let renderer = gpu.renderer()?;
-        let gpu_scene = renderer.upload_tiled(&scene, tiling)?;
-        Ok(Prepared { scene, size, camera, settings, renderer, gpu_scene })
+        let gpu = match gpu.renderer_or_cpu()? {
+            Some(renderer) => {
+                let gpu_scene = renderer.upload_tiled(&scene, tiling)?;
+                Some((renderer, gpu_scene))
+            }
+            None => None,
+        };
+        Ok(Prepared { scene, size, camera, settings, gpu })
     }
 }

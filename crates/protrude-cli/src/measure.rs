@@ -36,6 +36,19 @@ impl Truth {
         Truth { plain, facades, ms }
     }
 
+    /// The exact CPU tracer's image of what `method` is meant to show (walls with
+    /// facades for the methods that detect walls): what `--backend cpu` draws.
+    pub fn trace_for(
+        scene: &Scene,
+        camera: &Camera,
+        size: ImageSize,
+        method: Method,
+        settings: &RenderSettings,
+    ) -> Frame {
+        let facades = method.detects_walls().then(|| (facade_atlas(), settings.steep.facade_panel));
+        trace_with(scene, camera, size, &TraceOptions { facades })
+    }
+
     /// The reference a method is measured against.
     pub fn for_method(&self, method: Method) -> &Frame {
         if method.detects_walls() {

@@ -56,15 +56,16 @@ struct Report {
 /// Runs the command.
 pub fn run(args: CompareArgs) -> Result<()> {
     let methods = Method::parse_list(&args.methods)?;
-    let Prepared { scene, size, camera, settings, renderer, gpu_scene } =
+    let Prepared { scene, size, camera, settings, gpu } =
         Prepared::new(&args.scene, "box", &args.view, &args.march, &args.gpu)?;
 
     let truth = Truth::trace(&scene, &camera, size, &settings);
     let mut frames = Vec::new();
     let mut rows = Vec::new();
-    for &method in &methods {
-        let (frame, row) =
-            measure(&renderer, &gpu_scene, &scene, &camera, method, &settings, size, args.repeat, &truth)?;
+    // Without a GPU only the truth is drawn: the methods are GPU shaders.
+    for &method in methods.iter().filter(|_| gpu.is_some()) {
+        let (renderer, gpu_scene) = gpu.as_ref().expect("filtered on a GPU");
+        let (frame, row) = measure(renderer, gpu_scene, &scene, &camera, method, &settings, size, args.repeat, &truth)?;
         rows.push(row);
         frames.push(frame);
     }
@@ -77,8 +78,8 @@ pub fn run(args: CompareArgs) -> Result<()> {
     let report = Report {
         scene: scene.name.clone(),
         size: [size.width, size.height],
-        adapter: renderer.context().adapter_label.clone(),
-        backend: format!("{:?}", renderer.context().backend()).to_lowercase(),
+        adapter: gpu.as_ref().map_or(CPU_ADAPTER.into(), |(r, _)| r.context().adapter_label.clone()),
+        backend: gpu.as_ref().map_or("cpu".into(), |(r, _)| format!("{:?}", r.context().backend()).to_lowercase()),
         eye: camera.eye.to_array(),
         target: camera.target.to_array(),
         fov_deg: camera.fov_y_deg,
@@ -95,8 +96,14 @@ pub fn run(args: CompareArgs) -> Result<()> {
     } else {
         print_table(&report);
     }
+    if gpu.is_none() {
+        eprintln!("note: without a GPU only the exact ground truth is drawn and nothing is compared with it");
+    }
     Ok(())
 }
+
+/// The `adapter` of a report drawn without a GPU.
+const CPU_ADAPTER: &str = "none (the exact CPU tracer)";
 
 fn print_table(r: &Report) {
     println!("scene {} at {}x{}, adapter {}", r.scene, r.size[0], r.size[1], r.adapter);

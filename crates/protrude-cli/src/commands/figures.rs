@@ -33,7 +33,9 @@ pub struct FiguresArgs {
 pub fn run(args: FiguresArgs) -> Result<()> {
     let size = ImageSize::parse(&args.size)?;
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
-    let renderer = args.gpu.renderer()?;
+    let Some(renderer) = args.gpu.renderer_or_cpu()? else {
+        return run_on_cpu(&args, size);
+    };
     let figures = catalogue();
     let table_scenes = ["box", "block"];
     let precision_methods = precision_methods();
@@ -148,6 +150,45 @@ pub fn run(args: FiguresArgs) -> Result<()> {
     let path = args.out.join("report.md");
     std::fs::write(&path, report.markdown()).with_context(|| format!("writing {}", path.display()))?;
     println!("wrote {} figures and {}", figures.len(), path.display());
+    Ok(())
+}
+
+/// `figures` without a GPU: each figure's exact reference, traced on the CPU (the
+/// right half of the GPU run's pairs), and a report saying what was not measured.
+fn run_on_cpu(args: &FiguresArgs, size: ImageSize) -> Result<()> {
+    let figures = catalogue();
+    let mut helsinki: Option<Scene> = None;
+    let mut rows = String::new();
+    let bar = ProgressBar::new(figures.len() as u64);
+    for fig in &figures {
+        bar.set_message(fig.id.clone());
+        let scene = if fig.scene == "helsinki" {
+            if helsinki.is_none() {
+                helsinki = Some(import_helsinki()?);
+            }
+            helsinki.clone().expect("just imported")
+        } else {
+            let base = scenes::default_height_scale(fig.scene).expect("figures use built-in scenes");
+            scenes::builtin(fig.scene, Some(base * fig.height_factor))?
+        };
+        let camera = fig.view.camera(&scene).with_context(|| format!("figure {}", fig.id))?;
+        let frame = Truth::trace_for(&scene, &camera, size, fig.method, &fig.settings);
+        let file = format!("{}.png", fig.id);
+        frame.save_color_png_attributed(scene.attribution.as_deref(), &args.out.join(&file))?;
+        rows.push_str(&format!("| [{}]({file}) | {} |\n", fig.id, fig.caption));
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let report = format!(
+        "# Figures, without a GPU\n\nThere was no GPU, so each figure is only its exact reference, traced on the \
+         CPU at {}x{}: the surface its method approximates (walls with facades for the methods that detect \
+         them). The methods themselves, Table 2 and the precision table need a GPU and were not measured.\n\n\
+         | figure | caption |\n|---|---|\n{rows}",
+        size.width, size.height
+    );
+    let path = args.out.join("report.md");
+    std::fs::write(&path, report).with_context(|| format!("writing {}", path.display()))?;
+    println!("wrote {} reference figures (CPU, no GPU methods) and {}", figures.len(), path.display());
     Ok(())
 }
 

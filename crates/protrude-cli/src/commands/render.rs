@@ -1,10 +1,12 @@
 //! `protrude render`: one scene, one method, one PNG.
 
 use crate::args::{GpuArgs, MarchArgs, Prepared, SceneArgs, ViewArgs};
-use anyhow::Result;
+use crate::measure::Truth;
+use anyhow::{bail, Result};
 use clap::Args;
-use protrude::{DebugView, Method};
+use protrude::{Camera, DebugView, ImageSize, Method, RenderSettings, Scene};
 use std::path::PathBuf;
+use std::time::Instant;
 
 /// Options of `protrude render`.
 #[derive(Args, Clone, Debug)]
@@ -31,8 +33,11 @@ pub struct RenderArgs {
 /// Runs the command.
 pub fn run(args: RenderArgs) -> Result<()> {
     let method = args.method.as_deref().map(Method::from_name).transpose()?.unwrap_or(Method::DEFAULT);
-    let Prepared { scene, size, camera, settings, renderer, gpu_scene } =
+    let Prepared { scene, size, camera, settings, gpu } =
         Prepared::new(&args.scene, "city", &args.view, &args.march, &args.gpu)?;
+    let Some((renderer, gpu_scene)) = gpu else {
+        return run_on_cpu(&scene, &camera, size, method, &settings, args.out);
+    };
     let frame = renderer.render(&gpu_scene, &camera, method, &settings, size)?;
     let debug = settings.debug == DebugView::Iterations;
     let suffix = if debug { "-iterations" } else { "" };
@@ -58,6 +63,38 @@ pub fn run(args: RenderArgs) -> Result<()> {
             if method == Method::ProtrudedExact { format!(", {capped} at the safety cap") } else { String::new() };
         println!("search iterations per pixel: mean {mean:.1}, max {max}{capped}");
     }
+    if let Some(a) = &scene.attribution {
+        println!("images of this scene must carry its attribution (written into the PNG): {a}");
+    }
+    Ok(())
+}
+
+/// `render` without a GPU: the exact CPU tracer's image of the surface (what every
+/// method approximates and `protruded-exact` draws), walls with facades for the
+/// methods that detect them.
+fn run_on_cpu(
+    scene: &Scene,
+    camera: &Camera,
+    size: ImageSize,
+    method: Method,
+    settings: &RenderSettings,
+    out: Option<PathBuf>,
+) -> Result<()> {
+    if settings.debug == DebugView::Iterations {
+        bail!("--debug iterations needs a GPU: the exact CPU tracer has no search iterations to show");
+    }
+    let start = Instant::now();
+    let frame = Truth::trace_for(scene, camera, size, method, settings);
+    let ms = start.elapsed().as_secs_f64() * 1e3;
+    let out = out.unwrap_or_else(|| PathBuf::from(format!("out/{}-cpu.png", scene.name)));
+    frame.save_color_png_attributed(scene.attribution.as_deref(), &out)?;
+    println!(
+        "wrote {} ({} {}x{}, the exact CPU tracer in {ms:.0} ms: the surface {method} approximates)",
+        out.display(),
+        scene.name,
+        size.width,
+        size.height
+    );
     if let Some(a) = &scene.attribution {
         println!("images of this scene must carry its attribution (written into the PNG): {a}");
     }
