@@ -118,6 +118,10 @@ fn helsinki_imports_and_renders_in_tiles_carrying_its_attribution() {
     let pbf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/helsinki.osm.pbf");
     let out = protrude(&dir, &["import-osm", pbf.to_str().unwrap(), "--out", "hel"]);
     assert!(out.status.success(), "import: {}", String::from_utf8_lossy(&out.stderr));
+    // Again, into the scene just written: refused without --force, nothing touched.
+    let again = protrude(&dir, &["import-osm", pbf.to_str().unwrap(), "--out", "hel"]);
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert!(!again.status.success() && stderr.contains("--force") && stderr.contains("hel"), "{stderr}");
     let args = ["render", "--scene", "hel/scene.toml", "--method", "protruded-steep", "--size", "200x150"];
     let out = protrude(&dir, &[&args[..], &["--tile-texels", "256", "--out", "hel.png"]].concat());
     let stderr = String::from_utf8_lossy(&out.stderr);

@@ -113,6 +113,25 @@ pub enum Error {
         /// A resolution that fits.
         suggested: f64,
     },
+    /// The file holds more kept ways or nodes than an import may
+    /// ([`crate::pbf::MAX_WAYS`], [`crate::pbf::MAX_NODES`]).
+    #[error("{}: more than {max} {what} ({count} so far); cut a smaller extract (e.g. with osmium extract)", path.display())]
+    TooMany {
+        /// The file.
+        path: PathBuf,
+        /// "ways" or "nodes".
+        what: &'static str,
+        /// How many were found when reading stopped.
+        count: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// The output folder exists and is not empty, and replacing it was not asked for.
+    #[error("{} already exists and is not empty; nothing was written (pass --force to replace it)", path.display())]
+    OutputExists {
+        /// The output folder.
+        path: PathBuf,
+    },
     /// An output file could not be written.
     #[error("cannot write {}: {reason}", path.display())]
     Write {

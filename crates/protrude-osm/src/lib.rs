@@ -56,7 +56,9 @@ use std::path::Path;
 use std::time::Instant;
 
 /// Imports a `.osm.pbf` file into a scene folder: reads it, builds the city and writes
-/// `out_dir/scene.toml` with its images. Returns the report (with the files written).
+/// `out_dir/scene.toml` with its images, all at once (see [`write_scene`]). An existing,
+/// non-empty `out_dir` is refused unless `options.force`. Returns the report (with the
+/// files written).
 pub fn import_file(
     input: &Path,
     out_dir: &Path,
@@ -64,13 +66,17 @@ pub fn import_file(
     progress: &mut dyn FnMut(Progress),
 ) -> Result<ImportReport> {
     options.validate()?;
+    // Refused before the (long) read, and again by `write_scene` at the end.
+    if protrude::scene::folder::is_occupied(out_dir) && !options.force {
+        return Err(Error::OutputExists { path: out_dir.to_owned() });
+    }
     let start = Instant::now();
     let data = pbf::read(input, progress)?;
     let read_time = start.elapsed();
     let mut city = build_city(&data, options, progress)?;
     drop(data);
     let start = Instant::now();
-    let files = write_scene(&city, out_dir, progress)?;
+    let files = write_scene(&city, out_dir, options.force, progress)?;
     city.report.read_time = read_time;
     city.report.write_time = start.elapsed();
     city.report.files = files;

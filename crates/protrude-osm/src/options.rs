@@ -18,11 +18,14 @@ pub struct ImportOptions {
     pub default_height_m: f64,
     /// Ground added around the buildings' bounding box on every side, metres. Default 20.
     pub margin_m: f64,
+    /// Replace an existing, non-empty output folder. Default false: such a folder is an
+    /// error ([`crate::Error::OutputExists`]) and nothing is written.
+    pub force: bool,
 }
 
 impl Default for ImportOptions {
     fn default() -> Self {
-        ImportOptions { resolution_m: 1.0, storey_height_m: 3.0, default_height_m: 9.0, margin_m: 20.0 }
+        ImportOptions { resolution_m: 1.0, storey_height_m: 3.0, default_height_m: 9.0, margin_m: 20.0, force: false }
     }
 }
 

@@ -39,6 +39,14 @@ use std::sync::Arc;
 /// The header features this reader understands.
 const SUPPORTED_FEATURES: &[&str] = &["OsmSchema-V0.6", "DenseNodes"];
 
+/// The most ways a file may give the importer (buildings, streets, areas and the members
+/// of multipolygons; other ways are not kept): a country's worth. More is refused
+/// ([`Error::TooMany`]) rather than read until memory runs out.
+pub const MAX_WAYS: usize = 10_000_000;
+
+/// The most nodes the kept ways may use (about 40 bytes of memory each).
+pub const MAX_NODES: usize = 100_000_000;
+
 /// What one data block holds.
 #[derive(Clone, Copy, Debug)]
 struct BlockInfo {
@@ -155,6 +163,9 @@ pub fn read(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<OsmData> 
                         let nodes: Vec<i64> = w.refs().collect();
                         needed.extend(nodes.iter().copied());
                         data.ways.push(Way { id: w.id(), nodes, tags });
+                        if data.ways.len() > MAX_WAYS || needed.len() > MAX_NODES {
+                            return Err(too_many(path, data.ways.len(), needed.len()));
+                        }
                     }
                 }
             }
@@ -185,6 +196,12 @@ pub fn read(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<OsmData> 
         progress(Progress { stage: Stage::ReadNodes, done: k as u64 + 1, total: node_blocks.len() as u64 });
     }
     Ok(data)
+}
+
+/// The error for a file past [`MAX_WAYS`] or [`MAX_NODES`].
+fn too_many(path: &Path, ways: usize, nodes: usize) -> Error {
+    let (what, count, max) = if ways > MAX_WAYS { ("ways", ways, MAX_WAYS) } else { ("nodes", nodes, MAX_NODES) };
+    Error::TooMany { path: path.to_owned(), what, count, max }
 }
 
 fn corrupt(path: &Path, offset: u64, reason: String) -> Error {

@@ -2,13 +2,15 @@
 //! greyscale), `texture.png` (RGB8) and `facade.png` (RGBA8), all the same size. The
 //! scene file is a [`SceneFile`], the format `protrude::scene::file` loads; paths in
 //! it are relative to it. The images are written by `protrude::scene::file`'s
-//! `save_heightmap` and `save_texture`, beside the loaders that read them back.
+//! `save_heightmap` and `save_texture`, beside the loaders that read them back. The
+//! folder is staged beside the target and renamed into place when complete.
 
 use crate::attribution::ATTRIBUTION;
 use crate::city::City;
 use crate::error::{Error, Result};
 use crate::progress::{Progress, Stage};
 use protrude::scene::file::{self, SceneFile};
+use protrude::scene::folder::{is_occupied, StagedFolder};
 use std::path::{Path, PathBuf};
 /// The scene file's name in the output folder.
 pub const SCENE_FILE: &str = "scene.toml";
@@ -19,10 +21,16 @@ pub const TEXTURE_FILE: &str = "texture.png";
 /// The facade map's file name.
 pub const FACADE_FILE: &str = "facade.png";
 
-/// Writes the city into `dir` (created if needed) and returns the files written, the
-/// scene file first.
-pub fn write_scene(city: &City, dir: &Path, progress: &mut dyn FnMut(Progress)) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::Write { path: dir.to_owned(), reason: e.to_string() })?;
+/// Writes the city into the folder `dir` and returns the files written, the scene file
+/// first. The files go into a staging folder beside `dir`, renamed into place when all
+/// are written ([`protrude::scene::folder`]), so a failure or an interruption never
+/// leaves half a scene; an existing, non-empty `dir` is refused unless `replace`.
+pub fn write_scene(city: &City, dir: &Path, replace: bool, progress: &mut dyn FnMut(Progress)) -> Result<Vec<PathBuf>> {
+    if is_occupied(dir) && !replace {
+        return Err(Error::OutputExists { path: dir.to_owned() });
+    }
+    let staged = StagedFolder::new(dir).map_err(|e| write_error(dir, e))?;
+    let staging = staged.path().to_owned();
     let (w, h) = (city.heightfield.width(), city.heightfield.height());
     let mut step = 0;
     let mut tick = |progress: &mut dyn FnMut(Progress)| {
@@ -31,15 +39,18 @@ pub fn write_scene(city: &City, dir: &Path, progress: &mut dyn FnMut(Progress)) 
     };
 
     let heightmap = dir.join(HEIGHTMAP_FILE);
-    file::save_heightmap(&heightmap, &city.heightfield).map_err(|e| write_error(&heightmap, e))?;
+    let heightmap_staged = staging.join(HEIGHTMAP_FILE);
+    file::save_heightmap(&heightmap_staged, &city.heightfield).map_err(|e| write_error(&heightmap, e))?;
     tick(progress);
 
     let texture = dir.join(TEXTURE_FILE);
-    file::save_texture(&texture, &city.texture, false).map_err(|e| write_error(&texture, e))?;
+    let texture_staged = staging.join(TEXTURE_FILE);
+    file::save_texture(&texture_staged, &city.texture, false).map_err(|e| write_error(&texture, e))?;
     tick(progress);
 
     let facade = dir.join(FACADE_FILE);
-    file::save_texture(&facade, &city.facade_map, true).map_err(|e| write_error(&facade, e))?;
+    let facade_staged = staging.join(FACADE_FILE);
+    file::save_texture(&facade_staged, &city.facade_map, true).map_err(|e| write_error(&facade, e))?;
     tick(progress);
 
     let r = &city.report;
@@ -75,8 +86,9 @@ pub fn write_scene(city: &City, dir: &Path, progress: &mut dyn FnMut(Progress)) 
         attribution: Some(ATTRIBUTION.into()),
     };
     let scene = dir.join(SCENE_FILE);
-    file.save(&scene, &comment).map_err(|e| write_error(&scene, e))?;
+    file.save(&staging.join(SCENE_FILE), &comment).map_err(|e| write_error(&scene, e))?;
     tick(progress);
+    staged.commit().map_err(|e| write_error(dir, e))?;
     Ok(vec![scene, heightmap, texture, facade])
 }
 

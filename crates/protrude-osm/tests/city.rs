@@ -398,7 +398,7 @@ fn facade_styles_survive_the_png_the_importer_writes_and_the_loader_reads() {
     }
     let city = build(&s.data);
     let dir = common::scratch("facade-round-trip");
-    protrude_osm::write_scene(&city, &dir, &mut no_progress).unwrap();
+    protrude_osm::write_scene(&city, &dir, true, &mut no_progress).unwrap();
     let scene = protrude::scene::file::load(&dir.join("scene.toml")).unwrap();
     let map = scene.facade_map.as_ref().unwrap();
     assert_eq!(map, &city.facade_map, "the facade map reads back texel for texel");

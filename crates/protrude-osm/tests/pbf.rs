@@ -276,3 +276,38 @@ fn malformed_blocks_that_would_panic_the_decoder_are_errors() {
     let data: OsmData = pbf::read(&path, &mut no_progress).unwrap();
     assert!(data.warnings.iter().any(|w| w.contains("'Mystery'")), "{:?}", data.warnings);
 }
+
+#[test]
+fn an_existing_output_is_kept_unless_forced_and_a_failure_leaves_nothing() {
+    let mut s = Synth::new("x");
+    s.building(60.17, 24.94, 20.0, 15.0, &[("height", "12")]);
+    let dir = scratch("atomic-output");
+    let path = dir.join("one.osm.pbf");
+    std::fs::write(&path, pbf_writer::encode(&s.data, true)).unwrap();
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("mine.txt"), "keep me").unwrap();
+    let e = import_file(&path, &out, &ImportOptions::default(), &mut no_progress).unwrap_err();
+    assert!(matches!(e, Error::OutputExists { .. }) && e.to_string().contains("--force"), "{e}");
+    assert_eq!(std::fs::read_to_string(out.join("mine.txt")).unwrap(), "keep me", "nothing was touched");
+    // Forced: the folder is replaced whole, and nothing is left beside it.
+    import_file(&path, &out, &ImportOptions { force: true, ..Default::default() }, &mut no_progress).unwrap();
+    assert!(out.join("scene.toml").exists() && !out.join("mine.txt").exists());
+    let beside: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(beside.len(), 2, "only the input and the output: {beside:?}");
+    // A failed import (a file cut in half) leaves no output folder, nor a staging one.
+    let bytes = std::fs::read(&path).unwrap();
+    let cut = dir.join("cut.osm.pbf");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    assert!(import_file(&cut, &dir.join("new"), &ImportOptions::default(), &mut no_progress).is_err());
+    let beside: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(beside.len(), 3, "no folder appeared: {beside:?}");
+    // A write that fails part way (the target's place is taken by a file) stages and
+    // leaves nothing either.
+    let blocked = dir.join("blocked");
+    std::fs::write(&blocked, "a file").unwrap();
+    let city = protrude_osm::build_city(&s.data, &ImportOptions::default(), &mut no_progress).unwrap();
+    assert!(protrude_osm::write_scene(&city, &blocked.join("scene"), false, &mut no_progress).is_err());
+    let beside: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(beside.len(), 4, "{beside:?}");
+}

@@ -12,10 +12,14 @@ use std::path::PathBuf;
 pub struct ImportOsmArgs {
     /// The OpenStreetMap extract to read (.osm.pbf).
     file: PathBuf,
-    /// The folder to write scene.toml, heightmap.png, texture.png and facade.png into
-    /// (created if needed).
+    /// The folder to write scene.toml, heightmap.png, texture.png and facade.png into.
+    /// It must not exist, or be empty, unless --force is given; it appears only once
+    /// every file is written.
     #[arg(long)]
     out: PathBuf,
+    /// Replace the output folder if it exists.
+    #[arg(long)]
+    force: bool,
     /// Metres per texel of the heightmap, texture and facade map.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     resolution: f64,
@@ -33,6 +37,7 @@ pub fn run(args: ImportOsmArgs) -> Result<()> {
         resolution_m: args.resolution,
         storey_height_m: args.storey_height,
         default_height_m: args.default_height,
+        force: args.force,
         ..ImportOptions::default()
     };
     let mut bars = StageBars::default();

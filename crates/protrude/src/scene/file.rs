@@ -27,7 +27,7 @@
 //! [`load_heightmap`] and [`load_texture`] and written, in the same formats, by
 //! [`save_heightmap`] and [`save_texture`] (the importers do).
 
-use super::{BaseQuad, ColorTexture, Heightfield, Scene};
+use super::{BaseQuad, ColorTexture, Heightfield, Scene, MAX_IMAGE_SIDE};
 use crate::error::{Error, Result};
 use glam::Vec2;
 use image::{DynamicImage, ImageReader};
@@ -119,6 +119,11 @@ pub fn load_heightmap_scene(path: &Path, height_scale: f32) -> Result<Scene> {
     let texture = height_ramp_texture(&heightfield);
     Scene::new(stem(path), BaseQuad::UNIT, heightfield, texture, height_scale)
 }
+
+/// The most bytes one image may take when decoded (1 GiB: a 16384² RGBA8 texture, or a
+/// 16384² 16-bit heightmap twice over). With [`MAX_IMAGE_SIDE`] it bounds what any
+/// image file can make the loaders allocate.
+pub const MAX_DECODED_BYTES: u64 = 1 << 30;
 
 /// Reads a heightmap: an 8- or 16-bit greyscale PNG (an alpha channel is ignored).
 /// Colour images are refused rather than guessed at.
@@ -243,10 +248,17 @@ pub fn load_facade_map(path: &Path) -> Result<ColorTexture> {
 /// Opens and fully decodes an image, turning every failure into an error that names
 /// the file: missing, unreadable, not an image, truncated or corrupt.
 fn decode(path: &Path, what: &'static str) -> Result<DynamicImage> {
-    let reader = ImageReader::open(path)
+    let mut reader = ImageReader::open(path)
         .map_err(|source| Error::Io { path: path.to_owned(), source })?
         .with_guessed_format()
         .map_err(|source| Error::Io { path: path.to_owned(), source })?;
+    // Refused from the header, before anything is allocated: a few bytes cannot make
+    // the decoder reserve gigabytes.
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(MAX_IMAGE_SIDE);
+    limits.max_image_height = Some(MAX_IMAGE_SIDE);
+    limits.max_alloc = Some(MAX_DECODED_BYTES);
+    reader.limits(limits);
     if reader.format().is_none() {
         return Err(Error::Decode {
             path: path.to_owned(),
