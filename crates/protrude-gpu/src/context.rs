@@ -5,6 +5,7 @@
 //! results on a developer's machine match CI's lavapipe or llvmpipe.
 
 use crate::error::GpuError;
+use std::sync::{Arc, Mutex};
 
 /// Which graphics API to run on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -68,6 +69,17 @@ pub struct GpuContext {
     pub adapter_label: String,
     /// Whether render passes can be timed with timestamp queries.
     pub timestamps: bool,
+    /// The first fault the device reported outside an error scope: its loss, or an
+    /// uncaptured error (an allocation that failed, say). See [`GpuContext::fault`].
+    fault: Arc<Mutex<Faults>>,
+}
+
+/// What [`GpuContext::fault`] reports: the device's loss, and the first uncaptured error
+/// not yet reported.
+#[derive(Default)]
+struct Faults {
+    lost: Option<GpuError>,
+    error: Option<GpuError>,
 }
 
 impl GpuContext {
@@ -164,7 +176,36 @@ impl GpuContext {
             })
             .await
             .map_err(|e| GpuError::RequestDevice { adapter: adapter_label.clone(), reason: e.to_string() })?;
-        Ok(GpuContext { adapter, device, queue, adapter_label, timestamps })
+        let fault = watch_faults(&device);
+        Ok(GpuContext { adapter, device, queue, adapter_label, timestamps, fault })
+    }
+
+    /// The fault the device has reported outside an error scope, if any: the device
+    /// lost ([`GpuError::DeviceLost`]: destroyed, a driver reset, a GPU gone), or an
+    /// error no scope caught ([`GpuError::Wgpu`], an allocation refused, say). Without
+    /// this a lost device would make waits time out and an uncaptured error would abort
+    /// the process; [`GpuContext::check`], [`GpuContext::wait_idle`] and so every
+    /// readback return it instead.
+    pub fn fault(&self) -> Option<GpuError> {
+        let faults = self.faults();
+        faults.lost.as_ref().or(faults.error.as_ref()).map(GpuError::copy_of)
+    }
+
+    /// `Err` with the fault ([`GpuContext::fault`]) if there is one. A lost device stays
+    /// lost (open a new context); an uncaptured error is reported once and cleared.
+    pub fn check(&self) -> Result<(), GpuError> {
+        let mut faults = self.faults();
+        if let Some(lost) = &faults.lost {
+            return Err(lost.copy_of());
+        }
+        faults.error.take().map_or(Ok(()), Err)
+    }
+
+    /// The faults recorded so far. A destroyed device is lost only at the next poll
+    /// (wgpu waits for its queue to drain), so this polls, without waiting, first.
+    fn faults(&self) -> std::sync::MutexGuard<'_, Faults> {
+        let _ = self.device.poll(wgpu::PollType::Poll);
+        self.fault.lock().unwrap_or_else(|p| p.into_inner())
     }
 
     /// The backend actually in use.
@@ -175,19 +216,49 @@ impl GpuContext {
     /// Waits until the GPU has finished all submitted work. GL's wait returns a
     /// timeout after about two seconds even when nothing is wrong, so this loops
     /// on timeouts (up to a minute) instead of failing.
+    ///
+    /// A fault of the device ([`GpuContext::fault`]) ends the wait with that fault.
     pub fn wait_idle(&self) -> Result<(), GpuError> {
         for _ in 0..30 {
+            self.check()?;
             match self
                 .device
                 .poll(wgpu::PollType::Wait { submission_index: None, timeout: Some(std::time::Duration::from_secs(2)) })
             {
-                Ok(_) => return Ok(()),
+                Ok(_) => return self.check(),
                 Err(wgpu::PollError::Timeout) => continue,
-                Err(e) => return Err(GpuError::Readback(e.to_string())),
+                Err(e) => return Err(self.check().err().unwrap_or_else(|| GpuError::Readback(e.to_string()))),
             }
         }
         Err(GpuError::Readback("the GPU did not finish within 60 s".into()))
     }
+}
+
+/// Records the device's faults outside error scopes (see [`GpuContext::fault`]): its
+/// loss, and errors no scope caught, which wgpu's default handler would panic on (the
+/// first until it is reported; later ones usually follow from it). A caller that
+/// installs its own `on_uncaptured_error` handler (the viewer does) replaces the second.
+fn watch_faults(device: &wgpu::Device) -> Arc<Mutex<Faults>> {
+    let faults: Arc<Mutex<Faults>> = Arc::default();
+    let lost = faults.clone();
+    device.set_device_lost_callback(move |reason, message| {
+        let reason = match reason {
+            wgpu::DeviceLostReason::Destroyed => "it was destroyed".to_string(),
+            other => format!("{other:?}: {message}"),
+        };
+        let mut faults = lost.lock().unwrap_or_else(|p| p.into_inner());
+        faults.lost.get_or_insert(GpuError::DeviceLost(reason));
+    });
+    let uncaptured = faults.clone();
+    device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+        let doing = match e {
+            wgpu::Error::OutOfMemory { .. } => "allocating GPU memory",
+            _ => "working outside an error scope",
+        };
+        let mut faults = uncaptured.lock().unwrap_or_else(|p| p.into_inner());
+        faults.error.get_or_insert(GpuError::Wgpu { doing, message: e.to_string() });
+    }));
+    faults
 }
 
 fn describe(info: &wgpu::AdapterInfo) -> String {

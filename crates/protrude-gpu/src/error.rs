@@ -65,4 +65,20 @@ pub enum GpuError {
     /// The GPU did not finish in time or reading back failed.
     #[error("GPU readback failed: {0}")]
     Readback(String),
+    /// The device was lost (destroyed, a driver reset, the GPU removed): nothing more
+    /// can be done on it; a new context must be opened.
+    #[error("the GPU device was lost ({0}); open it again to go on")]
+    DeviceLost(String),
+}
+
+impl GpuError {
+    /// A copy of a fault as [`crate::GpuContext::fault`] keeps them (lost devices and
+    /// wgpu's errors; anything else by its message).
+    pub(crate) fn copy_of(&self) -> GpuError {
+        match self {
+            GpuError::DeviceLost(reason) => GpuError::DeviceLost(reason.clone()),
+            GpuError::Wgpu { doing, message } => GpuError::Wgpu { doing, message: message.clone() },
+            other => GpuError::Readback(other.to_string()),
+        }
+    }
 }

@@ -153,7 +153,10 @@ impl Renderer {
         size: ImageSize,
     ) -> Result<Frame, GpuError> {
         let targets = FrameTargets::new(&self.ctx, size);
-        self.draw(&targets, gpu_scene, camera, method, settings)?;
+        // A target the device cannot allocate, or a device already lost, is reported as
+        // that fault (see `GpuContext::fault`), not as what it breaks downstream.
+        self.ctx.check()?;
+        self.draw(&targets, gpu_scene, camera, method, settings).map_err(|e| self.ctx.check().err().unwrap_or(e))?;
         self.read_back(&targets)
     }
 

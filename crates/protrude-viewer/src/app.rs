@@ -237,6 +237,12 @@ impl WindowApp for View {
 
     /// One frame: move, draw the scene, blit, panel, present.
     fn redraw(&mut self, surface: &mut Surface) -> Result<Flow, ViewerError> {
+        // A lost device (a driver reset, the GPU gone) cannot draw again: end with it
+        // as the error, which the caller prints, instead of hanging on it.
+        if let Some(lost @ protrude_gpu::GpuError::DeviceLost(_)) = self.renderer.context().fault() {
+            self.readout.status = Some(lost.to_string());
+            return Err(lost.into());
+        }
         let start = Instant::now();
         let mut cpu = CpuClock::new(start);
         let dt = self.timer.since_last(start);

@@ -83,9 +83,14 @@ impl SceneFile {
     /// folder), into a validated scene; errors name `path`, the scene file.
     pub fn to_scene(&self, path: &Path, dir: &Path) -> Result<Scene> {
         let in_file = |e: Error| Error::SceneFile { path: path.to_owned(), reason: e.to_string() };
-        let heightfield = load_heightmap(&dir.join(&self.heightmap))?;
+        // A file it names that cannot be loaded is one error naming both files.
+        let named = |key: &str, e: Error| {
+            let source = std::error::Error::source(&e).map(|s| format!(": {s}")).unwrap_or_default();
+            Error::SceneFile { path: path.to_owned(), reason: format!("{key}: {e}{source}") }
+        };
+        let heightfield = load_heightmap(&dir.join(&self.heightmap)).map_err(|e| named("heightmap", e))?;
         let texture = match &self.texture {
-            Some(t) => load_texture(&dir.join(t))?,
+            Some(t) => load_texture(&dir.join(t)).map_err(|e| named("texture", e))?,
             None => height_ramp_texture(&heightfield),
         };
         let base = BaseQuad::new(
@@ -93,7 +98,11 @@ impl SceneFile {
             Vec2::from(self.base_max.unwrap_or([1.0, 1.0])),
         )
         .map_err(in_file)?;
-        let facade_map = self.facade_map.as_ref().map(|f| load_facade_map(&dir.join(f))).transpose()?;
+        let facade_map = self
+            .facade_map
+            .as_ref()
+            .map(|f| load_facade_map(&dir.join(f)).map_err(|e| named("facade_map", e)))
+            .transpose()?;
         let name = self.name.clone().unwrap_or_else(|| stem(path));
         let mut scene = Scene::new(name, base, heightfield, texture, self.height_scale).map_err(in_file)?;
         if let (Some(file), Some(map)) = (&self.facade_map, facade_map) {
