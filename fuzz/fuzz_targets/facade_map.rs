@@ -1,6 +1,6 @@
 //! The facade map loader, then the scene's check of its styles and size.
 #![no_main]
-libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+libfuzzer_sys::fuzz_target!(init: protrude_fuzz::pass_caught_panics(), |data: &[u8]| {
     let path = protrude_fuzz::input_file(data, "png");
     let result = protrude::scene::file::load_facade_map(&path).map_err(|e| e.to_string());
     let Ok(map) = result else {

@@ -33,3 +33,11 @@ pub fn names_file(result: Result<(), String>, path: &Path) {
         assert!(e.contains(&*name), "the error does not name {name}: {e}");
     }
 }
+
+/// Lets panics that the code under test catches itself pass (the PBF reader turns the
+/// decoder's panics on malformed blocks into errors, by design): libfuzzer-sys's own
+/// hook aborts on every panic, caught or not. A panic that escapes still aborts, when
+/// libfuzzer-sys's wrapper catches it, and is a finding.
+pub fn pass_caught_panics() {
+    std::panic::set_hook(Box::new(|info| eprintln!("panic (a finding only if the run aborts): {info}")));
+}

@@ -22,10 +22,9 @@ fn a_lost_device_is_an_error_and_stays_one() {
         assert!(r.context().fault().is_none(), "[{}] no fault before", gpu.name);
         r.context().device.destroy();
         let start = Instant::now();
-        let e = r
-            .render(&gpu_scene, &camera, Method::ProtrudedExact, &RenderSettings::default(), size)
-            .err()
-            .expect("a render on a destroyed device fails");
+        let Err(e) = r.render(&gpu_scene, &camera, Method::ProtrudedExact, &RenderSettings::default(), size) else {
+            panic!("[{}] a render on a destroyed device fails", gpu.name)
+        };
         assert!(start.elapsed() < Duration::from_secs(10), "[{}] it does not hang", gpu.name);
         assert!(matches!(e, GpuError::DeviceLost(_)), "[{}] {e}", gpu.name);
         assert!(e.to_string().contains("device was lost"), "[{}] {e}", gpu.name);
@@ -47,16 +46,15 @@ fn render_targets_the_device_cannot_allocate_are_an_error() {
             let gpu_scene = r.upload(&scene).unwrap();
             let fits = ImageSize::new(128, 96).unwrap();
             r.render(&gpu_scene, &camera, Method::Relief, &RenderSettings::default(), fits).unwrap();
-            let e = r
-                .render(
-                    &gpu_scene,
-                    &camera,
-                    Method::Relief,
-                    &RenderSettings::default(),
-                    ImageSize::new(320, 240).unwrap(),
-                )
-                .err()
-                .expect("targets over the limit fail");
+            let Err(e) = r.render(
+                &gpu_scene,
+                &camera,
+                Method::Relief,
+                &RenderSettings::default(),
+                ImageSize::new(320, 240).unwrap(),
+            ) else {
+                panic!("[{}] targets over the limit fail", gpu.name)
+            };
             assert!(matches!(e, GpuError::Wgpu { .. }), "[{}] {e}", gpu.name);
             assert!(e.to_string().contains("GPU error"), "[{}] {e}", gpu.name);
         },

@@ -56,15 +56,17 @@ fn recipes() -> impl Strategy<Value = Recipe> {
 
 /// The scene of a recipe; its limits are inside the library's, so it must be valid.
 fn build(r: &Recipe) -> Scene {
-    let mut corners = [[0.0f32; 2]; 2];
-    for axis in 0..2 {
-        let side = 10f64.powf(r.log_side[axis]).min(1.98 * MAX_COORDINATE as f64);
-        // The farthest the centre may lie from the origin, a little inside the limits.
+    // One axis's extent: a side of 10^log_side, its centre a fraction of the way to the
+    // farthest the limits allow (a little inside them).
+    let span = |log_side: f64, offset: f64| {
+        let side = 10f64.powf(log_side).min(1.98 * MAX_COORDINATE as f64);
         let reach = (MAX_OFFSET_RATIO as f64 * side - side / 2.0).min(MAX_COORDINATE as f64 - side / 2.0) * 0.98;
-        let centre = r.offset[axis] * reach.max(0.0);
-        corners[0][axis] = (centre - side / 2.0) as f32;
-        corners[1][axis] = (centre + side / 2.0) as f32;
-    }
+        let centre = offset * reach.max(0.0);
+        ((centre - side / 2.0) as f32, (centre + side / 2.0) as f32)
+    };
+    let (x0, x1) = span(r.log_side[0], r.offset[0]);
+    let (y0, y1) = span(r.log_side[1], r.offset[1]);
+    let corners = [[x0, y0], [x1, y1]];
     let base = BaseQuad::new(Vec2::from(corners[0]), Vec2::from(corners[1]))
         .unwrap_or_else(|e| panic!("{r:?}: a quad inside the limits is refused: {e}"));
     // Blocks on ground, so the street and courtyard searches have something to find.
