@@ -11,6 +11,8 @@
 //! - `protrude import-osm`: an OpenStreetMap extract to a scene.
 //! - `protrude import-dsm`: a GeoTIFF elevation raster (DSM or DEM) to a scene.
 //! - `protrude view`: the interactive viewer.
+//! - `protrude web`: a static WebGPU page of a scene, from the same WGSL (`--serve`
+//!   shows it on 127.0.0.1).
 
 mod args;
 mod bench;
@@ -50,6 +52,9 @@ enum Command {
     /// Open the interactive viewer: orbit or fly over a scene, switch methods and
     /// settings live, save screenshots.
     View(commands::view::ViewArgs),
+    /// Write a static WebGPU page of a scene, drawn by the renderer's own WGSL
+    /// (`--serve` serves it on 127.0.0.1).
+    Web(commands::web::WebArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -67,6 +72,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::ImportOsm(args)) => commands::import_osm::run(args),
         Some(Command::ImportDsm(args)) => commands::import_dsm::run(args),
         Some(Command::View(args)) => commands::view::run(args),
+        Some(Command::Web(args)) => commands::web::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -22,7 +22,7 @@ pub const MESH_BYTE_BUDGET: u64 = MeshLimits::DEFAULT_MAX_BYTES;
 
 /// The vertex layout of [`MeshVertex`]: grid position (3 x f32) and face code (u32).
 /// Keep in sync with `MeshVertex` in `shaders/mesh.wgsl`.
-pub(crate) const VERTEX_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+pub const VERTEX_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
     array_stride: std::mem::size_of::<MeshVertex>() as wgpu::BufferAddress,
     step_mode: wgpu::VertexStepMode::Vertex,
     attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Uint32],

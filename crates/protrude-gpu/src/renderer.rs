@@ -49,60 +49,9 @@ impl Renderer {
     /// returned, not panicked on.
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
         let device = &ctx.device;
-        let tex_entry = |binding, filterable, view_dimension| wgpu::BindGroupLayoutEntry {
-            binding,
-            // The heightmap (1) and its pyramid (8) are read by the volume proxy's
-            // vertex stage too.
-            visibility: if binding == 1 || binding == 8 {
-                wgpu::ShaderStages::VERTEX_FRAGMENT
-            } else {
-                wgpu::ShaderStages::FRAGMENT
-            },
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable },
-                view_dimension,
-                multisampled: false,
-            },
-            count: None,
-        };
-        // The frame's uniforms (0) and the scene's tile grids (7), read by both stages.
-        let uniform_entry = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        use wgpu::TextureViewDimension::{D2Array, D2, D3};
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene"),
-            entries: &[
-                uniform_entry(0),
-                tex_entry(1, false, D2Array),
-                tex_entry(2, true, D2Array),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 3,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-                tex_entry(4, true, D3),
-                tex_entry(5, true, D2),
-                tex_entry(6, false, D2Array),
-                uniform_entry(7),
-                // The pyramid's cells are 16-bit words (maximum and flat flag).
-                wgpu::BindGroupLayoutEntry {
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Uint,
-                        view_dimension: D2Array,
-                        multisampled: false,
-                    },
-                    ..tex_entry(8, false, D2Array)
-                },
-            ],
+            entries: &bind_group_layout_entries(),
         });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("colour"),
@@ -280,6 +229,64 @@ impl Renderer {
     }
 }
 
+/// The entries of the one bind group layout every method reads (group 0; see
+/// `shaders/shared/common.wgsl`). Public so that other front ends (the web page's
+/// exporter) build the same layout rather than a copy of it.
+pub fn bind_group_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
+    let tex_entry = |binding, filterable, view_dimension| wgpu::BindGroupLayoutEntry {
+        binding,
+        // The heightmap (1) and its pyramid (8) are read by the volume proxy's
+        // vertex stage too.
+        visibility: if binding == 1 || binding == 8 {
+            wgpu::ShaderStages::VERTEX_FRAGMENT
+        } else {
+            wgpu::ShaderStages::FRAGMENT
+        },
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable },
+            view_dimension,
+            multisampled: false,
+        },
+        count: None,
+    };
+    // The frame's uniforms (0) and the scene's tile grids (7), read by both stages.
+    let uniform_entry = |binding| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    };
+    use wgpu::TextureViewDimension::{D2Array, D2, D3};
+    vec![
+        uniform_entry(0),
+        tex_entry(1, false, D2Array),
+        tex_entry(2, true, D2Array),
+        wgpu::BindGroupLayoutEntry {
+            binding: 3,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            count: None,
+        },
+        tex_entry(4, true, D3),
+        tex_entry(5, true, D2),
+        tex_entry(6, false, D2Array),
+        uniform_entry(7),
+        // The pyramid's cells are 16-bit words (maximum and flat flag).
+        wgpu::BindGroupLayoutEntry {
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Uint,
+                view_dimension: D2Array,
+                multisampled: false,
+            },
+            ..tex_entry(8, false, D2Array)
+        },
+    ]
+}
+
 /// The runs of ground tiles a frame of `method` draws: those whose geometry the view
 /// frustum may see ([`crate::culling`]). The base polygon of a tile is flat; the box
 /// of `protruded-exact` reaches the tile's top, grown by more than the margin its
@@ -395,28 +402,7 @@ fn build_pipelines(
         source: wgpu::ShaderSource::Wgsl(source.into()),
     });
     let build = |vertex: &str, fragment: &str, geometry: shaders::Geometry| {
-        let primitive = match geometry {
-            shaders::Geometry::BasePolygon => wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleStrip,
-                cull_mode: None,
-                ..Default::default()
-            },
-            // Back faces only: they lie behind the eye wherever it is, inside the box too.
-            shaders::Geometry::TileBoxes => wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                front_face: wgpu::FrontFace::Ccw,
-                cull_mode: Some(wgpu::Face::Front),
-                ..Default::default()
-            },
-            // The mesh's faces look outward (counter-clockwise seen from outside) and
-            // close the volume, ground and underside included: back faces are hidden.
-            shaders::Geometry::Mesh => wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                front_face: wgpu::FrontFace::Ccw,
-                cull_mode: Some(wgpu::Face::Back),
-                ..Default::default()
-            },
-        };
+        let primitive = primitive_state(geometry);
         let buffers: &[Option<wgpu::VertexBufferLayout>] =
             if geometry == shaders::Geometry::Mesh { &[Some(crate::mesh::VERTEX_LAYOUT)] } else { &[] };
         let options = wgpu::PipelineCompilationOptions { constants: shader.constants, ..Default::default() };
@@ -463,6 +449,32 @@ fn build_pipelines(
     match pollster::block_on(scope.pop()) {
         Some(e) => Err(GpuError::Wgpu { doing: "building a pipeline", message: format!("{}: {e}", shader.file) }),
         None => Ok(pipelines),
+    }
+}
+
+/// How a method's draw of `geometry` is rasterised: topology and face culling.
+pub fn primitive_state(geometry: shaders::Geometry) -> wgpu::PrimitiveState {
+    match geometry {
+        shaders::Geometry::BasePolygon => wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleStrip,
+            cull_mode: None,
+            ..Default::default()
+        },
+        // Back faces only: they lie behind the eye wherever it is, inside the box too.
+        shaders::Geometry::TileBoxes => wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            front_face: wgpu::FrontFace::Ccw,
+            cull_mode: Some(wgpu::Face::Front),
+            ..Default::default()
+        },
+        // The mesh's faces look outward (counter-clockwise seen from outside) and
+        // close the volume, ground and underside included: back faces are hidden.
+        shaders::Geometry::Mesh => wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            front_face: wgpu::FrontFace::Ccw,
+            cull_mode: Some(wgpu::Face::Back),
+            ..Default::default()
+        },
     }
 }
 

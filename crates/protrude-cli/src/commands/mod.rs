@@ -7,3 +7,4 @@ pub mod import_dsm;
 pub mod import_osm;
 pub mod render;
 pub mod view;
+pub mod web;

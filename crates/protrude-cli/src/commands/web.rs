@@ -1,0 +1,71 @@
+//! `protrude web`: the scene as a static WebGPU page, drawn by the renderer's own WGSL;
+//! `--serve` shows it on 127.0.0.1.
+
+use crate::args::{GpuArgs, SceneArgs};
+use anyhow::Result;
+use clap::Args;
+use protrude::Method;
+use protrude_gpu::Backend;
+use protrude_web::{ExportOptions, Server};
+use std::path::PathBuf;
+
+/// Options of `protrude web`.
+#[derive(Args, Clone, Debug)]
+pub struct WebArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    #[command(flatten)]
+    gpu: GpuArgs,
+    /// The site's folder: written by the export, read by --serve (default: site).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Replace an earlier export in the output folder.
+    #[arg(long)]
+    force: bool,
+    /// Serve the site on 127.0.0.1 (after exporting, when a scene is named too).
+    #[arg(long)]
+    serve: bool,
+    /// The port of --serve.
+    #[arg(long, default_value_t = 8080)]
+    port: u16,
+    /// The method the printed link opens with (default: the page's, protruded-exact).
+    #[arg(long)]
+    method: Option<String>,
+}
+
+/// Runs the command.
+pub fn run(args: WebArgs) -> Result<()> {
+    let method = args.method.as_deref().map(Method::from_name).transpose()?;
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("site"));
+    // Export unless only asked to serve an existing site.
+    let export = args.scene.scene.is_some() || args.out.is_some() && !args.serve || !args.serve;
+    if export {
+        let scene = args.scene.load("city")?;
+        if out.exists() && !args.force {
+            return Err(protrude_web::WebError::OutputExists(out).into());
+        }
+        let backend = Backend::parse(args.gpu.backend.as_deref().unwrap_or("auto"))?;
+        let options = ExportOptions { force: args.force, tiling: args.gpu.tiling()?, backend };
+        let summary = protrude_web::export(&scene, &out, options)?;
+        let [across, down] = summary.ground_tiles;
+        println!(
+            "wrote {} ({} files, {:.1} MB: {}, ground in {across}x{down} tiles)",
+            out.display(),
+            summary.files,
+            summary.bytes as f64 / 1e6,
+            scene.name
+        );
+        if let Some(a) = &scene.attribution {
+            println!("the page shows the scene's attribution: {a}");
+        }
+    }
+    if args.serve {
+        let server = Server::start(&out, args.port)?;
+        let query = method.map(|m| format!("?method={}", m.name())).unwrap_or_default();
+        println!("serving {} at {}{query} (Ctrl-C to stop)", out.display(), server.url());
+        server.wait();
+    } else {
+        println!("open it with `protrude web --serve --out {}` (a page needs a server: browsers refuse ES modules from file://)", out.display());
+    }
+    Ok(())
+}

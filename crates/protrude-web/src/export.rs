@@ -1,0 +1,434 @@
+//! `protrude web`'s exporter: a scene and the renderer's own shaders as a static site.
+//!
+//! The site holds `index.html` and the page's ES modules (embedded in this crate), the
+//! method shaders resolved once by the renderer's `#import` resolver
+//! ([`protrude_gpu::shaders::resolve`], nothing hand-copied), `scene.json` (the scene's
+//! size, tiling, height scale, attribution, views, methods and the [`Layout`]), and
+//! the textures exactly as the renderer uploads them, one PNG per array layer:
+//!
+//! | texture | PNG | texels |
+//! |---|---|---|
+//! | heightmap (`r32float`) | RGBA 8-bit | each texel's f32, little-endian, in r, g, b, a |
+//! | pyramid atlas (`r16uint`) | grey 16-bit | the 16-bit words |
+//! | colour, facade map, facade atlas (`rgba8unorm`) | RGBA 8-bit | as stored |
+//! | distance field (`r8unorm`, 3D) | grey 8-bit | slices stacked downward |
+//!
+//! The `mesh` method's chunks go as raw little-endian vertex and index buffers
+//! (`mesh/N.vertices`, `mesh/N.indices`). The page decodes the PNGs itself (no colour
+//! management, no premultiplication), so the bytes it uploads are Rust's.
+
+use crate::error::WebError;
+use crate::layout::{geometry_name, Layout};
+use glam::Vec3;
+use protrude::mesh::{ColumnMesh, MeshLimits};
+use protrude::{views, Camera, ImageSize, Method, RenderSettings, Scene};
+use protrude_gpu::distance_field::DistanceField;
+use protrude_gpu::shaders;
+use protrude_gpu::tiles::TileGrid;
+use protrude_gpu::uniforms::{FrameUniforms, SceneTiles};
+use protrude_gpu::{pyramid, AdapterPreference, Backend, GpuContext, GpuScene, Renderer, Tiling};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The page's files, embedded in the binary.
+pub const PAGE_FILES: &[(&str, &str)] = &[
+    ("index.html", include_str!("../web/index.html")),
+    ("app.js", include_str!("../web/app.js")),
+    ("camera.js", include_str!("../web/camera.js")),
+    ("uniforms.js", include_str!("../web/uniforms.js")),
+    ("png.js", include_str!("../web/png.js")),
+];
+
+/// The size the defaults in `scene.json` are packed for (the page repacks every
+/// frame for its own size).
+const DEFAULT_SIZE: [u32; 2] = [640, 480];
+
+/// How to export.
+#[derive(Clone, Copy, Debug)]
+pub struct ExportOptions {
+    /// Replace an earlier export in the output folder.
+    pub force: bool,
+    /// The ground's tiling (the page uses the same grids).
+    pub tiling: Tiling,
+    /// The backend of the device that plans the upload (any adapter will do: nothing is
+    /// rendered, but the renderer plans tiles and packs uniforms on a real device).
+    pub backend: Backend,
+}
+
+impl Default for ExportOptions {
+    fn default() -> Self {
+        ExportOptions { force: false, tiling: Tiling::default(), backend: Backend::Auto }
+    }
+}
+
+/// What an export wrote.
+#[derive(Clone, Debug)]
+pub struct ExportSummary {
+    /// Files written.
+    pub files: usize,
+    /// Their bytes.
+    pub bytes: u64,
+    /// The ground's tiles across and down.
+    pub ground_tiles: [u32; 2],
+}
+
+/// Opens a device whose texture limits are WebGPU's defaults (what every browser
+/// gives), so the tiles planned here are tiles the page can create.
+pub fn web_context(backend: Backend) -> Result<GpuContext, WebError> {
+    let web = wgpu::Limits::default();
+    Ok(GpuContext::with_limits(backend, AdapterPreference::Software, |l| {
+        l.max_texture_dimension_2d = l.max_texture_dimension_2d.min(web.max_texture_dimension_2d);
+        l.max_texture_dimension_3d = l.max_texture_dimension_3d.min(web.max_texture_dimension_3d);
+        l.max_texture_array_layers = l.max_texture_array_layers.min(web.max_texture_array_layers);
+        l.max_buffer_size = l.max_buffer_size.min(web.max_buffer_size);
+    })?)
+}
+
+/// Writes the site of `scene` into `out` (which must not exist, unless
+/// `options.force` and it holds an earlier export).
+pub fn export(scene: &Scene, out: &Path, options: ExportOptions) -> Result<ExportSummary, WebError> {
+    prepare_folder(out, options.force)?;
+    let renderer = Renderer::new(web_context(options.backend)?)?;
+    export_with(&renderer, scene, out, options.tiling)
+}
+
+/// [`export`] on an open renderer (whose device should have WebGPU's limits, see
+/// [`web_context`]), into a folder that may exist.
+pub fn export_with(renderer: &Renderer, scene: &Scene, out: &Path, tiling: Tiling) -> Result<ExportSummary, WebError> {
+    let gpu_scene = renderer.upload_tiled(scene, tiling)?;
+    let mut w = Writer { root: out.to_owned(), files: 0, bytes: 0 };
+    for (name, text) in PAGE_FILES {
+        w.write(name, text.as_bytes())?;
+    }
+    let textures = write_textures(&mut w, scene, &gpu_scene)?;
+    let mesh = write_mesh(&mut w, scene, &gpu_scene)?;
+    let mut files = BTreeMap::new();
+    for &m in Method::ALL {
+        let shader = shaders::method_shader(m);
+        if !files.contains_key(shader.file) {
+            let text = shaders::resolve(shader.file)?;
+            w.write(&format!("shaders/{}", shader.file), text.as_bytes())?;
+            files.insert(shader.file, format!("shaders/{}", shader.file));
+        }
+    }
+    let methods = Method::ALL
+        .iter()
+        .map(|&m| {
+            let s = shaders::method_shader(m);
+            MethodJson {
+                name: m.name(),
+                shader: files[s.file].clone(),
+                geometry: geometry_name(s.geometry),
+                vertex: s.vertex,
+                fragment: s.fragment,
+                aux: s.aux.map(|(v, f)| [v, f]),
+                aux_faces: m.uses_aux_faces(),
+                depth_based: m.is_depth_based(),
+                constants: s.constants.iter().map(|&(k, v)| (k, v)).collect(),
+            }
+        })
+        .collect();
+    let camera = views::default_view(scene);
+    let size = ImageSize::new(DEFAULT_SIZE[0], DEFAULT_SIZE[1])?;
+    let frame = FrameUniforms::new(&gpu_scene, &camera, size, Method::DEFAULT, &RenderSettings::default());
+    let tiles = scene_tiles(&gpu_scene);
+    let layout = Layout::new(bytemuck::bytes_of(&frame), bytemuck::bytes_of(&tiles))?;
+    let (min, max) = gpu_scene.bounds();
+    let settings = RenderSettings::default();
+    let json = SceneJson {
+        format: 1,
+        name: scene.name.clone(),
+        attribution: scene.attribution.clone(),
+        base_min: scene.base.min.to_array(),
+        base_max: scene.base.max.to_array(),
+        heightmap_size: [scene.heightfield.width(), scene.heightfield.height()],
+        height_scale: scene.height_scale(),
+        max_value: gpu_scene.max_value(),
+        bounds_min: min.to_array(),
+        bounds_max: max.to_array(),
+        ground_tiles: gpu_scene.ground_tiles().counts(),
+        ground_tile_count: gpu_scene.ground_tiles().tile_count(),
+        tile_texels: gpu_scene.ground_tiles().tile,
+        linear_steps: settings.march.linear_steps,
+        binary_steps: settings.march.binary_steps,
+        default_method: Method::DEFAULT.name(),
+        max_extension: protrude::overflow::MAX_EXTENSION,
+        methods,
+        views: named_views(scene),
+        layout,
+        textures,
+        mesh,
+    };
+    let text = serde_json::to_string_pretty(&json).map_err(|e| WebError::Layout(e.to_string()))?;
+    w.write("scene.json", text.as_bytes())?;
+    Ok(ExportSummary { files: w.files, bytes: w.bytes, ground_tiles: gpu_scene.ground_tiles().counts() })
+}
+
+/// The `SceneTiles` block the renderer writes for `gpu_scene`.
+pub fn scene_tiles(gpu_scene: &GpuScene) -> SceneTiles {
+    SceneTiles {
+        height: gpu_scene.ground_tiles().layout(),
+        color: gpu_scene.color_tiles().layout(),
+        facade: gpu_scene.facade_tiles().layout(),
+        height_levels: pyramid::level_count(gpu_scene.ground_tiles().tile[0]),
+        _pad: [0; 3],
+    }
+}
+
+/// Checks the output folder: absent, or (with `force`) an earlier export, removed.
+fn prepare_folder(out: &Path, force: bool) -> Result<(), WebError> {
+    if !out.exists() {
+        return Ok(());
+    }
+    if !force {
+        return Err(WebError::OutputExists(out.to_owned()));
+    }
+    let is_export = out.join("scene.json").is_file() && out.join("index.html").is_file();
+    let is_empty = std::fs::read_dir(out).map(|mut d| d.next().is_none()).unwrap_or(false);
+    if !(is_export || is_empty) {
+        return Err(WebError::Io {
+            doing: "refusing to replace",
+            path: out.to_owned(),
+            source: std::io::Error::other("it exists and is not an earlier export"),
+        });
+    }
+    std::fs::remove_dir_all(out).map_err(|source| WebError::Io { doing: "removing", path: out.to_owned(), source })
+}
+
+/// The named views the page offers (the CLI's `--view` names that need no search).
+fn named_views(scene: &Scene) -> Vec<ViewJson> {
+    let mut out = vec![view_json("default", views::default_view(scene)), view_json("close", views::close_view(scene))];
+    for v in views::STANDARD_VIEWS.iter() {
+        if let Ok(c) = v.camera(scene) {
+            out.push(view_json(v.name, c));
+        }
+    }
+    out
+}
+
+fn view_json(name: &str, c: Camera) -> ViewJson {
+    ViewJson { name: name.to_owned(), eye: c.eye.to_array(), target: c.target.to_array(), fov: c.fov_y_deg }
+}
+
+/// Writes every texture's layers; says where they went.
+fn write_textures(w: &mut Writer, scene: &Scene, gpu_scene: &GpuScene) -> Result<TexturesJson, WebError> {
+    let hf = &scene.heightfield;
+    let ground = *gpu_scene.ground_tiles();
+    let heightmap = w.layers("heightmap", "r32float", "f32-rgba8", &ground, |layer| {
+        let texels = ground.layer_texels(hf.values(), layer);
+        let [lw, lh] = ground.layer_size();
+        let bytes: Vec<u8> = texels.iter().flat_map(|v| v.to_le_bytes()).collect();
+        Png::Rgba8 { width: lw, height: lh, bytes }
+    })?;
+    let atlas_size = pyramid::AtlasLayout { side: ground.tile[0] }.layer_size();
+    let pyramid_layers = (0..ground.tile_count())
+        .map(|layer| {
+            let words = pyramid::tile_atlas(&ground, hf.values(), layer);
+            w.png(&format!("textures/pyramid-{layer}.png"), Png::Grey16 { width: atlas_size[0], height: atlas_size[1], words })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let pyramid =
+        TextureJson { format: "r16uint", encoding: "u16-grey16", size: [atlas_size[0], atlas_size[1], 1], files: pyramid_layers };
+    let color_grid = *gpu_scene.color_tiles();
+    let color = w.layers("color", "rgba8unorm", "rgba8", &color_grid, |layer| {
+        let [lw, lh] = color_grid.layer_size();
+        let bytes = color_grid.layer_texels(scene.texture.texels(), layer).into_iter().flatten().collect();
+        Png::Rgba8 { width: lw, height: lh, bytes }
+    })?;
+    let none = protrude::ColorTexture::new(1, 1, vec![[0, 0, 0, 0]])?;
+    let map = scene.facade_map.as_ref().unwrap_or(&none);
+    let facade_grid = *gpu_scene.facade_tiles();
+    let facade_map = w.layers("facade-map", "rgba8unorm", "rgba8", &facade_grid, |layer| {
+        let [lw, lh] = facade_grid.layer_size();
+        let bytes = facade_grid.layer_texels(map.texels(), layer).into_iter().flatten().collect();
+        Png::Rgba8 { width: lw, height: lh, bytes }
+    })?;
+    let atlas = protrude::facade::facade_atlas();
+    let atlas_png = Png::Rgba8 { width: atlas.width(), height: atlas.height(), bytes: atlas.texels().iter().flatten().copied().collect() };
+    let facade_atlas = TextureJson {
+        format: "rgba8unorm",
+        encoding: "rgba8",
+        size: [atlas.width(), atlas.height(), 1],
+        files: vec![w.png("textures/facade-atlas.png", atlas_png)?],
+    };
+    // The distance method's field, for the scene's own height scale (the native
+    // renderer rebuilds it when the scale changes; the page keeps this one).
+    let field = DistanceField::build(hf, scene.base.size(), scene.height_scale(), false);
+    let [dw, dh, dd] = field.dims;
+    let distance = TextureJson {
+        format: "r8unorm",
+        encoding: "grey8-slices",
+        size: field.dims,
+        files: vec![w.png("textures/distance.png", Png::Grey8 { width: dw, height: dh * dd, bytes: field.texels })?],
+    };
+    Ok(TexturesJson { heightmap, pyramid, color, facade_map, facade_atlas, distance })
+}
+
+/// Writes the `mesh` method's chunks, one per ground tile.
+fn write_mesh(w: &mut Writer, scene: &Scene, gpu_scene: &GpuScene) -> Result<Vec<MeshChunkJson>, WebError> {
+    let limits = MeshLimits { max_bytes: protrude_gpu::mesh::MESH_BYTE_BUDGET, max_buffer_bytes: wgpu::Limits::default().max_buffer_size };
+    let mesh = ColumnMesh::build(&scene.heightfield, gpu_scene.ground_tiles().tile, limits)?;
+    mesh.chunks
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let vertices = format!("mesh/{i}.vertices");
+            let indices = format!("mesh/{i}.indices");
+            w.write(&vertices, bytemuck::cast_slice(&c.vertices))?;
+            let index_bytes: Vec<u8> = c.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+            w.write(&indices, &index_bytes)?;
+            Ok(MeshChunkJson { vertices, indices, index_count: c.indices.len() as u32 })
+        })
+        .collect()
+}
+
+/// An image to write as PNG.
+enum Png {
+    Rgba8 { width: u32, height: u32, bytes: Vec<u8> },
+    Grey16 { width: u32, height: u32, words: Vec<u16> },
+    Grey8 { width: u32, height: u32, bytes: Vec<u8> },
+}
+
+/// Writes files under the site's root and counts them.
+struct Writer {
+    root: PathBuf,
+    files: usize,
+    bytes: u64,
+}
+
+impl Writer {
+    fn write(&mut self, name: &str, bytes: &[u8]) -> Result<(), WebError> {
+        let path = self.root.join(name);
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(|source| WebError::Io { doing: "creating", path: dir.to_owned(), source })?;
+        }
+        std::fs::write(&path, bytes).map_err(|source| WebError::Io { doing: "writing", path, source })?;
+        self.files += 1;
+        self.bytes += bytes.len() as u64;
+        Ok(())
+    }
+
+    /// Writes a PNG; returns its name in the site.
+    fn png(&mut self, name: &str, png: Png) -> Result<String, WebError> {
+        let path = self.root.join(name);
+        let failed = |e: image::ImageError| WebError::Image { path: path.clone(), message: e.to_string() };
+        let mut buf = std::io::Cursor::new(Vec::new());
+        let wrong = || WebError::Image { path: path.clone(), message: "texel count does not match the size".into() };
+        match png {
+            Png::Rgba8 { width, height, bytes } => image::RgbaImage::from_raw(width, height, bytes)
+                .ok_or_else(wrong)?
+                .write_to(&mut buf, image::ImageFormat::Png)
+                .map_err(failed)?,
+            Png::Grey16 { width, height, words } => image::ImageBuffer::<image::Luma<u16>, _>::from_raw(width, height, words)
+                .ok_or_else(wrong)?
+                .write_to(&mut buf, image::ImageFormat::Png)
+                .map_err(failed)?,
+            Png::Grey8 { width, height, bytes } => image::GrayImage::from_raw(width, height, bytes)
+                .ok_or_else(wrong)?
+                .write_to(&mut buf, image::ImageFormat::Png)
+                .map_err(failed)?,
+        }
+        self.write(name, &buf.into_inner())?;
+        Ok(name.to_owned())
+    }
+
+    /// Writes one PNG per layer of a tiled texture.
+    fn layers(
+        &mut self,
+        stem: &str,
+        format: &'static str,
+        encoding: &'static str,
+        grid: &TileGrid,
+        png_of: impl Fn(u32) -> Png,
+    ) -> Result<TextureJson, WebError> {
+        let files = (0..grid.tile_count())
+            .map(|layer| self.png(&format!("textures/{stem}-{layer}.png"), png_of(layer)))
+            .collect::<Result<Vec<_>, _>>()?;
+        let [w, h] = grid.layer_size();
+        Ok(TextureJson { format, encoding, size: [w, h, grid.tile_count()], files })
+    }
+}
+
+/// `scene.json`.
+#[derive(Serialize)]
+struct SceneJson {
+    format: u32,
+    name: String,
+    attribution: Option<String>,
+    base_min: [f32; 2],
+    base_max: [f32; 2],
+    heightmap_size: [u32; 2],
+    height_scale: f32,
+    max_value: f32,
+    bounds_min: [f32; 3],
+    bounds_max: [f32; 3],
+    ground_tiles: [u32; 2],
+    ground_tile_count: u32,
+    tile_texels: [u32; 2],
+    linear_steps: u32,
+    binary_steps: u32,
+    default_method: &'static str,
+    max_extension: f32,
+    methods: Vec<MethodJson>,
+    views: Vec<ViewJson>,
+    layout: Layout,
+    textures: TexturesJson,
+    mesh: Vec<MeshChunkJson>,
+}
+
+#[derive(Serialize)]
+struct MethodJson {
+    name: &'static str,
+    shader: String,
+    geometry: &'static str,
+    vertex: &'static str,
+    fragment: &'static str,
+    aux: Option<[&'static str; 2]>,
+    /// Draws the auxiliary faces (§3.2.2): `aux_edges` is the view's mask.
+    aux_faces: bool,
+    /// Reads the textures as repeating when asked (`repeat_textures`).
+    depth_based: bool,
+    constants: BTreeMap<&'static str, f64>,
+}
+
+#[derive(Serialize)]
+struct ViewJson {
+    name: String,
+    eye: [f32; 3],
+    target: [f32; 3],
+    fov: f32,
+}
+
+#[derive(Serialize)]
+struct TexturesJson {
+    heightmap: TextureJson,
+    pyramid: TextureJson,
+    color: TextureJson,
+    facade_map: TextureJson,
+    facade_atlas: TextureJson,
+    distance: TextureJson,
+}
+
+#[derive(Serialize)]
+struct TextureJson {
+    format: &'static str,
+    encoding: &'static str,
+    /// Width, height, and layers (or depth for the 3D field).
+    size: [u32; 3],
+    files: Vec<String>,
+}
+
+#[derive(Serialize)]
+struct MeshChunkJson {
+    vertices: String,
+    indices: String,
+    index_count: u32,
+}
+
+/// A camera for the page's URL: `eye=x,y,z&target=x,y,z&fov=deg` (f32 values written
+/// so that they parse back to the same bits).
+pub fn camera_query(camera: &Camera) -> String {
+    let v = |v: Vec3| format!("{},{},{}", v.x, v.y, v.z);
+    format!("eye={}&target={}&fov={}", v(camera.eye), v(camera.target), camera.fov_y_deg)
+}

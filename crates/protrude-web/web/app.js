@@ -1,0 +1,485 @@
+// protrude's page: the native renderer's method shaders (resolved at export by its own
+// #import resolver) drawn with WebGPU, with the bind group layout, uniform layout,
+// targets and primitive states read from scene.json, which Rust wrote.
+//
+// URL: ?method=NAME&eye=x,y,z&target=x,y,z&fov=deg&size=WxH. With &test=1 one frame is
+// rendered into a texture, read back and drawn into a plain 2D canvas filling the page
+// (headless browsers present no WebGPU canvas); &report=1 also posts the pixels and
+// the uniform bytes to the server's /report, where the browser test reads them.
+
+import { decodePng, texelBytes } from './png.js';
+import { pack, frameValues, cameraOf } from './uniforms.js';
+import { add, sub, scale, normalize, cross, length } from './camera.js';
+
+const params = new URLSearchParams(location.search);
+const TEST = params.get('test') === '1';
+const REPORT = params.get('report') === '1';
+const $ = (id) => document.getElementById(id);
+
+let reported = false;
+/** Posts the test result once (report mode only). */
+async function report(body) {
+  if (!REPORT || reported) return;
+  reported = true;
+  await fetch('report', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body) });
+}
+
+/** Shows the error panel (never a blank canvas) and reports the error in test mode. */
+function fail(title, message) {
+  $('error-title').textContent = title;
+  $('error-text').textContent = message;
+  $('error').hidden = false;
+  document.title = `protrude: ${title}`;
+  document.body.dataset.state = 'error';
+  report({ ok: false, error: `${title}: ${message}` });
+}
+
+async function fetchOk(url, kind) {
+  let r;
+  try { r = await fetch(url); } catch (e) { throw new PageError('Failed to fetch', `${url}: ${e.message}`); }
+  if (!r.ok) throw new PageError('Failed to fetch', `${url}: HTTP ${r.status} ${r.statusText}`);
+  return kind === 'json' ? r.json() : kind === 'text' ? r.text() : new Uint8Array(await r.arrayBuffer());
+}
+
+class PageError extends Error {
+  constructor(title, message) { super(message); this.title = title; }
+}
+
+const parseVec3 = (name, text) => {
+  const v = text.split(',').map(Number);
+  if (v.length !== 3 || !v.every(Number.isFinite)) throw new PageError('Bad URL', `${name}=${text}: expected three numbers x,y,z`);
+  return v;
+};
+
+// ---- Resources -------------------------------------------------------------------
+
+/** Uploads one exported texture (all its layer PNGs) as the renderer does. */
+async function loadTexture(device, tex, label) {
+  const pngs = await Promise.all(tex.files.map(async (f) => decodePng(await fetchOk(f, 'bytes'), f)));
+  const is3d = tex.encoding === 'grey8-slices';
+  const [w, h, d] = tex.size;
+  const texture = device.createTexture({
+    label, size: [w, h, is3d ? d : tex.files.length], format: tex.format, dimension: is3d ? '3d' : '2d',
+    usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
+  });
+  const texel = { r32float: 4, r16uint: 2, rgba8unorm: 4, r8unorm: 1 }[tex.format];
+  pngs.forEach((png, layer) => {
+    const bytes = texelBytes(png, tex.encoding);
+    const rows = is3d ? h : png.height;
+    device.queue.writeTexture({ texture, origin: [0, 0, is3d ? 0 : layer] }, bytes,
+      { bytesPerRow: w * texel, rowsPerImage: rows }, [w, rows, is3d ? d : 1]);
+  });
+  return texture;
+}
+
+/** The bind group layout of scene.json's layout.bindings (renderer.rs's entries). */
+function bindGroupLayout(device, bindings) {
+  const stages = { vertex: GPUShaderStage.VERTEX, fragment: GPUShaderStage.FRAGMENT };
+  return device.createBindGroupLayout({
+    label: 'scene',
+    entries: bindings.map((b) => {
+      const e = { binding: b.binding, visibility: b.visibility.reduce((m, s) => m | stages[s], 0) };
+      if (b.kind === 'buffer') e.buffer = { type: b.type };
+      else if (b.kind === 'texture') e.texture = { sampleType: b.type, viewDimension: b.view_dimension };
+      else e.sampler = { type: b.type };
+      return e;
+    }),
+  });
+}
+
+/** Compiles each shader file once; a compile error is shown with its messages. */
+async function compileShaders(device, methods) {
+  const modules = {};
+  for (const m of methods) {
+    if (modules[m.shader]) continue;
+    const code = await fetchOk(m.shader, 'text');
+    const module = device.createShaderModule({ label: m.shader, code });
+    const info = await module.getCompilationInfo();
+    const errors = info.messages.filter((msg) => msg.type === 'error');
+    if (errors.length) {
+      const lines = code.split('\n');
+      const text = errors.map((e) => `${m.shader}:${e.lineNum}:${e.linePos}: ${e.message}\n    ${lines[e.lineNum - 1] ?? ''}`).join('\n');
+      throw new PageError('Shader compile error', text);
+    }
+    modules[m.shader] = module;
+  }
+  return modules;
+}
+
+// ---- The renderer ----------------------------------------------------------------
+
+class Renderer {
+  constructor(device, scene, modules, layout, bindGroup, mesh) {
+    Object.assign(this, { device, scene, modules, layout, bindGroup, mesh });
+    this.pipelineLayout = device.createPipelineLayout({ bindGroupLayouts: [layout] });
+    this.pipelines = new Map();
+    this.frameBuffer = device.createBuffer({ label: 'frame uniforms', size: scene.layout.frame.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    this.timestamps = device.features.has('timestamp-query');
+    if (this.timestamps) {
+      this.querySet = device.createQuerySet({ type: 'timestamp', count: 2 });
+      this.resolveBuf = device.createBuffer({ size: 16, usage: GPUBufferUsage.QUERY_RESOLVE | GPUBufferUsage.COPY_SRC });
+      this.readBuf = device.createBuffer({ size: 16, usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
+      this.reading = false;
+    }
+  }
+
+  /** The method's pipelines (main draw, auxiliary faces), built on first use. */
+  async pipelinesOf(method) {
+    if (this.pipelines.has(method.name)) return this.pipelines.get(method.name);
+    const L = this.scene.layout;
+    const module = this.modules[method.shader];
+    const build = (vertex, fragment, geometry) => {
+      const p = L.primitives[geometry];
+      const buffers = geometry === 'mesh' ? [{
+        arrayStride: L.mesh_vertex.array_stride,
+        attributes: L.mesh_vertex.attributes.map((a) => ({ shaderLocation: a.shader_location, offset: a.offset, format: a.format })),
+      }] : [];
+      return this.device.createRenderPipelineAsync({
+        label: method.name,
+        layout: this.pipelineLayout,
+        vertex: { module, entryPoint: vertex, buffers, constants: method.constants },
+        primitive: { topology: p.topology, frontFace: p.front_face, cullMode: p.cull_mode },
+        depthStencil: { format: L.depth_format, depthWriteEnabled: true, depthCompare: 'greater' },
+        fragment: { module, entryPoint: fragment, constants: method.constants, targets: L.targets.map((format) => ({ format })) },
+      });
+    };
+    this.device.pushErrorScope('validation');
+    let pipes;
+    try {
+      pipes = {
+        base: await build(method.vertex, method.fragment, method.geometry),
+        aux: method.aux ? await build(method.aux[0], method.aux[1], 'base-polygon') : null,
+      };
+    } catch (e) {
+      await this.device.popErrorScope();
+      throw new PageError('Pipeline error', `${method.name}: ${e.message}`);
+    }
+    const err = await this.device.popErrorScope();
+    if (err) throw new PageError('Pipeline error', `${method.name}: ${err.message}`);
+    this.pipelines.set(method.name, pipes);
+    return pipes;
+  }
+
+  /** The render targets of one size; `colorView` replaces the colour target's view. */
+  targets(width, height, readable) {
+    const key = `${width}x${height}`;
+    if (this.targetsKey !== key) {
+      const L = this.scene.layout;
+      const usage = GPUTextureUsage.RENDER_ATTACHMENT | (readable ? GPUTextureUsage.COPY_SRC : 0);
+      this.targetTextures = L.targets.map((format, i) => this.device.createTexture({ label: `target ${i}`, size: [width, height], format, usage }));
+      this.depth = this.device.createTexture({ size: [width, height], format: L.depth_format, usage: GPUTextureUsage.RENDER_ATTACHMENT });
+      this.targetsKey = key;
+    }
+    return this.targetTextures;
+  }
+
+  /** Draws one frame (renderer.rs's draw, every tile, no culling: the same image). */
+  async draw(method, uniforms, width, height, colorView) {
+    const pipes = await this.pipelinesOf(method);
+    const targets = this.targets(width, height, !colorView);
+    const device = this.device;
+    device.queue.writeBuffer(this.frameBuffer, 0, uniforms);
+    const encoder = device.createCommandEncoder();
+    const attachments = targets.map((t, i) => ({
+      view: i === 0 && colorView ? colorView : t.createView(),
+      loadOp: 'clear', storeOp: 'store',
+      clearValue: i === 0 ? { r: 0, g: 0, b: 0, a: 1 } : { r: 0, g: 0, b: 0, a: 0 },
+    }));
+    const pass = encoder.beginRenderPass({
+      colorAttachments: attachments,
+      depthStencilAttachment: { view: this.depth.createView(), depthClearValue: 0, depthLoadOp: 'clear', depthStoreOp: 'store' },
+      timestampWrites: this.timestamps ? { querySet: this.querySet, beginningOfPassWriteIndex: 0, endOfPassWriteIndex: 1 } : undefined,
+    });
+    pass.setBindGroup(0, this.bindGroup);
+    pass.setPipeline(pipes.base);
+    const tiles = this.scene.ground_tile_count;
+    if (method.geometry === 'mesh') {
+      for (const c of this.mesh) {
+        if (!c.count) continue;
+        pass.setVertexBuffer(0, c.vertices);
+        pass.setIndexBuffer(c.indices, 'uint32');
+        pass.drawIndexed(c.count);
+      }
+    } else {
+      pass.draw(method.geometry === 'tile-boxes' ? 36 : 4, tiles);
+    }
+    if (pipes.aux) {
+      // One instance per border edge; the vertex stage drops the unchosen ones.
+      pass.setPipeline(pipes.aux);
+      pass.draw(4, 4);
+    }
+    pass.end();
+    const timed = this.timestamps && !this.reading;
+    if (timed) {
+      encoder.resolveQuerySet(this.querySet, 0, 2, this.resolveBuf, 0);
+      encoder.copyBufferToBuffer(this.resolveBuf, 0, this.readBuf, 0, 16);
+    }
+    device.queue.submit([encoder.finish()]);
+    return timed;
+  }
+
+  /** The last timed frame's GPU milliseconds (from timestamp queries). */
+  async gpuMs() {
+    this.reading = true;
+    await this.readBuf.mapAsync(GPUMapMode.READ);
+    const t = new BigUint64Array(this.readBuf.getMappedRange().slice(0));
+    this.readBuf.unmap();
+    this.reading = false;
+    return Number(t[1] - t[0]) * 1e-6;
+  }
+
+  /** Reads the colour and class targets back: RGBA with background pixels black. */
+  async readPixels(width, height) {
+    const device = this.device;
+    const rowColor = Math.ceil(width * 4 / 256) * 256, rowClass = Math.ceil(width / 256) * 256;
+    const color = device.createBuffer({ size: rowColor * height, usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
+    const klass = device.createBuffer({ size: rowClass * height, usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
+    const encoder = device.createCommandEncoder();
+    encoder.copyTextureToBuffer({ texture: this.targetTextures[0] }, { buffer: color, bytesPerRow: rowColor }, [width, height]);
+    encoder.copyTextureToBuffer({ texture: this.targetTextures[1] }, { buffer: klass, bytesPerRow: rowClass }, [width, height]);
+    device.queue.submit([encoder.finish()]);
+    await Promise.all([color.mapAsync(GPUMapMode.READ), klass.mapAsync(GPUMapMode.READ)]);
+    const c = new Uint8Array(color.getMappedRange()), k = new Uint8Array(klass.getMappedRange());
+    const out = new Uint8ClampedArray(width * height * 4);
+    for (let y = 0; y < height; y++) for (let x = 0; x < width; x++) {
+      const i = (y * width + x) * 4, s = y * rowColor + x * 4;
+      // Frame::background: pixels that show nothing are opaque black, as natively.
+      const hit = k[y * rowClass + x] !== 0;
+      out[i] = hit ? c[s] : 0; out[i + 1] = hit ? c[s + 1] : 0; out[i + 2] = hit ? c[s + 2] : 0; out[i + 3] = 255;
+    }
+    color.unmap(); klass.unmap();
+    return out;
+  }
+}
+
+// ---- Cameras ---------------------------------------------------------------------
+
+/** Orbit and fly cameras like the viewer's: both keep an eye and a target. */
+class Controls {
+  constructor(canvas, view, onChange) {
+    this.mode = 'orbit';
+    this.set(view);
+    this.keys = new Set();
+    let drag = null;
+    canvas.addEventListener('pointerdown', (e) => { drag = { x: e.clientX, y: e.clientY, pan: e.shiftKey }; canvas.setPointerCapture(e.pointerId); });
+    canvas.addEventListener('pointerup', () => { drag = null; });
+    canvas.addEventListener('pointermove', (e) => {
+      if (!drag) return;
+      const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
+      drag.x = e.clientX; drag.y = e.clientY;
+      if (drag.pan && this.mode === 'orbit') this.pan(dx, dy); else this.turn(dx, dy);
+      onChange();
+    });
+    canvas.addEventListener('wheel', (e) => { e.preventDefault(); this.zoom(Math.exp(e.deltaY * 0.001)); onChange(); }, { passive: false });
+    addEventListener('keydown', (e) => { this.keys.add(e.key.toLowerCase()); onChange(); });
+    addEventListener('keyup', (e) => this.keys.delete(e.key.toLowerCase()));
+  }
+
+  set(view) { this.eye = [...view.eye]; this.target = [...view.target]; this.fov = view.fov; }
+
+  /** Orbit: turn the eye about the target; fly: turn the target about the eye. */
+  turn(dx, dy) {
+    const pivot = this.mode === 'orbit' ? this.target : this.eye;
+    const moving = this.mode === 'orbit' ? this.eye : this.target;
+    const r = sub(moving, pivot), dist = length(r);
+    let az = Math.atan2(r[1], r[0]), el = Math.asin(Math.max(-1, Math.min(1, r[2] / dist)));
+    const s = this.mode === 'orbit' ? -1 : 1;
+    az += s * dx * 0.005; el = Math.max(-1.5, Math.min(1.5, el + s * -dy * 0.005 * (this.mode === 'orbit' ? -1 : 1)));
+    const p = add(pivot, scale([Math.cos(el) * Math.cos(az), Math.cos(el) * Math.sin(az), Math.sin(el)], dist));
+    if (this.mode === 'orbit') this.eye = p; else this.target = p;
+  }
+
+  zoom(k) {
+    if (this.mode === 'orbit') this.eye = add(this.target, scale(sub(this.eye, this.target), k));
+    else this.move([0, 0, 0], (1 - k) * 50);
+  }
+
+  pan(dx, dy) {
+    const fwd = normalize(sub(this.target, this.eye)), right = normalize(cross(fwd, [0, 0, 1])), up = cross(right, fwd);
+    const k = length(sub(this.eye, this.target)) * 0.0015;
+    const d = add(scale(right, -dx * k), scale(up, dy * k));
+    this.eye = add(this.eye, d); this.target = add(this.target, d);
+  }
+
+  /** Fly: moves eye and target together, `speed` world units a step. */
+  move(dir, speed) {
+    const fwd = normalize(sub(this.target, this.eye)), right = normalize(cross(fwd, [0, 0, 1]));
+    const d = add(add(scale(fwd, dir[0] || speed), scale(right, dir[1])), [0, 0, dir[2]]);
+    this.eye = add(this.eye, d); this.target = add(this.target, d);
+  }
+
+  /** Applies held fly keys; true when the camera moved. */
+  step(speed) {
+    if (this.mode !== 'fly' || !this.keys.size) return false;
+    const k = this.keys, f = (k.has('w') ? 1 : 0) - (k.has('s') ? 1 : 0), r = (k.has('d') ? 1 : 0) - (k.has('a') ? 1 : 0);
+    const u = (k.has('e') ? 1 : 0) - (k.has('q') ? 1 : 0);
+    if (!f && !r && !u) return false;
+    this.move([f * speed, r * speed, u * speed], 0);
+    return true;
+  }
+}
+
+// ---- The page --------------------------------------------------------------------
+
+async function main() {
+  if (!navigator.gpu) {
+    throw new PageError('No WebGPU', 'This browser has no WebGPU (navigator.gpu is missing). Use a recent Chrome, Edge or Opera, '
+      + 'Safari 26, or Firefox 141+ on Windows; on Linux, Chromium with --enable-unsafe-webgpu (or chrome://flags#enable-unsafe-webgpu).');
+  }
+  const scene = await fetchOk('scene.json', 'json');
+  const adapter = await navigator.gpu.requestAdapter();
+  if (!adapter) throw new PageError('No WebGPU adapter', 'navigator.gpu.requestAdapter() found no adapter (WebGPU is disabled or the GPU is blocklisted).');
+  const features = adapter.features.has('timestamp-query') && !TEST ? ['timestamp-query'] : [];
+  // Five render targets of 29 bytes a pixel: more than WebGPU's default 32-byte budget
+  // once aligned, so ask for what the adapter has.
+  const device = await adapter.requestDevice({
+    requiredFeatures: features,
+    requiredLimits: { maxColorAttachmentBytesPerSample: adapter.limits.maxColorAttachmentBytesPerSample },
+  });
+  device.lost.then((info) => { if (info.reason !== 'destroyed') fail('WebGPU device lost', info.message); });
+  device.addEventListener('uncapturederror', (e) => fail('WebGPU error', e.error.message));
+
+  const methods = scene.methods;
+  const methodName = params.get('method') ?? scene.default_method;
+  const method = methods.find((m) => m.name === methodName);
+  if (!method) throw new PageError('Bad URL', `unknown method '${methodName}' (expected one of: ${methods.map((m) => m.name).join(', ')})`);
+
+  const modules = await compileShaders(device, methods);
+  const T = scene.textures;
+  const [heightmap, pyramid, color, facadeMap, facadeAtlas, distance] = await Promise.all([
+    loadTexture(device, T.heightmap, 'heightmap'), loadTexture(device, T.pyramid, 'height pyramid'),
+    loadTexture(device, T.color, 'colour texture'), loadTexture(device, T.facade_map, 'facade map'),
+    loadTexture(device, T.facade_atlas, 'facade atlas'), loadTexture(device, T.distance, 'distance field'),
+  ]);
+  const mesh = await Promise.all(scene.mesh.map(async (c) => {
+    const make = async (file, usage) => {
+      const bytes = await fetchOk(file, 'bytes');
+      const b = device.createBuffer({ size: Math.max(4, Math.ceil(bytes.length / 4) * 4), usage: usage | GPUBufferUsage.COPY_DST });
+      if (bytes.length) device.queue.writeBuffer(b, 0, bytes);
+      return b;
+    };
+    return { vertices: await make(c.vertices, GPUBufferUsage.VERTEX), indices: await make(c.indices, GPUBufferUsage.INDEX), count: c.index_count };
+  }));
+  const layout = bindGroupLayout(device, scene.layout.bindings);
+  const tiles = device.createBuffer({ label: 'scene tiles', size: scene.layout.tiles.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+  device.queue.writeBuffer(tiles, 0, pack(scene.layout.tiles, {}));
+  // The native renderer's colour sampler (renderer.rs): clamped, bilinear.
+  const sampler = device.createSampler({ addressModeU: 'clamp-to-edge', addressModeV: 'clamp-to-edge', addressModeW: 'clamp-to-edge', magFilter: 'linear', minFilter: 'linear' });
+  const array = { dimension: '2d-array' };
+  const renderer0 = { frame: null };
+  const resources = {
+    heightmap: heightmap.createView(array), color_map: color.createView(array), color_sampler: sampler,
+    distance_map: distance.createView(), facade_atlas: facadeAtlas.createView(), facade_map: facadeMap.createView(array),
+    tiles: { buffer: tiles }, height_pyramid: pyramid.createView(array),
+  };
+  const bindGroupOf = (frameBuffer) => device.createBindGroup({
+    label: 'scene', layout,
+    entries: scene.layout.bindings.map((b) => {
+      const resource = b.name === 'frame' ? { buffer: frameBuffer } : resources[b.name];
+      if (!resource) throw new PageError('Layout mismatch', `scene.json binds '${b.name}', which this page does not know`);
+      return { binding: b.binding, resource };
+    }),
+  });
+  const renderer = new Renderer(device, scene, modules, layout, null, mesh);
+  renderer.bindGroup = bindGroupOf(renderer.frameBuffer);
+  void renderer0;
+
+  const settings = { heightScale: scene.height_scale, linearSteps: scene.linear_steps, binarySteps: scene.binary_steps };
+  const boundsNow = () => [scene.bounds_min, [scene.bounds_max[0], scene.bounds_max[1], Math.fround(scene.max_value * settings.heightScale)]];
+  const urlView = () => {
+    const d = scene.views[0];
+    return {
+      eye: params.has('eye') ? parseVec3('eye', params.get('eye')) : d.eye,
+      target: params.has('target') ? parseVec3('target', params.get('target')) : d.target,
+      fov: params.has('fov') ? Number(params.get('fov')) : d.fov,
+    };
+  };
+  const cameraFor = (v) => {
+    const [min, max] = boundsNow();
+    const c = cameraOf({ bounds_min: min, bounds_max: max }, v.eye, v.target, v.fov);
+    const problem = c.problem();
+    if (problem) throw new PageError('Bad camera', problem);
+    return c;
+  };
+
+  if (TEST) {
+    const m = /^(\d+)x(\d+)$/.exec(params.get('size') ?? '96x72');
+    if (!m || +m[1] < 1 || +m[2] < 1 || +m[1] > 4096 || +m[2] > 4096) throw new PageError('Bad URL', `size=${params.get('size')}: expected WxH, 1 to 4096 each`);
+    const [width, height] = [+m[1], +m[2]];
+    const camera = cameraFor(urlView());
+    const uniforms = pack(scene.layout.frame, frameValues(scene, camera, width, height, method, settings));
+    device.pushErrorScope('validation');
+    await renderer.draw(method, uniforms, width, height, null);
+    const pixels = await renderer.readPixels(width, height);
+    const err = await device.popErrorScope();
+    if (err) throw new PageError('WebGPU error', err.message);
+    const canvas = $('view');
+    canvas.remove();
+    const test = document.createElement('canvas');
+    test.id = 'test'; test.width = width; test.height = height;
+    document.body.prepend(test);
+    test.getContext('2d').putImageData(new ImageData(pixels, width, height), 0, 0);
+    document.body.dataset.state = 'done';
+    const info = adapter.info ?? {};
+    await report({ ok: true, width, height, method: method.name, adapter: `${info.vendor ?? ''} ${info.architecture ?? ''} ${info.description ?? ''}`.trim(),
+      pixels: Array.from(pixels), uniforms: Array.from(new Uint8Array(uniforms)) });
+    return;
+  }
+
+  // Interactive: draw straight into the canvas (rgba8unorm, as the native colour target).
+  const canvas = $('view');
+  const context = canvas.getContext('webgpu');
+  context.configure({ device, format: scene.layout.targets[0], alphaMode: 'opaque' });
+  $('panel').hidden = false;
+  $('title').textContent = `protrude: ${scene.name}`;
+  if (scene.attribution) { $('attribution').textContent = scene.attribution; $('attribution').hidden = false; }
+  let current = method, dirty = true;
+  const redraw = () => { dirty = true; };
+  const controls = new Controls(canvas, urlView(), redraw);
+  const select = $('method');
+  for (const m of methods) select.add(new Option(m.name + (m.name === scene.default_method ? ' (default)' : ''), m.name, false, m === method));
+  select.onchange = () => { current = methods.find((m) => m.name === select.value); redraw(); };
+  const views = $('named-view');
+  for (const v of scene.views) views.add(new Option(v.name, v.name));
+  views.onchange = () => { controls.set(scene.views.find((v) => v.name === views.value)); redraw(); };
+  $('camera-mode').onchange = (e) => { controls.mode = e.target.value; };
+  const slider = (id, min, max, step, value, apply, show) => {
+    const s = $(id);
+    Object.assign(s, { min, max, step, value });
+    const label = () => { $(`${id}-value`).textContent = show(Number(s.value)); };
+    s.oninput = () => { apply(Number(s.value)); label(); redraw(); };
+    label();
+  };
+  const hs = scene.height_scale;
+  slider('height-scale', hs * 0.1, hs * 3, hs / 100, hs, (v) => { settings.heightScale = v; }, (v) => v.toPrecision(3));
+  slider('linear-steps', 4, 128, 1, settings.linearSteps, (v) => { settings.linearSteps = v; }, String);
+  slider('binary-steps', 0, 16, 1, settings.binarySteps, (v) => { settings.binarySteps = v; }, String);
+  const diag = length(sub(scene.bounds_max, scene.bounds_min));
+  let gpuMs = null, cpuMs = null;
+  const frame = async () => {
+    try {
+      if (controls.step(diag * 0.004)) dirty = true;
+      const w = Math.max(1, Math.floor(canvas.clientWidth * devicePixelRatio)), h = Math.max(1, Math.floor(canvas.clientHeight * devicePixelRatio));
+      if (canvas.width !== w || canvas.height !== h) { canvas.width = w; canvas.height = h; dirty = true; }
+      if (dirty) {
+        dirty = false;
+        const camera = cameraFor(controls);
+        const uniforms = pack(scene.layout.frame, frameValues(scene, camera, w, h, current, settings));
+        const start = performance.now();
+        const timed = await renderer.draw(current, uniforms, w, h, context.getCurrentTexture().createView());
+        if (timed) renderer.gpuMs().then((ms) => { gpuMs = ms; showStats(); });
+        else device.queue.onSubmittedWorkDone().then(() => { cpuMs = performance.now() - start; showStats(); });
+      }
+      requestAnimationFrame(frame);
+    } catch (e) {
+      fail(e.title ?? 'Error', e.message);
+    }
+  };
+  const showStats = () => {
+    const t = gpuMs !== null ? `${gpuMs.toFixed(2)} ms GPU (timestamp queries)` : cpuMs !== null ? `${cpuMs.toFixed(1)} ms submit to done (no timestamp queries here)` : '';
+    $('stats').textContent = `${current.name}, ${canvas.width}x${canvas.height}: ${t}`;
+  };
+  requestAnimationFrame(frame);
+}
+
+main().catch((e) => fail(e.title ?? 'Error', e.message ?? String(e)));
