@@ -12,7 +12,7 @@
 use crate::error::WebError;
 use protrude_gpu::renderer;
 use protrude_gpu::shaders::{self, Geometry};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// Everything layout-like the page needs.
@@ -35,7 +35,7 @@ pub struct Layout {
 }
 
 /// A uniform struct as WGSL lays it out.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct UniformBlock {
     /// The WGSL struct's name.
     pub name: String,
@@ -50,7 +50,7 @@ pub struct UniformBlock {
 }
 
 /// One field of a uniform block.
-#[derive(Clone, Debug, Serialize, PartialEq, Eq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Eq)]
 pub struct Field {
     /// Its name (dotted for nested structs).
     pub name: String,

@@ -93,9 +93,14 @@ async function compileShaders(device, methods) {
   for (const m of methods) {
     if (modules[m.shader]) continue;
     const code = await fetchOk(m.shader, 'text');
+    // Tint's messages come through the compilation info; the error scope keeps the
+    // same failure from also reaching the uncaptured-error handler.
+    device.pushErrorScope('validation');
     const module = device.createShaderModule({ label: m.shader, code });
     const info = await module.getCompilationInfo();
+    const scoped = await device.popErrorScope();
     const errors = info.messages.filter((msg) => msg.type === 'error');
+    if (!errors.length && scoped) throw new PageError('Shader compile error', `${m.shader}: ${scoped.message}`);
     if (errors.length) {
       const lines = code.split('\n');
       const text = errors.map((e) => `${m.shader}:${e.lineNum}:${e.linePos}: ${e.message}\n    ${lines[e.lineNum - 1] ?? ''}`).join('\n');
@@ -109,8 +114,9 @@ async function compileShaders(device, methods) {
 // ---- The renderer ----------------------------------------------------------------
 
 class Renderer {
-  constructor(device, scene, modules, layout, bindGroup, mesh) {
-    Object.assign(this, { device, scene, modules, layout, bindGroup, mesh });
+  constructor(device, scene, modules, layout, mesh) {
+    Object.assign(this, { device, scene, modules, layout, mesh });
+    this.bindGroup = null;
     this.pipelineLayout = device.createPipelineLayout({ bindGroupLayouts: [layout] });
     this.pipelines = new Map();
     this.frameBuffer = device.createBuffer({ label: 'frame uniforms', size: scene.layout.frame.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
@@ -366,7 +372,6 @@ async function main() {
   // The native renderer's colour sampler (renderer.rs): clamped, bilinear.
   const sampler = device.createSampler({ addressModeU: 'clamp-to-edge', addressModeV: 'clamp-to-edge', addressModeW: 'clamp-to-edge', magFilter: 'linear', minFilter: 'linear' });
   const array = { dimension: '2d-array' };
-  const renderer0 = { frame: null };
   const resources = {
     heightmap: heightmap.createView(array), color_map: color.createView(array), color_sampler: sampler,
     distance_map: distance.createView(), facade_atlas: facadeAtlas.createView(), facade_map: facadeMap.createView(array),
@@ -380,9 +385,8 @@ async function main() {
       return { binding: b.binding, resource };
     }),
   });
-  const renderer = new Renderer(device, scene, modules, layout, null, mesh);
+  const renderer = new Renderer(device, scene, modules, layout, mesh);
   renderer.bindGroup = bindGroupOf(renderer.frameBuffer);
-  void renderer0;
 
   const settings = { heightScale: scene.height_scale, linearSteps: scene.linear_steps, binarySteps: scene.binary_steps };
   const boundsNow = () => [scene.bounds_min, [scene.bounds_max[0], scene.bounds_max[1], Math.fround(scene.max_value * settings.heightScale)]];

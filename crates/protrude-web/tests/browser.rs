@@ -1,0 +1,359 @@
+//! The page in a real browser: headless Chromium (WebGPU on SwiftShader here) renders
+//! the box, the block and the city from several views with the shaders `protrude web`
+//! exported, and each frame is held against the native renderer's (Vulkan, lavapipe
+//! here): at least 99 % of pixels within 8/255 in every channel. The uniform block the
+//! page packed for the URL's camera is held against `FrameUniforms::new`'s bytes. The
+//! page's error panel is checked for a shader that does not compile, a failed fetch,
+//! a bad URL and a browser without WebGPU.
+//!
+//! Chromium is `$PROTRUDE_CHROMIUM`, else `chromium` or `chromium-browser` on the
+//! PATH. Without one the tests skip with a message, unless `PROTRUDE_REQUIRE_BROWSER=1`
+//! (scripts/test.sh, and so CI, sets it): then they fail.
+
+use protrude::{scenes, views, Camera, Frame, ImageSize, Method, PixelClass, RenderSettings, Scene};
+use protrude_gpu::uniforms::FrameUniforms;
+use protrude_gpu::{Backend, GpuScene, Renderer, Tiling};
+use protrude_web::export::camera_query;
+use protrude_web::layout::{decode, Layout};
+use protrude_web::{export_with, web_context, Server};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// The image size of every comparison.
+const SIZE: (u32, u32) = (96, 72);
+/// A channel within this of the native value counts as matching.
+const CHANNEL_TOLERANCE: u8 = 8;
+/// The share of pixels that must match (the default method).
+const MIN_MATCHING: f64 = 0.99;
+/// The share of pixels that must match for the other methods (see
+/// `every_method_runs_in_the_browser`).
+const OTHER_MIN_MATCHING: f64 = 0.92;
+/// How long one page may take to render and report.
+const PAGE_TIMEOUT: Duration = Duration::from_secs(90);
+
+/// One test at a time drives the browser and the software rasterisers (they use every
+/// core already).
+static LOCK: Mutex<()> = Mutex::new(());
+
+/// Headless Chromium, or `None` (with a message) where it is missing and not required.
+fn chromium() -> Option<PathBuf> {
+    let candidates: Vec<PathBuf> = match std::env::var_os("PROTRUDE_CHROMIUM") {
+        Some(p) => vec![PathBuf::from(p)],
+        None => std::env::var_os("PATH")
+            .map(|path| {
+                std::env::split_paths(&path)
+                    .flat_map(|d| [d.join("chromium"), d.join("chromium-browser")])
+                    .collect()
+            })
+            .unwrap_or_default(),
+    };
+    if let Some(found) = candidates.into_iter().find(|p| p.is_file()) {
+        return Some(found);
+    }
+    let required = std::env::var("PROTRUDE_REQUIRE_BROWSER").is_ok_and(|v| v == "1");
+    assert!(!required, "PROTRUDE_REQUIRE_BROWSER=1 but no chromium found (scripts/setup.sh installs it)");
+    eprintln!("skipping: no chromium on the PATH (scripts/setup.sh installs it; PROTRUDE_REQUIRE_BROWSER=1 makes this fail)");
+    None
+}
+
+/// A browser process, killed when dropped.
+struct Browser(Child, tempdir::Dir);
+
+impl Drop for Browser {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// A private temporary folder, removed when dropped.
+mod tempdir {
+    use std::path::{Path, PathBuf};
+    use std::sync::atomic::{AtomicU32, Ordering};
+
+    static NEXT: AtomicU32 = AtomicU32::new(0);
+
+    pub struct Dir(PathBuf);
+
+    impl Dir {
+        pub fn new(what: &str) -> Self {
+            let n = NEXT.fetch_add(1, Ordering::SeqCst);
+            let p = std::env::temp_dir().join(format!("protrude-web-{what}-{}-{n}", std::process::id()));
+            let _ = std::fs::remove_dir_all(&p);
+            std::fs::create_dir_all(&p).expect("temp dir");
+            Dir(p)
+        }
+
+        pub fn path(&self) -> &Path {
+            &self.0
+        }
+    }
+
+    impl Drop for Dir {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+/// Opens `url` in headless Chromium and waits for the page's report.
+fn page_report(chromium: &Path, server: &Server, query: &str, webgpu: bool) -> Value {
+    let profile = tempdir::Dir::new("profile");
+    let mut cmd = Command::new(chromium);
+    cmd.arg("--headless=new")
+        .arg("--no-sandbox")
+        .arg("--no-first-run")
+        .arg("--disable-extensions")
+        .arg(format!("--user-data-dir={}", profile.path().display()));
+    if webgpu {
+        cmd.arg("--enable-unsafe-webgpu");
+    }
+    let url = format!("{}?{query}&test=1&report=1", server.url());
+    let child = cmd.arg(&url).stdout(Stdio::null()).stderr(Stdio::null()).spawn().expect("starting chromium");
+    let _browser = Browser(child, profile);
+    let start = Instant::now();
+    let body = server.next_report(PAGE_TIMEOUT).unwrap_or_else(|| panic!("no report from {url} in {PAGE_TIMEOUT:?}"));
+    eprintln!("  browser: {query} in {:.1} s", start.elapsed().as_secs_f64());
+    serde_json::from_slice(&body).expect("the report is JSON")
+}
+
+/// One scene exported, served and uploaded natively.
+struct Site {
+    scene: Scene,
+    gpu_scene: GpuScene,
+    layout: Value,
+    server: Server,
+    _dir: tempdir::Dir,
+}
+
+fn site(renderer: &Renderer, scene: Scene) -> Site {
+    let dir = tempdir::Dir::new(&scene.name);
+    export_with(renderer, &scene, dir.path(), Tiling::default()).expect("export");
+    let json: Value = serde_json::from_slice(&std::fs::read(dir.path().join("scene.json")).unwrap()).unwrap();
+    let server = Server::start(dir.path(), 0).expect("server");
+    let gpu_scene = renderer.upload(&scene).expect("upload");
+    Site { scene, gpu_scene, layout: json["layout"]["frame"].clone(), server, _dir: dir }
+}
+
+/// The native frame's colours, background black (as the page shows it).
+fn native_rgba(frame: &Frame) -> Vec<u8> {
+    frame
+        .color
+        .iter()
+        .zip(&frame.class)
+        .flat_map(|(c, k)| if *k == PixelClass::Background { Frame::BACKGROUND } else { [c[0], c[1], c[2], 255] })
+        .collect()
+}
+
+/// The share of pixels whose every channel is within the tolerance.
+fn matching(a: &[u8], b: &[u8]) -> f64 {
+    let ok = a
+        .chunks(4)
+        .zip(b.chunks(4))
+        .filter(|(p, q)| p.iter().zip(q.iter()).all(|(x, y)| x.abs_diff(*y) <= CHANNEL_TOLERANCE))
+        .count();
+    ok as f64 / (a.len() / 4) as f64
+}
+
+fn out_dir() -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("web-test");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn save(path: &Path, w: u32, h: u32, rgba: Vec<u8>) {
+    image::RgbaImage::from_raw(w, h, rgba).unwrap().save(path).unwrap();
+}
+
+/// Holds the page's uniform bytes against Rust's: integers exactly, floats to a few
+/// f32 roundings (JavaScript computes the camera in f64, glam in f32).
+fn check_uniforms(layout: &Value, page: &[u8], rust: &[u8], what: &str) {
+    assert_eq!(page.len(), rust.len(), "{what}: uniform block size");
+    let block: protrude_web::layout::UniformBlock = serde_json::from_value(layout.clone()).unwrap();
+    for f in &block.fields {
+        let (p, r) = (decode(f, page), decode(f, rust));
+        let magnitude = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (i, (a, b)) in p.iter().zip(&r).enumerate() {
+            let ok = if f.scalar == "f32" { (a - b).abs() <= 1e-5 * magnitude.max(1e-3) } else { a == b };
+            assert!(ok, "{what}: uniform {}[{i}] is {a} on the page, {b} in Rust", f.name);
+        }
+    }
+}
+
+/// Renders `camera` with `method` in the browser and natively and compares both.
+fn compare(
+    chromium: &Path,
+    renderer: &Renderer,
+    site: &Site,
+    view: &str,
+    camera: &Camera,
+    method: Method,
+    min_matching: f64,
+) -> f64 {
+    let size = ImageSize::new(SIZE.0, SIZE.1).unwrap();
+    let what = format!("{} {view} {method}", site.scene.name);
+    let query = format!("method={method}&{}&size={}x{}", camera_query(camera), SIZE.0, SIZE.1);
+    let report = page_report(chromium, &site.server, &query, true);
+    assert_eq!(report["ok"], true, "{what}: the page failed: {}", report["error"]);
+    let bytes = |k: &str| -> Vec<u8> {
+        report[k].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u8).collect()
+    };
+    let (pixels, uniforms) = (bytes("pixels"), bytes("uniforms"));
+    let settings = RenderSettings::default();
+    let rust = FrameUniforms::new(&site.gpu_scene, camera, size, method, &settings);
+    check_uniforms(&site.layout, &uniforms, bytemuck::bytes_of(&rust), &what);
+    let frame = renderer.render(&site.gpu_scene, camera, method, &settings, size).expect("native render");
+    let native = native_rgba(&frame);
+    let share = matching(&pixels, &native);
+    eprintln!("  {what}: {:.2} % of pixels within {CHANNEL_TOLERANCE}/255 ({})", share * 100.0, report["adapter"]);
+    if share < min_matching {
+        let dir = out_dir();
+        let stem = what.replace(' ', "-");
+        let diff: Vec<u8> = pixels
+            .chunks(4)
+            .zip(native.chunks(4))
+            .flat_map(|(p, q)| {
+                let d = p.iter().zip(q).take(3).map(|(a, b)| a.abs_diff(*b)).max().unwrap_or(0);
+                [d.saturating_mul(8), 0, 0, 255]
+            })
+            .collect();
+        save(&dir.join(format!("{stem}-browser.png")), SIZE.0, SIZE.1, pixels.clone());
+        save(&dir.join(format!("{stem}-native.png")), SIZE.0, SIZE.1, native.clone());
+        save(&dir.join(format!("{stem}-difference.png")), SIZE.0, SIZE.1, diff);
+        let worst = |t: u8| pixels.chunks(4).zip(native.chunks(4)).filter(|(p, q)| p.iter().zip(q.iter()).any(|(a, b)| a.abs_diff(*b) > t)).count();
+        panic!(
+            "{what}: only {:.2} % of pixels match; pixels off by more than 8, 32, 128: {}, {}, {} (images in {})",
+            share * 100.0,
+            worst(8),
+            worst(32),
+            worst(128),
+            dir.display()
+        );
+    }
+    share
+}
+
+fn native_renderer() -> Renderer {
+    let ctx = web_context(Backend::Vulkan).expect("a Vulkan adapter (lavapipe)");
+    eprintln!("native: {}", ctx.adapter_label);
+    Renderer::new(ctx).expect("renderer")
+}
+
+fn fitted(scene: &Scene, mut c: Camera) -> Camera {
+    let (min, max) = scene.bounds();
+    c.fit_near_plane(min, max);
+    c
+}
+
+#[test]
+fn the_browser_draws_what_the_native_renderer_draws() {
+    let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(chromium) = chromium() else { return };
+    let renderer = native_renderer();
+    for name in scenes::BUILTIN {
+        let scene = scenes::builtin(name, None).unwrap();
+        let site = site(&renderer, scene);
+        let mut cameras = vec![("default", views::default_view(&site.scene))];
+        for v in ["oblique", "grazing"] {
+            let view = views::STANDARD_VIEWS.iter().find(|s| s.name == v).unwrap();
+            cameras.push((v, fitted(&site.scene, view.camera(&site.scene).unwrap())));
+        }
+        for (view, camera) in &cameras {
+            compare(&chromium, &renderer, &site, view, camera, Method::DEFAULT, MIN_MATCHING);
+        }
+        if *name == "city" {
+            if let Ok(path) = std::env::var("PROTRUDE_WEB_SCREENSHOT") {
+                screenshot(&chromium, &site, Path::new(&path));
+            }
+        }
+    }
+}
+
+/// Every other method, once, on the block seen close up. Their colours come from
+/// varyings the browser's rasteriser interpolates (the default method derives each
+/// pixel's ray from the uniforms alone), and SwiftShader interpolates them a little
+/// differently from llvmpipe (whose Vulkan and GL agree on every pixel of these
+/// frames): on textures minified several times, a sub-texel shift picks a
+/// neighbouring texel. Measured here: 93.6 % (distance) to 99.5 %; held to 92 %.
+#[test]
+fn every_method_runs_in_the_browser() {
+    let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(chromium) = chromium() else { return };
+    let renderer = native_renderer();
+    let site = site(&renderer, scenes::builtin("block", None).unwrap());
+    let close = views::close_view(&site.scene);
+    for m in Method::ALL.iter().copied().filter(|m| *m != Method::DEFAULT) {
+        compare(&chromium, &renderer, &site, "close", &close, m, OTHER_MIN_MATCHING);
+    }
+}
+
+/// Writes the page's 2D canvas of the city's default view at 480x360 (what the README
+/// shows), as the browser drew it.
+fn screenshot(chromium: &Path, site: &Site, path: &Path) {
+    let camera = views::default_view(&site.scene);
+    let query = format!("{}&size=480x360", camera_query(&camera));
+    let report = page_report(chromium, &site.server, &query, true);
+    assert_eq!(report["ok"], true, "screenshot: {}", report["error"]);
+    let pixels: Vec<u8> = report["pixels"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u8).collect();
+    save(path, 480, 360, pixels);
+    eprintln!("  wrote {}", path.display());
+}
+
+#[test]
+fn the_page_shows_an_error_panel_instead_of_a_blank_canvas() {
+    let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(chromium) = chromium() else { return };
+    let renderer = native_renderer();
+    let scene = scenes::builtin("box", None).unwrap();
+    let site = site(&renderer, scene);
+    let dir = site._dir.path();
+    let error = |query: &str, webgpu: bool| -> String {
+        let report = page_report(&chromium, &site.server, query, webgpu);
+        assert_eq!(report["ok"], false, "{query}: expected an error, got a frame");
+        report["error"].as_str().unwrap().to_owned()
+    };
+    let e = error("method=nope", true);
+    assert!(e.starts_with("Bad URL") && e.contains("protruded-exact"), "{e}");
+    let e = error("method=texture&eye=1,2", true);
+    assert!(e.starts_with("Bad URL") && e.contains("eye"), "{e}");
+    let e = error("", false);
+    assert!(e.contains("WebGPU"), "{e}");
+    // A shader Tint refuses: the panel shows the compiler's message and the line.
+    let texture = dir.join("shaders/texture.wgsl");
+    let good = std::fs::read_to_string(&texture).unwrap();
+    std::fs::write(&texture, format!("{good}\nfn broken() -> f32 {{ return undeclared_thing; }}\n")).unwrap();
+    let e = error("method=texture", true);
+    assert!(e.starts_with("Shader compile error") && e.contains("undeclared_thing"), "{e}");
+    std::fs::write(&texture, good).unwrap();
+    // A file the page needs is missing.
+    std::fs::remove_file(dir.join("textures/pyramid-0.png")).unwrap();
+    let e = error("", true);
+    assert!(e.starts_with("Failed to fetch") && e.contains("pyramid-0.png") && e.contains("404"), "{e}");
+}
+
+#[test]
+fn the_exported_layout_matches_the_renderer() {
+    // No browser needed: the JSON's block is FrameUniforms, field for field.
+    let renderer = native_renderer();
+    let scene = scenes::builtin("block", None).unwrap();
+    let gpu_scene = renderer.upload(&scene).unwrap();
+    let camera = views::default_view(&scene);
+    let size = ImageSize::new(64, 48).unwrap();
+    let rust = FrameUniforms::new(&gpu_scene, &camera, size, Method::ProtrudedAux, &RenderSettings::default());
+    let tiles = protrude_web::export::scene_tiles(&gpu_scene);
+    let layout = Layout::new(bytemuck::bytes_of(&rust), bytemuck::bytes_of(&tiles)).unwrap();
+    assert_eq!(layout.frame.size as usize, std::mem::size_of::<FrameUniforms>());
+    let eye = layout.frame.field("eye").unwrap();
+    assert_eq!(decode(eye, bytemuck::bytes_of(&rust))[..3], [camera.eye.x as f64, camera.eye.y as f64, camera.eye.z as f64]);
+    assert_eq!(layout.frame.defaults["aux_edges"], [f64::from(rust.aux_edges)]);
+    // Fields tile the block without overlapping.
+    let mut end = 0;
+    for f in &layout.frame.fields {
+        assert!(f.offset >= end, "{} overlaps the field before it", f.name);
+        end = protrude_web::layout::scalar_offset(f, f.count - 1) + 4;
+    }
+    assert!(end <= layout.frame.size);
+}
