@@ -60,7 +60,7 @@ fn chromium() -> Option<PathBuf> {
 }
 
 /// A browser process, killed when dropped.
-struct Browser(Child, tempdir::Dir);
+struct Browser(Child, #[allow(dead_code)] tempdir::Dir);
 
 impl Drop for Browser {
     fn drop(&mut self) {

@@ -87,39 +87,37 @@ function bindGroupLayout(device, bindings) {
   });
 }
 
-/** Compiles each shader file once; a compile error is shown with its messages. */
-async function compileShaders(device, methods) {
-  const modules = {};
-  for (const m of methods) {
-    if (modules[m.shader]) continue;
-    const code = await fetchOk(m.shader, 'text');
-    // Tint's messages come through the compilation info; the error scope keeps the
-    // same failure from also reaching the uncaptured-error handler.
-    device.pushErrorScope('validation');
-    const module = device.createShaderModule({ label: m.shader, code });
-    const info = await module.getCompilationInfo();
-    const scoped = await device.popErrorScope();
-    const errors = info.messages.filter((msg) => msg.type === 'error');
-    if (!errors.length && scoped) throw new PageError('Shader compile error', `${m.shader}: ${scoped.message}`);
-    if (errors.length) {
-      const lines = code.split('\n');
-      const text = errors.map((e) => `${m.shader}:${e.lineNum}:${e.linePos}: ${e.message}\n    ${lines[e.lineNum - 1] ?? ''}`).join('\n');
-      throw new PageError('Shader compile error', text);
-    }
-    modules[m.shader] = module;
+/** Compiles one shader file; a compile error is shown with Tint's messages. */
+async function compileShader(device, file) {
+  const code = await fetchOk(file, 'text');
+  // Tint's messages come through the compilation info; the error scope keeps the
+  // same failure from also reaching the uncaptured-error handler.
+  device.pushErrorScope('validation');
+  const module = device.createShaderModule({ label: file, code });
+  const info = await module.getCompilationInfo();
+  const scoped = await device.popErrorScope();
+  const errors = info.messages.filter((msg) => msg.type === 'error');
+  if (errors.length) {
+    const lines = code.split('\n');
+    const text = errors.map((e) => `${file}:${e.lineNum}:${e.linePos}: ${e.message}\n    ${lines[e.lineNum - 1] ?? ''}`).join('\n');
+    throw new PageError('Shader compile error', text);
   }
-  return modules;
+  if (scoped) throw new PageError('Shader compile error', `${file}: ${scoped.message}`);
+  return module;
 }
 
 // ---- The renderer ----------------------------------------------------------------
 
 class Renderer {
-  constructor(device, scene, modules, layout, mesh) {
-    Object.assign(this, { device, scene, modules, layout, mesh });
-    this.bindGroup = null;
+  /**
+   * `resourcesFor(method)` resolves once what the method needs is on the GPU (its
+   * shader module, the distance field, the mesh) and gives { module, bindGroup, mesh }.
+   */
+  constructor(device, scene, layout, resourcesFor) {
+    Object.assign(this, { device, scene, layout, resourcesFor });
     this.pipelineLayout = device.createPipelineLayout({ bindGroupLayouts: [layout] });
     this.pipelines = new Map();
-    this.frameBuffer = device.createBuffer({ label: 'frame uniforms', size: scene.layout.frame.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    this.frameBuffer = null;
     this.timestamps = device.features.has('timestamp-query');
     if (this.timestamps) {
       this.querySet = device.createQuerySet({ type: 'timestamp', count: 2 });
@@ -133,7 +131,7 @@ class Renderer {
   async pipelinesOf(method) {
     if (this.pipelines.has(method.name)) return this.pipelines.get(method.name);
     const L = this.scene.layout;
-    const module = this.modules[method.shader];
+    const { module } = await this.resourcesFor(method);
     const build = (vertex, fragment, geometry) => {
       const p = L.primitives[geometry];
       const buffers = geometry === 'mesh' ? [{
@@ -182,6 +180,7 @@ class Renderer {
   /** Draws one frame (renderer.rs's draw, every tile, no culling: the same image). */
   async draw(method, uniforms, width, height, colorView) {
     const pipes = await this.pipelinesOf(method);
+    const { bindGroup, mesh } = await this.resourcesFor(method);
     const targets = this.targets(width, height, !colorView);
     const device = this.device;
     device.queue.writeBuffer(this.frameBuffer, 0, uniforms);
@@ -196,11 +195,11 @@ class Renderer {
       depthStencilAttachment: { view: this.depth.createView(), depthClearValue: 0, depthLoadOp: 'clear', depthStoreOp: 'store' },
       timestampWrites: this.timestamps ? { querySet: this.querySet, beginningOfPassWriteIndex: 0, endOfPassWriteIndex: 1 } : undefined,
     });
-    pass.setBindGroup(0, this.bindGroup);
+    pass.setBindGroup(0, bindGroup);
     pass.setPipeline(pipes.base);
     const tiles = this.scene.ground_tile_count;
     if (method.geometry === 'mesh') {
-      for (const c of this.mesh) {
+      for (const c of mesh) {
         if (!c.count) continue;
         pass.setVertexBuffer(0, c.vertices);
         pass.setIndexBuffer(c.indices, 'uint32');
@@ -350,14 +349,16 @@ async function main() {
   const method = methods.find((m) => m.name === methodName);
   if (!method) throw new PageError('Bad URL', `unknown method '${methodName}' (expected one of: ${methods.map((m) => m.name).join(', ')})`);
 
-  const modules = await compileShaders(device, methods);
   const T = scene.textures;
-  const [heightmap, pyramid, color, facadeMap, facadeAtlas, distance] = await Promise.all([
+  const [heightmap, pyramid, color, facadeMap, facadeAtlas] = await Promise.all([
     loadTexture(device, T.heightmap, 'heightmap'), loadTexture(device, T.pyramid, 'height pyramid'),
     loadTexture(device, T.color, 'colour texture'), loadTexture(device, T.facade_map, 'facade map'),
-    loadTexture(device, T.facade_atlas, 'facade atlas'), loadTexture(device, T.distance, 'distance field'),
+    loadTexture(device, T.facade_atlas, 'facade atlas'),
   ]);
-  const mesh = await Promise.all(scene.mesh.map(async (c) => {
+  // As natively: a 1x1x1 distance texture until the distance method first draws, and
+  // the mesh loaded the first time the mesh method does.
+  const placeholder = device.createTexture({ size: [1, 1, 1], dimension: '3d', format: T.distance.format, usage: GPUTextureUsage.TEXTURE_BINDING });
+  const loadMesh = () => Promise.all(scene.mesh.map(async (c) => {
     const make = async (file, usage) => {
       const bytes = await fetchOk(file, 'bytes');
       const b = device.createBuffer({ size: Math.max(4, Math.ceil(bytes.length / 4) * 4), usage: usage | GPUBufferUsage.COPY_DST });
@@ -369,24 +370,38 @@ async function main() {
   const layout = bindGroupLayout(device, scene.layout.bindings);
   const tiles = device.createBuffer({ label: 'scene tiles', size: scene.layout.tiles.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
   device.queue.writeBuffer(tiles, 0, pack(scene.layout.tiles, {}));
+  const frameBuffer = device.createBuffer({ label: 'frame uniforms', size: scene.layout.frame.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
   // The native renderer's colour sampler (renderer.rs): clamped, bilinear.
   const sampler = device.createSampler({ addressModeU: 'clamp-to-edge', addressModeV: 'clamp-to-edge', addressModeW: 'clamp-to-edge', magFilter: 'linear', minFilter: 'linear' });
   const array = { dimension: '2d-array' };
   const resources = {
-    heightmap: heightmap.createView(array), color_map: color.createView(array), color_sampler: sampler,
-    distance_map: distance.createView(), facade_atlas: facadeAtlas.createView(), facade_map: facadeMap.createView(array),
+    frame: { buffer: frameBuffer }, heightmap: heightmap.createView(array), color_map: color.createView(array), color_sampler: sampler,
+    distance_map: placeholder.createView(), facade_atlas: facadeAtlas.createView(), facade_map: facadeMap.createView(array),
     tiles: { buffer: tiles }, height_pyramid: pyramid.createView(array),
   };
-  const bindGroupOf = (frameBuffer) => device.createBindGroup({
+  const bindGroupWith = (distanceView) => device.createBindGroup({
     label: 'scene', layout,
     entries: scene.layout.bindings.map((b) => {
-      const resource = b.name === 'frame' ? { buffer: frameBuffer } : resources[b.name];
+      const resource = b.name === 'distance_map' ? distanceView : resources[b.name];
       if (!resource) throw new PageError('Layout mismatch', `scene.json binds '${b.name}', which this page does not know`);
       return { binding: b.binding, resource };
     }),
   });
-  const renderer = new Renderer(device, scene, modules, layout, mesh);
-  renderer.bindGroup = bindGroupOf(renderer.frameBuffer);
+  const plainGroup = bindGroupWith(resources.distance_map);
+  const once = (f) => { let p = null; return () => (p ??= f()); };
+  const shaders = new Map();
+  const distanceGroup = once(async () => bindGroupWith((await loadTexture(device, T.distance, 'distance field')).createView()));
+  const meshChunks = once(loadMesh);
+  const resourcesFor = async (m) => {
+    if (!shaders.has(m.shader)) shaders.set(m.shader, compileShader(device, m.shader));
+    return {
+      module: await shaders.get(m.shader),
+      bindGroup: m.name === 'distance' ? await distanceGroup() : plainGroup,
+      mesh: m.geometry === 'mesh' ? await meshChunks() : null,
+    };
+  };
+  const renderer = new Renderer(device, scene, layout, resourcesFor);
+  renderer.frameBuffer = frameBuffer;
 
   const settings = { heightScale: scene.height_scale, linearSteps: scene.linear_steps, binarySteps: scene.binary_steps };
   const boundsNow = () => [scene.bounds_min, [scene.bounds_max[0], scene.bounds_max[1], Math.fround(scene.max_value * settings.heightScale)]];

@@ -38,7 +38,7 @@ pub fn run(args: WebArgs) -> Result<()> {
     let method = args.method.as_deref().map(Method::from_name).transpose()?;
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("site"));
     // Export unless only asked to serve an existing site.
-    let export = args.scene.scene.is_some() || args.out.is_some() && !args.serve || !args.serve;
+    let export = args.scene.scene.is_some() || !args.serve;
     if export {
         let scene = args.scene.load("city")?;
         if out.exists() && !args.force {
