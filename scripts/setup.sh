@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
 # Installs what protrude needs on a fresh Debian/Ubuntu machine, and nothing that
 # is already there: Mesa's software Vulkan driver (lavapipe) and GL through EGL
-# (llvmpipe), so everything runs without a GPU. Idempotent; safe to run again.
+# (llvmpipe), so everything runs without a GPU, and Chromium, whose headless WebGPU
+# (on SwiftShader) tests `protrude web`'s page. Idempotent; safe to run again.
 set -euo pipefail
 
 need=()
 # xvfb and the X client libraries winit loads: the viewer's test runs a real window.
+# chromium: the web page's test renders in a real browser (Ubuntu's package of that
+# name is a snap stub; there, point PROTRUDE_CHROMIUM at a Chromium or Chrome binary).
 for pkg in mesa-vulkan-drivers libvulkan1 libegl1 libegl-mesa0 libgl1-mesa-dri \
-  xvfb xauth libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0; do
+  xvfb xauth libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0 \
+  chromium; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need+=("$pkg")
 done
 if ((${#need[@]})); then

@@ -111,7 +111,7 @@ fn page_report(chromium: &Path, server: &Server, query: &str, webgpu: bool) -> V
     if webgpu {
         cmd.arg("--enable-unsafe-webgpu");
     }
-    let url = format!("{}?{query}&test=1&report=1", server.url());
+    let url = format!("{}?{query}&report=1", server.url());
     let child = cmd.arg(&url).stdout(Stdio::null()).stderr(Stdio::null()).spawn().expect("starting chromium");
     let _browser = Browser(child, profile);
     let start = Instant::now();
@@ -195,7 +195,7 @@ fn compare(
 ) -> f64 {
     let size = ImageSize::new(SIZE.0, SIZE.1).unwrap();
     let what = format!("{} {view} {method}", site.scene.name);
-    let query = format!("method={method}&{}&size={}x{}", camera_query(camera), SIZE.0, SIZE.1);
+    let query = format!("method={method}&{}&size={}x{}&test=1", camera_query(camera), SIZE.0, SIZE.1);
     let report = page_report(chromium, &site.server, &query, true);
     assert_eq!(report["ok"], true, "{what}: the page failed: {}", report["error"]);
     let bytes = |k: &str| -> Vec<u8> {
@@ -294,7 +294,7 @@ fn every_method_runs_in_the_browser() {
 /// shows), as the browser drew it.
 fn screenshot(chromium: &Path, site: &Site, path: &Path) {
     let camera = views::default_view(&site.scene);
-    let query = format!("{}&size=480x360", camera_query(&camera));
+    let query = format!("{}&size=480x360&test=1", camera_query(&camera));
     let report = page_report(chromium, &site.server, &query, true);
     assert_eq!(report["ok"], true, "screenshot: {}", report["error"]);
     let pixels: Vec<u8> = report["pixels"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u8).collect();
@@ -311,7 +311,7 @@ fn the_page_shows_an_error_panel_instead_of_a_blank_canvas() {
     let site = site(&renderer, scene);
     let dir = site._dir.path();
     let error = |query: &str, webgpu: bool| -> String {
-        let report = page_report(&chromium, &site.server, query, webgpu);
+        let report = page_report(&chromium, &site.server, &format!("{query}&test=1"), webgpu);
         assert_eq!(report["ok"], false, "{query}: expected an error, got a frame");
         report["error"].as_str().unwrap().to_owned()
     };
@@ -332,6 +332,24 @@ fn the_page_shows_an_error_panel_instead_of_a_blank_canvas() {
     std::fs::remove_file(dir.join("textures/pyramid-0.png")).unwrap();
     let e = error("", true);
     assert!(e.starts_with("Failed to fetch") && e.contains("pyramid-0.png") && e.contains("404"), "{e}");
+}
+
+#[test]
+fn the_interactive_page_draws_and_times_its_frames() {
+    let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(chromium) = chromium() else { return };
+    let renderer = native_renderer();
+    let site = site(&renderer, scenes::builtin("box", None).unwrap());
+    // No test=1: the interactive page, controls up, drawing frame after frame and
+    // timing them; in report mode it says so after its first frame. offscreen=1 draws
+    // into its own texture, as headless Chromium's WebGPU canvas cannot present.
+    let report = page_report(&chromium, &site.server, "method=protruded-steep&offscreen=1", true);
+    assert_eq!(report["ok"], true, "the interactive page failed: {}", report["error"]);
+    assert_eq!(report["interactive"], true);
+    assert_eq!(report["method"], "protruded-steep");
+    let stats = report["stats"].as_str().unwrap_or("");
+    assert!(stats.contains(" ms "), "no frame time shown: {stats}");
+    eprintln!("  interactive page: {stats}");
 }
 
 #[test]

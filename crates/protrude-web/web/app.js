@@ -14,6 +14,7 @@ import { add, sub, scale, normalize, cross, length } from './camera.js';
 const params = new URLSearchParams(location.search);
 const TEST = params.get('test') === '1';
 const REPORT = params.get('report') === '1';
+const OFFSCREEN = params.get('offscreen') === '1';
 const $ = (id) => document.getElementById(id);
 
 let reported = false;
@@ -164,7 +165,7 @@ class Renderer {
     return pipes;
   }
 
-  /** The render targets of one size; `colorView` replaces the colour target's view. */
+  /** The render targets of one size (draw's `colorView` replaces the colour target's). */
   targets(width, height, readable) {
     const key = `${width}x${height}`;
     if (this.targetsKey !== key) {
@@ -447,8 +448,8 @@ async function main() {
 
   // Interactive: draw straight into the canvas (rgba8unorm, as the native colour target).
   const canvas = $('view');
-  const context = canvas.getContext('webgpu');
-  context.configure({ device, format: scene.layout.targets[0], alphaMode: 'opaque' });
+  const context = OFFSCREEN ? null : canvas.getContext('webgpu');
+  context?.configure({ device, format: scene.layout.targets[0], alphaMode: 'opaque' });
   $('panel').hidden = false;
   $('title').textContent = `protrude: ${scene.name}`;
   if (scene.attribution) { $('attribution').textContent = scene.attribution; $('attribution').hidden = false; }
@@ -485,9 +486,18 @@ async function main() {
         const camera = cameraFor(controls);
         const uniforms = pack(scene.layout.frame, frameValues(scene, camera, w, h, current, settings));
         const start = performance.now();
-        const timed = await renderer.draw(current, uniforms, w, h, context.getCurrentTexture().createView());
-        if (timed) renderer.gpuMs().then((ms) => { gpuMs = ms; showStats(); });
-        else device.queue.onSubmittedWorkDone().then(() => { cpuMs = performance.now() - start; showStats(); });
+        // &offscreen=1 draws into the page's own target instead of the canvas: how the
+        // test runs this loop in headless Chromium, whose WebGPU canvas cannot present.
+        const view = OFFSCREEN ? null : context.getCurrentTexture().createView();
+        const timed = await renderer.draw(current, uniforms, w, h, view);
+        const done = (timed
+          ? renderer.gpuMs().then((ms) => { gpuMs = ms; showStats(); })
+          : device.queue.onSubmittedWorkDone().then(() => { cpuMs = performance.now() - start; showStats(); }))
+          .catch((e) => fail('WebGPU error', e.message));
+        // Report mode without test=1: say that the interactive page drew a frame.
+        if (REPORT && !reported) {
+          done.then(() => report({ ok: true, interactive: true, method: current.name, width: w, height: h, gpu_ms: gpuMs, stats: $('stats').textContent }));
+        }
       }
       requestAnimationFrame(frame);
     } catch (e) {
