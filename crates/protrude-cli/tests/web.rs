@@ -18,7 +18,11 @@ fn scratch(name: &str) -> PathBuf {
 
 fn protrude(args: &[&str]) -> (Option<i32>, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_protrude")).args(args).output().expect("run protrude");
-    (out.status.code(), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 /// `protrude args` exits 1 with one line on stderr holding every needle.

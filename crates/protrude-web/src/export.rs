@@ -225,11 +225,18 @@ fn write_textures(w: &mut Writer, scene: &Scene, gpu_scene: &GpuScene) -> Result
     let pyramid_layers = (0..ground.tile_count())
         .map(|layer| {
             let words = pyramid::tile_atlas(&ground, hf.values(), layer);
-            w.png(&format!("textures/pyramid-{layer}.png"), Png::Grey16 { width: atlas_size[0], height: atlas_size[1], words })
+            w.png(
+                &format!("textures/pyramid-{layer}.png"),
+                Png::Grey16 { width: atlas_size[0], height: atlas_size[1], words },
+            )
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let pyramid =
-        TextureJson { format: "r16uint", encoding: "u16-grey16", size: [atlas_size[0], atlas_size[1], 1], files: pyramid_layers };
+    let pyramid = TextureJson {
+        format: "r16uint",
+        encoding: "u16-grey16",
+        size: [atlas_size[0], atlas_size[1], 1],
+        files: pyramid_layers,
+    };
     let color_grid = *gpu_scene.color_tiles();
     let color = w.layers("color", "rgba8unorm", "rgba8", &color_grid, |layer| {
         let [lw, lh] = color_grid.layer_size();
@@ -245,7 +252,11 @@ fn write_textures(w: &mut Writer, scene: &Scene, gpu_scene: &GpuScene) -> Result
         Png::Rgba8 { width: lw, height: lh, bytes }
     })?;
     let atlas = protrude::facade::facade_atlas();
-    let atlas_png = Png::Rgba8 { width: atlas.width(), height: atlas.height(), bytes: atlas.texels().iter().flatten().copied().collect() };
+    let atlas_png = Png::Rgba8 {
+        width: atlas.width(),
+        height: atlas.height(),
+        bytes: atlas.texels().iter().flatten().copied().collect(),
+    };
     let facade_atlas = TextureJson {
         format: "rgba8unorm",
         encoding: "rgba8",
@@ -267,7 +278,10 @@ fn write_textures(w: &mut Writer, scene: &Scene, gpu_scene: &GpuScene) -> Result
 
 /// Writes the `mesh` method's chunks, one per ground tile.
 fn write_mesh(w: &mut Writer, scene: &Scene, gpu_scene: &GpuScene) -> Result<Vec<MeshChunkJson>, WebError> {
-    let limits = MeshLimits { max_bytes: protrude_gpu::mesh::MESH_BYTE_BUDGET, max_buffer_bytes: wgpu::Limits::default().max_buffer_size };
+    let limits = MeshLimits {
+        max_bytes: protrude_gpu::mesh::MESH_BYTE_BUDGET,
+        max_buffer_bytes: wgpu::Limits::default().max_buffer_size,
+    };
     let mesh = ColumnMesh::build(&scene.heightfield, gpu_scene.ground_tiles().tile, limits)?;
     mesh.chunks
         .iter()
@@ -301,7 +315,11 @@ impl Writer {
     fn write(&mut self, name: &str, bytes: &[u8]) -> Result<(), WebError> {
         let path = self.root.join(name);
         if let Some(dir) = path.parent() {
-            std::fs::create_dir_all(dir).map_err(|source| WebError::Io { doing: "creating", path: dir.to_owned(), source })?;
+            std::fs::create_dir_all(dir).map_err(|source| WebError::Io {
+                doing: "creating",
+                path: dir.to_owned(),
+                source,
+            })?;
         }
         std::fs::write(&path, bytes).map_err(|source| WebError::Io { doing: "writing", path, source })?;
         self.files += 1;
@@ -320,10 +338,12 @@ impl Writer {
                 .ok_or_else(wrong)?
                 .write_to(&mut buf, image::ImageFormat::Png)
                 .map_err(failed)?,
-            Png::Grey16 { width, height, words } => image::ImageBuffer::<image::Luma<u16>, _>::from_raw(width, height, words)
-                .ok_or_else(wrong)?
-                .write_to(&mut buf, image::ImageFormat::Png)
-                .map_err(failed)?,
+            Png::Grey16 { width, height, words } => {
+                image::ImageBuffer::<image::Luma<u16>, _>::from_raw(width, height, words)
+                    .ok_or_else(wrong)?
+                    .write_to(&mut buf, image::ImageFormat::Png)
+                    .map_err(failed)?
+            }
             Png::Grey8 { width, height, bytes } => image::GrayImage::from_raw(width, height, bytes)
                 .ok_or_else(wrong)?
                 .write_to(&mut buf, image::ImageFormat::Png)

@@ -136,10 +136,8 @@ impl Layout {
         let module = naga::front::wgsl::parse_str(&source).map_err(|e| WebError::Layout(e.emit_to_string(&source)))?;
         let frame = UniformBlock::read(&module, "FrameUniforms", frame_bytes)?;
         let tiles = UniformBlock::read(&module, "SceneTiles", tiles_bytes)?;
-        let bindings = renderer::bind_group_layout_entries()
-            .iter()
-            .map(|e| binding(e, &module))
-            .collect::<Result<_, _>>()?;
+        let bindings =
+            renderer::bind_group_layout_entries().iter().map(|e| binding(e, &module)).collect::<Result<_, _>>()?;
         let targets = [
             renderer::COLOR_FORMAT,
             renderer::CLASS_FORMAT,
@@ -205,7 +203,13 @@ impl UniformBlock {
 }
 
 /// Appends the leaves of a struct type to `out`.
-fn flatten(module: &naga::Module, inner: &naga::TypeInner, prefix: &str, base: u32, out: &mut Vec<Field>) -> Result<(), WebError> {
+fn flatten(
+    module: &naga::Module,
+    inner: &naga::TypeInner,
+    prefix: &str,
+    base: u32,
+    out: &mut Vec<Field>,
+) -> Result<(), WebError> {
     let naga::TypeInner::Struct { members, .. } = inner else {
         return Err(WebError::Layout(format!("{prefix} is not a struct")));
     };
@@ -241,7 +245,9 @@ fn flatten(module: &naga::Module, inner: &naga::TypeInner, prefix: &str, base: u
                 for i in 0..n.get() {
                     let sub = format!("{name}.{i}");
                     match &module.types[*elem].inner {
-                        naga::TypeInner::Scalar(s) => out.push(Field { name: sub, offset: offset + i * stride, ..leaf(s, 1, 1, 4)? }),
+                        naga::TypeInner::Scalar(s) => {
+                            out.push(Field { name: sub, offset: offset + i * stride, ..leaf(s, 1, 1, 4)? })
+                        }
                         naga::TypeInner::Vector { size, scalar } => {
                             let n = *size as u32;
                             out.push(Field { name: sub, offset: offset + i * stride, ..leaf(scalar, n, n, 4)? })

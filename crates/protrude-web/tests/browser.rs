@@ -44,9 +44,7 @@ fn chromium() -> Option<PathBuf> {
         Some(p) => vec![PathBuf::from(p)],
         None => std::env::var_os("PATH")
             .map(|path| {
-                std::env::split_paths(&path)
-                    .flat_map(|d| [d.join("chromium"), d.join("chromium-browser")])
-                    .collect()
+                std::env::split_paths(&path).flat_map(|d| [d.join("chromium"), d.join("chromium-browser")]).collect()
             })
             .unwrap_or_default(),
     };
@@ -55,7 +53,9 @@ fn chromium() -> Option<PathBuf> {
     }
     let required = std::env::var("PROTRUDE_REQUIRE_BROWSER").is_ok_and(|v| v == "1");
     assert!(!required, "PROTRUDE_REQUIRE_BROWSER=1 but no chromium found (scripts/setup.sh installs it)");
-    eprintln!("skipping: no chromium on the PATH (scripts/setup.sh installs it; PROTRUDE_REQUIRE_BROWSER=1 makes this fail)");
+    eprintln!(
+        "skipping: no chromium on the PATH (scripts/setup.sh installs it; PROTRUDE_REQUIRE_BROWSER=1 makes this fail)"
+    );
     None
 }
 
@@ -159,7 +159,8 @@ fn matching(a: &[u8], b: &[u8]) -> f64 {
 }
 
 fn out_dir() -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("web-test");
+    // Where the project's tests write images when they fail (ignored by git).
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/test-output/web");
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
@@ -198,9 +199,8 @@ fn compare(
     let query = format!("method={method}&{}&size={}x{}&test=1", camera_query(camera), SIZE.0, SIZE.1);
     let report = page_report(chromium, &site.server, &query, true);
     assert_eq!(report["ok"], true, "{what}: the page failed: {}", report["error"]);
-    let bytes = |k: &str| -> Vec<u8> {
-        report[k].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u8).collect()
-    };
+    let bytes =
+        |k: &str| -> Vec<u8> { report[k].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u8).collect() };
     let (pixels, uniforms) = (bytes("pixels"), bytes("uniforms"));
     let settings = RenderSettings::default();
     let rust = FrameUniforms::new(&site.gpu_scene, camera, size, method, &settings);
@@ -223,7 +223,13 @@ fn compare(
         save(&dir.join(format!("{stem}-browser.png")), SIZE.0, SIZE.1, pixels.clone());
         save(&dir.join(format!("{stem}-native.png")), SIZE.0, SIZE.1, native.clone());
         save(&dir.join(format!("{stem}-difference.png")), SIZE.0, SIZE.1, diff);
-        let worst = |t: u8| pixels.chunks(4).zip(native.chunks(4)).filter(|(p, q)| p.iter().zip(q.iter()).any(|(a, b)| a.abs_diff(*b) > t)).count();
+        let worst = |t: u8| {
+            pixels
+                .chunks(4)
+                .zip(native.chunks(4))
+                .filter(|(p, q)| p.iter().zip(q.iter()).any(|(a, b)| a.abs_diff(*b) > t))
+                .count()
+        };
         panic!(
             "{what}: only {:.2} % of pixels match; pixels off by more than 8, 32, 128: {}, {}, {} (images in {})",
             share * 100.0,
@@ -365,7 +371,10 @@ fn the_exported_layout_matches_the_renderer() {
     let layout = Layout::new(bytemuck::bytes_of(&rust), bytemuck::bytes_of(&tiles)).unwrap();
     assert_eq!(layout.frame.size as usize, std::mem::size_of::<FrameUniforms>());
     let eye = layout.frame.field("eye").unwrap();
-    assert_eq!(decode(eye, bytemuck::bytes_of(&rust))[..3], [camera.eye.x as f64, camera.eye.y as f64, camera.eye.z as f64]);
+    assert_eq!(
+        decode(eye, bytemuck::bytes_of(&rust))[..3],
+        [camera.eye.x as f64, camera.eye.y as f64, camera.eye.z as f64]
+    );
     assert_eq!(layout.frame.defaults["aux_edges"], [f64::from(rust.aux_edges)]);
     // Fields tile the block without overlapping.
     let mut end = 0;
