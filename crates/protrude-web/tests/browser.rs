@@ -174,14 +174,20 @@ fn save(path: &Path, w: u32, h: u32, rgba: Vec<u8>) {
 fn check_uniforms(layout: &Value, page: &[u8], rust: &[u8], what: &str) {
     assert_eq!(page.len(), rust.len(), "{what}: uniform block size");
     let block: protrude_web::layout::UniformBlock = serde_json::from_value(layout.clone()).unwrap();
+    let mut worst = (0.0f64, String::new());
     for f in &block.fields {
         let (p, r) = (decode(f, page), decode(f, rust));
         let magnitude = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for (i, (a, b)) in p.iter().zip(&r).enumerate() {
-            let ok = if f.scalar == "f32" { (a - b).abs() <= 1e-5 * magnitude.max(1e-3) } else { a == b };
+            let relative = (a - b).abs() / magnitude.max(1e-3);
+            if relative > worst.0 {
+                worst = (relative, format!("{}[{i}]", f.name));
+            }
+            let ok = if f.scalar == "f32" { relative <= 1e-6 } else { a == b };
             assert!(ok, "{what}: uniform {}[{i}] is {a} on the page, {b} in Rust", f.name);
         }
     }
+    eprintln!("  {what}: uniforms match Rust's, largest difference {:.1e} of the field's size ({})", worst.0, worst.1);
 }
 
 /// Renders `camera` with `method` in the browser and natively and compares both.

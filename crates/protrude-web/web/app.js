@@ -262,8 +262,10 @@ class Renderer {
 
 /** Orbit and fly cameras like the viewer's: both keep an eye and a target. */
 class Controls {
-  constructor(canvas, view, onChange) {
+  /** `stride`: the fly camera's step per frame, world units. */
+  constructor(canvas, view, stride, onChange) {
     this.mode = 'orbit';
+    this.stride = stride;
     this.set(view);
     this.keys = new Set();
     let drag = null;
@@ -285,19 +287,21 @@ class Controls {
 
   /** Orbit: turn the eye about the target; fly: turn the target about the eye. */
   turn(dx, dy) {
-    const pivot = this.mode === 'orbit' ? this.target : this.eye;
-    const moving = this.mode === 'orbit' ? this.eye : this.target;
-    const r = sub(moving, pivot), dist = length(r);
-    let az = Math.atan2(r[1], r[0]), el = Math.asin(Math.max(-1, Math.min(1, r[2] / dist)));
-    const s = this.mode === 'orbit' ? -1 : 1;
-    az += s * dx * 0.005; el = Math.max(-1.5, Math.min(1.5, el + s * -dy * 0.005 * (this.mode === 'orbit' ? -1 : 1)));
+    const orbit = this.mode === 'orbit';
+    const pivot = orbit ? this.target : this.eye;
+    const r = sub(orbit ? this.eye : this.target, pivot), dist = length(r);
+    // Dragging right turns the view right in both modes; dragging down lowers the
+    // eye (orbit) or the gaze (fly).
+    const az = Math.atan2(r[1], r[0]) + (orbit ? -dx : dx) * 0.005;
+    const el = Math.max(-1.5, Math.min(1.5, Math.asin(Math.max(-1, Math.min(1, r[2] / dist))) - dy * 0.005 * (orbit ? -1 : 1)));
     const p = add(pivot, scale([Math.cos(el) * Math.cos(az), Math.cos(el) * Math.sin(az), Math.sin(el)], dist));
-    if (this.mode === 'orbit') this.eye = p; else this.target = p;
+    if (orbit) this.eye = p; else this.target = p;
   }
 
+  /** Orbit: scale the distance to the target by k; fly: move forward (1 - k) x 20 strides. */
   zoom(k) {
     if (this.mode === 'orbit') this.eye = add(this.target, scale(sub(this.eye, this.target), k));
-    else this.move([0, 0, 0], (1 - k) * 50);
+    else this.move([(1 - k) * this.stride * 20, 0, 0]);
   }
 
   pan(dx, dy) {
@@ -307,20 +311,21 @@ class Controls {
     this.eye = add(this.eye, d); this.target = add(this.target, d);
   }
 
-  /** Fly: moves eye and target together, `speed` world units a step. */
-  move(dir, speed) {
+  /** Fly: moves eye and target together by [forward, right, up] world units. */
+  move(dir) {
     const fwd = normalize(sub(this.target, this.eye)), right = normalize(cross(fwd, [0, 0, 1]));
-    const d = add(add(scale(fwd, dir[0] || speed), scale(right, dir[1])), [0, 0, dir[2]]);
+    const d = add(add(scale(fwd, dir[0]), scale(right, dir[1])), [0, 0, dir[2]]);
     this.eye = add(this.eye, d); this.target = add(this.target, d);
   }
 
-  /** Applies held fly keys; true when the camera moved. */
-  step(speed) {
+  /** Applies held fly keys, one stride a frame; true when the camera moved. */
+  step() {
+    const speed = this.stride;
     if (this.mode !== 'fly' || !this.keys.size) return false;
     const k = this.keys, f = (k.has('w') ? 1 : 0) - (k.has('s') ? 1 : 0), r = (k.has('d') ? 1 : 0) - (k.has('a') ? 1 : 0);
     const u = (k.has('e') ? 1 : 0) - (k.has('q') ? 1 : 0);
     if (!f && !r && !u) return false;
-    this.move([f * speed, r * speed, u * speed], 0);
+    this.move([f * speed, r * speed, u * speed]);
     return true;
   }
 }
@@ -455,7 +460,8 @@ async function main() {
   if (scene.attribution) { $('attribution').textContent = scene.attribution; $('attribution').hidden = false; }
   let current = method, dirty = true;
   const redraw = () => { dirty = true; };
-  const controls = new Controls(canvas, urlView(), redraw);
+  const diag = length(sub(scene.bounds_max, scene.bounds_min));
+  const controls = new Controls(canvas, urlView(), diag * 0.004, redraw);
   const select = $('method');
   for (const m of methods) select.add(new Option(m.name + (m.name === scene.default_method ? ' (default)' : ''), m.name, false, m === method));
   select.onchange = () => { current = methods.find((m) => m.name === select.value); redraw(); };
@@ -474,11 +480,10 @@ async function main() {
   slider('height-scale', hs * 0.1, hs * 3, hs / 100, hs, (v) => { settings.heightScale = v; }, (v) => v.toPrecision(3));
   slider('linear-steps', 4, 128, 1, settings.linearSteps, (v) => { settings.linearSteps = v; }, String);
   slider('binary-steps', 0, 16, 1, settings.binarySteps, (v) => { settings.binarySteps = v; }, String);
-  const diag = length(sub(scene.bounds_max, scene.bounds_min));
   let gpuMs = null, cpuMs = null;
   const frame = async () => {
     try {
-      if (controls.step(diag * 0.004)) dirty = true;
+      if (controls.step()) dirty = true;
       const w = Math.max(1, Math.floor(canvas.clientWidth * devicePixelRatio)), h = Math.max(1, Math.floor(canvas.clientHeight * devicePixelRatio));
       if (canvas.width !== w || canvas.height !== h) { canvas.width = w; canvas.height = h; dirty = true; }
       if (dirty) {
