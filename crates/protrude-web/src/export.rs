@@ -13,8 +13,9 @@
 //! | colour, facade map, facade atlas (`rgba8unorm`) | RGBA 8-bit | as stored |
 //! | distance field (`r8unorm`, 3D) | grey 8-bit | slices stacked downward |
 //!
-//! The `mesh` method's chunks go as raw little-endian vertex and index buffers
-//! (`mesh/N.vertices`, `mesh/N.indices`). The page decodes the PNGs itself (no colour
+//! The `mesh` method's chunks go as little-endian vertex and index buffers, zlib
+//! compressed (`mesh/N.vertices.zlib`, `mesh/N.indices.zlib`), fetched only when the
+//! page first draws that method. The page decodes the PNGs itself (no colour
 //! management, no premultiplication), so the bytes it uploads are Rust's.
 
 use crate::error::WebError;
@@ -287,14 +288,24 @@ fn write_mesh(w: &mut Writer, scene: &Scene, gpu_scene: &GpuScene) -> Result<Vec
         .iter()
         .enumerate()
         .map(|(i, c)| {
-            let vertices = format!("mesh/{i}.vertices");
-            let indices = format!("mesh/{i}.indices");
-            w.write(&vertices, bytemuck::cast_slice(&c.vertices))?;
+            let vertices = format!("mesh/{i}.vertices.zlib");
+            let indices = format!("mesh/{i}.indices.zlib");
+            w.write(&vertices, &zlib(&vertices, bytemuck::cast_slice(&c.vertices))?)?;
             let index_bytes: Vec<u8> = c.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
-            w.write(&indices, &index_bytes)?;
+            w.write(&indices, &zlib(&indices, &index_bytes)?)?;
             Ok(MeshChunkJson { vertices, indices, index_count: c.indices.len() as u32 })
         })
         .collect()
+}
+
+/// `bytes` zlib-compressed, fast (the city's 122 MB of mesh become 32 MB in a second
+/// or two; the best level saves a fifth more at five times the time).
+fn zlib(name: &str, bytes: &[u8]) -> Result<Vec<u8>, WebError> {
+    use std::io::Write;
+    let mut enc = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
+    enc.write_all(bytes)
+        .and_then(|_| enc.finish())
+        .map_err(|source| WebError::Io { doing: "compressing", path: PathBuf::from(name), source })
 }
 
 /// An image to write as PNG.

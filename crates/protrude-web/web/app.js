@@ -366,7 +366,10 @@ async function main() {
   const placeholder = device.createTexture({ size: [1, 1, 1], dimension: '3d', format: T.distance.format, usage: GPUTextureUsage.TEXTURE_BINDING });
   const loadMesh = () => Promise.all(scene.mesh.map(async (c) => {
     const make = async (file, usage) => {
-      const bytes = await fetchOk(file, 'bytes');
+      // zlib-compressed buffers (export.rs): DecompressionStream's "deflate" is zlib.
+      const packed = await fetchOk(file, 'bytes');
+      const stream = new Blob([packed]).stream().pipeThrough(new DecompressionStream('deflate'));
+      const bytes = new Uint8Array(await new Response(stream).arrayBuffer());
       const b = device.createBuffer({ size: Math.max(4, Math.ceil(bytes.length / 4) * 4), usage: usage | GPUBufferUsage.COPY_DST });
       if (bytes.length) device.queue.writeBuffer(b, 0, bytes);
       return b;
