@@ -303,9 +303,11 @@ fn write_mesh(w: &mut Writer, scene: &Scene, gpu_scene: &GpuScene) -> Result<Vec
 fn zlib(name: &str, bytes: &[u8]) -> Result<Vec<u8>, WebError> {
     use std::io::Write;
     let mut enc = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
-    enc.write_all(bytes)
-        .and_then(|_| enc.finish())
-        .map_err(|source| WebError::Io { doing: "compressing", path: PathBuf::from(name), source })
+    enc.write_all(bytes).and_then(|_| enc.finish()).map_err(|source| WebError::Io {
+        doing: "compressing",
+        path: PathBuf::from(name),
+        source,
+    })
 }
 
 /// An image to write as PNG.

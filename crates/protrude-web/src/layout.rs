@@ -26,6 +26,10 @@ pub struct Layout {
     pub bindings: Vec<Binding>,
     /// The colour targets' formats, by `@location`.
     pub targets: Vec<String>,
+    /// Bytes a pixel of all colour targets takes by WebGPU's rule (each target's
+    /// byte cost, aligned to its alignment): what `maxColorAttachmentBytesPerSample`
+    /// must allow. WebGPU's default is 32.
+    pub color_bytes_per_sample: u32,
     /// The depth buffer's format.
     pub depth_format: String,
     /// The primitive state of each [`Geometry`], by its name in [`geometry_name`].
@@ -138,7 +142,7 @@ impl Layout {
         let tiles = UniformBlock::read(&module, "SceneTiles", tiles_bytes)?;
         let bindings =
             renderer::bind_group_layout_entries().iter().map(|e| binding(e, &module)).collect::<Result<_, _>>()?;
-        let targets = [
+        let targets: Vec<String> = [
             renderer::COLOR_FORMAT,
             renderer::CLASS_FORMAT,
             renderer::HIT_FORMAT,
@@ -164,11 +168,13 @@ impl Layout {
                 })
             })
             .collect::<Result<_, WebError>>()?;
+        let color_bytes_per_sample = color_bytes_per_sample(&targets)?;
         Ok(Layout {
             frame,
             tiles,
             bindings,
             targets,
+            color_bytes_per_sample,
             depth_format: texture_format(renderer::DEPTH_FORMAT)?,
             primitives,
             mesh_vertex: VertexLayout { array_stride: v.array_stride, attributes },
@@ -358,6 +364,30 @@ pub fn texture_format(f: wgpu::TextureFormat) -> Result<String, WebError> {
     Ok(name.to_owned())
 }
 
+/// WebGPU's render target pixel byte cost and alignment of the colour formats the
+/// page may be asked to render to (the spec's texture format capabilities table).
+fn target_cost(format: &str) -> Option<(u32, u32)> {
+    Some(match format {
+        "r8unorm" | "r8uint" | "r8sint" => (1, 1),
+        "r16uint" | "r16sint" | "r16float" => (2, 2),
+        "r32uint" | "r32sint" | "r32float" => (4, 4),
+        "rgba8unorm" | "rgba8unorm-srgb" | "bgra8unorm" | "bgra8unorm-srgb" => (8, 1),
+        "rgba16float" => (8, 2),
+        "rgba32uint" | "rgba32float" => (16, 4),
+        _ => return None,
+    })
+}
+
+/// The bytes per sample of a set of colour targets, by WebGPU's rule; an error for a
+/// format WebGPU cannot render to.
+pub fn color_bytes_per_sample(targets: &[String]) -> Result<u32, WebError> {
+    targets.iter().try_fold(0u32, |total, f| {
+        let (cost, align) =
+            target_cost(f).ok_or_else(|| WebError::Layout(format!("{f} is not a colour target WebGPU renders to")))?;
+        Ok(total.next_multiple_of(align) + cost)
+    })
+}
+
 fn vertex_format(f: wgpu::VertexFormat) -> Result<String, WebError> {
     let name = match f {
         wgpu::VertexFormat::Float32 => "float32",
@@ -417,5 +447,23 @@ mod tests {
         assert_eq!(layout.bindings[8].name, "height_pyramid");
         assert_eq!(layout.bindings[0].name, "frame");
         assert_eq!(layout.targets[0], "rgba8unorm");
+    }
+
+    #[test]
+    fn every_format_and_binding_is_one_webgpu_has() {
+        let frame: FrameUniforms = bytemuck::Zeroable::zeroed();
+        let layout = Layout::new(bytemuck::bytes_of(&frame), &[0; std::mem::size_of::<SceneTiles>()]).unwrap();
+        // Textures: r32float is sampled as unfilterable-float (no float32-filterable
+        // needed), the pyramid's r16uint as uint; every view dimension is core.
+        for b in layout.bindings.iter().filter(|b| b.kind == "texture") {
+            assert!(["float", "unfilterable-float", "uint"].contains(&b.ty.as_str()), "{b:?}");
+            assert!(["2d", "2d-array", "3d"].contains(&b.view_dimension.as_deref().unwrap()), "{b:?}");
+        }
+        // The five targets: 8 + 1, aligned to 4, + 16 + 4 + 4 = 36 bytes a pixel, over
+        // WebGPU's default of 32, so the page asks for the adapter's limit (and says so
+        // where it is lower).
+        assert_eq!(layout.color_bytes_per_sample, 36);
+        assert!(color_bytes_per_sample(&["rgb9e5ufloat".into()]).is_err());
+        assert_eq!(layout.depth_format, "depth32float");
     }
 }

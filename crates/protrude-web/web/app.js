@@ -341,8 +341,12 @@ async function main() {
   const adapter = await navigator.gpu.requestAdapter();
   if (!adapter) throw new PageError('No WebGPU adapter', 'navigator.gpu.requestAdapter() found no adapter (WebGPU is disabled or the GPU is blocklisted).');
   const features = adapter.features.has('timestamp-query') && !TEST ? ['timestamp-query'] : [];
-  // Five render targets of 29 bytes a pixel: more than WebGPU's default 32-byte budget
-  // once aligned, so ask for what the adapter has.
+  // The renderer's five targets take more than WebGPU's default 32 bytes a pixel once
+  // aligned (layout.color_bytes_per_sample): ask for what the adapter has.
+  const needed = scene.layout.color_bytes_per_sample, allowed = adapter.limits.maxColorAttachmentBytesPerSample;
+  if (allowed < needed) {
+    throw new PageError('GPU too small', `the renderer's colour targets take ${needed} bytes a pixel; this adapter allows ${allowed} (maxColorAttachmentBytesPerSample)`);
+  }
   const device = await adapter.requestDevice({
     requiredFeatures: features,
     requiredLimits: { maxColorAttachmentBytesPerSample: adapter.limits.maxColorAttachmentBytesPerSample },
