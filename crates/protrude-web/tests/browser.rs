@@ -351,7 +351,9 @@ fn the_interactive_page_draws_and_times_its_frames() {
     let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
     let Some(chromium) = chromium() else { return };
     let renderer = native_renderer();
-    let site = site(&renderer, scenes::builtin("box", None).unwrap());
+    let mut scene = scenes::builtin("box", None).unwrap();
+    scene.attribution = Some("Box data © nobody, CC0".into());
+    let site = site(&renderer, scene);
     // No test=1: the interactive page, controls up, drawing frame after frame and
     // timing them; in report mode it says so after its first frame. offscreen=1 draws
     // into its own texture, as headless Chromium's WebGPU canvas cannot present.
@@ -359,6 +361,10 @@ fn the_interactive_page_draws_and_times_its_frames() {
     assert_eq!(report["ok"], true, "the interactive page failed: {}", report["error"]);
     assert_eq!(report["interactive"], true);
     assert_eq!(report["method"], "protruded-steep");
+    assert_eq!(report["attribution"], "Box data © nobody, CC0", "the attribution is shown");
+    let offered: Vec<&str> = report["methods"].as_array().unwrap().iter().map(|m| m.as_str().unwrap()).collect();
+    let all: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+    assert_eq!(offered, all, "the selector offers every method");
     let stats = report["stats"].as_str().unwrap_or("");
     assert!(stats.contains(" ms "), "no frame time shown: {stats}");
     eprintln!("  interactive page: {stats}");

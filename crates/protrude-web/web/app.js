@@ -508,7 +508,10 @@ async function main() {
           .catch((e) => fail('WebGPU error', e.message));
         // Report mode without test=1: say that the interactive page drew a frame.
         if (REPORT && !reported) {
-          done.then(() => report({ ok: true, interactive: true, method: current.name, width: w, height: h, gpu_ms: gpuMs, stats: $('stats').textContent }));
+          done.then(() => report({
+            ok: true, interactive: true, method: current.name, width: w, height: h, gpu_ms: gpuMs, stats: $('stats').textContent,
+            methods: [...select.options].map((o) => o.value), attribution: $('attribution').hidden ? null : $('attribution').textContent,
+          }));
         }
       }
       requestAnimationFrame(frame);
