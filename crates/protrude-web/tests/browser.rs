@@ -370,6 +370,32 @@ fn the_interactive_page_draws_and_times_its_frames() {
     eprintln!("  interactive page: {stats}");
 }
 
+/// A field added at the end of `FrameUniforms` (as lighting will be) reaches the page
+/// with no change to its code: here added to `scene.json` alone, with its value.
+#[test]
+fn fields_added_to_the_uniform_block_are_packed_from_the_layout() {
+    let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(chromium) = chromium() else { return };
+    let renderer = native_renderer();
+    let site = site(&renderer, scenes::builtin("box", None).unwrap());
+    let path = site._dir.path().join("scene.json");
+    let mut json: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    let frame = &mut json["layout"]["frame"];
+    let end = frame["size"].as_u64().unwrap();
+    frame["fields"].as_array_mut().unwrap().push(serde_json::json!({
+        "name": "sun_direction", "offset": end, "scalar": "f32", "count": 4, "column_stride": 4, "rows": 4
+    }));
+    frame["defaults"]["sun_direction"] = serde_json::json!([0.25, -0.5, 0.75, 1.0]);
+    frame["size"] = serde_json::json!(end + 16);
+    std::fs::write(&path, serde_json::to_vec(&json).unwrap()).unwrap();
+    let report = page_report(&chromium, &site.server, "size=32x24&test=1", true);
+    assert_eq!(report["ok"], true, "{}", report["error"]);
+    let bytes: Vec<u8> = report["uniforms"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u8).collect();
+    assert_eq!(bytes.len() as u64, end + 16);
+    let sun: Vec<f32> = bytes[end as usize..].chunks(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+    assert_eq!(sun, [0.25, -0.5, 0.75, 1.0]);
+}
+
 #[test]
 fn the_exported_layout_matches_the_renderer() {
     // No browser needed: the JSON's block is FrameUniforms, field for field.
