@@ -6,11 +6,12 @@
 set -euo pipefail
 
 need=()
-# xvfb and the X client libraries winit loads: the viewer's test runs a real window.
+# xvfb and the X client libraries winit loads: the viewer's test runs a real window,
+# driven by real input events through xdotool (XTest).
 # chromium: the web page's test renders in a real browser (Ubuntu's package of that
 # name is a snap stub; there, point PROTRUDE_CHROMIUM at a Chromium or Chrome binary).
 for pkg in mesa-vulkan-drivers libvulkan1 libegl1 libegl-mesa0 libgl1-mesa-dri \
-  xvfb xauth libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0 \
+  xvfb xauth xdotool libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0 \
   chromium; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need+=("$pkg")
 done

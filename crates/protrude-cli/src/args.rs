@@ -17,12 +17,24 @@ pub struct SceneArgs {
     /// World height of a heightmap value of 1 (default: the scene's own).
     #[arg(long, allow_negative_numbers = true)]
     pub height_scale: Option<f32>,
+    /// A glTF 2.0 model (.glb or .gltf) to stand in the scene, FILE[@X,Y,Z[,SCALE]]:
+    /// its origin at world X,Y,Z (default: the centre of the base polygon, on the
+    /// ground), scaled from metres by SCALE. Repeatable.
+    #[arg(long = "mesh", value_name = "FILE[@X,Y,Z[,SCALE]]", allow_hyphen_values = true)]
+    pub meshes: Vec<String>,
 }
 
 impl SceneArgs {
     /// Loads and validates the scene, `default` (a built-in's name) unless one was
-    /// named.
+    /// named, with the `--mesh` models standing in it.
     pub fn load(&self, default: &str) -> Result<Scene> {
+        let mut scene = self.load_surface(default)?;
+        add_models(&mut scene, &self.meshes)?;
+        Ok(scene)
+    }
+
+    /// The scene without models.
+    fn load_surface(&self, default: &str) -> Result<Scene> {
         let name = self.scene.as_deref().unwrap_or(default);
         if scenes::BUILTIN.contains(&name) {
             return Ok(scenes::builtin(name, self.height_scale)?);
@@ -44,11 +56,23 @@ impl SceneArgs {
     }
 }
 
+/// Reads each `FILE[@X,Y,Z[,SCALE]]` of `specs` and stands it in `scene`.
+pub fn add_models(scene: &mut Scene, specs: &[String]) -> Result<()> {
+    let centre = ((scene.base.min + scene.base.max) * 0.5).extend(0.0);
+    for spec in specs {
+        let placement = protrude::ModelPlacement::parse(spec)?;
+        let model = protrude_gltf::load_placed(&placement, centre)?;
+        scene.add_model(model)?;
+    }
+    Ok(())
+}
+
 /// Where the camera is and how large the image.
 #[derive(Args, Clone, Debug, Default)]
 pub struct ViewArgs {
     /// A named view of the scene: default (from above, south-south-east), close (half as
-    /// far, over the north-east quarter), street (an
+    /// far, over the north-east quarter), corner (the default view slid toward the
+    /// north-east corner until a quarter of the scene is in view), street (an
     /// eye 1.5 storeys above the longest street, looking along it), courtyard (standing
     /// in an enclosed yard, looking up at a wall), or one of the standard views
     /// head-on, oblique, grazing, across-border, diagonal. --eye, --target and --fov
@@ -89,8 +113,18 @@ impl ViewArgs {
 }
 
 /// The names `--view` accepts, in the order the help lists them.
-pub const VIEW_NAMES: &[&str] =
-    &["default", "close", "street", "courtyard", "head-on", "oblique", "grazing", "across-border", "diagonal"];
+pub const VIEW_NAMES: &[&str] = &[
+    "default",
+    "close",
+    "corner",
+    "street",
+    "courtyard",
+    "head-on",
+    "oblique",
+    "grazing",
+    "across-border",
+    "diagonal",
+];
 
 /// The camera of a named view of `scene` (see [`VIEW_NAMES`]).
 pub fn named_view(scene: &Scene, name: &str) -> Result<Camera> {
@@ -98,6 +132,7 @@ pub fn named_view(scene: &Scene, name: &str) -> Result<Camera> {
     Ok(match name {
         "default" => views::default_view(scene),
         "close" => views::close_view(scene),
+        "corner" => views::corner_view(scene),
         "street" => views::street_view(scene),
         "courtyard" => views::courtyard_view(scene),
         _ => match views::STANDARD_VIEWS.iter().find(|v| v.name == name) {

@@ -42,6 +42,8 @@ pub struct Renderer {
     layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
     pipelines: HashMap<Method, MethodPipelines>,
+    /// Draws the scene's models beside every method.
+    models: wgpu::RenderPipeline,
 }
 
 impl Renderer {
@@ -71,7 +73,8 @@ impl Renderer {
         for &method in Method::ALL {
             pipelines.insert(method, build_pipelines(&ctx, &pipeline_layout, method)?);
         }
-        Ok(Renderer { ctx, layout, sampler, pipelines })
+        let models = crate::models::pipeline(&ctx, &pipeline_layout)?;
+        Ok(Renderer { ctx, layout, sampler, pipelines, models })
     }
 
     /// The GPU context this renderer draws on.
@@ -116,6 +119,20 @@ impl Renderer {
         method: Method,
         settings: &RenderSettings,
     ) -> Result<(), GpuError> {
+        self.draw_jittered(targets, gpu_scene, camera, method, settings, glam::Vec2::ZERO)
+    }
+
+    /// As [`Renderer::draw`], the image shifted by `jitter` pixels (see
+    /// [`FrameUniforms::jittered`]): a viewer averages such frames for anti-aliasing.
+    pub fn draw_jittered(
+        &self,
+        targets: &FrameTargets,
+        gpu_scene: &GpuScene,
+        camera: &Camera,
+        method: Method,
+        settings: &RenderSettings,
+        jitter: glam::Vec2,
+    ) -> Result<(), GpuError> {
         let device = &self.ctx.device;
         let pipelines = &self.pipelines[&method];
         // The mesh is built the first time a scene is drawn with it.
@@ -125,7 +142,7 @@ impl Renderer {
         };
         let bind_group = gpu_scene.bind_group_for(&self.ctx, &self.layout, &self.sampler, method, settings);
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let uniforms = FrameUniforms::new(gpu_scene, camera, targets.size, method, settings);
+        let uniforms = FrameUniforms::jittered(gpu_scene, camera, targets.size, method, settings, jitter);
         self.ctx.queue.write_buffer(&gpu_scene.uniforms, 0, bytemuck::bytes_of(&uniforms));
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         {
@@ -181,6 +198,11 @@ impl Renderer {
                 // One instance per border edge; the vertex stage drops the unchosen ones.
                 pass.set_pipeline(aux);
                 pass.draw(0..4, 0..4);
+            }
+            if let Some(models) = gpu_scene.models() {
+                // The scene's models, composited with the method by depth.
+                pass.set_pipeline(&self.models);
+                models.draw(&mut pass);
             }
         }
         if let Some(t) = &targets.timer {
@@ -379,6 +401,12 @@ impl FrameTargets {
         };
         let timer = ctx.timestamps.then(|| Timer::new(device));
         FrameTargets { size, color, class, hit, fetch, iterations, views, timer }
+    }
+
+    /// The per-pixel class target ([`CLASS_FORMAT`], `PixelClass` values); sampleable,
+    /// so a viewer can tell the background from the scene.
+    pub fn class(&self) -> &wgpu::Texture {
+        &self.class
     }
 
     /// The GPU time of the last frame drawn into these targets, in milliseconds,
