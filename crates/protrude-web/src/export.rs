@@ -89,6 +89,7 @@ pub fn web_context(backend: Backend) -> Result<GpuContext, WebError> {
 /// Writes the site of `scene` into `out` (which must not exist, unless
 /// `options.force` and it holds an earlier export).
 pub fn export(scene: &Scene, out: &Path, options: ExportOptions) -> Result<ExportSummary, WebError> {
+    check_drawable(scene)?;
     prepare_folder(out, options.force)?;
     let renderer = Renderer::new(web_context(options.backend)?)?;
     export_with(&renderer, scene, out, options.tiling)
@@ -97,6 +98,7 @@ pub fn export(scene: &Scene, out: &Path, options: ExportOptions) -> Result<Expor
 /// [`export`] on an open renderer (whose device should have WebGPU's limits, see
 /// [`web_context`]), into a folder that may exist.
 pub fn export_with(renderer: &Renderer, scene: &Scene, out: &Path, tiling: Tiling) -> Result<ExportSummary, WebError> {
+    check_drawable(scene)?;
     let gpu_scene = renderer.upload_tiled(scene, tiling)?;
     let mut w = Writer { root: out.to_owned(), files: 0, bytes: 0 };
     for (name, text) in PAGE_FILES {
@@ -164,6 +166,15 @@ pub fn export_with(renderer: &Renderer, scene: &Scene, out: &Path, tiling: Tilin
     let text = serde_json::to_string_pretty(&json).map_err(|e| WebError::Layout(e.to_string()))?;
     w.write("scene.json", text.as_bytes())?;
     Ok(ExportSummary { files: w.files, bytes: w.bytes, ground_tiles: gpu_scene.ground_tiles().counts() })
+}
+
+/// Refuses what the page would silently leave out: the renderer draws a scene's
+/// models (glTF meshes) beside every method; the page does not yet.
+fn check_drawable(scene: &Scene) -> Result<(), WebError> {
+    match scene.models().len() {
+        0 => Ok(()),
+        n => Err(WebError::Unsupported(format!("models ({n} in scene {})", scene.name))),
+    }
 }
 
 /// The `SceneTiles` block the renderer writes for `gpu_scene`.
