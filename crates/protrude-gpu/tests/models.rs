@@ -148,3 +148,62 @@ fn a_scene_without_models_renders_as_before_and_a_model_far_off_changes_nothing_
     let t = trace(&scene, &cam, size);
     assert!(t.class.iter().all(|&c| c != PixelClass::Mesh));
 }
+
+#[test]
+fn lit_models_are_shaded_and_shadowed_by_the_buildings_as_the_truth_does() {
+    use protrude::{Lighting, Sun};
+    use protrude_truth::{trace_with, TraceOptions};
+    let scene = city_with_models();
+    let size = ImageSize::new(160, 120).unwrap();
+    let cameras = [("default", default_view(&scene)), ("street", street_view(&scene))];
+    // A low sun along the street's buildings and a high one.
+    let suns = [Sun::new(235.0, 15.0).unwrap(), Sun::new(130.0, 60.0).unwrap()];
+    let mut truths = Vec::new();
+    let mut shadowed_model_pixels = 0;
+    for (name, cam) in &cameras {
+        for sun in suns {
+            let light = Lighting::lit(sun);
+            let truth = trace_with(&scene, cam, size, &TraceOptions { facades: None, light });
+            let model = |i: usize| truth.class[i] == PixelClass::Mesh;
+            shadowed_model_pixels += (0..size.pixels()).filter(|&i| model(i) && truth.shadow[i]).count();
+            truths.push((format!("{name}-sun{}", sun.elevation), *cam, light, truth));
+        }
+    }
+    // Some model faces lie in the buildings' shadows (not only on the side away from
+    // the sun), so the shadow walk from a model's point is exercised.
+    assert!(shadowed_model_pixels > 50, "{shadowed_model_pixels} model pixels in shadow");
+    for_each_backend(|gpu| {
+        let gpu_scene = gpu.renderer.upload_tiled(&scene, Tiling { tile_texels: 64 }).unwrap();
+        for (label, cam, light, truth) in &truths {
+            let settings = RenderSettings { light: *light, ..Default::default() };
+            let frame = gpu.renderer.render(&gpu_scene, cam, Method::ProtrudedExact, &settings, size).unwrap();
+            let m = compare(truth, &frame).unwrap();
+            let shadow = m.shadow_mismatch.expect("both lit");
+            let differ = truth.class.iter().zip(&frame.class).filter(|(a, b)| a != b).count();
+            let class_mismatch = differ as f64 / truth.class.len() as f64;
+            // On the models alone: their lit/shadow state as the truth's.
+            let both = (0..size.pixels())
+                .filter(|&i| truth.class[i] == PixelClass::Mesh && frame.class[i] == PixelClass::Mesh)
+                .collect::<Vec<_>>();
+            let model_shadow_differ = both.iter().filter(|&&i| truth.shadow[i] != frame.shadow[i]).count();
+            eprintln!(
+                "[{}] {label}: class {class_mismatch:.5}, shadow {shadow:.5}, model pixels {} ({model_shadow_differ} differ in shadow)",
+                gpu.name,
+                both.len()
+            );
+            if class_mismatch > MAX_CLASS_MISMATCH
+                || shadow > 0.005
+                || model_shadow_differ as f64 > 0.005 * both.len().max(1) as f64
+            {
+                let path = dump(&format!("models-lit-{}-{label}", gpu.name), truth, &frame);
+                panic!("[{}] {label}: class {class_mismatch}, shadow {shadow}, see {}", gpu.name, path.display());
+            }
+            // Shaded as the truth shades them, to rounding.
+            let off = both
+                .iter()
+                .filter(|&&i| (0..3).any(|c| (truth.color[i][c] as i32 - frame.color[i][c] as i32).abs() > 2))
+                .count();
+            assert!(off as f64 <= 0.005 * both.len().max(1) as f64, "[{}] {label}: {off} model pixels shaded differently", gpu.name);
+        }
+    });
+}

@@ -445,6 +445,16 @@ pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &Tra
                 let t_max = volume.as_ref().map_or(f64::INFINITY, |h| h.t);
                 if let Some(m) = models.intersect(origin, dir, t_max) {
                     color[x] = m.color;
+                    if light.lit {
+                        // Shaded like the volume; the buildings shadow a model, models
+                        // cast no shadows (as on the GPU: see shaders/models.wgsl).
+                        let normal = m.normal.as_vec3();
+                        let in_sun = protrude::light::faces_sun(normal, sun)
+                            && !(light.shadows && grid.shadowed_from(m.point, sun.as_dvec3()));
+                        shadow[x] = !in_sun;
+                        let albedo = glam::Vec3::from_array([m.color[0], m.color[1], m.color[2]].map(|c| c as f32 / 255.0));
+                        color[x] = protrude::light::to_rgba8(protrude::light::shade(albedo, normal, in_sun, sun));
+                    }
                     class[x] = PixelClass::Mesh;
                     hit[x] = [m.point.x as f32, m.point.y as f32, m.point.z as f32, m.t as f32];
                     continue;
@@ -523,5 +533,13 @@ impl Grid<'_> {
             }
         }
         self.trace(start, sun).is_some()
+    }
+
+    /// Whether the ray from `point` (anywhere: on a model, beyond the base polygon)
+    /// toward the unit sun direction `sun` meets a column, starting
+    /// [`protrude::light::SHADOW_OFFSET_HEIGHT`] up, as the GPU's model shadows do.
+    fn shadowed_from(&self, point: DVec3, sun: DVec3) -> bool {
+        let up = protrude::light::SHADOW_OFFSET_HEIGHT as f64 * self.scale;
+        self.trace(point + DVec3::new(0.0, 0.0, up), sun).is_some()
     }
 }

@@ -63,6 +63,9 @@ impl ShotInfo {
             format!("debug_scale={}", s.debug_scale),
             format!("tile_bounds={}", s.tile_bounds),
             format!("cull_tiles={}", s.cull_tiles),
+            format!("lit={}", s.light.lit),
+            format!("shadows={}", s.light.shadows),
+            format!("sun={},{}", s.light.sun.azimuth, s.light.sun.elevation),
         ];
         if let Some(mask) = s.aux_edges {
             lines.push(format!("aux_edges={mask}"));
@@ -115,6 +118,12 @@ impl ShotInfo {
         settings.tile_bounds = num("tile_bounds", get("tile_bounds")?)?;
         settings.cull_tiles = num("cull_tiles", get("cull_tiles")?)?;
         settings.aux_edges = get("aux_edges").ok().map(|v| num("aux_edges", v)).transpose()?;
+        // Records from before lighting have none of its keys: unlit.
+        if let Ok(lit) = get("lit") {
+            settings.light.lit = num("lit", lit)?;
+            settings.light.shadows = num("shadows", get("shadows")?)?;
+            settings.light.sun = protrude::Sun::parse(get("sun")?).map_err(|e| bad(e.to_string()))?;
+        }
         settings.validate().map_err(|e| bad(e.to_string()))?;
         Ok(ShotInfo {
             scene: get("scene")?.to_owned(),
@@ -189,6 +198,8 @@ mod tests {
     fn info() -> ShotInfo {
         let mut settings = RenderSettings { aux_edges: Some(5), ..Default::default() };
         settings.steep.delta = 0.123_456_79;
+        settings.light = protrude::Lighting::lit(protrude::Sun::new(123.456_79, 12.345_679).unwrap());
+        settings.light.shadows = false;
         ShotInfo {
             scene: "city".into(),
             height_scale: 150.0,
