@@ -1,6 +1,5 @@
 //! What the fuzz targets share: the readers take paths, so each input is written to a
 //! file of this process's own first, and a check that an error names that file.
-//! (glTF has no reader yet: give it a target beside the others when it has.)
 
 use std::path::{Path, PathBuf};
 

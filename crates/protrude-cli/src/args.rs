@@ -24,6 +24,11 @@ pub struct SceneArgs {
     /// ground), scaled from metres by SCALE. Repeatable.
     #[arg(long = "mesh", value_name = "FILE[@X,Y,Z[,SCALE]]", allow_hyphen_values = true)]
     pub meshes: Vec<String>,
+    /// Up to N cars (meshes built in code) standing along the street of the street
+    /// view, where their footprint is open ground, the scene's units taken as metres
+    /// (as in the city and imported scenes).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub street_cars: usize,
 }
 
 impl SceneArgs {
@@ -32,6 +37,12 @@ impl SceneArgs {
     pub fn load(&self, default: &str) -> Result<Scene> {
         let mut scene = self.load_surface(default)?;
         add_models(&mut scene, &self.meshes)?;
+        if self.street_cars > protrude::model::props::MAX_STREET_CARS {
+            bail!("--street-cars {}: at most {} cars", self.street_cars, protrude::model::props::MAX_STREET_CARS);
+        }
+        for car in protrude::model::props::street_cars(&scene, self.street_cars, 1.0) {
+            scene.add_model(car)?;
+        }
         Ok(scene)
     }
 

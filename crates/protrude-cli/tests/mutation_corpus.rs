@@ -17,7 +17,7 @@
 //! | facade map PNG | `protrude::scene::file::load_facade_map`, then `Scene::set_facade_map` |
 //! | OSM PBF | `protrude_osm::pbf::read`, then `protrude_osm::build_city` |
 //! | GeoTIFF | `protrude_dsm::build_terrain` (strips, tiles, LZW, Deflate, PackBits, predictors, BigTIFF) |
-//! | glTF | not yet a reader: add its seeds and reader to [`formats`] when it exists |
+//! | glTF (binary .glb, and JSON .gltf with an embedded buffer) | `protrude_gltf::load` |
 //!
 //! The corpus is the same on every run (seeded from [`SEED`]). A failing input is written
 //! to `target/test-output/mutation-corpus/` to reproduce it. The `cargo fuzz` targets in
@@ -26,6 +26,9 @@
 
 #[path = "../../protrude-dsm/tests/common/mod.rs"]
 mod dsm_common;
+#[path = "../../protrude-gltf/tests/common/mod.rs"]
+#[allow(dead_code)]
+mod gltf_common;
 #[path = "../../protrude-osm/tests/common/mod.rs"]
 mod osm_common;
 
@@ -137,7 +140,30 @@ fn formats() -> Vec<Format> {
         std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/rasterio-float-nodata.tif")).unwrap(),
     ];
 
+    // A cube as a .glb (JSON and binary chunks) and as a .gltf whose buffer is a
+    // base64 data URI, so the JSON parser and the buffer decoding are both mutated.
+    let cube = gltf_common::cube_bin();
+    let glb = gltf_common::glb(&gltf_common::cube_json(None, cube.len(), [0.5, 0.0, 0.5]), &cube);
+    let uri = format!("data:application/octet-stream;base64,{}", gltf_common::base64(&cube));
+    let gltf_text = serde_json::to_vec(&gltf_common::cube_json(Some(&uri), cube.len(), [0.0; 3])).unwrap();
+
     vec![
+        Format {
+            name: "glTF binary",
+            target: "gltf",
+            ext: "glb",
+            seeds: vec![glb],
+            reader: |p| protrude_gltf::load(p, glam::Mat4::IDENTITY).map(drop).map_err(|e| e.to_string()),
+            text: false,
+        },
+        Format {
+            name: "glTF JSON",
+            target: "gltf",
+            ext: "gltf",
+            seeds: vec![gltf_text],
+            reader: |p| protrude_gltf::load(p, glam::Mat4::IDENTITY).map(drop).map_err(|e| e.to_string()),
+            text: true,
+        },
         Format {
             name: "heightmap PNG",
             target: "heightmap_png",

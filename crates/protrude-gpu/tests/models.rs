@@ -203,7 +203,11 @@ fn lit_models_are_shaded_and_shadowed_by_the_buildings_as_the_truth_does() {
                 .iter()
                 .filter(|&&i| (0..3).any(|c| (truth.color[i][c] as i32 - frame.color[i][c] as i32).abs() > 2))
                 .count();
-            assert!(off as f64 <= 0.005 * both.len().max(1) as f64, "[{}] {label}: {off} model pixels shaded differently", gpu.name);
+            assert!(
+                off as f64 <= 0.005 * both.len().max(1) as f64,
+                "[{}] {label}: {off} model pixels shaded differently",
+                gpu.name
+            );
         }
     });
 }

@@ -452,7 +452,8 @@ pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &Tra
                         let in_sun = protrude::light::faces_sun(normal, sun)
                             && !(light.shadows && grid.shadowed_from(m.point, sun.as_dvec3()));
                         shadow[x] = !in_sun;
-                        let albedo = glam::Vec3::from_array([m.color[0], m.color[1], m.color[2]].map(|c| c as f32 / 255.0));
+                        let albedo =
+                            glam::Vec3::from_array([m.color[0], m.color[1], m.color[2]].map(|c| c as f32 / 255.0));
                         color[x] = protrude::light::to_rgba8(protrude::light::shade(albedo, normal, in_sun, sun));
                     }
                     class[x] = PixelClass::Mesh;

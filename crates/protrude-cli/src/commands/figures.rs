@@ -39,7 +39,7 @@ pub fn run(args: FiguresArgs) -> Result<()> {
     let sun = args.light.lighting(true)?.sun;
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let Some(renderer) = args.gpu.renderer_or_cpu()? else {
-        return run_on_cpu(&args, size);
+        return run_on_cpu(&args, size, sun);
     };
     let figures = catalogue();
     let table_scenes = ["box", "block"];
@@ -57,30 +57,14 @@ pub fn run(args: FiguresArgs) -> Result<()> {
     let mut attributions = Vec::new();
     for fig in &figures {
         bar.set_message(fig.id.clone());
-        let scene = if fig.scene == "helsinki" {
-            if helsinki.is_none() {
-                helsinki = Some(import_helsinki()?);
-            }
-            helsinki.clone().expect("just imported")
-        } else {
-            let base = scenes::default_height_scale(fig.scene).expect("figures use built-in scenes");
-            scenes::builtin(fig.scene, Some(base * fig.height_factor))?
-        };
+        let scene = figure_scene(fig, &mut helsinki)?;
         if let Some(a) = &scene.attribution {
             if !attributions.contains(a) {
                 attributions.push(a.clone());
             }
         }
         let gpu_scene = renderer.upload(&scene)?;
-        let camera = if fig.street {
-            protrude::views::street_view(&scene)
-        } else {
-            fig.view.camera(&scene).with_context(|| format!("figure {}", fig.id))?
-        };
-        let mut settings = fig.settings;
-        if fig.lit {
-            settings.light = protrude::Lighting::lit(sun);
-        }
+        let (camera, settings) = figure_view(fig, &scene, sun)?;
         let truth = Truth::trace(&scene, &camera, size, &settings);
         let (frame, metrics) = measure(&renderer, &gpu_scene, &scene, &camera, fig.method, &settings, size, 0, &truth)?;
         let reference = truth.for_method(fig.method);
@@ -167,24 +151,16 @@ pub fn run(args: FiguresArgs) -> Result<()> {
 
 /// `figures` without a GPU: each figure's exact reference, traced on the CPU (the
 /// right half of the GPU run's pairs), and a report saying what was not measured.
-fn run_on_cpu(args: &FiguresArgs, size: ImageSize) -> Result<()> {
+fn run_on_cpu(args: &FiguresArgs, size: ImageSize, sun: protrude::Sun) -> Result<()> {
     let figures = catalogue();
     let mut helsinki: Option<Scene> = None;
     let mut rows = String::new();
     let bar = ProgressBar::new(figures.len() as u64);
     for fig in &figures {
         bar.set_message(fig.id.clone());
-        let scene = if fig.scene == "helsinki" {
-            if helsinki.is_none() {
-                helsinki = Some(import_helsinki()?);
-            }
-            helsinki.clone().expect("just imported")
-        } else {
-            let base = scenes::default_height_scale(fig.scene).expect("figures use built-in scenes");
-            scenes::builtin(fig.scene, Some(base * fig.height_factor))?
-        };
-        let camera = fig.view.camera(&scene).with_context(|| format!("figure {}", fig.id))?;
-        let frame = Truth::trace_for(&scene, &camera, size, fig.method, &fig.settings);
+        let scene = figure_scene(fig, &mut helsinki)?;
+        let (camera, settings) = figure_view(fig, &scene, sun)?;
+        let frame = Truth::trace_for(&scene, &camera, size, fig.method, &settings);
         let file = format!("{}.png", fig.id);
         frame.save_color_png_attributed(scene.attribution.as_deref(), &args.out.join(&file))?;
         rows.push_str(&format!("| [{}]({file}) | {} |\n", fig.id, fig.caption));
@@ -202,6 +178,43 @@ fn run_on_cpu(args: &FiguresArgs, size: ImageSize) -> Result<()> {
     std::fs::write(&path, report).with_context(|| format!("writing {}", path.display()))?;
     println!("wrote {} reference figures (CPU, no GPU methods) and {}", figures.len(), path.display());
     Ok(())
+}
+
+/// The scene of figure `fig` (Helsinki imported once, into `helsinki`), with its cars.
+fn figure_scene(fig: &crate::figures::Figure, helsinki: &mut Option<Scene>) -> Result<Scene> {
+    let mut scene = if fig.scene == "helsinki" {
+        if helsinki.is_none() {
+            *helsinki = Some(import_helsinki()?);
+        }
+        helsinki.clone().expect("just imported")
+    } else {
+        let base = scenes::default_height_scale(fig.scene).expect("figures use built-in scenes");
+        scenes::builtin(fig.scene, Some(base * fig.height_factor))?
+    };
+    // The city and imported scenes are in metres.
+    for car in protrude::model::props::street_cars(&scene, fig.cars, 1.0) {
+        scene.add_model(car)?;
+    }
+    Ok(scene)
+}
+
+/// The camera and settings of figure `fig`: from the street or its view, lit by
+/// `sun` where it is lit.
+fn figure_view(
+    fig: &crate::figures::Figure,
+    scene: &Scene,
+    sun: protrude::Sun,
+) -> Result<(protrude::Camera, RenderSettings)> {
+    let camera = if fig.street {
+        protrude::views::street_view(scene)
+    } else {
+        fig.view.camera(scene).with_context(|| format!("figure {}", fig.id))?
+    };
+    let mut settings = fig.settings;
+    if fig.lit {
+        settings.light = protrude::Lighting::lit(sun);
+    }
+    Ok((camera, settings))
 }
 
 /// The scenes of the precision table: the paper's two and two whole cities.

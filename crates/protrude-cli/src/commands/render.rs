@@ -85,9 +85,13 @@ fn from_screenshot(args: &RenderArgs, shot: &Path) -> Result<()> {
     // --scene may point at the scene's file where it has moved since.
     let source = args.scene.scene.clone().unwrap_or_else(|| info.scene.clone());
     // Models are not recorded: give them again with --mesh.
-    let scene =
-        SceneArgs { scene: Some(source), height_scale: Some(info.height_scale), meshes: args.scene.meshes.clone() }
-            .load("city")?;
+    let scene = SceneArgs {
+        scene: Some(source),
+        height_scale: Some(info.height_scale),
+        meshes: args.scene.meshes.clone(),
+        street_cars: args.scene.street_cars,
+    }
+    .load("city")?;
     let gpu = GpuArgs { backend: args.gpu.backend.clone(), tile_texels: Some(info.tile_texels) };
     let renderer = gpu.renderer()?;
     let gpu_scene = renderer.upload_tiled(&scene, gpu.tiling()?)?;

@@ -22,6 +22,10 @@ pub struct ViewArgs {
     /// --mesh`). Repeatable.
     #[arg(long = "mesh", value_name = "FILE[@X,Y,Z[,SCALE]]", allow_hyphen_values = true)]
     meshes: Vec<String>,
+    /// Up to N cars built in code along the street of the street view (as `render
+    /// --street-cars`).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    street_cars: usize,
     /// The method shown first (default protruded-exact; any of them, switch in the
     /// window).
     #[arg(long)]
@@ -90,8 +94,13 @@ pub fn run(args: ViewArgs) -> Result<()> {
     } else {
         args.scene.clone()
     };
-    let scene = SceneArgs { scene: Some(scene_name.clone()), height_scale: args.height_scale, meshes: args.meshes.clone() }
-        .load("city")?;
+    let scene = SceneArgs {
+        scene: Some(scene_name.clone()),
+        height_scale: args.height_scale,
+        meshes: args.meshes.clone(),
+        street_cars: args.street_cars,
+    }
+    .load("city")?;
     let mut options = ViewerOptions::new(scene);
     let view = crate::args::ViewArgs {
         view: args.view.clone(),

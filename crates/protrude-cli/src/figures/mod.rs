@@ -30,6 +30,9 @@ pub struct Figure {
     pub street: bool,
     /// Lit by the sun (`figures --sun`, with shadows) instead of unlit.
     pub lit: bool,
+    /// Cars standing along the street ([`protrude::model::props::street_cars`], up to
+    /// this many): meshes composited with the method by depth.
+    pub cars: usize,
 }
 
 /// A view for the box's Fig. 3: oblique and fairly high, like the paper's.
@@ -64,6 +67,7 @@ pub fn catalogue() -> Vec<Figure> {
         settings,
         street: false,
         lit: false,
+        cars: 0,
     };
     use Method::*;
     let mut figures = vec![
@@ -150,16 +154,22 @@ pub fn catalogue() -> Vec<Figure> {
         }
     }
     // Past the paper (issue 11): the cities in sunlight, protruded-exact with its
-    // shadow rays, from the air and from a street.
+    // shadow rays, from the air and from a street, where cars (meshes) stand.
     for scene in ["city", "helsinki"] {
         let lit = |id: &str, caption, view, street| Figure {
             lit: true,
             street,
+            cars: if street { 8 } else { 0 },
             ..f(&format!("{id}-{scene}"), caption, scene, 1.0, view, ProtrudedExact, d())
         };
         figures.push(lit("lit-air", "Sunlit, from the air (protruded-exact, shadows)", FIG16_F, false));
         figures.push(lit("lit-above", "Sunlit, a whole city (protruded-exact, shadows)", FIG16_A, false));
-        figures.push(lit("lit-street", "Sunlit, from a street (protruded-exact, shadows)", FIG16_H, true));
+        figures.push(lit(
+            "lit-street",
+            "Sunlit, from a street with cars (protruded-exact and meshes, shadows)",
+            FIG16_H,
+            true,
+        ));
     }
     figures
 }

@@ -54,6 +54,9 @@ pub fn tree(at: Vec3, height: f32) -> Model {
     Model::new("tree (built in)", positions, colors).expect("a tree has triangles")
 }
 
+/// The most cars the command line's `--street-cars` asks [`street_cars`] for.
+pub const MAX_STREET_CARS: usize = 1000;
+
 /// Cars along the street of [`views::street_view`], ahead of its eye, alternating
 /// between the two sides of the centre line, each placed only where its whole
 /// footprint is open ground: up to `count` of them. `metres` is world units to the
