@@ -128,3 +128,54 @@ fn a_screenshot_in_a_missing_folder_is_an_error_before_any_window() {
     assert!(!std::path::Path::new("/nonexistent-dir").exists(), "the folder was created");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_lost_device_is_replaced_and_the_view_goes_on_drawing_correctly() {
+    let Some(x) = xvfb() else { return };
+    let dir = scratch("lost-device");
+    let shot = dir.join("shot.png");
+    let again = dir.join("again.png");
+    let view = protrude(
+        &dir,
+        Some(&x.1),
+        &[
+            "view",
+            "--scene",
+            "box",
+            "--size",
+            "96x72",
+            "--backend",
+            "vulkan",
+            "--frames",
+            "5",
+            "--lose-device-at-frame",
+            "2",
+            "--screenshot",
+            shot.to_str().unwrap(),
+        ],
+    );
+    drop(x);
+    let text = format!("{}{}", String::from_utf8_lossy(&view.stdout), String::from_utf8_lossy(&view.stderr));
+    assert!(view.status.success(), "view failed after losing its device:\n{text}");
+    assert!(text.contains("device was lost") && text.contains("drawing on a new device"), "{text}");
+    assert!(text.contains("replaced 1 time"), "{text}");
+    // What the new device drew is what a fresh render of the same record draws.
+    let render = protrude(
+        &dir,
+        None,
+        &[
+            "render",
+            "--from-screenshot",
+            shot.to_str().unwrap(),
+            "--out",
+            again.to_str().unwrap(),
+            "--backend",
+            "vulkan",
+        ],
+    );
+    assert!(render.status.success(), "{}", String::from_utf8_lossy(&render.stderr));
+    let a = image::open(&shot).unwrap().to_rgba8();
+    let b = image::open(&again).unwrap().to_rgba8();
+    assert_eq!(a.as_raw(), b.as_raw(), "the screenshot after the loss differs from a fresh render");
+    let _ = std::fs::remove_dir_all(&dir);
+}

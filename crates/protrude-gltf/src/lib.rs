@@ -56,6 +56,16 @@ pub fn load(path: &Path, to_world: Mat4) -> Result<Model, Error> {
     }
     let bytes = std::fs::read(path).map_err(io)?;
     let invalid = |e: gltf::Error| bad(format!("not a valid glTF 2.0 file: {e}"));
+    // A binary glTF's header gives the file's length, its own 12 bytes included; the
+    // gltf crate subtracts those 12 unchecked.
+    if let Some(header) = bytes.strip_prefix(b"glTF").and_then(|rest| rest.get(4..8)) {
+        let length = u32::from_le_bytes(header.try_into().expect("4 bytes"));
+        if length < 12 {
+            return Err(bad(format!(
+                "not a valid glTF 2.0 file: its GLB header gives a length of {length} bytes, less than the header itself"
+            )));
+        }
+    }
     let gltf::Gltf { document, blob } = gltf::Gltf::from_slice_without_validation(&bytes).map_err(invalid)?;
     // gltf-json's own validation indexes the accessors with each POSITION's index
     // before checking it (and panics on a bad one): check that first.
@@ -236,7 +246,11 @@ fn check_accessor(
     if stride < size {
         return Err(format!("has a byte stride of {stride}, less than its element's {size} bytes"));
     }
-    if accessor.count() > 0 {
+    // glTF requires at least one element (and the gltf crate's readers assume it).
+    if accessor.count() == 0 {
+        return Err("has a count of 0; glTF requires at least one element".into());
+    }
+    {
         let end = (accessor.count() - 1)
             .checked_mul(stride)
             .and_then(|b| b.checked_add(accessor.offset()))

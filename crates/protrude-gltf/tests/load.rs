@@ -94,7 +94,16 @@ fn bad_files_are_one_error_naming_the_file() {
         d["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]);
     });
     let cycle = write_cube_glb(&dir, "cycle.glb", |d| d["nodes"] = json!([{ "mesh": 0, "children": [0] }]));
+    // Found by the mutation corpus: no elements at all, and a GLB header whose length
+    // is shorter than the header (the gltf crate subtracted both unchecked).
+    let no_elements = write_cube_glb(&dir, "count0.glb", |d| d["accessors"][0]["count"] = json!(0));
+    let short_header = dir.join("short.glb");
+    let mut bytes = whole.clone();
+    bytes[8..12].copy_from_slice(&3u32.to_le_bytes());
+    std::fs::write(&short_header, bytes).unwrap();
     let cases = [
+        (&no_elements, "a count of 0"),
+        (&short_header, "less than the header"),
         (&missing, "cannot read"),
         (&garbage, "not a valid glTF"),
         (&truncated, "not a valid glTF"),

@@ -53,6 +53,18 @@ pub(crate) fn run(options: ViewerOptions) -> Result<ViewerReport, ViewerError> {
     Ok(opened.app.report())
 }
 
+/// Shows the errors raised outside an error scope on `ctx`'s device (which would
+/// otherwise panic) in the status line, through `slot`.
+fn watch_errors(ctx: &GpuContext, slot: &Arc<Mutex<Option<String>>>) {
+    let sink = slot.clone();
+    ctx.device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+        eprintln!("GPU error: {e}");
+        if let Ok(mut slot) = sink.lock() {
+            *slot = Some(e.to_string());
+        }
+    }));
+}
+
 /// An open viewer: the scene on the GPU, the camera, the panel and the bookkeeping.
 struct View {
     // Field order is drop order: GPU objects first (the surface and window are the
@@ -96,6 +108,10 @@ struct View {
     trace: bool,
     /// When the viewer opened (the trace's clock).
     opened_at: Instant,
+    /// Destroy the device before drawing this frame (a test of recovery).
+    lose_device_at: Option<u64>,
+    /// How many times a lost device was replaced.
+    recoveries: u32,
 }
 
 impl View {
@@ -104,15 +120,8 @@ impl View {
         let ViewerOptions { scene, camera, method, settings, tiling, .. } = options;
         let scene_source = options.scene_source.clone().unwrap_or_else(|| scene.name.clone());
 
-        // Errors outside an error scope would otherwise panic: show them instead.
         let gpu_errors = Arc::new(Mutex::new(None));
-        let sink = gpu_errors.clone();
-        ctx.device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-            eprintln!("GPU error: {e}");
-            if let Ok(mut slot) = sink.lock() {
-                *slot = Some(e.to_string());
-            }
-        }));
+        watch_errors(&ctx, &gpu_errors);
 
         let blit = Blit::new(&ctx.device, surface.format())?;
         let compose = Compose::new(&ctx.device)?;
@@ -188,7 +197,31 @@ impl View {
             tile_texels: tiling.tile_texels,
             trace: options.trace,
             opened_at: Instant::now(),
+            lose_device_at: options.lose_device_at,
+            recoveries: 0,
         })
+    }
+
+    /// After a lost device: a new one for `surface`, and everything on the GPU made
+    /// again on it (the renderer, the scene from its current state, the compose, blit
+    /// and panel passes); the camera, method, settings and viewpoints stay.
+    fn recover(&mut self, surface: &mut Surface) -> Result<(), ViewerError> {
+        let ctx = surface.new_device()?;
+        watch_errors(&ctx, &self.gpu_errors);
+        self.blit = Blit::new(&ctx.device, surface.format())?;
+        self.compose = Compose::new(&ctx.device)?;
+        self.overlay = Overlay::new(&ctx.device, surface.format(), surface.window());
+        self.readout.adapter = ctx.adapter_label.clone();
+        self.readout.timestamps = ctx.timestamps;
+        let renderer = Renderer::new(ctx)?;
+        self.gpu_scene = renderer.upload_tiled(&self.scene, protrude_gpu::Tiling { tile_texels: self.tile_texels })?;
+        self.renderer = renderer;
+        self.targets = None;
+        self.drawn = false;
+        self.compose_n = None;
+        self.refiner = Refiner::default();
+        self.recoveries += 1;
+        Ok(())
     }
 
     /// Whether frames should follow each other without waiting for input.
@@ -344,6 +377,7 @@ impl View {
             last_render_size: self.readout.internal,
             screenshots: self.screenshots.written().to_vec(),
             window_capture: self.window_capture.written().cloned(),
+            device_recoveries: self.recoveries,
         }
     }
 }
@@ -355,11 +389,21 @@ impl WindowApp for View {
 
     /// One frame: move, draw the scene, blit, panel, present.
     fn redraw(&mut self, surface: &mut Surface) -> Result<Flow, ViewerError> {
-        // A lost device (a driver reset, the GPU gone) cannot draw again: end with it
-        // as the error, which the caller prints, instead of hanging on it.
+        // A lost device (a driver reset, the GPU gone) cannot draw again: make a new
+        // one and carry on; where none can be had, end with the loss as the error,
+        // which the caller prints, instead of hanging on it.
+        if self.lose_device_at == Some(self.timer.frames()) {
+            self.lose_device_at = None;
+            self.renderer.context().device.destroy();
+        }
         if let Some(lost @ protrude_gpu::GpuError::DeviceLost(_)) = self.renderer.context().fault() {
-            self.readout.status = Some(lost.to_string());
-            return Err(lost.into());
+            if let Err(e) = self.recover(surface) {
+                eprintln!("{lost}; a new device could not be made: {e}");
+                return Err(lost.into());
+            }
+            let line = format!("{lost}; drawing on a new device");
+            println!("{line}");
+            self.readout.status = Some(line);
         }
         let start = Instant::now();
         let mut cpu = CpuClock::new(start);

@@ -177,6 +177,9 @@ pub struct ViewerOptions {
     /// How to load the scene again (a built-in's name or a file's path), recorded in
     /// screenshots for `render --from-screenshot` (default: the scene's name).
     pub scene_source: Option<String>,
+    /// Destroy the GPU device before drawing this frame, as a driver reset would: a
+    /// test of the viewer making a new one and carrying on.
+    pub lose_device_at: Option<u64>,
     /// Print one `TRACE` line per frame on stdout (pass, samples, render scale,
     /// eye, mode, ...): for tests and scripts that drive the window.
     pub trace: bool,
@@ -209,6 +212,7 @@ impl ViewerOptions {
             camera_mode: CameraMode::Orbit,
             scene_source: None,
             trace: false,
+            lose_device_at: None,
             frame_budget_ms: 20.0,
         }
     }
@@ -264,6 +268,8 @@ pub struct ViewerReport {
     pub screenshots: Vec<PathBuf>,
     /// The window capture written, if one was asked for and the surface allowed it.
     pub window_capture: Option<PathBuf>,
+    /// How many times a lost GPU device was replaced by a new one.
+    pub device_recoveries: u32,
 }
 
 /// Opens the viewer and runs it until the window is closed, Esc is pressed, or

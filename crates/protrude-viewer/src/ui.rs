@@ -484,7 +484,7 @@ fn sun_controls(ui: &mut egui::Ui, light: &mut protrude::Lighting) {
         ui.add_enabled(light.lit, egui::Checkbox::new(&mut light.shadows, "shadows"));
     });
     ui.add_enabled_ui(light.lit, |ui| {
-        ui.add(egui::Slider::new(&mut light.sun.azimuth, 0.0..=360.0).text("sun azimuth (from north)"));
+        ui.add(egui::Slider::new(&mut light.sun.azimuth, 0.0..=360.0).text("sun azimuth"));
         ui.add(egui::Slider::new(&mut light.sun.elevation, 1.0..=90.0).text("sun elevation"));
     });
 }

@@ -224,6 +224,9 @@ pub(crate) struct Surface {
     config: wgpu::SurfaceConfiguration,
     /// The device the surface is configured for (a handle to the app's).
     device: wgpu::Device,
+    /// The instance and backend it was made with, for a new device after a loss.
+    instance: wgpu::Instance,
+    backend: Backend,
     window: Arc<Window>,
 }
 
@@ -291,7 +294,26 @@ impl Surface {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(ViewerError::Surface(format!("configuring it as {:?}: {e}", config.format)));
         }
-        Ok((Surface { surface, config, device: ctx.device.clone(), window }, ctx))
+        Ok((Surface { surface, config, device: ctx.device.clone(), instance, backend, window }, ctx))
+    }
+
+    /// A new GPU context for this surface once the old device is lost (a driver
+    /// reset, the GPU removed): a fresh adapter and device from the same instance,
+    /// with the surface configured for it as before.
+    pub fn new_device(&mut self) -> Result<GpuContext, ViewerError> {
+        let ctx = pollster::block_on(GpuContext::for_instance(
+            &self.instance,
+            self.backend,
+            AdapterPreference::HighPerformance,
+            Some(&self.surface),
+        ))?;
+        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        self.surface.configure(&ctx.device, &self.config);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(ViewerError::Surface(format!("configuring it for the new device: {e}")));
+        }
+        self.device = ctx.device.clone();
+        Ok(ctx)
     }
 
     /// The window.

@@ -50,6 +50,10 @@ pub struct ViewArgs {
     /// tests that drive the window.
     #[arg(long, hide = true)]
     trace: bool,
+    /// Destroy the GPU device before drawing frame N, as a driver reset would: a test
+    /// of the viewer carrying on with a new one.
+    #[arg(long, hide = true, value_name = "N")]
+    lose_device_at_frame: Option<u64>,
     #[command(flatten)]
     march: MarchArgs,
     /// vulkan, gl, metal, dx12 or auto (default: auto, which honours WGPU_BACKEND).
@@ -119,6 +123,7 @@ pub fn run(args: ViewArgs) -> Result<()> {
     // Screenshots record how to load the scene again (`render --from-screenshot`).
     options.scene_source = Some(scene_source(&scene_name));
     options.trace = args.trace;
+    options.lose_device_at = args.lose_device_at_frame;
     options.method = args.method.as_deref().map(Method::from_name).transpose()?.unwrap_or(Method::DEFAULT);
     options.settings = args.march.settings()?;
     // The viewer starts lit (--light unlit for the geometry's colours).
@@ -145,6 +150,9 @@ pub fn run(args: ViewArgs) -> Result<()> {
         ms(report.mean_cpu_ms),
         ms(report.mean_gpu_ms),
     );
+    if report.device_recoveries > 0 {
+        println!("the GPU device was lost and replaced {} time(s)", report.device_recoveries);
+    }
     Ok(())
 }
 
