@@ -340,6 +340,9 @@ pub struct Placement {
     pub centre_model: Option<(f64, f64)>,
     /// The raster's centre in latitude and longitude (geographic rasters only).
     pub centre_latlon: Option<LatLon>,
+    /// The scene's georeference: geographic, north-up rasters only (a projected CRS
+    /// would need its inverse projection, which this importer does not have).
+    pub geo: Option<protrude::scene::geo::GeoOrigin>,
     /// How the georeference was interpreted, for the report.
     pub description: String,
     /// What had to be assumed.
@@ -365,6 +368,7 @@ pub fn place(geo: &GeoInfo, width: u32, height: u32, path: &Path) -> Result<Plac
             texel_m: [1.0, 1.0],
             centre_model: None,
             centre_latlon: None,
+            geo: None,
             description: "no georeference, 1 m texels assumed".into(),
             warnings,
         });
@@ -398,6 +402,7 @@ pub fn place(geo: &GeoInfo, width: u32, height: u32, path: &Path) -> Result<Plac
         }
         other => other,
     };
+    let mut geo_origin = None;
     let (texel_m, centre_model, centre_latlon, description) = match crs {
         Crs::Projected { unit, .. } => {
             let sx = (t.a * t.a + t.d * t.d).sqrt() * unit.metres;
@@ -418,6 +423,10 @@ pub fn place(geo: &GeoInfo, width: u32, height: u32, path: &Path) -> Result<Plac
             }
             let origin = LatLon { lat, lon };
             let projection = Projection::new(origin);
+            if t.b == 0.0 && t.d == 0.0 {
+                let m = projection.metres_per_degree();
+                geo_origin = protrude::scene::geo::GeoOrigin::new(lat, lon, [m.x, m.y]).ok();
+            }
             let per_lon = projection.project(LatLon { lat, lon: lon + 1e-3 }).x / 1e-3;
             let per_lat = projection.project(LatLon { lat: lat + 1e-3, lon }).y / 1e-3;
             let sx = ((t.a * per_lon).powi(2) + (t.d * per_lat).powi(2)).sqrt();
@@ -445,7 +454,7 @@ pub fn place(geo: &GeoInfo, width: u32, height: u32, path: &Path) -> Result<Plac
         });
     }
     warnings.extend(geo.warnings.iter().cloned());
-    Ok(Placement { texel_m, centre_model, centre_latlon, description, warnings })
+    Ok(Placement { texel_m, centre_model, centre_latlon, geo: geo_origin, description, warnings })
 }
 
 fn geo_desc(geo: &GeoInfo, crs: Crs) -> String {

@@ -70,6 +70,8 @@ pub fn write_scene(
         base_max: Some(terrain.base.max.to_array()),
         facade_map: Some(FACADE_FILE.into()),
         attribution: terrain.attribution.clone(),
+        geo_origin: terrain.geo.map(|g| [g.lat, g.lon]),
+        metres_per_degree: terrain.geo.map(|g| g.metres_per_degree),
     };
     scene_file.save(&at(SCENE_FILE), &comment).map_err(|e| write_error(&dir.join(SCENE_FILE), e))?;
     tick(progress);

@@ -44,6 +44,8 @@ pub struct Terrain {
     pub height_scale: f32,
     /// Attribution from the file's `Copyright` tag, if it has one.
     pub attribution: Option<String>,
+    /// Where it lies on the Earth (geographic, north-up rasters).
+    pub geo: Option<protrude::scene::geo::GeoOrigin>,
     /// What was read, filled and clamped.
     pub report: DsmReport,
 }
@@ -55,6 +57,7 @@ impl Terrain {
             Scene::new(&self.name, self.base, self.heightfield.clone(), self.texture.clone(), self.height_scale)?;
         scene.set_facade_map(Some(self.facade_map.clone()))?;
         scene.attribution = self.attribution.clone();
+        scene.geo = self.geo;
         Ok(scene)
     }
 }
@@ -162,6 +165,7 @@ pub fn build_terrain(input: &Path, options: &ImportOptions, progress: &mut dyn F
         facade_map,
         height_scale: level.height_scale_m as f32,
         attribution: geo.copyright.clone(),
+        geo: placement.geo,
         report,
     })
 }

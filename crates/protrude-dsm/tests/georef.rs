@@ -57,6 +57,11 @@ fn a_geographic_raster_is_converted_to_metres_about_its_centre() {
     // At 60°N a degree of longitude is about half a degree of latitude.
     assert!(close(t.report.resolution_m[0] / t.report.resolution_m[1], 2.0 * centre.lat.to_radians().cos(), 0.01));
     assert!(t.report.georeference.contains("EPSG:4326 (geographic"), "{}", t.report.georeference);
+    // The scene is georeferenced about the same centre: a world point maps back to the
+    // latitude and longitude of the texel it lies over.
+    let geo = t.geo.expect("a north-up geographic raster gives a georeference");
+    let (lat, lon) = geo.lat_lon(glam::Vec2::new(east as f32 * 10.0, north as f32 * -4.0));
+    assert!(close(lat, centre.lat - 4.0 * d, 1e-9) && close(lon, centre.lon + 20.0 * d, 1e-9), "{lat} {lon}");
 }
 
 #[test]

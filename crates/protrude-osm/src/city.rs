@@ -48,12 +48,23 @@ impl City {
         self.projection.unproject(self.centre)
     }
 
-    /// The city as a core [`Scene`], with its facade map and the OSM attribution.
+    /// Where the scene lies on the Earth: the origin's latitude and longitude and the
+    /// projection's metres per degree (the projection is linear, so this maps every
+    /// world point back exactly as [`Projection::unproject`] does).
+    pub fn geo(&self) -> Result<protrude::scene::geo::GeoOrigin> {
+        let o = self.origin();
+        let m = self.projection.metres_per_degree();
+        Ok(protrude::scene::geo::GeoOrigin::new(o.lat, o.lon, [m.x, m.y])?)
+    }
+
+    /// The city as a core [`Scene`], with its facade map, georeference and the OSM
+    /// attribution.
     pub fn to_scene(&self) -> Result<Scene> {
         let mut scene =
             Scene::new(&self.name, self.base, self.heightfield.clone(), self.texture.clone(), self.height_scale)?;
         scene.set_facade_map(Some(self.facade_map.clone()))?;
         scene.attribution = Some(ATTRIBUTION.into());
+        scene.geo = Some(self.geo()?);
         Ok(scene)
     }
 }

@@ -76,6 +76,11 @@ impl Projection {
         Some(Projection::new(LatLon { lat: 0.5 * (lat_min + lat_max), lon }))
     }
 
+    /// Metres per degree of longitude (x) and of latitude (y): the projection's scale.
+    pub fn metres_per_degree(&self) -> DVec2 {
+        DVec2::new(self.metres_per_degree_lon, self.metres_per_degree_lat)
+    }
+
     /// The origin (maps to `(0, 0)`).
     pub fn origin(&self) -> LatLon {
         self.origin

@@ -75,6 +75,7 @@ pub fn write_scene(city: &City, dir: &Path, replace: bool, progress: &mut dyn Fn
         .map(|f| f.to_string_lossy().split('.').next().unwrap_or("city").to_owned())
         .filter(|n| !n.is_empty())
         .unwrap_or_else(|| "city".into());
+    let geo = city.geo()?;
     let file = SceneFile {
         name: Some(name),
         heightmap: HEIGHTMAP_FILE.into(),
@@ -84,6 +85,8 @@ pub fn write_scene(city: &City, dir: &Path, replace: bool, progress: &mut dyn Fn
         base_max: Some(city.base.max.to_array()),
         facade_map: Some(FACADE_FILE.into()),
         attribution: Some(ATTRIBUTION.into()),
+        geo_origin: Some([geo.lat, geo.lon]),
+        metres_per_degree: Some(geo.metres_per_degree),
     };
     let scene = dir.join(SCENE_FILE);
     file.save(&staging.join(SCENE_FILE), &comment).map_err(|e| write_error(&scene, e))?;

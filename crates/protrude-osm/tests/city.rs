@@ -402,6 +402,12 @@ fn facade_styles_survive_the_png_the_importer_writes_and_the_loader_reads() {
     let scene = protrude::scene::file::load(&dir.join("scene.toml")).unwrap();
     let map = scene.facade_map.as_ref().unwrap();
     assert_eq!(map, &city.facade_map, "the facade map reads back texel for texel");
+    // The georeference reads back too, and maps a building's world position to the
+    // latitude and longitude it was imported from.
+    let geo = scene.geo.expect("an imported city is georeferenced");
+    let corner = protrude_osm::LatLon { lat: 60.17 + 5.0 * 0.0003, lon: 24.94 + 7.0 * 0.0006 };
+    let (lat, lon) = geo.lat_lon(city.world_position(corner));
+    assert!((lat - corner.lat).abs() < 1e-7 && (lon - corner.lon).abs() < 1e-7, "{lat} {lon} vs {corner:?}");
     let mut seen = vec![0usize; FACADE_STYLES as usize + 1];
     let (w, h) = (map.width(), map.height());
     for (k, (written, read)) in city.facade_map.texels().iter().zip(map.texels()).enumerate() {

@@ -324,6 +324,7 @@ impl View {
             above_ground: self.camera.height_above_ground(&self.scene),
             units_per_point: self.camera.units_per_pixel(window_height) * pixels_per_point,
             unit: if in_metres { "m" } else { "units" },
+            lat_lon: self.scene.geo.map(|g| g.format(eye.truncate())),
         });
         let top = self.gpu_scene.bounds().1.z;
         let uv = self.scene.base.uv(eye.truncate());

@@ -50,6 +50,8 @@ pub struct Place {
     pub units_per_point: f32,
     /// The scene's unit: "m" for scenes in metres, else "units".
     pub unit: &'static str,
+    /// The eye's latitude and longitude, written out, for georeferenced scenes.
+    pub lat_lon: Option<String>,
 }
 
 /// What the panel shows but does not edit.
@@ -401,6 +403,9 @@ fn where_am_i(ctx: &egui::Context, r: &Readout) {
                         let p = place.position;
                         let unit = place.unit;
                         line(ui, white(format!("x {:.1} y {:.1} z {:.1} {unit}", p.x, p.y, p.z)));
+                        if let Some(lat_lon) = &place.lat_lon {
+                            line(ui, white(lat_lon.clone()));
+                        }
                         line(
                             ui,
                             white(format!(

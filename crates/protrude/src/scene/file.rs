@@ -12,6 +12,8 @@
 //! facade_map = "facade.png"  # optional RGBA8 PNG, heightmap-sized, encoded as
 //!                            # protrude::facade::map describes
 //! attribution = "..."        # optional, shown wherever images of the scene appear
+//! geo_origin = [60.17, 24.94] # optional: latitude, longitude of world (0, 0), for
+//! metres_per_degree = [55800.0, 111400.0] # scenes in metres: east, north (both or neither)
 //! ```
 //!
 //! What a scene may hold is bounded so that everything derived from it stays finite in
@@ -61,6 +63,12 @@ pub struct SceneFile {
     /// Attribution that must accompany images of the scene.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub attribution: Option<String>,
+    /// Latitude and longitude of world (0, 0), degrees ([`super::geo::GeoOrigin`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geo_origin: Option<[f64; 2]>,
+    /// Metres per degree of longitude and of latitude there (with `geo_origin`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub metres_per_degree: Option<[f64; 2]>,
 }
 
 impl SceneFile {
@@ -112,6 +120,16 @@ impl SceneFile {
             })?;
         }
         scene.attribution = self.attribution.clone();
+        scene.geo = match (self.geo_origin, self.metres_per_degree) {
+            (None, None) => None,
+            (Some([lat, lon]), Some(m)) => Some(super::geo::GeoOrigin::new(lat, lon, m).map_err(in_file)?),
+            _ => {
+                return Err(Error::SceneFile {
+                    path: path.to_owned(),
+                    reason: "geo_origin and metres_per_degree go together: give both or neither".into(),
+                })
+            }
+        };
         Ok(scene)
     }
 }
@@ -394,6 +412,36 @@ mod tests {
     }
 
     #[test]
+    fn a_georeference_loads_into_the_scene_and_half_of_one_is_refused() {
+        let dir = scratch("geo");
+        image::GrayImage::from_fn(4, 4, |x, _| image::Luma([x as u8 * 60])).save(dir.join("h.png")).unwrap();
+        let write = |name: &str, extra: &str| {
+            let path = dir.join(name);
+            std::fs::write(
+                &path,
+                format!(
+                    "heightmap = \"h.png\"\nheight_scale = 20.0\nbase_min = [-50, -50]\nbase_max = [50, 50]\n{extra}"
+                ),
+            )
+            .unwrap();
+            path
+        };
+        let good = write("good.toml", "geo_origin = [60.17, 24.94]\nmetres_per_degree = [55800.0, 111400.0]\n");
+        let geo = load(&good).unwrap().geo.expect("georeferenced");
+        assert_eq!((geo.lat, geo.lon, geo.metres_per_degree), (60.17, 24.94, [55800.0, 111400.0]));
+        let none = write("none.toml", "");
+        assert_eq!(load(&none).unwrap().geo, None);
+        for (name, extra, needle) in [
+            ("half.toml", "geo_origin = [60.17, 24.94]\n", "both or neither"),
+            ("pole.toml", "geo_origin = [89.5, 0]\nmetres_per_degree = [900.0, 111400.0]\n", "85 degrees"),
+            ("scale.toml", "geo_origin = [0, 0]\nmetres_per_degree = [-1.0, 111400.0]\n", "positive"),
+        ] {
+            let err = load(&write(name, extra)).unwrap_err().to_string();
+            assert!(err.contains(name) && err.contains(needle), "{name}: {err}");
+        }
+    }
+
+    #[test]
     fn a_scene_file_saved_reads_back_the_same() {
         let dir = scratch("save");
         let file = SceneFile {
@@ -405,6 +453,8 @@ mod tests {
             base_max: Some([525.5, 848.0]),
             facade_map: Some("facade.png".into()),
             attribution: Some("© OpenStreetMap contributors, ODbL 1.0".into()),
+            geo_origin: Some([60.1699, 24.9384]),
+            metres_per_degree: Some([55_799.5, 111_412.8]),
         };
         let path = dir.join("scene.toml");
         file.save(&path, "Made by a test.\n\nSecond paragraph.").unwrap();
@@ -419,6 +469,8 @@ mod tests {
             base_max: None,
             facade_map: None,
             attribution: None,
+            geo_origin: None,
+            metres_per_degree: None,
             ..file
         };
         bare.save(&path, "").unwrap();

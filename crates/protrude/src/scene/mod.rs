@@ -15,6 +15,7 @@
 
 pub mod file;
 pub mod folder;
+pub mod geo;
 mod heightfield;
 mod texture;
 
@@ -159,6 +160,8 @@ pub struct Scene {
     pub facade_map: Option<ColorTexture>,
     /// Attribution that must accompany images of this scene (e.g. OpenStreetMap's).
     pub attribution: Option<String>,
+    /// Where the scene lies on the Earth, for imported scenes in metres.
+    pub geo: Option<geo::GeoOrigin>,
     /// World height of a heightfield value of 1.
     height_scale: f32,
     /// Triangle meshes standing in the scene ([`Scene::add_model`]).
@@ -181,6 +184,7 @@ impl Scene {
             texture,
             facade_map: None,
             attribution: None,
+            geo: None,
             height_scale: 1.0,
             models: Vec::new(),
         };
