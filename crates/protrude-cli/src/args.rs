@@ -77,7 +77,8 @@ pub struct ViewArgs {
     /// north-east corner until a quarter of the scene is in view), street (an
     /// eye 1.5 storeys above the longest street, looking along it), courtyard (standing
     /// in an enclosed yard, looking up at a wall), or one of the standard views
-    /// head-on, oblique, grazing, across-border, diagonal. --eye, --target and --fov
+    /// head-on, oblique, grazing, across-border, diagonal, or far (the whole scene from
+    /// far away, low and oblique: where textures alias). --eye, --target and --fov
     /// replace its parts.
     #[arg(long, default_value = "default")]
     pub view: String,
@@ -126,6 +127,7 @@ pub const VIEW_NAMES: &[&str] = &[
     "grazing",
     "across-border",
     "diagonal",
+    "far",
 ];
 
 /// The camera of a named view of `scene` (see [`VIEW_NAMES`]).
@@ -137,6 +139,7 @@ pub fn named_view(scene: &Scene, name: &str) -> Result<Camera> {
         "corner" => views::corner_view(scene),
         "street" => views::street_view(scene),
         "courtyard" => views::courtyard_view(scene),
+        "far" => views::FAR_OBLIQUE.camera(scene)?,
         _ => match views::STANDARD_VIEWS.iter().find(|v| v.name == name) {
             Some(v) => v.camera(scene)?,
             None => bail!("unknown view '{name}' (expected one of: {})", VIEW_NAMES.join(", ")),
@@ -186,6 +189,11 @@ pub struct MarchArgs {
     /// Draw every ground tile, also those outside the view (same image).
     #[arg(long)]
     pub no_culling: bool,
+    /// How the found point's colour is read: mip (mip-mapped at the pixel's footprint
+    /// on the found face, from ray differentials, so distant roofs and facades do not
+    /// alias) or nearest (level 0 only, unfiltered, as before filtering); default mip.
+    #[arg(long)]
+    pub filter: Option<String>,
     #[command(flatten)]
     pub light: LightArgs,
 }
@@ -250,6 +258,10 @@ impl MarchArgs {
             settings.debug_scale = scale;
         }
         settings.light = self.light.lighting(false)?;
+        if let Some(name) = &self.filter {
+            settings.filter = protrude::TextureFilter::parse(name)
+                .map_err(|_| anyhow::anyhow!("--filter '{name}': expected nearest or mip"))?;
+        }
         settings.validate()?;
         Ok(settings)
     }
@@ -362,4 +374,15 @@ impl Prepared {
         };
         Ok(Prepared { scene, size, camera, settings, gpu })
     }
+}
+
+/// The most rays per pixel along each axis `--truth-samples` accepts (256 a pixel).
+pub const MAX_TRUTH_SAMPLES: u32 = 16;
+
+/// `--truth-samples`, checked: 1 to [`MAX_TRUTH_SAMPLES`].
+pub fn truth_samples(n: u32) -> Result<u32> {
+    if !(1..=MAX_TRUTH_SAMPLES).contains(&n) {
+        bail!("--truth-samples {n}: expected 1 to {MAX_TRUTH_SAMPLES} rays per pixel along each axis");
+    }
+    Ok(n)
 }

@@ -22,16 +22,22 @@ pub struct Truth {
 }
 
 impl Truth {
-    /// Traces both.
-    pub fn trace(scene: &Scene, camera: &Camera, size: ImageSize, settings: &RenderSettings) -> Self {
+    /// Traces both, with `samples x samples` rays per pixel averaged for the colour
+    /// (1: one ray through the centre; see [`TraceOptions::samples`]).
+    pub fn trace(scene: &Scene, camera: &Camera, size: ImageSize, settings: &RenderSettings, samples: u32) -> Self {
         let start = Instant::now();
-        let plain = trace_with(scene, camera, size, &TraceOptions { light: settings.light, ..Default::default() });
+        let plain =
+            trace_with(scene, camera, size, &TraceOptions { light: settings.light, samples, ..Default::default() });
         let ms = start.elapsed().as_secs_f64() * 1e3;
         let facades = trace_with(
             scene,
             camera,
             size,
-            &TraceOptions { facades: Some((facade_atlas(), settings.steep.facade_panel)), light: settings.light },
+            &TraceOptions {
+                facades: Some((facade_atlas(), settings.steep.facade_panel)),
+                light: settings.light,
+                samples,
+            },
         );
         Truth { plain, facades, ms }
     }
@@ -46,7 +52,7 @@ impl Truth {
         settings: &RenderSettings,
     ) -> Frame {
         let facades = method.detects_walls().then(|| (facade_atlas(), settings.steep.facade_panel));
-        trace_with(scene, camera, size, &TraceOptions { facades, light: settings.light })
+        trace_with(scene, camera, size, &TraceOptions { facades, light: settings.light, ..Default::default() })
     }
 
     /// The reference a method is measured against.

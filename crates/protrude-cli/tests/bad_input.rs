@@ -187,3 +187,15 @@ fn a_non_numeric_or_incomplete_sun_is_refused() {
     }
     fails_with(&["compare", "--light", "dim"], &["--light", "dim", "lit or unlit"]);
 }
+
+#[test]
+fn truth_samples_out_of_range_names_the_option() {
+    for n in ["0", "17"] {
+        fails_with(&["compare", "--backend", "cpu", "--truth-samples", n], &["--truth-samples", n, "1 to 16"]);
+    }
+}
+
+#[test]
+fn unknown_filter_names_the_option() {
+    fails_with(&["compare", "--backend", "cpu", "--filter", "linear"], &["--filter", "linear", "nearest or mip"]);
+}

@@ -21,7 +21,7 @@ const SHADOW_TARGET: f64 = 0.005;
 /// The lit truth of a view, walls painted as `protruded-exact` paints them.
 fn lit_truth(scene: &Scene, cam: &Camera, size: ImageSize, light: Lighting) -> Frame {
     let facades = (protrude::facade::facade_atlas(), protrude::SteepSettings::default().facade_panel);
-    trace_with(scene, cam, size, &TraceOptions { facades: Some(facades), light })
+    trace_with(scene, cam, size, &TraceOptions { facades: Some(facades), light, ..Default::default() })
 }
 
 fn scenes() -> Vec<(String, Scene)> {

@@ -376,8 +376,21 @@ impl PixelRays {
     /// The eye and the unit direction through the centre `(x + 0.5, y + 0.5)` of pixel
     /// `(x, y)`, counted from the top-left corner.
     pub fn ray(&self, x: u32, y: u32) -> (DVec3, DVec3) {
-        let ndc_x = (x as f64 + 0.5) / self.size.width as f64 * 2.0 - 1.0;
-        let ndc_y = 1.0 - (y as f64 + 0.5) / self.size.height as f64 * 2.0;
+        self.ray_through(x as f64 + 0.5, y as f64 + 0.5)
+    }
+
+    /// The ray through the centre of sub-pixel `(sx, sy)` of pixel `(x, y)` split into
+    /// `n x n` equal strata: the point `(x + (sx + 0.5) / n, y + (sy + 0.5) / n)`. With
+    /// `n = 1` it is [`PixelRays::ray`]; an odd `n`'s middle stratum is the centre too.
+    pub fn sub_ray(&self, x: u32, y: u32, sx: u32, sy: u32, n: u32) -> (DVec3, DVec3) {
+        let n = f64::from(n.max(1));
+        self.ray_through(x as f64 + (f64::from(sx) + 0.5) / n, y as f64 + (f64::from(sy) + 0.5) / n)
+    }
+
+    /// The ray through the image point `(px, py)`, in pixels from the top-left corner.
+    fn ray_through(&self, px: f64, py: f64) -> (DVec3, DVec3) {
+        let ndc_x = px / self.size.width as f64 * 2.0 - 1.0;
+        let ndc_y = 1.0 - py / self.size.height as f64 * 2.0;
         // The point at infinity of the pixel's line: normalised device depth 0 in the
         // reverse, infinite projection (see `Camera::ray`).
         let at_infinity = self.inv_view_proj * DVec4::new(ndc_x, ndc_y, 0.0, 1.0);
@@ -412,6 +425,21 @@ pub struct TraceOptions {
     /// shadows are on, the frame's `shadow` says which pixels are out of the sun, and
     /// the pixels that miss show the sky.
     pub light: protrude::Lighting,
+    /// Rays per pixel along each axis: the colour of a pixel is the mean of `samples x
+    /// samples` rays through the centres of equal sub-pixel strata
+    /// ([`PixelRays::sub_ray`]), a box-filtered, supersampled image against which
+    /// filtered texture lookups are measured. 0 and 1 both mean one ray through the
+    /// pixel's centre (the frame of [`trace`], bit for bit). The class, hit point and
+    /// shadow of a pixel are always those of its centre ray, so the geometry metrics
+    /// do not depend on this.
+    ///
+    /// The colours are averaged as stored, in 8-bit sRGB-encoded values (before
+    /// rounding), not in linear light: the colour texture is uploaded as `Rgba8Unorm`,
+    /// so the GPU's bilinear filter and its mip chain ([`protrude`]'s textures, box
+    /// filtered the same way) blend encoded values too, and the reference must blend
+    /// in the space the renderer does for its FLIP to measure aliasing, not a colour
+    /// space difference.
+    pub samples: u32,
 }
 
 /// [`trace`] with options.
@@ -420,7 +448,6 @@ pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &Tra
     let models = crate::models::ModelSet::new(scene.models());
     let rays = PixelRays::new(camera, size);
     let light = options.light;
-    let sun = light.sun.direction();
     let mut frame = Frame::background(size);
     if light.lit {
         frame.shadow = vec![false; size.pixels()];
@@ -430,6 +457,7 @@ pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &Tra
     let shadow_chunk = if light.lit { w } else { 1 };
     let mut no_shadow = vec![false; size.height as usize];
     let shadow_rows = if light.lit { &mut frame.shadow } else { &mut no_shadow };
+    let n = options.samples.max(1);
     frame
         .color
         .par_chunks_mut(w)
@@ -440,49 +468,112 @@ pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &Tra
         .for_each(|(y, (((color, class), hit), shadow))| {
             for x in 0..w {
                 let (origin, dir) = rays.ray(x as u32, y as u32);
-                let volume = grid.trace(origin, dir);
-                // A model triangle nearer than the volume's point hides it.
-                let t_max = volume.as_ref().map_or(f64::INFINITY, |h| h.t);
-                if let Some(m) = models.intersect(origin, dir, t_max) {
-                    color[x] = m.color;
-                    class[x] = PixelClass::Mesh;
-                    hit[x] = [m.point.x as f32, m.point.y as f32, m.point.z as f32, m.t as f32];
-                    continue;
+                let centre = shade_ray(scene, &grid, &models, options, origin, dir);
+                if let Some(s) = centre.shadow {
+                    shadow[x] = s;
                 }
-                let Some(h) = volume else {
-                    if light.lit {
-                        color[x] = protrude::light::to_rgba8(protrude::light::sky(dir.as_vec3(), sun));
-                    }
-                    continue;
-                };
-                // A wall hit lies exactly on a texel boundary; a boundary across x means
-                // the wall runs along y.
-                let gx = (h.uv.x * scene.heightfield.width() as f64).fract();
-                let across_x = !(1e-6..=1.0 - 1e-6).contains(&gx);
-                let c = match (&options.facades, h.class) {
-                    (Some((atlas, panel)), PixelClass::Wall) => {
-                        // The wall belongs to the column the ray moves into.
-                        let inside = h.uv + DVec2::new(dir.x, -dir.y).normalize_or_zero() * 1e-7;
-                        let (style, panel) = facade_at(scene.facade_map.as_ref(), inside.as_vec2(), *panel);
-                        facade_color(atlas, h.point.as_vec3(), !across_x, style, panel)
-                    }
-                    _ => scene.texture.sample_bilinear(h.uv.as_vec2()),
-                };
-                let mut c = c.truncate();
-                if light.lit {
-                    let normal = grid.normal(&h, dir, across_x);
-                    let in_sun = protrude::light::faces_sun(normal.as_vec3(), sun)
-                        && !(light.shadows && grid.shadowed(&h, dir, normal, sun.as_dvec3()));
-                    shadow[x] = !in_sun;
-                    c = protrude::light::shade(c, normal.as_vec3(), in_sun, sun);
+                if let Some((c, h)) = centre.surface {
+                    class[x] = c;
+                    hit[x] = h;
                 }
                 let to_u8 = |v: f32| (v * 255.0).round().clamp(0.0, 255.0) as u8;
-                color[x] = [to_u8(c.x), to_u8(c.y), to_u8(c.z), 255];
-                class[x] = h.class;
-                hit[x] = [h.point.x as f32, h.point.y as f32, h.point.z as f32, h.t as f32];
+                color[x] = match centre.color {
+                    RayColor::Bytes(b) if n == 1 => b,
+                    RayColor::Linear(c) if n == 1 => [to_u8(c.x), to_u8(c.y), to_u8(c.z), 255],
+                    _ => {
+                        let mut sum = glam::Vec4::ZERO;
+                        for sy in 0..n {
+                            for sx in 0..n {
+                                let (origin, dir) = rays.sub_ray(x as u32, y as u32, sx, sy, n);
+                                sum += shade_ray(scene, &grid, &models, options, origin, dir).color.to_vec4();
+                            }
+                        }
+                        let mean = sum / (n * n) as f32;
+                        [to_u8(mean.x), to_u8(mean.y), to_u8(mean.z), to_u8(mean.w)]
+                    }
+                };
             }
         });
     frame
+}
+
+/// The colour one ray found: already 8-bit (a model's colour, the sky, the background)
+/// or a surface's colour in `0..=1` (rounded to 8 bits for a one-ray pixel).
+#[derive(Clone, Copy)]
+enum RayColor {
+    Bytes([u8; 4]),
+    Linear(glam::Vec3),
+}
+
+impl RayColor {
+    /// The colour in `0..=1`, alpha included (for averaging sub-pixel rays).
+    fn to_vec4(self) -> glam::Vec4 {
+        match self {
+            RayColor::Bytes(b) => glam::Vec4::new(b[0] as f32, b[1] as f32, b[2] as f32, b[3] as f32) / 255.0,
+            RayColor::Linear(c) => c.extend(1.0),
+        }
+    }
+}
+
+/// What one ray shows: its colour, and where it meets something its class and hit
+/// (`[x, y, z, distance]`), and in a lit frame whether the point is out of the sun.
+struct RaySample {
+    color: RayColor,
+    surface: Option<(PixelClass, [f32; 4])>,
+    shadow: Option<bool>,
+}
+
+/// Traces one ray through the volume and the models and colours what it meets, the
+/// way [`trace_with`] colours a pixel.
+fn shade_ray(
+    scene: &Scene,
+    grid: &Grid,
+    models: &crate::models::ModelSet,
+    options: &TraceOptions,
+    origin: DVec3,
+    dir: DVec3,
+) -> RaySample {
+    let light = options.light;
+    let sun = light.sun.direction();
+    let volume = grid.trace(origin, dir);
+    // A model triangle nearer than the volume's point hides it.
+    let t_max = volume.as_ref().map_or(f64::INFINITY, |h| h.t);
+    if let Some(m) = models.intersect(origin, dir, t_max) {
+        let hit = [m.point.x as f32, m.point.y as f32, m.point.z as f32, m.t as f32];
+        return RaySample { color: RayColor::Bytes(m.color), surface: Some((PixelClass::Mesh, hit)), shadow: None };
+    }
+    let Some(h) = volume else {
+        let color = if light.lit {
+            protrude::light::to_rgba8(protrude::light::sky(dir.as_vec3(), sun))
+        } else {
+            Frame::BACKGROUND
+        };
+        return RaySample { color: RayColor::Bytes(color), surface: None, shadow: None };
+    };
+    // A wall hit lies exactly on a texel boundary; a boundary across x means
+    // the wall runs along y.
+    let gx = (h.uv.x * scene.heightfield.width() as f64).fract();
+    let across_x = !(1e-6..=1.0 - 1e-6).contains(&gx);
+    let c = match (&options.facades, h.class) {
+        (Some((atlas, panel)), PixelClass::Wall) => {
+            // The wall belongs to the column the ray moves into.
+            let inside = h.uv + DVec2::new(dir.x, -dir.y).normalize_or_zero() * 1e-7;
+            let (style, panel) = facade_at(scene.facade_map.as_ref(), inside.as_vec2(), *panel);
+            facade_color(atlas, h.point.as_vec3(), !across_x, style, panel)
+        }
+        _ => scene.texture.sample_bilinear(h.uv.as_vec2()),
+    };
+    let mut c = c.truncate();
+    let mut shadow = None;
+    if light.lit {
+        let normal = grid.normal(&h, dir, across_x);
+        let in_sun = protrude::light::faces_sun(normal.as_vec3(), sun)
+            && !(light.shadows && grid.shadowed(&h, dir, normal, sun.as_dvec3()));
+        shadow = Some(!in_sun);
+        c = protrude::light::shade(c, normal.as_vec3(), in_sun, sun);
+    }
+    let hit = [h.point.x as f32, h.point.y as f32, h.point.z as f32, h.t as f32];
+    RaySample { color: RayColor::Linear(c), surface: Some((h.class, hit)), shadow }
 }
 
 impl Grid<'_> {

@@ -247,6 +247,9 @@ pub struct RenderSettings {
     /// Lit by the sun (with shadows where the method casts them) or unlit; unlit by
     /// default, the image every geometry measurement was made on.
     pub light: crate::Lighting,
+    /// How the found point's colour is read from the colour texture and the facade
+    /// atlas: mip-mapped at the pixel's footprint (the default) or unfiltered.
+    pub filter: crate::TextureFilter,
 }
 
 impl Default for RenderSettings {
@@ -261,6 +264,7 @@ impl Default for RenderSettings {
             tile_bounds: true,
             cull_tiles: true,
             light: crate::Lighting::UNLIT,
+            filter: crate::TextureFilter::Mip,
         }
     }
 }

@@ -138,6 +138,12 @@ pub const STANDARD_VIEWS: [View; 5] = [
     View { name: "diagonal", distance: 2.4, azimuth: -45.0, elevation: 30.0 },
 ];
 
+/// A far, low, oblique view (`--view far`): the whole scene from twice the standard
+/// views' distance, 20 degrees above the base plane, so roofs and facades toward the
+/// back cover many texels a pixel. What the filtered texture lookups are measured on
+/// (issue 11: `compare --filter nearest|mip --truth-samples 4`).
+pub const FAR_OBLIQUE: View = View { name: "far", distance: 4.8, azimuth: -60.0, elevation: 20.0 };
+
 /// What [`street_view`] and [`courtyard_view`] fall back to where the scene has no
 /// street or courtyard: low and oblique, inside the scene's half diagonal.
 pub const LOW_OBLIQUE: View = View { name: "low-oblique", distance: 0.9, azimuth: -60.0, elevation: 15.0 };

@@ -32,6 +32,11 @@ pub struct CompareArgs {
     /// Print one JSON object on stdout instead of a table.
     #[arg(long)]
     json: bool,
+    /// Rays per pixel of the ground truth along each axis, 1 to 16: each truth pixel's
+    /// colour is the mean of N x N stratified rays (a supersampled reference for the
+    /// filtered texture lookups); its class, hit and shadow stay the centre ray's.
+    #[arg(long, default_value_t = 1)]
+    truth_samples: u32,
 }
 
 /// The whole report, as `--json` prints it.
@@ -52,6 +57,8 @@ struct Report {
     sun: [f32; 2],
     shadows: bool,
     truth_ms: f64,
+    /// Rays per pixel of the truth along each axis (`--truth-samples`).
+    truth_samples: u32,
     image: String,
     attribution: Option<String>,
     methods: Vec<MethodReport>,
@@ -60,10 +67,11 @@ struct Report {
 /// Runs the command.
 pub fn run(args: CompareArgs) -> Result<()> {
     let methods = Method::parse_list(&args.methods)?;
+    let truth_samples = crate::args::truth_samples(args.truth_samples)?;
     let Prepared { scene, size, camera, settings, gpu } =
         Prepared::new(&args.scene, "box", &args.view, &args.march, &args.gpu)?;
 
-    let truth = Truth::trace(&scene, &camera, size, &settings);
+    let truth = Truth::trace(&scene, &camera, size, &settings, truth_samples);
     let mut frames = Vec::new();
     let mut rows = Vec::new();
     // Without a GPU only the truth is drawn: the methods are GPU shaders.
@@ -94,6 +102,7 @@ pub fn run(args: CompareArgs) -> Result<()> {
         sun: [settings.light.sun.azimuth, settings.light.sun.elevation],
         shadows: settings.light.shadows,
         truth_ms: truth.ms,
+        truth_samples,
         image: out.display().to_string(),
         attribution: scene.attribution.clone(),
         methods: rows,
@@ -114,7 +123,10 @@ const CPU_ADAPTER: &str = "none (the exact CPU tracer)";
 
 fn print_table(r: &Report) {
     println!("scene {} at {}x{}, adapter {}", r.scene, r.size[0], r.size[1], r.adapter);
-    println!("ground truth traced in {:.1} ms (CPU)", r.truth_ms);
+    println!(
+        "ground truth traced in {:.1} ms (CPU), {} x {} rays per pixel",
+        r.truth_ms, r.truth_samples, r.truth_samples
+    );
     // Coverage and FLIP are over every pixel; the hit error and wall accuracy over
     // the pixels in their `_px` columns, "-" where there are none.
     let all = r.size[0] as usize * r.size[1] as usize;

@@ -81,7 +81,7 @@ pub fn run(args: FiguresArgs) -> Result<()> {
         if fig.lit {
             settings.light = protrude::Lighting::lit(sun);
         }
-        let truth = Truth::trace(&scene, &camera, size, &settings);
+        let truth = Truth::trace(&scene, &camera, size, &settings, 1);
         let (frame, metrics) = measure(&renderer, &gpu_scene, &scene, &camera, fig.method, &settings, size, 0, &truth)?;
         let reference = truth.for_method(fig.method);
         let mut pair = image::RgbaImage::new(size.width * 2, size.height);
@@ -99,7 +99,7 @@ pub fn run(args: FiguresArgs) -> Result<()> {
         let gpu_scene = renderer.upload(&scene)?;
         for view in &STANDARD_VIEWS {
             let camera = view.camera(&scene).with_context(|| format!("view {}", view.name))?;
-            let truth = Truth::trace(&scene, &camera, size, &settings);
+            let truth = Truth::trace(&scene, &camera, size, &settings, 1);
             for &method in Method::ALL {
                 bar.set_message(format!("{name} {} {method}", view.name));
                 let (_, metrics) =
@@ -135,7 +135,7 @@ pub fn run(args: FiguresArgs) -> Result<()> {
         views.push(("street", protrude::views::street_view(&scene)));
         views.push(("courtyard", protrude::views::courtyard_view(&scene)));
         for (view, camera) in views {
-            let truth = Truth::trace(&scene, &camera, size, &settings);
+            let truth = Truth::trace(&scene, &camera, size, &settings, 1);
             for (label, method, settings) in &precision_methods {
                 bar.set_message(format!("{name} {view} {label}"));
                 let (_, metrics) =

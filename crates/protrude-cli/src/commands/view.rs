@@ -90,8 +90,9 @@ pub fn run(args: ViewArgs) -> Result<()> {
     } else {
         args.scene.clone()
     };
-    let scene = SceneArgs { scene: Some(scene_name.clone()), height_scale: args.height_scale, meshes: args.meshes.clone() }
-        .load("city")?;
+    let scene =
+        SceneArgs { scene: Some(scene_name.clone()), height_scale: args.height_scale, meshes: args.meshes.clone() }
+            .load("city")?;
     let mut options = ViewerOptions::new(scene);
     let view = crate::args::ViewArgs {
         view: args.view.clone(),
