@@ -13,6 +13,7 @@ use crate::culling::Aabb;
 use crate::distance_field::DistanceField;
 use crate::error::GpuError;
 use crate::mesh::{GpuMesh, MeshStats};
+use crate::mips::{box_chain, level_size, COLOR_MIP_LEVELS};
 use crate::models::GpuModels;
 use crate::pyramid;
 use crate::tiles::{TileGrid, TileLimits, Tiling};
@@ -64,9 +65,16 @@ struct SceneGrids {
     facade: TileGrid,
 }
 
-/// Texels of apron around each colour layer: the bilinear filter's reach (see
-/// [`crate::tiles`]). Keep in sync with `COLOR_APRON` in `shaders/common.wgsl`.
-pub(crate) const COLOR_APRON: u32 = 1;
+/// Texels of apron around each colour layer: the bilinear filter's reach at the
+/// coarsest mip level, `2^(COLOR_MIP_LEVELS - 1)` texels of level 0, so that every
+/// level is seamless at tile borders (see [`crate::tiles`] and [`crate::mips`]). Keep
+/// in sync with `COLOR_APRON` in `shaders/common.wgsl`.
+pub(crate) const COLOR_APRON: u32 = 1 << (crate::mips::COLOR_MIP_LEVELS - 1);
+
+/// The facade atlas's mip levels, level 0 included: down to one texel a panel, so no
+/// level's texel straddles two panels (the panels are `FACADE_PANEL_TEXELS`, a power
+/// of two, square, at multiples of their side).
+pub(crate) const FACADE_MIP_LEVELS: u32 = protrude::facade::FACADE_PANEL_TEXELS.trailing_zeros() + 1;
 
 /// The scene's textures, as bound.
 struct Views {
@@ -108,18 +116,11 @@ impl GpuScene {
         let invalid = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let heightmap = upload_tiles(ctx, "heightmap", wgpu::TextureFormat::R32Float, &grids.height, hf.values());
         let pyramid = upload_pyramid(ctx, &grids.height, hf.values());
-        let color = upload_tiles(ctx, "colour texture", wgpu::TextureFormat::Rgba8Unorm, &grids.color, tex.texels());
+        let color = upload_mipped_tiles(ctx, "colour texture", &grids.color, tex.texels(), COLOR_MIP_LEVELS);
         let facade_map = upload_tiles(ctx, "facade map", wgpu::TextureFormat::Rgba8Unorm, &grids.facade, map.texels());
         let atlas = facade_atlas();
-        let facade = upload(
-            ctx,
-            "facade atlas",
-            wgpu::TextureFormat::Rgba8Unorm,
-            atlas.width(),
-            atlas.height(),
-            bytemuck::cast_slice(atlas.texels()),
-            4,
-        );
+        let facade =
+            upload_mipped(ctx, "facade atlas", [atlas.width(), atlas.height()], atlas.texels(), FACADE_MIP_LEVELS);
         let uniforms = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("frame uniforms"),
             size: std::mem::size_of::<FrameUniforms>() as u64,
@@ -250,7 +251,7 @@ impl GpuScene {
     pub fn tiled_texture_bytes(&self) -> u64 {
         layer_bytes(&self.grids.height, 4)
             + self.pyramid_bytes()
-            + layer_bytes(&self.grids.color, 4)
+            + mipped_layer_bytes(&self.grids.color, 4, COLOR_MIP_LEVELS)
             + layer_bytes(&self.grids.facade, 4)
     }
 
@@ -402,6 +403,13 @@ fn tile_tops(grid: &TileGrid, hf: &Heightfield) -> Vec<f32> {
         .collect()
 }
 
+/// The bytes of a tiled texture's layers with `levels` mip levels.
+fn mipped_layer_bytes(grid: &TileGrid, texel: u64, levels: u32) -> u64 {
+    let [w, h] = grid.layer_size();
+    let per_layer: u64 = (0..levels).map(|l| level_size(w, h, l)).map(|[w, h]| u64::from(w) * u64::from(h)).sum();
+    u64::from(grid.tile_count()) * per_layer * texel
+}
+
 /// The bytes of a tiled texture's layers.
 fn layer_bytes(grid: &TileGrid, texel: u64) -> u64 {
     let [w, h] = grid.layer_size();
@@ -429,6 +437,50 @@ fn upload_tiles<T: bytemuck::Pod>(
     upload_layers(ctx, label, format, grid.layer_size(), grid.tile_count(), |layer| grid.layer_texels(texels, layer))
 }
 
+/// Uploads an RGBA8 tiled texture with `levels` mip levels, each layer's built from
+/// the layer, apron included ([`crate::mips`]).
+fn upload_mipped_tiles(
+    ctx: &GpuContext,
+    label: &str,
+    grid: &TileGrid,
+    texels: &[[u8; 4]],
+    levels: u32,
+) -> wgpu::Texture {
+    let [width, height] = grid.layer_size();
+    let layers = grid.tile_count();
+    let allocated = if ctx.backend() == wgpu::Backend::Gl { gl_array_layers(layers, width, height) } else { layers };
+    let size = wgpu::Extent3d { width, height, depth_or_array_layers: allocated };
+    let format = wgpu::TextureFormat::Rgba8Unorm;
+    let texture = create_texture(ctx, label, format, wgpu::TextureDimension::D2, size, levels);
+    for layer in 0..layers {
+        let level0 = grid.layer_texels(texels, layer);
+        let origin = wgpu::Origin3d { x: 0, y: 0, z: layer };
+        let one = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
+        write(ctx, &texture, origin, bytemuck::cast_slice(&level0), one, 4, 0);
+        for (level, data) in (1..).zip(box_chain(&level0, width, height, levels)) {
+            let [w, h] = level_size(width, height, level);
+            let one = wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 };
+            write(ctx, &texture, origin, bytemuck::cast_slice(&data), one, 4, level);
+        }
+    }
+    texture
+}
+
+/// Uploads an RGBA8 2D texture with `levels` box-filtered mip levels ([`crate::mips`]).
+fn upload_mipped(ctx: &GpuContext, label: &str, size: [u32; 2], texels: &[[u8; 4]], levels: u32) -> wgpu::Texture {
+    let [width, height] = size;
+    let extent = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
+    let format = wgpu::TextureFormat::Rgba8Unorm;
+    let texture = create_texture(ctx, label, format, wgpu::TextureDimension::D2, extent, levels);
+    write(ctx, &texture, wgpu::Origin3d::ZERO, bytemuck::cast_slice(texels), extent, 4, 0);
+    for (level, data) in (1..).zip(box_chain(texels, width, height, levels)) {
+        let [w, h] = level_size(width, height, level);
+        let extent = wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 };
+        write(ctx, &texture, wgpu::Origin3d::ZERO, bytemuck::cast_slice(&data), extent, 4, level);
+    }
+    texture
+}
+
 /// Creates a 2D array texture of `layers` layers of `layer_size` texels (more on GL,
 /// see [`gl_array_layers`]) and writes layer `i` with `texels_of(i)`, one layer at a
 /// time so no copy of the whole texture is ever made.
@@ -443,12 +495,12 @@ fn upload_layers<T: bytemuck::Pod>(
     let [width, height] = layer_size;
     let allocated = if ctx.backend() == wgpu::Backend::Gl { gl_array_layers(layers, width, height) } else { layers };
     let size = wgpu::Extent3d { width, height, depth_or_array_layers: allocated };
-    let texture = create_texture(ctx, label, format, wgpu::TextureDimension::D2, size);
+    let texture = create_texture(ctx, label, format, wgpu::TextureDimension::D2, size, 1);
     let one = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
     for layer in 0..layers {
         let data = texels_of(layer);
         let origin = wgpu::Origin3d { x: 0, y: 0, z: layer };
-        write(ctx, &texture, origin, bytemuck::cast_slice(&data), one, std::mem::size_of::<T>() as u32);
+        write(ctx, &texture, origin, bytemuck::cast_slice(&data), one, std::mem::size_of::<T>() as u32, 0);
     }
     texture
 }
@@ -468,20 +520,6 @@ pub(crate) fn gl_array_layers(layers: u32, width: u32, height: u32) -> u32 {
     n
 }
 
-/// Uploads a 2D texture of tightly packed texels.
-fn upload(
-    ctx: &GpuContext,
-    label: &str,
-    format: wgpu::TextureFormat,
-    width: u32,
-    height: u32,
-    bytes: &[u8],
-    bytes_per_texel: u32,
-) -> wgpu::Texture {
-    let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
-    upload_texture(ctx, label, format, wgpu::TextureDimension::D2, size, bytes, bytes_per_texel)
-}
-
 /// Creates a sampled texture and writes tightly packed texels into it.
 fn upload_texture(
     ctx: &GpuContext,
@@ -492,23 +530,24 @@ fn upload_texture(
     bytes: &[u8],
     bytes_per_texel: u32,
 ) -> wgpu::Texture {
-    let texture = create_texture(ctx, label, format, dimension, size);
-    write(ctx, &texture, wgpu::Origin3d::ZERO, bytes, size, bytes_per_texel);
+    let texture = create_texture(ctx, label, format, dimension, size, 1);
+    write(ctx, &texture, wgpu::Origin3d::ZERO, bytes, size, bytes_per_texel, 0);
     texture
 }
 
-/// Creates a texture the shaders sample and the queue writes.
+/// Creates a texture of `mip_levels` levels the shaders sample and the queue writes.
 fn create_texture(
     ctx: &GpuContext,
     label: &str,
     format: wgpu::TextureFormat,
     dimension: wgpu::TextureDimension,
     size: wgpu::Extent3d,
+    mip_levels: u32,
 ) -> wgpu::Texture {
     ctx.device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size,
-        mip_level_count: 1,
+        mip_level_count: mip_levels,
         sample_count: 1,
         dimension,
         format,
@@ -517,7 +556,8 @@ fn create_texture(
     })
 }
 
-/// Writes tightly packed texels into `size` texels of `texture` from `origin`.
+/// Writes tightly packed texels into `size` texels of level `mip_level` of `texture`
+/// from `origin`.
 fn write(
     ctx: &GpuContext,
     texture: &wgpu::Texture,
@@ -525,9 +565,10 @@ fn write(
     bytes: &[u8],
     size: wgpu::Extent3d,
     bytes_per_texel: u32,
+    mip_level: u32,
 ) {
     ctx.queue.write_texture(
-        wgpu::TexelCopyTextureInfo { texture, mip_level: 0, origin, aspect: wgpu::TextureAspect::All },
+        wgpu::TexelCopyTextureInfo { texture, mip_level, origin, aspect: wgpu::TextureAspect::All },
         bytes,
         wgpu::TexelCopyBufferLayout {
             offset: 0,

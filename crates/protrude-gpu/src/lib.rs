@@ -30,6 +30,7 @@ pub mod distance_field;
 pub mod error;
 mod gpu_scene;
 pub mod mesh;
+pub mod mips;
 mod models;
 pub mod pyramid;
 pub mod readback;

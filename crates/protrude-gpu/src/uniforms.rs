@@ -74,8 +74,11 @@ pub struct FrameUniforms {
     /// The tallest column of the scene, heightmap units: where shadow rays leave the
     /// volume.
     pub volume_top: f32,
+    /// The texture filter of the found point's colour: 0 nearest (level 0), 1 mip
+    /// ([`protrude::TextureFilter`]; `FILTER_*` in `shaders/shared/filter.wgsl`).
+    pub texture_filter: u32,
     /// Padding to a 16-byte multiple.
-    pub _light_pad: [u32; 2],
+    pub _filter_pad: u32,
 }
 
 impl FrameUniforms {
@@ -138,7 +141,11 @@ impl FrameUniforms {
             sun: settings.light.sun.direction().extend(0.0).to_array(),
             light: u32::from(settings.light.lit) | (u32::from(settings.light.shadows) << 1),
             volume_top: top / scene.height_scale(),
-            _light_pad: [0; 2],
+            texture_filter: match settings.filter {
+                protrude::TextureFilter::Nearest => 0,
+                protrude::TextureFilter::Mip => 1,
+            },
+            _filter_pad: 0,
         }
     }
 }

@@ -112,11 +112,11 @@ fn fs_mesh(v: MeshFragment) -> MeshOutput {
         let cell = wall_texel(to_grid(v.world), facing);
         let uv_cell = (vec2<f32>(cell) + 0.5) / vec2<f32>(tiles.height.size);
         let along_x = facing == FACING_MINUS_Y || facing == FACING_PLUS_Y;
-        let albedo = facade_color(v.world, along_x, facade_at(uv_cell)).rgb;
+        let albedo = facade_surface_color(v.world, along_x, facade_at(uv_cell), facing_normal(facing)).rgb;
         shaded = shade_surface(v.world, albedo, CLASS_WALL, facing_normal(facing), true);
     } else {
         // Tops, the underside and low steps: the colour texture at the point.
-        let albedo = color_at(to_texture_space(v.world).xy).rgb;
+        let albedo = surface_color(v.world, to_texture_space(v.world).xy, facing_normal(facing)).rgb;
         shaded = shade_surface(v.world, albedo, pixel_class, facing_normal(facing), true);
     }
     var out: MeshOutput;

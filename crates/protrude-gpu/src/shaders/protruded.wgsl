@@ -84,7 +84,8 @@ fn protrude_ray(eye: vec3<f32>, a_ts: vec3<f32>) -> Protruded {
     if casts_shadows() {
         reaches_sun = !relief_shadowed(p);
     }
-    result.out = shade_surface(world, color_at(p.xy).rgb, class_of_height(h), vec3<f32>(0.0, 0.0, 1.0), reaches_sun);
+    let up = vec3<f32>(0.0, 0.0, 1.0);
+    result.out = shade_surface(world, surface_color(world, p.xy, up).rgb, class_of_height(h), up, reaches_sun);
     // §4.2, steep displacement detection: a = the heightmap value at the last linear
     // step before the search stopped, b = the height found by the binary search. On a
     // gentle slope they agree; on a wall the last step was still over the ground in
@@ -100,8 +101,9 @@ fn protrude_ray(eye: vec3<f32>, a_ts: vec3<f32>) -> Protruded {
         // Lit frames: the wall's normal faces back along the axis crossed (a wall
         // along x was crossed in y); the paper's search casts no shadows here.
         let view = to_world(eye + dir) - to_world(eye);
-        let albedo = facade_color(world, along_x, facade_at(p.xy)).rgb;
-        result.out = shade_surface(world, albedo, CLASS_WALL, wall_normal(!along_x, view), reaches_sun);
+        let normal = wall_normal(!along_x, view);
+        let albedo = facade_surface_color(world, along_x, facade_at(p.xy), normal).rgb;
+        result.out = shade_surface(world, albedo, CLASS_WALL, normal, reaches_sun);
     }
     return result;
 }

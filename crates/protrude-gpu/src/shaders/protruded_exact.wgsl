@@ -135,8 +135,10 @@ fn fs_main(v: ProxyVertex) -> MethodOutput {
     if through_z && d.z > 0.0 {
         let g = vec3<f32>(o_scene.xy + t0 * d.xy, 0.0);
         // It faces down, away from any sun above the horizon: in shade.
-        let albedo = color_at(g.xy / vec2<f32>(tiles.height.size)).rgb;
-        return shade_surface(grid_to_world(g), albedo, CLASS_GROUND, vec3<f32>(0.0, 0.0, -1.0), true);
+        let below = grid_to_world(g);
+        let down = vec3<f32>(0.0, 0.0, -1.0);
+        let albedo = surface_color(below, g.xy / vec2<f32>(tiles.height.size), down).rgb;
+        return shade_surface(below, albedo, CLASS_GROUND, down, true);
     }
 
     // ---- The walk -------------------------------------------------------------------------
@@ -341,9 +343,9 @@ fn fs_main(v: ProxyVertex) -> MethodOutput {
     }
     if wall {
         // A wall crossed in x runs along y.
-        let albedo = facade_color(world, !entry.x, facade_at(uv_cell)).rgb;
+        let albedo = facade_surface_color(world, !entry.x, facade_at(uv_cell), normal).rgb;
         return shade_surface(world, albedo, CLASS_WALL, normal, reaches_sun);
     }
-    let albedo = color_at(g.xy / vec2<f32>(tiles.height.size)).rgb;
+    let albedo = surface_color(world, g.xy / vec2<f32>(tiles.height.size), normal).rgb;
     return shade_surface(world, albedo, pixel_class, normal, reaches_sun);
 }

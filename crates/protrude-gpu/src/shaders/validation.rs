@@ -95,8 +95,8 @@ fn uniform_layout_matches_wgsl() {
         ("sun", std::mem::offset_of!(FrameUniforms, sun)),
         ("light", std::mem::offset_of!(FrameUniforms, light)),
         ("volume_top", std::mem::offset_of!(FrameUniforms, volume_top)),
-        ("_light_pad0", std::mem::offset_of!(FrameUniforms, _light_pad)),
-        ("_light_pad1", std::mem::offset_of!(FrameUniforms, _light_pad) + 4),
+        ("texture_filter", std::mem::offset_of!(FrameUniforms, texture_filter)),
+        ("_filter_pad", std::mem::offset_of!(FrameUniforms, _filter_pad)),
     ];
     assert_eq!(members.len(), rust_offsets.len(), "member count");
     for (member, (name, offset)) in members.iter().zip(rust_offsets) {

@@ -65,8 +65,10 @@ struct FrameUniforms {
     // The tallest column of the whole scene, heightmap units: a shadow ray that rises
     // above it has left the volume and reaches the sun.
     volume_top: f32,
-    _light_pad0: u32,
-    _light_pad1: u32,
+    // The texture filter of the found point's colour (issue 11; filter.wgsl):
+    // FILTER_NEAREST or FILTER_MIP.
+    texture_filter: u32,
+    _filter_pad: u32,
 }
 
 // Tiled ground (src/tiles.rs): the heightmap, the colour texture and the facade map
@@ -121,8 +123,9 @@ struct SceneTiles {
 // maximum is understated, and in bit 15 whether the cell is flat.
 @group(0) @binding(8) var height_pyramid: texture_2d_array<u32>;
 
-// Keep in sync with `COLOR_APRON` in `src/gpu_scene.rs`.
-const COLOR_APRON: f32 = 1.0;
+// Keep in sync with `COLOR_APRON` in `src/gpu_scene.rs`: 2^(COLOR_MIP_LEVELS - 1)
+// texels, so every mip level keeps an apron (src/mips.rs).
+const COLOR_APRON: f32 = 16.0;
 
 // Tiles across and down.
 fn tile_counts(grid: TileLayout) -> vec2<u32> {
@@ -253,11 +256,19 @@ fn height_at(uv_in: vec2<f32>) -> f32 {
     return textureLoad(heightmap, at.texel, at.layer, 0).r;
 }
 
-// The colour at `uv`. textureSampleLevel, not textureSample: the uv found by a ray
-// search varies non-uniformly between neighbouring pixels, so implicit derivatives
-// (and the mip level they pick) would be meaningless. Level 0, bilinear, clamped to
-// the edge: the CPU tracer samples the same way.
-fn color_at(uv_in: vec2<f32>) -> vec4<f32> {
+// The colour at `uv`, unfiltered: level 0, bilinear (see color_at_level).
+fn color_at(uv: vec2<f32>) -> vec4<f32> {
+    return color_at_level(uv, 0.0);
+}
+
+// The colour at `uv` from mip level `lod` (fractional: trilinear between two levels;
+// clamped to the COLOR_MIP_LEVELS uploaded). textureSampleLevel, not textureSample:
+// the uv found by a ray search varies non-uniformly between neighbouring pixels, so
+// implicit derivatives (and the mip level they pick) would be meaningless, and the
+// methods return from inside their search loops, where derivatives are not allowed;
+// surface_color computes the level from ray differentials instead. Level 0 is
+// bilinear and clamped to the edge: the CPU tracer samples the same way.
+fn color_at_level(uv_in: vec2<f32>, lod: f32) -> vec4<f32> {
     var uv = uv_in;
     if RESAMPLE_OVER_DRAWN {
         uv = resampled_uv(uv_in, vec2<f32>(tiles.color.size));
@@ -267,8 +278,8 @@ fn color_at(uv_in: vec2<f32>) -> vec4<f32> {
     }
     // The tile that holds the point (in whole-texture texels, clamped: the edge of
     // the texture repeats its last texel), and the point within that tile's layer.
-    // The layer's apron holds the neighbours' texels, so the four texels the filter
-    // reads are those one big texture would give.
+    // The layer's apron holds the neighbours' texels, so the texels the filter reads,
+    // at every level, are those one big texture would give (src/mips.rs).
     let size = vec2<f32>(tiles.color.size);
     let tile = vec2<f32>(tiles.color.tile);
     let x = clamp(uv * size, vec2<f32>(0.0), size);
@@ -276,7 +287,130 @@ fn color_at(uv_in: vec2<f32>) -> vec4<f32> {
     let local = (x - cell * tile + COLOR_APRON) / (tile + 2.0 * COLOR_APRON);
     let layer = u32(cell.y) * tile_counts(tiles.color).x + u32(cell.x);
     fetches += 1u;
-    return textureSampleLevel(color_map, color_sampler, local, layer, 0.0);
+    return textureSampleLevel(color_map, color_sampler, local, layer, lod);
+}
+
+// ---- Filtered texture lookups (issue 11) -------------------------------------------
+// A distant roof or facade covers many texels per pixel; one sample of level 0 picks
+// one of them by the pixel's position, and the image aliases (shimmering, moire).
+// Filtered, a pixel shows the mean of the texture over its footprint on the surface
+// the method found: the footprint comes from ray differentials, the mean from the
+// mip chains built at upload (src/mips.rs), read at the footprint's short axis with
+// several probes along its long one.
+
+// Keep in sync with protrude::TextureFilter (mapped in src/uniforms.rs).
+const FILTER_NEAREST: u32 = 0u;
+const FILTER_MIP: u32 = 1u;
+// The most probes along a long, thin footprint.
+const MAX_PROBES: f32 = 8.0;
+
+// A pixel's footprint on a face: the world offsets from the point the pixel shows to
+// where the rays of its right-hand (dx) and lower (dy) neighbours meet the face's
+// plane.
+struct Footprint {
+    dx: vec3<f32>,
+    dy: vec3<f32>,
+}
+
+// Ray differentials (Igehy 1999, "Tracing Ray Differentials"), in closed form for
+// the primary rays of our pinhole camera. The pixel's ray is the eye's ray through
+// the found point `p` (for the searching methods this is the ray they searched along;
+// for the others the ray through the point they show); its neighbours' directions
+// differ by one pixel's step of the pixel-ray basis (FrameUniforms.ray_x, ray_y).
+// Each neighbour is intersected with the plane of the found face, through `p` with
+// unit normal `normal` (a top looks up, a wall along x or y), and the offsets of the
+// intersections are the footprint. These are the derivatives of the *found* point,
+// not of the drawn polygon (what dpdx would give, besides needing uniform control
+// flow, which the searches' early returns break).
+fn pixel_footprint(p: vec3<f32>, normal: vec3<f32>) -> Footprint {
+    var f: Footprint;
+    f.dx = vec3<f32>(0.0);
+    f.dy = vec3<f32>(0.0);
+    let clip = frame.view_proj * vec4<f32>(p, 1.0);
+    let d = frame.ray_x.xyz * (clip.x / clip.w) + frame.ray_y.xyz * (clip.y / clip.w) + frame.ray_0.xyz;
+    // The plane is dot(x - eye, normal) = dist; the pixel's ray meets it at
+    // eye + d * dist / dn.
+    let dist = dot(p - frame.eye.xyz, normal);
+    let dn = dot(d, normal);
+    if clip.w <= 0.0 || dn == 0.0 {
+        return f;
+    }
+    // One pixel is 2 / viewport in normalised device coordinates; y runs up there and
+    // down the image.
+    let step = 2.0 / frame.viewport;
+    f.dx = neighbour_offset(d, frame.ray_x.xyz * step.x, normal, dist, dn);
+    f.dy = neighbour_offset(d, -frame.ray_y.xyz * step.y, normal, dist, dn);
+    return f;
+}
+
+// Where on the plane dot(x - eye, normal) = dist the ray along d + delta lands,
+// relative to where the ray along d does (dn = dot(d, normal)). A neighbour that runs
+// parallel to the face or away from it never meets the plane: its footprint is taken
+// as a thousand times the centre's reach, which any mip chain clamps to its coarsest
+// level.
+fn neighbour_offset(d: vec3<f32>, delta: vec3<f32>, normal: vec3<f32>, dist: f32, dn: f32) -> vec3<f32> {
+    let d2 = d + delta;
+    var dn2 = dot(d2, normal);
+    if dn2 * dn <= 0.0 || abs(dn2) < abs(dn) * 1e-3 {
+        dn2 = dn * 1e-3;
+    }
+    return dist * (d2 / dn2 - d / dn);
+}
+
+// A world offset as an offset of the base quad's texture coordinates (u with +x, v
+// with -y).
+fn world_to_uv_delta(o: vec3<f32>) -> vec2<f32> {
+    let size = frame.base_max - frame.base_min;
+    return vec2<f32>(o.x / size.x, -o.y / size.y);
+}
+
+// How to read a footprint of axes `ax`, `ay` (in level-0 texels) from a mip-mapped
+// texture: anisotropic filtering by footprint assembly. `count` isotropic probes,
+// spaced `step` texels apart along the long axis and centred on the point, each at
+// the level `lod` whose texels are as wide as the footprint's short axis (or as the
+// long axis split into MAX_PROBES parts, where it is longer still).
+struct Probes {
+    lod: f32,
+    step: vec2<f32>,
+    count: u32,
+}
+
+fn footprint_probes(ax: vec2<f32>, ay: vec2<f32>) -> Probes {
+    let lx = length(ax);
+    let ly = length(ay);
+    let major = select(ay, ax, lx >= ly);
+    let long_side = max(lx, ly);
+    let short_side = min(lx, ly);
+    // A footprint shorter than a texel (a magnified texture) needs one probe.
+    let count = clamp(ceil(long_side / max(short_side, 1.0)), 1.0, MAX_PROBES);
+    var p: Probes;
+    p.count = u32(count);
+    p.step = major / count;
+    p.lod = max(log2(max(long_side / count, short_side)), 0.0);
+    return p;
+}
+
+// The offset of probe `i` of `p` from the footprint's centre, in texels.
+fn probe_offset(p: Probes, i: u32) -> vec2<f32> {
+    return (f32(i) - 0.5 * f32(p.count - 1u)) * p.step;
+}
+
+// The colour texture's colour at the found point `p` (texture coordinates `uv`) on a
+// face of unit normal `normal`, as the pixel showing it should see it: the
+// unfiltered level-0 lookup (FILTER_NEAREST), or the mean of the texture over the
+// pixel's footprint on that face (FILTER_MIP). Every method's final colour lookup.
+fn surface_color(p: vec3<f32>, uv: vec2<f32>, normal: vec3<f32>) -> vec4<f32> {
+    if frame.texture_filter != FILTER_MIP {
+        return color_at(uv);
+    }
+    let f = pixel_footprint(p, normal);
+    let texels = vec2<f32>(tiles.color.size);
+    let probes = footprint_probes(world_to_uv_delta(f.dx) * texels, world_to_uv_delta(f.dy) * texels);
+    var sum = vec4<f32>(0.0);
+    for (var i = 0u; i < probes.count; i += 1u) {
+        sum += color_at_level(uv + probe_offset(probes, i) / texels, probes.lod);
+    }
+    return sum / f32(probes.count);
 }
 
 // The class of a surface point given the heightmap value of its texel.
@@ -286,9 +420,10 @@ fn class_of_height(h: f32) -> u32 {
 
 // Fills the outputs for the world point `p` with colour from `uv`, on a face that
 // looks up (ground, roofs), lit where lit and unshadowed (the methods that cast no
-// shadows).
+// shadows). The colour is filtered over the pixel's footprint on that face.
 fn shade_hit(p: vec3<f32>, uv: vec2<f32>, pixel_class: u32) -> MethodOutput {
-    return shade_hit_colored(p, color_at(uv).rgb, pixel_class);
+    let up = vec3<f32>(0.0, 0.0, 1.0);
+    return shade_hit_colored(p, surface_color(p, uv, up).rgb, pixel_class);
 }
 
 // Fills the outputs for the world point `p` shown in `color`, on a face that looks

@@ -49,8 +49,13 @@ fn facade_at(uv: vec2<f32>) -> Facade {
 }
 
 // The facade colour at world point `p` on a wall that runs along world x
-// (`along_x`) or along world y, with facade `f`.
+// (`along_x`) or along world y, with facade `f`, unfiltered (level 0).
 fn facade_color(p: vec3<f32>, along_x: bool, f: Facade) -> vec4<f32> {
+    return facade_color_level(p, along_x, f, 0.0);
+}
+
+// facade_color from the atlas's mip level `lod` (trilinear between two levels).
+fn facade_color_level(p: vec3<f32>, along_x: bool, f: Facade, lod: f32) -> vec4<f32> {
     let style = f.style;
     let along = select(p.y, p.x, along_x) / f.panel.x;
     let storeys = max(p.z, 0.0) / f.panel.y;
@@ -66,10 +71,43 @@ fn facade_color(p: vec3<f32>, along_x: bool, f: Facade) -> vec4<f32> {
     // a repeating sampler keeps the atlas's neighbouring panels out of the filter.
     let local = vec2<f32>(fract(along), 1.0 - fract(storeys));
     let texel = vec2<f32>(textureDimensions(facade_atlas));
-    // Keep half a texel from the panel's edges so bilinear filtering stays inside it.
+    // Keep half a texel of the coarser level read from the panel's edges, so the
+    // filter stays inside the panel at every level (the atlas's levels go down to one
+    // texel a panel, and no level's texel straddles two panels: src/gpu_scene.rs's
+    // FACADE_MIP_LEVELS). At level 0 that is half a texel, the bilinear reach.
     let panel = vec2<f32>(f32(FACADE_PANEL_TEXELS));
-    let inset = clamp(local * panel, vec2<f32>(0.5), panel - 0.5);
+    let margin = min(0.5 * exp2(ceil(max(lod, 0.0))), 0.5 * panel.x);
+    let inset = clamp(local * panel, vec2<f32>(margin), panel - margin);
     let uv = (vec2<f32>(column, row) * panel + inset) / texel;
     fetches += 1u;
-    return textureSampleLevel(facade_atlas, color_sampler, uv, 0.0);
+    return textureSampleLevel(facade_atlas, color_sampler, uv, lod);
+}
+
+// The facade colour at the found wall point `p` (wall along x or y, facade `f`, unit
+// normal `normal`) as the pixel showing it should see it: unfiltered
+// (FILTER_NEAREST), or the mean of the repeating panels over the pixel's footprint on
+// the wall (FILTER_MIP; common.wgsl's ray differentials and footprint probes, in the
+// panel's texels: along the wall, and down it).
+fn facade_surface_color(p: vec3<f32>, along_x: bool, f: Facade, normal: vec3<f32>) -> vec4<f32> {
+    if frame.texture_filter != FILTER_MIP {
+        return facade_color(p, along_x, f);
+    }
+    let fp = pixel_footprint(p, normal);
+    let to_texels = vec2<f32>(f32(FACADE_PANEL_TEXELS)) / f.panel;
+    let ax = vec2<f32>(select(fp.dx.y, fp.dx.x, along_x), -fp.dx.z) * to_texels;
+    let ay = vec2<f32>(select(fp.dy.y, fp.dy.x, along_x), -fp.dy.z) * to_texels;
+    let probes = footprint_probes(ax, ay);
+    var sum = vec4<f32>(0.0);
+    for (var i = 0u; i < probes.count; i += 1u) {
+        let o = probe_offset(probes, i) / to_texels;
+        var q = p;
+        if along_x {
+            q.x += o.x;
+        } else {
+            q.y += o.x;
+        }
+        q.z -= o.y;
+        sum += facade_color_level(q, along_x, f, probes.lod);
+    }
+    return sum / f32(probes.count);
 }
