@@ -258,10 +258,11 @@ impl MarchArgs {
             settings.debug_scale = scale;
         }
         settings.light = self.light.lighting(false)?;
-        if let Some(name) = &self.filter {
-            settings.filter = protrude::TextureFilter::parse(name)
-                .map_err(|_| anyhow::anyhow!("--filter '{name}': expected nearest or mip"))?;
-        }
+        settings.filter = match &self.filter {
+            None => protrude::TextureFilter::Mip,
+            Some(name) => protrude::TextureFilter::parse(name)
+                .map_err(|_| anyhow::anyhow!("--filter '{name}': expected nearest or mip"))?,
+        };
         settings.validate()?;
         Ok(settings)
     }

@@ -106,9 +106,12 @@ impl GpuScene {
         let none = protrude::ColorTexture::new(1, 1, vec![[0, 0, 0, 0]]).expect("a 1x1 texture");
         let map = scene.facade_map.as_ref().unwrap_or(&none);
         let t = tiling.tile_texels;
+        let color_tile = (t / COLOR_APRON).max(1) * COLOR_APRON;
         let grids = SceneGrids {
             height: TileGrid::plan_pow2("heightmap", [hf.width(), hf.height()], t, limits)?,
-            color: TileGrid::plan("colour texture", [tex.width(), tex.height()], t, COLOR_APRON, limits)?,
+            // Colour tiles a multiple of the apron wide, so the mip levels of every
+            // layer line up with those of one big texture (crate::mips).
+            color: TileGrid::plan("colour texture", [tex.width(), tex.height()], color_tile, COLOR_APRON, limits)?,
             facade: TileGrid::plan("facade map", [map.width(), map.height()], t, 0, limits)?,
         };
         // A scene too large for the GPU's memory is an error to report, not a panic.

@@ -124,3 +124,29 @@ fn near_views_are_unchanged_by_filtering() {
         }
     });
 }
+
+#[test]
+fn mip_levels_do_not_seam_at_tile_borders() {
+    // The same far view from one tile and from tiles of 100 texels (colour tiles of 96,
+    // a multiple of the apron): every mip level reads what one big texture holds, so
+    // the images agree to rounding.
+    let scene = scene();
+    let size = ImageSize::new(160, 120).unwrap();
+    let cam = camera(&scene, Vec3::new(0.9, -2.7, 0.9), Vec3::new(0.0, 0.25, 0.0));
+    let mip = settings(TextureFilter::Mip);
+    for_each_backend(|gpu| {
+        let render = |tile_texels: u32| {
+            let uploaded = gpu.renderer.upload_tiled(&scene, protrude_gpu::Tiling { tile_texels }).expect("upload");
+            gpu.renderer.render(&uploaded, &cam, Method::ProtrudedExact, &mip, size).expect("render")
+        };
+        let (whole, tiled) = (render(u32::MAX), render(100));
+        let differing = (0..size.pixels())
+            .filter(|&i| whole.color[i].iter().zip(&tiled.color[i]).any(|(x, y)| x.abs_diff(*y) > 1))
+            .count();
+        eprintln!("[{}] tiles of 100 vs one: {differing} pixels differ by more than 1", gpu.name);
+        if differing > size.pixels() / 200 {
+            dump(&format!("filter-tiles-{}", gpu.name), &whole, &tiled);
+            panic!("[{}] mip-mapped tiles seam: {differing} pixels", gpu.name);
+        }
+    });
+}

@@ -11,7 +11,7 @@
 use crate::error::{Error, Result};
 
 /// The texture lookup of the found point's colour.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum TextureFilter {
     /// Level 0 only, bilinear: one sample of the full-resolution texture, however many
     /// texels the pixel covers (what every method did before filtering).
@@ -19,7 +19,6 @@ pub enum TextureFilter {
     /// Mip-mapped: the level that matches the pixel's footprint on the found face,
     /// sampled several times along the footprint where it is long and thin
     /// (anisotropic), trilinear.
-    #[default]
     Mip,
 }
 

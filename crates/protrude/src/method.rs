@@ -248,7 +248,10 @@ pub struct RenderSettings {
     /// default, the image every geometry measurement was made on.
     pub light: crate::Lighting,
     /// How the found point's colour is read from the colour texture and the facade
-    /// atlas: mip-mapped at the pixel's footprint (the default) or unfiltered.
+    /// atlas: mip-mapped at the pixel's footprint, or unfiltered. The library's default
+    /// is [`crate::TextureFilter::Nearest`], the image every measurement against the
+    /// one-ray truth was calibrated on (bit for bit as before filtering); the command
+    /// line's `--filter` defaults to mip.
     pub filter: crate::TextureFilter,
 }
 
@@ -264,7 +267,7 @@ impl Default for RenderSettings {
             tile_bounds: true,
             cull_tiles: true,
             light: crate::Lighting::UNLIT,
-            filter: crate::TextureFilter::Mip,
+            filter: crate::TextureFilter::Nearest,
         }
     }
 }

@@ -59,6 +59,8 @@ struct Report {
     truth_ms: f64,
     /// Rays per pixel of the truth along each axis (`--truth-samples`).
     truth_samples: u32,
+    /// The methods' texture filter (`--filter`): nearest or mip.
+    filter: &'static str,
     image: String,
     attribution: Option<String>,
     methods: Vec<MethodReport>,
@@ -103,6 +105,7 @@ pub fn run(args: CompareArgs) -> Result<()> {
         shadows: settings.light.shadows,
         truth_ms: truth.ms,
         truth_samples,
+        filter: settings.filter.name(),
         image: out.display().to_string(),
         attribution: scene.attribution.clone(),
         methods: rows,
@@ -124,8 +127,8 @@ const CPU_ADAPTER: &str = "none (the exact CPU tracer)";
 fn print_table(r: &Report) {
     println!("scene {} at {}x{}, adapter {}", r.scene, r.size[0], r.size[1], r.adapter);
     println!(
-        "ground truth traced in {:.1} ms (CPU), {} x {} rays per pixel",
-        r.truth_ms, r.truth_samples, r.truth_samples
+        "ground truth traced in {:.1} ms (CPU), {} x {} rays per pixel; methods' textures filtered: {}",
+        r.truth_ms, r.truth_samples, r.truth_samples, r.filter
     );
     // Coverage and FLIP are over every pixel; the hit error and wall accuracy over
     // the pixels in their `_px` columns, "-" where there are none.
