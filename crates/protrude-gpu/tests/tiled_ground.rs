@@ -185,13 +185,14 @@ fn buildings_across_tile_borders_are_drawn_whole_from_every_side() {
         views.iter().map(|(n, c)| (n.as_str(), *c, trace(&scene, c, size))).collect();
     // Tiles of 16 put borders through every building, the last column and row short
     // (12 texels). Asked for 13, the heightmap's tiles are 8 (a power of two, for the
-    // maximum pyramid; the last ones 4 texels), while the colour tiles are 13 of 120
-    // and fall on other lines than the heightmap's.
+    // maximum pyramid; the last ones 4 texels), while the colour tiles are 16 of 120
+    // (rounded to a multiple of their 16-texel apron, so their mip levels line up:
+    // src/mips.rs), the last ones 8, on every other line of the heightmap's.
     let tilings = [Tiling { tile_texels: 16 }, Tiling { tile_texels: 13 }];
     for_each_backend(|gpu| {
         let uploaded = gpu.renderer.upload_tiled(&scene, tilings[1]).unwrap();
         assert_eq!(uploaded.ground_tiles().counts(), [8, 8], "one base polygon (or box) per 8-texel tile");
-        assert_eq!(uploaded.color_tiles().counts(), [10, 10]);
+        assert_eq!(uploaded.color_tiles().counts(), [8, 8]);
         check_tilings(gpu, "straddling", &scene, &views, Method::ALL, &tilings, size);
     });
 }
@@ -237,7 +238,7 @@ fn textures_larger_than_the_device_allows_are_tiled_not_refused() {
         |gpu| {
             let uploaded = gpu.renderer.upload_tiled(&scene, Tiling::WHOLE).expect("tiled, never refused");
             assert_eq!(uploaded.ground_tiles().counts(), [4, 4]);
-            // The colour layers carry a 1-texel apron: 254-texel tiles in 256-texel layers.
+            // The colour layers carry a 16-texel apron: 224-texel tiles in 256-texel layers.
             assert_eq!(uploaded.color_tiles().layer_size(), [256, 256]);
             for (k, &method) in methods.iter().enumerate() {
                 let small = gpu.render_tiled(&scene, &cam, method, Tiling::WHOLE, size);
