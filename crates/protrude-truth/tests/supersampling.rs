@@ -13,7 +13,7 @@ fn checker_scene(texels: u32) -> Scene {
     let base = BaseQuad::new(Vec2::new(-1.0, -1.0), Vec2::new(1.0, 1.0)).unwrap();
     let heightfield = Heightfield::flat(8, 8, 0.0).unwrap();
     let colors = (0..texels * texels)
-        .map(|i| if (i % texels + i / texels) % 2 == 0 { [0, 0, 0, 255] } else { [255, 255, 255, 255] })
+        .map(|i| if (i % texels + i / texels).is_multiple_of(2) { [0, 0, 0, 255] } else { [255, 255, 255, 255] })
         .collect();
     let texture = ColorTexture::new(texels, texels, colors).unwrap();
     Scene::new("checker", base, heightfield, texture, 0.5).unwrap()
