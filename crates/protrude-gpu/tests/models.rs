@@ -163,7 +163,7 @@ fn lit_models_are_shaded_and_shadowed_by_the_buildings_as_the_truth_does() {
     for (name, cam) in &cameras {
         for sun in suns {
             let light = Lighting::lit(sun);
-            let truth = trace_with(&scene, cam, size, &TraceOptions { facades: None, light });
+            let truth = trace_with(&scene, cam, size, &TraceOptions { facades: None, light, samples: 1 });
             let model = |i: usize| truth.class[i] == PixelClass::Mesh;
             shadowed_model_pixels += (0..size.pixels()).filter(|&i| model(i) && truth.shadow[i]).count();
             truths.push((format!("{name}-sun{}", sun.elevation), *cam, light, truth));

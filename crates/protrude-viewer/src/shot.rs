@@ -66,6 +66,7 @@ impl ShotInfo {
             format!("lit={}", s.light.lit),
             format!("shadows={}", s.light.shadows),
             format!("sun={},{}", s.light.sun.azimuth, s.light.sun.elevation),
+            format!("filter={}", s.filter.name()),
         ];
         if let Some(mask) = s.aux_edges {
             lines.push(format!("aux_edges={mask}"));
@@ -118,6 +119,10 @@ impl ShotInfo {
         settings.tile_bounds = num("tile_bounds", get("tile_bounds")?)?;
         settings.cull_tiles = num("cull_tiles", get("cull_tiles")?)?;
         settings.aux_edges = get("aux_edges").ok().map(|v| num("aux_edges", v)).transpose()?;
+        // Records from before filtering have none: the unfiltered lookup of then.
+        if let Ok(filter) = get("filter") {
+            settings.filter = protrude::TextureFilter::parse(filter).map_err(|e| bad(e.to_string()))?;
+        }
         // Records from before lighting have none of its keys: unlit.
         if let Ok(lit) = get("lit") {
             settings.light.lit = num("lit", lit)?;
@@ -200,6 +205,7 @@ mod tests {
         settings.steep.delta = 0.123_456_79;
         settings.light = protrude::Lighting::lit(protrude::Sun::new(123.456_79, 12.345_679).unwrap());
         settings.light.shadows = false;
+        settings.filter = protrude::TextureFilter::Mip;
         ShotInfo {
             scene: "city".into(),
             height_scale: 150.0,

@@ -339,6 +339,10 @@ fn rendering_section(ui: &mut egui::Ui, c: &mut Controls, r: &Readout, actions: 
         c.method == Method::ProtrudedSteep,
         egui::Slider::new(&mut c.settings.steep.delta, 0.0..=0.5).text("delta (walls)"),
     );
+    let mut mip = c.settings.filter == protrude::TextureFilter::Mip;
+    if ui.checkbox(&mut mip, "mip-mapped textures").changed() {
+        c.settings.filter = if mip { protrude::TextureFilter::Mip } else { protrude::TextureFilter::Nearest };
+    }
     let mut scale = c.render_scale.value;
     ui.checkbox(&mut c.render_scale.auto, "automatic render scale");
     if ui.add(egui::Slider::new(&mut scale, MIN_SCALE..=1.0).text("render scale")).changed() {

@@ -247,6 +247,12 @@ pub struct RenderSettings {
     /// Lit by the sun (with shadows where the method casts them) or unlit; unlit by
     /// default, the image every geometry measurement was made on.
     pub light: crate::Lighting,
+    /// How the found point's colour is read from the colour texture and the facade
+    /// atlas: mip-mapped at the pixel's footprint, or unfiltered. The library's default
+    /// is [`crate::TextureFilter::Nearest`], the image every measurement against the
+    /// one-ray truth was calibrated on (bit for bit as before filtering); the command
+    /// line's `--filter` defaults to mip.
+    pub filter: crate::TextureFilter,
 }
 
 impl Default for RenderSettings {
@@ -261,6 +267,7 @@ impl Default for RenderSettings {
             tile_bounds: true,
             cull_tiles: true,
             light: crate::Lighting::UNLIT,
+            filter: crate::TextureFilter::Nearest,
         }
     }
 }
