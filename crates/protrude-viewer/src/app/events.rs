@@ -3,6 +3,7 @@
 
 use super::View;
 use crate::camera::{CameraController, CameraMode};
+use crate::error::ViewerError;
 use crate::input::{self, CameraMove, Command, Input, Key};
 use crate::ui::UiActions;
 use crate::window::{Flow, Surface};
@@ -64,6 +65,15 @@ impl View {
                 }
             }
             WindowEvent::CursorLeft { .. } => self.input.cursor_left(),
+            WindowEvent::DroppedFile(path) => {
+                let line = match self.drop_model(surface, path) {
+                    Ok(at) => format!("{} stands at {:.1}, {:.1}, {:.1}", path.display(), at.x, at.y, at.z),
+                    Err(e) => e.to_string(),
+                };
+                println!("{line}");
+                self.readout.status = Some(line);
+                surface.request_redraw();
+            }
             WindowEvent::MouseWheel { delta, .. } if !response.consumed && !self.overlay.pointer_over() => {
                 let Some(steps) = self.input.wheel_steps(*delta, now) else { return flow };
                 match input::wheel(self.camera.mode, steps) {
@@ -126,6 +136,30 @@ impl View {
         let size = ImageSize::new(width, height).ok()?;
         let (origin, dir) = self.camera.camera().ray(size, at);
         crate::ground::pick(&self.scene, origin, dir)
+    }
+
+    /// Stands the glTF model dropped onto the window (`path`) in the scene: its origin
+    /// on the surface under the cursor (else under the orbit's target), scaled from the
+    /// file's metres to the scene's units; the scene goes to the GPU again with it.
+    /// Returns where it stands.
+    fn drop_model(&mut self, surface: &Surface, path: &std::path::Path) -> Result<glam::Vec3, ViewerError> {
+        let target = self.camera.target();
+        let under_target = target.truncate().extend(crate::ground::height_at(&self.scene, target.truncate()));
+        let at = self.input.cursor().and_then(|c| self.pick(surface, c)).unwrap_or(under_target);
+        let placement = protrude::ModelPlacement {
+            path: path.to_owned(),
+            position: Some(at),
+            scale: crate::ground::metre(&self.scene),
+        };
+        let model = protrude_gltf::load_placed(&placement, at)?;
+        let mut scene = self.scene.clone();
+        scene.add_model(model)?;
+        let tiling = protrude_gpu::Tiling { tile_texels: self.tile_texels };
+        self.gpu_scene = self.renderer.upload_tiled(&scene, tiling)?;
+        self.scene = scene;
+        self.drawn = false;
+        self.refiner = crate::refine::Refiner::default();
+        Ok(at)
     }
 
     /// The whole scene in view, orbiting.
