@@ -146,13 +146,19 @@ fn formats() -> Vec<Format> {
     let glb = gltf_common::glb(&gltf_common::cube_json(None, cube.len(), [0.5, 0.0, 0.5]), &cube);
     let uri = format!("data:application/octet-stream;base64,{}", gltf_common::base64(&cube));
     let gltf_text = serde_json::to_vec(&gltf_common::cube_json(Some(&uri), cube.len(), [0.0; 3])).unwrap();
+    // A quad whose base-colour texture is a PNG in the binary chunk, moved by
+    // KHR_texture_transform, so the image decoding and the lookup are mutated too.
+    let textured = gltf_common::quad_glb(|doc| {
+        doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["extensions"] =
+            serde_json::json!({ "KHR_texture_transform": { "offset": [0.5, 0.0], "rotation": 0.3 } });
+    });
 
     vec![
         Format {
             name: "glTF binary",
             target: "gltf",
             ext: "glb",
-            seeds: vec![glb],
+            seeds: vec![glb, textured],
             reader: |p| protrude_gltf::load(p, glam::Mat4::IDENTITY).map(drop).map_err(|e| e.to_string()),
             text: false,
         },

@@ -3,10 +3,13 @@
 //!
 //! What is read: the default scene (or the first, or, in a file without scenes, every
 //! mesh), its node hierarchy's transforms, primitives of the modes `TRIANGLES`,
-//! `TRIANGLE_STRIP` and `TRIANGLE_FAN`, their `POSITION`s and indices, the material's
-//! `baseColorFactor` and, where present, the `COLOR_0` vertex colours (averaged over
-//! each triangle). Textures, skins, morph targets and animations are not: a model is
-//! drawn in its rest pose with one colour a triangle.
+//! `TRIANGLE_STRIP` and `TRIANGLE_FAN`, their `POSITION`s (floats, or the integers of
+//! `KHR_mesh_quantization`, as gltfpack writes them) and indices, and each triangle's
+//! colour: the material's `baseColorFactor`, times the mean of its `COLOR_0` vertex
+//! colours where present, times the mean of its `baseColorTexture` over the triangle
+//! where there is one (PNG or JPEG, in the file, in a data URI or beside it; with
+//! `KHR_texture_transform`; see [`texture`]). Skins, morph targets and animations are
+//! not read: a model is drawn in its rest pose with one colour a triangle.
 //!
 //! Axes: glTF is +Y up, metres; a protrude world is +Z up. A file's point `(x, y, z)`
 //! goes to `(x, -z, y)`, scaled and moved to the placement's position, so a model built
@@ -16,10 +19,16 @@
 //! Every failure is one [`protrude::Error::Model`] naming the file: a missing or
 //! unreadable file, a malformed document, a buffer or accessor that points outside its
 //! data, an index past the last vertex, a primitive mode that is not triangles, a
-//! required extension (Draco, meshopt compression) this reader does not decode, or no
-//! triangle at all. The reader checks every accessor's byte range before reading it,
+//! required extension (Draco, meshopt compression) this reader does not decode, a URI
+//! it does not follow, a texture image that cannot be read or decoded, or no triangle
+//! at all. The reader checks every accessor's byte range before reading it,
 //! so no malformed file reaches a slice out of bounds.
 
+mod accessor;
+pub mod texture;
+mod uri;
+
+use accessor::Integers;
 use glam::{Mat4, Vec3, Vec4};
 use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::Mode;
@@ -85,14 +94,26 @@ pub fn load(path: &Path, to_world: Mat4) -> Result<Model, Error> {
             }
         }
     }
-    let document = gltf::Document::from_json(document.into_json()).map_err(invalid)?;
-    if let Some(ext) = document.extensions_required().find(|e| !SUPPORTED_EXTENSIONS.contains(e)) {
+    let mut root = document.into_json();
+    if let Some(ext) = root.extensions_required.iter().find(|e| !SUPPORTED_EXTENSIONS.contains(&e.as_str())) {
         return Err(bad(format!("requires the extension {ext}, which this reader does not decode")));
     }
+    // gltf-json refuses every required extension it does not implement itself
+    // (KHR_mesh_quantization among them); the ones this reader handles are checked above.
+    root.extensions_required.clear();
+    let document = gltf::Document::from_json(root).map_err(invalid)?;
     let base = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    // The gltf crate reads external buffers whole and panics on a path that does not
+    // percent-decode: check them first.
+    for buffer in document.buffers() {
+        if let gltf::buffer::Source::Uri(uri) = buffer.source() {
+            uri::check(uri, base).map_err(|e| bad(format!("buffer {} {e}", buffer.index())))?;
+        }
+    }
     let buffers =
         gltf::import_buffers(&document, Some(base), blob).map_err(|e| bad(format!("cannot load its buffers: {e}")))?;
     let buffers: Vec<&[u8]> = buffers.iter().map(|b| &b.0[..]).collect();
+    let mut images = texture::Images::new(base, &buffers);
 
     let mut out = Triangles::default();
     let roots: Vec<(gltf::Node, Mat4)> = match document.default_scene().or_else(|| document.scenes().next()) {
@@ -102,7 +123,7 @@ pub fn load(path: &Path, to_world: Mat4) -> Result<Model, Error> {
     if roots.is_empty() && document.scenes().len() == 0 {
         // No scene: every mesh where it is defined.
         for mesh in document.meshes() {
-            read_mesh(&mesh, to_world, &buffers, &mut out).map_err(bad)?;
+            read_mesh(&mesh, to_world, &buffers, &mut images, &mut out).map_err(bad)?;
         }
     }
     // Depth-first over the hierarchy, with the depth guarded (a malformed file may
@@ -118,7 +139,7 @@ pub fn load(path: &Path, to_world: Mat4) -> Result<Model, Error> {
             return Err(bad(format!("node {} has a transform that is not finite", node.index())));
         }
         if let Some(mesh) = node.mesh() {
-            read_mesh(&mesh, transform, &buffers, &mut out).map_err(bad)?;
+            read_mesh(&mesh, transform, &buffers, &mut images, &mut out).map_err(bad)?;
         }
         stack.extend(node.children().map(|c| (c, transform, depth + 1)));
     }
@@ -142,7 +163,13 @@ struct Triangles {
 }
 
 /// Reads the triangles of every primitive of `mesh`, corners through `transform`.
-fn read_mesh(mesh: &gltf::Mesh, transform: Mat4, buffers: &[&[u8]], out: &mut Triangles) -> Result<(), String> {
+fn read_mesh(
+    mesh: &gltf::Mesh,
+    transform: Mat4,
+    buffers: &[&[u8]],
+    images: &mut texture::Images,
+    out: &mut Triangles,
+) -> Result<(), String> {
     for primitive in mesh.primitives() {
         let at = || format!("mesh {} primitive {}", mesh.index(), primitive.index());
         let mode = primitive.mode();
@@ -150,16 +177,22 @@ fn read_mesh(mesh: &gltf::Mesh, transform: Mat4, buffers: &[&[u8]], out: &mut Tr
             return Err(format!("{}: the primitive mode {mode:?} is not supported (only triangles)", at()));
         }
         let position = primitive.get(&gltf::Semantic::Positions).ok_or_else(|| format!("{} has no POSITION", at()))?;
-        check_accessor(&position, &[Dimensions::Vec3], &[DataType::F32], buffers)
-            .map_err(|e| format!("{}: POSITION {e}", at()))?;
+        // Floats, or KHR_mesh_quantization's integers (normalised or not).
+        accessor::check(
+            &position,
+            &[Dimensions::Vec3],
+            &[DataType::F32, DataType::I8, DataType::U8, DataType::I16, DataType::U16],
+            buffers,
+        )
+        .map_err(|e| format!("{}: POSITION {e}", at()))?;
         let index = primitive.indices();
         if let Some(a) = &index {
-            check_accessor(a, &[Dimensions::Scalar], &[DataType::U8, DataType::U16, DataType::U32], buffers)
+            accessor::check(a, &[Dimensions::Scalar], &[DataType::U8, DataType::U16, DataType::U32], buffers)
                 .map_err(|e| format!("{}: indices {e}", at()))?;
         }
         let color = primitive.get(&gltf::Semantic::Colors(0));
         if let Some(a) = &color {
-            check_accessor(
+            accessor::check(
                 a,
                 &[Dimensions::Vec3, Dimensions::Vec4],
                 &[DataType::F32, DataType::U8, DataType::U16],
@@ -167,24 +200,27 @@ fn read_mesh(mesh: &gltf::Mesh, transform: Mat4, buffers: &[&[u8]], out: &mut Tr
             )
             .map_err(|e| format!("{}: COLOR_0 {e}", at()))?;
         }
-        let reader = primitive.reader(|b| buffers.get(b.index()).copied());
-        let corners: Vec<Vec3> = reader
-            .read_positions()
-            .ok_or_else(|| format!("{}: POSITION cannot be read", at()))?
+        let corners: Vec<Vec3> = accessor::read_floats::<3>(&position, buffers, Integers::AsDeclared)
+            .into_iter()
             .map(|p| transform.transform_point3(Vec3::from(p)))
             .collect();
-        let vertex_colors: Option<Vec<[f32; 4]>> = match color {
-            Some(_) => reader.read_colors(0).map(|c| c.into_rgba_f32().collect()),
-            None => None,
-        };
+        let vertex_colors: Option<Vec<[f32; 4]>> =
+            color.map(|a| accessor::read_floats::<4>(&a, buffers, Integers::Normalized));
+        let texture = texture::lookup(&primitive, images, buffers).map_err(|e| format!("{}: {e}", at()))?;
+        let reader = primitive.reader(|b| buffers.get(b.index()).copied());
         let indices: Vec<u32> = match index {
             Some(_) => {
                 reader.read_indices().ok_or_else(|| format!("{}: indices cannot be read", at()))?.into_u32().collect()
             }
             None => (0..corners.len() as u32).collect(),
         };
-        if let Some(i) = indices.iter().find(|&&i| i as usize >= corners.len()) {
-            return Err(format!("{}: index {i} is out of range ({} vertices)", at(), corners.len()));
+        // Every per-vertex array must cover every index.
+        let vertices = corners
+            .len()
+            .min(vertex_colors.as_ref().map_or(usize::MAX, Vec::len))
+            .min(texture.as_ref().map_or(usize::MAX, texture::Lookup::len));
+        if let Some(i) = indices.iter().find(|&&i| i as usize >= vertices) {
+            return Err(format!("{}: index {i} is out of range ({vertices} vertices)", at()));
         }
         let triangles = match mode {
             Mode::Triangles => indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect::<Vec<_>>(),
@@ -210,54 +246,11 @@ fn read_mesh(mesh: &gltf::Mesh, transform: Mat4, buffers: &[&[u8]], out: &mut Tr
                 let mean = t.iter().map(|&i| Vec4::from(vc[i as usize])).sum::<Vec4>() / 3.0;
                 linear *= mean;
             }
+            if let Some(texture) = &texture {
+                linear *= texture.mean(t).extend(1.0);
+            }
             out.positions.extend(t.iter().map(|&i| corners[i as usize]));
             out.colors.push(display_color(linear));
-        }
-    }
-    Ok(())
-}
-
-/// Checks that an accessor is of one of the expected shapes and that every byte it
-/// reads lies inside its buffer view and the view inside its buffer.
-fn check_accessor(
-    accessor: &gltf::Accessor,
-    dimensions: &[Dimensions],
-    types: &[DataType],
-    buffers: &[&[u8]],
-) -> Result<(), String> {
-    if !dimensions.contains(&accessor.dimensions()) || !types.contains(&accessor.data_type()) {
-        return Err(format!(
-            "is {:?} of {:?}, expected one of {dimensions:?} of {types:?}",
-            accessor.dimensions(),
-            accessor.data_type()
-        ));
-    }
-    if accessor.sparse().is_some() {
-        return Err("is a sparse accessor, which this reader does not support".into());
-    }
-    let view = accessor.view().ok_or("has no buffer view")?;
-    let buffer = buffers.get(view.buffer().index()).ok_or("names a buffer that does not exist")?;
-    let view_end = view.offset().checked_add(view.length()).ok_or("has a buffer view past any size")?;
-    if view_end > buffer.len() {
-        return Err(format!("reads bytes {}..{view_end} of a buffer of {} bytes", view.offset(), buffer.len()));
-    }
-    let size = accessor.size();
-    let stride = view.stride().unwrap_or(size);
-    if stride < size {
-        return Err(format!("has a byte stride of {stride}, less than its element's {size} bytes"));
-    }
-    // glTF requires at least one element (and the gltf crate's readers assume it).
-    if accessor.count() == 0 {
-        return Err("has a count of 0; glTF requires at least one element".into());
-    }
-    {
-        let end = (accessor.count() - 1)
-            .checked_mul(stride)
-            .and_then(|b| b.checked_add(accessor.offset()))
-            .and_then(|b| b.checked_add(size))
-            .ok_or("reads past any size")?;
-        if end > view.length() {
-            return Err(format!("reads {end} bytes of a buffer view of {}", view.length()));
         }
     }
     Ok(())

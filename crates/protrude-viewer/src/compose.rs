@@ -147,15 +147,7 @@ mod tests {
 
     #[test]
     fn the_compose_shader_validates() {
-        let module = match naga::front::wgsl::parse_str(COMPOSE_WGSL) {
-            Ok(m) => m,
-            Err(e) => panic!("{}", e.emit_to_string(COMPOSE_WGSL)),
-        };
-        let mut validator =
-            naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all());
-        if let Err(e) = validator.validate(&module) {
-            panic!("{}", e.emit_to_string(COMPOSE_WGSL));
-        }
+        let module = crate::validated_wgsl(COMPOSE_WGSL);
         let entry_points: Vec<&str> = module.entry_points.iter().map(|e| e.name.as_str()).collect();
         assert_eq!(entry_points, ["vs_main", "fs_main"]);
     }

@@ -108,6 +108,21 @@ mod timing;
 pub mod ui;
 mod window;
 
+/// Parses and validates a WGSL source with naga, panicking with naga's report.
+#[cfg(test)]
+fn validated_wgsl(source: &str) -> naga::Module {
+    let module = match naga::front::wgsl::parse_str(source) {
+        Ok(m) => m,
+        Err(e) => panic!("{}", e.emit_to_string(source)),
+    };
+    let mut validator =
+        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all());
+    if let Err(e) = validator.validate(&module) {
+        panic!("{}", e.emit_to_string(source));
+    }
+    module
+}
+
 pub use camera::{CameraController, CameraMode};
 pub use error::ViewerError;
 

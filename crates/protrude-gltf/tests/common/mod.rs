@@ -1,5 +1,5 @@
 //! glTF files built in the tests: a coloured unit cube as `.glb` and as `.gltf` with an
-//! external buffer, and the means to break them.
+//! external buffer, a textured quad, and the means to break them.
 
 #![allow(dead_code)]
 
@@ -120,4 +120,82 @@ pub fn base64(bytes: &[u8]) -> String {
         }
     }
     out
+}
+
+/// An 8x8 PNG, its left half red and its right half blue.
+pub fn halves_png() -> Vec<u8> {
+    let image = image::RgbaImage::from_fn(8, 8, |x, _| {
+        if x < 4 {
+            image::Rgba([255, 0, 0, 255])
+        } else {
+            image::Rgba([0, 0, 255, 255])
+        }
+    });
+    let mut png = Vec::new();
+    image.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).unwrap();
+    png
+}
+
+/// Two triangles side by side in the glTF x-z plane: the first's texture coordinates lie
+/// in the texture's left half, the second's in its right half. Buffer: 6 positions, then
+/// 6 coordinates, then `extra` (an image, where the document puts one there).
+pub fn quad_bin(extra: &[u8]) -> Vec<u8> {
+    let mut bin = Vec::new();
+    let positions =
+        [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [2.0, 0.0, 0.0], [3.0, 0.0, 0.0], [2.0, 0.0, 1.0]];
+    let uv = [[0.05f32, 0.1], [0.4, 0.1], [0.05, 0.9], [0.6, 0.1], [0.95, 0.1], [0.6, 0.9]];
+    for p in positions {
+        p.iter().for_each(|c| bin.extend_from_slice(&c.to_le_bytes()));
+    }
+    for t in uv {
+        t.iter().for_each(|c| bin.extend_from_slice(&c.to_le_bytes()));
+    }
+    bin.extend_from_slice(extra);
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    bin
+}
+
+/// The quad's document, its one image `image` (a JSON image object).
+pub fn quad_json(buffer: Value, image_len: usize, image: Value) -> Value {
+    json!({
+        "asset": { "version": "2.0", "generator": "protrude tests" },
+        "scene": 0,
+        "scenes": [{ "nodes": [0] }],
+        "nodes": [{ "mesh": 0 }],
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0, "TEXCOORD_0": 1 }, "material": 0 }] }],
+        "materials": [{ "pbrMetallicRoughness": { "baseColorTexture": { "index": 0 } } }],
+        "textures": [{ "source": 0, "sampler": 0 }],
+        "samplers": [{ "wrapS": 33071, "wrapT": 33071 }],
+        "images": [image],
+        "buffers": [buffer],
+        "bufferViews": [
+            { "buffer": 0, "byteOffset": 0, "byteLength": 72 },
+            { "buffer": 0, "byteOffset": 72, "byteLength": 48 },
+            { "buffer": 0, "byteOffset": 120, "byteLength": image_len.max(1) }
+        ],
+        "accessors": [
+            { "bufferView": 0, "componentType": 5126, "count": 6, "type": "VEC3",
+              "min": [0.0, 0.0, 0.0], "max": [3.0, 0.0, 1.0] },
+            { "bufferView": 1, "componentType": 5126, "count": 6, "type": "VEC2" }
+        ]
+    })
+}
+
+/// The quad as GLB bytes with its PNG in a buffer view, its document changed by `edit`.
+pub fn quad_glb(edit: impl FnOnce(&mut Value)) -> Vec<u8> {
+    let png = halves_png();
+    let bin = quad_bin(&png);
+    let mut doc =
+        quad_json(json!({ "byteLength": bin.len() }), png.len(), json!({ "bufferView": 2, "mimeType": "image/png" }));
+    edit(&mut doc);
+    glb(&doc, &bin)
+}
+
+/// [`quad_glb`] written as `quad.glb` in `dir`.
+pub fn write_quad_glb(dir: &Path, edit: impl FnOnce(&mut Value)) -> PathBuf {
+    let path = dir.join("quad.glb");
+    std::fs::write(&path, quad_glb(edit)).unwrap();
+    path
 }
