@@ -113,7 +113,7 @@ pub fn load(path: &Path, to_world: Mat4) -> Result<Model, Error> {
     let buffers =
         gltf::import_buffers(&document, Some(base), blob).map_err(|e| bad(format!("cannot load its buffers: {e}")))?;
     let buffers: Vec<&[u8]> = buffers.iter().map(|b| &b.0[..]).collect();
-    let mut images = texture::Images::new(base, &buffers);
+    let mut images = texture::Images::new(&document, base, &buffers);
 
     let mut out = Triangles::default();
     let roots: Vec<(gltf::Node, Mat4)> = match document.default_scene().or_else(|| document.scenes().next()) {

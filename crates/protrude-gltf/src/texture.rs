@@ -34,6 +34,7 @@ pub(crate) struct Image {
 /// The images of one document, decoded on first use, and the bytes they hold together
 /// (bounded like one decoded scene image).
 pub(crate) struct Images<'a> {
+    document: &'a gltf::Document,
     base: &'a Path,
     buffers: &'a [&'a [u8]],
     decoded: HashMap<usize, Image>,
@@ -41,9 +42,9 @@ pub(crate) struct Images<'a> {
 }
 
 impl<'a> Images<'a> {
-    /// No image read yet, of a document in the folder `base` with these buffers.
-    pub(crate) fn new(base: &'a Path, buffers: &'a [&'a [u8]]) -> Self {
-        Self { base, buffers, decoded: HashMap::new(), bytes: 0 }
+    /// No image read yet, of `document` in the folder `base` with these buffers.
+    pub(crate) fn new(document: &'a gltf::Document, base: &'a Path, buffers: &'a [&'a [u8]]) -> Self {
+        Self { document, base, buffers, decoded: HashMap::new(), bytes: 0 }
     }
 
     /// The decoded image `image`.
@@ -63,8 +64,11 @@ impl<'a> Images<'a> {
     }
 
     fn decode(&self, image: &gltf::Image) -> Result<Image, String> {
-        let encoded = match image.source() {
-            gltf::image::Source::View { view, .. } => {
+        // From the JSON, not `gltf::Image::source`, which unwraps a missing MIME type or URI.
+        let json = &self.document.as_json().images[image.index()];
+        let encoded = match (json.buffer_view, &json.uri) {
+            (Some(index), _) => {
+                let view = self.document.views().nth(index.value()).ok_or("names a buffer view that does not exist")?;
                 let buffer = self.buffers.get(view.buffer().index()).ok_or("names a buffer that does not exist")?;
                 let end = view.offset().checked_add(view.length()).ok_or("has a buffer view past any size")?;
                 buffer
@@ -74,7 +78,8 @@ impl<'a> Images<'a> {
                     })?
                     .to_vec()
             }
-            gltf::image::Source::Uri { uri, .. } => uri::read(uri, self.base)?,
+            (None, Some(uri)) => uri::read(uri, self.base)?,
+            (None, None) => return Err("has neither a buffer view nor a URI".into()),
         };
         let mut reader = image::ImageReader::new(Cursor::new(encoded))
             .with_guessed_format()
