@@ -27,7 +27,6 @@
 #[path = "../../protrude-dsm/tests/common/mod.rs"]
 mod dsm_common;
 #[path = "../../protrude-gltf/tests/common/mod.rs"]
-#[allow(dead_code)]
 mod gltf_common;
 #[path = "../../protrude-osm/tests/common/mod.rs"]
 mod osm_common;

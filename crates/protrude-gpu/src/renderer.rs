@@ -201,7 +201,7 @@ impl Renderer {
             let runs = if settings.cull_tiles {
                 visible_tiles(gpu_scene, camera, targets.size, method, pipelines.geometry)
             } else {
-                Vec::from([0..gpu_scene.ground_tiles().tile_count()])
+                std::iter::once(0..gpu_scene.ground_tiles().tile_count()).collect()
             };
             for run in runs {
                 match &mesh {
@@ -354,7 +354,7 @@ fn visible_tiles(
 ) -> Vec<std::ops::Range<u32>> {
     let count = gpu_scene.ground_tiles().tile_count();
     if method == Method::ProtrudedExtended {
-        return Vec::from([0..count]);
+        return std::iter::once(0..count).collect();
     }
     let frustum = culling::Frustum::from_view_proj(camera.view_proj(size));
     let boxes: Vec<culling::Aabb> = (0..count)

@@ -41,7 +41,7 @@ pub fn cube_bin() -> Vec<u8> {
             bin.extend_from_slice(&i.to_le_bytes());
         }
     }
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     bin
@@ -77,7 +77,7 @@ pub fn cube_json(uri: Option<&str>, bin_len: usize, translation: [f32; 3]) -> Va
 /// A GLB container of a document and its binary chunk.
 pub fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
     let mut text = serde_json::to_vec(json).unwrap();
-    while text.len() % 4 != 0 {
+    while !text.len().is_multiple_of(4) {
         text.push(b' ');
     }
     let total = 12 + 8 + text.len() + 8 + bin.len();
@@ -151,7 +151,7 @@ pub fn quad_bin(extra: &[u8]) -> Vec<u8> {
         t.iter().for_each(|c| bin.extend_from_slice(&c.to_le_bytes()));
     }
     bin.extend_from_slice(extra);
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     bin
