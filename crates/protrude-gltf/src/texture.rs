@@ -240,14 +240,20 @@ fn wrap(i: i64, size: i64, mode: WrappingMode) -> i64 {
     }
 }
 
-/// An sRGB-encoded 8-bit value as linear light.
+/// An sRGB-encoded 8-bit value as linear light (from a table built once: every
+/// sample reads four texels).
 fn srgb_to_linear(value: u8) -> f32 {
-    let s = value as f32 / 255.0;
-    if s <= 0.040_45 {
-        s / 12.92
-    } else {
-        ((s + 0.055) / 1.055).powf(2.4)
-    }
+    static TABLE: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        std::array::from_fn(|v| {
+            let s = v as f32 / 255.0;
+            if s <= 0.040_45 {
+                s / 12.92
+            } else {
+                ((s + 0.055) / 1.055).powf(2.4)
+            }
+        })
+    })[value as usize]
 }
 
 #[cfg(test)]
