@@ -1,6 +1,6 @@
 //! GeoTIFF reading: the elevation samples, one strip or tile at a time, into one grid.
 //!
-//! The `tiff` crate decodes each chunk (uncompressed, LZW, Deflate or PackBits, with the
+//! The `tiff` crate decodes each chunk (uncompressed, LZW, Deflate, PackBits or ZSTD, with the
 //! horizontal or floating-point predictor; 8-, 16-, 32- and 64-bit integers, signed or
 //! not, and 16-, 32- and 64-bit floats). Each chunk's samples are converted to `f32`
 //! metres as they are decoded and the chunk is dropped, so the file is never decoded
@@ -325,6 +325,7 @@ pub fn read_elevation<R: Read + Seek>(
             5 => "LZW".into(),
             8 | 32946 => "Deflate".into(),
             32773 => "PackBits".into(),
+            50000 => "ZSTD".into(),
             other => format!("compression {other}"),
         })
         .unwrap_or_else(|| "uncompressed".into());

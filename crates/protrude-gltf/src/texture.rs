@@ -211,7 +211,10 @@ impl Lookup<'_> {
             let rgb = Vec3::new(srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b));
             (if self.by_alpha { rgb * alpha } else { rgb }).extend(alpha)
         };
-        let (i, j) = (x0 as i64, y0 as i64);
+        // Past 2^40 texels every coordinate is a whole number anyway; the bound keeps
+        // the neighbour's index from overflowing (a fuzzer's find: u near f32::MAX).
+        const FAR: i64 = 1 << 40;
+        let (i, j) = ((x0 as i64).clamp(-FAR, FAR), (y0 as i64).clamp(-FAR, FAR));
         let top = texel(i, j).lerp(texel(i + 1, j), fx);
         let bottom = texel(i, j + 1).lerp(texel(i + 1, j + 1), fx);
         let value = top.lerp(bottom, fy);
@@ -292,8 +295,12 @@ mod tests {
         let tiny = Lookup { uv: vec![Vec2::splat(0.25), Vec2::new(0.2501, 0.25), Vec2::new(0.25, 0.2501)], ..big };
         assert!(tiny.mean([0, 1, 2]).max_element() < 0.01);
         // Absurd coordinates still give a colour.
-        let absurd = Lookup { uv: vec![Vec2::splat(f32::NAN), Vec2::splat(1e30), Vec2::splat(-1e30)], ..tiny };
-        assert!(absurd.mean([0, 1, 2]).is_finite());
+        for wrap in [WrappingMode::Repeat, WrappingMode::MirroredRepeat, WrappingMode::ClampToEdge] {
+            let uv = vec![Vec2::splat(f32::NAN), Vec2::splat(f32::MAX), Vec2::splat(f32::MIN)];
+            let absurd = Lookup { uv, wrap: [wrap; 2], image: &image, by_alpha: false };
+            assert!(absurd.mean([0, 1, 2]).is_finite());
+            assert!(absurd.sample(Vec2::splat(f32::MAX)).is_finite());
+        }
     }
 
     #[test]

@@ -105,11 +105,14 @@ pub enum Comp {
     Lzw,
     Deflate,
     PackBits,
+    /// Zstandard (tag 50000, as GDAL writes it; the tiff encoder does not, so these
+    /// files are assembled by hand).
+    Zstd,
 }
 
 impl Comp {
     /// Every compression.
-    pub const ALL: [Comp; 4] = [Comp::None, Comp::Lzw, Comp::Deflate, Comp::PackBits];
+    pub const ALL: [Comp; 5] = [Comp::None, Comp::Lzw, Comp::Deflate, Comp::PackBits, Comp::Zstd];
 
     fn tag(self) -> u16 {
         match self {
@@ -117,6 +120,7 @@ impl Comp {
             Comp::Lzw => 5,
             Comp::Deflate => 8,
             Comp::PackBits => 32773,
+            Comp::Zstd => 50000,
         }
     }
 
@@ -135,6 +139,7 @@ impl Comp {
                     Packbits.write_to(&mut out, row).unwrap();
                 }
             }
+            Comp::Zstd => out = zstd::bulk::compress(raw, 3).unwrap(),
         }
         out
     }
@@ -261,10 +266,10 @@ impl TestTiff {
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut cursor = Cursor::new(Vec::new());
         match (self.layout, self.pred) {
-            (Layout::Strips(rows), Pred::None | Pred::Horizontal) if self.big => {
+            (Layout::Strips(rows), Pred::None | Pred::Horizontal) if self.big && self.comp != Comp::Zstd => {
                 self.encode_strips(TiffEncoder::new_big(&mut cursor).unwrap(), rows)
             }
-            (Layout::Strips(rows), Pred::None | Pred::Horizontal) => {
+            (Layout::Strips(rows), Pred::None | Pred::Horizontal) if self.comp != Comp::Zstd => {
                 self.encode_strips(TiffEncoder::new(&mut cursor).unwrap(), rows)
             }
             _ => self.assemble(&mut cursor),
@@ -278,6 +283,7 @@ impl TestTiff {
             Comp::Lzw => Compression::Lzw,
             Comp::Deflate => Compression::Deflate(Default::default()),
             Comp::PackBits => Compression::Packbits,
+            Comp::Zstd => unreachable!("assembled by hand"),
         };
         let predictor = if self.pred == Pred::Horizontal { Predictor::Horizontal } else { Predictor::None };
         let mut tiff = tiff.with_compression(compression).with_predictor(predictor);
