@@ -135,6 +135,7 @@ fn formats() -> Vec<Format> {
         tiff(F::F32, Layout::Tiles(16, 16), Comp::Deflate, Pred::FloatingPoint, false, false),
         tiff(F::I32, Layout::Tiles(16, 16), Comp::Lzw, Pred::Horizontal, true, false),
         tiff(F::F64, Layout::Strips(8), Comp::Deflate, Pred::None, false, true),
+        tiff(F::F32, Layout::Tiles(16, 16), Comp::Zstd, Pred::FloatingPoint, true, false),
         std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/rasterio-byte.tif")).unwrap(),
         std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/rasterio-float-nodata.tif")).unwrap(),
     ];
