@@ -23,6 +23,12 @@ use tiff::ColorType;
 /// of a few rows or tiles of 256 or 512 texels; a larger chunk is refused with advice.
 pub const MAX_CHUNK_BYTES: usize = 512 << 20;
 
+/// The largest magnitude a sample may have and still be an elevation (in any unit:
+/// millimetres of the highest mountain are under 10⁷). Anything beyond is a hole, like
+/// nodata: an undeclared nodata value such as GDAL's -3.4e38, or garbage; kept, it would
+/// overflow the f32 grid or swamp the height scale.
+pub const MAX_ABS_SAMPLE: f64 = 1e9;
+
 /// The largest raster side read, texels (before any reduction).
 pub const MAX_SOURCE_SIDE: u32 = 1 << 20;
 
@@ -285,7 +291,7 @@ pub fn read_elevation<R: Read + Seek>(
                 return;
             }
             let (i, j) = (chunk.x0 as usize + ci, chunk.y0 as usize + cj);
-            let valid = v.is_finite() && Some(v) != nodata;
+            let valid = v.is_finite() && v.abs() <= MAX_ABS_SAMPLE && Some(v) != nodata;
             if !valid {
                 nodata_samples += 1;
             }

@@ -226,3 +226,26 @@ fn an_rgb_geotiff_ortho_is_read_and_a_tall_range_says_what_16_bits_lose() {
     let text = t.report.to_string();
     assert!(text.contains("coarser than 0.1 m") && text.contains("0.122 m"), "{text}");
 }
+
+#[test]
+fn samples_beyond_any_elevation_are_holes_even_without_a_nodata_tag() {
+    // GDAL's float nodata written without its tag, and garbage, in a float DSM, also in
+    // the reduction's block means (which summed them to infinity in f32).
+    let dir = scratch("beyond");
+    for (format, max_side) in [(Format::F32, 4096), (Format::F64, 30)] {
+        let mut tiff = TestTiff::new(format);
+        let mut beyond = 0;
+        for k in (0..tiff.values.len()).step_by(97) {
+            tiff.values[k] = if k % 2 == 0 { -3.4e38 } else { 1e30 };
+            beyond += 1;
+        }
+        let input = tiff.write(&dir, &format!("beyond-{format:?}.tif"));
+        let options = ImportOptions { max_side, ..Default::default() };
+        let t = build_terrain(&input, &options, &mut no_progress).unwrap();
+        assert_eq!(t.report.nodata_samples, beyond, "{format:?}");
+        assert!(t.heightfield.values().iter().all(|v| v.is_finite()));
+        // The range is the test raster's own (10 m ground to the 60 m building).
+        assert!((t.report.elevation_range_m[1] - 60.0).abs() < 1.0, "{:?}", t.report.elevation_range_m);
+        assert!(t.height_scale < 60.0, "{}", t.height_scale);
+    }
+}
