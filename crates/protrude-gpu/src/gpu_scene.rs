@@ -453,35 +453,43 @@ fn upload_mipped_tiles(
     let layers = grid.tile_count();
     let allocated = if ctx.backend() == wgpu::Backend::Gl { gl_array_layers(layers, width, height) } else { layers };
     let size = wgpu::Extent3d { width, height, depth_or_array_layers: allocated };
-    let format = wgpu::TextureFormat::Rgba8Unorm;
-    let texture = create_texture(ctx, label, format, wgpu::TextureDimension::D2, size, levels);
+    let texture = create_texture(ctx, label, wgpu::TextureFormat::Rgba8Unorm, wgpu::TextureDimension::D2, size, levels);
     for layer in 0..layers {
-        let level0 = grid.layer_texels(texels, layer);
-        let origin = wgpu::Origin3d { x: 0, y: 0, z: layer };
-        let one = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
-        write(ctx, &texture, origin, bytemuck::cast_slice(&level0), one, 4, 0);
-        for (level, data) in (1..).zip(box_chain(&level0, width, height, levels)) {
-            let [w, h] = level_size(width, height, level);
-            let one = wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 };
-            write(ctx, &texture, origin, bytemuck::cast_slice(&data), one, 4, level);
-        }
+        write_mip_chain(ctx, &texture, layer, &grid.layer_texels(texels, layer), [width, height], levels);
     }
     texture
 }
 
 /// Uploads an RGBA8 2D texture with `levels` box-filtered mip levels ([`crate::mips`]).
 fn upload_mipped(ctx: &GpuContext, label: &str, size: [u32; 2], texels: &[[u8; 4]], levels: u32) -> wgpu::Texture {
+    let extent = wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 };
+    let texture =
+        create_texture(ctx, label, wgpu::TextureFormat::Rgba8Unorm, wgpu::TextureDimension::D2, extent, levels);
+    write_mip_chain(ctx, &texture, 0, texels, size, levels);
+    texture
+}
+
+/// Writes the RGBA8 image `level0` (`size` texels) into layer `layer` of `texture`, and
+/// below it its `levels - 1` box-filtered levels ([`crate::mips::box_chain`]).
+fn write_mip_chain(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    layer: u32,
+    level0: &[[u8; 4]],
+    size: [u32; 2],
+    levels: u32,
+) {
     let [width, height] = size;
-    let extent = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
-    let format = wgpu::TextureFormat::Rgba8Unorm;
-    let texture = create_texture(ctx, label, format, wgpu::TextureDimension::D2, extent, levels);
-    write(ctx, &texture, wgpu::Origin3d::ZERO, bytemuck::cast_slice(texels), extent, 4, 0);
-    for (level, data) in (1..).zip(box_chain(texels, width, height, levels)) {
+    let origin = wgpu::Origin3d { x: 0, y: 0, z: layer };
+    let put = |level: u32, data: &[[u8; 4]]| {
         let [w, h] = level_size(width, height, level);
         let extent = wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 };
-        write(ctx, &texture, wgpu::Origin3d::ZERO, bytemuck::cast_slice(&data), extent, 4, level);
+        write(ctx, texture, origin, bytemuck::cast_slice(data), extent, 4, level);
+    };
+    put(0, level0);
+    for (level, data) in (1..).zip(box_chain(level0, width, height, levels)) {
+        put(level, &data);
     }
-    texture
 }
 
 /// Creates a 2D array texture of `layers` layers of `layer_size` texels (more on GL,
