@@ -1,5 +1,5 @@
 //! Mip chains of the colour texture's layers and of the facade atlas, built on the CPU
-//! at upload (issue 11's filtered lookups, `shaders/shared/filter.wgsl`).
+//! at upload (issue 11's filtered lookups, `surface_color` in `shaders/shared/common.wgsl`, `facade_surface_color` in `facade.wgsl`).
 //!
 //! Each level halves the one above with a 2 x 2 box filter. The averages are of the
 //! stored 8-bit values, not of linear light: both textures are uploaded as

@@ -69,7 +69,7 @@ impl Renderer {
             address_mode_w: wgpu::AddressMode::ClampToEdge,
             mag_filter: wgpu::FilterMode::Linear,
             min_filter: wgpu::FilterMode::Linear,
-            // Trilinear between the mip levels of the filtered lookups (filter.wgsl);
+            // Trilinear between the mip levels of the filtered lookups (surface_color in shared/common.wgsl);
             // the unfiltered ones ask for level 0 and read it alone.
             mipmap_filter: wgpu::MipmapFilterMode::Linear,
             ..Default::default()

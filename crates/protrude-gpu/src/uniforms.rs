@@ -75,7 +75,7 @@ pub struct FrameUniforms {
     /// volume.
     pub volume_top: f32,
     /// The texture filter of the found point's colour: 0 nearest (level 0), 1 mip
-    /// ([`protrude::TextureFilter`]; `FILTER_*` in `shaders/shared/filter.wgsl`).
+    /// ([`protrude::TextureFilter`]; `FILTER_*` in `shaders/shared/common.wgsl`).
     pub texture_filter: u32,
     /// Padding to a 16-byte multiple.
     pub _filter_pad: u32,

@@ -479,7 +479,7 @@ pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &Tra
                 let to_u8 = |v: f32| (v * 255.0).round().clamp(0.0, 255.0) as u8;
                 color[x] = match centre.color {
                     RayColor::Bytes(b) if n == 1 => b,
-                    RayColor::Linear(c) if n == 1 => [to_u8(c.x), to_u8(c.y), to_u8(c.z), 255],
+                    RayColor::Unit(c) if n == 1 => [to_u8(c.x), to_u8(c.y), to_u8(c.z), 255],
                     _ => {
                         let mut sum = glam::Vec4::ZERO;
                         for sy in 0..n {
@@ -502,7 +502,8 @@ pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &Tra
 #[derive(Clone, Copy)]
 enum RayColor {
     Bytes([u8; 4]),
-    Linear(glam::Vec3),
+    /// Channels in `0..=1` of the 8-bit image, before rounding (not linear light).
+    Unit(glam::Vec3),
 }
 
 impl RayColor {
@@ -510,7 +511,7 @@ impl RayColor {
     fn to_vec4(self) -> glam::Vec4 {
         match self {
             RayColor::Bytes(b) => glam::Vec4::new(b[0] as f32, b[1] as f32, b[2] as f32, b[3] as f32) / 255.0,
-            RayColor::Linear(c) => c.extend(1.0),
+            RayColor::Unit(c) => c.extend(1.0),
         }
     }
 }
@@ -584,7 +585,7 @@ fn shade_ray(
         c = protrude::light::shade(c, normal.as_vec3(), in_sun, sun);
     }
     let hit = [h.point.x as f32, h.point.y as f32, h.point.z as f32, h.t as f32];
-    RaySample { color: RayColor::Linear(c), surface: Some((h.class, hit)), shadow }
+    RaySample { color: RayColor::Unit(c), surface: Some((h.class, hit)), shadow }
 }
 
 impl Grid<'_> {

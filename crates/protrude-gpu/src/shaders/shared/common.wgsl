@@ -65,7 +65,7 @@ struct FrameUniforms {
     // The tallest column of the whole scene, heightmap units: a shadow ray that rises
     // above it has left the volume and reaches the sun.
     volume_top: f32,
-    // The texture filter of the found point's colour (issue 11; filter.wgsl):
+    // The texture filter of the found point's colour (issue 11; surface_color below):
     // FILTER_NEAREST or FILTER_MIP.
     texture_filter: u32,
     _filter_pad: u32,
