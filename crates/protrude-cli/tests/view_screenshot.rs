@@ -19,6 +19,21 @@ fn protrude(dir: &std::path::Path, display: Option<&str>, args: &[&str]) -> std:
     cmd.output().expect("run protrude")
 }
 
+/// Its stdout and stderr, for a failure's message.
+fn text_of(out: &std::process::Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr))
+}
+
+/// The screenshot `shot` and `render --from-screenshot`'s drawing of its record (into
+/// `again.png` in `dir`), on Vulkan.
+fn redrawn(dir: &std::path::Path, shot: &std::path::Path) -> (image::RgbaImage, image::RgbaImage) {
+    let again = dir.join("again.png");
+    let args = ["render", "--from-screenshot", shot.to_str().unwrap(), "--out", again.to_str().unwrap()];
+    let render = protrude(dir, None, &[&args[..], &["--backend", "vulkan"]].concat());
+    assert!(render.status.success(), "render --from-screenshot failed:\n{}", text_of(&render));
+    (image::open(shot).unwrap().to_rgba8(), image::open(&again).unwrap().to_rgba8())
+}
+
 fn scratch(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("protrude-cli-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -66,7 +81,6 @@ fn a_screenshot_is_drawn_again_pixel_for_pixel_from_its_record() {
     let Some(x) = xvfb() else { return };
     let dir = scratch("from-screenshot");
     let shot = dir.join("shot.png");
-    let again = dir.join("again.png");
     let view = protrude(
         &dir,
         Some(&x.1),
@@ -93,25 +107,8 @@ fn a_screenshot_is_drawn_again_pixel_for_pixel_from_its_record() {
         ],
     );
     drop(x);
-    let text = format!("{}{}", String::from_utf8_lossy(&view.stdout), String::from_utf8_lossy(&view.stderr));
-    assert!(view.status.success(), "view failed:\n{text}");
-    let render = protrude(
-        &dir,
-        None,
-        &[
-            "render",
-            "--from-screenshot",
-            shot.to_str().unwrap(),
-            "--out",
-            again.to_str().unwrap(),
-            "--backend",
-            "vulkan",
-        ],
-    );
-    let text = format!("{}{}", String::from_utf8_lossy(&render.stdout), String::from_utf8_lossy(&render.stderr));
-    assert!(render.status.success(), "render --from-screenshot failed:\n{text}");
-    let a = image::open(&shot).unwrap().to_rgba8();
-    let b = image::open(&again).unwrap().to_rgba8();
+    assert!(view.status.success(), "view failed:\n{}", text_of(&view));
+    let (a, b) = redrawn(&dir, &shot);
     assert_eq!(a.dimensions(), (96, 72));
     let differing = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
     assert_eq!(differing, 0, "{differing} pixels differ between the screenshot and its redraw");
@@ -134,7 +131,6 @@ fn a_lost_device_is_replaced_and_the_view_goes_on_drawing_correctly() {
     let Some(x) = xvfb() else { return };
     let dir = scratch("lost-device");
     let shot = dir.join("shot.png");
-    let again = dir.join("again.png");
     let view = protrude(
         &dir,
         Some(&x.1),
@@ -155,27 +151,12 @@ fn a_lost_device_is_replaced_and_the_view_goes_on_drawing_correctly() {
         ],
     );
     drop(x);
-    let text = format!("{}{}", String::from_utf8_lossy(&view.stdout), String::from_utf8_lossy(&view.stderr));
+    let text = text_of(&view);
     assert!(view.status.success(), "view failed after losing its device:\n{text}");
     assert!(text.contains("device was lost") && text.contains("drawing on a new device"), "{text}");
     assert!(text.contains("replaced 1 time"), "{text}");
     // What the new device drew is what a fresh render of the same record draws.
-    let render = protrude(
-        &dir,
-        None,
-        &[
-            "render",
-            "--from-screenshot",
-            shot.to_str().unwrap(),
-            "--out",
-            again.to_str().unwrap(),
-            "--backend",
-            "vulkan",
-        ],
-    );
-    assert!(render.status.success(), "{}", String::from_utf8_lossy(&render.stderr));
-    let a = image::open(&shot).unwrap().to_rgba8();
-    let b = image::open(&again).unwrap().to_rgba8();
+    let (a, b) = redrawn(&dir, &shot);
     assert_eq!(a.as_raw(), b.as_raw(), "the screenshot after the loss differs from a fresh render");
     let _ = std::fs::remove_dir_all(&dir);
 }
