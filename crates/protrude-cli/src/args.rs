@@ -3,11 +3,8 @@
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use glam::Vec3;
-use protrude::{
-    scenes, Camera, DebugView, ImageSize, Lighting, MarchSettings, RenderSettings, Scene, SteepSettings, Sun,
-};
+use protrude::{Camera, DebugView, ImageSize, Lighting, MarchSettings, RenderSettings, Scene, SteepSettings, Sun};
 use protrude_gpu::{AdapterPreference, Backend, GpuContext, GpuScene, Renderer, Tiling};
-use std::path::Path;
 
 /// Which scene, at which height scale.
 #[derive(Args, Clone, Debug, Default)]
@@ -48,24 +45,7 @@ impl SceneArgs {
 
     /// The scene without models.
     fn load_surface(&self, default: &str) -> Result<Scene> {
-        let name = self.scene.as_deref().unwrap_or(default);
-        if scenes::BUILTIN.contains(&name) {
-            return Ok(scenes::builtin(name, self.height_scale)?);
-        }
-        let path = Path::new(name);
-        let is_toml = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
-        if !path.exists() {
-            bail!("scene '{}' is neither a built-in scene ({}) nor an existing file", name, scenes::BUILTIN.join(", "));
-        }
-        let mut scene = if is_toml {
-            protrude::scene::file::load(path)?
-        } else {
-            protrude::scene::file::load_heightmap_scene(path, self.height_scale.unwrap_or(0.5))?
-        };
-        if let Some(s) = self.height_scale {
-            scene.set_height_scale(s)?;
-        }
-        Ok(scene)
+        Ok(protrude::open_scene(self.scene.as_deref().unwrap_or(default), self.height_scale)?)
     }
 }
 
@@ -127,35 +107,11 @@ impl ViewArgs {
 }
 
 /// The names `--view` accepts, in the order the help lists them.
-pub const VIEW_NAMES: &[&str] = &[
-    "default",
-    "close",
-    "corner",
-    "street",
-    "courtyard",
-    "head-on",
-    "oblique",
-    "grazing",
-    "across-border",
-    "diagonal",
-    "far",
-];
+pub use protrude::views::NAMES as VIEW_NAMES;
 
 /// The camera of a named view of `scene` (see [`VIEW_NAMES`]).
 pub fn named_view(scene: &Scene, name: &str) -> Result<Camera> {
-    use protrude::views;
-    Ok(match name {
-        "default" => views::default_view(scene),
-        "close" => views::close_view(scene),
-        "corner" => views::corner_view(scene),
-        "street" => views::street_view(scene),
-        "courtyard" => views::courtyard_view(scene),
-        "far" => views::FAR_OBLIQUE.camera(scene)?,
-        _ => match views::STANDARD_VIEWS.iter().find(|v| v.name == name) {
-            Some(v) => v.camera(scene)?,
-            None => bail!("unknown view '{name}' (expected one of: {})", VIEW_NAMES.join(", ")),
-        },
-    })
+    Ok(protrude::views::by_name(scene, name)?)
 }
 
 fn parse_vec3(option: &str, text: &str) -> Result<Vec3> {

@@ -5,7 +5,7 @@
 //!   benchmarks' view, `protruded-aux` at 32+8 and 50+8 steps (the paper's finer
 //!   setting) and `protruded-exact`;
 //! - `scaling`: the same content at 256², 1024², 4096² and 8192² heightmap texels
-//!   (`protrude::scenes::upsampled`: the city sampled down to 256² and blown back up
+//!   (`protrude::builtin::upsampled`: the city sampled down to 256² and blown back up
 //!   texel by texel, so every size holds the very same columns), `protruded-aux` at
 //!   50+8 and `protruded-exact`, in the default 512-texel ground tiles and in one tile
 //!   per texture.
@@ -21,7 +21,7 @@ mod common;
 
 use common::{camera_for, helsinki, time_frames};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use protrude::{scenes, Camera, ImageSize, MarchSettings, Method, RenderSettings};
+use protrude::{builtin, Camera, ImageSize, MarchSettings, Method, RenderSettings};
 use protrude_gpu::{FrameTargets, GpuScene, Renderer, Tiling};
 use std::time::Duration;
 
@@ -77,7 +77,7 @@ fn exact(c: &mut Criterion) {
     let renderer = common::renderer();
     let big = ImageSize::new(1000, 1000).unwrap();
 
-    let city = scenes::default_city().expect("the city");
+    let city = builtin::default_city().expect("the city");
     let mut scenes = vec![city.clone()];
     scenes.extend(helsinki());
     for scene in &scenes {
@@ -96,7 +96,7 @@ fn exact(c: &mut Criterion) {
 
     let camera = camera_for(&city);
     for side in [256, 1024, 4096, 8192] {
-        let scene = scenes::upsampled(&city, side).expect("a multiple of 256");
+        let scene = builtin::upsampled(&city, side).expect("a multiple of 256");
         for (tiling_name, tiling) in [("tiles512", Tiling::default()), ("one-tile", Tiling::WHOLE)] {
             let gpu_scene = match renderer.upload_tiled(&scene, tiling) {
                 Ok(s) => s,

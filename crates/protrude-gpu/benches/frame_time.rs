@@ -16,7 +16,7 @@ mod common;
 
 use common::{camera_for, helsinki, time_frames};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use protrude::{scenes, ImageSize, Method, RenderSettings, Scene};
+use protrude::{builtin, ImageSize, Method, RenderSettings, Scene};
 use protrude_gpu::{FrameTargets, Renderer, Tiling};
 use std::time::{Duration, Instant};
 
@@ -86,9 +86,9 @@ fn bench_tiling(c: &mut Criterion, renderer: &Renderer, scene: &Scene, size: Ima
 
 fn frame_time(c: &mut Criterion) {
     let renderer = common::renderer();
-    let box_scene = scenes::box_scene(0.5).unwrap();
+    let box_scene = builtin::box_scene(0.5).unwrap();
     bench_scene(c, &renderer, "box", &box_scene, ImageSize::new(640, 480).unwrap());
-    let city = scenes::builtin("city", None).or_else(|_| scenes::builtin("block", None)).unwrap();
+    let city = builtin::by_name("city", None).or_else(|_| builtin::by_name("block", None)).unwrap();
     let big = ImageSize::new(1000, 1000).unwrap();
     bench_scene(c, &renderer, &city.name.clone(), &city, big);
     bench_tiling(c, &renderer, &city, big);

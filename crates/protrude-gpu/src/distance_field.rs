@@ -260,7 +260,7 @@ impl Scratch {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use protrude::{scenes, Heightfield, Scene};
+    use protrude::{builtin, Heightfield, Scene};
 
     fn field_of(scene: &Scene) -> DistanceField {
         DistanceField::build(&scene.heightfield, scene.base.size(), scene.height_scale(), false)
@@ -441,7 +441,7 @@ mod tests {
     fn stored_distances_are_conservative_and_tight() {
         // A 3x2 block of height 1 and one texel of height 0.4 on a 16x12 heightfield:
         // upsampled exactly to 16 x 21 voxels per texel, anisotropic in the world.
-        let mut scene = scenes::box_scene(0.3).unwrap();
+        let mut scene = builtin::box_scene(0.3).unwrap();
         scene.heightfield = Heightfield::from_fn(16, 12, |i, j| match (i, j) {
             (5..=7, 4..=5) => 1.0,
             (11, 8) => 0.4,
@@ -474,7 +474,7 @@ mod tests {
     #[test]
     fn large_heightfields_are_downsampled_conservatively() {
         // One raised texel of a 512-wide heightfield raises the 256-grid cell over it.
-        let mut scene = scenes::box_scene(0.5).unwrap();
+        let mut scene = builtin::box_scene(0.5).unwrap();
         scene.heightfield =
             Heightfield::from_fn(512, 300, |i, j| if (i, j) == (301, 151) { 1.0 } else { 0.0 }).unwrap();
         let field = field_of(&scene);
@@ -488,7 +488,7 @@ mod tests {
 
     #[test]
     fn the_box_field_holds_the_expected_distances() {
-        let scene = scenes::box_scene(0.5).unwrap();
+        let scene = builtin::box_scene(0.5).unwrap();
         let start = std::time::Instant::now();
         let field = field_of(&scene);
         eprintln!("256x256x{DEPTH_SLICES} field in {:?}", start.elapsed());

@@ -14,7 +14,7 @@ mod common;
 use common::{dump, for_each_backend, TestGpu};
 use glam::{Vec2, Vec3};
 use protrude::facade::FacadeTexel;
-use protrude::{scenes, BaseQuad, Camera, ColorTexture, Frame, Heightfield, ImageSize, Method, RenderSettings, Scene};
+use protrude::{builtin, BaseQuad, Camera, ColorTexture, Frame, Heightfield, ImageSize, Method, RenderSettings, Scene};
 use protrude_gpu::Tiling;
 use protrude_truth::{compare, trace_with, TraceOptions};
 
@@ -181,6 +181,6 @@ fn every_ground_tile_count_from_1_to_40_draws_alike_on_gl_and_vulkan() {
 #[test]
 fn the_built_in_scenes_draw_alike_on_gl_and_vulkan() {
     let cases: Vec<Case> =
-        scenes::BUILTIN.iter().map(|name| case(scenes::builtin(name, None).unwrap(), Tiling::default())).collect();
+        builtin::NAMES.iter().map(|name| case(builtin::by_name(name, None).unwrap(), Tiling::default())).collect();
     run_parity(&cases);
 }

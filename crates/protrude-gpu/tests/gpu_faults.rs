@@ -6,13 +6,13 @@
 mod common;
 
 use common::{for_each_backend, for_each_backend_with};
-use protrude::{scenes, views, ImageSize, Method, RenderSettings};
+use protrude::{builtin, views, ImageSize, Method, RenderSettings};
 use protrude_gpu::GpuError;
 use std::time::{Duration, Instant};
 
 #[test]
 fn a_lost_device_is_an_error_and_stays_one() {
-    let scene = scenes::builtin("box", None).unwrap();
+    let scene = builtin::by_name("box", None).unwrap();
     let camera = views::default_view(&scene);
     let size = ImageSize::new(32, 24).unwrap();
     for_each_backend(|gpu| {
@@ -36,7 +36,7 @@ fn a_lost_device_is_an_error_and_stays_one() {
 
 #[test]
 fn render_targets_the_device_cannot_allocate_are_an_error() {
-    let scene = scenes::builtin("box", None).unwrap();
+    let scene = builtin::by_name("box", None).unwrap();
     let camera = views::default_view(&scene);
     // A device whose textures may be at most 256 texels a side, asked for 320x240 targets.
     for_each_backend_with(

@@ -25,8 +25,10 @@ fn lit_truth(scene: &Scene, cam: &Camera, size: ImageSize, light: Lighting) -> F
 }
 
 fn scenes() -> Vec<(String, Scene)> {
-    let mut out: Vec<(String, Scene)> =
-        ["box", "block", "city"].iter().map(|n| (n.to_string(), protrude::scenes::builtin(n, None).unwrap())).collect();
+    let mut out: Vec<(String, Scene)> = ["box", "block", "city"]
+        .iter()
+        .map(|n| (n.to_string(), protrude::builtin::by_name(n, None).unwrap()))
+        .collect();
     let mut rng = Rng::new(11);
     out.push(("random-blocks".into(), random_scene(&mut rng, Kind::Blocks, 61, 47)));
     out.push(("random-rough".into(), random_scene(&mut rng, Kind::Rough, 64, 64)));
@@ -105,7 +107,7 @@ fn exact_shadows_match_the_truth_from_every_view_for_a_low_and_a_high_sun() {
 
 #[test]
 fn lighting_changes_colour_only_and_unlit_is_the_default() {
-    let scene = protrude::scenes::builtin("city", None).unwrap();
+    let scene = protrude::builtin::by_name("city", None).unwrap();
     let cam = views::STANDARD_VIEWS[1].camera(&scene).unwrap();
     let size = ImageSize::new(96, 72).unwrap();
     assert_eq!(RenderSettings::default().light, Lighting::UNLIT);

@@ -19,7 +19,7 @@ mod common;
 use common::random::{random_camera, random_scene, Kind, Placement, Rng};
 use common::{dump, for_each_backend, for_each_backend_with, TestGpu};
 use protrude::views::{courtyard_view, street_view, STANDARD_VIEWS};
-use protrude::{scenes, BaseQuad, Camera, ColorTexture, Frame, Heightfield, ImageSize, Method, PixelClass, Scene};
+use protrude::{builtin, BaseQuad, Camera, ColorTexture, Frame, Heightfield, ImageSize, Method, PixelClass, Scene};
 use protrude_gpu::{GpuError, GpuScene, Tiling};
 use protrude_truth::{compare, trace_with, TraceOptions};
 
@@ -124,8 +124,8 @@ fn the_built_in_scenes_match_the_truth_from_every_view() {
     // fall on the other side, 0.057 % in the worst view (0.029 % at 320x240), every
     // one within rounding.
     for_each_backend(|gpu| {
-        for name in scenes::BUILTIN {
-            let scene = scenes::builtin(name, None).unwrap();
+        for name in builtin::NAMES {
+            let scene = builtin::by_name(name, None).unwrap();
             let size = if *name == "city" { ImageSize::new(320, 240) } else { ImageSize::new(160, 120) }.unwrap();
             let mut views: Vec<(String, Camera)> =
                 STANDARD_VIEWS.iter().map(|v| (v.name.to_string(), v.camera(&scene).unwrap())).collect();
@@ -185,7 +185,7 @@ fn random_heightfields_in_small_tiles_match_the_truth() {
 #[test]
 fn the_mesh_is_built_once_and_outlives_a_new_height_scale() {
     let size = ImageSize::new(96, 72).unwrap();
-    let mut scene = scenes::builtin("block", None).unwrap();
+    let mut scene = builtin::by_name("block", None).unwrap();
     let cam = STANDARD_VIEWS[1].camera(&scene).unwrap();
     for_each_backend(|gpu| {
         let mut gpu_scene = gpu.renderer.upload(&scene).unwrap();
@@ -247,13 +247,8 @@ fn a_mesh_larger_than_the_device_allows_is_a_clear_error() {
 #[ignore = "a measurement: run with --release -- --ignored --nocapture"]
 fn the_meshes_of_the_scenes_measured() {
     // Helsinki as the benchmarks import it, where the extract is there.
-    let helsinki = || {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/helsinki.osm.pbf");
-        let data = protrude_osm::pbf::read(&path, &mut |_| {}).ok()?;
-        let city = protrude_osm::build_city(&data, &protrude_osm::ImportOptions::default(), &mut |_| {}).ok()?;
-        city.to_scene().ok()
-    };
-    let mut scenes: Vec<Scene> = scenes::BUILTIN.iter().map(|n| scenes::builtin(n, None).unwrap()).collect();
+    let helsinki = || protrude_osm::shipped::helsinki_scene().ok();
+    let mut scenes: Vec<Scene> = builtin::NAMES.iter().map(|n| builtin::by_name(n, None).unwrap()).collect();
     scenes.extend(helsinki());
     for_each_backend(|gpu| {
         for scene in &scenes {

@@ -10,7 +10,7 @@ mod common;
 use common::{dump, for_each_backend};
 use glam::Vec3;
 use protrude::views::{default_view, street_view, STANDARD_VIEWS};
-use protrude::{scenes, Camera, ImageSize, Method, Model, PixelClass, RenderSettings, Scene};
+use protrude::{builtin, Camera, ImageSize, Method, Model, PixelClass, RenderSettings, Scene};
 use protrude_gpu::Tiling;
 use protrude_truth::{compare, trace, ModelSet, PixelRays};
 
@@ -33,7 +33,7 @@ fn cuboid(lo: Vec3, hi: Vec3, color: [u8; 4]) -> Model {
 /// The city with a tower taller than any building at its centre and a row of small
 /// boxes standing along its longest street, ahead of the street view's eye.
 fn city_with_models() -> Scene {
-    let mut scene = scenes::builtin("city", None).unwrap();
+    let mut scene = builtin::by_name("city", None).unwrap();
     let (min, max) = scene.bounds();
     let centre = (min + max) * 0.5;
     let side = 0.06 * (max - min).x;
@@ -129,7 +129,7 @@ fn models_composite_with_protruded_exact_and_mesh_by_depth_as_the_truth_does() {
 
 #[test]
 fn a_scene_without_models_renders_as_before_and_a_model_far_off_changes_nothing_in_view() {
-    let mut scene = scenes::builtin("block", None).unwrap();
+    let mut scene = builtin::by_name("block", None).unwrap();
     let cam = default_view(&scene);
     let size = ImageSize::new(96, 72).unwrap();
     for_each_backend(|gpu| {

@@ -6,7 +6,7 @@ mod common;
 
 use common::{for_each_backend, orbit};
 
-use protrude::{scenes, Camera, Frame, ImageSize, Method, RenderSettings, Scene, SteepSettings};
+use protrude::{builtin, Camera, Frame, ImageSize, Method, RenderSettings, Scene, SteepSettings};
 use protrude_truth::{compare, overflow_recall, trace, trace_with, TraceOptions};
 
 fn silhouette(scene: &Scene, cam: &Camera, truth: &Frame, frame: &Frame) -> f64 {
@@ -19,8 +19,8 @@ fn auxiliary_faces_restore_the_silhouette_protruded_loses() {
     // The box at twice its height, seen low across a corner, and the block's tower
     // from the south: both overflow the polygon's far border.
     let cases = [
-        ("box-2x", scenes::box_scene(1.0).unwrap(), orbit(3.0, -58.0, 24.0)),
-        ("block", scenes::block_scene(0.6).unwrap(), orbit(3.0, -80.0, 22.0)),
+        ("box-2x", builtin::box_scene(1.0).unwrap(), orbit(3.0, -58.0, 24.0)),
+        ("block", builtin::block_scene(0.6).unwrap(), orbit(3.0, -80.0, 22.0)),
     ];
     let truths: Vec<Frame> = cases.iter().map(|(_, s, c)| trace(s, c, size)).collect();
     for_each_backend(|gpu| {
@@ -50,7 +50,7 @@ fn every_view_quadrant_gets_its_silhouette() {
     // box at twice its height overflows: whichever borders the view looks toward,
     // the faces chosen for it restore the silhouette.
     let size = ImageSize::new(160, 120).unwrap();
-    let scene = scenes::box_scene(1.0).unwrap();
+    let scene = builtin::box_scene(1.0).unwrap();
     let cams: Vec<(f32, Camera)> =
         [45.0, 135.0, 225.0, 315.0, 90.0].iter().map(|&az| (az, orbit(3.0, az, 22.0))).collect();
     let truths: Vec<Frame> = cams.iter().map(|(_, c)| trace(&scene, c, size)).collect();
@@ -74,7 +74,7 @@ fn every_view_quadrant_gets_its_silhouette() {
 #[test]
 fn the_extended_surface_catches_overflow_but_blurs_at_grazing_angles() {
     let size = ImageSize::new(200, 150).unwrap();
-    let scene = scenes::box_scene(1.0).unwrap();
+    let scene = builtin::box_scene(1.0).unwrap();
     let cam = orbit(3.0, -58.0, 16.0);
     let truth = trace(&scene, &cam, size);
     for_each_backend(|gpu| {
@@ -99,7 +99,7 @@ fn the_extended_surface_catches_overflow_but_blurs_at_grazing_angles() {
 #[test]
 fn steep_detection_finds_walls_with_the_right_delta_and_misfires_with_a_tiny_one() {
     let size = ImageSize::new(240, 180).unwrap();
-    let scene = scenes::block_scene(0.6).unwrap();
+    let scene = builtin::block_scene(0.6).unwrap();
     let cams = [orbit(2.3, -70.0, 40.0), orbit(2.7, 20.0, 30.0)];
     let steep =
         |delta| RenderSettings { steep: SteepSettings { delta, ..SteepSettings::default() }, ..Default::default() };

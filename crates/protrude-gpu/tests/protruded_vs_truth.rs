@@ -4,7 +4,7 @@
 mod common;
 
 use common::{dump, for_each_backend, orbit};
-use protrude::{scenes, Camera, ImageSize, Method};
+use protrude::{builtin, Camera, ImageSize, Method};
 use protrude_truth::{compare, trace};
 
 /// The views, as (name, height scale, camera). Every view keeps the whole box over
@@ -42,7 +42,7 @@ fn protruded_matches_the_ground_truth_from_every_view() {
     let cases: Vec<_> = views()
         .into_iter()
         .map(|(name, s, cam)| {
-            let scene = scenes::box_scene(s).unwrap();
+            let scene = builtin::box_scene(s).unwrap();
             let truth = trace(&scene, &cam, size);
             (name, scene, cam, truth)
         })
@@ -74,7 +74,7 @@ fn every_height_method_is_texture_mapping_on_a_flat_heightmap() {
     // its textures resampled over the enlarged polygon, coarser by design: the
     // resolution loss overflow_and_steep.rs measures.)
     let size = ImageSize::new(160, 120).unwrap();
-    let mut scene = scenes::box_scene(0.5).unwrap();
+    let mut scene = builtin::box_scene(0.5).unwrap();
     scene.heightfield = protrude::Heightfield::flat(64, 64, 0.0).unwrap();
     let cam = orbit(3.0, -50.0, 35.0);
     let truth = trace(&scene, &cam, size);

@@ -4,7 +4,7 @@
 mod common;
 
 use common::{for_each_backend, orbit, TestGpu};
-use protrude::{scenes, Camera, Frame, ImageSize, Method, PixelClass};
+use protrude::{builtin, Camera, Frame, ImageSize, Method, PixelClass};
 use protrude_truth::{compare, trace};
 
 /// The mean world distance between the points two frames show, over the pixels that
@@ -23,7 +23,7 @@ fn ground_shift(a: &Frame, b: &Frame) -> (f64, usize) {
 }
 
 fn render_at(gpu: &TestGpu, scale: f32, cam: &Camera, method: Method, size: ImageSize) -> Frame {
-    gpu.render(&scenes::box_scene(scale).unwrap(), cam, method, size)
+    gpu.render(&builtin::box_scene(scale).unwrap(), cam, method, size)
 }
 
 #[test]
@@ -65,7 +65,7 @@ fn doubling_the_height_moves_relief_ground_but_not_protruded_ground() {
 #[test]
 fn relief_is_far_from_the_ground_truth_where_protruded_is_close() {
     let size = ImageSize::new(200, 150).unwrap();
-    let scene = scenes::box_scene(0.5).unwrap();
+    let scene = builtin::box_scene(0.5).unwrap();
     let cam = orbit(3.4, -60.0, 55.0);
     let truth = trace(&scene, &cam, size);
     for_each_backend(|gpu| {

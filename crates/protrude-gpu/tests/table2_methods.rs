@@ -26,7 +26,7 @@ mod common;
 use common::{dump, for_each_backend, orbit, TestGpu};
 use glam::{DVec3, Vec3};
 use protrude::{
-    scenes, Camera, Frame, Heightfield, ImageSize, MarchSettings, Method, PixelClass, RenderSettings, Scene,
+    builtin, Camera, Frame, Heightfield, ImageSize, MarchSettings, Method, PixelClass, RenderSettings, Scene,
 };
 use protrude_truth::{compare, trace, PixelRays};
 
@@ -49,7 +49,7 @@ fn distance_half_diagonal(scene: &Scene) -> f64 {
 
 /// The box scene with another heightfield.
 fn with_heightfield(heightfield: Heightfield, scale: f32) -> Scene {
-    let mut scene = scenes::box_scene(scale).unwrap();
+    let mut scene = builtin::box_scene(scale).unwrap();
     scene.heightfield = heightfield;
     scene
 }
@@ -166,7 +166,7 @@ fn render(gpu: &TestGpu, scene: &Scene, cam: &Camera, method: Method, s: &Render
 #[test]
 fn on_the_box_every_method_sinks_the_ground_as_table_2_says() {
     let size = ImageSize::new(200, 150).unwrap();
-    let scene = scenes::box_scene(0.5).unwrap();
+    let scene = builtin::box_scene(0.5).unwrap();
     let s = scene.height_scale() as f64;
     let cam = orbit(3.4, -60.0, 55.0);
     let truth = trace(&scene, &cam, size);
@@ -238,7 +238,7 @@ fn each_method_is_close_to_the_exact_image_of_its_own_depth_volume() {
     // walls in the class image (see the test above: their points in front of a wall
     // lie over ground texels), which is most of their coverage mismatch.
     let size = ImageSize::new(200, 150).unwrap();
-    let scene = scenes::box_scene(0.5).unwrap();
+    let scene = builtin::box_scene(0.5).unwrap();
     let views = [("oblique", orbit(3.4, -60.0, 55.0)), ("low", orbit(3.2, 30.0, 30.0))];
     for_each_backend(|gpu| {
         for (name, cam) in &views {
@@ -426,7 +426,7 @@ fn steep_parallax_without_refinement_is_coarser_than_relief() {
     // Eight linear steps: steep-parallax stops up to one step (1/8 of the depth) past
     // the surface; relief refines the same interval with 8 bisections (1/2048).
     let size = ImageSize::new(200, 150).unwrap();
-    let scene = scenes::box_scene(0.5).unwrap();
+    let scene = builtin::box_scene(0.5).unwrap();
     let few = settings(8, 8);
     let cams = [("oblique", orbit(3.4, -60.0, 55.0)), ("low", orbit(3.2, 30.0, 30.0))];
     for_each_backend(|gpu| {
@@ -517,14 +517,14 @@ fn distance_field_sphere_tracing_stays_out_of_the_box() {
     // every hit inside the column's footprint deeper in than h/2 is on its top (z = 0),
     // none below it. Measured: no hit at all deeper in than h/8.
     let size = ImageSize::new(200, 150).unwrap();
-    let scene = scenes::box_scene(0.5).unwrap();
+    let scene = builtin::box_scene(0.5).unwrap();
     let cam = orbit(3.2, 30.0, 30.0);
     let margin = distance_half_diagonal(&scene);
     for_each_backend(|gpu| {
         let frame = gpu.render(&scene, &cam, Method::Distance, size);
         // The column spans texels [lo, hi) on both axes; inside means deeper in than
         // the allowed overshoot (in texels: 256 over 2 world units), and below the top.
-        let (lo, hi) = scenes::BOX_SQUARE_TEXELS;
+        let (lo, hi) = builtin::BOX_SQUARE_TEXELS;
         let tol = (margin / 2.0 * 256.0 / 2.0) as f32;
         let within = |t: f32| t > lo as f32 + tol && t < hi as f32 - tol;
         let (mut inside, mut shown) = (0, 0);
@@ -551,7 +551,7 @@ fn repeating_textures_fill_every_depth_method_s_holes_at_the_border() {
     // leaves the texture and so leaves holes; with the textures repeating (the
     // distance map built periodic), none does.
     let size = ImageSize::new(160, 120).unwrap();
-    let scene = scenes::box_scene(0.5).unwrap();
+    let scene = builtin::box_scene(0.5).unwrap();
     let cam = orbit(2.6, -90.0, 24.0);
     let rays = PixelRays::new(&cam, size);
     let holes = |frame: &Frame| {
@@ -588,10 +588,10 @@ fn the_distance_field_follows_the_height_scale_and_the_repeat_setting() {
     let repeat = RenderSettings { repeat_textures: true, ..RenderSettings::default() };
     for_each_backend(|gpu| {
         let r = &gpu.renderer;
-        let mut reused = r.upload(&scenes::box_scene(0.5).unwrap()).unwrap();
+        let mut reused = r.upload(&builtin::box_scene(0.5).unwrap()).unwrap();
         let _ = r.render(&reused, &cam, Method::Distance, &RenderSettings::default(), size).unwrap();
         reused.set_height_scale(0.8).unwrap();
-        let fresh = r.upload(&scenes::box_scene(0.8).unwrap()).unwrap();
+        let fresh = r.upload(&builtin::box_scene(0.8).unwrap()).unwrap();
         for settings in [RenderSettings::default(), repeat] {
             let a = r.render(&reused, &cam, Method::Distance, &settings, size).unwrap();
             let b = r.render(&fresh, &cam, Method::Distance, &settings, size).unwrap();

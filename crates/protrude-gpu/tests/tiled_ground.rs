@@ -8,7 +8,7 @@ mod common;
 use common::{dump, for_each_backend, for_each_backend_with, TestGpu};
 
 use glam::{Vec2, Vec3};
-use protrude::{scenes, BaseQuad, Camera, ColorTexture, Frame, Heightfield, ImageSize, Method, PixelClass, Scene};
+use protrude::{builtin, BaseQuad, Camera, ColorTexture, Frame, Heightfield, ImageSize, Method, PixelClass, Scene};
 use protrude_gpu::{GpuError, Tiling};
 use protrude_truth::{compare, trace, Metrics};
 
@@ -199,7 +199,7 @@ fn buildings_across_tile_borders_are_drawn_whole_from_every_side() {
 
 #[test]
 fn the_city_in_tiles_matches_the_city_in_one_piece() {
-    let scene = scenes::default_city().unwrap();
+    let scene = builtin::default_city().unwrap();
     let size = ImageSize::new(240, 180).unwrap();
     let (lo, hi) = scene.bounds();
     let centre = (lo + hi).with_z(0.0) * 0.5;
@@ -223,7 +223,7 @@ fn the_city_in_tiles_matches_the_city_in_one_piece() {
 fn textures_larger_than_the_device_allows_are_tiled_not_refused() {
     // A device that allows 256-texel textures (the city's are 1024) draws the city, in
     // tiles, exactly as a full-sized device draws it in one piece.
-    let scene = scenes::default_city().unwrap();
+    let scene = builtin::default_city().unwrap();
     let size = ImageSize::new(200, 150).unwrap();
     let (lo, hi) = scene.bounds();
     let cam = orbit_about(&scene, (lo + hi).with_z(0.0) * 0.5, 800.0, -35.0, 35.0);
@@ -257,7 +257,7 @@ fn textures_larger_than_the_device_allows_are_tiled_not_refused() {
 #[test]
 fn a_scene_too_large_even_in_tiles_is_a_clear_error() {
     // 256-texel textures and only 8 layers: the 1024x1024 city would need 16.
-    let scene = scenes::default_city().unwrap();
+    let scene = builtin::default_city().unwrap();
     for_each_backend_with(
         |limits| {
             limits.max_texture_dimension_2d = 256;

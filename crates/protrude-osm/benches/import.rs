@@ -12,7 +12,7 @@ use protrude_osm::{build_city, pbf, ImportOptions};
 use std::time::Duration;
 
 fn import(c: &mut Criterion) {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/helsinki.osm.pbf");
+    let path = protrude_osm::shipped::helsinki_path();
     let mut group = c.benchmark_group("helsinki");
     group.sample_size(10).measurement_time(Duration::from_secs(3));
     group.bench_function("read-pbf", |b| b.iter(|| pbf::read(&path, &mut |_| {}).expect("read")));

@@ -42,6 +42,7 @@ pub mod progress;
 pub mod raster;
 pub mod report;
 pub mod scene_out;
+pub mod shipped;
 
 pub use attribution::ATTRIBUTION;
 pub use city::{build_city, City};

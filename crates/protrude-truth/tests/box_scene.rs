@@ -11,7 +11,7 @@ fn oblique() -> Camera {
 
 #[test]
 fn box_scene_shows_top_walls_and_ground() {
-    let scene = protrude::scenes::box_scene(0.5).unwrap();
+    let scene = protrude::builtin::box_scene(0.5).unwrap();
     let size = ImageSize::new(160, 120).unwrap();
     let cam = oblique();
     let frame = trace(&scene, &cam, size);
@@ -71,8 +71,8 @@ fn doubling_the_height_leaves_the_ground_in_place() {
     // pixel far from the box shows the same point at either height scale.
     let cam = oblique();
     let size = ImageSize::new(80, 60).unwrap();
-    let low = trace(&protrude::scenes::box_scene(0.5).unwrap(), &cam, size);
-    let high = trace(&protrude::scenes::box_scene(1.0).unwrap(), &cam, size);
+    let low = trace(&protrude::builtin::box_scene(0.5).unwrap(), &cam, size);
+    let high = trace(&protrude::builtin::box_scene(1.0).unwrap(), &cam, size);
     let mut same = 0;
     for i in 0..size.pixels() {
         if low.class[i] == PixelClass::Ground && high.class[i] == PixelClass::Ground {
@@ -90,7 +90,7 @@ fn doubling_the_height_leaves_the_ground_in_place() {
 #[test]
 #[ignore = "timing only"]
 fn time_640x480() {
-    let scene = protrude::scenes::box_scene(0.5).unwrap();
+    let scene = protrude::builtin::box_scene(0.5).unwrap();
     let size = ImageSize::new(640, 480).unwrap();
     let cam = oblique();
     let _ = trace(&scene, &cam, ImageSize::new(64, 48).unwrap());

@@ -450,10 +450,10 @@ fn wrap_degrees(a: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use protrude::scenes;
+    use protrude::builtin;
 
     fn setup() -> (CameraController, Camera) {
-        let scene = scenes::builtin("box", None).unwrap();
+        let scene = builtin::by_name("box", None).unwrap();
         let cam = Camera::orbit(Vec3::new(0.1, -0.2, 0.0), 4.0, 30.0, 45.0, 40.0).unwrap();
         (CameraController::new(&cam, scene.bounds()), cam)
     }
@@ -517,7 +517,7 @@ mod tests {
     #[test]
     fn flying_slows_down_near_the_ground() {
         // Over the city: a street-level eye moves at walking pace, a high one fast.
-        let scene = scenes::builtin("city", None).unwrap();
+        let scene = builtin::by_name("city", None).unwrap();
         let street = protrude::views::street_view(&scene);
         let mut low = CameraController::new(&street, scene.bounds());
         let high_cam = protrude::views::default_view(&scene);
@@ -587,7 +587,7 @@ mod tests {
 
     #[test]
     fn walking_keeps_eye_height_over_the_ground() {
-        let scene = scenes::builtin("box", None).unwrap();
+        let scene = builtin::by_name("box", None).unwrap();
         let cam = Camera::new(Vec3::new(-0.9, 0.0, 1.0), Vec3::new(0.0, 0.0, 1.0), 60.0).unwrap();
         let mut c = CameraController::new(&cam, scene.bounds());
         c.mode = CameraMode::Walk;

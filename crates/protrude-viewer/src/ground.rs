@@ -109,11 +109,11 @@ pub fn pick(scene: &Scene, origin: Vec3, dir: Vec3) -> Option<Vec3> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use protrude::scenes;
+    use protrude::builtin;
 
     #[test]
     fn a_walker_climbs_kerbs_but_not_buildings() {
-        let scene = scenes::builtin("box", None).unwrap();
+        let scene = builtin::by_name("box", None).unwrap();
         let (min, max) = scene.bounds();
         // From the south-west corner toward the box in the middle: stopped at its wall.
         let start = min.truncate() + 0.05 * (max - min).truncate();
@@ -138,7 +138,7 @@ mod tests {
 
     #[test]
     fn picking_finds_the_box_top_and_the_ground() {
-        let scene = scenes::builtin("box", None).unwrap();
+        let scene = builtin::by_name("box", None).unwrap();
         let (_, max) = scene.bounds();
         let hit = pick(&scene, Vec3::new(0.0, 0.0, 5.0), -Vec3::Z).unwrap();
         assert!((hit.z - max.z).abs() < 0.02, "{hit}");

@@ -20,7 +20,7 @@
 //! the GPU crate's tests. The viewer tests run one at a time: a software
 //! rasteriser uses every core already.
 
-use protrude::{scenes, ImageSize, Method};
+use protrude::{builtin, ImageSize, Method};
 use protrude_gpu::Backend;
 use protrude_viewer::{CameraPath, ViewerError, ViewerOptions};
 use std::io::{BufRead, BufReader, Write};
@@ -540,7 +540,7 @@ fn viewer_child() {
         return;
     }
     let var = |name: &str| std::env::var(name).ok();
-    let scene = scenes::builtin("box", None).expect("the box scene");
+    let scene = builtin::by_name("box", None).expect("the box scene");
     if var("PROTRUDE_VIEWER_SCENARIO").as_deref() == Some("input") {
         // Driven by the parent's input events: a fly camera at x = -0.40, 0.025 in
         // front of the box's west wall, looking east at it; the scale starting at

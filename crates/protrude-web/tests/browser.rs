@@ -10,7 +10,7 @@
 //! PATH. Without one the tests skip with a message, unless `PROTRUDE_REQUIRE_BROWSER=1`
 //! (scripts/test.sh, and so CI, sets it): then they fail.
 
-use protrude::{scenes, views, Camera, Frame, ImageSize, Method, PixelClass, RenderSettings, Scene};
+use protrude::{builtin, views, Camera, Frame, ImageSize, Method, PixelClass, RenderSettings, Scene};
 use protrude_gpu::uniforms::FrameUniforms;
 use protrude_gpu::{Backend, GpuScene, Renderer, Tiling};
 use protrude_web::export::camera_query;
@@ -265,8 +265,8 @@ fn the_browser_draws_what_the_native_renderer_draws() {
     let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
     let Some(chromium) = chromium() else { return };
     let renderer = native_renderer();
-    for name in scenes::BUILTIN {
-        let scene = scenes::builtin(name, None).unwrap();
+    for name in builtin::NAMES {
+        let scene = builtin::by_name(name, None).unwrap();
         let site = site(&renderer, scene);
         let mut cameras = vec![("default", views::default_view(&site.scene))];
         for v in ["oblique", "grazing"] {
@@ -295,7 +295,7 @@ fn every_method_runs_in_the_browser() {
     let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
     let Some(chromium) = chromium() else { return };
     let renderer = native_renderer();
-    let site = site(&renderer, scenes::builtin("block", None).unwrap());
+    let site = site(&renderer, builtin::by_name("block", None).unwrap());
     let close = views::close_view(&site.scene);
     for m in Method::ALL.iter().copied().filter(|m| *m != Method::DEFAULT) {
         compare(&chromium, &renderer, &site, "close", &close, m, OTHER_MIN_MATCHING);
@@ -319,7 +319,7 @@ fn the_page_shows_an_error_panel_instead_of_a_blank_canvas() {
     let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
     let Some(chromium) = chromium() else { return };
     let renderer = native_renderer();
-    let scene = scenes::builtin("box", None).unwrap();
+    let scene = builtin::by_name("box", None).unwrap();
     let site = site(&renderer, scene);
     let dir = site._dir.path();
     let error = |query: &str, webgpu: bool| -> String {
@@ -351,7 +351,7 @@ fn the_interactive_page_draws_and_times_its_frames() {
     let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
     let Some(chromium) = chromium() else { return };
     let renderer = native_renderer();
-    let mut scene = scenes::builtin("box", None).unwrap();
+    let mut scene = builtin::by_name("box", None).unwrap();
     scene.attribution = Some("Box data © nobody, CC0".into());
     let site = site(&renderer, scene);
     // No test=1: the interactive page, controls up, drawing frame after frame and
@@ -377,7 +377,7 @@ fn fields_added_to_the_uniform_block_are_packed_from_the_layout() {
     let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
     let Some(chromium) = chromium() else { return };
     let renderer = native_renderer();
-    let site = site(&renderer, scenes::builtin("box", None).unwrap());
+    let site = site(&renderer, builtin::by_name("box", None).unwrap());
     let path = site._dir.path().join("scene.json");
     let mut json: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
     let frame = &mut json["layout"]["frame"];
@@ -400,7 +400,7 @@ fn fields_added_to_the_uniform_block_are_packed_from_the_layout() {
 fn the_exported_layout_matches_the_renderer() {
     // No browser needed: the JSON's block is FrameUniforms, field for field.
     let renderer = native_renderer();
-    let scene = scenes::builtin("block", None).unwrap();
+    let scene = builtin::by_name("block", None).unwrap();
     let gpu_scene = renderer.upload(&scene).unwrap();
     let camera = views::default_view(&scene);
     let size = ImageSize::new(64, 48).unwrap();

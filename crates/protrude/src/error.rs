@@ -91,6 +91,14 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
+    /// A `--scene` that is neither a built-in scene nor an existing file.
+    #[error("scene '{name}' is neither a built-in scene ({builtins}) nor an existing file")]
+    NoSuchScene {
+        /// The name given.
+        name: String,
+        /// The built-in scenes' names, comma separated.
+        builtins: String,
+    },
     /// A name (scene, method) that is not known.
     #[error("unknown {kind} '{name}' (expected one of: {expected})")]
     UnknownName {

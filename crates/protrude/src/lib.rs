@@ -7,7 +7,8 @@
 //!   (`0..=1`) raise a volume **on top of** that polygon (height 0 is the polygon,
 //!   as in Yoo & Han 2006, §3.1), a height scale in world units, and a colour
 //!   [`ColorTexture`] laid over the polygon;
-//! - the built-in scenes ([`scenes`]) and the scene file ([`scene::file`]);
+//! - the built-in scenes ([`builtin`]), the scene file ([`scene::file`]), and the one
+//!   way to open a scene by name or path ([`open_scene`]);
 //! - the facade map's encoding and the facade atlas of steep walls ([`facade`]);
 //! - the [`Camera`], and the views of a scene every tool shares ([`views`]);
 //! - the rendering [`Method`]s and their [`MarchSettings`];
@@ -22,6 +23,7 @@
 //! validates its input and reports a [`Error`] naming the input and the problem, so
 //! a renderer never sees a NaN height scale or an eye sitting on its target.
 
+pub mod builtin;
 pub mod camera;
 pub mod debug_view;
 pub mod error;
@@ -32,10 +34,10 @@ pub mod light;
 pub mod mesh;
 pub mod method;
 pub mod model;
+pub mod open;
 pub mod overflow;
 pub mod random;
 pub mod scene;
-pub mod scenes;
 pub mod views;
 
 pub use camera::Camera;
@@ -46,4 +48,5 @@ pub use frame::{Frame, ImageSize, PixelClass};
 pub use light::{Lighting, Sun};
 pub use method::{MarchSettings, Method, RenderSettings, SteepSettings};
 pub use model::{Model, ModelPlacement};
+pub use open::open_scene;
 pub use scene::{BaseQuad, ColorTexture, Heightfield, Scene, MIN_WALL_STEP};

@@ -141,7 +141,7 @@ mod tests {
 
     #[test]
     fn the_extension_grows_as_the_view_grazes() {
-        let scene = crate::scenes::box_scene(0.5).unwrap();
+        let scene = crate::builtin::box_scene(0.5).unwrap();
         let top = scene.bounds().1.z;
         let steep = extended_quad(scene.base, top, &cam(Vec3::new(0.0, -3.0, 3.0)));
         let grazing = extended_quad(scene.base, top, &cam(Vec3::new(0.0, -3.0, 0.8)));

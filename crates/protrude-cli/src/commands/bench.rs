@@ -15,7 +15,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use protrude::views::STANDARD_VIEWS;
-use protrude::{scenes, ImageSize, Method, Scene};
+use protrude::{builtin, ImageSize, Method, Scene};
 use protrude_gpu::{FrameTargets, GpuScene, Renderer};
 use protrude_truth::{trace_with, TraceOptions};
 use std::path::{Path, PathBuf};
@@ -100,10 +100,10 @@ impl Plan {
         let methods = Method::parse_list(&args.methods).context("--methods")?;
         let scenes = names("--scene", &args.scene)?;
         for s in &scenes {
-            if !(scenes::BUILTIN.contains(&s.as_str()) || s == HELSINKI || Path::new(s).exists()) {
+            if !(builtin::NAMES.contains(&s.as_str()) || s == HELSINKI || Path::new(s).exists()) {
                 bail!(
                     "--scene: unknown scene '{s}' (expected one of: {}, {HELSINKI}, or an existing scene file)",
-                    scenes::BUILTIN.join(", ")
+                    builtin::NAMES.join(", ")
                 );
             }
         }
@@ -129,10 +129,10 @@ impl Plan {
             names("--scaling-sides", &args.scaling_sides)?
                 .iter()
                 .map(|s| match s.parse::<u32>() {
-                    Ok(side) if side > 0 && side.is_multiple_of(scenes::UPSAMPLED_COARSE_SIDE) => Ok(side),
+                    Ok(side) if side > 0 && side.is_multiple_of(builtin::UPSAMPLED_COARSE_SIDE) => Ok(side),
                     _ => bail!(
                         "--scaling-sides: '{s}' is not a positive multiple of {} texels",
-                        scenes::UPSAMPLED_COARSE_SIDE
+                        builtin::UPSAMPLED_COARSE_SIDE
                     ),
                 })
                 .collect::<Result<Vec<_>>>()?
@@ -321,7 +321,7 @@ fn scaling_series(
     let targets = FrameTargets::new(renderer.context(), size);
     for &side in &plan.scaling_sides {
         bar.set_message(format!("{SCALING_SCENE} at {side}²: uploading"));
-        let scene = scenes::upsampled(&source, side)?;
+        let scene = builtin::upsampled(&source, side)?;
         let gpu_scene: GpuScene = match renderer.upload_tiled(&scene, tiling) {
             Ok(g) => g,
             Err(e) => {

@@ -10,7 +10,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use protrude::frame::save_png_attributed;
 use protrude::views::STANDARD_VIEWS;
-use protrude::{scenes, ImageSize, Method, RenderSettings, Scene};
+use protrude::{builtin, ImageSize, Method, RenderSettings, Scene};
 use std::path::PathBuf;
 
 /// Options of `protrude figures`.
@@ -79,7 +79,7 @@ pub fn run(args: FiguresArgs) -> Result<()> {
     let settings = RenderSettings::default();
     let mut table = Vec::new();
     for name in table_scenes {
-        let scene = scenes::builtin(name, None)?;
+        let scene = builtin::by_name(name, None)?;
         let gpu_scene = renderer.upload(&scene)?;
         for view in &STANDARD_VIEWS {
             let camera = view.camera(&scene).with_context(|| format!("view {}", view.name))?;
@@ -104,7 +104,7 @@ pub fn run(args: FiguresArgs) -> Result<()> {
             }
             helsinki.clone().expect("just imported")
         } else {
-            scenes::builtin(name, None)?
+            builtin::by_name(name, None)?
         };
         if let Some(a) = &scene.attribution {
             if !attributions.contains(a) {
@@ -188,8 +188,8 @@ fn figure_scene(fig: &crate::figures::Figure, helsinki: &mut Option<Scene>) -> R
         }
         helsinki.clone().expect("just imported")
     } else {
-        let base = scenes::default_height_scale(fig.scene).expect("figures use built-in scenes");
-        scenes::builtin(fig.scene, Some(base * fig.height_factor))?
+        let base = builtin::default_height_scale(fig.scene).expect("figures use built-in scenes");
+        builtin::by_name(fig.scene, Some(base * fig.height_factor))?
     };
     // The city and imported scenes are in metres.
     for car in protrude::model::props::street_cars(&scene, fig.cars, 1.0) {
@@ -240,9 +240,5 @@ fn precision_methods() -> Vec<(&'static str, Method, RenderSettings)> {
 
 /// The shipped Helsinki extract, imported at the default resolution.
 pub(crate) fn import_helsinki() -> Result<Scene> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/helsinki.osm.pbf");
-    let path = if path.exists() { path } else { PathBuf::from("data/helsinki.osm.pbf") };
-    let data = protrude_osm::pbf::read(&path, &mut |_| {})?;
-    let city = protrude_osm::build_city(&data, &protrude_osm::ImportOptions::default(), &mut |_| {})?;
-    Ok(city.to_scene()?)
+    Ok(protrude_osm::shipped::helsinki_scene()?)
 }

@@ -3,7 +3,7 @@
 use crate::args::{MarchArgs, SceneArgs};
 use anyhow::{Context, Result};
 use clap::Args;
-use protrude::{scenes, ImageSize, Method};
+use protrude::{builtin, ImageSize, Method};
 use protrude_gpu::Backend;
 use protrude_viewer::{CameraMode, CameraPath, ViewerOptions};
 use std::path::PathBuf;
@@ -92,7 +92,7 @@ pub struct ViewArgs {
 
 /// Runs the command.
 pub fn run(args: ViewArgs) -> Result<()> {
-    let scene_name = if args.scene == "city" && !scenes::BUILTIN.contains(&"city") {
+    let scene_name = if args.scene == "city" && !builtin::NAMES.contains(&"city") {
         eprintln!("note: the built-in city scene is not available in this build; showing 'block' instead");
         "block".to_owned()
     } else {
@@ -159,7 +159,7 @@ pub fn run(args: ViewArgs) -> Result<()> {
 /// How a screenshot names the scene to load it again: a built-in's name, or the
 /// file's absolute path (so `render --from-screenshot` works from any folder).
 fn scene_source(name: &str) -> String {
-    if scenes::BUILTIN.contains(&name) {
+    if builtin::NAMES.contains(&name) {
         return name.to_owned();
     }
     std::fs::canonicalize(name).map(|p| p.display().to_string()).unwrap_or_else(|_| name.to_owned())

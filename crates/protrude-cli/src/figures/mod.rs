@@ -6,7 +6,7 @@
 pub mod report;
 
 use protrude::overflow::Edge;
-use protrude::views::View;
+use protrude::views::OrbitView;
 use protrude::{Method, RenderSettings, SteepSettings};
 
 /// One figure panel to render.
@@ -21,7 +21,7 @@ pub struct Figure {
     /// Height scale as a multiple of the scene's default.
     pub height_factor: f32,
     /// The camera.
-    pub view: View,
+    pub view: OrbitView,
     /// The method.
     pub method: Method,
     /// Its settings.
@@ -36,16 +36,16 @@ pub struct Figure {
 }
 
 /// A view for the box's Fig. 3: oblique and fairly high, like the paper's.
-const FIG3_VIEW: View = View { name: "fig3", distance: 2.3, azimuth: -62.0, elevation: 40.0 };
+const FIG3_VIEW: OrbitView = OrbitView { name: "fig3", distance: 2.3, azimuth: -62.0, elevation: 40.0 };
 /// Fig. 6's view: low across a corner, so the box overflows two borders at twice
 /// its default height.
-const FIG6_VIEW: View = View { name: "fig6", distance: 2.3, azimuth: -58.0, elevation: 24.0 };
+const FIG6_VIEW: OrbitView = OrbitView { name: "fig6", distance: 2.3, azimuth: -58.0, elevation: 24.0 };
 /// Fig. 14's views: two looks at the block's roofs.
-const FIG14_VIEW_A: View = View { name: "fig14-a", distance: 1.6, azimuth: -70.0, elevation: 40.0 };
-const FIG14_VIEW_B: View = View { name: "fig14-b", distance: 1.9, azimuth: 20.0, elevation: 30.0 };
+const FIG14_VIEW_A: OrbitView = OrbitView { name: "fig14-a", distance: 1.6, azimuth: -70.0, elevation: 40.0 };
+const FIG14_VIEW_B: OrbitView = OrbitView { name: "fig14-b", distance: 1.9, azimuth: 20.0, elevation: 30.0 };
 /// Fig. 15's view, and its closer twin for 15f.
-const FIG15_VIEW: View = View { name: "fig15", distance: 2.2, azimuth: -80.0, elevation: 22.0 };
-const FIG15_CLOSE: View = View { name: "fig15-close", distance: 1.1, azimuth: -80.0, elevation: 22.0 };
+const FIG15_VIEW: OrbitView = OrbitView { name: "fig15", distance: 2.2, azimuth: -80.0, elevation: 22.0 };
+const FIG15_CLOSE: OrbitView = OrbitView { name: "fig15-close", distance: 1.1, azimuth: -80.0, elevation: 22.0 };
 
 /// The delta of Fig. 14a/c: far too small for the block's rough roofs.
 pub const TINY_DELTA: f32 = 0.0005;
@@ -138,7 +138,7 @@ pub fn catalogue() -> Vec<Figure> {
     // are up to 150 heightmap texels tall), where their difference shows.
     let fine = RenderSettings { march: protrude::MarchSettings { linear_steps: 50, binary_steps: 8 }, ..d() };
     for scene in ["city", "helsinki"] {
-        let panels: [(&str, &'static str, View, Method); 9] = [
+        let panels: [(&str, &'static str, OrbitView, Method); 9] = [
             ("a", "Fig. 16a: a whole city, protruded-exact", FIG16_A, ProtrudedExact),
             ("b", "Fig. 16b: the same view, texture mapping alone", FIG16_A, Texture),
             ("c", "Fig. 16c: another direction", FIG16_C, ProtrudedExact),
@@ -175,9 +175,9 @@ pub fn catalogue() -> Vec<Figure> {
 }
 
 /// Fig. 16's views, in multiples of the city's half diagonal.
-const FIG16_A: View = View { name: "fig16-a", distance: 1.3, azimuth: -70.0, elevation: 32.0 };
-const FIG16_C: View = View { name: "fig16-c", distance: 1.3, azimuth: 35.0, elevation: 28.0 };
-const FIG16_D: View = View { name: "fig16-d", distance: 1.9, azimuth: -90.0, elevation: 89.5 };
-const FIG16_F: View = View { name: "fig16-f", distance: 0.45, azimuth: -60.0, elevation: 30.0 };
-const FIG16_G: View = View { name: "fig16-g", distance: 0.5, azimuth: -90.0, elevation: 89.5 };
-const FIG16_H: View = View { name: "fig16-h", distance: 0.22, azimuth: -110.0, elevation: 14.0 };
+const FIG16_A: OrbitView = OrbitView { name: "fig16-a", distance: 1.3, azimuth: -70.0, elevation: 32.0 };
+const FIG16_C: OrbitView = OrbitView { name: "fig16-c", distance: 1.3, azimuth: 35.0, elevation: 28.0 };
+const FIG16_D: OrbitView = OrbitView { name: "fig16-d", distance: 1.9, azimuth: -90.0, elevation: 89.5 };
+const FIG16_F: OrbitView = OrbitView { name: "fig16-f", distance: 0.45, azimuth: -60.0, elevation: 30.0 };
+const FIG16_G: OrbitView = OrbitView { name: "fig16-g", distance: 0.5, azimuth: -90.0, elevation: 89.5 };
+const FIG16_H: OrbitView = OrbitView { name: "fig16-h", distance: 0.22, azimuth: -110.0, elevation: 14.0 };

@@ -3,7 +3,7 @@
 
 #![allow(dead_code)]
 
-use protrude::views::View;
+use protrude::views::OrbitView;
 use protrude::{Camera, Method, RenderSettings, Scene};
 use protrude_gpu::{AdapterPreference, Backend, FrameTargets, GpuContext, GpuScene, Renderer};
 use std::time::{Duration, Instant};
@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 /// The benchmarks' view: oblique from the south-south-east, a little closer than
 /// Table 2's oblique view (the camera these benchmarks have always used), with a
 /// 45-degree field of view.
-const BENCH_VIEW: View = View { name: "bench", distance: 1.5427, azimuth: -61.39, elevation: 35.69 };
+const BENCH_VIEW: OrbitView = OrbitView { name: "bench", distance: 1.5427, azimuth: -61.39, elevation: 35.69 };
 
 /// The benchmarks' camera for a scene.
 pub fn camera_for(scene: &Scene) -> Camera {
@@ -30,10 +30,7 @@ pub fn renderer() -> Renderer {
 
 /// Helsinki, imported from the shipped OpenStreetMap extract, if it is there.
 pub fn helsinki() -> Option<Scene> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/helsinki.osm.pbf");
-    let data = protrude_osm::pbf::read(&path, &mut |_| {}).ok()?;
-    let city = protrude_osm::build_city(&data, &protrude_osm::ImportOptions::default(), &mut |_| {}).ok()?;
-    city.to_scene().ok()
+    protrude_osm::shipped::helsinki_scene().ok()
 }
 
 /// The summed GPU time (else wall time, where the adapter has no timestamps) of

@@ -18,7 +18,7 @@ pub fn scratch(name: &str) -> PathBuf {
 
 /// The Helsinki extract shipped with the repository.
 pub fn helsinki() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/helsinki.osm.pbf")
+    protrude_osm::shipped::helsinki_path()
 }
 
 /// Builds synthetic OSM data with fresh ids.

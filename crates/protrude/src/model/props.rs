@@ -103,7 +103,7 @@ mod tests {
 
     #[test]
     fn street_cars_stand_on_open_ground_in_the_city() {
-        let scene = crate::scenes::default_city().unwrap();
+        let scene = crate::builtin::default_city().unwrap();
         let cars = street_cars(&scene, 5, 1.0);
         assert_eq!(cars.len(), 5);
         for c in &cars {

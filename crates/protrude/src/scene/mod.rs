@@ -143,7 +143,7 @@ pub fn check_height_scale(base: &BaseQuad, s: f32) -> Result<()> {
 }
 
 /// A validated scene. Build it with [`Scene::new`], from a scene file with
-/// [`file::load`], or from [`crate::scenes`].
+/// [`file::load`], or from [`crate::builtin`].
 #[derive(Clone, Debug)]
 pub struct Scene {
     /// A short name for reports ("box", a file stem, ...).

@@ -1,12 +1,12 @@
 use super::*;
+use crate::builtin;
 use crate::scene::{BaseQuad, ColorTexture, Heightfield};
-use crate::scenes;
 use std::sync::OnceLock;
 
 /// The default city, built once for these tests.
 fn city() -> &'static Scene {
     static SCENE: OnceLock<Scene> = OnceLock::new();
-    SCENE.get_or_init(|| scenes::default_city().unwrap())
+    SCENE.get_or_init(|| builtin::default_city().unwrap())
 }
 
 /// A scene of `w x h` texels, one world unit each, centred on the origin; `height(i, j)`
@@ -38,8 +38,8 @@ fn heights_ahead(scene: &Scene, cam: &Camera, step: f32, distance: f32) -> Vec<f
 
 #[test]
 fn the_default_view_looks_at_the_centre_from_the_south_south_east() {
-    for name in scenes::BUILTIN {
-        let scene = scenes::builtin(name, None).unwrap();
+    for name in builtin::NAMES {
+        let scene = builtin::by_name(name, None).unwrap();
         let cam = default_view(&scene);
         cam.validate().unwrap();
         let (min, max) = scene.bounds();
@@ -54,8 +54,8 @@ fn the_default_view_looks_at_the_centre_from_the_south_south_east() {
 
 #[test]
 fn the_close_view_looks_at_the_north_east_quarter_from_half_as_far() {
-    for name in scenes::BUILTIN {
-        let scene = scenes::builtin(name, None).unwrap();
+    for name in builtin::NAMES {
+        let scene = builtin::by_name(name, None).unwrap();
         let (whole, close) = (default_view(&scene), close_view(&scene));
         close.validate().unwrap();
         let (min, max) = scene.bounds();
@@ -69,8 +69,8 @@ fn the_close_view_looks_at_the_north_east_quarter_from_half_as_far() {
 
 #[test]
 fn the_corner_view_sees_a_quarter_of_the_scene_at_the_default_views_scale() {
-    for name in scenes::BUILTIN {
-        let scene = scenes::builtin(name, None).unwrap();
+    for name in builtin::NAMES {
+        let scene = builtin::by_name(name, None).unwrap();
         let (whole, corner) = (default_view(&scene), corner_view(&scene));
         corner.validate().unwrap();
         assert!((corner.eye - corner.target).abs_diff_eq(whole.eye - whole.target, 1e-3), "{name}");
@@ -88,8 +88,8 @@ fn the_corner_view_sees_a_quarter_of_the_scene_at_the_default_views_scale() {
 
 #[test]
 fn standard_views_are_valid_everywhere_and_bad_views_are_errors() {
-    for name in scenes::BUILTIN {
-        let scene = scenes::builtin(name, None).unwrap();
+    for name in builtin::NAMES {
+        let scene = builtin::by_name(name, None).unwrap();
         for view in STANDARD_VIEWS.iter().chain([&LOW_OBLIQUE]) {
             let cam = view.camera(&scene).unwrap_or_else(|e| panic!("{name} {}: {e}", view.name));
             let (min, max) = scene.bounds();
@@ -99,10 +99,10 @@ fn standard_views_are_valid_everywhere_and_bad_views_are_errors() {
             assert!((elevation - view.elevation).abs() < 0.01, "{elevation}");
         }
     }
-    let scene = scenes::box_scene(0.5).unwrap();
-    let straight_down = View { name: "down", distance: 2.0, azimuth: 0.0, elevation: 90.0 };
+    let scene = builtin::box_scene(0.5).unwrap();
+    let straight_down = OrbitView { name: "down", distance: 2.0, azimuth: 0.0, elevation: 90.0 };
     assert!(straight_down.camera(&scene).is_err());
-    assert!(View { distance: 0.0, ..STANDARD_VIEWS[0] }.camera(&scene).is_err());
+    assert!(OrbitView { distance: 0.0, ..STANDARD_VIEWS[0] }.camera(&scene).is_err());
 }
 
 #[test]
@@ -201,7 +201,7 @@ fn without_streets_or_courtyards_the_views_fall_back_to_low_oblique() {
     let flat = synthetic(32, 32, |_, _| 0.0);
     let solid = synthetic(32, 32, |_, _| 0.5);
     let tiny = synthetic(1, 1, |_, _| 0.0);
-    let one_box = scenes::box_scene(0.5).unwrap();
+    let one_box = builtin::box_scene(0.5).unwrap();
     for scene in [&flat, &solid, &tiny, &one_box] {
         let fallback = LOW_OBLIQUE.camera(scene).unwrap();
         assert_eq!(street_view(scene), fallback);
@@ -216,8 +216,8 @@ fn without_streets_or_courtyards_the_views_fall_back_to_low_oblique() {
 
 #[test]
 fn every_view_of_every_builtin_scene_is_valid() {
-    for name in scenes::BUILTIN {
-        let scene = scenes::builtin(name, None).unwrap();
+    for name in builtin::NAMES {
+        let scene = builtin::by_name(name, None).unwrap();
         for cam in [default_view(&scene), street_view(&scene), courtyard_view(&scene)] {
             cam.validate().unwrap_or_else(|e| panic!("{name}: {e}"));
         }

@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 use crate::scene::Scene;
 
 /// The names of the built-in scenes, in the order they are listed to users.
-pub const BUILTIN: &[&str] = &["box", "block", "city"];
+pub const NAMES: &[&str] = &["box", "block", "city"];
 
 /// The default height scale of each built-in scene, in world units.
 pub fn default_height_scale(name: &str) -> Option<f32> {
@@ -27,12 +27,12 @@ pub fn default_height_scale(name: &str) -> Option<f32> {
 }
 
 /// Builds a built-in scene by name with the given height scale (or its default).
-pub fn builtin(name: &str, height_scale: Option<f32>) -> Result<Scene> {
+pub fn by_name(name: &str, height_scale: Option<f32>) -> Result<Scene> {
     let scale = height_scale.or_else(|| default_height_scale(name));
     match (name, scale) {
         ("box", Some(s)) => box_scene(s),
         ("block", Some(s)) => block_scene(s),
         ("city", Some(s)) => city_scene(city::DEFAULT_SEED, Some(s)),
-        _ => Err(Error::UnknownName { kind: "scene", name: name.into(), expected: BUILTIN.join(", ") }),
+        _ => Err(Error::UnknownName { kind: "scene", name: name.into(), expected: NAMES.join(", ") }),
     }
 }

@@ -3,10 +3,13 @@
 //!
 //! - [`default_view`]: where `render`, `compare` and `view` look from when no camera
 //!   is given, and [`close_view`], half as far over a quarter of the scene;
-//! - [`View`]: a named orbit about the scene's centre, and [`STANDARD_VIEWS`], the
+//! - [`OrbitView`]: a named orbit about the scene's centre, and [`STANDARD_VIEWS`], the
 //!   five views of the measured Table 2;
 //! - [`street_view`] and [`courtyard_view`]: an eye at street level, in the longest
 //!   street near the centre or in an enclosed courtyard, found in the heightmap.
+//!
+//! - [`NAMES`] and [`by_name`]: the one table of the names `--view` accepts, for the
+//!   CLI, the web page's export, the figures, the benchmarks and the tests.
 //!
 //! Every function here returns a camera for any valid scene, deterministically, with
 //! near plane fitted to the scene's bounds.
@@ -14,7 +17,7 @@
 mod search;
 
 use crate::camera::Camera;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
 
@@ -98,7 +101,7 @@ pub fn ground_fraction_in_view(scene: &Scene, camera: &Camera, aspect: f32) -> f
 /// A named camera on a sphere about the scene's centre, looking at a point a fifth of
 /// the way up the volume there.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct View {
+pub struct OrbitView {
     /// Its name in reports.
     pub name: &'static str,
     /// Distance from the target, in multiples of the base quad's half diagonal.
@@ -109,7 +112,7 @@ pub struct View {
     pub elevation: f32,
 }
 
-impl View {
+impl OrbitView {
     /// The camera of this view for a scene (field of view [`ORBIT_FOV_DEG`]); fails for
     /// a view that cannot form an image (a zero distance, an elevation of ±90°).
     pub fn camera(&self, scene: &Scene) -> Result<Camera> {
@@ -130,23 +133,23 @@ impl View {
 
 /// Table 2's views: head-on (from high above one side), oblique, grazing, across the
 /// border (low, so protrusions near the far border overflow it), and along a diagonal.
-pub const STANDARD_VIEWS: [View; 5] = [
-    View { name: "head-on", distance: 2.4, azimuth: -90.0, elevation: 65.0 },
-    View { name: "oblique", distance: 2.4, azimuth: -60.0, elevation: 45.0 },
-    View { name: "grazing", distance: 2.6, azimuth: -75.0, elevation: 12.0 },
-    View { name: "across-border", distance: 2.0, azimuth: -100.0, elevation: 26.0 },
-    View { name: "diagonal", distance: 2.4, azimuth: -45.0, elevation: 30.0 },
+pub const STANDARD_VIEWS: [OrbitView; 5] = [
+    OrbitView { name: "head-on", distance: 2.4, azimuth: -90.0, elevation: 65.0 },
+    OrbitView { name: "oblique", distance: 2.4, azimuth: -60.0, elevation: 45.0 },
+    OrbitView { name: "grazing", distance: 2.6, azimuth: -75.0, elevation: 12.0 },
+    OrbitView { name: "across-border", distance: 2.0, azimuth: -100.0, elevation: 26.0 },
+    OrbitView { name: "diagonal", distance: 2.4, azimuth: -45.0, elevation: 30.0 },
 ];
 
 /// A far, low, oblique view (`--view far`): the whole scene from twice the standard
 /// views' distance, 20 degrees above the base plane, so roofs and facades toward the
 /// back cover many texels a pixel. What the filtered texture lookups are measured on
 /// (issue 11: `compare --filter nearest|mip --truth-samples 4`).
-pub const FAR_OBLIQUE: View = View { name: "far", distance: 4.8, azimuth: -60.0, elevation: 20.0 };
+pub const FAR_OBLIQUE: OrbitView = OrbitView { name: "far", distance: 4.8, azimuth: -60.0, elevation: 20.0 };
 
 /// What [`street_view`] and [`courtyard_view`] fall back to where the scene has no
 /// street or courtyard: low and oblique, inside the scene's half diagonal.
-pub const LOW_OBLIQUE: View = View { name: "low-oblique", distance: 0.9, azimuth: -60.0, elevation: 15.0 };
+pub const LOW_OBLIQUE: OrbitView = OrbitView { name: "low-oblique", distance: 0.9, azimuth: -60.0, elevation: 15.0 };
 
 /// The height of a street-level eye above the ground: [`STREET_EYE_FRACTION`] (3 %) of
 /// the height scale. That is 4.5 m, a storey and a half, in the generated city
@@ -222,6 +225,38 @@ fn world_step(scene: &Scene) -> Vec2 {
 /// A step of `texels` (grid units, y running south) as a world displacement.
 fn world_dir(scene: &Scene, texels: Vec2) -> Vec2 {
     texels * world_step(scene) * Vec2::new(1.0, -1.0)
+}
+
+/// The names [`by_name`] accepts, in the order the CLI's help and the web page list
+/// them.
+pub const NAMES: &[&str] = &[
+    "default",
+    "close",
+    "corner",
+    "street",
+    "courtyard",
+    "head-on",
+    "oblique",
+    "grazing",
+    "across-border",
+    "diagonal",
+    "far",
+];
+
+/// The camera of the view named `name` (one of [`NAMES`]) of `scene`.
+pub fn by_name(scene: &Scene, name: &str) -> Result<Camera> {
+    Ok(match name {
+        "default" => default_view(scene),
+        "close" => close_view(scene),
+        "corner" => corner_view(scene),
+        "street" => street_view(scene),
+        "courtyard" => courtyard_view(scene),
+        "far" => FAR_OBLIQUE.camera(scene)?,
+        _ => match STANDARD_VIEWS.iter().find(|v| v.name == name) {
+            Some(v) => v.camera(scene)?,
+            None => return Err(Error::UnknownName { kind: "view", name: name.into(), expected: NAMES.join(", ") }),
+        },
+    })
 }
 
 #[cfg(test)]

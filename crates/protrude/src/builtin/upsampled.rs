@@ -51,7 +51,7 @@ pub fn upsampled(scene: &Scene, side: u32) -> Result<Scene> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenes::block_scene;
+    use crate::builtin::block_scene;
 
     #[test]
     fn every_size_holds_the_same_columns() {
