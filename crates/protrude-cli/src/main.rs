@@ -51,7 +51,7 @@ enum Command {
     ImportDsm(commands::import_dsm::ImportDsmArgs),
     /// Open the interactive viewer: orbit or fly over a scene, switch methods and
     /// settings live, save screenshots.
-    View(commands::view::ViewArgs),
+    View(commands::view::ViewerArgs),
     /// Write a static WebGPU page of a scene, drawn by the renderer's own WGSL
     /// (`--serve` serves it on 127.0.0.1).
     Web(commands::web::WebArgs),

@@ -4,10 +4,8 @@
 //!
 //! Skipped with a message without Xvfb, unless `PROTRUDE_REQUIRE_DISPLAY=1`.
 
-use std::io::{BufRead, BufReader};
-use std::process::{Command, Stdio};
-use std::sync::mpsc;
-use std::time::Duration;
+use protrude_test_support::xvfb::Xvfb;
+use std::process::Command;
 
 fn protrude(dir: &std::path::Path, display: Option<&str>, args: &[&str]) -> std::process::Output {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_protrude"));
@@ -41,49 +39,20 @@ fn scratch(name: &str) -> std::path::PathBuf {
     dir
 }
 
-/// An Xvfb on a free display, killed on drop.
-struct Xvfb(std::process::Child, String);
-
-impl Drop for Xvfb {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn xvfb() -> Option<Xvfb> {
-    let spawned = Command::new("Xvfb")
-        .args(["-displayfd", "1", "-screen", "0", "640x480x24", "-nolisten", "tcp"])
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn();
-    let Ok(mut child) = spawned else {
-        if std::env::var("PROTRUDE_REQUIRE_DISPLAY").is_ok_and(|v| v == "1") {
-            panic!("PROTRUDE_REQUIRE_DISPLAY=1 but Xvfb is not installed");
-        }
-        eprintln!("skipped: Xvfb is not installed");
-        return None;
-    };
-    let stdout = child.stdout.take().unwrap();
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        let mut line = String::new();
-        let _ = BufReader::new(stdout).read_line(&mut line);
-        let _ = tx.send(line);
-    });
-    let line = rx.recv_timeout(Duration::from_secs(30)).expect("Xvfb reports its display");
-    Some(Xvfb(child, format!(":{}", line.trim())))
+/// An Xvfb with a 640x480 screen (see `protrude_test_support::xvfb`), or `None` where
+/// the test is skipped.
+fn xvfb(test: &str) -> Option<Xvfb> {
+    protrude_test_support::xvfb::start_or_skip(test, 640, 480)
 }
 
 #[test]
 fn a_screenshot_is_drawn_again_pixel_for_pixel_from_its_record() {
-    let Some(x) = xvfb() else { return };
+    let Some(x) = xvfb("a_screenshot_is_drawn_again_pixel_for_pixel_from_its_record") else { return };
     let dir = scratch("from-screenshot");
     let shot = dir.join("shot.png");
     let view = protrude(
         &dir,
-        Some(&x.1),
+        Some(x.display()),
         &[
             "view",
             "--scene",
@@ -128,12 +97,12 @@ fn a_screenshot_in_a_missing_folder_is_an_error_before_any_window() {
 
 #[test]
 fn a_lost_device_is_replaced_and_the_view_goes_on_drawing_correctly() {
-    let Some(x) = xvfb() else { return };
+    let Some(x) = xvfb("a_lost_device_is_replaced_and_the_view_goes_on_drawing_correctly") else { return };
     let dir = scratch("lost-device");
     let shot = dir.join("shot.png");
     let view = protrude(
         &dir,
-        Some(&x.1),
+        Some(x.display()),
         &[
             "view",
             "--scene",

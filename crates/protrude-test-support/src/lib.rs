@@ -8,5 +8,6 @@
 
 pub mod module_graph;
 pub mod scratch;
+pub mod xvfb;
 
 pub use scratch::scratch;

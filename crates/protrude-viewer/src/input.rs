@@ -14,11 +14,6 @@ use winit::keyboard::KeyCode;
 
 /// Pixels of a pixel-precise scroll (a touchpad's) that make one wheel step.
 const PIXELS_PER_WHEEL_STEP: f32 = 50.0;
-/// On X11, winit reports a wheel notch sent as button 4 or 5 (XTest's, and servers
-/// without smooth scrolling) twice: once for the press and once for the release,
-/// back to back. A second identical line step this soon after a first is that
-/// release, and is dropped.
-const WHEEL_RELEASE_WINDOW: Duration = Duration::from_millis(15);
 /// Two clicks of the left button this close together and this near are a double-click.
 const DOUBLE_CLICK: Duration = Duration::from_millis(400);
 const DOUBLE_CLICK_PIXELS: f32 = 6.0;
@@ -119,6 +114,31 @@ impl HoldClock {
     }
 }
 
+/// On X11, winit 0.30 reports a wheel notch sent as a press and release of button 4
+/// to 7 (XTest's, as `xdotool click 4` sends, remote desktops', and servers without
+/// smooth scrolling) as two identical line steps: one for the press, one for the
+/// release. (A wheel with smooth scrolling comes as valuator motion instead, one
+/// line step a notch, its emulated button events dropped.) The X server's raw
+/// button events, which come before each of the window's, tell the two apart:
+/// this is where a wheel button is between them, so the release's line step is
+/// dropped however long after the press it comes. (A window of 15 ms once told
+/// them apart by time, and counted a notch twice when a loaded machine delayed
+/// the release.)
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+enum WheelButton {
+    /// No wheel button is between its press and its release's line step: a line
+    /// step is a notch (of a smooth-scrolling wheel, or on another platform).
+    #[default]
+    Idle,
+    /// A wheel button went down: the line step to come is its notch.
+    Pressed,
+    /// The press's line step was counted; the release's is still to come.
+    Counted,
+    /// The button went up after its press's line step: the next line step is the
+    /// release's, and is dropped.
+    Released,
+}
+
 /// Mouse and key state between events.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Input {
@@ -127,8 +147,8 @@ pub(crate) struct Input {
     cursor: Option<Vec2>,
     clock: HoldClock,
     fast: bool,
-    /// The last wheel line step and when it came, until its release twin is dropped.
-    last_wheel: Option<(Instant, f32)>,
+    /// Where the last X11 wheel button is between its press and its release.
+    wheel_button: WheelButton,
     /// The last left click: when and where.
     last_click: Option<(Instant, Vec2)>,
 }
@@ -292,19 +312,30 @@ impl Input {
         None
     }
 
-    /// The wheel steps of a wheel event at `at`, `None` for the release twin of an
-    /// X11 button-wheel notch (see [`WHEEL_RELEASE_WINDOW`]).
-    pub fn wheel_steps(&mut self, delta: MouseScrollDelta, at: Instant) -> Option<f32> {
+    /// Notes an X11 wheel button (4 to 7) going down (`pressed`) or up, as the raw
+    /// device events tell (see [`WheelButton`]). A release whose press made no line
+    /// step here (the wheel turned over another window) leaves nothing to drop.
+    pub fn wheel_button(&mut self, pressed: bool) {
+        self.wheel_button = match (pressed, self.wheel_button) {
+            (true, _) => WheelButton::Pressed,
+            (false, WheelButton::Counted) => WheelButton::Released,
+            (false, _) => WheelButton::Idle,
+        };
+    }
+
+    /// The wheel steps of a wheel event, `None` for the line step of an X11 wheel
+    /// button's release (see [`WheelButton`]).
+    pub fn wheel_steps(&mut self, delta: MouseScrollDelta) -> Option<f32> {
         match delta {
             MouseScrollDelta::LineDelta(_, y) => {
-                let twin = self
-                    .last_wheel
-                    .is_some_and(|(t, last)| last == y && at.saturating_duration_since(t) < WHEEL_RELEASE_WINDOW);
-                if twin {
-                    self.last_wheel = None;
-                    return None;
+                match self.wheel_button {
+                    WheelButton::Released => {
+                        self.wheel_button = WheelButton::Idle;
+                        return None;
+                    }
+                    WheelButton::Pressed => self.wheel_button = WheelButton::Counted,
+                    WheelButton::Idle | WheelButton::Counted => {}
                 }
-                self.last_wheel = Some((at, y));
                 Some(y)
             }
             MouseScrollDelta::PixelDelta(p) => Some(p.y as f32 / PIXELS_PER_WHEEL_STEP),
@@ -435,13 +466,32 @@ mod tests {
     #[test]
     fn a_wheel_notch_is_one_step() {
         let mut input = Input::default();
-        let line = MouseScrollDelta::LineDelta(0.0, 1.0);
-        // X11: press and release of button 4 both arrive as a line step.
-        assert_eq!(input.wheel_steps(line, at(0)), Some(1.0));
-        assert_eq!(input.wheel_steps(line, at(1)), None);
-        // The next notch, later, counts.
-        assert_eq!(input.wheel_steps(line, at(120)), Some(1.0));
-        assert_eq!(input.wheel_steps(MouseScrollDelta::LineDelta(0.0, -1.0), at(125)), Some(-1.0));
+        let up = MouseScrollDelta::LineDelta(0.0, 1.0);
+        let down = MouseScrollDelta::LineDelta(0.0, -1.0);
+        // X11 button 4: raw press, line step, raw release, line step again. The
+        // release's step is dropped however late it comes (no clock is read).
+        input.wheel_button(true);
+        assert_eq!(input.wheel_steps(up), Some(1.0));
+        input.wheel_button(false);
+        assert_eq!(input.wheel_steps(up), None, "the release of the same notch");
+        // The next notch counts, and so does one the other way.
+        input.wheel_button(true);
+        assert_eq!(input.wheel_steps(up), Some(1.0));
+        input.wheel_button(false);
+        assert_eq!(input.wheel_steps(up), None);
+        input.wheel_button(true);
+        assert_eq!(input.wheel_steps(down), Some(-1.0));
+        input.wheel_button(false);
+        assert_eq!(input.wheel_steps(down), None);
+        // A smooth-scrolling wheel (no raw button events): every line step is a
+        // notch, however close together.
+        assert_eq!(input.wheel_steps(up), Some(1.0));
+        assert_eq!(input.wheel_steps(up), Some(1.0));
+        // A notch turned over another window (raw events only) leaves nothing to
+        // drop here.
+        input.wheel_button(true);
+        input.wheel_button(false);
+        assert_eq!(input.wheel_steps(up), Some(1.0));
     }
 
     #[test]
@@ -506,6 +556,6 @@ mod tests {
         assert_eq!(wheel(CameraMode::Orbit, 2.0), CameraMove::Zoom(2.0));
         assert_eq!(wheel(CameraMode::Walk, 2.0), CameraMove::FlySpeed(2.0));
         let pixels = MouseScrollDelta::PixelDelta(winit::dpi::PhysicalPosition::new(0.0, 100.0));
-        assert_eq!(Input::default().wheel_steps(pixels, at(0)), Some(2.0));
+        assert_eq!(Input::default().wheel_steps(pixels), Some(2.0));
     }
 }

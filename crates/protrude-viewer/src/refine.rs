@@ -22,7 +22,7 @@ const JITTER: [[f32; 2]; 4] = [[-0.125, -0.375], [0.375, -0.125], [0.125, 0.375]
 
 /// Everything a frame's image depends on.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct ViewKey {
+pub(crate) struct FrameKey {
     pub camera: Camera,
     pub method: Method,
     pub settings: RenderSettings,
@@ -45,7 +45,7 @@ pub(crate) enum Pass {
 /// The refinement state of the view shown.
 #[derive(Clone, Debug)]
 pub(crate) struct Refiner {
-    key: Option<ViewKey>,
+    key: Option<FrameKey>,
     changed_at: Option<Instant>,
     /// Full-resolution samples drawn of this view.
     samples: u32,
@@ -62,7 +62,7 @@ impl Default for Refiner {
 impl Refiner {
     /// The frame to draw at `now` of the view `key`; `busy`: something is moving it
     /// (a key held, a drag, a damped zoom), so it is not to be refined yet.
-    pub fn plan(&mut self, key: ViewKey, now: Instant, busy: bool) -> Pass {
+    pub fn plan(&mut self, key: FrameKey, now: Instant, busy: bool) -> Pass {
         if self.key != Some(key) || busy {
             self.key = Some(key);
             self.changed_at = Some(now);
@@ -109,8 +109,8 @@ impl Refiner {
 mod tests {
     use super::*;
 
-    fn key(method: Method, x: f32) -> ViewKey {
-        ViewKey {
+    fn key(method: Method, x: f32) -> FrameKey {
+        FrameKey {
             camera: Camera::new(glam::Vec3::new(x, -3.0, 2.0), glam::Vec3::ZERO, 45.0).unwrap(),
             method,
             settings: RenderSettings::default(),

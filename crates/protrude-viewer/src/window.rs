@@ -15,7 +15,7 @@ use std::sync::Arc;
 use std::time::Instant;
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalSize;
-use winit::event::{StartCause, WindowEvent};
+use winit::event::{DeviceEvent, DeviceId, ElementState, StartCause, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop, OwnedDisplayHandle};
 use winit::window::{Window, WindowId};
 
@@ -56,6 +56,11 @@ pub(crate) trait WindowApp {
     /// Answers a window event other than a redraw. The platform then does its own
     /// part: a resize reconfigures the surface, a close request ends the loop.
     fn event(&mut self, surface: &Surface, event: &WindowEvent) -> Flow;
+    /// An X11 wheel button (4 to 7) went down (`pressed`) or up, as the X server's
+    /// raw events say; they come before the window's own events for that button.
+    /// (winit reports both the press and the release of such a button as a wheel
+    /// step; this tells them apart.)
+    fn wheel_button(&mut self, pressed: bool);
     /// Draws and presents one frame.
     fn redraw(&mut self, surface: &mut Surface) -> Result<Flow, ViewerError>;
     /// When the next frame is wanted.
@@ -81,9 +86,17 @@ pub(crate) fn run<A: WindowApp>(
 ) -> Result<Option<Opened<A>>, ViewerError> {
     check_display()?;
     let event_loop = event_loop()?;
+    let x11 = is_x11(&event_loop);
+    if x11 {
+        // The raw button events that tell a wheel button's press from its release,
+        // whether or not the window has the focus (winit's default is only while it
+        // has): a notch over the unfocused window is still one step.
+        event_loop.listen_device_events(winit::event_loop::DeviceEvents::Always);
+    }
     let mut runner = Runner {
         start: Some((spec, Box::new(make))),
         display: event_loop.owned_display_handle(),
+        x11,
         opened: None,
         error: None,
     };
@@ -91,6 +104,20 @@ pub(crate) fn run<A: WindowApp>(
     match runner.error {
         Some(e) => Err(e),
         None => Ok(runner.opened),
+    }
+}
+
+/// Whether the event loop talks to an X11 server (not Wayland, not another platform).
+fn is_x11(event_loop: &EventLoop<()>) -> bool {
+    #[cfg(any(target_os = "linux", target_os = "freebsd", target_os = "netbsd", target_os = "openbsd"))]
+    {
+        use winit::platform::x11::EventLoopExtX11;
+        event_loop.is_x11()
+    }
+    #[cfg(not(any(target_os = "linux", target_os = "freebsd", target_os = "netbsd", target_os = "openbsd")))]
+    {
+        let _ = event_loop;
+        false
     }
 }
 
@@ -148,6 +175,8 @@ struct Runner<A> {
     /// What to open, until it is opened.
     start: Option<(WindowSpec, MakeApp<A>)>,
     display: OwnedDisplayHandle,
+    /// Whether the display is X11's, whose raw wheel-button events the app is told of.
+    x11: bool,
     opened: Option<Opened<A>>,
     error: Option<ViewerError>,
 }
@@ -201,6 +230,14 @@ impl<A: WindowApp> ApplicationHandler for Runner<A> {
             }
         };
         self.follow(event_loop, flow);
+    }
+
+    fn device_event(&mut self, _event_loop: &ActiveEventLoop, _id: DeviceId, event: DeviceEvent) {
+        let Some(Opened { app, .. }) = &mut self.opened else { return };
+        // X11's buttons 4 to 7 are the wheel's (elsewhere the numbers mean other buttons).
+        if let (true, DeviceEvent::Button { button: 4..=7, state }) = (self.x11, event) {
+            app.wheel_button(state == ElementState::Pressed);
+        }
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {

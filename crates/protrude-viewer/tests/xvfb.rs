@@ -5,7 +5,7 @@
 //! box in its true colours beside the panel. And one session driven by real input
 //! events (XTest through `xdotool`, skipped with a message where it is not
 //! installed), read back through the viewer's per-frame `TRACE` lines: the help
-//! overlay, one speed step per wheel notch, motion proportional to hold time, the
+//! overlay, one speed step per wheel notch (however long the button is held), motion proportional to hold time, the
 //! render scale climbing back to 1.0, refinement when still, walk-mode collision.
 //!
 //! winit allows one event loop per process, so each viewer runs in a child process:
@@ -22,11 +22,11 @@
 
 use protrude::{builtin, ImageSize, Method};
 use protrude_gpu::Backend;
+use protrude_test_support::xvfb::{self, display_required, note as say};
 use protrude_viewer::{CameraPath, ViewerError, ViewerOptions};
-use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
-use std::sync::{mpsc, Mutex};
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 /// The window the child opens.
@@ -37,6 +37,9 @@ const FRAMES: u64 = 24;
 /// Longest a child may run (a debug build on lavapipe compiles ten pipelines).
 const CHILD_TIMEOUT: Duration = Duration::from_secs(300);
 
+/// The virtual screen each test's Xvfb has.
+const SCREEN: (u32, u32) = (1024, 768);
+
 /// Held by each viewer test while it runs.
 static VIEWER_LOCK: Mutex<()> = Mutex::new(());
 
@@ -46,78 +49,6 @@ fn backend_required(backend: &str) -> bool {
         .unwrap_or_default()
         .split(',')
         .any(|b| b.trim().eq_ignore_ascii_case(backend))
-}
-
-/// Writes a line to stderr past the test harness's capture, so a skip is seen.
-fn say(line: &str) {
-    let _ = writeln!(std::io::stderr(), "{line}");
-}
-
-/// A running Xvfb, killed on drop.
-struct Xvfb {
-    child: Child,
-    display: String,
-}
-
-impl Xvfb {
-    /// Starts Xvfb on a free display and waits until it accepts connections.
-    /// `Ok(None)` where no Xvfb is installed.
-    fn start() -> Result<Option<Xvfb>, String> {
-        let spawned = Command::new("Xvfb")
-            .args(["-displayfd", "1", "-screen", "0", "1024x768x24", "-nolisten", "tcp", "-noreset"])
-            .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn();
-        let mut child = match spawned {
-            Ok(c) => c,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(e) => return Err(format!("cannot start Xvfb: {e}")),
-        };
-        let stdout = child.stdout.take().ok_or("Xvfb has no stdout")?;
-        let (tx, rx) = mpsc::channel();
-        std::thread::spawn(move || {
-            let mut line = String::new();
-            let _ = BufReader::new(stdout).read_line(&mut line);
-            let _ = tx.send(line);
-        });
-        // Xvfb writes the display number once it is ready for clients.
-        let mut xvfb = Xvfb { child, display: String::new() };
-        match rx.recv_timeout(Duration::from_secs(30)) {
-            Ok(line) if line.trim().parse::<u32>().is_ok() => {
-                xvfb.display = format!(":{}", line.trim());
-                Ok(Some(xvfb))
-            }
-            Ok(line) => Err(format!("Xvfb did not report a display (said {line:?})")),
-            Err(_) => Err("Xvfb did not become ready within 30 s".into()),
-        }
-    }
-}
-
-impl Drop for Xvfb {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-/// Starts Xvfb, or says why the test is skipped (`None`); panics where a display is
-/// required and cannot be had.
-fn display_or_skip(test: &str) -> Option<Xvfb> {
-    let required = std::env::var("PROTRUDE_REQUIRE_DISPLAY").is_ok_and(|v| v == "1");
-    match Xvfb::start() {
-        Ok(Some(x)) => Some(x),
-        Ok(None) if required => {
-            panic!("{test}: PROTRUDE_REQUIRE_DISPLAY=1 but Xvfb is not installed (apt-get install xvfb)")
-        }
-        Ok(None) => {
-            say(&format!(
-                "{test}: skipped: Xvfb is not installed (apt-get install xvfb; PROTRUDE_REQUIRE_DISPLAY=1 makes this fail)"
-            ));
-            None
-        }
-        Err(e) => panic!("{test}: {e}"),
-    }
 }
 
 /// What a child run printed and how it ended.
@@ -259,7 +190,7 @@ fn check_window_capture(path: &Path, output: &str) {
 fn viewer_shows_the_box(backend: &str) {
     let test = format!("viewer_shows_the_box_on_{backend}");
     let _lock = VIEWER_LOCK.lock().unwrap_or_else(|p| p.into_inner());
-    let Some(xvfb) = display_or_skip(&test) else { return };
+    let Some(xvfb) = xvfb::start_or_skip(&test, SCREEN.0, SCREEN.1) else { return };
     let dir = std::env::temp_dir().join(format!("protrude-viewer-test-{}-{backend}", std::process::id()));
     let shot: PathBuf = dir.join(format!("box-{backend}.png"));
     let capture: PathBuf = dir.join(format!("window-{backend}.png"));
@@ -269,7 +200,7 @@ fn viewer_shows_the_box(backend: &str) {
     let _ = std::fs::remove_file(&capture);
     let run = run_child(
         &test,
-        Some(&xvfb.display),
+        Some(xvfb.display()),
         &[
             ("PROTRUDE_VIEWER_BACKEND", backend.to_owned()),
             ("PROTRUDE_VIEWER_SCREENSHOT", shot.display().to_string()),
@@ -411,14 +342,14 @@ fn real_input_events_drive_the_viewer() {
     if Command::new("xdotool").arg("version").output().is_err() {
         // scripts/setup.sh installs it; where a display is required, so is it.
         assert!(
-            !std::env::var("PROTRUDE_REQUIRE_DISPLAY").is_ok_and(|v| v == "1"),
+            !display_required(),
             "{test}: xdotool is not installed (apt-get install xdotool) and PROTRUDE_REQUIRE_DISPLAY is set"
         );
         say(&format!("{test}: skipped: xdotool is not installed (apt-get install xdotool)"));
         return;
     }
-    let Some(xvfb) = display_or_skip(test) else { return };
-    let d = xvfb.display.clone();
+    let Some(xvfb) = xvfb::start_or_skip(test, SCREEN.0, SCREEN.1) else { return };
+    let d = xvfb.display().to_owned();
     let (mut child, log) = spawn_child(test, Some(&d), &[("PROTRUDE_VIEWER_SCENARIO", "input".into())]);
     // Without a Vulkan adapter the child ends at once: skip, as the other tests do.
     let start = Instant::now();
@@ -458,15 +389,31 @@ fn real_input_events_drive_the_viewer() {
     xdotool(&d, &["key", "F1"]);
     wait_for(&log, 10.0, "the help overlay to close", |t| !t.help);
 
-    // One wheel notch: one speed step (x1.25), not two.
-    let before = traces(&log).last().unwrap().speed;
-    xdotool(&d, &["click", "4"]);
-    std::thread::sleep(Duration::from_millis(300));
-    xdotool(&d, &["mousemove", "--window", &window, "401", "200"]);
-    let after = wait_for(&log, 10.0, "the speed to change", |t| t.speed != before).speed;
-    std::thread::sleep(Duration::from_millis(300));
-    let after = traces(&log).last().map_or(after, |t| t.speed);
-    assert!((after / before - 1.25).abs() < 1e-3, "one notch took the speed from {before} to {after}");
+    // Wheel notches: one speed step (x1.25 up, /1.25 down) each, not two. XTest's
+    // notch is a press and a release of button 4 or 5, which winit reports as a
+    // wheel step each; the release must not count however late it comes. (On a
+    // loaded machine it once came over 15 ms after the press and counted: "one
+    // notch took the speed from 0.5 to 0.78125".) The second and third notches hold
+    // the button for a quarter of a second, later than any load delays a click.
+    let notch = |args: &[&str], x: &str| -> (f32, f32) {
+        let before = traces(&log).last().unwrap().speed;
+        xdotool(&d, args);
+        std::thread::sleep(Duration::from_millis(300));
+        xdotool(&d, &["mousemove", "--window", &window, x, "200"]);
+        let after = wait_for(&log, 10.0, "the speed to change", |t| t.speed != before).speed;
+        std::thread::sleep(Duration::from_millis(300));
+        (before, traces(&log).last().map_or(after, |t| t.speed))
+    };
+    for (args, x, step) in [
+        (&["click", "4"][..], "401", 1.25),
+        (&["mousedown", "5", "sleep", "0.25", "mouseup", "5"][..], "400", 0.8),
+        (&["mousedown", "4", "sleep", "0.25", "mouseup", "4"][..], "401", 1.25),
+    ] {
+        let (before, after) = notch(args, x);
+        let args = args.join(" ");
+        assert!((after / before - step).abs() < 1e-3, "one notch ({args}) took the speed from {before} to {after}");
+    }
+    let after = traces(&log).last().unwrap().speed;
 
     // Motion proportional to hold time: A (sideways, along +y) for 0.3 s, then 1.2 s.
     let y = |log: &Path| traces(log).last().unwrap().eye[1];

@@ -1,6 +1,7 @@
 //! `protrude view`: the interactive viewer (winit + egui on wgpu).
 
-use crate::args::{MarchArgs, SceneArgs};
+// The camera options' type (the CLI's own `CameraArgs`) builds the starting camera.
+use crate::args::{MarchArgs, SceneArgs, ViewArgs as CameraArgs};
 use anyhow::{Context, Result};
 use clap::Args;
 use protrude::{builtin, ImageSize, Method};
@@ -10,28 +11,17 @@ use std::path::PathBuf;
 
 /// Options of `protrude view`.
 #[derive(Args, Clone, Debug)]
-pub struct ViewArgs {
-    /// A built-in scene (city, box, block), a TOML scene file, or a greyscale
-    /// heightmap PNG. Without the built-in city, `city` falls back to `block`.
-    #[arg(long, default_value = "city")]
-    scene: String,
-    /// World height of a heightmap value of 1 (default: the scene's own).
-    #[arg(long, allow_negative_numbers = true)]
-    height_scale: Option<f32>,
-    /// A glTF 2.0 model to stand in the scene, FILE[@X,Y,Z[,SCALE]] (see `render
-    /// --mesh`). Repeatable.
-    #[arg(long = "mesh", value_name = "FILE[@X,Y,Z[,SCALE]]", allow_hyphen_values = true)]
-    meshes: Vec<String>,
-    /// Up to N cars built in code along the street of the street view (as `render
-    /// --street-cars`).
-    #[arg(long, value_name = "N", default_value_t = 0)]
-    street_cars: usize,
+pub struct ViewerArgs {
+    // The scene (default city), its height scale and the models standing in it, as
+    // on `render`.
+    #[command(flatten)]
+    scene: SceneArgs,
     /// The method shown first (default protruded-exact; any of them, switch in the
     /// window).
     #[arg(long)]
     method: Option<String>,
-    /// Where the camera starts: default, street, courtyard, head-on, oblique,
-    /// grazing, across-border or diagonal (see `render --view`).
+    /// Where the camera starts: a named view, as on `render --view` (default, street,
+    /// courtyard, head-on, ...).
     #[arg(long, default_value = "default")]
     view: String,
     /// Eye position X,Y,Z (default: the named view's), as on `render`.
@@ -90,23 +80,16 @@ pub struct ViewArgs {
     screenshot_dir: PathBuf,
 }
 
+/// The scene `view` opens unless `--scene` names one.
+const DEFAULT_SCENE: &str = "city";
+
 /// Runs the command.
-pub fn run(args: ViewArgs) -> Result<()> {
-    let scene_name = if args.scene == "city" && !builtin::NAMES.contains(&"city") {
-        eprintln!("note: the built-in city scene is not available in this build; showing 'block' instead");
-        "block".to_owned()
-    } else {
-        args.scene.clone()
-    };
-    let scene = SceneArgs {
-        scene: Some(scene_name.clone()),
-        height_scale: args.height_scale,
-        meshes: args.meshes.clone(),
-        street_cars: args.street_cars,
-    }
-    .load("city")?;
+pub fn run(args: ViewerArgs) -> Result<()> {
+    // Opened as every command opens one (`protrude::open_scene`), with the models.
+    let scene = args.scene.load(DEFAULT_SCENE)?;
+    let scene_name = args.scene.scene.clone().unwrap_or_else(|| DEFAULT_SCENE.to_owned());
     let mut options = ViewerOptions::new(scene);
-    let view = crate::args::ViewArgs {
+    let view = CameraArgs {
         view: args.view.clone(),
         eye: args.eye.clone(),
         target: args.target.clone(),

@@ -1,7 +1,7 @@
 //! How the viewer reacts: window events (through [`crate::input`]), the commands
 //! of its keys, and the actions the panel asks for after its pass.
 
-use super::View;
+use super::Viewer;
 use crate::camera::{CameraController, CameraMode};
 use crate::error::ViewerError;
 use crate::input::{self, CameraMove, Command, Input, Key};
@@ -13,7 +13,7 @@ use std::time::Instant;
 use winit::event::{ElementState, WindowEvent};
 use winit::keyboard::PhysicalKey;
 
-impl View {
+impl Viewer {
     /// Answers a window event other than a redraw.
     pub(super) fn on_event(&mut self, surface: &Surface, event: &WindowEvent) -> Flow {
         let mut flow = Flow::Continue;
@@ -75,7 +75,7 @@ impl View {
                 surface.request_redraw();
             }
             WindowEvent::MouseWheel { delta, .. } if !response.consumed && !self.overlay.pointer_over() => {
-                let Some(steps) = self.input.wheel_steps(*delta, now) else { return flow };
+                let Some(steps) = self.input.wheel_steps(*delta) else { return flow };
                 match input::wheel(self.camera.mode, steps) {
                     // Zoom toward the point under the cursor, as map viewers do.
                     CameraMove::Zoom(steps) => {
@@ -223,17 +223,10 @@ impl View {
 
     /// Applies what the panel asked for.
     pub(super) fn apply(&mut self, surface: &Surface, actions: UiActions) {
-        if actions.height_scale_changed {
-            match self.gpu_scene.set_height_scale(self.controls.height_scale) {
-                Ok(()) => {
-                    // The CPU scene follows, for the views computed from it.
-                    let _ = self.scene.set_height_scale(self.controls.height_scale);
-                    self.camera.set_bounds(self.gpu_scene.bounds());
-                }
-                Err(e) => {
-                    self.readout.status = Some(e.to_string());
-                    self.controls.height_scale = self.gpu_scene.height_scale();
-                }
+        if let Some(height_scale) = actions.height_scale {
+            // A refused value is shown; the slider goes on showing the scene's.
+            if let Err(e) = self.set_height_scale(height_scale) {
+                self.readout.status = Some(e.to_string());
             }
         }
         if actions.camera_changed {
@@ -272,6 +265,21 @@ impl View {
         if actions != UiActions::default() {
             surface.request_redraw();
         }
+    }
+
+    /// Changes the scene's height scale, the one the viewer holds (the panel shows it,
+    /// screenshots record it, the CPU views and the ground read it), and tells the GPU
+    /// scene and the camera's bounds. A value the scene refuses changes nothing.
+    fn set_height_scale(&mut self, height_scale: f32) -> Result<(), ViewerError> {
+        let before = self.scene.height_scale();
+        self.scene.set_height_scale(height_scale)?;
+        if let Err(e) = self.gpu_scene.set_height_scale(height_scale) {
+            // The same checks as the scene's: not expected, but keep the two equal.
+            self.scene.set_height_scale(before)?;
+            return Err(e.into());
+        }
+        self.camera.set_bounds(self.gpu_scene.bounds());
+        Ok(())
     }
 
     /// Takes a screenshot into the screenshot folder, reporting the outcome in the panel.

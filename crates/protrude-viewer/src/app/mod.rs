@@ -1,6 +1,6 @@
 //! The app: what the viewer holds and draws each frame, and how it reacts.
 //!
-//! [`View`] is the [`WindowApp`] that [`crate::window`] runs. Each frame it moves
+//! [`Viewer`] is the [`WindowApp`] that [`crate::window`] runs. Each frame it moves
 //! the camera (the scripted path, the keys by their hold time, the damped zoom and
 //! orbit), asks [`crate::refine`] what to draw (at the render scale while moving; at
 //! full resolution, then jittered samples, once still), draws the scene into
@@ -16,7 +16,7 @@ use crate::compose::Compose;
 use crate::error::ViewerError;
 use crate::input::Input;
 use crate::overlay::Overlay;
-use crate::refine::{Pass, Refiner, ViewKey};
+use crate::refine::{FrameKey, Pass, Refiner};
 use crate::scale::RenderScale;
 use crate::script::Script;
 use crate::timing::{CpuClock, FrameTimer, SETTLE_FRAMES, SETTLE_GPU_SAMPLES};
@@ -42,7 +42,7 @@ pub(crate) fn run(options: ViewerOptions) -> Result<ViewerReport, ViewerError> {
         backend: options.backend,
         copyable: options.window_capture.is_some(),
     };
-    let Some(mut opened) = window::run(spec, |ctx, surface| View::new(options, ctx, surface))? else {
+    let Some(mut opened) = window::run(spec, |ctx, surface| Viewer::new(options, ctx, surface))? else {
         return Ok(ViewerReport::default());
     };
     // However the window closed (frames done, Esc, the close button), the last view
@@ -66,9 +66,9 @@ fn watch_errors(ctx: &GpuContext, slot: &Arc<Mutex<Option<String>>>) {
 }
 
 /// An open viewer: the scene on the GPU, the camera, the panel and the bookkeeping.
-struct View {
+struct Viewer {
     // Field order is drop order: GPU objects first (the surface and window are the
-    // platform's and go after the view).
+    // platform's and go after the viewer).
     overlay: Overlay,
     blit: Blit,
     compose: Compose,
@@ -114,7 +114,7 @@ struct View {
     recoveries: u32,
 }
 
-impl View {
+impl Viewer {
     /// Uploads the scene to `ctx` and sets up the panel for `surface`.
     fn new(options: ViewerOptions, ctx: GpuContext, surface: &Surface) -> Result<Self, ViewerError> {
         let ViewerOptions { scene, camera, method, settings, tiling, .. } = options;
@@ -142,7 +142,6 @@ impl View {
         let controls = Controls {
             method,
             settings,
-            height_scale,
             height_scale_range: (height_scale / 20.0, (height_scale * 5.0).min(limit)),
             render_scale: RenderScale::new(options.render_scale, options.auto_scale, options.frame_budget_ms),
             continuous: false,
@@ -156,6 +155,7 @@ impl View {
             adapter,
             surface_format: format!("{:?}", surface.format()),
             scene_name: scene.name.clone(),
+            height_scale,
             ground_tiles: {
                 let grid = gpu_scene.ground_tiles();
                 let [across, down] = grid.counts();
@@ -167,7 +167,7 @@ impl View {
         if let Some(text) = &scene.attribution {
             println!("scene attribution: {text}");
         }
-        Ok(View {
+        Ok(Viewer {
             overlay,
             blit,
             compose,
@@ -303,7 +303,7 @@ impl View {
         let frame = self.renderer.render(&self.gpu_scene, &camera, c.method, &c.settings, size)?;
         let info = crate::shot::ShotInfo {
             scene: self.scene_source.clone(),
-            height_scale: self.gpu_scene.height_scale(),
+            height_scale: self.scene.height_scale(),
             method: c.method,
             settings: c.settings,
             camera,
@@ -383,9 +383,13 @@ impl View {
     }
 }
 
-impl WindowApp for View {
+impl WindowApp for Viewer {
     fn event(&mut self, surface: &Surface, event: &WindowEvent) -> Flow {
         self.on_event(surface, event)
+    }
+
+    fn wheel_button(&mut self, pressed: bool) {
+        self.input.wheel_button(pressed);
     }
 
     /// One frame: move, draw the scene, blit, panel, present.
@@ -424,11 +428,11 @@ impl WindowApp for View {
 
         self.read_gpu_time(start);
         let (width, height) = surface.size();
-        let key = ViewKey {
+        let key = FrameKey {
             camera: self.camera.camera(),
             method: self.controls.method,
             settings: self.controls.settings,
-            height_scale: self.gpu_scene.height_scale(),
+            height_scale: self.scene.height_scale(),
             window: ImageSize::new(width, height).unwrap_or(ImageSize { width: 1, height: 1 }),
         };
         let busy = motion.any() || settling || self.input.dragging() || self.controls.continuous;
@@ -448,6 +452,8 @@ impl WindowApp for View {
         // The panel.
         let pixels_per_point = surface.window().scale_factor() as f32;
         self.update_place(height as f32, pixels_per_point.max(0.1));
+        // The panel shows the scene's height scale; a change comes back as an action.
+        self.readout.height_scale = self.scene.height_scale();
         let mut actions = UiActions::default();
         let mut painted = self.overlay.run(surface.window(), [width, height], |ctx| {
             actions = ui::show(ctx, &mut self.controls, &self.readout);
