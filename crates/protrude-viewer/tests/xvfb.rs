@@ -316,6 +316,24 @@ fn wait_for(log: &Path, secs: f32, what: &str, ok: impl Fn(&Trace) -> bool) -> T
     }
 }
 
+/// Waits (up to 30 s) until the child is at rest after its first `seen` trace lines:
+/// its last line is a refined frame (five samples), so it draws nothing more until
+/// input comes. Returns the eye's y there and the number of lines seen.
+fn at_rest(log: &Path, seen: usize) -> (f32, usize) {
+    let start = Instant::now();
+    loop {
+        let t = traces(log);
+        if let Some(last) = t.last().filter(|last| t.len() > seen && last.samples == 5) {
+            return (last.eye[1], t.len());
+        }
+        if start.elapsed() > Duration::from_secs(30) {
+            // The same report of the last lines as `wait_for`'s.
+            wait_for(log, 0.0, "the viewer to rest", |_| false);
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
 /// Runs `xdotool` with `args` on `display`; `None` where it is not installed.
 fn xdotool(display: &str, args: &[&str]) -> Option<String> {
     let out = Command::new("xdotool").env("DISPLAY", display).args(args).output().ok()?;
@@ -416,16 +434,14 @@ fn real_input_events_drive_the_viewer() {
     let after = traces(&log).last().unwrap().speed;
 
     // Motion proportional to hold time: A (sideways, along +y) for 0.3 s, then 1.2 s.
-    let y = |log: &Path| traces(log).last().unwrap().eye[1];
-    let settle = |log: &Path| {
-        std::thread::sleep(Duration::from_millis(400));
-        y(log)
-    };
-    let y0 = settle(&log);
+    // Each hold starts and ends with the viewer at rest (refined, idle), not after
+    // a fixed wait: on a loaded machine a refinement frame can outlast one, and a
+    // key pressed while a frame is drawn is noted when the frame is done.
+    let (y0, seen) = at_rest(&log, 0);
     hold(&d, "a", 0.3);
-    let y1 = settle(&log);
+    let (y1, seen) = at_rest(&log, seen);
     hold(&d, "a", 1.2);
-    let y2 = settle(&log);
+    let (y2, _) = at_rest(&log, seen);
     let (short, long) = (y1 - y0, y2 - y1);
     eprintln!("{test}: 0.3 s moved {short}, 1.2 s moved {long}: ratio {}", long / short);
     // The extra 0.9 s of the long hold must be 0.9 s of motion.
