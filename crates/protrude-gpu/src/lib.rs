@@ -24,6 +24,7 @@
 //! Runs on Vulkan, Metal, DX12 and GL; on machines without a GPU, on Mesa's lavapipe
 //! (Vulkan) or llvmpipe (GL).
 
+pub mod bindings;
 pub mod context;
 pub mod culling;
 pub mod distance_field;
@@ -32,16 +33,24 @@ mod gpu_scene;
 pub mod mesh;
 pub mod mips;
 mod models;
+pub mod pipelines;
 pub mod pyramid;
 pub mod readback;
 pub mod renderer;
 pub mod shaders;
+pub mod targets;
+mod textures;
 pub mod tiles;
+mod timer;
 pub mod uniforms;
+pub mod upload_plan;
+mod visible_tiles;
 
 pub use context::{AdapterPreference, Backend, GpuContext};
 pub use error::GpuError;
 pub use gpu_scene::GpuScene;
 pub use mesh::MeshStats;
-pub use renderer::{FrameTargets, Renderer};
-pub use tiles::{TileGrid, Tiling};
+pub use renderer::Renderer;
+pub use targets::FrameTargets;
+pub use tiles::{TileGrid, TileLimits, Tiling};
+pub use upload_plan::UploadPlan;

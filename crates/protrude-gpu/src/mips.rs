@@ -10,7 +10,7 @@
 //! filter and the truth compute from level 0.
 //!
 //! ## Seamless across tiles
-//! A colour layer is a tile and an apron of [`crate::gpu_scene::COLOR_APRON`] texels
+//! A colour layer is a tile and an apron of [`COLOR_APRON`] texels
 //! of its neighbours. With an apron of `2^k` texels and tiles a multiple of `2^k`
 //! texels wide, texel `(i, j)` of level `k` of every layer averages the same `2^k x
 //! 2^k` texels as texel `(i, j)` of level `k` of one big texture would, and each
@@ -22,6 +22,17 @@
 /// `2^(COLOR_MIP_LEVELS - 1)` texels every level is seamless at tile borders (see the
 /// module's notes). Level 4 is a sixteenth of the texture's resolution.
 pub const COLOR_MIP_LEVELS: u32 = 5;
+
+/// Texels of apron around each colour layer: the bilinear filter's reach at the
+/// coarsest mip level, `2^(COLOR_MIP_LEVELS - 1)` texels of level 0, so that every
+/// level is seamless at tile borders (see [`crate::tiles`] and the module's notes).
+/// Keep in sync with `COLOR_APRON` in `shaders/shared/common.wgsl`.
+pub const COLOR_APRON: u32 = 1 << (COLOR_MIP_LEVELS - 1);
+
+/// The facade atlas's mip levels, level 0 included: down to one texel a panel, so no
+/// level's texel straddles two panels (the panels are `FACADE_PANEL_TEXELS`, a power
+/// of two, square, at multiples of their side).
+pub const FACADE_MIP_LEVELS: u32 = protrude::facade::FACADE_PANEL_TEXELS.trailing_zeros() + 1;
 
 /// The levels a `width x height` image has down to `1 x 1`.
 pub fn full_chain_levels(width: u32, height: u32) -> u32 {
@@ -91,7 +102,6 @@ mod tests {
 
     #[test]
     fn tiles_with_an_aligned_apron_build_the_levels_of_the_whole_texture() {
-        use crate::gpu_scene::COLOR_APRON;
         use crate::tiles::{TileGrid, TileLimits};
         let (w, h) = (96u32, 64u32);
         let texels: Vec<[u8; 4]> =

@@ -1,6 +1,6 @@
 //! The scene's models ([`protrude::model`]) on the GPU: one vertex buffer of every
-//! triangle, uploaded with the scene, and the pipeline that draws them into a frame
-//! beside any method (`shaders/models.wgsl`).
+//! triangle, uploaded with the scene, drawn into a frame beside any method
+//! (`shaders/models.wgsl`; its pipeline is in [`crate::pipelines`]).
 
 use crate::context::GpuContext;
 use crate::error::GpuError;
@@ -67,66 +67,9 @@ impl GpuModels {
         Ok(Some(GpuModels { vertices: buffer, count: vertices.len() as u32 }))
     }
 
-    /// Draws every triangle (the pipeline from [`pipeline`] and the scene's bind
-    /// group set).
+    /// Draws every triangle (the models' pipeline and the scene's bind group set).
     pub(crate) fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
         pass.set_vertex_buffer(0, self.vertices.slice(..));
         pass.draw(0..self.count, 0..1);
-    }
-}
-
-/// The pipeline that draws models (`shaders/models.wgsl`) into a frame's targets,
-/// with the methods' pipeline layout, depth test and formats. Triangles are two-sided,
-/// as the exact tracer takes them: a model file's winding is not relied on.
-pub(crate) fn pipeline(ctx: &GpuContext, layout: &wgpu::PipelineLayout) -> Result<wgpu::RenderPipeline, GpuError> {
-    use crate::renderer::{CLASS_FORMAT, COLOR_FORMAT, DEPTH_FORMAT, FETCH_FORMAT, HIT_FORMAT, ITERATION_FORMAT};
-    let device = &ctx.device;
-    let source = crate::shaders::resolve("models.wgsl")?;
-    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("models.wgsl"),
-        source: wgpu::ShaderSource::Wgsl(source.into()),
-    });
-    let target = |format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL });
-    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("models"),
-        layout: Some(layout),
-        vertex: wgpu::VertexState {
-            module: &module,
-            entry_point: Some("vs_model"),
-            compilation_options: Default::default(),
-            buffers: &[Some(VERTEX_LAYOUT)],
-        },
-        primitive: wgpu::PrimitiveState {
-            topology: wgpu::PrimitiveTopology::TriangleList,
-            cull_mode: None,
-            ..Default::default()
-        },
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::Greater),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &module,
-            entry_point: Some("fs_model"),
-            compilation_options: Default::default(),
-            targets: &[
-                target(COLOR_FORMAT),
-                target(CLASS_FORMAT),
-                target(HIT_FORMAT),
-                target(FETCH_FORMAT),
-                target(ITERATION_FORMAT),
-            ],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
-    match pollster::block_on(scope.pop()) {
-        Some(e) => Err(GpuError::Wgpu { doing: "building a pipeline", message: format!("models.wgsl: {e}") }),
-        None => Ok(pipeline),
     }
 }

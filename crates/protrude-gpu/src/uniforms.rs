@@ -1,12 +1,27 @@
 //! The uniform block every method reads.
 
-use crate::gpu_scene::GpuScene;
 use crate::tiles::TileLayout;
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use protrude::facade::FACADE_STYLES;
 use protrude::overflow::{aux_face_edges, extended_quad};
-use protrude::{Camera, DebugView, ImageSize, Method, RenderSettings};
+use protrude::{BaseQuad, Camera, DebugView, ImageSize, Method, RenderSettings};
+
+/// What the frame uniforms need of an uploaded scene, besides the camera and the
+/// settings: plain numbers, from a [`crate::GpuScene`] (`(&gpu_scene).into()`) or from
+/// an upload plan ([`crate::upload_plan::UploadPlan::uniform_scene`]) where no device
+/// is open.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UniformScene {
+    /// The base polygon the textures lie on.
+    pub base: BaseQuad,
+    /// World height of a heightfield value of 1.
+    pub height_scale: f32,
+    /// The world height of the scene's tallest column.
+    pub top: f32,
+    /// The exact method's traversal cap ([`crate::GpuScene::iteration_cap`]).
+    pub iteration_cap: u32,
+}
 
 /// Per-frame uniforms. Keep in sync with `FrameUniforms` in `shaders/common.wgsl`;
 /// the test `uniform_layout_matches_wgsl` compares both layouts through naga.
@@ -83,7 +98,13 @@ pub struct FrameUniforms {
 
 impl FrameUniforms {
     /// The uniforms for one frame of `method` drawing `scene`.
-    pub fn new(scene: &GpuScene, camera: &Camera, size: ImageSize, method: Method, settings: &RenderSettings) -> Self {
+    pub fn new(
+        scene: impl Into<UniformScene>,
+        camera: &Camera,
+        size: ImageSize,
+        method: Method,
+        settings: &RenderSettings,
+    ) -> Self {
         Self::jittered(scene, camera, size, method, settings, Vec2::ZERO)
     }
 
@@ -93,7 +114,7 @@ impl FrameUniforms {
     /// shifted pixel centres; a zero jitter leaves the matrix untouched (bit-identical
     /// to `new`).
     pub fn jittered(
-        scene: &GpuScene,
+        scene: impl Into<UniformScene>,
         camera: &Camera,
         size: ImageSize,
         method: Method,
@@ -107,8 +128,9 @@ impl FrameUniforms {
             view_proj = Mat4::from_translation(ndc) * view_proj;
         }
         let rays = PixelRayBasis::new(view_proj);
-        let base = scene.base();
-        let top = scene.bounds().1.z;
+        let scene: UniformScene = scene.into();
+        let base = scene.base;
+        let top = scene.top;
         let drawn = if method == Method::ProtrudedExtended { extended_quad(base, top, camera) } else { base };
         FrameUniforms {
             view_proj: view_proj.to_cols_array_2d(),
@@ -122,7 +144,7 @@ impl FrameUniforms {
             draw_max: drawn.max.to_array(),
             facade_panel: settings.steep.facade_panel.to_array(),
             viewport: [size.width as f32, size.height as f32],
-            height_scale: scene.height_scale(),
+            height_scale: scene.height_scale,
             linear_steps: settings.march.linear_steps,
             binary_steps: settings.march.binary_steps,
             delta: settings.steep.delta,
@@ -134,13 +156,13 @@ impl FrameUniforms {
             facade_styles: FACADE_STYLES,
             repeat_textures: u32::from(settings.repeat_textures && method.is_depth_based()),
             min_wall_step: protrude::MIN_WALL_STEP,
-            iteration_cap: scene.iteration_cap(),
+            iteration_cap: scene.iteration_cap,
             debug_iterations: u32::from(settings.debug == DebugView::Iterations),
             debug_scale: settings.debug_scale.max(1.0),
             tile_bounds: u32::from(settings.tile_bounds),
             sun: settings.light.sun.direction().extend(0.0).to_array(),
             light: u32::from(settings.light.lit) | (u32::from(settings.light.shadows) << 1),
-            volume_top: top / scene.height_scale(),
+            volume_top: top / scene.height_scale,
             texture_filter: match settings.filter {
                 protrude::TextureFilter::Nearest => 0,
                 protrude::TextureFilter::Mip => 1,
@@ -176,7 +198,7 @@ impl PixelRayBasis {
 /// uploaded. Keep in sync with `SceneTiles` in `shaders/common.wgsl`; the test
 /// `uniform_layout_matches_wgsl` compares both layouts through naga.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct SceneTiles {
     /// The heightmap's grid, which is also the ground's: one base polygon per tile.
     pub height: TileLayout,

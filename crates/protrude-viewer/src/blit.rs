@@ -1,10 +1,15 @@
 //! Showing the scene's colour target in the window: one fullscreen triangle that
 //! samples it (bilinearly, so a reduced render scale is stretched smoothly).
 
-use protrude_gpu::GpuError;
+use protrude_gpu::{pipelines, shaders, GpuError};
 
-/// The blit shader's source.
+/// The blit shader's source, before its imports are resolved.
 pub const BLIT_WGSL: &str = include_str!("shaders/blit.wgsl");
+
+/// The blit shader, its imports (protrude-gpu's `shared/fullscreen.wgsl`) resolved.
+pub fn blit_source() -> Result<String, GpuError> {
+    Ok(shaders::resolve_over("blit.wgsl", &[("blit.wgsl", BLIT_WGSL)])?)
+}
 
 /// The blit pipeline for one surface format, and the bind group of the target it
 /// currently shows.
@@ -19,11 +24,6 @@ impl Blit {
     /// Builds the pipeline for drawing into `format`. An sRGB format gets the
     /// shader's decoding, so stored colour bytes reach the screen unchanged.
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Result<Self, GpuError> {
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("blit.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(BLIT_WGSL.into()),
-        });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("blit"),
             entries: &[
@@ -45,44 +45,25 @@ impl Blit {
                 },
             ],
         });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("blit"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
         let srgb = [("SRGB_TARGET", if format.is_srgb() { 1.0 } else { 0.0 })];
-        let options = wgpu::PipelineCompilationOptions { constants: &srgb, ..Default::default() };
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("blit"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: options.clone(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: options,
-                targets: &[Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let target = wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL };
+        let source = blit_source()?;
+        let pipeline = pipelines::fullscreen_pipeline(
+            device,
+            "building the blit pipeline",
+            "blit",
+            &source,
+            &[&layout],
+            &srgb,
+            target,
+        )?;
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("blit"),
             mag_filter: wgpu::FilterMode::Linear,
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
-        match pollster::block_on(scope.pop()) {
-            Some(e) => Err(GpuError::Wgpu { doing: "building the blit pipeline", message: e.to_string() }),
-            None => Ok(Blit { pipeline, layout, sampler, bind_group: None }),
-        }
+        Ok(Blit { pipeline, layout, sampler, bind_group: None })
     }
 
     /// Points the blit at a (new) colour target.
@@ -114,7 +95,7 @@ mod tests {
 
     #[test]
     fn the_blit_shader_validates() {
-        let module = crate::validated_wgsl(BLIT_WGSL);
+        let module = crate::validated_wgsl(&blit_source().unwrap());
         let entry_points: Vec<&str> = module.entry_points.iter().map(|e| e.name.as_str()).collect();
         assert_eq!(entry_points, ["vs_main", "fs_main"]);
         assert!(module.overrides.iter().any(|(_, o)| o.name.as_deref() == Some("SRGB_TARGET")));

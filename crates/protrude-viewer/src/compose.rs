@@ -4,10 +4,16 @@
 //! `shaders/compose.wgsl`). The blit then stretches the display texture over the
 //! window.
 
-use protrude_gpu::{FrameTargets, GpuError};
+use protrude_gpu::{pipelines, shaders, FrameTargets, GpuError};
 
-/// The compose shader's source.
+/// The compose shader's source, before its imports are resolved.
 pub const COMPOSE_WGSL: &str = include_str!("shaders/compose.wgsl");
+
+/// The compose shader, its imports (protrude-gpu's `shared/fullscreen.wgsl` and
+/// `shared/light.wgsl`, the sky's colours) resolved.
+pub fn compose_source() -> Result<String, GpuError> {
+    Ok(shaders::resolve_over("compose.wgsl", &[("compose.wgsl", COMPOSE_WGSL)])?)
+}
 /// The display texture's format: the colour target's stored bytes, averaged.
 const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
@@ -22,11 +28,6 @@ pub struct Compose {
 impl Compose {
     /// Builds the pipeline.
     pub fn new(device: &wgpu::Device) -> Result<Self, GpuError> {
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("compose.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(COMPOSE_WGSL.into()),
-        });
         let texture = |binding, sample_type| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::FRAGMENT,
@@ -44,45 +45,20 @@ impl Compose {
                 texture(1, wgpu::TextureSampleType::Uint),
             ],
         });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("compose"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
         let blend = wgpu::BlendComponent {
             src_factor: wgpu::BlendFactor::Constant,
             dst_factor: wgpu::BlendFactor::OneMinusConstant,
             operation: wgpu::BlendOperation::Add,
         };
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("compose"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: DISPLAY_FORMAT,
-                    blend: Some(wgpu::BlendState { color: blend, alpha: blend }),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        match pollster::block_on(scope.pop()) {
-            Some(e) => Err(GpuError::Wgpu { doing: "building the compose pipeline", message: e.to_string() }),
-            None => Ok(Compose { pipeline, layout, current: None }),
-        }
+        let target = wgpu::ColorTargetState {
+            format: DISPLAY_FORMAT,
+            blend: Some(wgpu::BlendState { color: blend, alpha: blend }),
+            write_mask: wgpu::ColorWrites::ALL,
+        };
+        let source = compose_source()?;
+        let doing = "building the compose pipeline";
+        let pipeline = pipelines::fullscreen_pipeline(device, doing, "compose", &source, &[&layout], &[], target)?;
+        Ok(Compose { pipeline, layout, current: None })
     }
 
     /// Composes from new `targets`: a display texture of their size. Returns it, for
@@ -147,7 +123,7 @@ mod tests {
 
     #[test]
     fn the_compose_shader_validates() {
-        let module = crate::validated_wgsl(COMPOSE_WGSL);
+        let module = crate::validated_wgsl(&compose_source().unwrap());
         let entry_points: Vec<&str> = module.entry_points.iter().map(|e| e.name.as_str()).collect();
         assert_eq!(entry_points, ["vs_main", "fs_main"]);
     }

@@ -4,7 +4,9 @@
 //! method shaders resolved once by the renderer's `#import` resolver
 //! ([`protrude_gpu::shaders::resolve`], nothing hand-copied), `scene.json` (the scene's
 //! size, tiling, height scale, attribution, views, methods and the [`Layout`]), and
-//! the textures exactly as the renderer uploads them, one PNG per array layer:
+//! the textures exactly as the renderer uploads them, from the renderer's own upload
+//! plan ([`UploadPlan`], computed for WebGPU's default limits without opening a
+//! device), one PNG per array layer:
 //!
 //! | texture | PNG | texels |
 //! |---|---|---|
@@ -19,15 +21,16 @@
 //! management, no premultiplication), so the bytes it uploads are Rust's.
 
 use crate::error::WebError;
-use crate::layout::{geometry_name, Layout};
+use crate::layout::{geometry_name, texture_format, Layout};
 use glam::Vec3;
 use protrude::mesh::{ColumnMesh, MeshLimits};
 use protrude::{views, Camera, ImageSize, Method, RenderSettings, Scene};
 use protrude_gpu::distance_field::DistanceField;
 use protrude_gpu::shaders;
 use protrude_gpu::tiles::TileGrid;
-use protrude_gpu::uniforms::{FrameUniforms, SceneTiles};
-use protrude_gpu::{pyramid, AdapterPreference, Backend, GpuContext, GpuScene, Renderer, Tiling};
+use protrude_gpu::uniforms::FrameUniforms;
+use protrude_gpu::upload_plan::{facade_map_of, TexturePlan, DISTANCE_FORMAT};
+use protrude_gpu::{pyramid, AdapterPreference, Backend, GpuContext, TileLimits, Tiling, UploadPlan};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -52,14 +55,11 @@ pub struct ExportOptions {
     pub force: bool,
     /// The ground's tiling (the page uses the same grids).
     pub tiling: Tiling,
-    /// The backend of the device that plans the upload (any adapter will do: nothing is
-    /// rendered, but the renderer plans tiles and packs uniforms on a real device).
-    pub backend: Backend,
 }
 
 impl Default for ExportOptions {
     fn default() -> Self {
-        ExportOptions { force: false, tiling: Tiling::default(), backend: Backend::Auto }
+        ExportOptions { force: false, tiling: Tiling::default() }
     }
 }
 
@@ -74,8 +74,15 @@ pub struct ExportSummary {
     pub ground_tiles: [u32; 2],
 }
 
-/// Opens a device whose texture limits are WebGPU's defaults (what every browser
-/// gives), so the tiles planned here are tiles the page can create.
+/// The texture limits the page plans for: WebGPU's defaults, what every browser gives,
+/// so the tiles planned here are tiles the page can create.
+pub fn web_limits() -> TileLimits {
+    TileLimits::of(&wgpu::Limits::default())
+}
+
+/// Opens a device whose texture limits are WebGPU's defaults ([`web_limits`]): a
+/// native renderer on it tiles a scene as the page does, so the two draw the same
+/// tiles (the browser test's native twin).
 pub fn web_context(backend: Backend) -> Result<GpuContext, WebError> {
     let web = wgpu::Limits::default();
     Ok(GpuContext::with_limits(backend, AdapterPreference::Software, |l| {
@@ -91,21 +98,19 @@ pub fn web_context(backend: Backend) -> Result<GpuContext, WebError> {
 pub fn export(scene: &Scene, out: &Path, options: ExportOptions) -> Result<ExportSummary, WebError> {
     check_drawable(scene)?;
     prepare_folder(out, options.force)?;
-    let renderer = Renderer::new(web_context(options.backend)?)?;
-    export_with(&renderer, scene, out, options.tiling)
+    export_into(scene, out, options.tiling)
 }
 
-/// [`export`] on an open renderer (whose device should have WebGPU's limits, see
-/// [`web_context`]), into a folder that may exist.
-pub fn export_with(renderer: &Renderer, scene: &Scene, out: &Path, tiling: Tiling) -> Result<ExportSummary, WebError> {
+/// [`export`] into a folder that may exist.
+pub fn export_into(scene: &Scene, out: &Path, tiling: Tiling) -> Result<ExportSummary, WebError> {
     check_drawable(scene)?;
-    let gpu_scene = renderer.upload_tiled(scene, tiling)?;
+    let plan = UploadPlan::new(scene, tiling, web_limits())?;
     let mut w = Writer { root: out.to_owned(), files: 0, bytes: 0 };
     for (name, text) in PAGE_FILES {
         w.write(name, text.as_bytes())?;
     }
-    let textures = write_textures(&mut w, scene, &gpu_scene)?;
-    let mesh = write_mesh(&mut w, scene, &gpu_scene)?;
+    let textures = write_textures(&mut w, scene, &plan)?;
+    let mesh = write_mesh(&mut w, scene, &plan)?;
     let mut files = BTreeMap::new();
     for &m in Method::ALL {
         let shader = shaders::method_shader(m);
@@ -134,10 +139,10 @@ pub fn export_with(renderer: &Renderer, scene: &Scene, out: &Path, tiling: Tilin
         .collect();
     let camera = views::default_view(scene);
     let size = ImageSize::new(DEFAULT_SIZE[0], DEFAULT_SIZE[1])?;
-    let frame = FrameUniforms::new(&gpu_scene, &camera, size, Method::DEFAULT, &RenderSettings::default());
-    let tiles = scene_tiles(&gpu_scene);
-    let layout = Layout::new(bytemuck::bytes_of(&frame), bytemuck::bytes_of(&tiles))?;
-    let (min, max) = gpu_scene.bounds();
+    let frame =
+        FrameUniforms::new(plan.uniform_scene(scene), &camera, size, Method::DEFAULT, &RenderSettings::default());
+    let layout = Layout::new(bytemuck::bytes_of(&frame), bytemuck::bytes_of(&plan.tiles))?;
+    let (min, max) = scene.bounds();
     let settings = RenderSettings::default();
     let json = SceneJson {
         format: 1,
@@ -147,12 +152,12 @@ pub fn export_with(renderer: &Renderer, scene: &Scene, out: &Path, tiling: Tilin
         base_max: scene.base.max.to_array(),
         heightmap_size: [scene.heightfield.width(), scene.heightfield.height()],
         height_scale: scene.height_scale(),
-        max_value: gpu_scene.max_value(),
+        max_value: scene.heightfield.max_value(),
         bounds_min: min.to_array(),
         bounds_max: max.to_array(),
-        ground_tiles: gpu_scene.ground_tiles().counts(),
-        ground_tile_count: gpu_scene.ground_tiles().tile_count(),
-        tile_texels: gpu_scene.ground_tiles().tile,
+        ground_tiles: plan.height.counts(),
+        ground_tile_count: plan.height.tile_count(),
+        tile_texels: plan.height.tile,
         linear_steps: settings.march.linear_steps,
         binary_steps: settings.march.binary_steps,
         default_method: Method::DEFAULT.name(),
@@ -165,7 +170,7 @@ pub fn export_with(renderer: &Renderer, scene: &Scene, out: &Path, tiling: Tilin
     };
     let text = serde_json::to_string_pretty(&json).map_err(|e| WebError::Layout(e.to_string()))?;
     w.write("scene.json", text.as_bytes())?;
-    Ok(ExportSummary { files: w.files, bytes: w.bytes, ground_tiles: gpu_scene.ground_tiles().counts() })
+    Ok(ExportSummary { files: w.files, bytes: w.bytes, ground_tiles: plan.height.counts() })
 }
 
 /// Refuses what the page would silently leave out: the renderer draws a scene's
@@ -174,17 +179,6 @@ fn check_drawable(scene: &Scene) -> Result<(), WebError> {
     match scene.models().len() {
         0 => Ok(()),
         n => Err(WebError::Unsupported(format!("models ({n} in scene {})", scene.name))),
-    }
-}
-
-/// The `SceneTiles` block the renderer writes for `gpu_scene`.
-pub fn scene_tiles(gpu_scene: &GpuScene) -> SceneTiles {
-    SceneTiles {
-        height: gpu_scene.ground_tiles().layout(),
-        color: gpu_scene.color_tiles().layout(),
-        facade: gpu_scene.facade_tiles().layout(),
-        height_levels: pyramid::level_count(gpu_scene.ground_tiles().tile[0]),
-        _pad: [0; 3],
     }
 }
 
@@ -208,57 +202,39 @@ fn prepare_folder(out: &Path, force: bool) -> Result<(), WebError> {
     std::fs::remove_dir_all(out).map_err(|source| WebError::Io { doing: "removing", path: out.to_owned(), source })
 }
 
-/// The named views the page offers (the CLI's `--view` names that need no search).
+/// The named views the page offers: every name `--view` accepts
+/// ([`views::NAMES`]) that forms an image of this scene, the default first.
 fn named_views(scene: &Scene) -> Vec<ViewJson> {
-    let mut out = vec![view_json("default", views::default_view(scene)), view_json("close", views::close_view(scene))];
-    for v in views::STANDARD_VIEWS.iter() {
-        if let Ok(c) = v.camera(scene) {
-            out.push(view_json(v.name, c));
-        }
-    }
-    out
+    views::NAMES.iter().filter_map(|&name| views::by_name(scene, name).ok().map(|c| view_json(name, c))).collect()
 }
 
 fn view_json(name: &str, c: Camera) -> ViewJson {
     ViewJson { name: name.to_owned(), eye: c.eye.to_array(), target: c.target.to_array(), fov: c.fov_y_deg }
 }
 
-/// Writes every texture's layers; says where they went.
-fn write_textures(w: &mut Writer, scene: &Scene, gpu_scene: &GpuScene) -> Result<TexturesJson, WebError> {
+/// Writes every texture's layers, as `plan` uploads them; says where they went.
+fn write_textures(w: &mut Writer, scene: &Scene, plan: &UploadPlan) -> Result<TexturesJson, WebError> {
     let hf = &scene.heightfield;
-    let ground = *gpu_scene.ground_tiles();
-    let heightmap = w.layers("heightmap", "r32float", "f32-rgba8", &ground, |layer| {
+    let ground = plan.height;
+    let heightmap = w.layers("heightmap", &plan.heightmap(), "f32-rgba8", &ground, |layer| {
         let texels = ground.layer_texels(hf.values(), layer);
         let [lw, lh] = ground.layer_size();
         let bytes: Vec<u8> = texels.iter().flat_map(|v| v.to_le_bytes()).collect();
         Png::Rgba8 { width: lw, height: lh, bytes }
     })?;
-    let atlas_size = pyramid::AtlasLayout { side: ground.tile[0] }.layer_size();
-    let pyramid_layers = (0..ground.tile_count())
-        .map(|layer| {
-            let words = pyramid::tile_atlas(&ground, hf.values(), layer);
-            w.png(
-                &format!("textures/pyramid-{layer}.png"),
-                Png::Grey16 { width: atlas_size[0], height: atlas_size[1], words },
-            )
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let pyramid = TextureJson {
-        format: "r16uint",
-        encoding: "u16-grey16",
-        size: [atlas_size[0], atlas_size[1], 1],
-        files: pyramid_layers,
-    };
-    let color_grid = *gpu_scene.color_tiles();
-    let color = w.layers("color", "rgba8unorm", "rgba8", &color_grid, |layer| {
+    let pyramid = w.layers("pyramid", &plan.pyramid(), "u16-grey16", &ground, |layer| {
+        let [width, height] = plan.pyramid().layer_size;
+        Png::Grey16 { width, height, words: pyramid::tile_atlas(&ground, hf.values(), layer) }
+    })?;
+    let color_grid = plan.color;
+    let color = w.layers("color", &plan.color_texture(), "rgba8", &color_grid, |layer| {
         let [lw, lh] = color_grid.layer_size();
         let bytes = color_grid.layer_texels(scene.texture.texels(), layer).into_iter().flatten().collect();
         Png::Rgba8 { width: lw, height: lh, bytes }
     })?;
-    let none = protrude::ColorTexture::new(1, 1, vec![[0, 0, 0, 0]])?;
-    let map = scene.facade_map.as_ref().unwrap_or(&none);
-    let facade_grid = *gpu_scene.facade_tiles();
-    let facade_map = w.layers("facade-map", "rgba8unorm", "rgba8", &facade_grid, |layer| {
+    let map = facade_map_of(scene);
+    let facade_grid = plan.facade;
+    let facade_map = w.layers("facade-map", &plan.facade_map(), "rgba8", &facade_grid, |layer| {
         let [lw, lh] = facade_grid.layer_size();
         let bytes = facade_grid.layer_texels(map.texels(), layer).into_iter().flatten().collect();
         Png::Rgba8 { width: lw, height: lh, bytes }
@@ -270,7 +246,7 @@ fn write_textures(w: &mut Writer, scene: &Scene, gpu_scene: &GpuScene) -> Result
         bytes: atlas.texels().iter().flatten().copied().collect(),
     };
     let facade_atlas = TextureJson {
-        format: "rgba8unorm",
+        format: texture_format(plan.facade_atlas().format)?,
         encoding: "rgba8",
         size: [atlas.width(), atlas.height(), 1],
         files: vec![w.png("textures/facade-atlas.png", atlas_png)?],
@@ -280,7 +256,7 @@ fn write_textures(w: &mut Writer, scene: &Scene, gpu_scene: &GpuScene) -> Result
     let field = DistanceField::build(hf, scene.base.size(), scene.height_scale(), false);
     let [dw, dh, dd] = field.dims;
     let distance = TextureJson {
-        format: "r8unorm",
+        format: texture_format(DISTANCE_FORMAT)?,
         encoding: "grey8-slices",
         size: field.dims,
         files: vec![w.png("textures/distance.png", Png::Grey8 { width: dw, height: dh * dd, bytes: field.texels })?],
@@ -289,12 +265,12 @@ fn write_textures(w: &mut Writer, scene: &Scene, gpu_scene: &GpuScene) -> Result
 }
 
 /// Writes the `mesh` method's chunks, one per ground tile.
-fn write_mesh(w: &mut Writer, scene: &Scene, gpu_scene: &GpuScene) -> Result<Vec<MeshChunkJson>, WebError> {
+fn write_mesh(w: &mut Writer, scene: &Scene, plan: &UploadPlan) -> Result<Vec<MeshChunkJson>, WebError> {
     let limits = MeshLimits {
         max_bytes: protrude_gpu::mesh::MESH_BYTE_BUDGET,
         max_buffer_bytes: wgpu::Limits::default().max_buffer_size,
     };
-    let mesh = ColumnMesh::build(&scene.heightfield, gpu_scene.ground_tiles().tile, limits)?;
+    let mesh = ColumnMesh::build(&scene.heightfield, plan.height.tile, limits)?;
     mesh.chunks
         .iter()
         .enumerate()
@@ -377,11 +353,12 @@ impl Writer {
         Ok(name.to_owned())
     }
 
-    /// Writes one PNG per layer of a tiled texture.
+    /// Writes one PNG per layer of a tiled texture of `plan`, one layer per tile of
+    /// `grid`.
     fn layers(
         &mut self,
         stem: &str,
-        format: &'static str,
+        plan: &TexturePlan,
         encoding: &'static str,
         grid: &TileGrid,
         png_of: impl Fn(u32) -> Png,
@@ -389,8 +366,8 @@ impl Writer {
         let files = (0..grid.tile_count())
             .map(|layer| self.png(&format!("textures/{stem}-{layer}.png"), png_of(layer)))
             .collect::<Result<Vec<_>, _>>()?;
-        let [w, h] = grid.layer_size();
-        Ok(TextureJson { format, encoding, size: [w, h, grid.tile_count()], files })
+        let [w, h] = plan.layer_size;
+        Ok(TextureJson { format: texture_format(plan.format)?, encoding, size: [w, h, plan.layers], files })
     }
 }
 
@@ -456,7 +433,7 @@ struct TexturesJson {
 
 #[derive(Serialize)]
 struct TextureJson {
-    format: &'static str,
+    format: String,
     encoding: &'static str,
     /// Width, height, and layers (or depth for the 3D field).
     size: [u32; 3],

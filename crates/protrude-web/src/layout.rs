@@ -1,17 +1,18 @@
 //! The layout the page must build, exported from the Rust renderer so the two cannot
 //! drift: every field of the uniform blocks (name, byte offset, WGSL type, read by
 //! naga from the same `shared/common.wgsl` the renderer compiles), the bind group
-//! layout's entries ([`protrude_gpu::renderer::bind_group_layout_entries`]), the
-//! render targets' formats, each geometry's primitive state and the mesh's vertex
-//! layout, all in WebGPU's own spelling.
+//! layout's entries ([`protrude_gpu::bindings::bind_group_layout_entries`]), the
+//! render targets' formats (the frame contract, [`protrude_gpu::targets`]), each
+//! geometry's primitive state ([`protrude_gpu::pipelines::primitive_state`]) and the
+//! mesh's vertex layout, all in WebGPU's own spelling.
 //!
 //! The page packs uniforms generically from [`UniformBlock::fields`]: a field added to
 //! `FrameUniforms` (and to the WGSL) reaches the page with no change to its code;
 //! its value comes from [`UniformBlock::defaults`] unless the page computes it.
 
 use crate::error::WebError;
-use protrude_gpu::renderer;
 use protrude_gpu::shaders::{self, Geometry};
+use protrude_gpu::{bindings, pipelines, targets};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -141,20 +142,12 @@ impl Layout {
         let frame = UniformBlock::read(&module, "FrameUniforms", frame_bytes)?;
         let tiles = UniformBlock::read(&module, "SceneTiles", tiles_bytes)?;
         let bindings =
-            renderer::bind_group_layout_entries().iter().map(|e| binding(e, &module)).collect::<Result<_, _>>()?;
-        let targets: Vec<String> = [
-            renderer::COLOR_FORMAT,
-            renderer::CLASS_FORMAT,
-            renderer::HIT_FORMAT,
-            renderer::FETCH_FORMAT,
-            renderer::ITERATION_FORMAT,
-        ]
-        .iter()
-        .map(|&f| texture_format(f))
-        .collect::<Result<_, _>>()?;
+            bindings::bind_group_layout_entries().iter().map(|e| binding(e, &module)).collect::<Result<_, _>>()?;
+        let targets: Vec<String> =
+            targets::TARGETS.iter().map(|t| texture_format(t.format)).collect::<Result<_, _>>()?;
         let primitives = [Geometry::BasePolygon, Geometry::TileBoxes, Geometry::Mesh]
             .into_iter()
-            .map(|g| (geometry_name(g).to_owned(), primitive(renderer::primitive_state(g))))
+            .map(|g| (geometry_name(g).to_owned(), primitive(pipelines::primitive_state(g))))
             .collect();
         let v = protrude_gpu::mesh::VERTEX_LAYOUT;
         let attributes = v
@@ -175,7 +168,7 @@ impl Layout {
             bindings,
             targets,
             color_bytes_per_sample,
-            depth_format: texture_format(renderer::DEPTH_FORMAT)?,
+            depth_format: texture_format(targets::DEPTH_FORMAT)?,
             primitives,
             mesh_vertex: VertexLayout { array_stride: v.array_stride, attributes },
         })

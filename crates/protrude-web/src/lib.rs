@@ -20,5 +20,5 @@ pub mod layout;
 pub mod serve;
 
 pub use error::WebError;
-pub use export::{export, export_with, web_context, ExportOptions, ExportSummary};
+pub use export::{export, export_into, web_context, web_limits, ExportOptions, ExportSummary};
 pub use serve::Server;

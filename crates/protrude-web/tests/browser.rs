@@ -15,7 +15,7 @@ use protrude_gpu::uniforms::FrameUniforms;
 use protrude_gpu::{Backend, GpuScene, Renderer, Tiling};
 use protrude_web::export::camera_query;
 use protrude_web::layout::{decode, Layout};
-use protrude_web::{export_with, web_context, Server};
+use protrude_web::{export_into, web_context, Server};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -131,7 +131,7 @@ struct Site {
 
 fn site(renderer: &Renderer, scene: Scene) -> Site {
     let dir = tempdir::Dir::new(&scene.name);
-    export_with(renderer, &scene, dir.path(), Tiling::default()).expect("export");
+    export_into(&scene, dir.path(), Tiling::default()).expect("export");
     let json: Value = serde_json::from_slice(&std::fs::read(dir.path().join("scene.json")).unwrap()).unwrap();
     let server = Server::start(dir.path(), 0).expect("server");
     let gpu_scene = renderer.upload(&scene).expect("upload");
@@ -405,8 +405,7 @@ fn the_exported_layout_matches_the_renderer() {
     let camera = views::default_view(&scene);
     let size = ImageSize::new(64, 48).unwrap();
     let rust = FrameUniforms::new(&gpu_scene, &camera, size, Method::ProtrudedAux, &RenderSettings::default());
-    let tiles = protrude_web::export::scene_tiles(&gpu_scene);
-    let layout = Layout::new(bytemuck::bytes_of(&rust), bytemuck::bytes_of(&tiles)).unwrap();
+    let layout = Layout::new(bytemuck::bytes_of(&rust), bytemuck::bytes_of(&gpu_scene.scene_tiles())).unwrap();
     assert_eq!(layout.frame.size as usize, std::mem::size_of::<FrameUniforms>());
     let eye = layout.frame.field("eye").unwrap();
     assert_eq!(

@@ -5,7 +5,6 @@ use crate::args::{GpuArgs, SceneArgs};
 use anyhow::Result;
 use clap::Args;
 use protrude::Method;
-use protrude_gpu::Backend;
 use protrude_web::{ExportOptions, Server};
 use std::path::PathBuf;
 
@@ -44,8 +43,7 @@ pub fn run(args: WebArgs) -> Result<()> {
         if out.exists() && !args.force {
             return Err(protrude_web::WebError::OutputExists(out).into());
         }
-        let backend = Backend::parse(args.gpu.backend.as_deref().unwrap_or("auto"))?;
-        let options = ExportOptions { force: args.force, tiling: args.gpu.tiling()?, backend };
+        let options = ExportOptions { force: args.force, tiling: args.gpu.tiling()? };
         let summary = protrude_web::export(&scene, &out, options)?;
         let [across, down] = summary.ground_tiles;
         println!(

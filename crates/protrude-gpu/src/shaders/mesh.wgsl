@@ -42,16 +42,6 @@ struct MeshFragment {
     @location(1) @interpolate(flat) face: u32,
 }
 
-// MethodOutput without frag_depth: the rasterised depth is the surface's own, so the
-// depth test can run before the fragment stage.
-struct MeshOutput {
-    @location(0) color: vec4<f32>,
-    @location(1) pixel_class: u32,
-    @location(2) hit: vec4<u32>,
-    @location(3) fetches: u32,
-    @location(4) iterations: u32,
-}
-
 // Back faces are culled by the rasteriser, in its own rounded screen space, not here
 // by the eye's side of each face's plane. The rounded mesh is as closed as the exact
 // one (shared corners are bit-identical), so its front faces cover every pixel whose
@@ -100,8 +90,11 @@ fn facing_normal(facing: u32) -> vec3<f32> {
     }
 }
 
+// It writes TargetOutput (shared/targets.wgsl), MethodOutput without frag_depth: the
+// rasterised depth is the surface's own, so the depth test can run before the
+// fragment stage.
 @fragment
-fn fs_mesh(v: MeshFragment) -> MeshOutput {
+fn fs_mesh(v: MeshFragment) -> TargetOutput {
     let pixel_class = v.face & ((1u << FACE_CLASS_BITS) - 1u);
     let facing = v.face >> FACE_CLASS_BITS;
     var shaded: MethodOutput;
@@ -119,11 +112,5 @@ fn fs_mesh(v: MeshFragment) -> MeshOutput {
         let albedo = surface_color(v.world, to_texture_space(v.world).xy, facing_normal(facing)).rgb;
         shaded = shade_surface(v.world, albedo, pixel_class, facing_normal(facing), true);
     }
-    var out: MeshOutput;
-    out.color = shaded.color;
-    out.pixel_class = shaded.pixel_class;
-    out.hit = shaded.hit;
-    out.fetches = shaded.fetches;
-    out.iterations = shaded.iterations;
-    return out;
+    return targets_of(shaded);
 }

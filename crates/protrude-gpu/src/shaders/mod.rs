@@ -1,9 +1,13 @@
 //! The WGSL sources and the one mechanism that joins them.
 //!
 //! Each method has its own file in this folder, named after [`Method::name`]; the code
-//! they share lives in `shared/` (`common.wgsl`, `base_polygon.wgsl`, `depth_ray.wgsl`,
-//! `march.wgsl`, `aux_faces.wgsl`, `facade.wgsl`, `pyramid.wgsl`, `tile_bounds.wgsl`,
-//! `volume_proxy.wgsl`, `shadow.wgsl`; the lit frames' sky is `sky.wgsl`). A file pulls another in with a line
+//! they share lives in `shared/` (`targets.wgsl`, the frame's fragment outputs;
+//! `light.wgsl`, the sun's and the sky's colours; `fullscreen.wgsl`, the triangle over
+//! the viewport; `common.wgsl`, `base_polygon.wgsl`, `depth_ray.wgsl`, `march.wgsl`,
+//! `aux_faces.wgsl`, `facade.wgsl`, `pyramid.wgsl`, `tile_bounds.wgsl`,
+//! `volume_proxy.wgsl`, `shadow.wgsl`; the lit frames' sky is `sky.wgsl`). Other
+//! crates' shaders (the viewer's) import these through [`resolve_with`], with a lookup
+//! that falls back on [`source`]. A file pulls another in with a line
 //! of the form `// #import shared/other.wgsl` (paths from this folder): the resolver inlines
 //! each imported file once, before the importing file's own text, so every entry
 //! point is a plain, self-contained WGSL module that naga, browsers and other
@@ -13,6 +17,9 @@ use protrude::Method;
 
 /// Every WGSL file, by name.
 const SOURCES: &[(&str, &str)] = &[
+    ("shared/targets.wgsl", include_str!("shared/targets.wgsl")),
+    ("shared/light.wgsl", include_str!("shared/light.wgsl")),
+    ("shared/fullscreen.wgsl", include_str!("shared/fullscreen.wgsl")),
     ("shared/common.wgsl", include_str!("shared/common.wgsl")),
     ("shared/base_polygon.wgsl", include_str!("shared/base_polygon.wgsl")),
     ("shared/depth_ray.wgsl", include_str!("shared/depth_ray.wgsl")),
@@ -139,6 +146,12 @@ pub fn source(name: &str) -> Option<&'static str> {
 /// Assembles a file with all its imports inlined, each once, dependencies first.
 pub fn resolve(name: &str) -> Result<String, ShaderSourceError> {
     resolve_with(name, &source)
+}
+
+/// [`resolve`] for a file of another crate: `own` are that crate's files (name and
+/// text), looked up first; they may import this crate's files (`shared/...`).
+pub fn resolve_over(name: &str, own: &[(&str, &'static str)]) -> Result<String, ShaderSourceError> {
+    resolve_with(name, &|n| own.iter().find(|(f, _)| *f == n).map(|(_, text)| *text).or_else(|| source(n)))
 }
 
 /// [`resolve`] over any set of files; the lookup returns a file's text by name.

@@ -29,15 +29,6 @@ struct ModelFragment {
     @location(1) @interpolate(flat) color: vec4<f32>,
 }
 
-// MethodOutput without frag_depth: the rasterised depth is the triangle's own.
-struct ModelOutput {
-    @location(0) color: vec4<f32>,
-    @location(1) pixel_class: u32,
-    @location(2) hit: vec4<u32>,
-    @location(3) fetches: u32,
-    @location(4) iterations: u32,
-}
-
 @vertex
 fn vs_model(v: ModelVertex) -> ModelFragment {
     var out: ModelFragment;
@@ -84,8 +75,10 @@ fn model_reaches_sun(world: vec3<f32>, normal: vec3<f32>) -> bool {
     return !shadowed(start, d);
 }
 
+// It writes TargetOutput (shared/targets.wgsl), MethodOutput without frag_depth: the
+// rasterised depth is the triangle's own.
 @fragment
-fn fs_model(v: ModelFragment) -> ModelOutput {
+fn fs_model(v: ModelFragment) -> TargetOutput {
     // The triangle's plane from the screen-space derivatives of the world point (the
     // same triangle on every lane of the 2x2 quad), turned toward the eye: the models
     // are drawn two-sided.
@@ -99,12 +92,5 @@ fn fs_model(v: ModelFragment) -> ModelOutput {
     if is_lit() {
         reaches_sun = model_reaches_sun(v.world, normal);
     }
-    let shaded = shade_surface(v.world, v.color.rgb, CLASS_MESH, normal, reaches_sun);
-    var out: ModelOutput;
-    out.color = shaded.color;
-    out.pixel_class = shaded.pixel_class;
-    out.hit = shaded.hit;
-    out.fetches = shaded.fetches;
-    out.iterations = shaded.iterations;
-    return out;
+    return targets_of(shade_surface(v.world, v.color.rgb, CLASS_MESH, normal, reaches_sun));
 }

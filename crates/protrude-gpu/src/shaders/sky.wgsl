@@ -3,42 +3,31 @@
 // equal depth test, so only the pixels nothing covered shade it. Unlit frames do
 // not draw it and keep their black background.
 // #import shared/common.wgsl
+// #import shared/fullscreen.wgsl
 
 struct SkyVertex {
     @builtin(position) clip: vec4<f32>,
 }
 
-// What the sky writes to the frame's targets: its colour, and background everywhere
-// else (class 0, no hit, no reads, no iterations), as the cleared targets hold (the
-// pipeline masks those writes off; they are here so every target has an output).
-struct SkyOutput {
-    @location(0) color: vec4<f32>,
-    @location(1) pixel_class: u32,
-    @location(2) hit: vec4<u32>,
-    @location(3) fetches: u32,
-    @location(4) iterations: u32,
-}
-
-// A triangle that covers the viewport: (-1, -1), (3, -1), (-1, 3).
+// A triangle that covers the viewport (shared/fullscreen.wgsl).
 @vertex
 fn vs_sky(@builtin(vertex_index) index: u32) -> SkyVertex {
-    let xy = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u)) * 2.0 - 1.0;
     var out: SkyVertex;
-    out.clip = vec4<f32>(xy, 0.0, 1.0);
+    out.clip = fullscreen_position(index);
     return out;
 }
 
 // The sky along the pixel's view ray (the ray basis of FrameUniforms, as
 // volume_proxy.wgsl's pixel_ray_direction and the truth's PixelRays compute it).
+// What it writes to the frame's targets (shared/targets.wgsl): its colour, and
+// background everywhere else (class CLASS_BACKGROUND, no hit, no reads, no
+// iterations: the zeros `out` starts with), as the cleared targets hold (the pipeline
+// masks those writes off; they are here so every target has an output).
 @fragment
-fn fs_sky(v: SkyVertex) -> SkyOutput {
+fn fs_sky(v: SkyVertex) -> TargetOutput {
     let ndc = vec2<f32>(v.clip.x / frame.viewport.x * 2.0 - 1.0, 1.0 - v.clip.y / frame.viewport.y * 2.0);
     let dir = normalize((frame.ray_x * ndc.x + frame.ray_y * ndc.y + frame.ray_0).xyz);
-    var out: SkyOutput;
+    var out: TargetOutput;
     out.color = vec4<f32>(sky(dir), 1.0);
-    out.pixel_class = CLASS_BACKGROUND;
-    out.hit = vec4<u32>(0u);
-    out.fetches = 0u;
-    out.iterations = 0u;
     return out;
 }

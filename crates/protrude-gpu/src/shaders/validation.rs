@@ -125,7 +125,7 @@ fn shader_constants_match_the_rust_definitions() {
     use protrude::facade::{ATLAS_STYLE_COLUMNS, FACADE_PANEL_TEXELS};
     assert_eq!(const_u32("shared/facade.wgsl", "FACADE_PANEL_TEXELS"), FACADE_PANEL_TEXELS);
     assert_eq!(const_u32("shared/facade.wgsl", "ATLAS_STYLE_COLUMNS"), ATLAS_STYLE_COLUMNS);
-    assert_eq!(const_u32("shared/common.wgsl", "COLOR_APRON"), crate::gpu_scene::COLOR_APRON);
+    assert_eq!(const_u32("shared/common.wgsl", "COLOR_APRON"), crate::mips::COLOR_APRON);
     for (name, class) in [
         ("CLASS_BACKGROUND", protrude::PixelClass::Background),
         ("CLASS_GROUND", protrude::PixelClass::Ground),
@@ -190,6 +190,7 @@ fn const_f32s(file: &str, name: &str) -> Vec<f32> {
 fn light_constants_match_protrude_light() {
     use protrude::light;
     let common = "shared/common.wgsl";
+    let colours = "shared/light.wgsl";
     for (name, rust) in [
         ("SUN_COLOR", light::SUN_COLOR),
         ("SKY_AMBIENT", light::SKY_AMBIENT),
@@ -199,10 +200,10 @@ fn light_constants_match_protrude_light() {
         ("SKY_BELOW", light::SKY_BELOW),
         ("SUN_GLOW", light::SUN_GLOW),
     ] {
-        assert_eq!(const_f32s(common, name), rust.to_vec(), "{name}");
+        assert_eq!(const_f32s(colours, name), rust.to_vec(), "{name}");
     }
     let shadow = "shared/shadow.wgsl";
     assert_eq!(const_f32s(shadow, "SHADOW_OFFSET_TEXELS"), [light::SHADOW_OFFSET_TEXELS]);
     assert_eq!(const_f32s(shadow, "SHADOW_OFFSET_HEIGHT"), [light::SHADOW_OFFSET_HEIGHT]);
-    assert_eq!(const_u32(common, "SHADOW_BIT"), u32::from(crate::renderer::SHADOW_BIT));
+    assert_eq!(const_u32(common, "SHADOW_BIT"), u32::from(crate::targets::SHADOW_BIT));
 }

@@ -261,7 +261,7 @@ impl View {
         let camera = self.camera.camera();
         if let Some(targets) = &self.targets {
             let c = &self.controls;
-            match self.renderer.draw_jittered(targets, &self.gpu_scene, &camera, c.method, &c.settings, jitter) {
+            match self.renderer.draw_jittered(targets, &self.gpu_scene, &camera, jitter, c.method, &c.settings) {
                 Ok(()) => {
                     self.drawn = true;
                     self.compose_n = Some(n);

@@ -1,10 +1,11 @@
 // Blit: stretches the scene's colour target over the window.
 //
-// One triangle covers the whole viewport (vertices at (-1,-1), (3,-1), (-1,3)), so
+// One triangle covers the whole viewport (protrude-gpu's shared/fullscreen.wgsl), so
 // no vertex buffer and no diagonal seam. The colour target is Rgba8Unorm holding the
 // texture's stored bytes unconverted (what the CPU tracer compares against). When
 // the window's surface is an sRGB format the hardware encodes what we write, so we
 // decode first: the bytes on screen are then the stored bytes either way.
+// #import shared/fullscreen.wgsl
 
 // Set by the viewer when the surface format is *Srgb.
 override SRGB_TARGET: bool = false;
@@ -19,9 +20,9 @@ struct VertexOut {
 
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> VertexOut {
-    let corner = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
+    let corner = fullscreen_corner(index);
     var out: VertexOut;
-    out.position = vec4<f32>(corner * 2.0 - 1.0, 0.0, 1.0);
+    out.position = fullscreen_position(index);
     // Texture rows run down the screen; clip-space y runs up.
     out.uv = vec2<f32>(corner.x, 1.0 - corner.y);
     return out;

@@ -8,6 +8,8 @@
 // per-axis scale and offset, so a straight world ray is a straight texture-space
 // ray with the same parameter t. For an arbitrary polygon this map is the
 // tangent frame (T, B, N) scaled by the texture density; nothing else changes.
+// #import shared/targets.wgsl
+// #import shared/light.wgsl
 
 // Keep in sync with `FrameUniforms` in `src/uniforms.rs` (a test compares the
 // layouts through naga).
@@ -170,26 +172,8 @@ const CLASS_PROTRUSION: u32 = 2u;
 const CLASS_WALL: u32 = 3u;
 const CLASS_MESH: u32 = 4u;
 
-// What every method's fragment shader writes: an unlit colour, the class of what
-// the pixel shows, the world point it shows (xyz) with its distance from the eye
-// (w), and that point's depth, so protrusions occlude and are occluded correctly.
-// The hit is stored as the bits of four f32 in an Rgba32Uint target: 32-bit float
-// targets are not renderable on every backend (GL), 32-bit integer ones are.
-// `fetches` is the number of texture reads this pixel made (the instrumented count
-// behind the reports' "fetches per pixel"): every read goes through height_at,
-// color_at or the other fetch helpers, which count into the private `fetches`, and
-// shade_hit copies the count out, so call it after the last read (or copy again).
-//
-// `iterations` counts the search's steps the same way (linear and binary steps,
-// sphere-tracing steps, traversal steps): what `--debug iterations` paints.
-struct MethodOutput {
-    @location(0) color: vec4<f32>,
-    @location(1) pixel_class: u32,
-    @location(2) hit: vec4<u32>,
-    @location(3) fetches: u32,
-    @location(4) iterations: u32,
-    @builtin(frag_depth) depth: f32,
-}
+// What every method's fragment shader writes (MethodOutput) and what each target
+// holds: shared/targets.wgsl, the frame contract.
 
 // Texture reads made so far by this invocation (see MethodOutput).
 var<private> fetches: u32 = 0u;
@@ -460,20 +444,13 @@ fn shade_surface(p: vec3<f32>, albedo: vec3<f32>, pixel_class: u32, normal: vec3
 // Sunlight on a surface: Lambert's cosine law from the face normal, an ambient term
 // (sky light, more on faces that look up; light bounced off the ground, more on
 // walls), and the shadow; the sky behind the scene. The GPU twin of protrude's
-// `light.rs` (`shade`, `sky`, and these constants: keep in sync).
+// `light.rs` (`shade`, `sky`; its colour constants are shared/light.wgsl's).
 
 // The class target's bit that marks a lit frame's pixel as out of the sun (in a
 // shadow, or on a face turned away); keep in sync with protrude_gpu's SHADOW_BIT.
 const SHADOW_BIT: u32 = 0x80u;
 const LIGHT_LIT: u32 = 1u;
 const LIGHT_SHADOWS: u32 = 2u;
-const SUN_COLOR = vec3<f32>(0.95, 0.86, 0.7);
-const SKY_AMBIENT = vec3<f32>(0.4, 0.46, 0.56);
-const BOUNCE_AMBIENT = vec3<f32>(0.12, 0.1, 0.08);
-const SKY_HORIZON = vec3<f32>(0.78, 0.85, 0.93);
-const SKY_ZENITH = vec3<f32>(0.25, 0.45, 0.80);
-const SKY_BELOW = vec3<f32>(0.7, 0.78, 0.86);
-const SUN_GLOW = vec3<f32>(0.45, 0.35, 0.15);
 
 fn is_lit() -> bool {
     return (frame.light & LIGHT_LIT) != 0u;

@@ -1,0 +1,132 @@
+//! Group 0: the one bind group layout every method, the models and the sky read (see
+//! `shaders/shared/common.wgsl`), its colour sampler, and the bind group of a scene's
+//! resources.
+
+/// The layout and the sampler of group 0, built once per renderer.
+pub(crate) struct SceneBindings {
+    /// The bind group layout ([`bind_group_layout_entries`]).
+    pub(crate) layout: wgpu::BindGroupLayout,
+    /// The colour texture's sampler (binding 3).
+    pub(crate) sampler: wgpu::Sampler,
+}
+
+/// What a scene binds, by binding number.
+pub(crate) struct BoundResources<'a> {
+    /// 0: the frame's uniforms.
+    pub(crate) uniforms: &'a wgpu::Buffer,
+    /// 1: the heightmap's layers.
+    pub(crate) heightmap: &'a wgpu::TextureView,
+    /// 2: the colour texture's layers.
+    pub(crate) color: &'a wgpu::TextureView,
+    /// 4: the distance field (a placeholder for every method but `distance`).
+    pub(crate) distance: &'a wgpu::TextureView,
+    /// 5: the facade atlas.
+    pub(crate) facade: &'a wgpu::TextureView,
+    /// 6: the facade map's layers.
+    pub(crate) facade_map: &'a wgpu::TextureView,
+    /// 7: the scene's tile grids.
+    pub(crate) tiles: &'a wgpu::Buffer,
+    /// 8: the maximum pyramid's layers.
+    pub(crate) pyramid: &'a wgpu::TextureView,
+}
+
+impl SceneBindings {
+    /// The layout and the sampler on `device`.
+    pub(crate) fn new(device: &wgpu::Device) -> Self {
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene"),
+            entries: &bind_group_layout_entries(),
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("colour"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            address_mode_w: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            // Trilinear between the mip levels of the filtered lookups (surface_color in shared/common.wgsl);
+            // the unfiltered ones ask for level 0 and read it alone.
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            ..Default::default()
+        });
+        SceneBindings { layout, sampler }
+    }
+
+    /// The bind group of `r`, with this layout and sampler.
+    pub(crate) fn bind_group(&self, device: &wgpu::Device, r: &BoundResources) -> wgpu::BindGroup {
+        let view = wgpu::BindingResource::TextureView;
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("scene"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: r.uniforms.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: view(r.heightmap) },
+                wgpu::BindGroupEntry { binding: 2, resource: view(r.color) },
+                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::Sampler(&self.sampler) },
+                wgpu::BindGroupEntry { binding: 4, resource: view(r.distance) },
+                wgpu::BindGroupEntry { binding: 5, resource: view(r.facade) },
+                wgpu::BindGroupEntry { binding: 6, resource: view(r.facade_map) },
+                wgpu::BindGroupEntry { binding: 7, resource: r.tiles.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 8, resource: view(r.pyramid) },
+            ],
+        })
+    }
+}
+
+/// The entries of the one bind group layout every method reads (group 0; see
+/// `shaders/shared/common.wgsl`). Public so that other front ends (the web page's
+/// exporter) describe the same layout rather than a copy of it.
+pub fn bind_group_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
+    let tex_entry = |binding, filterable, view_dimension| wgpu::BindGroupLayoutEntry {
+        binding,
+        // The heightmap (1) and its pyramid (8) are read by the volume proxy's
+        // vertex stage too.
+        visibility: if binding == 1 || binding == 8 {
+            wgpu::ShaderStages::VERTEX_FRAGMENT
+        } else {
+            wgpu::ShaderStages::FRAGMENT
+        },
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable },
+            view_dimension,
+            multisampled: false,
+        },
+        count: None,
+    };
+    // The frame's uniforms (0) and the scene's tile grids (7), read by both stages.
+    let uniform_entry = |binding| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    };
+    use wgpu::TextureViewDimension::{D2Array, D2, D3};
+    vec![
+        uniform_entry(0),
+        tex_entry(1, false, D2Array),
+        tex_entry(2, true, D2Array),
+        wgpu::BindGroupLayoutEntry {
+            binding: 3,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            count: None,
+        },
+        tex_entry(4, true, D3),
+        tex_entry(5, true, D2),
+        tex_entry(6, false, D2Array),
+        uniform_entry(7),
+        // The pyramid's cells are 16-bit words (maximum and flat flag).
+        wgpu::BindGroupLayoutEntry {
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Uint,
+                view_dimension: D2Array,
+                multisampled: false,
+            },
+            ..tex_entry(8, false, D2Array)
+        },
+    ]
+}

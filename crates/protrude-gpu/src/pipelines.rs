@@ -1,0 +1,311 @@
+//! Pipeline construction, in one place: the one descriptor builder
+//! ([`build_pipeline`]) every render pipeline of the renderer comes from (each
+//! method's, the models', the sky's; the viewer's compose and blit through
+//! [`fullscreen_pipeline`]), and the frame's pipelines ([`FramePipelines`]), which
+//! draw into the frame contract's targets ([`crate::targets`]).
+
+use crate::context::GpuContext;
+use crate::error::GpuError;
+use crate::shaders::{self, Geometry};
+use crate::targets::{color_target_states, COLOR, DEPTH_FORMAT};
+use protrude::Method;
+use std::collections::HashMap;
+
+/// One render pipeline to build: its shader module and entry points, what it
+/// rasterises, its depth test and its colour targets.
+pub struct PipelineSpec<'a> {
+    /// The pipeline's label.
+    pub label: &'a str,
+    /// The shader module ([`shader_module`]).
+    pub module: &'a wgpu::ShaderModule,
+    /// The pipeline layout.
+    pub layout: &'a wgpu::PipelineLayout,
+    /// The vertex stage's entry point.
+    pub vertex: &'a str,
+    /// The fragment stage's entry point.
+    pub fragment: &'a str,
+    /// Pipeline-overridable constants (WGSL `override`) and their values, both stages.
+    pub constants: &'a [(&'a str, f64)],
+    /// The vertex buffers (none for the geometry a vertex stage makes itself).
+    pub buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    /// Topology and face culling.
+    pub primitive: wgpu::PrimitiveState,
+    /// The depth test, if the pass has a depth buffer ([`depth_test`]).
+    pub depth_stencil: Option<wgpu::DepthStencilState>,
+    /// The colour targets, by `@location`.
+    pub targets: &'a [Option<wgpu::ColorTargetState>],
+}
+
+/// A shader module of WGSL `source` (already resolved, [`shaders::resolve`]).
+pub fn shader_module(device: &wgpu::Device, label: &str, source: &str) -> wgpu::ShaderModule {
+    device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    })
+}
+
+/// Builds the render pipeline `spec` describes (inside an error scope: see
+/// [`checked`]).
+pub fn build_pipeline(device: &wgpu::Device, spec: &PipelineSpec) -> wgpu::RenderPipeline {
+    let options = wgpu::PipelineCompilationOptions { constants: spec.constants, ..Default::default() };
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(spec.label),
+        layout: Some(spec.layout),
+        vertex: wgpu::VertexState {
+            module: spec.module,
+            entry_point: Some(spec.vertex),
+            compilation_options: options.clone(),
+            buffers: spec.buffers,
+        },
+        primitive: spec.primitive,
+        depth_stencil: spec.depth_stencil.clone(),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: spec.module,
+            entry_point: Some(spec.fragment),
+            compilation_options: options,
+            targets: spec.targets,
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// Runs `build` inside a validation error scope: a shader or pipeline error is
+/// returned as [`GpuError::Wgpu`] (`doing`, the message prefixed with `what` where
+/// given), not panicked on.
+pub fn checked<T>(
+    device: &wgpu::Device,
+    doing: &'static str,
+    what: Option<&str>,
+    build: impl FnOnce() -> T,
+) -> Result<T, GpuError> {
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let built = build();
+    match pollster::block_on(scope.pop()) {
+        Some(e) => {
+            let message = what.map_or_else(|| e.to_string(), |w| format!("{w}: {e}"));
+            Err(GpuError::Wgpu { doing, message })
+        }
+        None => Ok(built),
+    }
+}
+
+/// A pipeline layout of `groups`, no immediates.
+pub fn pipeline_layout(device: &wgpu::Device, label: &str, groups: &[&wgpu::BindGroupLayout]) -> wgpu::PipelineLayout {
+    let groups: Vec<Option<&wgpu::BindGroupLayout>> = groups.iter().map(|g| Some(*g)).collect();
+    device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &groups,
+        immediate_size: 0,
+    })
+}
+
+/// A reverse-depth test on the frame's depth buffer ([`DEPTH_FORMAT`]).
+pub fn depth_test(write: bool, compare: wgpu::CompareFunction) -> Option<wgpu::DepthStencilState> {
+    Some(wgpu::DepthStencilState {
+        format: DEPTH_FORMAT,
+        depth_write_enabled: Some(write),
+        depth_compare: Some(compare),
+        stencil: Default::default(),
+        bias: Default::default(),
+    })
+}
+
+/// A pipeline that draws one triangle over the whole viewport (the vertex stage's
+/// `fullscreen_corner` from `shaders/shared/fullscreen.wgsl`, three vertices, no
+/// buffer) into one colour target, without depth: the viewer's compose and blit.
+/// `source` is resolved WGSL with entry points `vs_main` and `fs_main`; errors are
+/// reported as `doing`.
+pub fn fullscreen_pipeline(
+    device: &wgpu::Device,
+    doing: &'static str,
+    label: &str,
+    source: &str,
+    groups: &[&wgpu::BindGroupLayout],
+    constants: &[(&str, f64)],
+    target: wgpu::ColorTargetState,
+) -> Result<wgpu::RenderPipeline, GpuError> {
+    checked(device, doing, None, || {
+        let module = shader_module(device, label, source);
+        let layout = pipeline_layout(device, label, groups);
+        build_pipeline(
+            device,
+            &PipelineSpec {
+                label,
+                module: &module,
+                layout: &layout,
+                vertex: "vs_main",
+                fragment: "fs_main",
+                constants,
+                buffers: &[],
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                targets: &[Some(target)],
+            },
+        )
+    })
+}
+
+/// How a method's draw of `geometry` is rasterised: topology and face culling.
+pub fn primitive_state(geometry: Geometry) -> wgpu::PrimitiveState {
+    match geometry {
+        Geometry::BasePolygon => wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleStrip,
+            cull_mode: None,
+            ..Default::default()
+        },
+        // Back faces only: they lie behind the eye wherever it is, inside the box too.
+        Geometry::TileBoxes => wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            front_face: wgpu::FrontFace::Ccw,
+            cull_mode: Some(wgpu::Face::Front),
+            ..Default::default()
+        },
+        // The mesh's faces look outward (counter-clockwise seen from outside) and
+        // close the volume, ground and underside included: back faces are hidden.
+        Geometry::Mesh => wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            front_face: wgpu::FrontFace::Ccw,
+            cull_mode: Some(wgpu::Face::Back),
+            ..Default::default()
+        },
+    }
+}
+
+/// A method's pipelines: its main draw's (the base polygon, or the tile boxes), and
+/// the auxiliary faces' where it has them.
+pub(crate) struct MethodPipelines {
+    /// What its main draw rasterises.
+    pub(crate) geometry: Geometry,
+    /// The main draw's pipeline.
+    pub(crate) base: wgpu::RenderPipeline,
+    /// The auxiliary faces' pipeline (§3.2.2), for the methods that draw them.
+    pub(crate) aux: Option<wgpu::RenderPipeline>,
+}
+
+/// Every pipeline a frame may draw with: one per method, the models' and the sky's,
+/// all with the scene's bind group layout and the frame contract's targets.
+pub(crate) struct FramePipelines {
+    /// By method.
+    pub(crate) methods: HashMap<Method, MethodPipelines>,
+    /// Draws the scene's models beside every method.
+    pub(crate) models: wgpu::RenderPipeline,
+    /// The sky behind lit frames (`shaders/sky.wgsl`).
+    pub(crate) sky: wgpu::RenderPipeline,
+}
+
+impl FramePipelines {
+    /// Builds them all on `ctx` for the scene bind group layout `scene`.
+    pub(crate) fn new(ctx: &GpuContext, scene: &wgpu::BindGroupLayout) -> Result<Self, GpuError> {
+        let layout = pipeline_layout(&ctx.device, "methods", &[scene]);
+        let mut methods = HashMap::new();
+        for &method in Method::ALL {
+            methods.insert(method, method_pipelines(ctx, &layout, method)?);
+        }
+        Ok(FramePipelines { methods, models: models_pipeline(ctx, &layout)?, sky: sky_pipeline(ctx, &layout)? })
+    }
+}
+
+/// Every target written.
+const ALL_TARGETS: fn(usize) -> bool = |_| true;
+
+fn method_pipelines(
+    ctx: &GpuContext,
+    layout: &wgpu::PipelineLayout,
+    method: Method,
+) -> Result<MethodPipelines, GpuError> {
+    let device = &ctx.device;
+    let shader = shaders::method_shader(method);
+    let source = shaders::resolve(shader.file)?;
+    checked(device, "building a pipeline", Some(shader.file), || {
+        let module = shader_module(device, shader.file, &source);
+        let targets = color_target_states(ALL_TARGETS);
+        let build = |vertex: &str, fragment: &str, geometry: Geometry| {
+            let buffers: &[Option<wgpu::VertexBufferLayout>] =
+                if geometry == Geometry::Mesh { &[Some(crate::mesh::VERTEX_LAYOUT)] } else { &[] };
+            build_pipeline(
+                device,
+                &PipelineSpec {
+                    label: method.name(),
+                    module: &module,
+                    layout,
+                    vertex,
+                    fragment,
+                    constants: shader.constants,
+                    buffers,
+                    primitive: primitive_state(geometry),
+                    depth_stencil: depth_test(true, wgpu::CompareFunction::Greater),
+                    targets: &targets,
+                },
+            )
+        };
+        MethodPipelines {
+            geometry: shader.geometry,
+            base: build(shader.vertex, shader.fragment, shader.geometry),
+            aux: shader.aux.map(|(vertex, fragment)| build(vertex, fragment, Geometry::BasePolygon)),
+        }
+    })
+}
+
+/// The pipeline that draws models (`shaders/models.wgsl`) into a frame's targets,
+/// with the methods' pipeline layout, depth test and formats. Triangles are two-sided,
+/// as the exact tracer takes them: a model file's winding is not relied on.
+fn models_pipeline(ctx: &GpuContext, layout: &wgpu::PipelineLayout) -> Result<wgpu::RenderPipeline, GpuError> {
+    let file = "models.wgsl";
+    let source = shaders::resolve(file)?;
+    let device = &ctx.device;
+    checked(device, "building a pipeline", Some(file), || {
+        let module = shader_module(device, file, &source);
+        build_pipeline(
+            device,
+            &PipelineSpec {
+                label: "models",
+                module: &module,
+                layout,
+                vertex: "vs_model",
+                fragment: "fs_model",
+                constants: &[],
+                buffers: &[Some(crate::models::VERTEX_LAYOUT)],
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: depth_test(true, wgpu::CompareFunction::Greater),
+                targets: &color_target_states(ALL_TARGETS),
+            },
+        )
+    })
+}
+
+/// The sky's pipeline: a triangle over the viewport at depth 0 (infinitely far),
+/// drawn last with an equal depth test and no depth write, so it covers only the
+/// pixels nothing was drawn in; it writes colour only (the other targets keep the
+/// background their clear gave them).
+fn sky_pipeline(ctx: &GpuContext, layout: &wgpu::PipelineLayout) -> Result<wgpu::RenderPipeline, GpuError> {
+    let file = "sky.wgsl";
+    let source = shaders::resolve(file)?;
+    let device = &ctx.device;
+    checked(device, "building a pipeline", Some(file), || {
+        let module = shader_module(device, file, &source);
+        build_pipeline(
+            device,
+            &PipelineSpec {
+                label: "sky",
+                module: &module,
+                layout,
+                vertex: "vs_sky",
+                fragment: "fs_sky",
+                constants: &[],
+                buffers: &[],
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    ..Default::default()
+                },
+                depth_stencil: depth_test(false, wgpu::CompareFunction::Equal),
+                targets: &color_target_states(|i| i == COLOR),
+            },
+        )
+    })
+}
