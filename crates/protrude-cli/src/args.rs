@@ -18,10 +18,11 @@ pub struct SceneArgs {
     pub height_scale: Option<f32>,
     /// A glTF 2.0 model (.glb or .gltf) to stand in the scene, FILE[@X,Y,Z[,SCALE]]:
     /// its origin at world X,Y,Z (default: the centre of the base polygon, on the
-    /// ground), scaled from metres by SCALE. Repeatable.
-    #[arg(long = "mesh", value_name = "FILE[@X,Y,Z[,SCALE]]", allow_hyphen_values = true)]
-    pub meshes: Vec<String>,
-    /// Up to N cars (meshes built in code) standing along the street of the street
+    /// ground), scaled from metres by SCALE. Repeatable. `--mesh` is its old name,
+    /// kept as an alias for one release.
+    #[arg(long = "model", visible_alias = "mesh", value_name = "FILE[@X,Y,Z[,SCALE]]", allow_hyphen_values = true)]
+    pub models: Vec<String>,
+    /// Up to N cars (models built in code) standing along the street of the street
     /// view, where their footprint is open ground, the scene's units taken as metres
     /// (as in the city and imported scenes).
     #[arg(long, value_name = "N", default_value_t = 0)]
@@ -30,10 +31,10 @@ pub struct SceneArgs {
 
 impl SceneArgs {
     /// Loads and validates the scene, `default` (a built-in's name) unless one was
-    /// named, with the `--mesh` models standing in it.
+    /// named, with the `--model` models standing in it.
     pub fn load(&self, default: &str) -> Result<Scene> {
         let mut scene = self.load_surface(default)?;
-        add_models(&mut scene, &self.meshes)?;
+        add_models(&mut scene, &self.models)?;
         if self.street_cars > protrude::model::props::MAX_STREET_CARS {
             bail!("--street-cars {}: at most {} cars", self.street_cars, protrude::model::props::MAX_STREET_CARS);
         }
@@ -49,6 +50,19 @@ impl SceneArgs {
     }
 }
 
+/// The name `figures` and `bench` give the scene imported from the shipped
+/// OpenStreetMap extract (`protrude_osm::shipped`).
+pub const HELSINKI: &str = "helsinki";
+
+/// A scene by name or path ([`protrude::open_scene`], at its own height scale), or
+/// [`HELSINKI`]: the shipped extract, imported at the default options.
+pub fn open_named_scene(name: &str) -> Result<Scene> {
+    if name == HELSINKI {
+        return protrude_osm::shipped::helsinki_scene().context("importing Helsinki");
+    }
+    Ok(protrude::open_scene(name, None)?)
+}
+
 /// Reads each `FILE[@X,Y,Z[,SCALE]]` of `specs` and stands it in `scene`.
 pub fn add_models(scene: &mut Scene, specs: &[String]) -> Result<()> {
     let centre = ((scene.base.min + scene.base.max) * 0.5).extend(0.0);
@@ -62,7 +76,7 @@ pub fn add_models(scene: &mut Scene, specs: &[String]) -> Result<()> {
 
 /// Where the camera is and how large the image.
 #[derive(Args, Clone, Debug, Default)]
-pub struct ViewArgs {
+pub struct CameraArgs {
     /// A named view of the scene: default (from above, south-south-east), close (half as
     /// far, over the north-east quarter), corner (the default view slid toward the
     /// north-east corner until a quarter of the scene is in view), street (an
@@ -87,7 +101,7 @@ pub struct ViewArgs {
     pub size: String,
 }
 
-impl ViewArgs {
+impl CameraArgs {
     /// The image size.
     pub fn size(&self) -> Result<ImageSize> {
         Ok(ImageSize::parse(&self.size)?)
@@ -95,7 +109,7 @@ impl ViewArgs {
 
     /// The camera: the named view of the scene, with any option given replacing its part.
     pub fn camera(&self, scene: &Scene) -> Result<Camera> {
-        let default = named_view(scene, &self.view)?;
+        let default = protrude::views::by_name(scene, &self.view)?;
         let eye = self.eye.as_deref().map(|t| parse_vec3("--eye", t)).transpose()?.unwrap_or(default.eye);
         let target = self.target.as_deref().map(|t| parse_vec3("--target", t)).transpose()?.unwrap_or(default.target);
         let fov = self.fov.unwrap_or(default.fov_y_deg);
@@ -104,14 +118,6 @@ impl ViewArgs {
         camera.fit_near_plane(min, max);
         Ok(camera)
     }
-}
-
-/// The names `--view` accepts, in the order the help lists them.
-pub use protrude::views::NAMES as VIEW_NAMES;
-
-/// The camera of a named view of `scene` (see [`VIEW_NAMES`]).
-pub fn named_view(scene: &Scene, name: &str) -> Result<Camera> {
-    Ok(protrude::views::by_name(scene, name)?)
 }
 
 fn parse_vec3(option: &str, text: &str) -> Result<Vec3> {
@@ -302,6 +308,20 @@ pub fn tiling(tile_texels: Option<u32>) -> Result<Tiling> {
     }
 }
 
+/// What `render` and `compare` draw: the scene, the camera, the methods' settings and
+/// the GPU.
+#[derive(Args, Clone, Debug, Default)]
+pub struct DrawArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    #[command(flatten)]
+    pub camera: CameraArgs,
+    #[command(flatten)]
+    pub march: MarchArgs,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
+}
+
 /// What `render` and `compare` start from: the scene loaded and uploaded, the view
 /// and the settings checked.
 pub struct Prepared {
@@ -321,19 +341,13 @@ pub struct Prepared {
 impl Prepared {
     /// Loads (`default_scene` unless a scene was named), checks and uploads, in that
     /// order, so bad input is reported before a GPU is opened.
-    pub fn new(
-        scene: &SceneArgs,
-        default_scene: &str,
-        view: &ViewArgs,
-        march: &MarchArgs,
-        gpu: &GpuArgs,
-    ) -> Result<Self> {
-        let scene = scene.load(default_scene)?;
-        let size = view.size()?;
-        let camera = view.camera(&scene)?;
-        let settings = march.settings()?;
-        let tiling = gpu.tiling()?;
-        let gpu = match gpu.renderer_or_cpu()? {
+    pub fn new(args: &DrawArgs, default_scene: &str) -> Result<Self> {
+        let scene = args.scene.load(default_scene)?;
+        let size = args.camera.size()?;
+        let camera = args.camera.camera(&scene)?;
+        let settings = args.march.settings()?;
+        let tiling = args.gpu.tiling()?;
+        let gpu = match args.gpu.renderer_or_cpu()? {
             Some(renderer) => {
                 let gpu_scene = renderer.upload_tiled(&scene, tiling)?;
                 Some((renderer, gpu_scene))
@@ -353,4 +367,36 @@ pub fn truth_samples(n: u32) -> Result<u32> {
         bail!("--truth-samples {n}: expected 1 to {MAX_TRUTH_SAMPLES} rays per pixel along each axis");
     }
     Ok(n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::{CommandFactory, Parser};
+
+    /// The scene options alone, as a command parses them.
+    #[derive(Parser)]
+    struct SceneOnly {
+        #[command(flatten)]
+        scene: SceneArgs,
+    }
+
+    fn models(args: &[&str]) -> Vec<String> {
+        SceneOnly::try_parse_from(std::iter::once("protrude").chain(args.iter().copied())).unwrap().scene.models
+    }
+
+    #[test]
+    fn model_and_its_old_name_mesh_parse_alike() {
+        let spec = "car.glb@1,-2,0,0.5";
+        assert_eq!(models(&["--model", spec]), models(&["--mesh", spec]));
+        assert_eq!(models(&["--model", "a.glb", "--mesh", "b.gltf"]), ["a.glb", "b.gltf"]);
+        assert_eq!(models(&["--mesh=-x.glb"]), ["-x.glb"]);
+    }
+
+    #[test]
+    fn the_help_names_mesh_as_an_alias_of_model() {
+        let help = SceneOnly::command().render_long_help().to_string();
+        assert!(help.contains("--model <FILE[@X,Y,Z[,SCALE]]>"), "{help}");
+        assert!(help.contains("aliases: --mesh") && help.contains("kept as an alias for one release"), "{help}");
+    }
 }

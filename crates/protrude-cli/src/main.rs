@@ -15,9 +15,7 @@
 //!   shows it on 127.0.0.1).
 
 mod args;
-mod bench;
 mod commands;
-mod figures;
 mod measure;
 mod progress;
 

@@ -165,8 +165,8 @@ fn bad_models_name_the_file_or_the_option() {
     );
     let position = format!("{}@1,two,3", s(&missing));
     fails_with(
-        &["render", "--scene", "box", "--mesh", &position, "--out", s(&dir.join("c.png"))],
-        &["--mesh", "X,Y,Z"],
+        &["render", "--scene", "box", "--model", &position, "--out", s(&dir.join("c.png"))],
+        &["--model", "X,Y,Z"],
     );
     assert!(!dir.join("a.png").exists() && !dir.join("b.png").exists());
 }

@@ -9,10 +9,11 @@ mod common;
 use common::{dump, for_each_backend, output_dir};
 use glam::{Vec2, Vec3};
 use protrude::{
-    BaseQuad, Camera, ColorTexture, Frame, Heightfield, ImageSize, Method, PixelClass, RenderSettings, Scene,
+    BaseQuad, Camera, ColorTexture, Heightfield, ImageSize, Lighting, Method, PixelClass, RenderSettings, Scene,
     TextureFilter,
 };
-use protrude_truth::{compare, trace_with, TraceOptions};
+use protrude_truth::compare;
+use protrude_truth::measure::with_facades;
 
 /// Blocks of several heights on a 96 x 96 grid, with a fine, high-contrast colour
 /// texture (4 texels a heightmap texel: streets, roofs and noise), so a far view
@@ -55,13 +56,6 @@ fn camera(scene: &Scene, eye: Vec3, target: Vec3) -> Camera {
     cam
 }
 
-/// The truth `protruded-exact` is measured against: walls with facades, `samples x
-/// samples` rays a pixel.
-fn truth(scene: &Scene, cam: &Camera, size: ImageSize, samples: u32) -> Frame {
-    let facades = (protrude::facade::facade_atlas(), protrude::SteepSettings::default().facade_panel);
-    trace_with(scene, cam, size, &TraceOptions { facades: Some(facades), samples, ..Default::default() })
-}
-
 fn settings(filter: TextureFilter) -> RenderSettings {
     RenderSettings { filter, ..Default::default() }
 }
@@ -71,7 +65,7 @@ fn mip_lookups_beat_nearest_ones_on_a_far_oblique_view() {
     let scene = scene();
     let size = ImageSize::new(160, 120).unwrap();
     let cam = camera(&scene, Vec3::new(0.9, -2.7, 0.9), Vec3::new(0.0, 0.25, 0.0));
-    let reference = truth(&scene, &cam, size, 4);
+    let reference = with_facades(&scene, &cam, size, Lighting::UNLIT, 4);
     for_each_backend(|gpu| {
         let nearest = gpu.render_with(&scene, &cam, Method::ProtrudedExact, &settings(TextureFilter::Nearest), size);
         let mip = gpu.render_with(&scene, &cam, Method::ProtrudedExact, &settings(TextureFilter::Mip), size);

@@ -13,16 +13,11 @@ mod common;
 use common::random::{random_scene, Kind, Rng};
 use common::{dump, for_each_backend, TestGpu};
 use protrude::{views, Camera, Frame, ImageSize, Lighting, Method, PixelClass, RenderSettings, Scene, Sun};
-use protrude_truth::{compare, trace_with, TraceOptions};
+use protrude_truth::compare;
+use protrude_truth::measure::with_facades;
 
 /// The target: at most this fraction of the visible pixels in the wrong light.
 const SHADOW_TARGET: f64 = 0.005;
-
-/// The lit truth of a view, walls painted as `protruded-exact` paints them.
-fn lit_truth(scene: &Scene, cam: &Camera, size: ImageSize, light: Lighting) -> Frame {
-    let facades = (protrude::facade::facade_atlas(), protrude::SteepSettings::default().facade_panel);
-    trace_with(scene, cam, size, &TraceOptions { facades: Some(facades), light, ..Default::default() })
-}
 
 fn scenes() -> Vec<(String, Scene)> {
     let mut out: Vec<(String, Scene)> = ["box", "block", "city"]
@@ -48,7 +43,7 @@ fn check(gpu: &TestGpu, gpu_scene: &protrude_gpu::GpuScene, label: &str, scene: 
     let light = Lighting::lit(sun);
     let settings = RenderSettings { light, ..Default::default() };
     let frame = gpu.renderer.render(gpu_scene, cam, Method::ProtrudedExact, &settings, size).unwrap();
-    let truth = lit_truth(scene, cam, size, light);
+    let truth = with_facades(scene, cam, size, light, 1);
     let m = compare(&truth, &frame).unwrap();
     let mismatch = m.shadow_mismatch.expect("both frames are lit");
     let in_shadow = truth.shadow.iter().filter(|&&s| s).count();

@@ -10,6 +10,9 @@
 //! greedy mesh show as one to five such unexplained pixels in most views of the block
 //! and the city (cracks), and none once split.
 //!
+//! The meshes' sizes and build times are measured by `protrude bench` (its `mesh`
+//! table in `bench.md`), not here.
+//!
 //! Left out: an eye *inside* a column. The truth shows the column at the eye; a mesh
 //! seen from inside shows its back faces, culled, and so what lies beyond. That is
 //! what a solid's surface is, not a flaw to test.
@@ -18,20 +21,15 @@ mod common;
 
 use common::random::{random_camera, random_scene, Kind, Placement, Rng};
 use common::{dump, for_each_backend, for_each_backend_with, TestGpu};
-use protrude::views::{courtyard_view, street_view, STANDARD_VIEWS};
-use protrude::{builtin, BaseQuad, Camera, ColorTexture, Frame, Heightfield, ImageSize, Method, PixelClass, Scene};
+use protrude::views::{self, STANDARD_VIEWS};
+use protrude::{builtin, BaseQuad, Camera, ColorTexture, Heightfield, ImageSize, Lighting, Method, PixelClass, Scene};
 use protrude_gpu::{GpuError, GpuScene, Tiling};
-use protrude_truth::{compare, trace_with, TraceOptions};
+use protrude_truth::compare;
+use protrude_truth::measure::with_facades;
 
 /// The most pixels, as a fraction, whose class (walls and roofs told apart) may
 /// differ from the truth's.
 const MAX_CLASS_MISMATCH: f64 = 0.0005;
-
-/// The truth of a view with walls painted as `mesh` paints them.
-fn truth(scene: &Scene, cam: &Camera, size: ImageSize) -> Frame {
-    let facades = (protrude::facade::facade_atlas(), protrude::SteepSettings::default().facade_panel);
-    trace_with(scene, cam, size, &TraceOptions { facades: Some(facades), ..Default::default() })
-}
 
 /// What one view's check found.
 struct Check {
@@ -73,7 +71,7 @@ fn within_rounding(scene: &Scene, cam: &Camera, size: ImageSize, i: usize, class
 /// one of them within the rasteriser's rounding of a class boundary the truth sees,
 /// and the points shown where the truth's are.
 fn check_view(gpu: &TestGpu, label: &str, scene: &Scene, gpu_scene: &GpuScene, cam: &Camera, size: ImageSize) -> Check {
-    let truth = truth(scene, cam, size);
+    let truth = with_facades(scene, cam, size, Lighting::UNLIT, 1);
     let frame = gpu
         .renderer
         .render(gpu_scene, cam, Method::Mesh, &Default::default(), size)
@@ -127,13 +125,9 @@ fn the_built_in_scenes_match_the_truth_from_every_view() {
         for name in builtin::NAMES {
             let scene = builtin::by_name(name, None).unwrap();
             let size = if *name == "city" { ImageSize::new(320, 240) } else { ImageSize::new(160, 120) }.unwrap();
-            let mut views: Vec<(String, Camera)> =
-                STANDARD_VIEWS.iter().map(|v| (v.name.to_string(), v.camera(&scene).unwrap())).collect();
-            views.push(("street".into(), street_view(&scene)));
-            views.push(("courtyard".into(), courtyard_view(&scene)));
             let (mut worst, mut leaks) = (0.0f64, 0);
             let gpu_scene = gpu.renderer.upload(&scene).unwrap();
-            for (view, cam) in &views {
+            for (view, cam) in &views::measured(&scene).unwrap() {
                 let c = check_view(gpu, &format!("{name}-{view}"), &scene, &gpu_scene, cam, size);
                 worst = worst.max(c.class_mismatch);
                 leaks += c.leaks;
@@ -204,7 +198,7 @@ fn the_mesh_is_built_once_and_outlives_a_new_height_scale() {
         scene.set_height_scale(s).unwrap();
         let frame = render(&gpu_scene).unwrap();
         assert_eq!(gpu_scene.mesh_stats(), Some(built));
-        let truth = truth(&scene, &cam, size);
+        let truth = with_facades(&scene, &cam, size, Lighting::UNLIT, 1);
         let differ = (0..truth.class.len()).filter(|&i| truth.class[i] != frame.class[i]).count();
         assert!(differ as f64 <= MAX_CLASS_MISMATCH * truth.class.len() as f64, "[{}] {differ} pixels", gpu.name);
         scene.set_height_scale(s / 1.5).unwrap();
@@ -241,36 +235,4 @@ fn a_mesh_larger_than_the_device_allows_is_a_clear_error() {
             assert_eq!(tiled.mesh_stats().unwrap().chunks, 16);
         },
     );
-}
-
-#[test]
-#[ignore = "a measurement: run with --release -- --ignored --nocapture"]
-fn the_meshes_of_the_scenes_measured() {
-    // Helsinki as the benchmarks import it, where the extract is there.
-    let helsinki = || protrude_osm::shipped::helsinki_scene().ok();
-    let mut scenes: Vec<Scene> = builtin::NAMES.iter().map(|n| builtin::by_name(n, None).unwrap()).collect();
-    scenes.extend(helsinki());
-    for_each_backend(|gpu| {
-        for scene in &scenes {
-            let gpu_scene = gpu.renderer.upload(scene).unwrap();
-            let s = gpu_scene.build_mesh(gpu.renderer.context()).unwrap();
-            let texels = u64::from(scene.heightfield.width()) * u64::from(scene.heightfield.height());
-            eprintln!(
-                "[{}] {} ({}x{}): {} faces, {} triangles ({:.2} per texel) in {} chunks (largest {}), vertices {:.1} \
-                 MB, indices {:.1} MB, built in {:.0} ms",
-                gpu.name,
-                scene.name,
-                scene.heightfield.width(),
-                scene.heightfield.height(),
-                s.quads,
-                s.triangles,
-                s.triangles as f64 / texels as f64,
-                s.chunks,
-                s.largest_chunk_triangles,
-                s.vertex_bytes as f64 / 1e6,
-                s.index_bytes as f64 / 1e6,
-                s.build_ms
-            );
-        }
-    });
 }

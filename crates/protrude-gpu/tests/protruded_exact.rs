@@ -13,21 +13,16 @@ mod common;
 use common::random::{random_camera, random_scene, Kind, Placement, Rng};
 use common::{dump, for_each_backend, TestGpu};
 use glam::{Vec2, Vec3};
-use protrude::{BaseQuad, Camera, ColorTexture, Frame, Heightfield, ImageSize, Method, PixelClass, Scene};
+use protrude::{BaseQuad, Camera, ColorTexture, Frame, Heightfield, ImageSize, Lighting, Method, PixelClass, Scene};
 use protrude_gpu::pyramid::round_up_f16;
 use protrude_gpu::Tiling;
-use protrude_truth::{compare, trace_with, Metrics, TraceOptions};
-
-/// The truth of a view with walls painted as `protruded-exact` paints them.
-fn truth(scene: &Scene, cam: &Camera, size: ImageSize) -> Frame {
-    let facades = (protrude::facade::facade_atlas(), protrude::SteepSettings::default().facade_panel);
-    trace_with(scene, cam, size, &TraceOptions { facades: Some(facades), ..Default::default() })
-}
+use protrude_truth::measure::with_facades;
+use protrude_truth::{compare, Metrics};
 
 /// Renders one view with `protruded-exact` in `tiling`, checks it against the truth
 /// (the targets), and returns its metrics.
 fn check_view(gpu: &TestGpu, label: &str, scene: &Scene, cam: &Camera, tiling: Tiling, size: ImageSize) -> Metrics {
-    let truth = truth(scene, cam, size);
+    let truth = with_facades(scene, cam, size, Lighting::UNLIT, 1);
     let gpu_scene = gpu.renderer.upload_tiled(scene, tiling).expect("upload");
     let frame = gpu
         .renderer
@@ -220,7 +215,7 @@ fn every_thin_pole_the_truth_shows_is_shown() {
         .collect();
     for_each_backend(|gpu| {
         for (k, cam) in views.iter().enumerate() {
-            let truth = truth(&scene, cam, size);
+            let truth = with_facades(&scene, cam, size, Lighting::UNLIT, 1);
             let want = poles_shown(&scene, &truth, &poles);
             let exact = gpu.render(&scene, cam, Method::ProtrudedExact, size);
             let got = poles_shown(&scene, &exact, &poles);
@@ -295,7 +290,7 @@ fn street_level_and_courtyard_eyes_see_whole_buildings() {
         for (name, cam) in &views {
             let m = check_view(gpu, name, &scene, cam, Tiling::default(), size);
             // The paper's search from the same eye, for the record (its §6 limit).
-            let truth = truth(&scene, cam, size);
+            let truth = with_facades(&scene, cam, size, Lighting::UNLIT, 1);
             let steep = compare(&truth, &gpu.render(&scene, cam, Method::ProtrudedSteep, size)).unwrap();
             eprintln!(
                 "[{}] {name}: protruded-steep coverage {:.4} wall acc {:.3}; exact {:.5}",
@@ -370,7 +365,7 @@ fn each_facade_style_written_is_the_style_drawn() {
         Camera::new(Vec3::new(n as f32 / 2.0, -30.0, 9.0), Vec3::new(n as f32 / 2.0, 6.0, 3.0), 45.0).unwrap();
     cam.fit_near_plane(lo, hi);
     let size = ImageSize::new(240, 90).unwrap();
-    let truth = truth(&scene, &cam, size);
+    let truth = with_facades(&scene, &cam, size, Lighting::UNLIT, 1);
     for_each_backend(|gpu| {
         let frame = gpu.render(&scene, &cam, Method::ProtrudedExact, size);
         // Per style: the mean colour of the wall pixels of its building.

@@ -15,7 +15,7 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use protrude::random::Rng;
 use protrude::scene::{MAX_COORDINATE, MAX_OFFSET_RATIO, MAX_RELATIVE_HEIGHT_SCALE, MIN_RELATIVE_HEIGHT_SCALE};
-use protrude::views::{self, LOW_OBLIQUE, STANDARD_VIEWS};
+use protrude::views::{self, LOW_OBLIQUE};
 use protrude::{BaseQuad, Camera, ColorTexture, Heightfield, ImageSize, Method, RenderSettings, Scene};
 use protrude_gpu::uniforms::FrameUniforms;
 use protrude_gpu::Renderer;
@@ -24,8 +24,8 @@ use protrude_gpu::Renderer;
 /// scale as fractions of what the limits allow.
 #[derive(Clone, Debug)]
 struct Recipe {
-    width: u32,
-    height: u32,
+    /// Heightmap width and height in texels.
+    texels: (u32, u32),
     seed: u64,
     log_side: [f64; 2],
     offset: [f64; 2],
@@ -44,8 +44,7 @@ fn recipes() -> impl Strategy<Value = Recipe> {
         0.0f32..=1.0,
     )
         .prop_map(|(width, height, seed, (sx, sy), (ox, oy), log_height, ground)| Recipe {
-            width,
-            height,
+            texels: (width, height),
             seed,
             log_side: [sx, sy],
             offset: [ox, oy],
@@ -71,10 +70,10 @@ fn build(r: &Recipe) -> Scene {
         .unwrap_or_else(|e| panic!("{r:?}: a quad inside the limits is refused: {e}"));
     // Blocks on ground, so the street and courtyard searches have something to find.
     let mut rng = Rng::new(r.seed);
-    let values: Vec<f32> =
-        (0..r.width * r.height).map(|_| if rng.chance(r.ground) { 0.0 } else { rng.unit() }).collect();
-    let heightfield = Heightfield::new(r.width, r.height, values).unwrap();
-    let texture = ColorTexture::from_fn(r.width, r.height, |i, j| [i as u8, j as u8, 90, 255]).unwrap();
+    let (width, height) = r.texels;
+    let values: Vec<f32> = (0..width * height).map(|_| if rng.chance(r.ground) { 0.0 } else { rng.unit() }).collect();
+    let heightfield = Heightfield::new(width, height, values).unwrap();
+    let texture = ColorTexture::from_fn(width, height, |i, j| [i as u8, j as u8, 90, 255]).unwrap();
     let (lo, hi) = (MIN_RELATIVE_HEIGHT_SCALE.ln() as f64, MAX_RELATIVE_HEIGHT_SCALE.ln() as f64);
     let relative = (lo + (hi - lo) * r.log_height).exp() as f32 * (1.0 - 1e-3 * (2.0 * r.log_height as f32 - 1.0));
     let height_scale = relative * base.size().max_element();
@@ -92,20 +91,18 @@ fn derive_all(renderer: &Renderer, r: &Recipe) -> Result<(), TestCaseError> {
     let scene = build(r);
     let (min, max) = scene.bounds();
     finite("the bounds", &[min.to_array(), max.to_array()].concat())?;
-    let texel = scene.base.size() / Vec2::new(r.width as f32, r.height as f32);
+    let texel = scene.base.size() / Vec2::new(r.texels.0 as f32, r.texels.1 as f32);
     finite("the texel size", &texel.to_array())?;
     prop_assert!(texel.min_element() > 0.0);
 
-    let mut cameras: Vec<(&str, Camera)> = vec![
-        ("default", views::default_view(&scene)),
-        ("close", views::close_view(&scene)),
-        ("street", views::street_view(&scene)),
-        ("courtyard", views::courtyard_view(&scene)),
-    ];
-    for view in STANDARD_VIEWS.iter().chain([&LOW_OBLIQUE]) {
-        let camera = view.camera(&scene).map_err(|e| TestCaseError::fail(format!("{}: {e}", view.name)))?;
-        cameras.push((view.name, camera));
+    // Every name `--view` accepts, and the fallback of the street-level views.
+    let mut cameras: Vec<(&str, Camera)> = Vec::new();
+    for &name in views::NAMES {
+        let camera = views::by_name(&scene, name).map_err(|e| TestCaseError::fail(format!("{name}: {e}")))?;
+        cameras.push((name, camera));
     }
+    let low = LOW_OBLIQUE.camera(&scene).map_err(|e| TestCaseError::fail(format!("{}: {e}", LOW_OBLIQUE.name)))?;
+    cameras.push((LOW_OBLIQUE.name, low));
     let gpu_scene = renderer.upload(&scene).map_err(|e| TestCaseError::fail(format!("upload: {e}")))?;
     let size = ImageSize::new(64, 48).unwrap();
     for (name, camera) in cameras {

@@ -17,11 +17,15 @@
 //! - [`compare`] ([`metrics`]) measures a frame against the reference: coverage
 //!   (what each pixel shows), FLIP (how different it looks) and depth (whether what it
 //!   shows is at the right distance).
+//! - [`measure`] holds a method to the truth the way every report does: the truth in
+//!   both colourings, the per-method report, the one median and the timing.
 
+pub mod measure;
 pub mod metrics;
 pub mod models;
 pub mod tracer;
 
-pub use metrics::{compare, overflow_recall, wall_flip_mean, Measured, Metrics, MetricsError};
+pub use measure::{median, MethodReport, Timing, Truth};
+pub use metrics::{compare, coverage_mismatch, overflow_recall, wall_flip_mean, Measured, Metrics, MetricsError};
 pub use models::{ModelHit, ModelSet};
 pub use tracer::{trace, trace_ray, trace_with, Hit, PixelRays, TraceOptions, MIN_WALL_STEP};

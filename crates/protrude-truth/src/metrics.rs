@@ -145,8 +145,6 @@ pub fn compare(reference: &Frame, test: &Frame) -> Result<Metrics, MetricsError>
     let pixels = reference.size.pixels();
     let n = pixels as f64;
 
-    let mismatched = reference.class.iter().zip(&test.class).filter(|(r, t)| r.coverage() != t.coverage()).count();
-
     let flip_sum: f64 = flip_map(reference, test).to_vec().iter().map(|&e| e as f64).sum();
 
     let (mut depth_sum, mut depth_count) = (0.0f64, 0usize);
@@ -192,7 +190,7 @@ pub fn compare(reference: &Frame, test: &Frame) -> Result<Metrics, MetricsError>
     Ok(Metrics {
         shadow_mismatch,
         shadow_pixels,
-        coverage_mismatch: mismatched as f64 / n,
+        coverage_mismatch: coverage_fraction(reference, test),
         walls: Measured::fraction(wall_agree, wall_total),
         wall_accuracy: Measured::fraction(wall_agree, wall_total).value.unwrap_or(1.0),
         flip_mean: flip_sum / n,
@@ -200,6 +198,21 @@ pub fn compare(reference: &Frame, test: &Frame) -> Result<Metrics, MetricsError>
         hit_error_mean: Measured::mean(depth_sum, depth_count).value.unwrap_or(0.0),
         pixels,
     })
+}
+
+/// The fraction of pixels whose coverage (background, ground or protrusion: walls
+/// count as protrusion) differs between `reference` and `test`:
+/// [`Metrics::coverage_mismatch`] alone, without the colour metrics' cost (what
+/// `protrude bench` reports).
+pub fn coverage_mismatch(reference: &Frame, test: &Frame) -> Result<f64, MetricsError> {
+    check(reference, test)?;
+    Ok(coverage_fraction(reference, test))
+}
+
+/// [`coverage_mismatch`] of two checked frames.
+fn coverage_fraction(reference: &Frame, test: &Frame) -> f64 {
+    let mismatched = reference.class.iter().zip(&test.class).filter(|(r, t)| r.coverage() != t.coverage()).count();
+    mismatched as f64 / reference.size.pixels() as f64
 }
 
 /// The FLIP error map of two frames, coloured with FLIP's magma colour map (black: no

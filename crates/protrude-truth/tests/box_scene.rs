@@ -1,4 +1,5 @@
-//! The paper's box scene, traced from an oblique camera.
+//! The paper's box scene, traced from an oblique camera. (The truth's time is what
+//! `protrude compare` prints as `truth_ms`.)
 
 use glam::Vec3;
 use protrude::{Camera, ImageSize, PixelClass};
@@ -84,23 +85,4 @@ fn doubling_the_height_leaves_the_ground_in_place() {
     let high_box = high.class.iter().filter(|c| c.coverage() == PixelClass::Protrusion).count();
     let low_box = low.class.iter().filter(|c| c.coverage() == PixelClass::Protrusion).count();
     assert!(same > 1000 && high_box > low_box, "{same} {low_box} {high_box}");
-}
-
-/// Times one 640x480 frame. Run with `cargo test -p protrude-truth --test box_scene -- --ignored --nocapture`.
-#[test]
-#[ignore = "timing only"]
-fn time_640x480() {
-    let scene = protrude::builtin::box_scene(0.5).unwrap();
-    let size = ImageSize::new(640, 480).unwrap();
-    let cam = oblique();
-    let _ = trace(&scene, &cam, ImageSize::new(64, 48).unwrap());
-    let start = std::time::Instant::now();
-    let frame = trace(&scene, &cam, size);
-    let elapsed = start.elapsed();
-    let hits = frame.class.iter().filter(|&&c| c != PixelClass::Background).count();
-    println!(
-        "640x480 box scene: {:.1} ms on {} threads ({hits} hits)",
-        elapsed.as_secs_f64() * 1e3,
-        rayon::current_num_threads()
-    );
 }

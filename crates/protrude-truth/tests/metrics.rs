@@ -2,7 +2,7 @@
 
 use protrude::{Frame, ImageSize, PixelClass};
 use protrude_truth::metrics::difference_image;
-use protrude_truth::{compare, Measured, MetricsError};
+use protrude_truth::{compare, coverage_mismatch, Measured, MetricsError};
 
 /// A fixed-seed linear congruential generator.
 struct Lcg(u64);
@@ -164,4 +164,16 @@ fn wall_accuracy_counts_agreeing_wall_labels_over_shared_protrusion() {
     let mut flat = reference.clone();
     flat.class.fill(PixelClass::Ground);
     assert_eq!(compare(&reference, &flat).unwrap().walls, Measured { value: None, pixels: 0 });
+}
+
+#[test]
+fn coverage_mismatch_alone_counts_walls_as_protrusions_as_compare_does() {
+    let size = ImageSize::new(4, 1).unwrap();
+    let (mut a, mut b) = (Frame::background(size), Frame::background(size));
+    a.class = vec![PixelClass::Wall, PixelClass::Ground, PixelClass::Background, PixelClass::Protrusion];
+    b.class = vec![PixelClass::Protrusion, PixelClass::Ground, PixelClass::Ground, PixelClass::Protrusion];
+    assert_eq!(coverage_mismatch(&a, &b).unwrap(), 0.25);
+    assert_eq!(coverage_mismatch(&a, &b).unwrap(), compare(&a, &b).unwrap().coverage_mismatch);
+    let other = Frame::background(ImageSize::new(2, 2).unwrap());
+    assert!(matches!(coverage_mismatch(&a, &other), Err(MetricsError::SizeMismatch { .. })));
 }

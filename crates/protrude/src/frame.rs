@@ -51,23 +51,24 @@ impl ImageSize {
     }
 }
 
-/// What a pixel shows. The numeric values are what the GPU writes to its class target
-/// (keep in sync with `CLASS_*` in `protrude-gpu`'s `shaders/common.wgsl`).
+/// What a pixel shows. The numeric values, 0 to 4 in this order, are what the GPU writes
+/// to its class target (keep in sync with `CLASS_*` in `protrude-gpu`'s
+/// `shaders/common.wgsl`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[repr(u8)]
 pub enum PixelClass {
     /// Nothing: the ray left the scene.
-    Background = 0,
+    Background,
     /// The base polygon where the heightfield is 0.
-    Ground = 1,
+    Ground,
     /// The top of a raised column (height > 0).
-    Protrusion = 2,
+    Protrusion,
     /// The vertical side of a raised column (the exact tracer counts steps of at
     /// least `protrude_truth::MIN_WALL_STEP` of the height range).
-    Wall = 3,
+    Wall,
     /// A triangle of one of the scene's models ([`crate::model`]), drawn by the
     /// rasteriser beside the method.
-    Mesh = 4,
+    Mesh,
 }
 
 impl PixelClass {
@@ -258,6 +259,12 @@ pub fn save_png_attributed(image: &image::RgbaImage, attribution: Option<&str>, 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_classes_are_the_numbers_the_gpu_writes() {
+        use PixelClass::*;
+        assert_eq!([Background, Ground, Protrusion, Wall, Mesh].map(|c| c as u8), [0, 1, 2, 3, 4]);
+    }
 
     #[test]
     fn images_carry_the_scene_attribution() {

@@ -1,7 +1,7 @@
 //! `protrude compare`: several methods and the exact ground truth from one camera,
 //! side by side, with metrics.
 
-use crate::args::{GpuArgs, MarchArgs, Prepared, SceneArgs, ViewArgs};
+use crate::args::{DrawArgs, Prepared};
 use crate::measure::{measure, opt, side_by_side, MethodReport, Truth};
 use anyhow::{Context, Result};
 use clap::Args;
@@ -13,13 +13,7 @@ use std::path::PathBuf;
 #[derive(Args, Clone, Debug)]
 pub struct CompareArgs {
     #[command(flatten)]
-    scene: SceneArgs,
-    #[command(flatten)]
-    view: ViewArgs,
-    #[command(flatten)]
-    march: MarchArgs,
-    #[command(flatten)]
-    gpu: GpuArgs,
+    draw: DrawArgs,
     /// Methods to compare, comma separated, or `all`.
     #[arg(long, default_value = "all")]
     methods: String,
@@ -70,8 +64,7 @@ struct Report {
 pub fn run(args: CompareArgs) -> Result<()> {
     let methods = Method::parse_list(&args.methods)?;
     let truth_samples = crate::args::truth_samples(args.truth_samples)?;
-    let Prepared { scene, size, camera, settings, gpu } =
-        Prepared::new(&args.scene, "box", &args.view, &args.march, &args.gpu)?;
+    let Prepared { scene, size, camera, settings, gpu } = Prepared::new(&args.draw, "box")?;
 
     let truth = Truth::trace(&scene, &camera, size, &settings, truth_samples);
     let mut frames = Vec::new();

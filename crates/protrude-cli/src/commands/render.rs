@@ -1,6 +1,6 @@
 //! `protrude render`: one scene, one method, one PNG.
 
-use crate::args::{GpuArgs, MarchArgs, Prepared, SceneArgs, ViewArgs};
+use crate::args::{DrawArgs, GpuArgs, Prepared, SceneArgs};
 use crate::measure::Truth;
 use anyhow::{bail, Result};
 use clap::Args;
@@ -12,13 +12,7 @@ use std::time::Instant;
 #[derive(Args, Clone, Debug)]
 pub struct RenderArgs {
     #[command(flatten)]
-    scene: SceneArgs,
-    #[command(flatten)]
-    view: ViewArgs,
-    #[command(flatten)]
-    march: MarchArgs,
-    #[command(flatten)]
-    gpu: GpuArgs,
+    draw: DrawArgs,
     /// The method: protruded-exact (the default), texture, parallax-offset,
     /// steep-parallax, pom, relief, distance, protruded, protruded-extended,
     /// protruded-aux, protruded-steep or mesh (the explicit-geometry baseline).
@@ -41,8 +35,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         return from_screenshot(&args, shot);
     }
     let method = args.method.as_deref().map(Method::from_name).transpose()?.unwrap_or(Method::DEFAULT);
-    let Prepared { scene, size, camera, settings, gpu } =
-        Prepared::new(&args.scene, "city", &args.view, &args.march, &args.gpu)?;
+    let Prepared { scene, size, camera, settings, gpu } = Prepared::new(&args.draw, "city")?;
     let Some((renderer, gpu_scene)) = gpu else {
         return run_on_cpu(&scene, &camera, size, method, &settings, args.out);
     };
@@ -83,16 +76,16 @@ pub fn run(args: RenderArgs) -> Result<()> {
 fn from_screenshot(args: &RenderArgs, shot: &Path) -> Result<()> {
     let info = protrude_viewer::shot::read_info(shot)?;
     // --scene may point at the scene's file where it has moved since.
-    let source = args.scene.scene.clone().unwrap_or_else(|| info.scene.clone());
-    // Models are not recorded: give them again with --mesh.
+    let source = args.draw.scene.scene.clone().unwrap_or_else(|| info.scene.clone());
+    // Models are not recorded: give them again with --model.
     let scene = SceneArgs {
         scene: Some(source),
         height_scale: Some(info.height_scale),
-        meshes: args.scene.meshes.clone(),
-        street_cars: args.scene.street_cars,
+        models: args.draw.scene.models.clone(),
+        street_cars: args.draw.scene.street_cars,
     }
     .load("city")?;
-    let gpu = GpuArgs { backend: args.gpu.backend.clone(), tile_texels: Some(info.tile_texels) };
+    let gpu = GpuArgs { backend: args.draw.gpu.backend.clone(), tile_texels: Some(info.tile_texels) };
     let renderer = gpu.renderer()?;
     let gpu_scene = renderer.upload_tiled(&scene, gpu.tiling()?)?;
     let frame = renderer.render(&gpu_scene, &info.camera, info.method, &info.settings, info.size)?;

@@ -101,12 +101,12 @@ pub fn run(args: ViewArgs) -> Result<()> {
     let scene = SceneArgs {
         scene: Some(scene_name.clone()),
         height_scale: args.height_scale,
-        meshes: args.meshes.clone(),
+        models: args.meshes.clone(),
         street_cars: args.street_cars,
     }
     .load("city")?;
     let mut options = ViewerOptions::new(scene);
-    let view = crate::args::ViewArgs {
+    let view = crate::args::CameraArgs {
         view: args.view.clone(),
         eye: args.eye.clone(),
         target: args.target.clone(),

@@ -32,19 +32,19 @@ pub enum FacadeStyle {
     /// Pale render, blue-grey glass.
     PaleRender = 1,
     /// Red brick, dark windows.
-    RedBrick = 2,
+    RedBrick,
     /// Grey concrete with ribbon windows.
-    ConcreteRibbon = 3,
+    ConcreteRibbon,
     /// A glass curtain wall with thin mullions.
-    GlassCurtain = 4,
+    GlassCurtain,
     /// Yellow stucco, white-framed windows with green shutters.
-    YellowStucco = 5,
+    YellowStucco,
     /// Dark timber boarding, light window trim.
-    DarkTimber = 6,
+    DarkTimber,
     /// White modern: ribbon windows between light horizontal bands.
-    WhiteBands = 7,
+    WhiteBands,
     /// Sandstone courses with tall narrow windows.
-    Sandstone = 8,
+    Sandstone,
 }
 
 impl FacadeStyle {
@@ -101,87 +101,38 @@ struct Style {
     pattern: Wall,
 }
 
+/// A [`Style`] from its colours (wall, window, frame, shop-front glass), its window's
+/// width and height, and its wall's pattern, so the table of styles reads one style a
+/// line.
+const fn style(colours: [[u8; 3]; 4], window: [f32; 2], pattern: Wall) -> Style {
+    let [wall, window_colour, frame, shop] = colours;
+    Style { wall, window: window_colour, frame, window_w: window[0], window_h: window[1], shop, pattern }
+}
+
+// The patterns by name, for the table's lines.
+use Wall::{Band, Boards, Courses, Plain, Shutters};
+
 const STYLES: [Style; FACADE_STYLES as usize] = [
     // 1: pale render, blue-grey glass.
-    Style {
-        wall: [214, 204, 184],
-        window: [60, 84, 112],
-        frame: [240, 238, 230],
-        window_w: 0.5,
-        window_h: 0.55,
-        shop: [70, 110, 130],
-        pattern: Wall::Plain,
-    },
+    style([[214, 204, 184], [60, 84, 112], [240, 238, 230], [70, 110, 130]], [0.5, 0.55], Plain),
     // 2: red brick, dark windows.
-    Style {
-        wall: [150, 70, 52],
-        window: [40, 44, 52],
-        frame: [220, 214, 200],
-        window_w: 0.4,
-        window_h: 0.6,
-        shop: [90, 70, 50],
-        pattern: Wall::Plain,
-    },
+    style([[150, 70, 52], [40, 44, 52], [220, 214, 200], [90, 70, 50]], [0.4, 0.6], Plain),
     // 3: grey concrete, ribbon windows.
-    Style {
-        wall: [150, 152, 156],
-        window: [52, 70, 90],
-        frame: [110, 112, 116],
-        window_w: 0.86,
-        window_h: 0.42,
-        shop: [60, 90, 110],
-        pattern: Wall::Plain,
-    },
+    style([[150, 152, 156], [52, 70, 90], [110, 112, 116], [60, 90, 110]], [0.86, 0.42], Plain),
     // 4: glass curtain wall, thin mullions.
-    Style {
-        wall: [70, 90, 110],
-        window: [110, 150, 185],
-        frame: [50, 60, 70],
-        window_w: 0.9,
-        window_h: 0.85,
-        shop: [120, 160, 190],
-        pattern: Wall::Plain,
-    },
+    style([[70, 90, 110], [110, 150, 185], [50, 60, 70], [120, 160, 190]], [0.9, 0.85], Plain),
     // 5: yellow stucco, white frames, green shutters.
-    Style {
-        wall: [224, 190, 108],
-        window: [54, 64, 78],
-        frame: [246, 242, 230],
-        window_w: 0.34,
-        window_h: 0.52,
-        shop: [84, 100, 90],
-        pattern: Wall::Shutters([64, 108, 76]),
-    },
+    style([[224, 190, 108], [54, 64, 78], [246, 242, 230], [84, 100, 90]], [0.34, 0.52], Shutters([64, 108, 76])),
     // 6: dark timber boarding, light trim.
-    Style {
-        wall: [92, 62, 42],
-        window: [38, 46, 56],
-        frame: [206, 194, 166],
-        window_w: 0.42,
-        window_h: 0.5,
-        shop: [70, 84, 92],
-        pattern: Wall::Boards([66, 44, 30]),
-    },
+    style([[92, 62, 42], [38, 46, 56], [206, 194, 166], [70, 84, 92]], [0.42, 0.5], Boards([66, 44, 30])),
     // 7: white modern, ribbon windows between light grey bands.
-    Style {
-        wall: [238, 238, 234],
-        window: [62, 82, 100],
-        frame: [200, 204, 208],
-        window_w: 0.96,
-        window_h: 0.36,
-        shop: [80, 110, 130],
-        pattern: Wall::Band([188, 192, 198], 0.76, 0.84),
-    },
+    style(
+        [[238, 238, 234], [62, 82, 100], [200, 204, 208], [80, 110, 130]],
+        [0.96, 0.36],
+        Band([188, 192, 198], 0.76, 0.84),
+    ),
     // 8: sandstone, tall narrow windows.
-    Style {
-        wall: [206, 178, 136],
-        window: [48, 54, 64],
-        frame: [230, 214, 184],
-        window_w: 0.24,
-        window_h: 0.7,
-        shop: [76, 80, 84],
-        pattern: Wall::Courses([182, 154, 116]),
-    },
+    style([[206, 178, 136], [48, 54, 64], [230, 214, 184], [76, 80, 84]], [0.24, 0.7], Courses([182, 154, 116])),
 ];
 
 /// Builds the atlas: `2 * ATLAS_STYLE_COLUMNS` panels wide, `FACADE_STYLES /
@@ -267,6 +218,13 @@ pub fn facade_color(atlas: &ColorTexture, p: Vec3, along_x: bool, style: u32, pa
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_styles_are_numbered_from_one_in_order() {
+        for (i, style) in FacadeStyle::ALL.iter().enumerate() {
+            assert_eq!(*style as usize, i + 1, "{style:?}");
+        }
+    }
 
     #[test]
     fn the_atlas_has_two_panels_per_style_and_fits_a_256_texel_device() {

@@ -59,23 +59,23 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 /// Which way a face looks, in grid axes: up, down, or across a grid line toward
 /// smaller or larger grid x or y. Grid y runs with minus world y, so `MinusY` looks
-/// toward world `+y`. The values are what [`face_code`] stores (keep in sync with
-/// `FACING_*` in `protrude-gpu`'s `shaders/mesh.wgsl`).
+/// toward world `+y`. The values, 0 to 5 in this order, are what [`face_code`] stores
+/// (keep in sync with `FACING_*` in `protrude-gpu`'s `shaders/mesh.wgsl`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[repr(u32)]
 pub enum Facing {
     /// A column's top (or the ground), seen from above.
-    Up = 0,
+    Up,
     /// The base polygon's underside, seen from below.
-    Down = 1,
+    Down,
     /// A wall on a line of constant grid x, looking toward smaller x.
-    MinusX = 2,
+    MinusX,
     /// A wall on a line of constant grid x, looking toward larger x.
-    PlusX = 3,
+    PlusX,
     /// A wall on a line of constant grid y, looking toward smaller grid y (world `+y`).
-    MinusY = 4,
+    MinusY,
     /// A wall on a line of constant grid y, looking toward larger grid y (world `-y`).
-    PlusY = 5,
+    PlusY,
 }
 
 impl Facing {

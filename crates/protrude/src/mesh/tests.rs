@@ -3,6 +3,12 @@ use crate::random::Rng;
 use glam::DVec3;
 use std::collections::HashMap;
 
+#[test]
+fn the_facings_are_the_numbers_the_shader_reads() {
+    use Facing::*;
+    assert_eq!([Up, Down, MinusX, PlusX, MinusY, PlusY].map(|f| f as u32), [0, 1, 2, 3, 4, 5]);
+}
+
 fn field(w: u32, h: u32, f: impl Fn(u32, u32) -> f32) -> Heightfield {
     Heightfield::from_fn(w, h, f).unwrap()
 }

@@ -102,7 +102,7 @@ impl Model {
     }
 }
 
-/// Where a model file goes: `FILE[@X,Y,Z[,SCALE]]`, as `--mesh` takes it.
+/// Where a model file goes: `FILE[@X,Y,Z[,SCALE]]`, as `--model` takes it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelPlacement {
     /// The file.
@@ -119,7 +119,7 @@ impl ModelPlacement {
     /// when it is three or four numbers; otherwise the whole text is the file name (so
     /// a file name may hold an `@`).
     pub fn parse(text: &str) -> Result<Self> {
-        let invalid = |reason: String| Error::InvalidValue { name: "--mesh", value: format!("'{text}'"), reason };
+        let invalid = |reason: String| Error::InvalidValue { name: "--model", value: format!("'{text}'"), reason };
         if let Some((file, place)) = text.rsplit_once('@') {
             let numbers: Vec<&str> = place.split(',').map(str::trim).collect();
             let parsed: Vec<Option<f32>> = numbers.iter().map(|n| n.parse::<f32>().ok()).collect();

@@ -54,6 +54,6 @@ fn placements_parse_and_bad_ones_are_errors() {
         "car.glb@1,2,3,4,5",
     ] {
         let e = ModelPlacement::parse(bad).unwrap_err().to_string();
-        assert!(e.contains("--mesh"), "{bad}: {e}");
+        assert!(e.contains("--model"), "{bad}: {e}");
     }
 }

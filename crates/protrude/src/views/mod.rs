@@ -9,7 +9,8 @@
 //!   street near the centre or in an enclosed courtyard, found in the heightmap.
 //!
 //! - [`NAMES`] and [`by_name`]: the one table of the names `--view` accepts, for the
-//!   CLI, the web page's export, the figures, the benchmarks and the tests.
+//!   CLI, the web page's export, the figures, the benchmarks and the tests, and
+//!   [`measured`], the standard views with the street and the courtyard.
 //!
 //! Every function here returns a camera for any valid scene, deterministically, with
 //! near plane fitted to the scene's bounds.
@@ -257,6 +258,19 @@ pub fn by_name(scene: &Scene, name: &str) -> Result<Camera> {
             None => return Err(Error::UnknownName { kind: "view", name: name.into(), expected: NAMES.join(", ") }),
         },
     })
+}
+
+/// The views measurements are taken from where the eye anywhere matters: the
+/// [`STANDARD_VIEWS`] in their order, then `street` and `courtyard`, with their names
+/// (the figures' precision table, the `mesh` method's tests).
+pub fn measured(scene: &Scene) -> Result<Vec<(&'static str, Camera)>> {
+    let mut views = Vec::with_capacity(STANDARD_VIEWS.len() + 2);
+    for view in &STANDARD_VIEWS {
+        views.push((view.name, view.camera(scene)?));
+    }
+    views.push(("street", street_view(scene)));
+    views.push(("courtyard", courtyard_view(scene)));
+    Ok(views)
 }
 
 #[cfg(test)]

@@ -153,9 +153,17 @@ fn the_street_view_of_the_city_is_in_a_street() {
             (1..40).any(|d| scene.surface_height((cam.eye + side * s * d as f32).truncate()).unwrap_or(0.0) > 3.0);
         assert!(near, "a building within 40 m on the {s} side");
     }
-    // Near the centre of the city, and the same every time.
+    // In the middle of the street: the open ground reaches as far on either side, to
+    // within a texel (1 m) and the half-metre step.
+    let open_to = |s: f32| {
+        (1..200)
+            .map(|d| d as f32 * 0.5)
+            .find(|&d| scene.surface_height((cam.eye + side * s * d).truncate()) != Some(0.0))
+    };
+    let (left, right) = (open_to(1.0).unwrap(), open_to(-1.0).unwrap());
+    assert!((left - right).abs() <= 1.5, "off the street's middle: {left} m open on one side, {right} m on the other");
+    // Near the centre of the city.
     assert!(cam.eye.truncate().abs().min_element() < 200.0, "{}", cam.eye);
-    assert_eq!(street_view(scene), cam);
 }
 
 #[test]

@@ -98,21 +98,17 @@ impl Report {
         }
         let _ = writeln!(md, "## Figures\n");
         for f in &self.figures {
-            let m = &f.metrics;
+            let (m, caption, id) = (&f.metrics, f.caption, &f.id);
+            let (method, coverage, flip) = (m.method, m.coverage_mismatch, m.flip_mean);
+            let (walls, fetches) = (opt(m.wall_accuracy, 3), opt(m.fetches_per_pixel, 1));
+            let shadow = m
+                .shadow_mismatch
+                .map(|s| format!(", shadow mismatch {s:.4} over {} pixels", m.shadow_pixels))
+                .unwrap_or_default();
             let _ = writeln!(
                 md,
-                "### {}\n\n![{}]({}.png)\n\n`{}`: coverage {:.4}, flip {:.4}, wall acc. {}, fetches {}{}\n",
-                f.caption,
-                f.caption,
-                f.id,
-                m.method,
-                m.coverage_mismatch,
-                m.flip_mean,
-                opt(m.wall_accuracy, 3),
-                opt(m.fetches_per_pixel, 1),
-                m.shadow_mismatch
-                    .map(|s| format!(", shadow mismatch {s:.4} over {} pixels", m.shadow_pixels))
-                    .unwrap_or_default()
+                "### {caption}\n\n![{caption}]({id}.png)\n\n`{method}`: coverage {coverage:.4}, flip {flip:.4}, wall \
+                 acc. {walls}, fetches {fetches}{shadow}\n"
             );
         }
         let _ = writeln!(md, "## Table 2, measured\n");

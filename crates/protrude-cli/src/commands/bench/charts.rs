@@ -69,17 +69,27 @@ pub fn methods_chart(summary: &[Summary], clock: &str) -> Result<String> {
                     .label(format!("{}x{}", size[0], size[1]))
                     .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], color.filled()));
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::LowerRight)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 12))
-                .draw()?;
+            legend(&mut chart, SeriesLabelPosition::LowerRight)?;
         }
         root.present()?;
     }
     Ok(svg)
+}
+
+/// Draws the series' labels of `chart` at `position`: the one legend style of both
+/// charts.
+fn legend<'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, SVGBackend<'a>, CT>,
+    position: SeriesLabelPosition,
+) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 12))
+        .draw()?;
+    Ok(())
 }
 
 /// Frame time against heightmap size (a logarithmic axis of the side in texels), one
@@ -126,13 +136,7 @@ pub fn scaling_chart(rows: &[ScalingRow], setup: &ScalingSetup, clock: &str) -> 
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
             chart.draw_series(points.into_iter().map(|p| Circle::new(p, 4, color.filled())))?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 12))
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         root.present()?;
     }
     Ok(svg)
@@ -141,7 +145,7 @@ pub fn scaling_chart(rows: &[ScalingRow], setup: &ScalingSetup, clock: &str) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bench::timing::Timing;
+    use protrude_truth::Timing;
 
     #[test]
     fn both_charts_name_what_they_show() {

@@ -1,9 +1,15 @@
 //! `protrude figures`: the paper's figures and its Table 2, rendered, measured and
 //! written with a report.
+//!
+//! This module runs the command; [`catalogue`] lists every figure (which scene, view,
+//! method and settings reproduce it) and [`report`] writes `report.md`.
 
-use crate::args::{GpuArgs, LightArgs};
-use crate::figures::catalogue;
-use crate::figures::report::{FigureEntry, PrecisionEntry, Report, TableEntry};
+pub mod catalogue;
+pub mod report;
+
+use self::catalogue::{catalogue, Figure};
+use self::report::{FigureEntry, PrecisionEntry, Report, TableEntry};
+use crate::args::{open_named_scene, GpuArgs, LightArgs, HELSINKI};
 use crate::measure::{measure, Truth};
 use anyhow::{Context, Result};
 use clap::Args;
@@ -98,27 +104,14 @@ pub fn run(args: FiguresArgs) -> Result<()> {
     // on every scene, from the standard views and from the street and a courtyard.
     let mut precision = Vec::new();
     for name in PRECISION_SCENES {
-        let scene = if name == "helsinki" {
-            if helsinki.is_none() {
-                helsinki = Some(import_helsinki()?);
-            }
-            helsinki.clone().expect("just imported")
-        } else {
-            builtin::by_name(name, None)?
-        };
+        let scene = scene_named(name, &mut helsinki)?;
         if let Some(a) = &scene.attribution {
             if !attributions.contains(a) {
                 attributions.push(a.clone());
             }
         }
         let gpu_scene = renderer.upload(&scene)?;
-        let mut views: Vec<(&'static str, protrude::Camera)> = Vec::new();
-        for view in &STANDARD_VIEWS {
-            views.push((view.name, view.camera(&scene).with_context(|| format!("view {}", view.name))?));
-        }
-        views.push(("street", protrude::views::street_view(&scene)));
-        views.push(("courtyard", protrude::views::courtyard_view(&scene)));
-        for (view, camera) in views {
+        for (view, camera) in protrude::views::measured(&scene)? {
             let truth = Truth::trace(&scene, &camera, size, &settings, 1);
             for (label, method, settings) in &precision_methods {
                 bar.set_message(format!("{name} {view} {label}"));
@@ -181,15 +174,10 @@ fn run_on_cpu(args: &FiguresArgs, size: ImageSize, sun: protrude::Sun) -> Result
 }
 
 /// The scene of figure `fig` (Helsinki imported once, into `helsinki`), with its cars.
-fn figure_scene(fig: &crate::figures::Figure, helsinki: &mut Option<Scene>) -> Result<Scene> {
-    let mut scene = if fig.scene == "helsinki" {
-        if helsinki.is_none() {
-            *helsinki = Some(import_helsinki()?);
-        }
-        helsinki.clone().expect("just imported")
-    } else {
-        let base = builtin::default_height_scale(fig.scene).expect("figures use built-in scenes");
-        builtin::by_name(fig.scene, Some(base * fig.height_factor))?
+fn figure_scene(fig: &Figure, helsinki: &mut Option<Scene>) -> Result<Scene> {
+    let mut scene = match builtin::default_height_scale(fig.scene) {
+        Some(base) => builtin::by_name(fig.scene, Some(base * fig.height_factor))?,
+        None => scene_named(fig.scene, helsinki)?,
     };
     // The city and imported scenes are in metres.
     for car in protrude::model::props::street_cars(&scene, fig.cars, 1.0) {
@@ -200,11 +188,7 @@ fn figure_scene(fig: &crate::figures::Figure, helsinki: &mut Option<Scene>) -> R
 
 /// The camera and settings of figure `fig`: from the street or its view, lit by
 /// `sun` where it is lit.
-fn figure_view(
-    fig: &crate::figures::Figure,
-    scene: &Scene,
-    sun: protrude::Sun,
-) -> Result<(protrude::Camera, RenderSettings)> {
+fn figure_view(fig: &Figure, scene: &Scene, sun: protrude::Sun) -> Result<(protrude::Camera, RenderSettings)> {
     let camera = if fig.street {
         protrude::views::street_view(scene)
     } else {
@@ -218,7 +202,7 @@ fn figure_view(
 }
 
 /// The scenes of the precision table: the paper's two and two whole cities.
-const PRECISION_SCENES: [&str; 4] = ["box", "block", "city", "helsinki"];
+const PRECISION_SCENES: [&str; 4] = ["box", "block", "city", HELSINKI];
 
 /// The methods of the precision table: the paper's full method at its two step
 /// counts (32+8, our default, and 50+8, the paper's finer setting), with its wall
@@ -238,7 +222,16 @@ fn precision_methods() -> Vec<(&'static str, Method, RenderSettings)> {
     ]
 }
 
-/// The shipped Helsinki extract, imported at the default resolution.
-pub(crate) fn import_helsinki() -> Result<Scene> {
-    Ok(protrude_osm::shipped::helsinki_scene()?)
+/// A scene of the figures by name: a built-in at its own height scale, or
+/// [`HELSINKI`], imported once into `helsinki` and cloned from there after.
+fn scene_named(name: &str, helsinki: &mut Option<Scene>) -> Result<Scene> {
+    if name != HELSINKI {
+        return Ok(builtin::by_name(name, None)?);
+    }
+    if let Some(scene) = helsinki {
+        return Ok(scene.clone());
+    }
+    let scene = open_named_scene(HELSINKI)?;
+    *helsinki = Some(scene.clone());
+    Ok(scene)
 }

@@ -2,27 +2,39 @@
 //! standard views, timed over repeated frames; a table (or one JSON object),
 //! `bench.md`, and two charts: frame time per method and size, and frame time
 //! against heightmap size.
+//!
+//! This module runs the command; its parts:
+//!
+//! - [`contenders`]: the methods and settings timed, and the two references the
+//!   ratios are taken to (`protruded-aux` at the paper's 50+8 steps, and `mesh`);
+//! - [`timing`]: timing one contender's frames;
+//! - [`report`]: the rows, the ratios, and the per-view summary the charts show;
+//! - [`table`], [`markdown`] and [`charts`]: the printed table, `bench.md`, and the
+//!   two SVG charts.
 
-use crate::args::{named_view, GpuArgs, LightArgs, SceneArgs, VIEW_NAMES};
-use crate::bench::charts::{methods_chart, scaling_chart};
-use crate::bench::contenders::{contenders, scaling_contenders, Contender};
-use crate::bench::markdown::{markdown, utc_date, ChartLinks};
-use crate::bench::report::{fill_ratios, summarise, MeshRow, Report, Row, ScalingRow, ScalingSetup};
-use crate::bench::table;
-use crate::bench::timing::{coverage_mismatch, time_contender};
-use crate::commands::figures::import_helsinki;
+pub mod charts;
+pub mod contenders;
+pub mod markdown;
+pub mod report;
+pub mod table;
+pub mod timing;
+
+use self::charts::{methods_chart, scaling_chart};
+use self::contenders::{contenders, scaling_contenders, Contender};
+use self::markdown::{markdown, utc_date, ChartLinks};
+use self::report::{fill_ratios, summarise, MeshRow, Report, Row, ScalingRow, ScalingSetup};
+use self::timing::time_contender;
+use crate::args::{open_named_scene, GpuArgs, LightArgs, HELSINKI};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use protrude::views::STANDARD_VIEWS;
-use protrude::{builtin, ImageSize, Method, Scene};
+use protrude::views::{self, STANDARD_VIEWS};
+use protrude::{builtin, ImageSize, Method};
 use protrude_gpu::{FrameTargets, GpuScene, Renderer};
-use protrude_truth::{trace_with, TraceOptions};
+use protrude_truth::{coverage_mismatch, trace_with, TraceOptions};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// The scene imported from the shipped OpenStreetMap extract.
-const HELSINKI: &str = "helsinki";
 /// The scene whose content the heightmap-size series blows up.
 const SCALING_SCENE: &str = "city";
 /// The view of the heightmap-size series.
@@ -115,8 +127,8 @@ impl Plan {
             STANDARD_VIEWS.iter().map(|v| v.name.to_string()).collect()
         } else {
             let views = names("--views", &args.views)?;
-            if let Some(v) = views.iter().find(|v| !VIEW_NAMES.contains(&v.as_str())) {
-                bail!("--views: unknown view '{v}' (expected standard or some of: {})", VIEW_NAMES.join(", "));
+            if let Some(v) = views.iter().find(|v| !views::NAMES.contains(&v.as_str())) {
+                bail!("--views: unknown view '{v}' (expected standard or some of: {})", views::NAMES.join(", "));
             }
             views
         };
@@ -166,14 +178,6 @@ fn names(option: &str, list: &str) -> Result<Vec<String>> {
     Ok(names)
 }
 
-/// A scene of `--scene`, by name.
-fn load_scene(name: &str) -> Result<Scene> {
-    if name == HELSINKI {
-        return import_helsinki().context("importing Helsinki");
-    }
-    SceneArgs { scene: Some(name.to_string()), ..SceneArgs::default() }.load(name)
-}
-
 /// Runs the command.
 pub fn run(args: BenchArgs) -> Result<()> {
     let started = Instant::now();
@@ -193,12 +197,12 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let mut meshes = Vec::new();
     for name in &plan.scenes {
         bar.set_message(format!("loading {name}"));
-        let scene = load_scene(name)?;
+        let scene = open_named_scene(name)?;
         let gpu_scene = renderer.upload_tiled(&scene, tiling).with_context(|| format!("uploading {name}"))?;
         for &size in &plan.sizes {
             let targets = FrameTargets::new(renderer.context(), size);
             for view in &plan.views {
-                let camera = named_view(&scene, view)?;
+                let camera = views::by_name(&scene, view)?;
                 let truth = (!args.no_truth).then(|| {
                     bar.set_message(format!("{name} {}x{} {view}: ground truth", size.width, size.height));
                     trace_with(&scene, &camera, size, &TraceOptions::default())
@@ -315,7 +319,7 @@ fn scaling_series(
         return Ok(out);
     }
     bar.set_message(format!("generating {SCALING_SCENE}"));
-    let source = load_scene(SCALING_SCENE)?;
+    let source = open_named_scene(SCALING_SCENE)?;
     let contenders = scaling_contenders();
     let size = plan.scaling_size;
     let targets = FrameTargets::new(renderer.context(), size);
@@ -330,7 +334,7 @@ fn scaling_series(
                 continue;
             }
         };
-        let camera = named_view(&scene, SCALING_VIEW)?;
+        let camera = views::by_name(&scene, SCALING_VIEW)?;
         for contender in &contenders {
             bar.set_message(format!("{SCALING_SCENE} at {side}²: {}", contender.label));
             let (frame, timing) = time_contender(renderer, &targets, &gpu_scene, &camera, contender, warmup, frames)?;

@@ -1,9 +1,5 @@
-//! The paper's figures and its Table 2, as renders and measurements.
-//!
-//! [`catalogue`] lists every figure: which scene, view, method and settings
-//! reproduce it; `commands::figures` renders them and writes the report.
-
-pub mod report;
+//! The paper's figures: [`catalogue`] lists every figure, which scene, view, method
+//! and settings reproduce it; the command ([`super`]) renders them.
 
 use protrude::overflow::Edge;
 use protrude::views::OrbitView;
@@ -50,6 +46,30 @@ const FIG15_CLOSE: OrbitView = OrbitView { name: "fig15-close", distance: 1.1, a
 /// The delta of Fig. 14a/c: far too small for the block's rough roofs.
 pub const TINY_DELTA: f32 = 0.0005;
 
+/// The captions of the paper's panels (Fig. 3, 6, 14 and 15), by file stem.
+const PAPER_CAPTIONS: [(&str, &str); 20] = [
+    ("fig3a", "Fig. 3a: texture mapping"),
+    ("fig3b", "Fig. 3b: relief mapping fed a protruding heightmap: the ground sinks"),
+    ("fig3c", "Fig. 3c: relief mapping at twice the height: the ground sinks further"),
+    ("fig3d", "Fig. 3d: relief mapping with the surroundings tiled"),
+    ("fig6a", "Fig. 6a: texture mapping"),
+    ("fig6b", "Fig. 6b: protruded displacement mapping"),
+    ("fig6c", "Fig. 6c: twice the height; the ground stays; the top overflows the border"),
+    ("fig6d", "Fig. 6d: one auxiliary face"),
+    ("fig6e", "Fig. 6e: both auxiliary faces: the full silhouette"),
+    ("fig6f", "Fig. 6f: steep faces with a facade texture"),
+    ("fig14a", "Fig. 14a: delta too small: roof pixels taken for walls"),
+    ("fig14b", "Fig. 14b: delta right"),
+    ("fig14c", "Fig. 14c: delta too small, another view"),
+    ("fig14d", "Fig. 14d: delta right, another view"),
+    ("fig15a", "Fig. 15a: a city block, texture mapping"),
+    ("fig15b", "Fig. 15b: relief mapping"),
+    ("fig15c", "Fig. 15c: protruded displacement mapping: the tower overflows"),
+    ("fig15d", "Fig. 15d: overflow solved by the auxiliary faces"),
+    ("fig15e", "Fig. 15e: facade texture on the steep walls"),
+    ("fig15f", "Fig. 15f: the same, closer"),
+];
+
 /// Every figure panel.
 pub fn catalogue() -> Vec<Figure> {
     let d = RenderSettings::default;
@@ -69,68 +89,33 @@ pub fn catalogue() -> Vec<Figure> {
         lit: false,
         cars: 0,
     };
+    // The paper's panels, their captions from [`PAPER_CAPTIONS`].
+    let p = |id: &str, scene, height_factor, view, method, settings| {
+        let caption = PAPER_CAPTIONS.iter().find(|(i, _)| *i == id).map(|c| c.1).expect("every panel has a caption");
+        f(id, caption, scene, height_factor, view, method, settings)
+    };
     use Method::*;
     let mut figures = vec![
-        f("fig3a", "Fig. 3a: texture mapping", "box", 1.0, FIG3_VIEW, Texture, d()),
-        f(
-            "fig3b",
-            "Fig. 3b: relief mapping fed a protruding heightmap: the ground sinks",
-            "box",
-            1.0,
-            FIG3_VIEW,
-            Relief,
-            d(),
-        ),
-        f(
-            "fig3c",
-            "Fig. 3c: relief mapping at twice the height: the ground sinks further",
-            "box",
-            2.0,
-            FIG3_VIEW,
-            Relief,
-            d(),
-        ),
-        f("fig3d", "Fig. 3d: relief mapping with the surroundings tiled", "box", 1.0, FIG3_VIEW, Relief, repeated),
-        f("fig6a", "Fig. 6a: texture mapping", "box", 2.0, FIG6_VIEW, Texture, d()),
-        f("fig6b", "Fig. 6b: protruded displacement mapping", "box", 1.0, FIG6_VIEW, Protruded, d()),
-        f(
-            "fig6c",
-            "Fig. 6c: twice the height; the ground stays; the top overflows the border",
-            "box",
-            2.0,
-            FIG6_VIEW,
-            Protruded,
-            d(),
-        ),
-        f("fig6d", "Fig. 6d: one auxiliary face", "box", 2.0, FIG6_VIEW, ProtrudedAux, one_face),
-        f("fig6e", "Fig. 6e: both auxiliary faces: the full silhouette", "box", 2.0, FIG6_VIEW, ProtrudedAux, d()),
-        f("fig6f", "Fig. 6f: steep faces with a facade texture", "box", 2.0, FIG6_VIEW, ProtrudedSteep, d()),
-        f(
-            "fig14a",
-            "Fig. 14a: delta too small: roof pixels taken for walls",
-            "block",
-            1.0,
-            FIG14_VIEW_A,
-            ProtrudedSteep,
-            tiny,
-        ),
-        f("fig14b", "Fig. 14b: delta right", "block", 1.0, FIG14_VIEW_A, ProtrudedSteep, d()),
-        f("fig14c", "Fig. 14c: delta too small, another view", "block", 1.0, FIG14_VIEW_B, ProtrudedSteep, tiny),
-        f("fig14d", "Fig. 14d: delta right, another view", "block", 1.0, FIG14_VIEW_B, ProtrudedSteep, d()),
-        f("fig15a", "Fig. 15a: a city block, texture mapping", "block", 1.0, FIG15_VIEW, Texture, d()),
-        f("fig15b", "Fig. 15b: relief mapping", "block", 1.0, FIG15_VIEW, Relief, d()),
-        f(
-            "fig15c",
-            "Fig. 15c: protruded displacement mapping: the tower overflows",
-            "block",
-            1.0,
-            FIG15_VIEW,
-            Protruded,
-            d(),
-        ),
-        f("fig15d", "Fig. 15d: overflow solved by the auxiliary faces", "block", 1.0, FIG15_VIEW, ProtrudedAux, d()),
-        f("fig15e", "Fig. 15e: facade texture on the steep walls", "block", 1.0, FIG15_VIEW, ProtrudedSteep, d()),
-        f("fig15f", "Fig. 15f: the same, closer", "block", 1.0, FIG15_CLOSE, ProtrudedSteep, d()),
+        p("fig3a", "box", 1.0, FIG3_VIEW, Texture, d()),
+        p("fig3b", "box", 1.0, FIG3_VIEW, Relief, d()),
+        p("fig3c", "box", 2.0, FIG3_VIEW, Relief, d()),
+        p("fig3d", "box", 1.0, FIG3_VIEW, Relief, repeated),
+        p("fig6a", "box", 2.0, FIG6_VIEW, Texture, d()),
+        p("fig6b", "box", 1.0, FIG6_VIEW, Protruded, d()),
+        p("fig6c", "box", 2.0, FIG6_VIEW, Protruded, d()),
+        p("fig6d", "box", 2.0, FIG6_VIEW, ProtrudedAux, one_face),
+        p("fig6e", "box", 2.0, FIG6_VIEW, ProtrudedAux, d()),
+        p("fig6f", "box", 2.0, FIG6_VIEW, ProtrudedSteep, d()),
+        p("fig14a", "block", 1.0, FIG14_VIEW_A, ProtrudedSteep, tiny),
+        p("fig14b", "block", 1.0, FIG14_VIEW_A, ProtrudedSteep, d()),
+        p("fig14c", "block", 1.0, FIG14_VIEW_B, ProtrudedSteep, tiny),
+        p("fig14d", "block", 1.0, FIG14_VIEW_B, ProtrudedSteep, d()),
+        p("fig15a", "block", 1.0, FIG15_VIEW, Texture, d()),
+        p("fig15b", "block", 1.0, FIG15_VIEW, Relief, d()),
+        p("fig15c", "block", 1.0, FIG15_VIEW, Protruded, d()),
+        p("fig15d", "block", 1.0, FIG15_VIEW, ProtrudedAux, d()),
+        p("fig15e", "block", 1.0, FIG15_VIEW, ProtrudedSteep, d()),
+        p("fig15f", "block", 1.0, FIG15_CLOSE, ProtrudedSteep, d()),
     ];
     // Fig. 16: a whole city, for the generated city and for Helsinki, drawn by the
     // project's default method, protruded-exact; the close view also by the paper's

@@ -3,7 +3,7 @@
 //! charts and `bench.md` show.
 
 use super::contenders::{MESH, REFERENCE};
-use super::timing::{median, Timing};
+use protrude_truth::{median, Timing};
 use serde::Serialize;
 
 /// One measurement: a contender on a scene, at a size, from a view.
