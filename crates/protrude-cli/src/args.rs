@@ -397,6 +397,6 @@ mod tests {
     fn the_help_names_mesh_as_an_alias_of_model() {
         let help = SceneOnly::command().render_long_help().to_string();
         assert!(help.contains("--model <FILE[@X,Y,Z[,SCALE]]>"), "{help}");
-        assert!(help.contains("aliases: --mesh") && help.contains("kept as an alias for one release"), "{help}");
+        assert!(help.contains("[alias: --mesh]") && help.contains("kept as an alias for one release"), "{help}");
     }
 }
