@@ -1,7 +1,6 @@
 //! `protrude view`: the interactive viewer (winit + egui on wgpu).
 
-// The camera options' type (the CLI's own `CameraArgs`) builds the starting camera.
-use crate::args::{MarchArgs, SceneArgs, ViewArgs as CameraArgs};
+use crate::args::{CameraArgs, MarchArgs, SceneArgs};
 use anyhow::{Context, Result};
 use clap::Args;
 use protrude::{builtin, ImageSize, Method};
