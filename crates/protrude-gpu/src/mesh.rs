@@ -127,24 +127,11 @@ mod tests {
     use protrude::mesh::{face_code, Facing, FACE_CLASS_BITS};
     use protrude::PixelClass;
 
-    /// The value of a `u32` constant of the resolved `mesh.wgsl`.
-    fn wgsl_const(module: &naga::Module, name: &str) -> u32 {
-        let (_, c) = module
-            .constants
-            .iter()
-            .find(|(_, c)| c.name.as_deref() == Some(name))
-            .unwrap_or_else(|| panic!("mesh.wgsl declares no {name}"));
-        match module.global_expressions[c.init] {
-            naga::Expression::Literal(naga::Literal::U32(v)) => v,
-            ref e => panic!("{name} is {e:?}"),
-        }
-    }
-
     #[test]
     fn the_shader_reads_vertices_and_face_codes_as_the_mesher_writes_them() {
-        let source = crate::shaders::resolve("mesh.wgsl").unwrap();
-        let module = naga::front::wgsl::parse_str(&source).unwrap();
-        assert_eq!(wgsl_const(&module, "FACE_CLASS_BITS"), FACE_CLASS_BITS);
+        // The value of a `u32` constant of the resolved `mesh.wgsl`.
+        let wgsl_const = |name: &str| crate::shaders::validation::const_u32("mesh.wgsl", name);
+        assert_eq!(wgsl_const("FACE_CLASS_BITS"), FACE_CLASS_BITS);
         for (name, facing) in [
             ("FACING_UP", Facing::Up),
             ("FACING_DOWN", Facing::Down),
@@ -153,7 +140,7 @@ mod tests {
             ("FACING_MINUS_Y", Facing::MinusY),
             ("FACING_PLUS_Y", Facing::PlusY),
         ] {
-            assert_eq!(wgsl_const(&module, name), facing as u32, "{name}");
+            assert_eq!(wgsl_const(name), facing as u32, "{name}");
             let code = face_code(PixelClass::Wall, facing);
             assert_eq!((code & 3, code >> FACE_CLASS_BITS), (PixelClass::Wall as u32, facing as u32));
         }

@@ -203,7 +203,11 @@ impl FramePipelines {
         for &method in Method::ALL {
             methods.insert(method, method_pipelines(ctx, &layout, method)?);
         }
-        Ok(FramePipelines { methods, models: models_pipeline(ctx, &layout)?, sky: sky_pipeline(ctx, &layout)? })
+        Ok(FramePipelines {
+            methods,
+            models: overlay_pipeline(ctx, &layout, false)?,
+            sky: overlay_pipeline(ctx, &layout, true)?,
+        })
     }
 }
 
@@ -248,64 +252,51 @@ fn method_pipelines(
     })
 }
 
-/// The pipeline that draws models (`shaders/models.wgsl`) into a frame's targets,
-/// with the methods' pipeline layout, depth test and formats. Triangles are two-sided,
-/// as the exact tracer takes them: a model file's winding is not relied on.
-fn models_pipeline(ctx: &GpuContext, layout: &wgpu::PipelineLayout) -> Result<wgpu::RenderPipeline, GpuError> {
-    let file = "models.wgsl";
+/// The two pipelines drawn beside a method, one triangle list each: the scene's
+/// models (`shaders/models.wgsl`), two-sided as the exact tracer takes them (a model
+/// file's winding is not relied on), with the methods' depth test and every target;
+/// and the sky behind lit frames (`shaders/sky.wgsl`), a triangle over the viewport at
+/// depth 0 (infinitely far) drawn last with an equal depth test and no depth write, so
+/// it covers only the pixels nothing was drawn in, writing colour only (the other
+/// targets keep the background their clear gave them).
+fn overlay_pipeline(
+    ctx: &GpuContext,
+    layout: &wgpu::PipelineLayout,
+    sky: bool,
+) -> Result<wgpu::RenderPipeline, GpuError> {
+    let (file, label, vertex, fragment) =
+        if sky { ("sky.wgsl", "sky", "vs_sky", "fs_sky") } else { ("models.wgsl", "models", "vs_model", "fs_model") };
+    let buffers: &[Option<wgpu::VertexBufferLayout>] = if sky { &[] } else { &[Some(crate::models::VERTEX_LAYOUT)] };
+    let depth_stencil = if sky {
+        depth_test(false, wgpu::CompareFunction::Equal)
+    } else {
+        depth_test(true, wgpu::CompareFunction::Greater)
+    };
     let source = shaders::resolve(file)?;
     let device = &ctx.device;
     checked(device, "building a pipeline", Some(file), || {
         let module = shader_module(device, file, &source);
-        build_pipeline(
-            device,
-            &PipelineSpec {
-                label: "models",
-                module: &module,
-                layout,
-                vertex: "vs_model",
-                fragment: "fs_model",
-                constants: &[],
-                buffers: &[Some(crate::models::VERTEX_LAYOUT)],
-                primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleList,
-                    cull_mode: None,
-                    ..Default::default()
-                },
-                depth_stencil: depth_test(true, wgpu::CompareFunction::Greater),
-                targets: &color_target_states(ALL_TARGETS),
-            },
-        )
+        let targets = color_target_states(|i| !sky || i == COLOR);
+        let primitive = wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleList, ..Default::default() };
+        let spec = PipelineSpec {
+            label,
+            module: &module,
+            layout,
+            vertex,
+            fragment,
+            constants: &[],
+            buffers,
+            primitive,
+            depth_stencil,
+            targets: &targets,
+        };
+        build_pipeline(device, &spec)
     })
 }
 
-/// The sky's pipeline: a triangle over the viewport at depth 0 (infinitely far),
-/// drawn last with an equal depth test and no depth write, so it covers only the
-/// pixels nothing was drawn in; it writes colour only (the other targets keep the
-/// background their clear gave them).
-fn sky_pipeline(ctx: &GpuContext, layout: &wgpu::PipelineLayout) -> Result<wgpu::RenderPipeline, GpuError> {
-    let file = "sky.wgsl";
-    let source = shaders::resolve(file)?;
-    let device = &ctx.device;
-    checked(device, "building a pipeline", Some(file), || {
-        let module = shader_module(device, file, &source);
-        build_pipeline(
-            device,
-            &PipelineSpec {
-                label: "sky",
-                module: &module,
-                layout,
-                vertex: "vs_sky",
-                fragment: "fs_sky",
-                constants: &[],
-                buffers: &[],
-                primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleList,
-                    ..Default::default()
-                },
-                depth_stencil: depth_test(false, wgpu::CompareFunction::Equal),
-                targets: &color_target_states(|i| i == COLOR),
-            },
-        )
-    })
+/// Draws the one triangle of a [`fullscreen_pipeline`] with `bind_group` as group 0.
+pub fn draw_fullscreen(pass: &mut wgpu::RenderPass<'_>, pipeline: &wgpu::RenderPipeline, bind_group: &wgpu::BindGroup) {
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, bind_group, &[]);
+    pass.draw(0..3, 0..1);
 }

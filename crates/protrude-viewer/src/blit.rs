@@ -82,22 +82,7 @@ impl Blit {
     /// Draws the source over the whole pass; nothing if no source was set.
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
         if let Some(bind_group) = &self.bind_group {
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, bind_group, &[]);
-            pass.draw(0..3, 0..1);
+            pipelines::draw_fullscreen(pass, &self.pipeline, bind_group);
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_blit_shader_validates() {
-        let module = crate::validated_wgsl(&blit_source().unwrap());
-        let entry_points: Vec<&str> = module.entry_points.iter().map(|e| e.name.as_str()).collect();
-        assert_eq!(entry_points, ["vs_main", "fs_main"]);
-        assert!(module.overrides.iter().any(|(_, o)| o.name.as_deref() == Some("SRGB_TARGET")));
     }
 }

@@ -111,9 +111,7 @@ impl Compose {
         });
         let c = 1.0 / n.max(1) as f64;
         pass.set_blend_constant(wgpu::Color { r: c, g: c, b: c, a: c });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, bind_group, &[]);
-        pass.draw(0..3, 0..1);
+        pipelines::draw_fullscreen(&mut pass, &self.pipeline, bind_group);
     }
 }
 
@@ -122,9 +120,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_compose_shader_validates() {
-        let module = crate::validated_wgsl(&compose_source().unwrap());
-        let entry_points: Vec<&str> = module.entry_points.iter().map(|e| e.name.as_str()).collect();
-        assert_eq!(entry_points, ["vs_main", "fs_main"]);
+    fn the_blit_and_compose_shaders_validate_with_their_imports() {
+        for (name, source) in [("blit", crate::blit::blit_source()), ("compose", compose_source())] {
+            let module = crate::validated_wgsl(&source.unwrap());
+            let entry_points: Vec<&str> = module.entry_points.iter().map(|e| e.name.as_str()).collect();
+            assert_eq!(entry_points, ["vs_main", "fs_main"], "{name}");
+            let srgb = module.overrides.iter().any(|(_, o)| o.name.as_deref() == Some("SRGB_TARGET"));
+            assert_eq!(srgb, name == "blit", "{name}: the SRGB_TARGET override");
+        }
     }
 }

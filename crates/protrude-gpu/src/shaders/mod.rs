@@ -4,7 +4,8 @@
 //! they share lives in `shared/` (`targets.wgsl`, the frame's fragment outputs;
 //! `light.wgsl`, the sun's and the sky's colours; `fullscreen.wgsl`, the triangle over
 //! the viewport; `common.wgsl`, `base_polygon.wgsl`, `depth_ray.wgsl`, `march.wgsl`,
-//! `aux_faces.wgsl`, `facade.wgsl`, `pyramid.wgsl`, `tile_bounds.wgsl`,
+//! `aux_faces.wgsl`, `facade.wgsl`, `pyramid.wgsl`, `pyramid_walk.wgsl` (the steps
+//! of the maximum-pyramid walks), `tile_bounds.wgsl`,
 //! `volume_proxy.wgsl`, `shadow.wgsl`; the lit frames' sky is `sky.wgsl`). Other
 //! crates' shaders (the viewer's) import these through [`resolve_with`], with a lookup
 //! that falls back on [`source`]. A file pulls another in with a line
@@ -27,6 +28,7 @@ const SOURCES: &[(&str, &str)] = &[
     ("shared/aux_faces.wgsl", include_str!("shared/aux_faces.wgsl")),
     ("shared/facade.wgsl", include_str!("shared/facade.wgsl")),
     ("shared/pyramid.wgsl", include_str!("shared/pyramid.wgsl")),
+    ("shared/pyramid_walk.wgsl", include_str!("shared/pyramid_walk.wgsl")),
     ("shared/tile_bounds.wgsl", include_str!("shared/tile_bounds.wgsl")),
     ("shared/volume_proxy.wgsl", include_str!("shared/volume_proxy.wgsl")),
     ("shared/shadow.wgsl", include_str!("shared/shadow.wgsl")),
@@ -44,7 +46,7 @@ const SOURCES: &[(&str, &str)] = &[
 ];
 
 #[cfg(test)]
-mod validation;
+pub(crate) mod validation;
 
 /// The directive that imports another file.
 const IMPORT: &str = "// #import ";

@@ -54,7 +54,7 @@ fn model_reaches_sun(world: vec3<f32>, normal: vec3<f32>) -> bool {
     // Per axis, the times the ray is between the box's two planes (all of time on
     // an axis it does not move along, if it is between them).
     var t0 = 0.0;
-    var t1 = SHADOW_NEVER;
+    var t1 = NEVER;
     for (var axis = 0; axis < 3; axis += 1) {
         if d[axis] == 0.0 {
             if o[axis] < 0.0 || o[axis] > hi[axis] {

@@ -105,15 +105,22 @@ fn uniform_layout_matches_wgsl() {
     }
 }
 
-/// The value of a `const` of integer type declared in a resolved shader file.
-fn const_u32(file: &str, name: &str) -> u32 {
+/// The module of a resolved shader file and the initialiser of its `const` `name`.
+fn const_init(file: &str, name: &str) -> (naga::Module, naga::Handle<naga::Expression>) {
     let (_, module, _) = module_of(file);
-    let (_, c) = module
+    let init = module
         .constants
         .iter()
         .find(|(_, c)| c.name.as_deref() == Some(name))
+        .map(|(_, c)| c.init)
         .unwrap_or_else(|| panic!("{file} declares no {name}"));
-    match module.global_expressions[c.init] {
+    (module, init)
+}
+
+/// The value of a `const` of integer type declared in a resolved shader file.
+pub(crate) fn const_u32(file: &str, name: &str) -> u32 {
+    let (module, init) = const_init(file, name);
+    match module.global_expressions[init] {
         naga::Expression::Literal(naga::Literal::U32(v)) => v,
         naga::Expression::Literal(naga::Literal::F32(v)) => v as u32,
         ref e => panic!("{name} is {e:?}"),
@@ -169,20 +176,15 @@ fn scene_tiles_layout_matches_wgsl() {
 /// The value of a `const` of type `vec3<f32>` (or `f32`, as one component) declared
 /// in a resolved shader file.
 fn const_f32s(file: &str, name: &str) -> Vec<f32> {
-    let (_, module, _) = module_of(file);
-    let (_, c) = module
-        .constants
-        .iter()
-        .find(|(_, c)| c.name.as_deref() == Some(name))
-        .unwrap_or_else(|| panic!("{file} declares no {name}"));
+    let (module, init) = const_init(file, name);
     let literal = |e: naga::Handle<naga::Expression>| match module.global_expressions[e] {
         naga::Expression::Literal(naga::Literal::F32(v)) => v,
         naga::Expression::Literal(naga::Literal::AbstractFloat(v)) => v as f32,
         ref e => panic!("{name}: {e:?} is not a float literal"),
     };
-    match &module.global_expressions[c.init] {
+    match &module.global_expressions[init] {
         naga::Expression::Compose { components, .. } => components.iter().map(|&e| literal(e)).collect(),
-        _ => vec![literal(c.init)],
+        _ => vec![literal(init)],
     }
 }
 

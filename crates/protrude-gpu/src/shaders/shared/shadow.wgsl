@@ -9,25 +9,25 @@
 //   cell) lies below the ray where it enters the tile is skipped whole, and once the
 //   ray is above the whole scene's tallest column it has left the volume: lit.
 // - Within a tile: the same maximum-pyramid walk as the primary ray (Tevs et al. 2008),
-//   starting, in the first tile, at the coarsest level the ray can skip at once,
-//   skipping every cell whose maximum lies below the ray where it enters the cell (a
-//   rising ray is lowest there) and descending where it may not; at the finest level,
-//   or in a flat cell, a ray at or below the top has met the column: in shadow. It
-//   stops at the first occluder and needs no hit point, class or colour.
+//   its steps shared/pyramid_walk.wgsl's, starting, in the first tile, at the coarsest
+//   level the ray can skip at once, skipping every cell whose maximum lies below the
+//   ray where it enters the cell (a rising ray is lowest there) and descending where
+//   it may not; at the finest level, or in a flat cell, a ray at or below the top has
+//   met the column: in shadow. It stops at the first occluder and needs no hit point,
+//   class or colour, so its loop is its own (the primary ray's keeps exact heights at
+//   both ends of its segment and reads its hit off the cell it stops in).
 //
 // The columns are closed sets, as in the truth: a ray that touches one is blocked.
 // The walk starts a small offset off the surface (see protruded_exact.wgsl), so the
 // surface it starts on never blocks it.
 // #import shared/volume_proxy.wgsl
+// #import shared/pyramid_walk.wgsl
 
 // How far off the surface a shadow ray starts: across a wall, in texels, and up, in
 // heightmap units. Keep in sync with protrude::light's SHADOW_OFFSET_TEXELS and
 // SHADOW_OFFSET_HEIGHT (the truth's).
 const SHADOW_OFFSET_TEXELS: f32 = 2e-3;
 const SHADOW_OFFSET_HEIGHT: f32 = 1e-4;
-
-// Larger than any crossing time (see protruded_exact.wgsl's NEVER).
-const SHADOW_NEVER: f32 = 3.0e38;
 
 // The shadow ray's constants, in the scene's grid (volume_proxy.wgsl's to_grid).
 struct ShadowRay {
@@ -44,7 +44,7 @@ struct ShadowRay {
 // and y, from the boundary coordinates (never accumulated): the crossing time per axis.
 fn shadow_exit_times(r: ShadowRay, lo: vec2<i32>, hi: vec2<i32>) -> vec2<f32> {
     let bound = vec2<f32>(select(lo, hi, r.step > vec2<i32>(0)));
-    return select(vec2<f32>(SHADOW_NEVER), (bound - r.o.xy) / r.d_xy, r.moving);
+    return select(vec2<f32>(NEVER), (bound - r.o.xy) / r.d_xy, r.moving);
 }
 
 // Whether the ray `r` meets a column of ground tile `tile` while it is inside the
@@ -54,20 +54,14 @@ fn shadow_exit_times(r: ShadowRay, lo: vec2<i32>, hi: vec2<i32>) -> vec2<f32> {
 // reports no occluder.
 fn shadow_in_tile(r: ShadowRay, tile: GroundTile, t_in: f32, t_out: f32, entered: vec2<bool>, from_start: bool, steps: ptr<function, u32>, cap: u32) -> bool {
     let origin = vec2<i32>(tile.origin);
-    let extent = vec2<i32>(tile.extent);
-    let levels = i32(tiles.height_levels);
-    var level = max(levels - 2, 0);
-    var t = t_in;
+    let walk = WalkRay(r.o.xy, r.d.xy, r.o.xy, vec2<f32>(origin), r.moving, r.d_xy, r.step, origin, vec2<i32>(tile.extent), i32(tiles.height_levels));
+    var w: WalkState;
+    w.level = max(walk.levels - 2, 0);
+    w.t = t_in;
+    w.entry = entered;
     // The first texel: the one under the point at t_in; on an axis entered through the
     // tile's side, the first texel on that side, whatever rounding says.
-    let p0 = r.o.xy + t_in * r.d.xy - vec2<f32>(origin);
-    var c0 = clamp(vec2<i32>(floor(p0)), vec2<i32>(0), extent - 1);
-    if entered.x {
-        c0.x = select(extent.x - 1, 0, r.step.x > 0);
-    }
-    if entered.y {
-        c0.y = select(extent.y - 1, 0, r.step.y > 0);
-    }
+    let c0 = walk_first_texel(walk, r.o.xy + t_in * r.d.xy - vec2<f32>(origin), entered);
     if from_start {
         // From the start point, the walk starts at the coarsest level whose cell
         // under it lies wholly below it: the ray rises, so that cell is skipped at
@@ -78,7 +72,7 @@ fn shadow_in_tile(r: ShadowRay, tile: GroundTile, t_in: f32, t_out: f32, entered
         // roof above its surroundings high.
         let z0 = r.o.z + t_in * r.d.z;
         var lo = 0;
-        var hi = level;
+        var hi = w.level;
         while lo < hi {
             let mid = (lo + hi + 1) / 2;
             if z0 > max_height(c0 >> vec2<u32>(u32(mid)), tile.layer, mid) {
@@ -87,67 +81,23 @@ fn shadow_in_tile(r: ShadowRay, tile: GroundTile, t_in: f32, t_out: f32, entered
                 hi = mid - 1;
             }
         }
-        level = lo;
+        w.level = lo;
     }
-    var cell = c0 >> vec2<u32>(u32(level));
-    var entry = entered;
+    w.cell = c0 >> vec2<u32>(u32(w.level));
     loop {
         if *steps >= cap {
             return false;
         }
         *steps += 1u;
-        let span = 1 << u32(level);
-        let lo = origin + cell * span;
-        let t_axis = shadow_exit_times(r, lo, lo + span);
-        let t_exit = max(min(min(t_axis.x, t_axis.y), t_out), t);
+        let t_axis = walk_exit_times(w, walk);
+        let t_exit = max(min(min(t_axis.x, t_axis.y), t_out), w.t);
         // A rising ray is lowest where it enters the cell.
-        let z_low = r.o.z + t * r.d.z;
-        let here = pyramid_cell(cell, tile.layer, level);
-        var m = here.max;
-        if here.flat && level > 0 && z_low <= m {
-            // The exact height of a flat block (the stored maximum is rounded up).
-            fetches += 1u;
-            m = textureLoad(heightmap, cell << vec2<u32>(u32(level)), tile.layer, 0).r;
-        }
-        if z_low > m {
-            // Above everything in the cell: on to the next one.
-            if t_exit >= t_out {
-                return false;
-            }
-            let cross = vec2<bool>(t_axis.x <= t_axis.y, t_axis.y <= t_axis.x);
-            let next = cell + select(vec2<i32>(0), r.step, cross);
-            let last = (extent - 1) >> vec2<u32>(u32(level));
-            if any(next < vec2<i32>(0)) || any(next > last) {
-                return false;
-            }
-            t = t_exit;
-            entry = cross;
-            let parent_changed = (next >> vec2<u32>(1u)) != (cell >> vec2<u32>(1u));
-            if level + 2 < levels && any(parent_changed) {
-                level += 1;
-                cell = next >> vec2<u32>(1u);
-                entry = entry & parent_changed;
-            } else {
-                cell = next;
-            }
-        } else if level > 0 && !here.flat {
-            // Into the child the ray is in at t (on a boundary just crossed, the child
-            // on the side it came in through).
-            level -= 1;
-            let half = f32(1 << u32(level));
-            let last = (extent - 1) >> vec2<u32>(u32(level));
-            let local = r.o.xy + t * r.d.xy - vec2<f32>(origin);
-            var child = clamp(vec2<i32>(floor(local / half)), cell * 2, min(cell * 2 + 1, last));
-            if entry.x {
-                child.x = min(cell.x * 2 + select(1, 0, r.step.x > 0), last.x);
-            }
-            if entry.y {
-                child.y = min(cell.y * 2 + select(1, 0, r.step.y > 0), last.y);
-            }
-            cell = child;
-        } else {
-            // At or below a column's top inside its footprint: blocked.
-            return true;
+        let z_low = r.o.z + w.t * r.d.z;
+        let here = pyramid_cell(w.cell, tile.layer, w.level);
+        let outcome = walk_advance(&w, walk, here, walk_height(w, here, tile.layer, z_low), z_low, t_axis, t_exit, t_out);
+        if outcome != WALK_ON {
+            // WALK_MET: at or below a column's top inside its footprint: blocked.
+            return outcome == WALK_MET;
         }
     }
     return false;
