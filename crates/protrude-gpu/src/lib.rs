@@ -23,6 +23,18 @@
 //!
 //! Runs on Vulkan, Metal, DX12 and GL; on machines without a GPU, on Mesa's lavapipe
 //! (Vulkan) or llvmpipe (GL).
+//!
+//! ## Where each concept lives
+//! - [`targets`]: the frame contract, the render targets (order, formats, bytes per
+//!   pixel, clear values), [`FrameTargets`] and the frame's readback;
+//! - [`bindings`]: group 0, the bind group layout every shader reads;
+//! - [`pipelines`]: every render pipeline, from one descriptor builder;
+//! - [`upload_plan`]: how a scene's textures are tiled and uploaded, computed without a
+//!   device ([`UploadPlan`]), which [`GpuScene`] uploads and the web export writes;
+//! - [`uniforms`]: the uniform blocks; [`renderer`]: one frame's draw.
+//!
+//! Data flows one way: `Scene` -> [`UploadPlan`] -> [`GpuScene`] -> [`Renderer`]
+//! (pipelines, uniforms) -> [`FrameTargets`] -> `Frame`.
 
 pub mod bindings;
 pub mod context;

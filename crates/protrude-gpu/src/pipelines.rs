@@ -1,7 +1,7 @@
 //! Pipeline construction, in one place: the one descriptor builder
 //! ([`build_pipeline`]) every render pipeline of the renderer comes from (each
 //! method's, the models', the sky's; the viewer's compose and blit through
-//! [`fullscreen_pipeline`]), and the frame's pipelines ([`FramePipelines`]), which
+//! [`fullscreen_pipeline`]), and the frame's pipelines (`FramePipelines`), which
 //! draw into the frame contract's targets ([`crate::targets`]).
 
 use crate::context::GpuContext;

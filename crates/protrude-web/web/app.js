@@ -73,7 +73,7 @@ async function loadTexture(device, tex, label) {
   return texture;
 }
 
-/** The bind group layout of scene.json's layout.bindings (renderer.rs's entries). */
+/** The bind group layout of scene.json's layout.bindings (protrude-gpu's bindings.rs). */
 function bindGroupLayout(device, bindings) {
   const stages = { vertex: GPUShaderStage.VERTEX, fragment: GPUShaderStage.FRAGMENT };
   return device.createBindGroupLayout({
@@ -384,7 +384,7 @@ async function main() {
   const tiles = device.createBuffer({ label: 'scene tiles', size: scene.layout.tiles.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
   device.queue.writeBuffer(tiles, 0, pack(scene.layout.tiles, {}));
   const frameBuffer = device.createBuffer({ label: 'frame uniforms', size: scene.layout.frame.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
-  // The native renderer's colour sampler (renderer.rs): clamped, bilinear.
+  // The native renderer's colour sampler (protrude-gpu's bindings.rs): clamped, bilinear.
   const sampler = device.createSampler({ addressModeU: 'clamp-to-edge', addressModeV: 'clamp-to-edge', addressModeW: 'clamp-to-edge', magFilter: 'linear', minFilter: 'linear' });
   const array = { dimension: '2d-array' };
   const resources = {

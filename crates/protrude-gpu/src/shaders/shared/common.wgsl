@@ -125,7 +125,7 @@ struct SceneTiles {
 // maximum is understated, and in bit 15 whether the cell is flat.
 @group(0) @binding(8) var height_pyramid: texture_2d_array<u32>;
 
-// Keep in sync with `COLOR_APRON` in `src/gpu_scene.rs`: 2^(COLOR_MIP_LEVELS - 1)
+// Keep in sync with `COLOR_APRON` in `src/mips.rs`: 2^(COLOR_MIP_LEVELS - 1)
 // texels, so every mip level keeps an apron (src/mips.rs).
 const COLOR_APRON: f32 = 16.0;
 

@@ -73,7 +73,7 @@ fn facade_color_level(p: vec3<f32>, along_x: bool, f: Facade, lod: f32) -> vec4<
     let texel = vec2<f32>(textureDimensions(facade_atlas));
     // Keep half a texel of the coarser level read from the panel's edges, so the
     // filter stays inside the panel at every level (the atlas's levels go down to one
-    // texel a panel, and no level's texel straddles two panels: src/gpu_scene.rs's
+    // texel a panel, and no level's texel straddles two panels: src/mips.rs's
     // FACADE_MIP_LEVELS). At level 0 that is half a texel, the bilinear reach.
     let panel = vec2<f32>(f32(FACADE_PANEL_TEXELS));
     let margin = min(0.5 * exp2(ceil(max(lod, 0.0))), 0.5 * panel.x);
