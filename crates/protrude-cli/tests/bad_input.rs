@@ -1,16 +1,9 @@
 //! Bad input gets a clear error that names the input and the problem, and a
 //! non-zero exit; nothing panics. Each case runs the real `protrude` binary.
 
-use std::path::{Path, PathBuf};
+use protrude_test_support::scratch;
+use std::path::Path;
 use std::process::Command;
-
-/// A fresh folder for this test's files.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("protrude-bad-input-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// Runs `protrude` and returns (success, stderr).
 fn protrude(args: &[&str]) -> (bool, String) {

@@ -2,18 +2,12 @@
 //! both charts; `--json` prints one object with the fields the issue names; bad
 //! methods, scenes and sizes get one line naming them and exit status 1.
 
-use std::path::{Path, PathBuf};
+use protrude_test_support::scratch;
+use std::path::Path;
 use std::process::{Command, Output};
 
 fn protrude(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_protrude")).current_dir(dir).args(args).output().expect("run protrude")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("protrude-bench-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn required(backend: &str) -> bool {

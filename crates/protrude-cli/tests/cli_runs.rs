@@ -1,17 +1,11 @@
 //! What a user does first: `protrude` with no arguments, `protrude compare --json`
 //! on each backend that is available, `figures`, and importing and rendering Helsinki.
 
+use protrude_test_support::scratch;
 use std::process::Command;
 
 fn protrude(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_protrude")).current_dir(dir).args(args).output().expect("run protrude")
-}
-
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("protrude-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn required(backend: &str) -> bool {

@@ -8,16 +8,8 @@
 //! `__EGL_VENDOR_LIBRARY_FILENAMES`, the same. With all three, wgpu finds no adapter on
 //! any backend (without the fallback, `render` fails with "no GPU adapter found").
 
-use std::path::PathBuf;
+use protrude_test_support::scratch;
 use std::process::Command;
-
-/// A fresh folder for this test's files.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("protrude-cpu-backend-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// Runs `protrude` with every GPU driver hidden; returns (success, stdout, stderr).
 fn without_drivers(args: &[&str]) -> (bool, String, String) {

@@ -1,18 +1,12 @@
 //! `protrude import-dsm` from the command line: a GeoTIFF DSM to a scene that `render`
 //! draws in tiles, an existing output kept without --force, bad files refused.
 
-use std::path::{Path, PathBuf};
+use protrude_test_support::scratch;
+use std::path::Path;
 use std::process::{Command, Output};
 
 fn protrude(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_protrude")).current_dir(dir).args(args).output().expect("run protrude")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("protrude-cli-dsm-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// A 96x64 float DSM in EPSG:25832 at 0.5 m: ground at 12 m, a 30 m block in the middle,

@@ -24,14 +24,8 @@
 //! `fuzz/` run the same readers unseeded, for longer; `PROTRUDE_FUZZ_SEEDS=fuzz/corpus`
 //! makes this test write its seeds there as their starting corpus.
 
-#[path = "../../protrude-dsm/tests/common/mod.rs"]
-mod dsm_common;
-#[path = "../../protrude-gltf/tests/common/mod.rs"]
-mod gltf_common;
-#[path = "../../protrude-osm/tests/common/mod.rs"]
-mod osm_common;
-
 use protrude::random::Rng;
+use protrude_test_support::{geotiff, gltf, pbf};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;
@@ -96,7 +90,7 @@ fn formats() -> Vec<Format> {
     let toml = |s: &str| s.as_bytes().to_vec();
 
     // A small city: buildings with heights and levels, a street, a park, a multipolygon.
-    let mut s = osm_common::Synth::new("corpus");
+    let mut s = pbf::Extract::new();
     s.building(60.17, 24.94, 20.0, 15.0, &[("height", "12")]);
     s.building(60.1704, 24.9406, 12.0, 30.0, &[("building:levels", "5")]);
     let ring = s.rect(60.1696, 24.9392, 40.0, 40.0);
@@ -106,17 +100,17 @@ fn formats() -> Vec<Format> {
     let outer = s.rect(60.1708, 24.9384, 30.0, 30.0);
     let outer = s.way(&outer, &[]);
     let id = s.id();
-    s.data.add_multipolygon(id, &[(outer, "outer")], &[("building", "yes")]);
-    let pbf_dense = osm_common::pbf_writer::encode(&s.data, true);
-    let pbf_plain = osm_common::pbf_writer::encode(&s.data, false);
+    s.multipolygon(id, &[(outer, "outer")], &[("building", "yes")]);
+    let pbf_dense = s.encode(true);
+    let pbf_plain = s.encode(false);
 
     // GeoTIFFs: every sample width, strips and tiles, each compression and predictor.
-    use dsm_common::{Comp, Format as F, Georef, Layout, Pred, TestTiff};
+    use geotiff::{Comp, Format as F, Georef, Layout, Pred, TestTiff};
     let tiff = |format: F, layout: Layout, comp: Comp, pred: Pred, geographic: bool, big: bool| {
         let mut t = TestTiff::new(format);
         t.width = 20;
         t.height = 16;
-        t.values = dsm_common::terrain(20, 16, format.is_float());
+        t.values = geotiff::terrain(20, 16, format.is_float());
         t.layout = layout;
         t.comp = comp;
         t.pred = pred;
@@ -142,13 +136,13 @@ fn formats() -> Vec<Format> {
 
     // A cube as a .glb (JSON and binary chunks) and as a .gltf whose buffer is a
     // base64 data URI, so the JSON parser and the buffer decoding are both mutated.
-    let cube = gltf_common::cube_bin();
-    let glb = gltf_common::glb(&gltf_common::cube_json(None, cube.len(), [0.5, 0.0, 0.5]), &cube);
-    let uri = format!("data:application/octet-stream;base64,{}", gltf_common::base64(&cube));
-    let gltf_text = serde_json::to_vec(&gltf_common::cube_json(Some(&uri), cube.len(), [0.0; 3])).unwrap();
+    let cube = gltf::cube_bin();
+    let glb = gltf::glb(&gltf::cube_json(None, cube.len(), [0.5, 0.0, 0.5]), &cube);
+    let uri = format!("data:application/octet-stream;base64,{}", gltf::base64(&cube));
+    let gltf_text = serde_json::to_vec(&gltf::cube_json(Some(&uri), cube.len(), [0.0; 3])).unwrap();
     // A quad whose base-colour texture is a PNG in the binary chunk, moved by
     // KHR_texture_transform, so the image decoding and the lookup are mutated too.
-    let textured = gltf_common::quad_glb(|doc| {
+    let textured = gltf::quad_glb(|doc| {
         doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["extensions"] =
             serde_json::json!({ "KHR_texture_transform": { "offset": [0.5, 0.0], "rotation": 0.3 } });
     });

@@ -4,6 +4,7 @@
 //!
 //! Skipped with a message without Xvfb, unless `PROTRUDE_REQUIRE_DISPLAY=1`.
 
+use protrude_test_support::scratch;
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
 use std::sync::mpsc;
@@ -32,13 +33,6 @@ fn redrawn(dir: &std::path::Path, shot: &std::path::Path) -> (image::RgbaImage, 
     let render = protrude(dir, None, &[&args[..], &["--backend", "vulkan"]].concat());
     assert!(render.status.success(), "render --from-screenshot failed:\n{}", text_of(&render));
     (image::open(shot).unwrap().to_rgba8(), image::open(&again).unwrap().to_rgba8())
-}
-
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("protrude-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// An Xvfb on a free display, killed on drop.

@@ -3,7 +3,9 @@
 //! Every variant names the input (the GeoTIFF, the ortho image or the output folder)
 //! and says what is wrong, so the message alone tells a user what to fix. Things the
 //! importer can work around (a missing georeference, a rotated grid, extra bands) are
-//! not errors but warnings in the [`crate::DsmReport`], saying what was assumed.
+//! not errors but warnings in the [`crate::DsmReport`], saying what was assumed. The
+//! errors every importer shares are [`protrude::import::Error`]'s, wrapped as
+//! [`Error::Import`].
 
 use std::path::PathBuf;
 
@@ -14,28 +16,12 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// The input file could not be opened or read.
-    #[error("cannot read {}: {error}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// Why (in the message, so not also given as the error's source).
-        error: std::io::Error,
-    },
     /// The file does not start like a TIFF file.
     #[error("{} is not a TIFF file: {reason}", path.display())]
     NotTiff {
         /// The file.
         path: PathBuf,
         /// What was found instead.
-        reason: String,
-    },
-    /// The file ends before its directory or image data does.
-    #[error("{} is truncated: {reason}", path.display())]
-    Truncated {
-        /// The file.
-        path: PathBuf,
-        /// What was being read.
         reason: String,
     },
     /// The file's structure or compressed data cannot be decoded.
@@ -82,16 +68,6 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
-    /// An import option is out of its valid range.
-    #[error("invalid {name} {value}: {reason}")]
-    InvalidOption {
-        /// The option, as a user knows it.
-        name: &'static str,
-        /// The value given.
-        value: String,
-        /// The valid range.
-        reason: String,
-    },
     /// The ortho image cannot be read or used.
     #[error("ortho image {}: {reason}", path.display())]
     Ortho {
@@ -100,23 +76,17 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
-    /// The output folder exists and is not empty, and replacing it was not asked for.
-    #[error("{} already exists and is not empty; nothing was written (pass --force to replace it)", path.display())]
-    OutputExists {
-        /// The output folder.
-        path: PathBuf,
-    },
-    /// An output file could not be written.
-    #[error("cannot write {}: {reason}", path.display())]
-    Write {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        reason: String,
-    },
-    /// The rasters were refused by the core crate (a bug in this importer if it happens).
-    #[error("the imported scene is invalid: {0}")]
-    Scene(#[from] protrude::Error),
+    /// What any import can meet: the file cannot be read or is truncated, an option is
+    /// out of range, the output folder is occupied or cannot be written, the core crate
+    /// refuses the rasters.
+    #[error(transparent)]
+    Import(#[from] protrude::import::Error),
+}
+
+impl From<protrude::Error> for Error {
+    fn from(e: protrude::Error) -> Self {
+        Error::Import(e.into())
+    }
 }
 
 impl Error {
@@ -132,7 +102,11 @@ impl Error {
                 Error::Corrupt { path, reason: format!("its raster is {w}x{h} texels; an image needs at least one") }
             }
             TiffError::IoError(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
-                Error::Truncated { path, reason: "it ends before the data its directory points to".into() }
+                protrude::import::Error::Truncated {
+                    path,
+                    reason: "it ends before the data its directory points to".into(),
+                }
+                .into()
             }
             TiffError::IoError(io) => Error::Corrupt { path, reason: io.to_string() },
             TiffError::UnsupportedError(u) => Error::Unsupported { path, reason: u.to_string() },
@@ -141,7 +115,7 @@ impl Error {
                 reason: format!(
                     "a strip or tile needs more than the {} MiB one chunk may take when decoded \
                      (re-write the file tiled, e.g. with GDAL's -co TILED=YES)",
-                    crate::read::MAX_CHUNK_BYTES >> 20
+                    crate::limits::MAX_CHUNK_BYTES >> 20
                 ),
             },
             other => Error::Corrupt { path, reason: other.to_string() },

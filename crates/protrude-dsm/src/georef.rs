@@ -13,15 +13,14 @@
 //!
 //! A projected CRS in metres is used as it is; one in feet is converted. A geographic CRS
 //! (degrees: x longitude, y latitude, e.g. EPSG:4326) is converted to metres about the
-//! raster's centre with the OpenStreetMap importer's local projection
-//! ([`protrude_osm::geometry::Projection`]): texels are `Δλ·N(φ0)·cos φ0` by `Δφ·M(φ0)`
+//! raster's centre with the local projection both importers use
+//! ([`protrude::scene::geo::Projection`]): texels are `Δλ·N(φ0)·cos φ0` by `Δφ·M(φ0)`
 //! metres, exact through the centre, off by `cos φ0 / cos φ` east-west away from it.
 //! Heights are in the vertical unit's metres (feet converted); metres when the keys say
 //! nothing.
 
 use crate::error::{Error, Result};
-use protrude_osm::geometry::{Projection, MAX_LATITUDE};
-use protrude_osm::LatLon;
+use protrude::scene::geo::{LatLon, Projection, MAX_GEO_LATITUDE};
 use std::io::{Read, Seek};
 use std::path::Path;
 use tiff::decoder::{ifd::Value, Decoder};
@@ -412,11 +411,11 @@ pub fn place(geo: &GeoInfo, width: u32, height: u32, path: &Path) -> Result<Plac
         }
         Crs::Geographic { .. } => {
             let (lon, lat) = centre;
-            if !(lat.is_finite() && lat.abs() <= MAX_LATITUDE) {
+            if !(lat.is_finite() && lat.abs() <= MAX_GEO_LATITUDE) {
                 return Err(Error::Georeference {
                     path: path.to_owned(),
                     reason: format!(
-                        "the raster's centre lies at latitude {lat:.5}°; geographic rasters beyond ±{MAX_LATITUDE}° \
+                        "the raster's centre lies at latitude {lat:.5}°; geographic rasters beyond ±{MAX_GEO_LATITUDE}° \
                          are not supported (the local projection degenerates near the poles)"
                     ),
                 });

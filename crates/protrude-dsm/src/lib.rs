@@ -24,10 +24,10 @@
 //!   z up; the base quad is the raster's extent centred on the origin; height 0 is the
 //!   ground level (see [`ground`]), `height_scale` the range above it. A raster too
 //!   large for one texture is drawn in tiles by the GPU crate like any large scene.
-//! - Limits: rasters up to [`read::MAX_SOURCE_SIDE`] texels a side, strips or tiles up to
-//!   [`read::MAX_CHUNK_BYTES`] decoded, heightmaps up to
+//! - Limits: rasters up to [`limits::MAX_SOURCE_SIDE`] texels a side, strips or tiles up to
+//!   [`limits::MAX_CHUNK_BYTES`] decoded, heightmaps up to
 //!   [`protrude::scene::MAX_IMAGE_SIDE`] a side (larger rasters reduced by up to
-//!   [`read::MAX_FACTOR`]), texels between [`georef::MIN_TEXEL_M`] and
+//!   [`limits::MAX_FACTOR`]), texels between [`georef::MIN_TEXEL_M`] and
 //!   [`georef::MAX_TEXEL_M`] metres.
 //! - Bad input never panics. A file that is missing, empty, not a TIFF, truncated or
 //!   corrupt, of an unsupported kind, beyond the limits, or all nodata, is an [`Error`]
@@ -39,6 +39,7 @@ pub mod error;
 pub mod georef;
 pub mod ground;
 pub mod hillshade;
+pub mod limits;
 pub mod nodata;
 pub mod options;
 pub mod ortho;
@@ -68,13 +69,11 @@ pub fn import_file(
     progress: &mut dyn FnMut(Progress),
 ) -> Result<DsmReport> {
     options.validate()?;
-    if protrude::scene::folder::is_occupied(out_dir) && !options.force {
-        return Err(Error::OutputExists { path: out_dir.to_owned() });
-    }
+    protrude::import::output::refuse_occupied(out_dir, options.force)?;
     let mut terrain = build_terrain(input, options, progress)?;
     let start = Instant::now();
     let files = write_scene(&terrain, out_dir, options.force, progress)?;
-    terrain.report.write_time = start.elapsed();
+    terrain.report.time.write = start.elapsed();
     terrain.report.files = files;
     terrain.report.peak_memory = report::peak_memory();
     Ok(terrain.report)

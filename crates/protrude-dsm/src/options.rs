@@ -1,6 +1,7 @@
 //! The import options.
 
 use crate::error::{Error, Result};
+use protrude::import::Error as ImportError;
 use protrude::scene::MAX_IMAGE_SIDE;
 use std::path::PathBuf;
 
@@ -29,13 +30,15 @@ impl Ground {
         if text.eq_ignore_ascii_case("auto") {
             return Ok(Ground::Auto);
         }
-        let bad = || Error::InvalidOption {
-            name: "ground",
-            value: text.into(),
-            reason: format!(
-                "must be auto or an elevation in metres between {} and {}",
-                GROUND_RANGE_M.0, GROUND_RANGE_M.1
-            ),
+        let bad = || {
+            Error::from(ImportError::InvalidOption {
+                name: "ground",
+                value: text.into(),
+                reason: format!(
+                    "must be auto or an elevation in metres between {} and {}",
+                    GROUND_RANGE_M.0, GROUND_RANGE_M.1
+                ),
+            })
         };
         let m: f64 = text.parse().map_err(|_| bad())?;
         if !(m.is_finite() && (GROUND_RANGE_M.0..=GROUND_RANGE_M.1).contains(&m)) {
@@ -72,19 +75,19 @@ impl ImportOptions {
     /// Checks every option's range.
     pub fn validate(&self) -> Result<()> {
         if !(1..=MAX_IMAGE_SIDE).contains(&self.max_side) {
-            return Err(Error::InvalidOption {
+            return Err(Error::from(ImportError::InvalidOption {
                 name: "largest side",
                 value: self.max_side.to_string(),
                 reason: format!("must be between 1 and {MAX_IMAGE_SIDE} texels"),
-            });
+            }));
         }
         if let Ground::Metres(m) = self.ground {
             if !(m.is_finite() && (GROUND_RANGE_M.0..=GROUND_RANGE_M.1).contains(&m)) {
-                return Err(Error::InvalidOption {
+                return Err(Error::from(ImportError::InvalidOption {
                     name: "ground",
                     value: m.to_string(),
                     reason: format!("must be between {} and {} metres", GROUND_RANGE_M.0, GROUND_RANGE_M.1),
-                });
+                }));
             }
         }
         Ok(())

@@ -12,28 +12,14 @@
 
 use crate::error::{Error, Result};
 use crate::georef::GeoInfo;
+use crate::limits::{MAX_ABS_SAMPLE, MAX_CHUNK_BYTES, MAX_FACTOR, MAX_SOURCE_SIDE};
 use crate::progress::{Progress, Stage};
+use protrude::import::Error as ImportError;
 use std::fs::File;
 use std::io::{BufReader, Read, Seek};
 use std::path::Path;
 use tiff::decoder::{ChunkType, Decoder, DecodingResult, Limits};
 use tiff::ColorType;
-
-/// The most bytes one decoded strip or tile may take. Files written by GDAL have strips
-/// of a few rows or tiles of 256 or 512 texels; a larger chunk is refused with advice.
-pub const MAX_CHUNK_BYTES: usize = 512 << 20;
-
-/// The largest magnitude a sample may have and still be an elevation (in any unit:
-/// millimetres of the highest mountain are under 10⁷). Anything beyond is a hole, like
-/// nodata: an undeclared nodata value such as GDAL's -3.4e38, or garbage; kept, it would
-/// overflow the f32 grid or swamp the height scale.
-pub const MAX_ABS_SAMPLE: f64 = 1e9;
-
-/// The largest raster side read, texels (before any reduction).
-pub const MAX_SOURCE_SIDE: u32 = 1 << 20;
-
-/// The largest reduction factor (a block's sample count must fit the `u16` counters).
-pub const MAX_FACTOR: u32 = 255;
 
 /// The elevation grid read from a file.
 #[derive(Clone, Debug, PartialEq)]
@@ -59,7 +45,7 @@ pub struct Elevation {
 
 /// Opens a TIFF and reads its first image's GeoTIFF tags.
 pub fn open(path: &Path) -> Result<(Decoder<BufReader<File>>, GeoInfo)> {
-    let file = File::open(path).map_err(|error| Error::Io { path: path.to_owned(), error })?;
+    let file = File::open(path).map_err(|error| Error::from(ImportError::Io { path: path.to_owned(), error }))?;
     let len = file.metadata().map(|m| m.len()).unwrap_or(0);
     if len == 0 {
         return Err(Error::NotTiff { path: path.to_owned(), reason: "the file is empty".into() });

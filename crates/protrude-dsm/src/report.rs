@@ -1,11 +1,10 @@
-//! What an import read, filled, clamped and wrote, like `import-osm`'s report.
+//! What an import read, filled, clamped and wrote. The parts every importer's report has
+//! (the time of each step, the warnings) print with the core's helpers
+//! ([`protrude::import::report`]), as `import-osm`'s do.
 
+use protrude::import::report::{write_warnings, Timings};
 use std::fmt;
 use std::path::PathBuf;
-use std::time::Duration;
-
-/// How many warnings [`DsmReport`]'s `Display` prints before summarising the rest.
-pub const WARNINGS_SHOWN: usize = 12;
 
 /// The figures of one import. `Display` prints a short summary.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -48,12 +47,9 @@ pub struct DsmReport {
     pub texture: String,
     /// One line per thing that had to be assumed or left out.
     pub warnings: Vec<String>,
-    /// Time spent reading the raster.
-    pub read_time: Duration,
-    /// Time spent filling, levelling and colouring.
-    pub build_time: Duration,
-    /// Time spent writing the files.
-    pub write_time: Duration,
+    /// Time spent reading the raster, filling, levelling and colouring (build), and
+    /// writing the files.
+    pub time: Timings,
     /// The process's peak resident memory at the end, bytes (Linux only).
     pub peak_memory: Option<u64>,
     /// The files written, the scene file first.
@@ -61,11 +57,6 @@ pub struct DsmReport {
 }
 
 impl DsmReport {
-    /// The total time.
-    pub fn time(&self) -> Duration {
-        self.read_time + self.build_time + self.write_time
-    }
-
     /// The texels of the heightmap.
     pub fn texels(&self) -> u64 {
         self.heightmap_size[0] as u64 * self.heightmap_size[1] as u64
@@ -135,24 +126,7 @@ impl fmt::Display for DsmReport {
             self.height_scale_m
         )?;
         let memory = self.peak_memory.map(|b| format!(", peak memory {:.0} MB", b as f64 / 1e6)).unwrap_or_default();
-        writeln!(
-            f,
-            "  texture: {}; time {:.2} s (read {:.2} s, build {:.2} s, write {:.2} s){memory}",
-            self.texture,
-            self.time().as_secs_f64(),
-            self.read_time.as_secs_f64(),
-            self.build_time.as_secs_f64(),
-            self.write_time.as_secs_f64()
-        )?;
-        if !self.warnings.is_empty() {
-            writeln!(f, "  {} warnings:", self.warnings.len())?;
-            for w in self.warnings.iter().take(WARNINGS_SHOWN) {
-                writeln!(f, "    {w}")?;
-            }
-            if self.warnings.len() > WARNINGS_SHOWN {
-                writeln!(f, "    ... and {} more", self.warnings.len() - WARNINGS_SHOWN)?;
-            }
-        }
-        Ok(())
+        writeln!(f, "  texture: {}; {}{memory}", self.texture, self.time)?;
+        write_warnings(f, &self.warnings)
     }
 }

@@ -13,6 +13,8 @@ use crate::read::{open, read_elevation};
 use crate::report::DsmReport;
 use glam::Vec2;
 use protrude::facade::FacadeTexel;
+use protrude::import::{ImportedScene, Timings};
+use protrude::scene::geo::GeoOrigin;
 use protrude::{BaseQuad, ColorTexture, Heightfield, Scene};
 use std::path::Path;
 use std::time::Instant;
@@ -45,20 +47,29 @@ pub struct Terrain {
     /// Attribution from the file's `Copyright` tag, if it has one.
     pub attribution: Option<String>,
     /// Where it lies on the Earth (geographic, north-up rasters).
-    pub geo: Option<protrude::scene::geo::GeoOrigin>,
+    pub geo: Option<GeoOrigin>,
     /// What was read, filled and clamped.
     pub report: DsmReport,
 }
 
 impl Terrain {
+    /// The terrain as the core's imported scene.
+    pub fn imported(&self) -> ImportedScene<'_> {
+        ImportedScene {
+            name: &self.name,
+            base: self.base,
+            heightfield: &self.heightfield,
+            texture: &self.texture,
+            facade_map: &self.facade_map,
+            height_scale: self.height_scale,
+            attribution: self.attribution.as_deref(),
+            geo: self.geo,
+        }
+    }
+
     /// The terrain as a core [`Scene`].
     pub fn to_scene(&self) -> Result<Scene> {
-        let mut scene =
-            Scene::new(&self.name, self.base, self.heightfield.clone(), self.texture.clone(), self.height_scale)?;
-        scene.set_facade_map(Some(self.facade_map.clone()))?;
-        scene.attribution = self.attribution.clone();
-        scene.geo = self.geo;
-        Ok(scene)
+        Ok(self.imported().to_scene()?)
     }
 }
 
@@ -146,8 +157,7 @@ pub fn build_terrain(input: &Path, options: &ImportOptions, progress: &mut dyn F
         filled,
         texture: texture_name,
         warnings,
-        read_time,
-        build_time: start.elapsed(),
+        time: Timings { read: read_time, build: start.elapsed(), ..Default::default() },
         ..Default::default()
     };
     let name = input

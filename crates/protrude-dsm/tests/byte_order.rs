@@ -4,8 +4,6 @@
 //! samples, uncompressed, with ModelPixelScale, ModelTiepoint and the GeoKeys of a
 //! projected CRS (EPSG:25832) in metres, and GDAL's nodata tag.
 
-mod common;
-
 use protrude_dsm::{build_terrain, no_progress, ImportOptions};
 
 /// Which byte order a file is written in.
@@ -121,7 +119,7 @@ fn big_and_little_endian_geotiffs_import_the_same() {
         })
         .collect();
     samples[7 * w as usize + 10] = -9999;
-    let dir = common::scratch("byte-order");
+    let dir = protrude_test_support::scratch("byte-order");
     let mut terrains = Vec::new();
     for (name, order) in [("little.tif", Order::Little), ("big.tif", Order::Big)] {
         let path = dir.join(name);

@@ -1,10 +1,9 @@
 //! Every sample format, layout, compression and predictor reads back the elevations
 //! written, holes filled and counted.
 
-mod common;
-
-use common::{scratch, Comp, Format, Layout, Pred, TestTiff};
 use protrude_dsm::{build_terrain, no_progress, ImportOptions, Terrain};
+use protrude_test_support::geotiff::{Comp, Format, Layout, Pred, TestTiff};
+use protrude_test_support::scratch;
 
 /// The elevations of the terrain, metres, from its heightfield.
 fn elevations(t: &Terrain) -> Vec<f64> {

@@ -1,11 +1,9 @@
 //! Texel sizes and heights in metres from each kind of georeference and unit.
 
-mod common;
-
-use common::{scratch, Format, Georef, TestTiff};
+use protrude::scene::geo::{LatLon, Projection};
 use protrude_dsm::{build_terrain, no_progress, ImportOptions};
-use protrude_osm::geometry::Projection;
-use protrude_osm::LatLon;
+use protrude_test_support::geotiff::{Format, Georef, TestTiff};
+use protrude_test_support::scratch;
 
 fn import(tiff: &TestTiff, name: &str) -> protrude_dsm::Terrain {
     let dir = scratch(name);

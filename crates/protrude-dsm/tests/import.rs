@@ -1,10 +1,10 @@
 //! The import as a whole: the scene folder written and loaded back, the ground level,
 //! large rasters reduced, the ortho image, the output folder's safety, and bad input.
 
-mod common;
-
-use common::{scratch, Comp, Format, Georef, Layout, TestTiff};
+use protrude::import::Error as ImportError;
 use protrude_dsm::{build_terrain, import_file, no_progress, Error, Ground, ImportOptions};
+use protrude_test_support::geotiff::{Comp, Format, Georef, Layout, TestTiff};
+use protrude_test_support::scratch;
 use std::path::Path;
 
 fn import(input: &Path, out: &Path, options: &ImportOptions) -> Result<protrude_dsm::DsmReport, Error> {
@@ -112,7 +112,7 @@ fn an_existing_output_is_kept_unless_forced_and_a_failure_leaves_nothing() {
     std::fs::create_dir(&out).unwrap();
     import(&input, &out, &ImportOptions::default()).expect("an empty folder is written into");
     let e = import(&input, &out, &ImportOptions::default()).unwrap_err();
-    assert!(matches!(e, Error::OutputExists { .. }), "{e}");
+    assert!(matches!(e, Error::Import(ImportError::OutputExists { .. })), "{e}");
     assert!(e.to_string().contains("--force"), "{e}");
     std::fs::write(out.join("mine.txt"), "keep?").unwrap();
     import(&input, &out, &ImportOptions { force: true, ..Default::default() }).unwrap();

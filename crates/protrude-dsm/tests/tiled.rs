@@ -1,12 +1,11 @@
 //! A raster wider than the device's largest texture is drawn as a tiled scene, the same
 //! picture as on a device that holds it whole.
 
-mod common;
-
-use common::{scratch, terrain, Format, TestTiff};
 use protrude::{views, ImageSize, Method, PixelClass, RenderSettings};
 use protrude_dsm::{build_terrain, no_progress, ImportOptions};
 use protrude_gpu::{AdapterPreference, Backend, GpuContext, Renderer, Tiling};
+use protrude_test_support::geotiff::{terrain, Format, TestTiff};
+use protrude_test_support::scratch;
 
 #[test]
 fn a_raster_larger_than_the_texture_limit_renders_in_tiles_as_it_does_whole() {

@@ -1,11 +1,10 @@
 //! Reading glTF files: what comes out of good ones, and one clear error for each way a
 //! file can be bad.
 
-mod common;
-
-use common::*;
 use glam::{Mat4, Vec3};
 use protrude::model::ModelPlacement;
+use protrude_test_support::gltf::*;
+use protrude_test_support::scratch;
 use serde_json::json;
 
 #[test]

@@ -3,10 +3,9 @@
 //! each triangle by their mean over it, KHR_mesh_quantization's integer positions read
 //! as their values, and a real exporter's file (JglTF's BoxVertexColors, CC0).
 
-mod common;
-
-use common::*;
 use glam::{Mat4, Vec3};
+use protrude_test_support::gltf::*;
+use protrude_test_support::scratch;
 use serde_json::{json, Value};
 use std::path::Path;
 

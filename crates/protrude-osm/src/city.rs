@@ -3,13 +3,14 @@
 use crate::attribution::ATTRIBUTION;
 use crate::error::{Error, Result};
 use crate::features::extract;
-use crate::geometry::Projection;
 use crate::model::{LatLon, OsmData};
 use crate::options::ImportOptions;
 use crate::progress::Progress;
 use crate::raster::{rasterise, Grid};
 use crate::report::ImportReport;
 use glam::{DVec2, Vec2};
+use protrude::import::ImportedScene;
+use protrude::scene::geo::{GeoOrigin, Projection};
 use protrude::scene::MAX_IMAGE_SIDE;
 use protrude::{BaseQuad, ColorTexture, Heightfield, Scene};
 use std::time::Instant;
@@ -51,21 +52,31 @@ impl City {
     /// Where the scene lies on the Earth: the origin's latitude and longitude and the
     /// projection's metres per degree (the projection is linear, so this maps every
     /// world point back exactly as [`Projection::unproject`] does).
-    pub fn geo(&self) -> Result<protrude::scene::geo::GeoOrigin> {
+    pub fn geo(&self) -> Result<GeoOrigin> {
         let o = self.origin();
         let m = self.projection.metres_per_degree();
-        Ok(protrude::scene::geo::GeoOrigin::new(o.lat, o.lon, [m.x, m.y])?)
+        Ok(GeoOrigin::new(o.lat, o.lon, [m.x, m.y])?)
+    }
+
+    /// The city as the core's imported scene: its rasters, georeference and the OSM
+    /// attribution.
+    pub fn imported(&self) -> Result<ImportedScene<'_>> {
+        Ok(ImportedScene {
+            name: &self.name,
+            base: self.base,
+            heightfield: &self.heightfield,
+            texture: &self.texture,
+            facade_map: &self.facade_map,
+            height_scale: self.height_scale,
+            attribution: Some(ATTRIBUTION),
+            geo: Some(self.geo()?),
+        })
     }
 
     /// The city as a core [`Scene`], with its facade map, georeference and the OSM
     /// attribution.
     pub fn to_scene(&self) -> Result<Scene> {
-        let mut scene =
-            Scene::new(&self.name, self.base, self.heightfield.clone(), self.texture.clone(), self.height_scale)?;
-        scene.set_facade_map(Some(self.facade_map.clone()))?;
-        scene.attribution = Some(ATTRIBUTION.into());
-        scene.geo = Some(self.geo()?);
-        Ok(scene)
+        Ok(self.imported()?.to_scene()?)
     }
 }
 
@@ -122,7 +133,7 @@ pub fn build_city(data: &OsmData, options: &ImportOptions, progress: &mut dyn Fn
     report.resolution_m = r;
     report.heightmap_size = [w, h];
     report.origin = Some(features.projection.unproject(centre));
-    report.build_time = start.elapsed();
+    report.time.build = start.elapsed();
     let name = data.source.split('.').next().filter(|s| !s.is_empty()).unwrap_or("osm").to_string();
     Ok(City {
         name,

@@ -3,7 +3,8 @@
 //! Every variant names the input (the PBF file, the data source or the output file) and
 //! says what is wrong, so the message alone tells a user what to fix. Problems with
 //! single buildings are not errors: they are warnings in the [`crate::ImportReport`], and
-//! the rest of the city is still imported.
+//! the rest of the city is still imported. The errors every importer shares are
+//! [`protrude::import::Error`]'s, wrapped as [`Error::Import`].
 
 use std::path::PathBuf;
 
@@ -14,28 +15,12 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// The input file could not be opened or read.
-    #[error("cannot read {}: {error}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// Why (in the message, so not also given as the error's source).
-        error: std::io::Error,
-    },
     /// The file does not start like an OpenStreetMap PBF file.
     #[error("{} is not an OpenStreetMap PBF file: {reason}", path.display())]
     NotPbf {
         /// The file.
         path: PathBuf,
         /// What was found instead.
-        reason: String,
-    },
-    /// The file ends before its last block does.
-    #[error("{} is truncated: {reason}", path.display())]
-    Truncated {
-        /// The file.
-        path: PathBuf,
-        /// Where it ends and what was expected.
         reason: String,
     },
     /// A block of the file cannot be decoded (bytes changed, a bad length, a broken
@@ -80,16 +65,6 @@ pub enum Error {
         /// The largest latitude accepted.
         max: f64,
     },
-    /// An import option is out of its valid range.
-    #[error("invalid {name} {value}: {reason}")]
-    InvalidOption {
-        /// The option, as a user knows it.
-        name: &'static str,
-        /// The value given.
-        value: String,
-        /// The valid range.
-        reason: String,
-    },
     /// The buildings span more texels than an image may hold at this resolution.
     #[error(
         "{source_name}: the buildings span {width_m:.0} x {height_m:.0} m, which at {resolution} m per texel needs a \
@@ -126,21 +101,15 @@ pub enum Error {
         /// The limit.
         max: usize,
     },
-    /// The output folder exists and is not empty, and replacing it was not asked for.
-    #[error("{} already exists and is not empty; nothing was written (pass --force to replace it)", path.display())]
-    OutputExists {
-        /// The output folder.
-        path: PathBuf,
-    },
-    /// An output file could not be written.
-    #[error("cannot write {}: {reason}", path.display())]
-    Write {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        reason: String,
-    },
-    /// The rasters were refused by the core crate (a bug in this importer if it happens).
-    #[error("the imported scene is invalid: {0}")]
-    Scene(#[from] protrude::Error),
+    /// What any import can meet: the file cannot be read or is truncated, an option is
+    /// out of range, the output folder is occupied or cannot be written, the core crate
+    /// refuses the rasters.
+    #[error(transparent)]
+    Import(#[from] protrude::import::Error),
+}
+
+impl From<protrude::Error> for Error {
+    fn from(e: protrude::Error) -> Self {
+        Error::Import(e.into())
+    }
 }

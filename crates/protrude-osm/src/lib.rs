@@ -11,7 +11,8 @@
 //!    keeping only the elements and tags a city needs;
 //! 2. [`features`] finds buildings (closed ways and multipolygons, holes included),
 //!    streets and areas, takes heights from the tags ([`height`]) and projects
-//!    everything to a local metric plane ([`geometry`]);
+//!    everything to a local metric plane ([`geometry`], with the core's
+//!    [`protrude::scene::geo::Projection`]);
 //! 3. [`raster`] fills the footprints into the heightmap, texture and facade map; the
 //!    result is a [`City`] ([`city`]), which converts to a core [`protrude::Scene`];
 //! 4. [`scene_out`] writes the images and the scene file; an [`ImportReport`]
@@ -68,9 +69,7 @@ pub fn import_file(
 ) -> Result<ImportReport> {
     options.validate()?;
     // Refused before the (long) read, and again by `write_scene` at the end.
-    if protrude::scene::folder::is_occupied(out_dir) && !options.force {
-        return Err(Error::OutputExists { path: out_dir.to_owned() });
-    }
+    protrude::import::output::refuse_occupied(out_dir, options.force)?;
     let start = Instant::now();
     let data = pbf::read(input, progress)?;
     let read_time = start.elapsed();
@@ -78,8 +77,8 @@ pub fn import_file(
     drop(data);
     let start = Instant::now();
     let files = write_scene(&city, out_dir, options.force, progress)?;
-    city.report.read_time = read_time;
-    city.report.write_time = start.elapsed();
+    city.report.time.read = read_time;
+    city.report.time.write = start.elapsed();
     city.report.files = files;
     Ok(city.report)
 }

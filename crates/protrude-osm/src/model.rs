@@ -28,14 +28,8 @@ pub const KEPT_KEYS: &[&str] = &[
     "type",
 ];
 
-/// A node's position in WGS84 degrees.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LatLon {
-    /// Latitude in degrees, north positive.
-    pub lat: f64,
-    /// Longitude in degrees, east positive.
-    pub lon: f64,
-}
+/// A node's position in WGS84 degrees (the core's, which the projection takes).
+pub use protrude::scene::geo::LatLon;
 
 /// An element's tags, in the order they were read.
 #[derive(Clone, Debug, Default, PartialEq)]

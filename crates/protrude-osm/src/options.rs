@@ -2,6 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::height::{HeightRules, MAX_HEIGHT_M};
+use protrude::import::Error as ImportError;
 
 /// How to turn OSM data into a scene. [`ImportOptions::default`] gives the documented
 /// defaults.
@@ -19,7 +20,7 @@ pub struct ImportOptions {
     /// Ground added around the buildings' bounding box on every side, metres. Default 20.
     pub margin_m: f64,
     /// Replace an existing, non-empty output folder. Default false: such a folder is an
-    /// error ([`crate::Error::OutputExists`]) and nothing is written.
+    /// error ([`protrude::import::Error::OutputExists`]) and nothing is written.
     pub force: bool,
 }
 
@@ -49,10 +50,10 @@ fn check(name: &'static str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<()>
     if v.is_finite() && (lo..=hi).contains(&v) {
         Ok(())
     } else {
-        Err(Error::InvalidOption {
+        Err(Error::from(ImportError::InvalidOption {
             name,
             value: v.to_string(),
             reason: format!("must be between {lo} and {hi} {unit}"),
-        })
+        }))
     }
 }

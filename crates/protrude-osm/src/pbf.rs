@@ -16,7 +16,7 @@
 //! A file is recognised as PBF by its first block header (`OSMHeader`); anything else is
 //! [`Error::NotPbf`], with a hint for the formats people confuse with it (OSM XML, gzip,
 //! bzip2). A file that ends inside a block, or has stray bytes after its last complete
-//! block, is [`Error::Truncated`]. A file cut exactly between two blocks cannot be told
+//! block, is [`ImportError::Truncated`]. A file cut exactly between two blocks cannot be told
 //! from a complete one (PBF has no end marker): it reads as a smaller extract. A block
 //! that does not decode (a bad length, a broken zlib stream, whose Adler-32 checksum
 //! catches changed bytes, or malformed protobuf) is [`Error::Corrupt`], with its offset.
@@ -28,6 +28,7 @@ use crate::features::{relation_is_wanted, way_is_wanted};
 use crate::model::{LatLon, Member, MemberKind, OsmData, Relation, Tags, Way};
 use crate::progress::{Progress, Stage};
 use osmpbf::{BlobDecode, BlobReader, BlobType, ByteOffset, PrimitiveBlock, RelMemberType};
+use protrude::import::Error as ImportError;
 use std::collections::HashSet;
 use std::fs::File;
 use std::io::{BufReader, Read};
@@ -71,7 +72,7 @@ impl<R: Read> Read for Counting<R> {
 
 /// Reads the buildings, streets and areas of a PBF file (see the module docs).
 pub fn read(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<OsmData> {
-    let io = |error| Error::Io { path: path.to_owned(), error };
+    let io = |error| Error::from(ImportError::Io { path: path.to_owned(), error });
     let len = std::fs::metadata(path).map_err(io)?.len();
     sniff(path, len)?;
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| path.display().to_string());
@@ -88,10 +89,10 @@ pub fn read(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<OsmData> 
         let offset = end_of_last;
         let blob = item.map_err(|e| {
             if count.load(Ordering::Relaxed) >= len {
-                Error::Truncated {
+                Error::from(ImportError::Truncated {
                     path: path.to_owned(),
                     reason: format!("it ends inside the block that starts at byte {offset} ({len} bytes in all)"),
-                }
+                })
             } else {
                 corrupt(path, offset, e.to_string())
             }
@@ -140,13 +141,13 @@ pub fn read(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<OsmData> 
         progress(Progress { stage: Stage::ScanFile, done: end_of_last, total: len });
     }
     if end_of_last != len {
-        return Err(Error::Truncated {
+        return Err(Error::from(ImportError::Truncated {
             path: path.to_owned(),
             reason: format!(
                 "its last complete block ends at byte {end_of_last} but the file has {len} bytes; \
                  the rest is not a whole block"
             ),
-        });
+        }));
     }
 
     // Pass 2: ways.
@@ -241,13 +242,13 @@ fn sniff(path: &Path, len: u64) -> Result<()> {
         return Err(not_pbf("the file is empty".into()));
     }
     let mut head = [0u8; 16];
-    let mut file = File::open(path).map_err(|error| Error::Io { path: path.to_owned(), error })?;
+    let mut file = File::open(path).map_err(|error| Error::from(ImportError::Io { path: path.to_owned(), error }))?;
     let mut got = 0;
     while got < head.len() {
         match file.read(&mut head[got..]) {
             Ok(0) => break,
             Ok(n) => got += n,
-            Err(error) => return Err(Error::Io { path: path.to_owned(), error }),
+            Err(error) => return Err(Error::from(ImportError::Io { path: path.to_owned(), error })),
         }
     }
     let head = &head[..got];
@@ -256,7 +257,10 @@ fn sniff(path: &Path, len: u64) -> Result<()> {
         return Ok(());
     }
     if head.len() >= 4 + 2 && head.len() < 4 + signature.len() && signature.starts_with(&head[4..]) {
-        return Err(Error::Truncated { path: path.to_owned(), reason: format!("it has only {len} bytes") });
+        return Err(Error::from(ImportError::Truncated {
+            path: path.to_owned(),
+            reason: format!("it has only {len} bytes"),
+        }));
     }
     let text = String::from_utf8_lossy(head);
     let looks_like = if text.trim_start().starts_with("<?xml") || text.trim_start().starts_with("<osm") {

@@ -1,5 +1,5 @@
-//! Progress of a long import, reported to a callback so that the caller decides how to
-//! show it (the library itself never prints).
+//! The stages of an import, reported with the core's [`protrude::import::Progress`] to a
+//! callback so that the caller decides how to show it (the library itself never prints).
 
 use std::fmt;
 
@@ -31,16 +31,12 @@ impl fmt::Display for Stage {
     }
 }
 
-/// One progress report: `done` of `total` units of `stage`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Progress {
-    /// The current step.
-    pub stage: Stage,
-    /// Units done in this step.
-    pub done: u64,
-    /// Units in this step.
-    pub total: u64,
+impl protrude::import::Stage for Stage {
+    const WRITE: Self = Stage::Write;
 }
 
-/// A callback that ignores progress.
-pub fn no_progress(_: Progress) {}
+/// One progress report: `done` of `total` units of a [`Stage`] (the core's
+/// [`protrude::import::Progress`], in this importer's stages).
+pub type Progress = protrude::import::Progress<Stage>;
+
+pub use protrude::import::no_progress;

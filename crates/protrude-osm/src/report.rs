@@ -1,13 +1,12 @@
-//! What an import read, drew and skipped.
+//! What an import read, drew and skipped. The parts every importer's report has (the
+//! time of each step, the warnings) print with the core's helpers
+//! ([`protrude::import::report`]).
 
 use crate::model::LatLon;
+use protrude::import::report::{write_warnings, Timings};
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::PathBuf;
-use std::time::Duration;
-
-/// How many warnings [`ImportReport`]'s `Display` prints before summarising the rest.
-pub const WARNINGS_SHOWN: usize = 12;
 
 /// Why a building was not drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -87,12 +86,9 @@ pub struct ImportReport {
     pub heightmap_size: [u32; 2],
     /// Where the scene's origin lies.
     pub origin: Option<LatLon>,
-    /// Time spent reading the input.
-    pub read_time: Duration,
-    /// Time spent projecting and rasterising.
-    pub build_time: Duration,
-    /// Time spent writing the files.
-    pub write_time: Duration,
+    /// Time spent reading the input, projecting and rasterising (build), and writing the
+    /// files.
+    pub time: Timings,
     /// The files written, the scene file first.
     pub files: Vec<PathBuf>,
 }
@@ -117,11 +113,6 @@ impl ImportReport {
     /// Buildings skipped, all reasons together.
     pub fn skipped_total(&self) -> usize {
         self.skipped.values().sum()
-    }
-
-    /// The total time.
-    pub fn time(&self) -> Duration {
-        self.read_time + self.build_time + self.write_time
     }
 }
 
@@ -167,23 +158,7 @@ impl fmt::Display for ImportReport {
             self.heightmap_size[1],
             self.max_height_m
         )?;
-        writeln!(
-            f,
-            "  time {:.2} s (read {:.2} s, build {:.2} s, write {:.2} s)",
-            self.time().as_secs_f64(),
-            self.read_time.as_secs_f64(),
-            self.build_time.as_secs_f64(),
-            self.write_time.as_secs_f64()
-        )?;
-        if !self.warnings.is_empty() {
-            writeln!(f, "  {} warnings:", self.warnings.len())?;
-            for w in self.warnings.iter().take(WARNINGS_SHOWN) {
-                writeln!(f, "    {w}")?;
-            }
-            if self.warnings.len() > WARNINGS_SHOWN {
-                writeln!(f, "    ... and {} more", self.warnings.len() - WARNINGS_SHOWN)?;
-            }
-        }
-        Ok(())
+        writeln!(f, "  {}", self.time)?;
+        write_warnings(f, &self.warnings)
     }
 }

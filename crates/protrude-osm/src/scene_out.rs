@@ -1,58 +1,23 @@
-//! Writing a [`City`] as a scene folder: `scene.toml` beside `heightmap.png` (16-bit
-//! greyscale), `texture.png` (RGB8) and `facade.png` (RGBA8), all the same size. The
-//! scene file is a [`SceneFile`], the format `protrude::scene::file` loads; paths in
-//! it are relative to it. The images are written by `protrude::scene::file`'s
-//! `save_heightmap` and `save_texture`, beside the loaders that read them back. The
-//! folder is staged beside the target and renamed into place when complete.
+//! Writing a [`City`] as a scene folder, with the core's writer
+//! ([`protrude::import::ImportedScene::write`]: `scene.toml` beside `heightmap.png`,
+//! `texture.png` and `facade.png`, staged beside the target and renamed into place when
+//! complete). What is this importer's own is the scene file's comment and name.
 
-use crate::attribution::ATTRIBUTION;
 use crate::city::City;
-use crate::error::{Error, Result};
-use crate::progress::{Progress, Stage};
-use protrude::scene::file::{self, SceneFile};
-use protrude::scene::folder::{is_occupied, StagedFolder};
+use crate::error::Result;
+use crate::progress::Progress;
+use protrude::import::output::refuse_occupied;
+use protrude::import::ImportedScene;
 use std::path::{Path, PathBuf};
-/// The scene file's name in the output folder.
-pub const SCENE_FILE: &str = "scene.toml";
-/// The heightmap's file name.
-pub const HEIGHTMAP_FILE: &str = "heightmap.png";
-/// The colour texture's file name.
-pub const TEXTURE_FILE: &str = "texture.png";
-/// The facade map's file name.
-pub const FACADE_FILE: &str = "facade.png";
 
 /// Writes the city into the folder `dir` and returns the files written, the scene file
 /// first. The files go into a staging folder beside `dir`, renamed into place when all
 /// are written ([`protrude::scene::folder`]), so a failure or an interruption never
 /// leaves half a scene; an existing, non-empty `dir` is refused unless `replace`.
 pub fn write_scene(city: &City, dir: &Path, replace: bool, progress: &mut dyn FnMut(Progress)) -> Result<Vec<PathBuf>> {
-    if is_occupied(dir) && !replace {
-        return Err(Error::OutputExists { path: dir.to_owned() });
-    }
-    let staged = StagedFolder::new(dir).map_err(|e| write_error(dir, e))?;
-    let staging = staged.path().to_owned();
+    // Refused before anything else, as the writer would.
+    refuse_occupied(dir, replace)?;
     let (w, h) = (city.heightfield.width(), city.heightfield.height());
-    let mut step = 0;
-    let mut tick = |progress: &mut dyn FnMut(Progress)| {
-        step += 1;
-        progress(Progress { stage: Stage::Write, done: step, total: 4 });
-    };
-
-    let heightmap = dir.join(HEIGHTMAP_FILE);
-    let heightmap_staged = staging.join(HEIGHTMAP_FILE);
-    file::save_heightmap(&heightmap_staged, &city.heightfield).map_err(|e| write_error(&heightmap, e))?;
-    tick(progress);
-
-    let texture = dir.join(TEXTURE_FILE);
-    let texture_staged = staging.join(TEXTURE_FILE);
-    file::save_texture(&texture_staged, &city.texture, false).map_err(|e| write_error(&texture, e))?;
-    tick(progress);
-
-    let facade = dir.join(FACADE_FILE);
-    let facade_staged = staging.join(FACADE_FILE);
-    file::save_texture(&facade_staged, &city.facade_map, true).map_err(|e| write_error(&facade, e))?;
-    tick(progress);
-
     let r = &city.report;
     let origin = r.origin.map(|o| format!("{:.7}, {:.7}", o.lat, o.lon)).unwrap_or_else(|| "unknown".into());
     let comment = format!(
@@ -75,31 +40,6 @@ pub fn write_scene(city: &City, dir: &Path, replace: bool, progress: &mut dyn Fn
         .map(|f| f.to_string_lossy().split('.').next().unwrap_or("city").to_owned())
         .filter(|n| !n.is_empty())
         .unwrap_or_else(|| "city".into());
-    let geo = city.geo()?;
-    let file = SceneFile {
-        name: Some(name),
-        heightmap: HEIGHTMAP_FILE.into(),
-        texture: Some(TEXTURE_FILE.into()),
-        height_scale: city.height_scale,
-        base_min: Some(city.base.min.to_array()),
-        base_max: Some(city.base.max.to_array()),
-        facade_map: Some(FACADE_FILE.into()),
-        attribution: Some(ATTRIBUTION.into()),
-        geo_origin: Some([geo.lat, geo.lon]),
-        metres_per_degree: Some(geo.metres_per_degree),
-    };
-    let scene = dir.join(SCENE_FILE);
-    file.save(&staging.join(SCENE_FILE), &comment).map_err(|e| write_error(&scene, e))?;
-    tick(progress);
-    staged.commit().map_err(|e| write_error(dir, e))?;
-    Ok(vec![scene, heightmap, texture, facade])
-}
-
-/// The importer's write error for a core error about `path`, with the OS's reason.
-fn write_error(path: &Path, e: protrude::Error) -> Error {
-    let reason = match e {
-        protrude::Error::Write { source, .. } => source.to_string(),
-        other => other.to_string(),
-    };
-    Error::Write { path: path.to_owned(), reason }
+    let scene = ImportedScene { name: &name, ..city.imported()? };
+    Ok(scene.write(dir, replace, &comment, progress)?)
 }

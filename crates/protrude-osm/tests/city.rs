@@ -7,6 +7,7 @@ mod common;
 
 use common::Synth;
 use glam::Vec2;
+use protrude::import::Error as ImportError;
 use protrude_osm::model::LatLon;
 use protrude_osm::{build_city, no_progress, City, Error, ImportOptions, OsmData, SkipReason};
 
@@ -54,7 +55,7 @@ fn a_building_becomes_a_column_of_its_height_with_roof_and_facade() {
     s.building(60.17, 24.94, 40.0, 20.0, &[("height", "24"), ("building:levels", "6")]);
     s.building(60.1705, 24.94, 10.0, 10.0, &[("building:levels", "2")]);
     s.building(60.1695, 24.94, 10.0, 10.0, &[]);
-    let city = build(&s.data);
+    let city = build(&s.data());
     let r = &city.report;
     assert_eq!((r.buildings, r.measured, r.estimated, r.defaulted), (3, 1, 1, 1), "{r}");
     assert_eq!(city.height_scale, 24.0);
@@ -99,12 +100,12 @@ fn multipolygon_from_reversed_ways_keeps_its_courtyard_open() {
     let c = s.way(&inner[0..3], &[]);
     let d = s.way(&[inner[2], inner[3], inner[0]], &[]);
     let id = s.id();
-    s.data.add_multipolygon(
+    s.multipolygon(
         id,
         &[(a, "outer"), (c, "inner"), (b, "outer"), (d, "inner")],
         &[("building", "apartments"), ("height", "15")],
     );
-    let city = build(&s.data);
+    let city = build(&s.data());
     assert_eq!((city.report.buildings, city.report.from_relations), (1, 1), "{}", city.report);
     assert!(city.report.warnings.is_empty(), "{:?}", city.report.warnings);
     assert_close(height_at(&city, ll(60.17, 24.94)), 0.0, "the courtyard is open");
@@ -126,7 +127,7 @@ fn overlapping_footprints_take_the_taller_and_parts_replace_their_outline() {
     s.way(&tower, &[("building:part", "yes"), ("height", "50")]);
     let podium = s.rect(60.172, 24.9403, 16.0, 16.0);
     s.way(&podium, &[("building:part", "yes"), ("height", "6"), ("min_height", "0")]);
-    let city = build(&s.data);
+    let city = build(&s.data());
     assert_eq!((city.report.buildings, city.report.parts), (3, 2), "{}", city.report);
     assert_close(height_at(&city, ll(60.17, 24.9397)), 10.0, "");
     assert_close(height_at(&city, ll(60.17, 24.9403)), 30.0, "the taller building wins the overlap");
@@ -142,7 +143,7 @@ fn an_unparseable_height_is_a_warning_naming_the_way_and_the_value() {
     let bad = s.building(60.17, 24.94, 20.0, 20.0, &[("height", "tall"), ("building:levels", "4")]);
     let worse = s.building(60.1705, 24.94, 20.0, 20.0, &[("height", "-7 m")]);
     s.building(60.1695, 24.94, 20.0, 20.0, &[("height", "40'")]);
-    let city = build(&s.data);
+    let city = build(&s.data());
     let r = &city.report;
     assert_eq!((r.buildings, r.measured, r.estimated, r.defaulted), (3, 1, 1, 1), "{r}");
     let w = r.warnings.join("\n");
@@ -158,7 +159,7 @@ fn a_self_intersecting_footprint_is_warned_about_and_drawn_even_odd() {
     let r = s.rect(60.17, 24.94, 30.0, 30.0); // sw, se, ne, nw
     let bow = s.way(&[r[0], r[2], r[1], r[3], r[0]], &[("building", "yes"), ("height", "12")]);
     s.building(60.1705, 24.94, 20.0, 20.0, &[("height", "9")]);
-    let city = build(&s.data);
+    let city = build(&s.data());
     let rep = &city.report;
     assert_eq!((rep.buildings, rep.self_intersecting), (2, 1), "{rep}");
     assert!(rep.warnings.iter().any(|w| w.contains(&format!("way {bow}")) && w.contains("itself")), "{rep}");
@@ -181,8 +182,8 @@ fn degenerate_open_and_incomplete_buildings_are_skipped_and_the_rest_imported() 
     let r = s.rect(60.172, 24.94, 20.0, 20.0);
     let missing = s.way(&[r[0], r[1], 999_999, r[3], r[0]], &[("building", "yes")]);
     let rel = s.id();
-    s.data.add_multipolygon(rel, &[(888_888, "outer")], &[("building", "yes")]);
-    let city = build(&s.data);
+    s.multipolygon(rel, &[(888_888, "outer")], &[("building", "yes")]);
+    let city = build(&s.data());
     let rep = &city.report;
     assert_eq!(rep.buildings, 1, "{rep}");
     assert_eq!(rep.skipped.get(&SkipReason::Degenerate), Some(&1));
@@ -206,7 +207,7 @@ fn no_buildings_is_an_error_that_says_so() {
     let mut s = Synth::new("park.osm.pbf");
     let r = s.rect(60.17, 24.94, 100.0, 100.0);
     s.way(&r, &[("leisure", "park")]);
-    let e = build_city(&s.data, &ImportOptions::default(), &mut no_progress).unwrap_err();
+    let e = build_city(&s.data(), &ImportOptions::default(), &mut no_progress).unwrap_err();
     assert!(matches!(e, Error::NoBuildings { .. }), "{e}");
     let text = e.to_string();
     assert!(text.contains("park.osm.pbf") && text.contains("no buildings"), "{text}");
@@ -214,7 +215,7 @@ fn no_buildings_is_an_error_that_says_so() {
     // Buildings that are all unusable: still no buildings, and the reasons are given.
     let a = s.node(60.1, 24.9);
     s.way(&[a, a, a], &[("building", "yes")]);
-    let text = build_city(&s.data, &ImportOptions::default(), &mut no_progress).unwrap_err().to_string();
+    let text = build_city(&s.data(), &ImportOptions::default(), &mut no_progress).unwrap_err().to_string();
     assert!(text.contains("no buildings") && text.contains("fewer than 3 distinct nodes"), "{text}");
 }
 
@@ -261,29 +262,30 @@ fn far_north_at_78_degrees_distances_are_right_within_half_a_percent() {
     s.way(&a, &[("building", "yes")]);
     let b = s.rect(78.045, 15.2, 100.0, 300.0); // about 5 km north, 4.6 km east
     s.way(&b, &[("building", "yes")]);
-    let city = build(&s.data);
+    let data = s.data();
+    let city = build(&data);
     let check = |what: &str, got: f32, exact: f64| {
         let err = (got as f64 - exact).abs() / exact;
         assert!(err < 0.005, "{what}: {got:.2} m, exactly {exact:.2} m, error {:.3} %", err * 100.0);
     };
     for ring in [&a, &b] {
-        let (sw, sw_w) = node_position(&city, &s.data, ring[0]);
-        let (se, se_w) = node_position(&city, &s.data, ring[1]);
-        let (nw, nw_w) = node_position(&city, &s.data, ring[3]);
+        let (sw, sw_w) = node_position(&city, &data, ring[0]);
+        let (se, se_w) = node_position(&city, &data, ring[1]);
+        let (nw, nw_w) = node_position(&city, &data, ring[3]);
         check("east-west edge", se_w.x - sw_w.x, wgs84::parallel(sw.lat, se.lon - sw.lon));
         check("north-south edge", nw_w.y - sw_w.y, wgs84::meridian(sw.lat, nw.lat));
     }
-    let (a_sw, a_w) = node_position(&city, &s.data, a[0]);
-    let (b_sw, b_w) = node_position(&city, &s.data, b[0]);
+    let (a_sw, a_w) = node_position(&city, &data, a[0]);
+    let (b_sw, b_w) = node_position(&city, &data, b[0]);
     check("north-south between buildings", b_w.y - a_w.y, wgs84::meridian(a_sw.lat, b_sw.lat));
     // East-west between the buildings, measured along the parallel halfway between them.
     let mid = 0.5 * (a_sw.lat + b_sw.lat);
     check("east-west between buildings", b_w.x - a_w.x, wgs84::parallel(mid, b_sw.lon - a_sw.lon));
     // The footprint's texel count matches its area.
-    let area = wgs84::parallel(78.0, s.data.nodes[&a[1]].lon - s.data.nodes[&a[0]].lon)
-        * wgs84::meridian(s.data.nodes[&a[0]].lat, s.data.nodes[&a[3]].lat)
-        + wgs84::parallel(78.045, s.data.nodes[&b[1]].lon - s.data.nodes[&b[0]].lon)
-            * wgs84::meridian(s.data.nodes[&b[0]].lat, s.data.nodes[&b[3]].lat);
+    let area = wgs84::parallel(78.0, data.nodes[&a[1]].lon - data.nodes[&a[0]].lon)
+        * wgs84::meridian(data.nodes[&a[0]].lat, data.nodes[&a[3]].lat)
+        + wgs84::parallel(78.045, data.nodes[&b[1]].lon - data.nodes[&b[0]].lon)
+            * wgs84::meridian(data.nodes[&b[0]].lat, data.nodes[&b[3]].lat);
     let texels = building_texels(&city) as f64;
     assert!((texels - area).abs() / area < 0.01, "{texels} texels for {area:.0} m²");
 }
@@ -292,7 +294,7 @@ fn far_north_at_78_degrees_distances_are_right_within_half_a_percent() {
 fn beyond_85_degrees_is_a_clear_error() {
     let mut s = Synth::new("pole.osm.pbf");
     s.building(86.0, 10.0, 20.0, 20.0, &[]);
-    let e = build_city(&s.data, &ImportOptions::default(), &mut no_progress).unwrap_err();
+    let e = build_city(&s.data(), &ImportOptions::default(), &mut no_progress).unwrap_err();
     assert!(matches!(e, Error::Latitude { .. }), "{e}");
     let text = e.to_string();
     assert!(text.contains("pole.osm.pbf") && text.contains("latitude 85.9999") && text.contains("±85°"), "{text}");
@@ -314,14 +316,14 @@ fn an_extract_across_the_antimeridian_stays_compact() {
         s.node(-16.4995, 180.0 - dlon),
     ];
     s.way(&[across[0], across[1], across[2], across[3], across[0]], &[("building", "yes"), ("height", "20")]);
-    let city = build(&s.data);
+    let city = build(&s.data());
     let r = &city.report;
     assert_eq!(r.buildings, 3, "{r}");
     // 0.02° of longitude at 16.5°S is about 2.13 km; plus the buildings and margins.
     assert!(r.extent_m[0] > 2100.0 && r.extent_m[0] < 2250.0, "extent {:?}", r.extent_m);
     assert!(r.extent_m[1] < 200.0, "extent {:?}", r.extent_m);
-    let (w, w_w) = node_position(&city, &s.data, west[0]);
-    let (e, e_w) = node_position(&city, &s.data, east[0]);
+    let (w, w_w) = node_position(&city, &s.data(), west[0]);
+    let (e, e_w) = node_position(&city, &s.data(), east[0]);
     let exact = wgs84::parallel(w.lat, 0.02);
     assert!(e_w.x > w_w.x, "the east building lies east");
     assert!(((e_w.x - w_w.x) as f64 - exact).abs() / exact < 0.005, "{} vs {exact}", e_w.x - w_w.x);
@@ -344,14 +346,14 @@ fn options_out_of_range_and_oversized_rasters_are_errors() {
         ("storey height", ImportOptions { storey_height_m: -3.0, ..Default::default() }),
         ("default height", ImportOptions { default_height_m: f64::INFINITY, ..Default::default() }),
     ] {
-        let e = build_city(&s.data, &options, &mut no_progress).unwrap_err();
-        assert!(matches!(e, Error::InvalidOption { .. }) && e.to_string().contains(name), "{e}");
+        let e = build_city(&s.data(), &options, &mut no_progress).unwrap_err();
+        assert!(matches!(e, Error::Import(ImportError::InvalidOption { .. })) && e.to_string().contains(name), "{e}");
     }
-    let e = build_city(&s.data, &ImportOptions::default(), &mut no_progress).unwrap_err();
+    let e = build_city(&s.data(), &ImportOptions::default(), &mut no_progress).unwrap_err();
     assert!(matches!(e, Error::TooLarge { .. }), "{e}");
     assert!(e.to_string().contains("--resolution 3.5"), "{e}");
     let coarse = ImportOptions { resolution_m: 3.5, ..Default::default() };
-    let city = build_city(&s.data, &coarse, &mut no_progress).unwrap();
+    let city = build_city(&s.data(), &coarse, &mut no_progress).unwrap();
     assert!(city.heightfield.width() <= protrude::scene::MAX_IMAGE_SIDE);
 }
 
@@ -367,14 +369,14 @@ fn streets_water_and_parks_color_the_ground() {
     let pond = s.rect(60.1692, 24.9395, 30.0, 20.0);
     let pond_way = s.way(&pond, &[]);
     let id = s.id();
-    s.data.add_multipolygon(id, &[(pond_way, "outer")], &[("natural", "water")]);
+    s.multipolygon(id, &[(pond_way, "outer")], &[("natural", "water")]);
     let a = s.node(60.17, 24.9385);
     let b = s.node(60.17, 24.9415);
     s.way(&[a, b], &[("highway", "residential")]);
     let c = s.node(60.1695, 24.9385);
     let d = s.node(60.1695, 24.9415);
     s.way(&[c, d], &[("highway", "primary"), ("tunnel", "yes")]);
-    let city = build(&s.data);
+    let city = build(&s.data());
     let r = &city.report;
     assert_eq!((r.green_areas, r.water_areas, r.streets), (1, 1, 1), "{r}");
     let ground = protrude_osm::palette::GROUND;
@@ -396,7 +398,7 @@ fn facade_styles_survive_the_png_the_importer_writes_and_the_loader_reads() {
         let (row, col) = ((k / 8) as f64, (k % 8) as f64);
         s.building(60.17 + row * 0.0003, 24.94 + col * 0.0006, 12.0, 12.0, &[("building:levels", "3")]);
     }
-    let city = build(&s.data);
+    let city = build(&s.data());
     let dir = common::scratch("facade-round-trip");
     protrude_osm::write_scene(&city, &dir, true, &mut no_progress).unwrap();
     let scene = protrude::scene::file::load(&dir.join("scene.toml")).unwrap();

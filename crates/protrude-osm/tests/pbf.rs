@@ -4,9 +4,11 @@
 
 mod common;
 
-use common::{helsinki, pbf_writer, scratch, Synth};
+use common::{helsinki, scratch, Synth};
+use protrude::import::Error as ImportError;
 use protrude_osm::model::{MemberKind, OsmData};
 use protrude_osm::{import_file, no_progress, pbf, Error, ImportOptions, Progress, SkipReason, Stage};
+use protrude_test_support::pbf as pbf_writer;
 use std::path::Path;
 
 fn read_err(path: &Path) -> Error {
@@ -95,13 +97,13 @@ fn helsinki_imports_into_a_scene_the_renderer_loads() {
         .map(|(i, j)| scene.base.world(glam::Vec2::new((i as f32 + 0.5) / w as f32, (j as f32 + 0.5) / h as f32)))
         .collect();
     let mean = tops.iter().sum::<glam::Vec2>() / tops.len() as f32;
-    let projection = protrude_osm::geometry::Projection::new(report.origin.unwrap());
+    let projection = protrude::scene::geo::Projection::new(report.origin.unwrap());
     let off = mean.as_dvec2() - projection.project(centre);
     assert!(off.length() < 3.0, "the tallest texels are {:.1} m off the 70 m building's centre", off.length());
     let text = std::fs::read_to_string(dir.join("scene.toml")).unwrap();
     assert!(text.contains("attribution = \"© OpenStreetMap contributors, ODbL 1.0\""), "{text}");
     let display = report.to_string();
-    let more = format!("and {} more", report.warnings.len() - protrude_osm::report::WARNINGS_SHOWN);
+    let more = format!("and {} more", report.warnings.len() - protrude::import::report::WARNINGS_SHOWN);
     assert!(display.contains("444 buildings") && display.contains(&more), "{display}");
 }
 
@@ -115,7 +117,7 @@ fn a_file_from_the_test_writer_reads_back_with_dense_and_plain_nodes() {
         let a = s.way(&outer[0..3], &[]);
         let b = s.way(&outer[2..5], &[]);
         let id = s.id();
-        s.data.add_multipolygon(id, &[(a, "outer"), (b, "outer")], &[("building", "yes")]);
+        s.multipolygon(id, &[(a, "outer"), (b, "outer")], &[("building", "yes")]);
         let c = s.node(60.1699, 24.9395);
         let d = s.node(60.1699, 24.9405);
         s.way(&[c, d], &[("highway", "footway"), ("surface", "paving_stones")]);
@@ -123,7 +125,7 @@ fn a_file_from_the_test_writer_reads_back_with_dense_and_plain_nodes() {
         let unrelated = s.way(&[unused, c], &[("barrier", "fence")]);
         let dir = scratch(&format!("writer-{dense}"));
         let path = dir.join("small.osm.pbf");
-        std::fs::write(&path, pbf_writer::encode(&s.data, dense)).unwrap();
+        std::fs::write(&path, s.encode(dense)).unwrap();
 
         let data = pbf::read(&path, &mut no_progress).unwrap();
         assert_eq!(data.relations.len(), 1);
@@ -155,7 +157,7 @@ fn a_pbf_without_buildings_is_an_error_saying_so() {
     s.way(&[a, b], &[("highway", "primary")]);
     let dir = scratch("no-buildings");
     let path = dir.join("park-only.osm.pbf");
-    std::fs::write(&path, pbf_writer::encode(&s.data, true)).unwrap();
+    std::fs::write(&path, s.encode(true)).unwrap();
     let e = import_file(&path, &dir.join("out"), &ImportOptions::default(), &mut no_progress).unwrap_err();
     assert!(matches!(e, Error::NoBuildings { .. }), "{e}");
     names_file(&e, &path);
@@ -167,7 +169,7 @@ fn a_pbf_without_buildings_is_an_error_saying_so() {
 fn a_missing_file_is_an_io_error_naming_it() {
     let path = scratch("missing").join("nowhere.osm.pbf");
     let e = read_err(&path);
-    assert!(matches!(e, Error::Io { .. }), "{e}");
+    assert!(matches!(e, Error::Import(ImportError::Io { .. })), "{e}");
     names_file(&e, &path);
 }
 
@@ -198,7 +200,7 @@ fn a_truncated_helsinki_is_an_error_naming_the_file_wherever_it_is_cut() {
     for cut in [10, 100, 1000, bytes.len() / 3, bytes.len() / 2, bytes.len() - 1000, bytes.len() - 1] {
         std::fs::write(&path, &bytes[..cut]).unwrap();
         let e = read_err(&path);
-        assert!(matches!(e, Error::Truncated { .. }), "cut at {cut}: {e}");
+        assert!(matches!(e, Error::Import(ImportError::Truncated { .. })), "cut at {cut}: {e}");
         names_file(&e, &path);
         assert!(e.to_string().contains("truncated"), "{e}");
     }
@@ -206,7 +208,7 @@ fn a_truncated_helsinki_is_an_error_naming_the_file_wherever_it_is_cut() {
     let mut longer = bytes.clone();
     longer.extend_from_slice(&[0, 0]);
     std::fs::write(&path, &longer).unwrap();
-    assert!(matches!(read_err(&path), Error::Truncated { .. }));
+    assert!(matches!(read_err(&path), Error::Import(ImportError::Truncated { .. })));
 }
 
 #[test]
@@ -269,7 +271,7 @@ fn malformed_blocks_that_would_panic_the_decoder_are_errors() {
     // A block of an unknown type is skipped with a warning.
     let mut s = Synth::new("x");
     s.building(60.17, 24.94, 10.0, 10.0, &[]);
-    let mut bytes = pbf_writer::encode(&s.data, true);
+    let mut bytes = s.encode(true);
     pbf_writer::blob(&mut bytes, "Mystery", b"\x01\x02");
     let path = dir.join("mystery.osm.pbf");
     std::fs::write(&path, &bytes).unwrap();
@@ -283,12 +285,12 @@ fn an_existing_output_is_kept_unless_forced_and_a_failure_leaves_nothing() {
     s.building(60.17, 24.94, 20.0, 15.0, &[("height", "12")]);
     let dir = scratch("atomic-output");
     let path = dir.join("one.osm.pbf");
-    std::fs::write(&path, pbf_writer::encode(&s.data, true)).unwrap();
+    std::fs::write(&path, s.encode(true)).unwrap();
     let out = dir.join("out");
     std::fs::create_dir_all(&out).unwrap();
     std::fs::write(out.join("mine.txt"), "keep me").unwrap();
     let e = import_file(&path, &out, &ImportOptions::default(), &mut no_progress).unwrap_err();
-    assert!(matches!(e, Error::OutputExists { .. }) && e.to_string().contains("--force"), "{e}");
+    assert!(matches!(e, Error::Import(ImportError::OutputExists { .. })) && e.to_string().contains("--force"), "{e}");
     assert_eq!(std::fs::read_to_string(out.join("mine.txt")).unwrap(), "keep me", "nothing was touched");
     // Forced: the folder is replaced whole, and nothing is left beside it.
     import_file(&path, &out, &ImportOptions { force: true, ..Default::default() }, &mut no_progress).unwrap();
@@ -306,7 +308,7 @@ fn an_existing_output_is_kept_unless_forced_and_a_failure_leaves_nothing() {
     // leaves nothing either.
     let blocked = dir.join("blocked");
     std::fs::write(&blocked, "a file").unwrap();
-    let city = protrude_osm::build_city(&s.data, &ImportOptions::default(), &mut no_progress).unwrap();
+    let city = protrude_osm::build_city(&s.data(), &ImportOptions::default(), &mut no_progress).unwrap();
     assert!(protrude_osm::write_scene(&city, &blocked.join("scene"), false, &mut no_progress).is_err());
     let beside: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(beside.len(), 4, "{beside:?}");

@@ -30,6 +30,7 @@ pub mod error;
 pub mod facade;
 pub mod filter;
 pub mod frame;
+pub mod import;
 pub mod light;
 pub mod mesh;
 pub mod method;

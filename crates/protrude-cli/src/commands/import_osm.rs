@@ -47,9 +47,8 @@ pub fn run(args: ImportOsmArgs) -> Result<()> {
     bars.finish();
     let report = result?;
     print!("{report}");
-    let scene = report.files.first().cloned().unwrap_or_else(|| args.out.join("scene.toml"));
-    let others: Vec<String> = report.files.iter().skip(1).map(|f| f.display().to_string()).collect();
-    println!("wrote {} ({})", scene.display(), others.join(", "));
+    let (scene, wrote) = protrude::import::report::wrote(&report.files, &args.out);
+    println!("{wrote}");
     println!("images of it must carry the attribution: {}", protrude_osm::ATTRIBUTION);
     println!("render it with: protrude render --scene {}", scene.display());
     Ok(())

@@ -3,10 +3,11 @@
 
 use super::rings::relation_rings;
 use super::tags::{area_kind, is_building, is_part, AreaKind};
-use crate::geometry::{ring_points, Projection};
+use crate::geometry::ring_points;
 use crate::model::{ElementId, LatLon, OsmData, Way};
 use crate::report::ImportReport;
 use glam::DVec2;
+use protrude::scene::geo::Projection;
 use std::collections::{HashMap, HashSet};
 
 /// A ground area, projected.

@@ -4,11 +4,12 @@
 use super::rings::{is_outer, relation_rings};
 use super::tags::{is_building, is_part, relation_is_wanted};
 use crate::error::{Error, Result};
-use crate::geometry::{ring_points, self_intersects, Projection, RingProblem, MAX_LATITUDE};
+use crate::geometry::{ring_points, self_intersects, RingProblem};
 use crate::height::{building_height, BuildingHeight, HeightRules, HeightSource};
 use crate::model::{ElementId, LatLon, OsmData, Tags, Way};
 use crate::report::{ImportReport, SkipReason};
 use glam::DVec2;
+use protrude::scene::geo::{Projection, MAX_GEO_LATITUDE};
 use std::collections::{HashMap, HashSet};
 
 /// A building, projected.
@@ -102,12 +103,12 @@ pub(super) fn projection_for(data: &OsmData, candidates: &[Candidate]) -> Result
             if !(p.lat.is_finite() && p.lon.is_finite()) {
                 continue;
             }
-            if p.lat.abs() > MAX_LATITUDE {
+            if p.lat.abs() > MAX_GEO_LATITUDE {
                 return Err(Error::Latitude {
                     source_name: data.source.clone(),
                     element: c.id.to_string(),
                     lat: p.lat,
-                    max: MAX_LATITUDE,
+                    max: MAX_GEO_LATITUDE,
                 });
             }
             points.push(p);

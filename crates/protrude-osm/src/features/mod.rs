@@ -44,12 +44,12 @@ pub use tags::{
 };
 
 use crate::error::{Error, Result};
-use crate::geometry::Projection;
 use crate::height::HeightRules;
 use crate::model::{LatLon, MemberKind, OsmData, Way};
 use crate::report::ImportReport;
 use areas::project_areas;
 use buildings::{candidates, project_building, projection_for};
+use protrude::scene::geo::Projection;
 use std::collections::{HashMap, HashSet};
 use streets::project_streets;
 
@@ -68,7 +68,7 @@ pub struct Features {
 
 /// Takes buildings, streets and areas out of the model; counts and warnings go to
 /// `report`. Fails when no building can be drawn, or when buildings lie beyond
-/// ±[`MAX_LATITUDE`](crate::geometry::MAX_LATITUDE).
+/// ±[`MAX_GEO_LATITUDE`](protrude::scene::geo::MAX_GEO_LATITUDE).
 pub fn extract(data: &OsmData, rules: &HeightRules, report: &mut ImportReport) -> Result<Features> {
     let ways: HashMap<i64, &Way> = data.ways.iter().map(|w| (w.id, w)).collect();
     let mut relation_members: HashSet<i64> = HashSet::new();

@@ -1,10 +1,10 @@
 //! Streets: `highway=*` ways projected to centre lines, in drawing order.
 
 use super::tags::{area_kind, is_building, street_class, StreetClass};
-use crate::geometry::Projection;
 use crate::model::{LatLon, OsmData};
 use crate::report::ImportReport;
 use glam::DVec2;
+use protrude::scene::geo::Projection;
 use std::collections::HashMap;
 
 /// A street stroke, projected.

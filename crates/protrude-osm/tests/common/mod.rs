@@ -1,80 +1,75 @@
-//! Helpers shared by the integration tests: scratch folders, a builder of synthetic OSM
-//! data, and a minimal PBF writer.
+//! Helpers shared by the integration tests: the shipped extract, and synthetic OSM data
+//! built as an extract of the test-support crate's PBF writer
+//! ([`protrude_test_support::pbf::Extract`]), read as the importer's model or encoded as
+//! a PBF file.
 
 #![allow(dead_code)]
 
-pub mod pbf_writer;
-
-use protrude_osm::model::OsmData;
+use protrude_osm::model::{Member, MemberKind, OsmData, Relation, Tags};
+use protrude_test_support::pbf::Extract;
+use std::ops::{Deref, DerefMut};
 use std::path::PathBuf;
 
-/// A fresh folder for one test's files.
-pub fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("protrude-osm-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+pub use protrude_test_support::scratch;
 
 /// The Helsinki extract shipped with the repository.
 pub fn helsinki() -> PathBuf {
     protrude_osm::shipped::helsinki_path()
 }
 
-/// Builds synthetic OSM data with fresh ids.
+/// Synthetic OSM data: an [`Extract`] (nodes, ways, multipolygons with fresh ids; its
+/// methods are this type's) and the data source's name.
 pub struct Synth {
-    /// The data built so far.
-    pub data: OsmData,
-    next: i64,
+    /// The extract built so far.
+    pub extract: Extract,
+    source: String,
+}
+
+impl Deref for Synth {
+    type Target = Extract;
+
+    fn deref(&self) -> &Extract {
+        &self.extract
+    }
+}
+
+impl DerefMut for Synth {
+    fn deref_mut(&mut self) -> &mut Extract {
+        &mut self.extract
+    }
 }
 
 impl Synth {
     /// Empty data named `source`.
     pub fn new(source: &str) -> Self {
-        Synth { data: OsmData::new(source), next: 1 }
+        Synth { extract: Extract::new(), source: source.into() }
     }
 
-    /// A fresh id.
-    pub fn id(&mut self) -> i64 {
-        self.next += 1;
-        self.next
-    }
-
-    /// A node at `lat, lon`; returns its id.
-    pub fn node(&mut self, lat: f64, lon: f64) -> i64 {
-        let id = self.id();
-        self.data.add_node(id, lat, lon);
-        id
-    }
-
-    /// Nodes of a closed rectangle about `w` m east-west and `h` m north-south, centred at
-    /// `lat, lon` (placed with a rough spherical scale; tests measure exactly).
-    pub fn rect(&mut self, lat: f64, lon: f64, w: f64, h: f64) -> Vec<i64> {
-        let dlat = 0.5 * h / 111_132.0;
-        let dlon = 0.5 * w / (111_320.0 * lat.to_radians().cos());
-        let ids = vec![
-            self.node(lat - dlat, lon - dlon),
-            self.node(lat - dlat, lon + dlon),
-            self.node(lat + dlat, lon + dlon),
-            self.node(lat + dlat, lon - dlon),
-        ];
-        let mut ring = ids.clone();
-        ring.push(ids[0]);
-        ring
-    }
-
-    /// A way over `nodes` with `tags`; returns its id.
-    pub fn way(&mut self, nodes: &[i64], tags: &[(&str, &str)]) -> i64 {
-        let id = self.id();
-        self.data.add_way(id, nodes, tags);
-        id
-    }
-
-    /// A rectangular building; returns the way id.
-    pub fn building(&mut self, lat: f64, lon: f64, w: f64, h: f64, tags: &[(&str, &str)]) -> i64 {
-        let ring = self.rect(lat, lon, w, h);
-        let mut all = vec![("building", "yes")];
-        all.extend_from_slice(tags);
-        self.way(&ring, &all)
+    /// The data as the importer's model, as if read from a PBF file of it.
+    pub fn data(&self) -> OsmData {
+        let mut data = OsmData::new(&self.source);
+        for &(id, lat, lon) in &self.nodes {
+            data.add_node(id, lat, lon);
+        }
+        for (id, nodes, tags) in &self.ways {
+            let tags: Vec<(&str, &str)> = tags.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
+            data.add_way(*id, nodes, &tags);
+        }
+        for (id, members, tags) in &self.relations {
+            let members = members
+                .iter()
+                .map(|(code, id, role)| {
+                    let kind = match code {
+                        0 => MemberKind::Node,
+                        1 => MemberKind::Way,
+                        _ => MemberKind::Relation,
+                    };
+                    Member { kind, id: *id, role: role.clone() }
+                })
+                .collect();
+            let tags = Tags::from_pairs(tags.iter().map(|(k, v)| (k.as_str(), v.as_str())));
+            data.relations.push(Relation { id: *id, members, tags });
+        }
+        data
     }
 }

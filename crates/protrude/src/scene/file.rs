@@ -313,16 +313,11 @@ fn stem(path: &Path) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn scratch(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("protrude-scene-file-{}-{name}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
-    }
+    use protrude_test_support::scratch;
 
     #[test]
     fn eight_and_sixteen_bit_greyscale_heightmaps_load_exactly() {
-        let dir = scratch("depths");
+        let dir = scratch("scene-file-depths");
         let p8 = dir.join("h8.png");
         image::GrayImage::from_fn(4, 3, |x, y| image::Luma([(x * 60 + y) as u8])).save(&p8).unwrap();
         let h8 = load_heightmap(&p8).unwrap();
@@ -342,7 +337,7 @@ mod tests {
 
     #[test]
     fn heightmaps_and_textures_saved_load_back() {
-        let dir = scratch("save-images");
+        let dir = scratch("scene-file-save-images");
         let hf = Heightfield::from_fn(5, 3, |i, j| (i * 3 + j) as f32 / 14.0).unwrap();
         save_heightmap(&dir.join("h.png"), &hf).unwrap();
         let back = load_heightmap(&dir.join("h.png")).unwrap();
@@ -361,7 +356,7 @@ mod tests {
 
     #[test]
     fn color_textures_load_from_png_and_jpeg() {
-        let dir = scratch("colour");
+        let dir = scratch("scene-file-colour");
         let rgb = image::RgbImage::from_fn(8, 4, |x, _| image::Rgb([x as u8 * 30, 100, 200]));
         rgb.save(dir.join("c.png")).unwrap();
         rgb.save(dir.join("c.jpg")).unwrap();
@@ -373,7 +368,7 @@ mod tests {
 
     #[test]
     fn a_scene_file_resolves_paths_beside_it() {
-        let dir = scratch("toml");
+        let dir = scratch("scene-file-toml");
         image::GrayImage::from_fn(4, 4, |x, _| image::Luma([x as u8 * 80])).save(dir.join("h.png")).unwrap();
         std::fs::write(
             dir.join("s.toml"),
@@ -392,7 +387,7 @@ mod tests {
 
     #[test]
     fn a_scene_file_beyond_the_limits_is_refused_naming_the_file() {
-        let dir = scratch("limits");
+        let dir = scratch("scene-file-limits");
         image::GrayImage::from_fn(4, 4, |x, _| image::Luma([x as u8 * 80])).save(dir.join("h.png")).unwrap();
         let cases = [
             ("base_min = [-1e30, -1e30]\nbase_max = [1e30, 1e30]\n", "within ±"),
@@ -413,7 +408,7 @@ mod tests {
 
     #[test]
     fn a_georeference_loads_into_the_scene_and_half_of_one_is_refused() {
-        let dir = scratch("geo");
+        let dir = scratch("scene-file-geo");
         image::GrayImage::from_fn(4, 4, |x, _| image::Luma([x as u8 * 60])).save(dir.join("h.png")).unwrap();
         let write = |name: &str, extra: &str| {
             let path = dir.join(name);
@@ -443,7 +438,7 @@ mod tests {
 
     #[test]
     fn a_scene_file_saved_reads_back_the_same() {
-        let dir = scratch("save");
+        let dir = scratch("scene-file-save");
         let file = SceneFile {
             name: Some("town".into()),
             heightmap: "heightmap.png".into(),
@@ -481,7 +476,7 @@ mod tests {
     #[test]
     fn a_facade_map_with_a_style_past_the_atlas_is_refused_naming_file_texel_and_value() {
         use crate::facade::{FacadeTexel, FACADE_STYLES, NO_FACADE};
-        let dir = scratch("facade-style");
+        let dir = scratch("scene-file-facade-style");
         image::GrayImage::from_fn(3, 2, |x, _| image::Luma([x as u8 * 80])).save(dir.join("h.png")).unwrap();
         let good = FacadeTexel::new(FACADE_STYLES, 3.2, 4).unwrap().encode();
         let write = |bad: [u8; 4]| {

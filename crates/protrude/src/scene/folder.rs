@@ -1,9 +1,20 @@
-//! Writing a scene folder all at once: the files go into a staging folder beside the
-//! target, which is renamed into place only when every file is written, so a failed or
-//! interrupted import never leaves half a scene where the scene should be.
+//! Scene folders: the names of their files, and writing one all at once. The files go
+//! into a staging folder beside the target, which is renamed into place only when every
+//! file is written, so a failed or interrupted import never leaves half a scene where
+//! the scene should be. What the importers write into one is
+//! [`crate::import::output`]'s.
 
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
+
+/// The scene file's name in a scene folder.
+pub const SCENE_FILE: &str = "scene.toml";
+/// The heightmap's file name (16-bit greyscale PNG).
+pub const HEIGHTMAP_FILE: &str = "heightmap.png";
+/// The colour texture's file name (RGB8 PNG).
+pub const TEXTURE_FILE: &str = "texture.png";
+/// The facade map's file name (RGBA8 PNG).
+pub const FACADE_FILE: &str = "facade.png";
 
 /// A staging folder for a scene folder (see the module docs). Write the files into
 /// [`StagedFolder::path`], then [`StagedFolder::commit`]; dropped without a commit, the
@@ -90,17 +101,11 @@ impl Drop for StagedFolder {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn scratch(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("protrude-folder-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
-    }
+    use protrude_test_support::scratch;
 
     #[test]
     fn a_commit_moves_the_files_into_place_and_replaces_an_old_folder() {
-        let dir = scratch("commit");
+        let dir = scratch("scene-folder-commit");
         let target = dir.join("out/scene");
         let staged = StagedFolder::new(&target).unwrap();
         std::fs::write(staged.path().join("a.txt"), "new").unwrap();
@@ -118,7 +123,7 @@ mod tests {
 
     #[test]
     fn a_folder_dropped_without_a_commit_leaves_nothing() {
-        let dir = scratch("drop");
+        let dir = scratch("scene-folder-drop");
         let target = dir.join("scene");
         {
             let staged = StagedFolder::new(&target).unwrap();

@@ -1,18 +1,9 @@
 //! glTF files built in the tests: a coloured unit cube as `.glb` and as `.gltf` with an
-//! external buffer, a textured quad, and the means to break them.
-
-#![allow(dead_code)]
+//! external buffer, a textured quad, and the means to break them (each document is
+//! JSON the test may edit before it is written).
 
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
-
-/// A folder of its own under the target dir, emptied.
-pub fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("protrude-gltf").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// The cube's 8 corners (0..1 on every axis) and 12 outward-facing triangles.
 pub fn cube_bin() -> Vec<u8> {

@@ -1,5 +1,5 @@
 //! Test rasters: GeoTIFFs of every sample format, layout, compression and predictor the
-//! importer reads, georeferenced in a projected or geographic CRS, with nodata.
+//! GeoTIFF importer reads, georeferenced in a projected or geographic CRS, with nodata.
 //!
 //! Strips without a predictor or with the horizontal one are written by the `tiff`
 //! crate's image encoder. It writes neither tiles nor the floating-point predictor, so
@@ -8,8 +8,6 @@
 //! (horizontal differencing; the floating-point predictor's byte planes of Adobe's
 //! TIFF Technical Note 3) and compressed with the crate's own compressors (LZW, Deflate,
 //! PackBits row by row).
-
-#![allow(dead_code)]
 
 use std::io::{Cursor, Seek, Write};
 use std::path::{Path, PathBuf};
@@ -20,13 +18,21 @@ use tiff::tags::Tag;
 /// The sample formats of the test rasters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
+    /// Unsigned 8-bit integers.
     U8,
+    /// Signed 8-bit integers.
     I8,
+    /// Unsigned 16-bit integers.
     U16,
+    /// Signed 16-bit integers.
     I16,
+    /// Unsigned 32-bit integers.
     U32,
+    /// Signed 32-bit integers.
     I32,
+    /// 32-bit floats.
     F32,
+    /// 64-bit floats.
     F64,
 }
 
@@ -101,9 +107,13 @@ pub enum Layout {
 /// The compressions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Comp {
+    /// Uncompressed.
     None,
+    /// LZW.
     Lzw,
+    /// Deflate (zlib).
     Deflate,
+    /// PackBits, row by row.
     PackBits,
     /// Zstandard (tag 50000, as GDAL writes it; the tiff encoder does not, so these
     /// files are assembled by hand).
@@ -148,8 +158,11 @@ impl Comp {
 /// The predictors.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Pred {
+    /// No predictor.
     None,
+    /// Horizontal differencing of whole samples.
     Horizontal,
+    /// The floating-point predictor (byte planes, then differences).
     FloatingPoint,
 }
 
@@ -160,26 +173,52 @@ pub enum Georef {
     None,
     /// A projected CRS: EPSG code, texel size in its unit, the north-west corner, and
     /// the linear unit's EPSG code (none: not written).
-    Projected { epsg: u16, texel: [f64; 2], corner: [f64; 2], unit: Option<u16> },
+    Projected {
+        /// The projected CRS's EPSG code.
+        epsg: u16,
+        /// Texel size in the CRS's unit.
+        texel: [f64; 2],
+        /// The north-west corner.
+        corner: [f64; 2],
+        /// The linear unit's EPSG code.
+        unit: Option<u16>,
+    },
     /// EPSG:4326: texel size in degrees, the north-west corner (lon, lat).
-    Geographic { texel_deg: [f64; 2], corner: [f64; 2] },
+    Geographic {
+        /// Texel size, degrees.
+        texel_deg: [f64; 2],
+        /// The north-west corner (lon, lat).
+        corner: [f64; 2],
+    },
     /// A ModelTransformation (row-major 4x4) with a projected CRS in metres.
     Transform([f64; 16]),
     /// Pixel scale and tiepoint but no GeoKeys at all.
-    NoKeys { texel: [f64; 2], corner: [f64; 2] },
+    NoKeys {
+        /// Texel size.
+        texel: [f64; 2],
+        /// The north-west corner.
+        corner: [f64; 2],
+    },
 }
 
 /// A test GeoTIFF.
 #[derive(Clone, Debug)]
 pub struct TestTiff {
+    /// Width, texels.
     pub width: u32,
+    /// Height, texels.
     pub height: u32,
     /// Row-major values, in the format's range; NaN (or the format's nodata) for holes.
     pub values: Vec<f64>,
+    /// The sample format.
     pub format: Format,
+    /// Strips or tiles.
     pub layout: Layout,
+    /// The compression.
     pub comp: Comp,
+    /// The predictor.
     pub pred: Pred,
+    /// Where the raster lies.
     pub georef: Georef,
     /// The VerticalUnitsGeoKey, if written.
     pub vertical_unit: Option<u16>,
@@ -457,12 +496,4 @@ impl TestTiff {
             dir.write_tag(Tag::Unknown(42113), &text[..]).unwrap();
         }
     }
-}
-
-/// A fresh folder for a test's files.
-pub fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("protrude-dsm-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
