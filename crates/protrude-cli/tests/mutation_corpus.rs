@@ -107,13 +107,10 @@ fn formats() -> Vec<Format> {
     // GeoTIFFs: every sample width, strips and tiles, each compression and predictor.
     use geotiff::{Comp, Format as F, Georef, Layout, Pred, TestTiff};
     let tiff = |format: F, layout: Layout, comp: Comp, pred: Pred, geographic: bool, big: bool| {
-        let mut t = TestTiff::new(format);
+        let mut t = TestTiff::coded(format, layout, comp, pred);
         t.width = 20;
         t.height = 16;
         t.values = geotiff::terrain(20, 16, format.is_float());
-        t.layout = layout;
-        t.comp = comp;
-        t.pred = pred;
         t.big = big;
         if geographic {
             t.georef = Georef::Geographic { texel_deg: [1e-5, 1e-5], corner: [24.94, 60.17] };

@@ -35,6 +35,15 @@ fn redrawn(dir: &std::path::Path, shot: &std::path::Path) -> (image::RgbaImage, 
     (image::open(shot).unwrap().to_rgba8(), image::open(&again).unwrap().to_rgba8())
 }
 
+/// `protrude view` of the box at 96x72 on Vulkan on `display`, with `args`, its
+/// screenshot `shot.png` in `dir`: the run and the screenshot's path.
+fn view_box(dir: &std::path::Path, display: &str, args: &[&str]) -> (std::process::Output, std::path::PathBuf) {
+    let shot = dir.join("shot.png");
+    let common = ["view", "--scene", "box", "--size", "96x72", "--backend", "vulkan"];
+    let run = protrude(dir, Some(display), &[&common[..], args, &["--screenshot", shot.to_str().unwrap()]].concat());
+    (run, shot)
+}
+
 /// An Xvfb on a free display, killed on drop.
 struct Xvfb(std::process::Child, String);
 
@@ -74,32 +83,8 @@ fn xvfb() -> Option<Xvfb> {
 fn a_screenshot_is_drawn_again_pixel_for_pixel_from_its_record() {
     let Some(x) = xvfb() else { return };
     let dir = scratch("from-screenshot");
-    let shot = dir.join("shot.png");
-    let view = protrude(
-        &dir,
-        Some(&x.1),
-        &[
-            "view",
-            "--scene",
-            "box",
-            "--size",
-            "96x72",
-            "--backend",
-            "vulkan",
-            "--frames",
-            "3",
-            "--method",
-            "protruded-steep",
-            "--eye",
-            "1.3,-1.7,0.9",
-            "--target",
-            "0.05,0.1,0.1",
-            "--fov",
-            "50",
-            "--screenshot",
-            shot.to_str().unwrap(),
-        ],
-    );
+    let method = ["--method", "protruded-steep", "--eye", "1.3,-1.7,0.9", "--target", "0.05,0.1,0.1", "--fov", "50"];
+    let (view, shot) = view_box(&dir, &x.1, &[&["--frames", "3"][..], &method].concat());
     drop(x);
     assert!(view.status.success(), "view failed:\n{}", text_of(&view));
     let (a, b) = redrawn(&dir, &shot);
@@ -124,26 +109,7 @@ fn a_screenshot_in_a_missing_folder_is_an_error_before_any_window() {
 fn a_lost_device_is_replaced_and_the_view_goes_on_drawing_correctly() {
     let Some(x) = xvfb() else { return };
     let dir = scratch("lost-device");
-    let shot = dir.join("shot.png");
-    let view = protrude(
-        &dir,
-        Some(&x.1),
-        &[
-            "view",
-            "--scene",
-            "box",
-            "--size",
-            "96x72",
-            "--backend",
-            "vulkan",
-            "--frames",
-            "5",
-            "--lose-device-at-frame",
-            "2",
-            "--screenshot",
-            shot.to_str().unwrap(),
-        ],
-    );
+    let (view, shot) = view_box(&dir, &x.1, &["--frames", "5", "--lose-device-at-frame", "2"]);
     drop(x);
     let text = text_of(&view);
     assert!(view.status.success(), "view failed after losing its device:\n{text}");

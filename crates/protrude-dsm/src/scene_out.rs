@@ -37,5 +37,5 @@ pub fn write_scene(
         style = crate::terrain::FACADE_STYLE,
         storey = crate::terrain::STOREY_M,
     );
-    Ok(terrain.imported().write(dir, replace, &comment, progress)?)
+    Ok(terrain.write(dir, replace, &terrain.scene_file(), &comment, progress)?)
 }

@@ -14,8 +14,8 @@ use crate::report::DsmReport;
 use glam::Vec2;
 use protrude::facade::FacadeTexel;
 use protrude::import::{ImportedScene, Timings};
-use protrude::scene::geo::GeoOrigin;
 use protrude::{BaseQuad, ColorTexture, Heightfield, Scene};
+use std::ops::Deref;
 use std::path::Path;
 use std::time::Instant;
 
@@ -26,50 +26,36 @@ pub const FACADE_STYLE: u32 = 1;
 pub const STOREY_M: f32 = 3.0;
 
 /// A terrain ready to render or write: x east, y north (along the raster's columns and
-/// rows), z up, metres; the base quad centred on the origin, height 0 at the ground.
+/// rows), z up, metres; the base quad centred on the origin, height 0 at the ground. Its
+/// scene's fields ([`ImportedScene`]: `heightfield`, `texture`, `height_scale`, `geo`,
+/// ...) read as the terrain's own.
 #[derive(Clone, Debug)]
 pub struct Terrain {
-    /// A short name (the input file's stem).
-    pub name: String,
-    /// The base quad, metres, centred on the origin.
-    pub base: BaseQuad,
-    /// Heights above the ground divided by [`Terrain::height_scale`].
-    pub heightfield: Heightfield,
-    /// The hillshade or the ortho image, heightmap-sized.
-    pub texture: ColorTexture,
-    /// The facade map: every texel [`FACADE_STYLE`] with storeys of [`STOREY_M`], so the
-    /// walls of a DSM's buildings get windows at a real storey's scale (a raster says
-    /// nothing of styles or storeys; without a map the renderer's default panel is sized
-    /// for unit scenes, centimetres here).
-    pub facade_map: ColorTexture,
-    /// The range above the ground in metres: world height of a heightfield value of 1.
-    pub height_scale: f32,
-    /// Attribution from the file's `Copyright` tag, if it has one.
-    pub attribution: Option<String>,
-    /// Where it lies on the Earth (geographic, north-up rasters).
-    pub geo: Option<GeoOrigin>,
+    /// The scene: named after the input file's stem; heights above the ground divided
+    /// by the height scale, the range above the ground in metres; the texture is the
+    /// hillshade or the ortho image; the facade map gives every texel [`FACADE_STYLE`]
+    /// with storeys of [`STOREY_M`], so the walls of a DSM's buildings get windows at a
+    /// real storey's scale (a raster says nothing of styles or storeys; without a map the
+    /// renderer's default panel is sized for unit scenes, centimetres here); the
+    /// attribution is the file's `Copyright` tag, if it has one; the georeference is
+    /// known for geographic, north-up rasters.
+    pub scene: ImportedScene,
     /// What was read, filled and clamped.
     pub report: DsmReport,
 }
 
-impl Terrain {
-    /// The terrain as the core's imported scene.
-    pub fn imported(&self) -> ImportedScene<'_> {
-        ImportedScene {
-            name: &self.name,
-            base: self.base,
-            heightfield: &self.heightfield,
-            texture: &self.texture,
-            facade_map: &self.facade_map,
-            height_scale: self.height_scale,
-            attribution: self.attribution.as_deref(),
-            geo: self.geo,
-        }
-    }
+impl Deref for Terrain {
+    type Target = ImportedScene;
 
+    fn deref(&self) -> &ImportedScene {
+        &self.scene
+    }
+}
+
+impl Terrain {
     /// The terrain as a core [`Scene`].
     pub fn to_scene(&self) -> Result<Scene> {
-        Ok(self.imported().to_scene()?)
+        Ok(self.scene.to_scene()?)
     }
 }
 
@@ -167,15 +153,11 @@ pub fn build_terrain(input: &Path, options: &ImportOptions, progress: &mut dyn F
         .unwrap_or_else(|| "terrain".into());
     let facade = FacadeTexel::new(FACADE_STYLE, STOREY_M, 0).expect("a valid style and storey").encode();
     let facade_map = ColorTexture::new(w, h, vec![facade; w as usize * h as usize])?;
-    Ok(Terrain {
-        name,
-        base,
-        heightfield,
-        texture,
-        facade_map,
-        height_scale: level.height_scale_m as f32,
+    let height_scale = level.height_scale_m as f32;
+    let scene = ImportedScene {
         attribution: geo.copyright.clone(),
         geo: placement.geo,
-        report,
-    })
+        ..ImportedScene::new(name, base, heightfield, texture, facade_map, height_scale)
+    };
+    Ok(Terrain { scene, report })
 }

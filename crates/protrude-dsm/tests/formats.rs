@@ -30,24 +30,25 @@ fn check(tiff: &TestTiff, name: &str, dir: &std::path::Path) -> Terrain {
     t
 }
 
+/// [`check`]s `tiff`, and that the report names its layout with `says`.
+fn check_layout(tiff: &TestTiff, name: &str, dir: &std::path::Path, says: &str) {
+    let t = check(tiff, name, dir);
+    assert!(t.report.layout.contains(says), "{name}: {}", t.report.layout);
+}
+
 #[test]
 fn every_format_in_strips_with_every_compression_reads_back() {
     let dir = scratch("strips");
     for format in Format::ALL {
         for comp in Comp::ALL {
-            let mut tiff = TestTiff::new(format);
-            tiff.comp = comp;
-            let t = check(&tiff, &format!("{format:?}-{comp:?}.tif"), &dir);
-            assert!(t.report.layout.contains("strips of"), "{}", t.report.layout);
+            let tiff = TestTiff::coded(format, Layout::Strips(8), comp, Pred::None);
+            check_layout(&tiff, &format!("{format:?}-{comp:?}.tif"), &dir, "strips of");
         }
         // The horizontal predictor on integers (the encoder refuses it on floats).
         if !format.is_float() {
             for comp in [Comp::Lzw, Comp::Deflate] {
-                let mut tiff = TestTiff::new(format);
-                tiff.comp = comp;
-                tiff.pred = Pred::Horizontal;
-                let t = check(&tiff, &format!("{format:?}-{comp:?}-pred2.tif"), &dir);
-                assert!(t.report.layout.contains("horizontal predictor"), "{}", t.report.layout);
+                let tiff = TestTiff::coded(format, Layout::Strips(8), comp, Pred::Horizontal);
+                check_layout(&tiff, &format!("{format:?}-{comp:?}-pred2.tif"), &dir, "horizontal predictor");
             }
         }
     }
@@ -61,13 +62,9 @@ fn every_format_in_tiles_with_every_compression_and_predictor_reads_back() {
             if format.is_float() { &[Pred::None, Pred::FloatingPoint] } else { &[Pred::None, Pred::Horizontal] };
         for comp in Comp::ALL {
             for &pred in preds {
-                let mut tiff = TestTiff::new(format);
                 // 64x48 in tiles of 48x32: the right and bottom tiles are padded.
-                tiff.layout = Layout::Tiles(48, 32);
-                tiff.comp = comp;
-                tiff.pred = pred;
-                let t = check(&tiff, &format!("{format:?}-{comp:?}-{pred:?}-tiles.tif"), &dir);
-                assert!(t.report.layout.contains("tiles of 48x32"), "{}", t.report.layout);
+                let tiff = TestTiff::coded(format, Layout::Tiles(48, 32), comp, pred);
+                check_layout(&tiff, &format!("{format:?}-{comp:?}-{pred:?}-tiles.tif"), &dir, "tiles of 48x32");
             }
         }
     }
@@ -78,12 +75,8 @@ fn the_floating_point_predictor_in_strips_reads_back() {
     let dir = scratch("fp-strips");
     for format in [Format::F32, Format::F64] {
         for comp in [Comp::Lzw, Comp::Deflate] {
-            let mut tiff = TestTiff::new(format);
-            tiff.layout = Layout::HandStrips(5);
-            tiff.comp = comp;
-            tiff.pred = Pred::FloatingPoint;
-            let t = check(&tiff, &format!("{format:?}-{comp:?}-pred3.tif"), &dir);
-            assert!(t.report.layout.contains("floating-point predictor"), "{}", t.report.layout);
+            let tiff = TestTiff::coded(format, Layout::HandStrips(5), comp, Pred::FloatingPoint);
+            check_layout(&tiff, &format!("{format:?}-{comp:?}-pred3.tif"), &dir, "floating-point predictor");
         }
     }
 }

@@ -13,29 +13,32 @@ use protrude::import::ImportedScene;
 use protrude::scene::geo::{GeoOrigin, Projection};
 use protrude::scene::MAX_IMAGE_SIDE;
 use protrude::{BaseQuad, ColorTexture, Heightfield, Scene};
+use std::ops::Deref;
 use std::time::Instant;
 
 /// A city ready to render or write: heightmap, colour texture and facade map over a base
-/// quad in metres centred on the origin, with x east, y north and z up.
+/// quad in metres centred on the origin, with x east, y north and z up, georeferenced
+/// and credited to OpenStreetMap. Its scene's fields ([`ImportedScene`]: `heightfield`,
+/// `texture`, `facade_map`, `height_scale`, ...) read as the city's own.
 #[derive(Clone, Debug)]
 pub struct City {
-    /// A short name (the input file's stem, e.g. "helsinki").
-    pub name: String,
-    /// The base quad, metres, centred on the origin.
-    pub base: BaseQuad,
-    /// Building tops divided by [`City::height_scale`].
-    pub heightfield: Heightfield,
-    /// Ground, streets, green areas, water and roofs.
-    pub texture: ColorTexture,
-    /// Per texel, each building's facade style, storey height and levels, encoded as
-    /// [`protrude::facade::map`] describes; no entry on the ground.
-    pub facade_map: ColorTexture,
-    /// The tallest building in metres: world height of a heightfield value of 1.
-    pub height_scale: f32,
+    /// The scene: named after the input file's stem (e.g. "helsinki"); building tops
+    /// divided by the height scale, the tallest building in metres; the texture shows
+    /// ground, streets, green areas, water and roofs; the facade map each building's
+    /// facade style, storey height and levels (no entry on the ground).
+    pub scene: ImportedScene,
     /// What was read, drawn and skipped.
     pub report: ImportReport,
     projection: Projection,
     centre: DVec2,
+}
+
+impl Deref for City {
+    type Target = ImportedScene;
+
+    fn deref(&self) -> &ImportedScene {
+        &self.scene
+    }
 }
 
 impl City {
@@ -49,34 +52,10 @@ impl City {
         self.projection.unproject(self.centre)
     }
 
-    /// Where the scene lies on the Earth: the origin's latitude and longitude and the
-    /// projection's metres per degree (the projection is linear, so this maps every
-    /// world point back exactly as [`Projection::unproject`] does).
-    pub fn geo(&self) -> Result<GeoOrigin> {
-        let o = self.origin();
-        let m = self.projection.metres_per_degree();
-        Ok(GeoOrigin::new(o.lat, o.lon, [m.x, m.y])?)
-    }
-
-    /// The city as the core's imported scene: its rasters, georeference and the OSM
-    /// attribution.
-    pub fn imported(&self) -> Result<ImportedScene<'_>> {
-        Ok(ImportedScene {
-            name: &self.name,
-            base: self.base,
-            heightfield: &self.heightfield,
-            texture: &self.texture,
-            facade_map: &self.facade_map,
-            height_scale: self.height_scale,
-            attribution: Some(ATTRIBUTION),
-            geo: Some(self.geo()?),
-        })
-    }
-
     /// The city as a core [`Scene`], with its facade map, georeference and the OSM
     /// attribution.
     pub fn to_scene(&self) -> Result<Scene> {
-        Ok(self.imported()?.to_scene()?)
+        Ok(self.scene.to_scene()?)
     }
 }
 
@@ -135,15 +114,14 @@ pub fn build_city(data: &OsmData, options: &ImportOptions, progress: &mut dyn Fn
     report.origin = Some(features.projection.unproject(centre));
     report.time.build = start.elapsed();
     let name = data.source.split('.').next().filter(|s| !s.is_empty()).unwrap_or("osm").to_string();
-    Ok(City {
-        name,
-        base,
-        heightfield,
-        texture,
-        facade_map,
-        height_scale: top,
-        report,
-        projection: features.projection,
-        centre,
-    })
+    // Where it lies: the origin and the projection's metres per degree (the projection
+    // is linear, so this maps every world point back exactly as `unproject` does).
+    let (origin, m) = (features.projection.unproject(centre), features.projection.metres_per_degree());
+    let geo = GeoOrigin::new(origin.lat, origin.lon, [m.x, m.y])?;
+    let scene = ImportedScene {
+        attribution: Some(ATTRIBUTION.into()),
+        geo: Some(geo),
+        ..ImportedScene::new(name, base, heightfield, texture, facade_map, top)
+    };
+    Ok(City { scene, report, projection: features.projection, centre })
 }

@@ -7,7 +7,7 @@ use crate::city::City;
 use crate::error::Result;
 use crate::progress::Progress;
 use protrude::import::output::refuse_occupied;
-use protrude::import::ImportedScene;
+use protrude::scene::file::SceneFile;
 use std::path::{Path, PathBuf};
 
 /// Writes the city into the folder `dir` and returns the files written, the scene file
@@ -40,6 +40,6 @@ pub fn write_scene(city: &City, dir: &Path, replace: bool, progress: &mut dyn Fn
         .map(|f| f.to_string_lossy().split('.').next().unwrap_or("city").to_owned())
         .filter(|n| !n.is_empty())
         .unwrap_or_else(|| "city".into());
-    let scene = ImportedScene { name: &name, ..city.imported()? };
-    Ok(scene.write(dir, replace, &comment, progress)?)
+    let file = SceneFile { name: Some(name), ..city.scene_file() };
+    Ok(city.write(dir, replace, &file, &comment, progress)?)
 }

@@ -279,6 +279,12 @@ impl TestTiff {
         }
     }
 
+    /// [`TestTiff::new`] cut into `layout`, its chunks run through `pred`, then
+    /// compressed with `comp`.
+    pub fn coded(format: Format, layout: Layout, comp: Comp, pred: Pred) -> Self {
+        TestTiff { layout, comp, pred, ..TestTiff::new(format) }
+    }
+
     /// Punches holes (nodata, NaN for floats without a nodata tag) into a few texels:
     /// a 3x2 block and a single texel. Returns their indices.
     pub fn with_holes(&mut self) -> Vec<usize> {
