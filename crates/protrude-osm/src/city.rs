@@ -3,38 +3,42 @@
 use crate::attribution::ATTRIBUTION;
 use crate::error::{Error, Result};
 use crate::features::extract;
-use crate::geometry::Projection;
 use crate::model::{LatLon, OsmData};
 use crate::options::ImportOptions;
 use crate::progress::Progress;
 use crate::raster::{rasterise, Grid};
 use crate::report::ImportReport;
 use glam::{DVec2, Vec2};
+use protrude::import::ImportedScene;
+use protrude::scene::geo::{GeoOrigin, Projection};
 use protrude::scene::MAX_IMAGE_SIDE;
 use protrude::{BaseQuad, ColorTexture, Heightfield, Scene};
+use std::ops::Deref;
 use std::time::Instant;
 
 /// A city ready to render or write: heightmap, colour texture and facade map over a base
-/// quad in metres centred on the origin, with x east, y north and z up.
+/// quad in metres centred on the origin, with x east, y north and z up, georeferenced
+/// and credited to OpenStreetMap. Its scene's fields ([`ImportedScene`]: `heightfield`,
+/// `texture`, `facade_map`, `height_scale`, ...) read as the city's own.
 #[derive(Clone, Debug)]
 pub struct City {
-    /// A short name (the input file's stem, e.g. "helsinki").
-    pub name: String,
-    /// The base quad, metres, centred on the origin.
-    pub base: BaseQuad,
-    /// Building tops divided by [`City::height_scale`].
-    pub heightfield: Heightfield,
-    /// Ground, streets, green areas, water and roofs.
-    pub texture: ColorTexture,
-    /// Per texel, each building's facade style, storey height and levels, encoded as
-    /// [`protrude::facade::map`] describes; no entry on the ground.
-    pub facade_map: ColorTexture,
-    /// The tallest building in metres: world height of a heightfield value of 1.
-    pub height_scale: f32,
+    /// The scene: named after the input file's stem (e.g. "helsinki"); building tops
+    /// divided by the height scale, the tallest building in metres; the texture shows
+    /// ground, streets, green areas, water and roofs; the facade map each building's
+    /// facade style, storey height and levels (no entry on the ground).
+    pub scene: ImportedScene,
     /// What was read, drawn and skipped.
     pub report: ImportReport,
     projection: Projection,
     centre: DVec2,
+}
+
+impl Deref for City {
+    type Target = ImportedScene;
+
+    fn deref(&self) -> &ImportedScene {
+        &self.scene
+    }
 }
 
 impl City {
@@ -48,24 +52,10 @@ impl City {
         self.projection.unproject(self.centre)
     }
 
-    /// Where the scene lies on the Earth: the origin's latitude and longitude and the
-    /// projection's metres per degree (the projection is linear, so this maps every
-    /// world point back exactly as [`Projection::unproject`] does).
-    pub fn geo(&self) -> Result<protrude::scene::geo::GeoOrigin> {
-        let o = self.origin();
-        let m = self.projection.metres_per_degree();
-        Ok(protrude::scene::geo::GeoOrigin::new(o.lat, o.lon, [m.x, m.y])?)
-    }
-
     /// The city as a core [`Scene`], with its facade map, georeference and the OSM
     /// attribution.
     pub fn to_scene(&self) -> Result<Scene> {
-        let mut scene =
-            Scene::new(&self.name, self.base, self.heightfield.clone(), self.texture.clone(), self.height_scale)?;
-        scene.set_facade_map(Some(self.facade_map.clone()))?;
-        scene.attribution = Some(ATTRIBUTION.into());
-        scene.geo = Some(self.geo()?);
-        Ok(scene)
+        Ok(self.scene.to_scene()?)
     }
 }
 
@@ -122,17 +112,16 @@ pub fn build_city(data: &OsmData, options: &ImportOptions, progress: &mut dyn Fn
     report.resolution_m = r;
     report.heightmap_size = [w, h];
     report.origin = Some(features.projection.unproject(centre));
-    report.build_time = start.elapsed();
+    report.time.build = start.elapsed();
     let name = data.source.split('.').next().filter(|s| !s.is_empty()).unwrap_or("osm").to_string();
-    Ok(City {
-        name,
-        base,
-        heightfield,
-        texture,
-        facade_map,
-        height_scale: top,
-        report,
-        projection: features.projection,
-        centre,
-    })
+    // Where it lies: the origin and the projection's metres per degree (the projection
+    // is linear, so this maps every world point back exactly as `unproject` does).
+    let (origin, m) = (features.projection.unproject(centre), features.projection.metres_per_degree());
+    let geo = GeoOrigin::new(origin.lat, origin.lon, [m.x, m.y])?;
+    let scene = ImportedScene {
+        attribution: Some(ATTRIBUTION.into()),
+        geo: Some(geo),
+        ..ImportedScene::new(name, base, heightfield, texture, facade_map, top)
+    };
+    Ok(City { scene, report, projection: features.projection, centre })
 }
