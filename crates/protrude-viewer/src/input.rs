@@ -65,6 +65,8 @@ pub(crate) struct HoldClock {
     held: Vec<(KeyCode, Instant)>,
     banked: [f32; AXES],
     last_take: Option<Instant>,
+    /// Every second taken so far, all directions together (for the trace).
+    taken: f64,
 }
 
 impl HoldClock {
@@ -110,6 +112,7 @@ impl HoldClock {
             }
         }
         self.last_take = Some(now);
+        self.taken += out.iter().map(|&s| f64::from(s)).sum::<f64>();
         out
     }
 }
@@ -239,6 +242,12 @@ impl Input {
             zoom: net(Axis::ZoomIn, Axis::ZoomOut),
             fast: self.fast,
         }
+    }
+
+    /// The seconds movement keys have been held since the viewer opened, as its
+    /// frames took them (all directions together): what the camera has moved by.
+    pub fn held_seconds(&self) -> f64 {
+        self.clock.taken
     }
 
     /// Where the cursor is, if in the window.

@@ -265,6 +265,8 @@ struct Trace {
     mode: String,
     speed: f32,
     help: bool,
+    /// Seconds the movement keys were held, all told, as the viewer's frames took them.
+    held: f32,
 }
 
 fn traces(log: &Path) -> Vec<Trace> {
@@ -289,6 +291,7 @@ fn traces(log: &Path) -> Vec<Trace> {
                     "mode" => t.mode = v.into(),
                     "speed" => t.speed = v.parse().unwrap_or(0.0),
                     "help" => t.help = v == "1",
+                    "held" => t.held = v.parse().unwrap_or(0.0),
                     _ => {}
                 }
             }
@@ -318,13 +321,14 @@ fn wait_for(log: &Path, secs: f32, what: &str, ok: impl Fn(&Trace) -> bool) -> T
 
 /// Waits (up to 30 s) until the child is at rest after its first `seen` trace lines:
 /// its last line is a refined frame (five samples), so it draws nothing more until
-/// input comes. Returns the eye's y there and the number of lines seen.
-fn at_rest(log: &Path, seen: usize) -> (f32, usize) {
+/// input comes. Returns the eye's y there, the number of lines seen and the seconds
+/// the movement keys were held until then.
+fn at_rest(log: &Path, seen: usize) -> (f32, usize, f32) {
     let start = Instant::now();
     loop {
         let t = traces(log);
         if let Some(last) = t.last().filter(|last| t.len() > seen && last.samples == 5) {
-            return (last.eye[1], t.len());
+            return (last.eye[1], t.len(), last.held);
         }
         if start.elapsed() > Duration::from_secs(30) {
             // The same report of the last lines as `wait_for`'s.
@@ -435,20 +439,26 @@ fn real_input_events_drive_the_viewer() {
 
     // Motion proportional to hold time: A (sideways, along +y) for 0.3 s, then 1.2 s.
     // Each hold starts and ends with the viewer at rest (refined, idle), not after
-    // a fixed wait: on a loaded machine a refinement frame can outlast one, and a
-    // key pressed while a frame is drawn is noted when the frame is done.
-    let (y0, seen) = at_rest(&log, 0);
+    // a fixed wait: on a loaded machine a refinement frame can outlast one. The
+    // viewer times a hold from the press to the release as it handles them, so a key
+    // that comes while a slow frame is drawn is noted when the frame is done: the
+    // hold it sees can differ from the one sent by up to a frame at each end. So the
+    // motion is held to the hold the viewer saw (exactly: speed times seconds), and
+    // the hold it saw to the one sent (within a generous frame at each end).
+    let (y0, seen, h0) = at_rest(&log, 0);
     hold(&d, "a", 0.3);
-    let (y1, seen) = at_rest(&log, seen);
+    let (y1, seen, h1) = at_rest(&log, seen);
     hold(&d, "a", 1.2);
-    let (y2, _) = at_rest(&log, seen);
+    let (y2, _, h2) = at_rest(&log, seen);
     let (short, long) = (y1 - y0, y2 - y1);
-    eprintln!("{test}: 0.3 s moved {short}, 1.2 s moved {long}: ratio {}", long / short);
-    // The extra 0.9 s of the long hold must be 0.9 s of motion.
+    let (short_held, long_held) = (h1 - h0, h2 - h1);
+    eprintln!("{test}: held 0.3 s (seen {short_held:.3}) moved {short}, 1.2 s (seen {long_held:.3}) moved {long}");
     let speed = after * first.eye[2];
-    assert!(short > 0.0 && (3.0..4.8).contains(&(long / short)), "0.3 s: {short}, 1.2 s: {long}");
-    let slope = (long - short) / 0.9;
-    assert!((slope / speed - 1.0).abs() < 0.15, "{slope} per second held, not {speed}");
+    for (sent, seen_s, moved) in [(0.3, short_held, short), (1.2, long_held, long)] {
+        assert!((seen_s - sent).abs() < 0.25, "a {sent} s hold was seen as {seen_s} s");
+        let rate = moved / seen_s;
+        assert!((rate / speed - 1.0).abs() < 0.01, "{moved} moved in {seen_s} s held: {rate} a second, not {speed}");
+    }
 
     // The scale climbs back to 1.0 while moving over a cheap scene (tilting up,
     // which leaves the eye where it is).
@@ -470,7 +480,7 @@ fn real_input_events_drive_the_viewer() {
 
     // Still: full resolution, then five samples, within a second or two.
     let stopped = Instant::now();
-    let refined = wait_for(&log, 10.0, "the refinement", |t| t.samples == 5 && t.size == "480x360");
+    let refined = wait_for(&log, 30.0, "the refinement", |t| t.samples == 5 && t.size == "480x360");
     eprintln!("{test}: refined to {} samples at {} in {:?}", refined.samples, refined.size, stopped.elapsed());
 
     // Walk (G): at eye height over the ground; Ctrl+W toward the box stops at its wall.

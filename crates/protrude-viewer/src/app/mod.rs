@@ -350,7 +350,7 @@ impl Viewer {
             Pass::Done => "done".to_owned(),
         };
         println!(
-            "TRACE frame={} t={:.3} pass={pass} samples={} scale={:.2} size={size} eye={},{},{} ground={} mode={} speed={} help={} viewpoints={}",
+            "TRACE frame={} t={:.3} pass={pass} samples={} scale={:.2} size={size} eye={},{},{} ground={} mode={} speed={} help={} viewpoints={} held={:.4}",
             self.timer.frames(),
             self.opened_at.elapsed().as_secs_f64(),
             self.refiner.samples(),
@@ -363,6 +363,7 @@ impl Viewer {
             self.camera.fly_speed,
             u8::from(self.controls.show_help),
             self.viewpoints.len(),
+            self.input.held_seconds(),
         );
     }
 
