@@ -1,7 +1,7 @@
 //! `protrude web`: the scene as a static WebGPU page, drawn by the renderer's own WGSL;
 //! `--serve` shows it on 127.0.0.1.
 
-use crate::args::{GpuArgs, SceneArgs};
+use crate::args::SceneArgs;
 use anyhow::Result;
 use clap::Args;
 use protrude::Method;
@@ -13,8 +13,10 @@ use std::path::PathBuf;
 pub struct WebArgs {
     #[command(flatten)]
     scene: SceneArgs,
-    #[command(flatten)]
-    gpu: GpuArgs,
+    /// Side of a ground tile, in heightmap texels (default 512, as on `render`). The
+    /// export opens no GPU: the page is planned for WebGPU's default limits.
+    #[arg(long)]
+    tile_texels: Option<u32>,
     /// The site's folder: written by the export, read by --serve (default: site).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -43,7 +45,7 @@ pub fn run(args: WebArgs) -> Result<()> {
         if out.exists() && !args.force {
             return Err(protrude_web::WebError::OutputExists(out).into());
         }
-        let options = ExportOptions { force: args.force, tiling: args.gpu.tiling()? };
+        let options = ExportOptions { force: args.force, tiling: crate::args::tiling(args.tile_texels)? };
         let summary = protrude_web::export(&scene, &out, options)?;
         let [across, down] = summary.ground_tiles;
         println!(
