@@ -129,7 +129,9 @@ fn count(img: &image::RgbaImage) -> Counts {
     let mut c = Counts::default();
     for p in img.pixels() {
         let [r, g, b, _] = p.0;
-        if b > 150 && r < 110 && g < 140 {
+        // The box's blue (40, 80, 220): blue well above green, which the sky's
+        // gradient never is (its zenith, 64, 115, 204, is the nearest).
+        if b > 150 && r < 110 && g < 140 && i32::from(b) - i32::from(g) > 110 {
             c.blue += 1;
             for (sum, v) in c.blue_sum.iter_mut().zip([r, g, b]) {
                 *sum += v as u64;
