@@ -156,7 +156,7 @@ pub fn primitive_state(geometry: Geometry) -> wgpu::PrimitiveState {
             ..Default::default()
         },
         // Back faces only: they lie behind the eye wherever it is, inside the box too.
-        Geometry::TileBoxes => wgpu::PrimitiveState {
+        Geometry::VolumeBox => wgpu::PrimitiveState {
             topology: wgpu::PrimitiveTopology::TriangleList,
             front_face: wgpu::FrontFace::Ccw,
             cull_mode: Some(wgpu::Face::Front),

@@ -106,13 +106,16 @@ impl Renderer {
             pass.set_bind_group(0, &bind_group, &[]);
             pass.set_pipeline(&pipelines.base);
             // One instance per ground tile in view: its base polygon (see `tiles`), or
-            // its box; or the tile's chunk of the mesh.
+            // the tile's chunk of the mesh; or one box for the whole volume.
             let vertices = match pipelines.geometry {
                 shaders::Geometry::BasePolygon => 4,
-                shaders::Geometry::TileBoxes => 36,
+                shaders::Geometry::VolumeBox => 36,
                 shaders::Geometry::Mesh => 0,
             };
-            let runs = if settings.cull_tiles {
+            let runs = if pipelines.geometry == shaders::Geometry::VolumeBox {
+                // One box around the whole volume, walked across the tiles.
+                std::iter::once(0..1).collect()
+            } else if settings.cull_tiles {
                 visible_tiles(gpu_scene, camera, targets.size, method, pipelines.geometry)
             } else {
                 std::iter::once(0..gpu_scene.ground_tiles().tile_count()).collect()

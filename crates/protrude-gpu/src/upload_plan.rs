@@ -170,13 +170,15 @@ impl UploadPlan {
     }
 
     /// The traversal cap of `protruded-exact` for this plan's ground tiles: a ray
-    /// crosses at most a tile's width plus its height of texels at the finest level,
-    /// and each crossing costs at most a climb and a descent per level; four times that
-    /// is never reached by a correct walk (the tests require it) and still ends a
-    /// runaway one.
+    /// walks the whole volume, crossing at most the scene's width plus its height of
+    /// texels at the finest level, and each crossing costs at most a climb and a
+    /// descent per level; four times that is never reached by a correct walk (the
+    /// tests require it) and still ends a runaway one. The shadow ray's walk, one tile
+    /// at a time, is bounded by it too.
     pub fn iteration_cap(&self) -> u32 {
-        let side = self.height.tile[0];
-        4 * (2 * side + 2) * pyramid::level_count(side)
+        let [w, h] = self.height.size;
+        let cap = 4 * (u64::from(w) + u64::from(h) + 2) * u64::from(pyramid::level_count(self.height.tile[0]));
+        cap.min(u64::from(u32::MAX)) as u32
     }
 
     /// What the frame uniforms need of `scene` uploaded by this plan.

@@ -127,7 +127,7 @@ pub struct VertexAttribute {
 pub fn geometry_name(g: Geometry) -> &'static str {
     match g {
         Geometry::BasePolygon => "base-polygon",
-        Geometry::TileBoxes => "tile-boxes",
+        Geometry::VolumeBox => "volume-box",
         Geometry::Mesh => "mesh",
     }
 }
@@ -145,7 +145,7 @@ impl Layout {
             bindings::bind_group_layout_entries().iter().map(|e| binding(e, &module)).collect::<Result<_, _>>()?;
         let targets: Vec<String> =
             targets::TARGETS.iter().map(|t| texture_format(t.format)).collect::<Result<_, _>>()?;
-        let primitives = [Geometry::BasePolygon, Geometry::TileBoxes, Geometry::Mesh]
+        let primitives = [Geometry::BasePolygon, Geometry::VolumeBox, Geometry::Mesh]
             .into_iter()
             .map(|g| (geometry_name(g).to_owned(), primitive(pipelines::primitive_state(g))))
             .collect();

@@ -206,8 +206,11 @@ class Renderer {
         pass.setIndexBuffer(c.indices, 'uint32');
         pass.drawIndexed(c.count);
       }
+    } else if (method.geometry === 'volume-box') {
+      // One box, its fragments walk every tile (protruded_exact.wgsl).
+      pass.draw(36, 1);
     } else {
-      pass.draw(method.geometry === 'tile-boxes' ? 36 : 4, tiles);
+      pass.draw(4, tiles);
     }
     if (pipes.aux) {
       // One instance per border edge; the vertex stage drops the unchosen ones.

@@ -74,9 +74,10 @@ pub enum Geometry {
     /// The base polygon, one quad per ground tile (a triangle strip of 4 vertices per
     /// instance): the paper's methods and the depth-based ones.
     BasePolygon,
-    /// The back faces of each ground tile's bounding box (a triangle list of 36
-    /// vertices per instance, front faces culled): `protruded-exact`.
-    TileBoxes,
+    /// The back faces of the whole volume's bounding box (a triangle list of 36
+    /// vertices, one instance, front faces culled): `protruded-exact`, whose one
+    /// fragment per pixel walks every ground tile its ray crosses.
+    VolumeBox,
     /// The column surface as triangles, one indexed vertex buffer per ground tile
     /// (`crate::mesh`), back faces culled: `mesh`.
     Mesh,
@@ -126,7 +127,7 @@ pub fn method_shader(method: Method) -> MethodShader {
             MethodShader { aux: Some(("vs_aux", "fs_aux")), constants: &[("STEEP", 1.0)], ..plain("protruded.wgsl") }
         }
         Method::ProtrudedExact => {
-            MethodShader { geometry: Geometry::TileBoxes, vertex: "vs_proxy", ..plain("protruded_exact.wgsl") }
+            MethodShader { geometry: Geometry::VolumeBox, vertex: "vs_volume", ..plain("protruded_exact.wgsl") }
         }
         Method::Mesh => {
             MethodShader { geometry: Geometry::Mesh, vertex: "vs_mesh", fragment: "fs_mesh", ..plain("mesh.wgsl") }

@@ -17,10 +17,13 @@
 //    level, which is one block of the same surface. Crossing
 //    times come from boundary coordinates (never accumulated), and cells are
 //    integers, so long rays keep their precision in f32 and the walk always advances.
-// 2. A volume proxy (shared/volume_proxy.wgsl): each ground tile's box is drawn, back
-//    faces, so the eye may be anywhere: above, beside (the silhouettes the auxiliary
-//    faces of §3.2.2 gave), in a street, inside a courtyard, inside a column, below
-//    the base plane. Each fragment walks its ray inside its own box only.
+// 2. A volume proxy (shared/volume_proxy.wgsl): the back faces of the whole volume's
+//    box are drawn, so the eye may be anywhere: above, beside (the silhouettes the
+//    auxiliary faces of §3.2.2 gave), in a street, inside a courtyard, inside a
+//    column, below the base plane. Its one fragment per pixel walks the ray front to
+//    back across the ground tiles it crosses and stops at the first hit (issue 21:
+//    a box per tile cost a fragment, a set-up and a walk per box crossed, with no
+//    early exit, since a shader that writes its depth gets no early depth test).
 // 3. Classes from the geometry: a ray that enters a column through its side hits a
 //    wall, through its top a roof. Walls get the facade (§4.2's texture) with storeys
 //    at their true heights. As in the truth, a step lower than min_wall_step (roof
@@ -30,15 +33,16 @@
 //    from a small offset off the surface, as the truth casts it.
 //
 // Global addressing as everywhere (src/tiles.rs): a tile's pyramid spans exactly that
-// tile, and the walk of one box never leaves it, so no level above a tile is needed;
-// the tiles' maxima, the pyramid's last level, are the boxes' heights.
+// tile, and the walk of one tile never leaves it, so no level above a tile is needed;
+// the tiles' maxima, the pyramid's last level, are their boxes' heights.
 //
 // The walk's steps (leaving a cell, its height for the ray, skip, climb, descend) are
 // shared/pyramid_walk.wgsl's, the shadow ray's too; this file's loop adds what only
 // the primary ray needs: exact heights at both ends of its segment and the hit read
 // off the cell it stops in. fs_main runs the steps below in order: the pixel's ray
-// (tile_ray), its segment in the tile's box (clip_to_box), the walk (walk_tile), the
-// column's intersection (column_hit), and the light (shade_column).
+// (pixel_ray), its segment in the volume's box (clip_to_box), the walk across the
+// tiles (walk_start, walk_step), and at the first hit, the texel met (met_texel), the
+// column's intersection (column_hit) and the light (shade_column).
 // #import shared/volume_proxy.wgsl
 // #import shared/pyramid_walk.wgsl
 // #import shared/facade.wgsl
@@ -69,14 +73,15 @@ struct PixelRay {
     walk: WalkRay,
 }
 
-// The ray of the pixel at `pixel` (framebuffer coordinates) in ground tile `tile`.
-fn tile_ray(pixel: vec2<f32>, tile: GroundTile) -> PixelRay {
-    let origin = vec2<f32>(tile.origin);
+// The ray of the pixel at `pixel` (framebuffer coordinates). Its walk counts cells
+// scene-wide (origin 0) and climbs to the tiles' top cells, one cell per tile, so it
+// crosses from tile to tile as it crosses any cell boundary (fs_main).
+fn pixel_ray(pixel: vec2<f32>) -> PixelRay {
     var r: PixelRay;
     r.dir_world = pixel_ray_direction(pixel);
     r.o_scene = to_grid(frame.eye.xyz);
-    r.o = r.o_scene - vec3<f32>(origin, 0.0);
     r.d = grid_direction(r.dir_world);
+    r.o = r.o_scene;
     r.walk.o = r.o_scene.xy;
     r.walk.d = r.d.xy;
     r.walk.local = r.o.xy;
@@ -86,9 +91,23 @@ fn tile_ray(pixel: vec2<f32>, tile: GroundTile) -> PixelRay {
     // used) where it does not.
     r.walk.d_xy = select(vec2<f32>(1.0), r.d.xy, r.walk.moving);
     r.walk.step = select(vec2<i32>(-1), vec2<i32>(1), r.d.xy > vec2<f32>(0.0));
+    r.walk.origin = vec2<i32>(0);
+    r.walk.extent = vec2<i32>(tiles.height.size);
+    r.walk.levels = i32(tiles.height_levels);
+    r.walk.top_level = r.walk.levels - 1;
+    r.walk.base = vec2<i32>(0);
+    return r;
+}
+
+// The pixel's ray `r` seen from ground tile `tile`: points measured from the tile's
+// first texel (the hit's computations keep the tile's precision).
+fn in_tile(r_in: PixelRay, tile: GroundTile) -> PixelRay {
+    var r = r_in;
+    let origin = vec2<f32>(tile.origin);
+    r.o = r.o_scene - vec3<f32>(origin, 0.0);
+    r.walk.local = r.o.xy;
     r.walk.origin = vec2<i32>(tile.origin);
     r.walk.extent = vec2<i32>(tile.extent);
-    r.walk.levels = i32(tiles.height_levels);
     return r;
 }
 
@@ -183,82 +202,112 @@ fn underside(r: PixelRay, s: BoxSegment) -> MethodOutput {
 }
 
 // ---- The walk -------------------------------------------------------------------------
-// Where the walk stopped: `found` a column (the state's cell at level 0, its height
-// `m`, met in [state.t, t_exit]), or `capped` by the iteration cap, or neither (the
-// ray left the box).
+// One walk per pixel, through the whole volume: the ray's segment in the volume's box
+// is walked through the tiles' pyramids as one pyramid whose top level has one cell
+// per tile, each cell's maximum the tile's tallest column. A step at that level moves
+// from tile to tile, skipping a tile the ray passes over; a cell the ray may reach is
+// descended into, within its tile's pyramid, as before. Cells are counted scene-wide,
+// so cell boundaries, the tiles' included, are crossed at the times computed from
+// their coordinates (never accumulated), and no part of the ray falls between two
+// tiles; points are measured from the tile's first texel, so they keep the tile's
+// precision. The walk stops at the first column the ray meets: the nearest.
+//
+// (Issue 21: a box per tile, each walked by a fragment of its own, cost a fragment,
+// a set-up and a walk per box crossed, with no early exit, since a shader that writes
+// its depth gets no early depth test. And the walk's loop holds its step alone: GPUs
+// run neighbouring pixels in lockstep, and a software rasteriser runs both sides of a
+// branch under a mask, so any work in the loop besides the step is paid at every
+// step.)
+
+// Where the walk is after a step: the state (on WALK_MET, the cell met: at level 0, or
+// a flat cell of a higher level), the cell's height for the ray `m` and when the ray
+// leaves the cell, `t_exit` (the column is met in [state.t, t_exit]), and the ray's
+// height where it entered the cell, `z_in`.
 struct TileWalk {
-    found: bool,
-    capped: bool,
     state: WalkState,
     m: f32,
     t_exit: f32,
+    z_in: f32,
 }
 
-fn walk_tile(r: PixelRay, tile: GroundTile, s: BoxSegment) -> TileWalk {
-    let o = r.o;
-    let d = r.d;
-    let extent = r.walk.extent;
-    let step = r.walk.step;
-    var w: WalkState;
-    w.level = max(r.walk.levels - 2, 0);
-    w.t = s.t0;
-    w.entry = s.entry;
-    // The first cell at level 0: on an axis the ray entered through the box's side,
-    // the first texel on that side; otherwise the texel under the entry point.
-    let c0 = walk_first_texel(r.walk, o.xy + s.t0 * d.xy, s.entry);
-    w.cell = c0 >> vec2<u32>(u32(w.level));
+// The walk of the ray's segment `s` in the volume, before its first step: at the top
+// level, in the tile under the entry point (on an axis the ray entered through the
+// scene's side, the first tile on that side).
+fn walk_start(r: PixelRay, s: BoxSegment) -> TileWalk {
     var out: TileWalk;
-    out.found = false;
-    out.capped = false;
+    out.state.level = r.walk.top_level;
+    out.state.t = s.t0;
+    out.state.entry = s.entry;
+    let c0 = walk_first_texel(r.walk, r.o_scene.xy + s.t0 * r.d.xy, s.entry);
+    out.state.cell = c0 >> vec2<u32>(u32(out.state.level));
     out.m = 0.0;
     out.t_exit = s.t1;
-    loop {
-        if iterations >= frame.iteration_cap {
-            out.capped = true;
-            break;
-        }
-        iterations += 1u;
-        // When the ray leaves this cell: the nearer of its exit boundaries on x and y,
-        // computed from their coordinates, in the scene's grid and by the same
-        // expression as the box's faces above, so a cell boundary on the tile's border
-        // is crossed at exactly the time the neighbouring box enters.
-        let t_axis = walk_exit_times(w, r.walk);
-        out.t_exit = max(min(min(t_axis.x, t_axis.y), s.t1), w.t);
-        // The ray's lowest point in the cell, at one end (z is linear in t).
-        let z_in = select(o.z + w.t * d.z, s.z_start, w.t == s.t0);
-        let z_out = select(o.z + out.t_exit * d.z, s.z_end, out.t_exit >= s.t1);
-        let z_low = min(z_in, z_out);
-        let here = pyramid_cell(w.cell, tile.layer, w.level);
-        out.m = walk_height(w, here, tile.layer, z_low);
-        let outcome = walk_advance(&w, r.walk, here, out.m, z_low, t_axis, out.t_exit, s.t1);
-        if outcome == WALK_OUT {
-            break;
-        }
-        if outcome == WALK_MET {
-            if w.level > 0 {
-                // Every texel of a flat cell is the same column: the one the ray meets
-                // first is the texel it is in where it reaches the block, at t (through
-                // a side: the first texel on that side) or where it comes down to the
-                // top, within the cell's texels.
-                let lo = w.cell << vec2<u32>(u32(w.level));
-                let hi = min(((w.cell + 1) << vec2<u32>(u32(w.level))) - 1, extent - 1);
-                let side_hit = z_in <= out.m;
-                let t_hit = select(clamp((out.m - o.z) / d.z, w.t, out.t_exit), w.t, side_hit);
-                var texel = clamp(vec2<i32>(floor(o.xy + t_hit * d.xy)), lo, hi);
-                if side_hit && w.entry.x {
-                    texel.x = select(hi.x, lo.x, step.x > 0);
-                }
-                if side_hit && w.entry.y {
-                    texel.y = select(hi.y, lo.y, step.y > 0);
-                }
-                w.cell = texel;
-            }
-            out.found = true;
-            break;
-        }
-    }
-    out.state = w;
+    out.z_in = s.z_start;
     return out;
+}
+
+// The first texel, scene-wide, of the ground tile that holds scene-wide cell `cell`
+// of `level`, and that tile's layer.
+fn tile_of(r: PixelRay, cell: vec2<i32>, level: i32) -> vec3<i32> {
+    let tile = cell >> vec2<u32>(u32(r.walk.top_level - level));
+    let layer = tile.y * i32(tile_counts(tiles.height).x) + tile.x;
+    return vec3<i32>(tile * vec2<i32>(tiles.height.tile), layer);
+}
+
+// One step of the walk `w` of ray `r` through the volume segment `s` (WALK_ON,
+// WALK_OUT or WALK_MET, see pyramid_walk.wgsl).
+fn walk_step(r: PixelRay, s: BoxSegment, w: ptr<function, TileWalk>) -> u32 {
+    let d = r.d;
+    var state = (*w).state;
+    // The tile the cell lies in: its layer, and the walk measured from its first texel.
+    let tile = tile_of(r, state.cell, state.level);
+    let layer = u32(tile.z);
+    var walk = r.walk;
+    walk.base = tile.xy;
+    walk.local = r.o_scene.xy - vec2<f32>(tile.xy);
+    // When the ray leaves this cell: the nearer of its exit boundaries on x and y.
+    let t_axis = walk_exit_times(state, walk);
+    let t = state.t;
+    let t_exit = max(min(min(t_axis.x, t_axis.y), s.t1), t);
+    // The ray's lowest point in the cell, at one end (z is linear in t), exact at the
+    // ends of the segment.
+    let z_in = select(r.o_scene.z + t * d.z, s.z_start, t == s.t0);
+    let z_out = select(r.o_scene.z + t_exit * d.z, s.z_end, t_exit >= s.t1);
+    let z_low = min(z_in, z_out);
+    let here = pyramid_cell(state.cell - (tile.xy >> vec2<u32>(u32(state.level))), layer, state.level);
+    let m = walk_height(state, walk, here, layer, z_low);
+    (*w).m = m;
+    (*w).t_exit = t_exit;
+    (*w).z_in = z_in;
+    let outcome = walk_advance(&state, walk, here, m, z_low, t_axis, t_exit, s.t1);
+    (*w).state = state;
+    return outcome;
+}
+
+// The texel (scene-wide) the ray meets first in the cell the walk met: a cell of
+// level 0 is its texel; every texel of a flat cell is the same column, so it is the
+// texel the ray is in where it reaches the block, at t (through a side: the first
+// texel on that side) or where it comes down to the top, within the cell's texels.
+fn met_texel(r: PixelRay, w: TileWalk) -> vec2<i32> {
+    let level = w.state.level;
+    if level == 0 {
+        return w.state.cell;
+    }
+    let d = r.d;
+    let step = r.walk.step;
+    let lo = w.state.cell << vec2<u32>(u32(level));
+    let hi = min(((w.state.cell + 1) << vec2<u32>(u32(level))) - 1, r.walk.extent - 1);
+    let side_hit = w.z_in <= w.m;
+    let t_hit = select(clamp((w.m - r.o_scene.z) / d.z, w.state.t, w.t_exit), w.state.t, side_hit);
+    let base = tile_of(r, w.state.cell, level).xy;
+    var texel = clamp(vec2<i32>(floor(r.o_scene.xy - vec2<f32>(base) + t_hit * d.xy)) + base, lo, hi);
+    if side_hit && w.state.entry.x {
+        texel.x = select(hi.x, lo.x, step.x > 0);
+    }
+    if side_hit && w.state.entry.y {
+        texel.y = select(hi.y, lo.y, step.y > 0);
+    }
+    return texel;
 }
 
 // Reported, never silently wrong: magenta, as background (the class maps count it as
@@ -387,23 +436,38 @@ fn shade_column(r: PixelRay, entry: vec2<bool>, c: ColumnHit) -> MethodOutput {
     return shade_surface(c.world, albedo, c.pixel_class, normal, reaches_sun);
 }
 
+// ---- The pixel ---------------------------------------------------------------------
 @fragment
-fn fs_main(v: ProxyVertex) -> MethodOutput {
-    let tile = ground_tile_with_top(v.tile, v.top);
-    let r = tile_ray(v.clip.xy, tile);
-    let s = clip_to_box(r, tile);
-    if !s.inside {
+fn fs_main(v: VolumeVertex) -> MethodOutput {
+    let ray = pixel_ray(v.clip.xy);
+    let grid = tiles.height;
+    let span = clip_to_box(ray, GroundTile(vec2<u32>(0u), grid.size, 0u, frame.volume_top));
+    if !span.inside {
         discard;
     }
-    if s.through_z && r.d.z > 0.0 {
-        return underside(r, s);
+    if span.through_z && ray.d.z > 0.0 {
+        return underside(ray, span);
     }
-    let walk = walk_tile(r, tile, s);
-    if walk.capped {
-        return capped_output();
+    var w = walk_start(ray, span);
+    var found = false;
+    loop {
+        if iterations >= frame.iteration_cap {
+            return capped_output();
+        }
+        iterations += 1u;
+        let outcome = walk_step(ray, span, &w);
+        if outcome != WALK_ON {
+            found = outcome == WALK_MET;
+            break;
+        }
     }
-    if !walk.found {
+    if !found {
         discard;
     }
-    return shade_column(r, walk.state.entry, column_hit(r, tile, s, walk));
+    // The hit, in its tile (shaded once, after the loop).
+    let texel = met_texel(ray, w);
+    let tile = ground_tile(u32(tile_of(ray, texel, 0).z));
+    let r = in_tile(ray, tile);
+    w.state.cell = texel - vec2<i32>(tile.origin);
+    return shade_column(r, w.state.entry, column_hit(r, tile, span, w));
 }

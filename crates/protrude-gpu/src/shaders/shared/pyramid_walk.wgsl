@@ -42,11 +42,19 @@ struct WalkRay {
     d_xy: vec2<f32>,
     // The direction the ray steps in, per axis.
     step: vec2<i32>,
-    // The tile's first texel in the scene's grid, its texels across and down, and the
-    // levels of its pyramid.
+    // The grid coordinates of cell (0, 0)'s first texel (cells are then counted from
+    // there: tile-local where `origin` is the tile's first texel, scene-wide where it
+    // is 0), the texels across and down that cells cover, and the levels of a tile's
+    // pyramid.
     origin: vec2<i32>,
     extent: vec2<i32>,
     levels: i32,
+    // The highest level the walk climbs to: below a tile's top cell for a walk inside
+    // one tile, the tile's top cell (one cell per tile) for a walk across tiles.
+    top_level: i32,
+    // The first texel, in the walk's cells' coordinates, of the tile the walk is in:
+    // what `local` is measured from (0 for a walk inside one tile).
+    base: vec2<i32>,
 }
 
 // Where a walk is: a cell of a level, tile-local; the axes whose cell boundary the ray
@@ -86,10 +94,10 @@ fn walk_exit_times(w: WalkState, r: WalkRay) -> vec2<f32> {
 // walk's cell (`here`, its pyramid cell, of ground tile `layer`): the stored maximum,
 // or in a flat cell the ray may reach, its exact height from any texel under it (the
 // stored maximum is rounded up).
-fn walk_height(w: WalkState, here: PyramidCell, layer: u32, z_low: f32) -> f32 {
+fn walk_height(w: WalkState, r: WalkRay, here: PyramidCell, layer: u32, z_low: f32) -> f32 {
     if here.flat && w.level > 0 && z_low <= here.max {
         fetches += 1u;
-        return textureLoad(heightmap, w.cell << vec2<u32>(u32(w.level)), layer, 0).r;
+        return textureLoad(heightmap, (w.cell << vec2<u32>(u32(w.level))) - r.base, layer, 0).r;
     }
     return here.max;
 }
@@ -115,9 +123,9 @@ fn walk_advance(w: ptr<function, WalkState>, r: WalkRay, here: PyramidCell, m: f
         (*w).t = t_exit;
         (*w).entry = cross;
         // Climb one level when the step left the parent block (a new parent may be
-        // skippable whole); the tile's top cell never is, so stop below it.
+        // skippable whole), up to the walk's top level.
         let parent_changed = (next >> vec2<u32>(1u)) != (cell >> vec2<u32>(1u));
-        if level + 2 < r.levels && any(parent_changed) {
+        if level < r.top_level && any(parent_changed) {
             (*w).level = level + 1;
             (*w).cell = next >> vec2<u32>(1u);
             // The ray lies on the parent's boundary only where it crossed one.
@@ -132,8 +140,11 @@ fn walk_advance(w: ptr<function, WalkState>, r: WalkRay, here: PyramidCell, m: f
         let child_level = level - 1;
         let half = f32(1 << u32(child_level));
         let last = (r.extent - 1) >> vec2<u32>(u32(child_level));
+        // Where the ray is, measured from the tile's first texel (`base`), so that its
+        // precision is the tile's, not the scene's.
         let p = r.local + (*w).t * r.d - r.shift;
-        var child = clamp(vec2<i32>(floor(p / half)), cell * 2, min(cell * 2 + 1, last));
+        let from_base = vec2<i32>(floor(p / half)) + (r.base >> vec2<u32>(u32(child_level)));
+        var child = clamp(from_base, cell * 2, min(cell * 2 + 1, last));
         // On an axis whose boundary the ray has just crossed, the child on the side
         // it came in through, whatever rounding says (the last one that holds
         // texels, where the tile ends inside the cell).

@@ -54,7 +54,8 @@ fn shadow_exit_times(r: ShadowRay, lo: vec2<i32>, hi: vec2<i32>) -> vec2<f32> {
 // reports no occluder.
 fn shadow_in_tile(r: ShadowRay, tile: GroundTile, t_in: f32, t_out: f32, entered: vec2<bool>, from_start: bool, steps: ptr<function, u32>, cap: u32) -> bool {
     let origin = vec2<i32>(tile.origin);
-    let walk = WalkRay(r.o.xy, r.d.xy, r.o.xy, vec2<f32>(origin), r.moving, r.d_xy, r.step, origin, vec2<i32>(tile.extent), i32(tiles.height_levels));
+    let levels = i32(tiles.height_levels);
+    let walk = WalkRay(r.o.xy, r.d.xy, r.o.xy, vec2<f32>(origin), r.moving, r.d_xy, r.step, origin, vec2<i32>(tile.extent), levels, levels - 2, vec2<i32>(0));
     var w: WalkState;
     w.level = max(walk.levels - 2, 0);
     w.t = t_in;
@@ -94,7 +95,7 @@ fn shadow_in_tile(r: ShadowRay, tile: GroundTile, t_in: f32, t_out: f32, entered
         // A rising ray is lowest where it enters the cell.
         let z_low = r.o.z + w.t * r.d.z;
         let here = pyramid_cell(w.cell, tile.layer, w.level);
-        let outcome = walk_advance(&w, walk, here, walk_height(w, here, tile.layer, z_low), z_low, t_axis, t_exit, t_out);
+        let outcome = walk_advance(&w, walk, here, walk_height(w, walk, here, tile.layer, z_low), z_low, t_axis, t_exit, t_out);
         if outcome != WALK_ON {
             // WALK_MET: at or below a column's top inside its footprint: blocked.
             return outcome == WALK_MET;

@@ -1,15 +1,17 @@
-// volume_proxy.wgsl: the proxy geometry of protruded-exact: one box per ground tile
-// (src/tiles.rs), its extent from height 0 to the tile's tallest column, so that
-// every pixel whose ray meets the volume gets a fragment, wherever the eye is.
+// volume_proxy.wgsl: the proxy geometry of protruded-exact: the box of the whole
+// volume, from height 0 to the scene's tallest column, so that every pixel whose ray
+// meets the volume gets one fragment, wherever the eye is; and the ground tiles
+// (src/tiles.rs) that fragment walks across.
 //
 // The paper rasterises the base polygon (and, for what overflows its border, two
 // auxiliary faces, §3.2.2): a pixel is drawn only where the ray reaches the polygon
 // or a face, so an eye below the rooftops (looking up at a facade, or along a street)
 // sees nothing above the horizon of the polygon. A box around the volume has no such
 // blind spot: we draw its BACK faces (front faces culled), which lie behind the eye
-// even when the eye is inside the box, and each fragment walks only the part of its
-// ray inside its own box. Boxes of neighbouring tiles share faces, so every part of a
-// ray is walked by exactly one fragment, and the depth test keeps the nearest hit.
+// even when the eye is inside the box. The box is convex, so each pixel gets exactly
+// one fragment, and that fragment walks its ray across the tiles front to back and
+// stops at the first hit (protruded_exact.wgsl's fs_main): no tile is walked by a
+// fragment of its own, so no walk is wasted behind a nearer hit.
 // #import shared/pyramid.wgsl
 
 // Grid space: the whole heightmap's texel grid. x and y count texels (texel (i, j) is
@@ -73,38 +75,30 @@ const BOX_CORNERS = array<u32, 36>(
     4u, 5u, 7u, 4u, 7u, 6u, // +z
 );
 
-struct ProxyVertex {
+struct VolumeVertex {
     @builtin(position) clip: vec4<f32>,
-    // Which ground tile's box this is (its array layer).
-    @location(0) @interpolate(flat) tile: u32,
-    // The tile's top, read once per vertex rather than once per fragment.
-    @location(1) @interpolate(flat) top: f32,
 }
 
-// One instance per ground tile, 36 vertices each. The box is grown by a margin so
-// that rasterisation, which snaps vertices to a sub-pixel grid, never misses a pixel
-// whose ray grazes it; each fragment clips its ray against the exact box, so the
-// margin adds no surface, only fragments that discard at once. The margin is a
-// thousandth of the box's distance from the eye (about a pixel's angle at a thousand
-// pixels across a 60-degree view, a fraction of one at fewer): a flat tile's box is
-// only its ground, and a ray that meets the ground a hair inside the scene's border
-// leaves that box a hair from its edge, which a margin in the box's own size (not
-// the view's) can leave a sub-pixel snap away from the pixel.
+// The whole volume's box (the scene's base polygon, from height 0 to its tallest
+// column), 36 vertices, one instance, grown by a margin so that rasterisation,
+// which snaps vertices to a sub-pixel grid, never misses a pixel whose ray grazes it;
+// the fragment clips its ray against the exact box, so the margin adds no surface,
+// only fragments that discard at once. This is protruded-exact's one fragment per
+// pixel, which walks every tile its ray crosses.
 @vertex
-fn vs_proxy(@builtin(vertex_index) index: u32, @builtin(instance_index) layer: u32) -> ProxyVertex {
-    let tile = ground_tile(layer);
-    // The box in world space; grid y runs with -world y.
-    let lo = grid_to_world(vec3<f32>(f32(tile.origin.x), f32(tile.origin.y + tile.extent.y), 0.0));
-    let hi = grid_to_world(vec3<f32>(f32(tile.origin.x + tile.extent.x), f32(tile.origin.y), tile.top));
-    let size = max(max(hi.x - lo.x, hi.y - lo.y), hi.z - lo.z);
-    let margin = 1e-3 * distance(frame.eye.xyz, 0.5 * (lo + hi)) + 1e-4 * size + 1e-6;
+fn vs_volume(@builtin(vertex_index) index: u32) -> VolumeVertex {
+    let size = vec2<f32>(tiles.height.size);
+    let lo = grid_to_world(vec3<f32>(0.0, size.y, 0.0));
+    let hi = grid_to_world(vec3<f32>(size.x, 0.0, frame.volume_top));
+    let extent = max(max(hi.x - lo.x, hi.y - lo.y), hi.z - lo.z);
+    // A thousandth of the distance to the box's farthest corner: at least a pixel's
+    // angle wherever a ray grazes the box.
+    let far = select(lo, hi, frame.eye.xyz < 0.5 * (lo + hi));
+    let margin = 1e-3 * distance(frame.eye.xyz, far) + 1e-4 * extent + 1e-6;
     let corner = BOX_CORNERS[index];
     let bits = vec3<bool>((corner & 1u) != 0u, (corner & 2u) != 0u, (corner & 4u) != 0u);
-    let p = select(lo - margin, hi + margin, bits);
-    var out: ProxyVertex;
-    out.clip = frame.view_proj * vec4<f32>(p, 1.0);
-    out.tile = layer;
-    out.top = tile.top;
+    var out: VolumeVertex;
+    out.clip = frame.view_proj * vec4<f32>(select(lo - margin, hi + margin, bits), 1.0);
     return out;
 }
 
