@@ -10,6 +10,7 @@ use crate::shaders::{self, Geometry};
 use crate::targets::{color_target_states, COLOR, DEPTH_FORMAT};
 use protrude::Method;
 use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
 
 /// One render pipeline to build: its shader module and entry points, what it
 /// rasterises, its depth test and its colour targets.
@@ -184,11 +185,43 @@ pub(crate) struct MethodPipelines {
     pub(crate) aux: Option<wgpu::RenderPipeline>,
 }
 
-/// Every pipeline a frame may draw with: one per method, the models' and the sky's,
-/// all with the scene's bind group layout and the frame contract's targets.
+/// The frame settings a method's pipeline is built for: its light and texture filter
+/// as pipeline constants (`LIGHT_OF_PIPELINE`, `FILTER_OF_PIPELINE` in
+/// `shaders/shared/common.wgsl`), so the paths a frame does not take are compiled out
+/// (issue 21: on a GPU, and more so on a software rasteriser, code under a branch no
+/// pixel takes still costs). The uniforms carry the same settings; a pipeline built
+/// without these constants (the web page's) reads them there.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Specialisation {
+    /// The light bits ([`crate::uniforms::light_bits`]).
+    pub light: u32,
+    /// The texture filter's code ([`crate::uniforms::filter_code`]).
+    pub filter: u32,
+}
+
+impl Specialisation {
+    /// The specialisation a frame drawn with `settings` needs.
+    pub fn of(settings: &protrude::RenderSettings) -> Self {
+        Specialisation {
+            light: crate::uniforms::light_bits(&settings.light),
+            filter: crate::uniforms::filter_code(settings.filter),
+        }
+    }
+
+    /// Its pipeline constants.
+    pub fn constants(&self) -> [(&'static str, f64); 2] {
+        [("LIGHT_OF_PIPELINE", f64::from(self.light)), ("FILTER_OF_PIPELINE", f64::from(self.filter))]
+    }
+}
+
+/// Every pipeline a frame may draw with: each method's, built the first time a frame
+/// needs it for its [`Specialisation`] and kept, the models' and the sky's, all with
+/// the scene's bind group layout and the frame contract's targets.
 pub(crate) struct FramePipelines {
-    /// By method.
-    pub(crate) methods: HashMap<Method, MethodPipelines>,
+    /// The methods' pipeline layout.
+    layout: wgpu::PipelineLayout,
+    /// By method and specialisation, as built so far.
+    methods: Mutex<HashMap<(Method, Specialisation), Arc<MethodPipelines>>>,
     /// Draws the scene's models beside every method.
     pub(crate) models: wgpu::RenderPipeline,
     /// The sky behind lit frames (`shaders/sky.wgsl`).
@@ -196,18 +229,33 @@ pub(crate) struct FramePipelines {
 }
 
 impl FramePipelines {
-    /// Builds them all on `ctx` for the scene bind group layout `scene`.
+    /// Builds the models' and the sky's pipelines on `ctx` for the scene bind group
+    /// layout `scene`; the methods' are built when first drawn.
     pub(crate) fn new(ctx: &GpuContext, scene: &wgpu::BindGroupLayout) -> Result<Self, GpuError> {
         let layout = pipeline_layout(&ctx.device, "methods", &[scene]);
-        let mut methods = HashMap::new();
-        for &method in Method::ALL {
-            methods.insert(method, method_pipelines(ctx, &layout, method)?);
-        }
         Ok(FramePipelines {
-            methods,
             models: overlay_pipeline(ctx, &layout, false)?,
             sky: overlay_pipeline(ctx, &layout, true)?,
+            layout,
+            methods: Mutex::new(HashMap::new()),
         })
+    }
+
+    /// `method`'s pipelines for `specialisation`, built on first use. A shader or
+    /// pipeline error is returned, and the next call tries again.
+    pub(crate) fn method(
+        &self,
+        ctx: &GpuContext,
+        method: Method,
+        specialisation: Specialisation,
+    ) -> Result<Arc<MethodPipelines>, GpuError> {
+        let key = (method, specialisation);
+        if let Some(built) = self.methods.lock().unwrap_or_else(|p| p.into_inner()).get(&key) {
+            return Ok(built.clone());
+        }
+        let built = Arc::new(method_pipelines(ctx, &self.layout, method, specialisation)?);
+        self.methods.lock().unwrap_or_else(|p| p.into_inner()).insert(key, built.clone());
+        Ok(built)
     }
 }
 
@@ -218,10 +266,13 @@ fn method_pipelines(
     ctx: &GpuContext,
     layout: &wgpu::PipelineLayout,
     method: Method,
+    specialisation: Specialisation,
 ) -> Result<MethodPipelines, GpuError> {
     let device = &ctx.device;
     let shader = shaders::method_shader(method);
     let source = shaders::resolve(shader.file)?;
+    let mut constants = shader.constants.to_vec();
+    constants.extend(specialisation.constants());
     checked(device, "building a pipeline", Some(shader.file), || {
         let module = shader_module(device, shader.file, &source);
         let targets = color_target_states(ALL_TARGETS);
@@ -236,7 +287,7 @@ fn method_pipelines(
                     layout,
                     vertex,
                     fragment,
-                    constants: shader.constants,
+                    constants: &constants,
                     buffers,
                     primitive: primitive_state(geometry),
                     depth_stencil: depth_test(true, wgpu::CompareFunction::Greater),

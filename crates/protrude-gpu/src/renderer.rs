@@ -6,7 +6,7 @@ use crate::bindings::SceneBindings;
 use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::gpu_scene::GpuScene;
-use crate::pipelines::FramePipelines;
+use crate::pipelines::{FramePipelines, Specialisation};
 use crate::shaders;
 use crate::targets::FrameTargets;
 use crate::tiles::Tiling;
@@ -22,8 +22,10 @@ pub struct Renderer {
 }
 
 impl Renderer {
-    /// Builds the pipelines of every method on `ctx`. Shader or pipeline errors are
-    /// returned, not panicked on.
+    /// Builds the renderer on `ctx`; each method's pipelines are built the first time
+    /// a frame draws with it (for the frame's light and filter, see
+    /// [`crate::pipelines::Specialisation`]). Shader or pipeline errors are returned,
+    /// not panicked on.
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
         let bindings = SceneBindings::new(&ctx.device);
         let pipelines = FramePipelines::new(&ctx, &bindings.layout)?;
@@ -90,7 +92,7 @@ impl Renderer {
         settings: &RenderSettings,
     ) -> Result<(), GpuError> {
         let device = &self.ctx.device;
-        let pipelines = &self.pipelines.methods[&method];
+        let pipelines = self.pipelines.method(&self.ctx, method, Specialisation::of(settings))?;
         // The mesh is built the first time a scene is drawn with it.
         let mesh = match pipelines.geometry {
             shaders::Geometry::Mesh => Some(gpu_scene.mesh(&self.ctx)?),

@@ -161,14 +161,26 @@ impl FrameUniforms {
             debug_scale: settings.debug_scale.max(1.0),
             tile_bounds: u32::from(settings.tile_bounds),
             sun: settings.light.sun.direction().extend(0.0).to_array(),
-            light: u32::from(settings.light.lit) | (u32::from(settings.light.shadows) << 1),
+            light: light_bits(&settings.light),
             volume_top: top / scene.height_scale,
-            texture_filter: match settings.filter {
-                protrude::TextureFilter::Nearest => 0,
-                protrude::TextureFilter::Mip => 1,
-            },
+            texture_filter: filter_code(settings.filter),
             _filter_pad: 0,
         }
+    }
+}
+
+/// The shaders' light bits of `light` (`LIGHT_LIT`, `LIGHT_SHADOWS` in
+/// `shaders/shared/common.wgsl`): the uniform's value, and a pipeline's constant
+/// ([`crate::pipelines::Specialisation`]).
+pub fn light_bits(light: &protrude::Lighting) -> u32 {
+    u32::from(light.lit) | (u32::from(light.shadows) << 1)
+}
+
+/// The shaders' code of `filter` (`FILTER_NEAREST`, `FILTER_MIP`).
+pub fn filter_code(filter: protrude::TextureFilter) -> u32 {
+    match filter {
+        protrude::TextureFilter::Nearest => 0,
+        protrude::TextureFilter::Mip => 1,
     }
 }
 

@@ -42,7 +42,8 @@
 // off the cell it stops in. fs_main runs the steps below in order: the pixel's ray
 // (pixel_ray), its segment in the volume's box (clip_to_box), the walk across the
 // tiles (walk_start, walk_step), and at the first hit, the texel met (met_texel), the
-// column's intersection (column_hit) and the light (shade_column).
+// column's intersection (column_hit), the surface it shows (column_surface, or the
+// underside) and its light (shade_found).
 // #import shared/volume_proxy.wgsl
 // #import shared/pyramid_walk.wgsl
 // #import shared/facade.wgsl
@@ -190,15 +191,39 @@ fn clip_to_box(r: PixelRay, tile: GroundTile) -> BoxSegment {
     return s;
 }
 
+// ---- The surface shown ---------------------------------------------------------
+// What the pixel shows, for the one shading path at the end of fs_main: where (in the
+// world, and its texture coordinates), the face's normal and class, whether it is a
+// wall (then its facade, and the axis it runs along), and where its shadow ray starts
+// (`casts`: whether one is cast at all). Every case (a column's top or wall, the
+// polygon's underside) fills one, and one texture lookup and one shading follow: a
+// GPU runs neighbouring pixels in lockstep and a software rasteriser runs every
+// branch under a mask, so a lookup written once per case is paid once per case.
+struct Surface {
+    world: vec3<f32>,
+    uv: vec2<f32>,
+    normal: vec3<f32>,
+    pixel_class: u32,
+    wall: bool,
+    along_x: bool,
+    uv_cell: vec2<f32>,
+    casts: bool,
+    shadow_start: vec3<f32>,
+}
+
 // Through the bottom face, from below the base plane: the polygon's underside, as
-// the truth and every other method show it.
-fn underside(r: PixelRay, s: BoxSegment) -> MethodOutput {
+// the truth and every other method show it. It faces down, away from any sun above
+// the horizon: in shade, no shadow ray needed.
+fn underside(r: PixelRay, s: BoxSegment) -> Surface {
     let g = vec3<f32>(r.o_scene.xy + s.t0 * r.d.xy, 0.0);
-    // It faces down, away from any sun above the horizon: in shade.
-    let below = grid_to_world(g);
-    let down = vec3<f32>(0.0, 0.0, -1.0);
-    let albedo = surface_color(below, g.xy / vec2<f32>(tiles.height.size), down).rgb;
-    return shade_surface(below, albedo, CLASS_GROUND, down, true);
+    var out: Surface;
+    out.world = grid_to_world(g);
+    out.uv = g.xy / vec2<f32>(tiles.height.size);
+    out.normal = vec3<f32>(0.0, 0.0, -1.0);
+    out.pixel_class = CLASS_GROUND;
+    out.wall = false;
+    out.casts = false;
+    return out;
 }
 
 // ---- The walk -------------------------------------------------------------------------
@@ -403,37 +428,52 @@ fn column_hit(r: PixelRay, tile: GroundTile, s: BoxSegment, walk: TileWalk) -> C
     return c;
 }
 
-// ---- Light: the face normal and the shadow ray (issue 11) -----------------------
+// ---- Light: the face normal and the shadow ray's start (issue 11) ----------------
 // The ray starts a small offset off the surface (protrude::light's SHADOW_OFFSET_*,
 // the truth's): up from a top, so the top it starts on cannot block it, and out of
 // a wall into the street (and up, off the ground at a wall's foot). A top's start
 // is kept inside the hit texel, so rounding at a roof's edge or a wall's foot
 // cannot put it in the neighbouring column; on the side of a step too low to be a
 // wall (roof roughness, part of the roof) it starts from the column's top.
-fn shade_column(r: PixelRay, entry: vec2<bool>, c: ColumnHit) -> MethodOutput {
+fn column_surface(r: PixelRay, entry: vec2<bool>, c: ColumnHit) -> Surface {
     let g = c.g;
     let step = r.walk.step;
-    var normal = vec3<f32>(0.0, 0.0, 1.0);
-    var start = vec3<f32>(g.xy, g.z + SHADOW_OFFSET_HEIGHT);
+    var out: Surface;
+    out.world = c.world;
+    out.uv = g.xy / vec2<f32>(tiles.height.size);
+    out.normal = vec3<f32>(0.0, 0.0, 1.0);
+    out.pixel_class = c.pixel_class;
+    out.wall = c.wall;
+    // A wall crossed in x runs along y.
+    out.along_x = !entry.x;
+    out.uv_cell = c.uv_cell;
+    out.casts = true;
     if c.wall {
-        normal = wall_normal(entry.x, r.dir_world);
+        out.normal = wall_normal(entry.x, r.dir_world);
+        out.pixel_class = CLASS_WALL;
         let out_grid = select(vec2<f32>(0.0, -f32(step.y)), vec2<f32>(-f32(step.x), 0.0), entry.x);
-        start = vec3<f32>(g.xy + out_grid * SHADOW_OFFSET_TEXELS, g.z + SHADOW_OFFSET_HEIGHT);
+        out.shadow_start = vec3<f32>(g.xy + out_grid * SHADOW_OFFSET_TEXELS, g.z + SHADOW_OFFSET_HEIGHT);
     } else {
         let lo = vec2<f32>(c.global_cell) + SHADOW_OFFSET_TEXELS;
-        start = vec3<f32>(clamp(g.xy, lo, lo + 1.0 - 2.0 * SHADOW_OFFSET_TEXELS), max(g.z, c.h) + SHADOW_OFFSET_HEIGHT);
+        out.shadow_start = vec3<f32>(clamp(g.xy, lo, lo + 1.0 - 2.0 * SHADOW_OFFSET_TEXELS), max(g.z, c.h) + SHADOW_OFFSET_HEIGHT);
+    }
+    return out;
+}
+
+// The one shading path: the surface's colour (the facade on a wall, the colour
+// texture elsewhere), its shadow ray, and the outputs.
+fn shade_found(f: Surface) -> MethodOutput {
+    var albedo: vec3<f32>;
+    if f.wall {
+        albedo = facade_surface_color(f.world, f.along_x, facade_at(f.uv_cell), f.normal).rgb;
+    } else {
+        albedo = surface_color(f.world, f.uv, f.normal).rgb;
     }
     var reaches_sun = true;
-    if casts_shadows() && faces_sun(normal) {
-        reaches_sun = !shadowed(start, grid_direction(frame.sun.xyz));
+    if f.casts && casts_shadows() && faces_sun(f.normal) {
+        reaches_sun = !shadowed(f.shadow_start, grid_direction(frame.sun.xyz));
     }
-    if c.wall {
-        // A wall crossed in x runs along y.
-        let albedo = facade_surface_color(c.world, !entry.x, facade_at(c.uv_cell), normal).rgb;
-        return shade_surface(c.world, albedo, CLASS_WALL, normal, reaches_sun);
-    }
-    let albedo = surface_color(c.world, g.xy / vec2<f32>(tiles.height.size), normal).rgb;
-    return shade_surface(c.world, albedo, c.pixel_class, normal, reaches_sun);
+    return shade_surface(f.world, albedo, f.pixel_class, f.normal, reaches_sun);
 }
 
 // ---- The pixel ---------------------------------------------------------------------
@@ -445,29 +485,40 @@ fn fs_main(v: VolumeVertex) -> MethodOutput {
     if !span.inside {
         discard;
     }
-    if span.through_z && ray.d.z > 0.0 {
-        return underside(ray, span);
-    }
+    // From below the base plane, through the bottom face: the underside, no walk.
+    let from_below = span.through_z && ray.d.z > 0.0;
     var w = walk_start(ray, span);
     var found = false;
-    loop {
-        if iterations >= frame.iteration_cap {
-            return capped_output();
+    var capped = false;
+    if !from_below {
+        loop {
+            if iterations >= frame.iteration_cap {
+                capped = true;
+                break;
+            }
+            iterations += 1u;
+            let outcome = walk_step(ray, span, &w);
+            if outcome != WALK_ON {
+                found = outcome == WALK_MET;
+                break;
+            }
         }
-        iterations += 1u;
-        let outcome = walk_step(ray, span, &w);
-        if outcome != WALK_ON {
-            found = outcome == WALK_MET;
-            break;
+        if !found && !capped {
+            discard;
         }
     }
-    if !found {
-        discard;
-    }
-    // The hit, in its tile (shaded once, after the loop).
+    // The hit, in its tile: its point, then its shading, once.
     let texel = met_texel(ray, w);
     let tile = ground_tile(u32(tile_of(ray, texel, 0).z));
     let r = in_tile(ray, tile);
     w.state.cell = texel - vec2<i32>(tile.origin);
-    return shade_column(r, w.state.entry, column_hit(r, tile, span, w));
+    var surface = column_surface(r, w.state.entry, column_hit(r, tile, span, w));
+    if from_below {
+        surface = underside(ray, span);
+    }
+    let out = shade_found(surface);
+    if capped {
+        return capped_output();
+    }
+    return out;
 }

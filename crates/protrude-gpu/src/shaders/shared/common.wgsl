@@ -384,7 +384,7 @@ fn probe_offset(p: Probes, i: u32) -> vec2<f32> {
 // unfiltered level-0 lookup (FILTER_NEAREST), or the mean of the texture over the
 // pixel's footprint on that face (FILTER_MIP). Every method's final colour lookup.
 fn surface_color(p: vec3<f32>, uv: vec2<f32>, normal: vec3<f32>) -> vec4<f32> {
-    if frame.texture_filter != FILTER_MIP {
+    if texture_filter() != FILTER_MIP {
         return color_at(uv);
     }
     let f = pixel_footprint(p, normal);
@@ -453,12 +453,43 @@ const LIGHT_LIT: u32 = 1u;
 const LIGHT_SHADOWS: u32 = 2u;
 
 fn is_lit() -> bool {
-    return (frame.light & LIGHT_LIT) != 0u;
+    return (light_bits() & LIGHT_LIT) != 0u;
 }
 
 // Lit, and casting shadows.
 fn casts_shadows() -> bool {
-    return (frame.light & (LIGHT_LIT | LIGHT_SHADOWS)) == (LIGHT_LIT | LIGHT_SHADOWS);
+    return (light_bits() & (LIGHT_LIT | LIGHT_SHADOWS)) == (LIGHT_LIT | LIGHT_SHADOWS);
+}
+
+// ---- Specialisation (issue 21) ------------------------------------------------------
+// The light and the texture filter are the frame's (FrameUniforms), but a pipeline may
+// also be built for one of each (src/pipelines.rs's Specialisation): the settings are
+// then constants, and the paths the frame does not take (the shadow ray of an unlit
+// frame, the footprint probes of an unfiltered one) are compiled out rather than
+// skipped at run time. A GPU runs neighbouring pixels in lockstep, and a software
+// rasteriser runs both sides of every branch under a mask, so code a frame never runs
+// still costs it registers or time. FROM_FRAME (the default, and what the web page
+// builds) reads the uniforms.
+const FROM_FRAME: u32 = 255u;
+// LIGHT_LIT | LIGHT_SHADOWS bits, or FROM_FRAME.
+override LIGHT_OF_PIPELINE: u32 = 255u;
+// FILTER_NEAREST, FILTER_MIP, or FROM_FRAME.
+override FILTER_OF_PIPELINE: u32 = 255u;
+
+// The frame's light bits (LIGHT_LIT, LIGHT_SHADOWS).
+fn light_bits() -> u32 {
+    if LIGHT_OF_PIPELINE != FROM_FRAME {
+        return LIGHT_OF_PIPELINE;
+    }
+    return frame.light;
+}
+
+// The frame's texture filter (FILTER_NEAREST, FILTER_MIP).
+fn texture_filter() -> u32 {
+    if FILTER_OF_PIPELINE != FROM_FRAME {
+        return FILTER_OF_PIPELINE;
+    }
+    return frame.texture_filter;
 }
 
 // Whether a face of unit normal `normal` turns toward the sun (one turned away is in

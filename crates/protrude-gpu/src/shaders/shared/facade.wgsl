@@ -89,7 +89,7 @@ fn facade_color_level(p: vec3<f32>, along_x: bool, f: Facade, lod: f32) -> vec4<
 // the wall (FILTER_MIP; common.wgsl's ray differentials and footprint probes, in the
 // panel's texels: along the wall, and down it).
 fn facade_surface_color(p: vec3<f32>, along_x: bool, f: Facade, normal: vec3<f32>) -> vec4<f32> {
-    if frame.texture_filter != FILTER_MIP {
+    if texture_filter() != FILTER_MIP {
         return facade_color(p, along_x, f);
     }
     let fp = pixel_footprint(p, normal);
