@@ -147,8 +147,10 @@ pub struct MarchArgs {
     /// Steep-wall threshold on b - a, in heightmap units (default 0.05; protruded-steep).
     #[arg(long, allow_negative_numbers = true)]
     pub delta: Option<f32>,
-    /// A debug view instead of the scene: none, or iterations (each pixel's search
-    /// iterations as a heat map, with a legend under the image).
+    /// A debug view instead of the scene: none, iterations (each pixel's search
+    /// iterations as a heat map, with a legend under the image), or method (each pixel
+    /// tinted by the way it was drawn: orange by a tile's mesh, blue by the exact walk;
+    /// `hybrid`'s per-tile choice).
     #[arg(long, default_value = "none")]
     pub debug: String,
     /// The iteration count the heat map paints red (default 64).
@@ -167,6 +169,11 @@ pub struct MarchArgs {
     /// alias) or nearest (level 0 only, unfiltered, as before filtering); default mip.
     #[arg(long)]
     pub filter: Option<String>,
+    /// `hybrid`'s cost model: a TOML file of its three costs, as `protrude bench`
+    /// writes them for the device it ran on (`hybrid-costs.toml` in its --out);
+    /// default: the costs measured on lavapipe.
+    #[arg(long, value_name = "FILE")]
+    pub hybrid_costs: Option<std::path::PathBuf>,
     #[command(flatten)]
     pub light: LightArgs,
 }
@@ -231,6 +238,9 @@ impl MarchArgs {
             settings.debug_scale = scale;
         }
         settings.light = self.light.lighting(false)?;
+        if let Some(path) = &self.hybrid_costs {
+            settings.hybrid = protrude::HybridCosts::read(path)?;
+        }
         settings.filter = match &self.filter {
             None => protrude::TextureFilter::Mip,
             Some(name) => protrude::TextureFilter::parse(name)

@@ -6,6 +6,9 @@
 pub(crate) struct SceneBindings {
     /// The bind group layout ([`bind_group_layout_entries`]).
     pub(crate) layout: wgpu::BindGroupLayout,
+    /// Group 1 of `hybrid`'s walk (`shaders/hybrid.wgsl`): the hit target the mesh
+    /// pass left, read texel by texel.
+    pub(crate) mesh_hits: wgpu::BindGroupLayout,
     /// The colour texture's sampler (binding 3).
     pub(crate) sampler: wgpu::Sampler,
 }
@@ -49,7 +52,29 @@ impl SceneBindings {
             mipmap_filter: wgpu::MipmapFilterMode::Linear,
             ..Default::default()
         });
-        SceneBindings { layout, sampler }
+        let mesh_hits = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("mesh hits"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Uint,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            }],
+        });
+        SceneBindings { layout, mesh_hits, sampler }
+    }
+
+    /// The bind group of `hybrid`'s group 1: the mesh pass's hits, `hits`.
+    pub(crate) fn mesh_hits_group(&self, device: &wgpu::Device, hits: &wgpu::TextureView) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("mesh hits"),
+            layout: &self.mesh_hits,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(hits) }],
+        })
     }
 
     /// The bind group of `r`, with this layout and sampler.

@@ -31,7 +31,8 @@
 //! - [`pipelines`]: every render pipeline, from one descriptor builder;
 //! - [`upload_plan`]: how a scene's textures are tiled and uploaded, computed without a
 //!   device ([`UploadPlan`]), which [`GpuScene`] uploads and the web export writes;
-//! - [`uniforms`]: the uniform blocks; [`renderer`]: one frame's draw.
+//! - [`uniforms`]: the uniform blocks; [`renderer`]: one frame's draw;
+//! - [`hybrid`]: `hybrid`'s per-tile choice between the mesh and the walk.
 //!
 //! Data flows one way: `Scene` -> [`UploadPlan`] -> [`GpuScene`] -> [`Renderer`]
 //! (pipelines, uniforms) -> [`FrameTargets`] -> `Frame`.
@@ -42,6 +43,7 @@ pub mod culling;
 pub mod distance_field;
 pub mod error;
 mod gpu_scene;
+pub mod hybrid;
 pub mod mesh;
 pub mod mips;
 mod models;

@@ -4,6 +4,7 @@
 //! [`fullscreen_pipeline`]), and the frame's pipelines (`FramePipelines`), which
 //! draw into the frame contract's targets ([`crate::targets`]).
 
+use crate::bindings::SceneBindings;
 use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::shaders::{self, Geometry};
@@ -218,8 +219,10 @@ impl Specialisation {
 /// needs it for its [`Specialisation`] and kept, the models' and the sky's, all with
 /// the scene's bind group layout and the frame contract's targets.
 pub(crate) struct FramePipelines {
-    /// The methods' pipeline layout.
+    /// The methods' pipeline layout: group 0, the scene's.
     layout: wgpu::PipelineLayout,
+    /// `hybrid`'s walk's: group 0 and the mesh pass's hits (group 1).
+    hybrid_layout: wgpu::PipelineLayout,
     /// By method and specialisation, as built so far.
     methods: Mutex<HashMap<(Method, Specialisation), Arc<MethodPipelines>>>,
     /// Draws the scene's models beside every method.
@@ -231,9 +234,10 @@ pub(crate) struct FramePipelines {
 impl FramePipelines {
     /// Builds the models' and the sky's pipelines on `ctx` for the scene bind group
     /// layout `scene`; the methods' are built when first drawn.
-    pub(crate) fn new(ctx: &GpuContext, scene: &wgpu::BindGroupLayout) -> Result<Self, GpuError> {
-        let layout = pipeline_layout(&ctx.device, "methods", &[scene]);
+    pub(crate) fn new(ctx: &GpuContext, bindings: &SceneBindings) -> Result<Self, GpuError> {
+        let layout = pipeline_layout(&ctx.device, "methods", &[&bindings.layout]);
         Ok(FramePipelines {
+            hybrid_layout: pipeline_layout(&ctx.device, "hybrid", &[&bindings.layout, &bindings.mesh_hits]),
             models: overlay_pipeline(ctx, &layout, false)?,
             sky: overlay_pipeline(ctx, &layout, true)?,
             layout,
@@ -253,7 +257,8 @@ impl FramePipelines {
         if let Some(built) = self.methods.lock().unwrap_or_else(|p| p.into_inner()).get(&key) {
             return Ok(built.clone());
         }
-        let built = Arc::new(method_pipelines(ctx, &self.layout, method, specialisation)?);
+        let layout = if method == Method::Hybrid { &self.hybrid_layout } else { &self.layout };
+        let built = Arc::new(method_pipelines(ctx, layout, method, specialisation)?);
         self.methods.lock().unwrap_or_else(|p| p.into_inner()).insert(key, built.clone());
         Ok(built)
     }

@@ -8,7 +8,8 @@ use crate::error::GpuError;
 use crate::gpu_scene::GpuScene;
 use crate::pipelines::{FramePipelines, Specialisation};
 use crate::shaders;
-use crate::targets::FrameTargets;
+use crate::hybrid;
+use crate::targets::{FrameTargets, PassPart};
 use crate::tiles::Tiling;
 use crate::uniforms::FrameUniforms;
 use crate::visible_tiles::visible_tiles;
@@ -28,7 +29,7 @@ impl Renderer {
     /// not panicked on.
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
         let bindings = SceneBindings::new(&ctx.device);
-        let pipelines = FramePipelines::new(&ctx, &bindings.layout)?;
+        let pipelines = FramePipelines::new(&ctx, &bindings)?;
         Ok(Renderer { ctx, bindings, pipelines })
     }
 
@@ -91,6 +92,9 @@ impl Renderer {
         method: Method,
         settings: &RenderSettings,
     ) -> Result<(), GpuError> {
+        if method == Method::Hybrid {
+            return self.draw_hybrid(targets, gpu_scene, camera, jitter, settings);
+        }
         let device = &self.ctx.device;
         let pipelines = self.pipelines.method(&self.ctx, method, Specialisation::of(settings))?;
         // The mesh is built the first time a scene is drawn with it.
@@ -147,6 +151,72 @@ impl Renderer {
         }
         targets.resolve_timer(&mut encoder);
         self.ctx.queue.submit([encoder.finish()]);
+        match pollster::block_on(scope.pop()) {
+            Some(e) => Err(GpuError::Wgpu { doing: "rendering a frame", message: e.to_string() }),
+            None => Ok(()),
+        }
+    }
+
+    /// `hybrid`'s frame ([`crate::hybrid`]): the mesh chunks of the tiles the cost
+    /// model gives the mesh, and the scene's models, in a first pass; the walk over
+    /// the rest, stopping where the first pass met each ray, in a second.
+    fn draw_hybrid(
+        &self,
+        targets: &FrameTargets,
+        gpu_scene: &GpuScene,
+        camera: &Camera,
+        jitter: glam::Vec2,
+        settings: &RenderSettings,
+    ) -> Result<(), GpuError> {
+        let ctx = &self.ctx;
+        let device = &ctx.device;
+        let specialisation = Specialisation::of(settings);
+        let mesh_pipelines = self.pipelines.method(ctx, Method::Mesh, specialisation)?;
+        let walk_pipelines = self.pipelines.method(ctx, Method::Hybrid, specialisation)?;
+        let mesh = gpu_scene.mesh(ctx)?;
+        let ways = hybrid::tile_ways(gpu_scene, camera, targets.size, &mesh.chunk_triangles(), &settings.hybrid);
+        // One way for every tile in view: that method's frame, one pass.
+        if !ways.is_mixed() {
+            let method = if ways.all_mesh() { Method::Mesh } else { Method::ProtrudedExact };
+            return self.draw_jittered(targets, gpu_scene, camera, jitter, method, settings);
+        }
+        let bind_group = gpu_scene.bind_group_for(ctx, &self.bindings, Method::Hybrid, settings);
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut uniforms = FrameUniforms::jittered(gpu_scene, camera, targets.size, Method::Hybrid, settings, jitter);
+        uniforms.set_mesh_tiles(&ways.mesh);
+        if let Some((walk_box, walk_top)) = ways.walk_box(gpu_scene) {
+            uniforms.walk_box = walk_box;
+            uniforms.walk_top = walk_top;
+        }
+        ctx.queue.write_buffer(&gpu_scene.uniforms, 0, bytemuck::bytes_of(&uniforms));
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        let lit = settings.light.lit;
+        {
+            let mut pass = targets.begin_pass_part(&mut encoder, "hybrid: mesh", lit, PassPart::First);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.set_pipeline(&mesh_pipelines.base);
+            for run in hybrid::runs(&ways.mesh) {
+                mesh.draw(&mut pass, run);
+            }
+            if let Some(models) = gpu_scene.models() {
+                pass.set_pipeline(&self.pipelines.models);
+                models.draw(&mut pass);
+            }
+        }
+        let hits = self.bindings.mesh_hits_group(device, targets.copy_hits(ctx, &mut encoder));
+        {
+            let mut pass = targets.begin_pass_part(&mut encoder, "hybrid: walk", lit, PassPart::Last);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.set_bind_group(1, &hits, &[]);
+            pass.set_pipeline(&walk_pipelines.base);
+            pass.draw(0..36, 0..1);
+            if lit {
+                pass.set_pipeline(&self.pipelines.sky);
+                pass.draw(0..3, 0..1);
+            }
+        }
+        targets.resolve_timer(&mut encoder);
+        ctx.queue.submit([encoder.finish()]);
         match pollster::block_on(scope.pop()) {
             Some(e) => Err(GpuError::Wgpu { doing: "rendering a frame", message: e.to_string() }),
             None => Ok(()),

@@ -11,6 +11,7 @@ use crate::readback::Readback;
 use crate::timer::Timer;
 use protrude::{Frame, ImageSize, PixelClass};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::OnceLock;
 
 /// One colour target of a frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,6 +80,17 @@ pub fn color_target_states(writes: impl Fn(usize) -> bool) -> [Option<wgpu::Colo
     })
 }
 
+/// Which of a frame's passes a pass is ([`FrameTargets::begin_pass_part`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum PassPart {
+    /// The frame's only pass.
+    Whole,
+    /// The first of two: clears the targets, starts the timer.
+    First,
+    /// The last of two: draws over the first's, stops the timer.
+    Last,
+}
+
 /// The render targets of one frame size, on the GPU; reuse them frame after frame.
 pub struct FrameTargets {
     /// Their size.
@@ -91,6 +103,9 @@ pub struct FrameTargets {
     views: [wgpu::TextureView; 5],
     depth: wgpu::TextureView,
     timer: Option<Timer>,
+    /// A copy of the hit target made between a frame's two passes (`hybrid`: what the
+    /// mesh pass left, for the walk to read), allocated on first use.
+    mesh_hits: OnceLock<(wgpu::Texture, wgpu::TextureView)>,
     /// Whether the last frame drawn into them was lit (it then has a sky and shadow
     /// bits to read back).
     lit: AtomicBool,
@@ -121,7 +136,16 @@ impl FrameTargets {
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());
         let views = std::array::from_fn(|i| if i == COLOR { view(&color) } else { view(&others[i - 1]) });
         let timer = ctx.timestamps.then(|| Timer::new(device));
-        FrameTargets { size, depth: view(&depth), color, others, views, timer, lit: Default::default() }
+        FrameTargets {
+            size,
+            depth: view(&depth),
+            color,
+            others,
+            views,
+            timer,
+            mesh_hits: OnceLock::new(),
+            lit: Default::default(),
+        }
     }
 
     /// The per-pixel class target ([`CLASS_FORMAT`], `PixelClass` values); sampleable,
@@ -154,14 +178,38 @@ impl FrameTargets {
         label: &str,
         lit: bool,
     ) -> wgpu::RenderPass<'e> {
+        self.begin_pass_part(encoder, label, lit, PassPart::Whole)
+    }
+
+    /// Begins one of a frame's passes into these targets: the first clears them and
+    /// starts the frame's timer, the last loads what the first left and stops it.
+    pub(crate) fn begin_pass_part<'e>(
+        &'e self,
+        encoder: &'e mut wgpu::CommandEncoder,
+        label: &str,
+        lit: bool,
+        part: PassPart,
+    ) -> wgpu::RenderPass<'e> {
         self.lit.store(lit, Ordering::Relaxed);
+        let first = part != PassPart::Last;
         let attachments: [Option<wgpu::RenderPassColorAttachment>; 5] = std::array::from_fn(|i| {
+            let load = if first { wgpu::LoadOp::Clear(TARGETS[i].clear) } else { wgpu::LoadOp::Load };
             Some(wgpu::RenderPassColorAttachment {
                 view: &self.views[i],
                 depth_slice: None,
                 resolve_target: None,
-                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(TARGETS[i].clear), store: wgpu::StoreOp::Store },
+                ops: wgpu::Operations { load, store: wgpu::StoreOp::Store },
             })
+        });
+        let timestamp_writes = self.timer.as_ref().map(|t| {
+            let mut w = t.writes();
+            if part == PassPart::First {
+                w.end_of_pass_write_index = None;
+            }
+            if part == PassPart::Last {
+                w.beginning_of_pass_write_index = None;
+            }
+            w
         });
         encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(label),
@@ -169,15 +217,41 @@ impl FrameTargets {
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &self.depth,
                 depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(DEPTH_CLEAR),
+                    load: if first { wgpu::LoadOp::Clear(DEPTH_CLEAR) } else { wgpu::LoadOp::Load },
                     store: wgpu::StoreOp::Store,
                 }),
                 stencil_ops: None,
             }),
-            timestamp_writes: self.timer.as_ref().map(|t| t.writes()),
+            timestamp_writes,
             occlusion_query_set: None,
             multiview_mask: None,
         })
+    }
+
+    /// Records a copy of the hit target as the passes so far left it, and returns a
+    /// view of the copy (`hybrid`'s walk reads where the mesh pass met each pixel's
+    /// ray). A colour copy: GL has no depth-texture copies.
+    pub(crate) fn copy_hits(&self, ctx: &GpuContext, encoder: &mut wgpu::CommandEncoder) -> &wgpu::TextureView {
+        let (texture, view) = self.mesh_hits.get_or_init(|| {
+            let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("mesh hits"),
+                size: self.others[HIT - 1].size(),
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: HIT_FORMAT,
+                usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            });
+            let view = texture.create_view(&Default::default());
+            (texture, view)
+        });
+        encoder.copy_texture_to_texture(
+            self.others[HIT - 1].as_image_copy(),
+            texture.as_image_copy(),
+            texture.size(),
+        );
+        view
     }
 
     /// Records the pass timer's resolve, after the pass.

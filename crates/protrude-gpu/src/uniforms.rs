@@ -92,9 +92,27 @@ pub struct FrameUniforms {
     /// The texture filter of the found point's colour: 0 nearest (level 0), 1 mip
     /// ([`protrude::TextureFilter`]; `FILTER_*` in `shaders/shared/common.wgsl`).
     pub texture_filter: u32,
+    /// 1: tint each pixel by the way it was drawn, mesh or walk
+    /// ([`protrude::DebugView::Method`]).
+    pub debug_method: u32,
+    /// `hybrid`'s walk's box: the texels `[x0, y0, x1, y1)` of the tiles it walks this
+    /// frame, and below, their tallest column, heightmap units (read by `hybrid`'s
+    /// pipelines only: `protruded-exact` walks the whole volume).
+    pub walk_box: [u32; 4],
+    /// See `walk_box`.
+    pub walk_top: f32,
     /// Padding to a 16-byte multiple.
-    pub _filter_pad: u32,
+    pub _walk_pad: [u32; 3],
+    /// `hybrid`'s ground tiles drawn as mesh this frame, one bit per tile (tile `i` is
+    /// bit `i % 32` of word `i / 32`, four words a vector): the walk skips them
+    /// ([`crate::hybrid`]). Tiles past [`MESH_TILE_BITS`] are always walked.
+    pub mesh_tiles: [[u32; 4]; MESH_TILE_WORDS / 4],
 }
+
+/// The words of [`FrameUniforms::mesh_tiles`].
+pub const MESH_TILE_WORDS: usize = 256;
+/// The ground tiles `hybrid` can draw as mesh: the bits of [`FrameUniforms::mesh_tiles`].
+pub const MESH_TILE_BITS: usize = MESH_TILE_WORDS * 32;
 
 impl FrameUniforms {
     /// The uniforms for one frame of `method` drawing `scene`.
@@ -164,7 +182,11 @@ impl FrameUniforms {
             light: light_bits(&settings.light),
             volume_top: top / scene.height_scale,
             texture_filter: filter_code(settings.filter),
-            _filter_pad: 0,
+            debug_method: u32::from(settings.debug == DebugView::Method),
+            walk_box: [0; 4],
+            walk_top: 0.0,
+            _walk_pad: [0; 3],
+            mesh_tiles: [[0; 4]; MESH_TILE_WORDS / 4],
         }
     }
 }

@@ -19,15 +19,24 @@ pub enum DebugView {
     Shaded,
     /// Search iterations per pixel, as a heat map over `0..=RenderSettings::debug_scale`.
     Iterations,
+    /// Which way each pixel was drawn: tinted orange where a tile's mesh drew it, blue
+    /// where the exact walk did (`hybrid`'s per-tile choice; `mesh` and
+    /// `protruded-exact` are all one colour).
+    Method,
 }
 
 impl DebugView {
-    /// Parses `none` (the scene) or `iterations`.
+    /// Parses `none` (the scene), `iterations` or `method`.
     pub fn parse(name: &str) -> Result<Self> {
         match name {
             "none" => Ok(DebugView::Shaded),
             "iterations" => Ok(DebugView::Iterations),
-            _ => Err(Error::UnknownName { kind: "debug view", name: name.into(), expected: "none, iterations".into() }),
+            "method" => Ok(DebugView::Method),
+            _ => Err(Error::UnknownName {
+                kind: "debug view",
+                name: name.into(),
+                expected: "none, iterations, method".into(),
+            }),
         }
     }
 }

@@ -47,7 +47,7 @@ pub use error::{Error, Result};
 pub use filter::TextureFilter;
 pub use frame::{Frame, ImageSize, PixelClass};
 pub use light::{Lighting, Sun};
-pub use method::{MarchSettings, Method, RenderSettings, SteepSettings};
+pub use method::{HybridCosts, MarchSettings, Method, RenderSettings, SteepSettings};
 pub use model::{Model, ModelPlacement};
 pub use open::open_scene;
 pub use scene::{BaseQuad, ColorTexture, Heightfield, Scene, MIN_WALL_STEP};

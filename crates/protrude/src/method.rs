@@ -54,7 +54,9 @@ pub enum Method {
     /// the finest level; each ground tile's bounding box is rasterised (back faces) so
     /// the eye can be anywhere, inside the volume included; walls and roofs are told
     /// apart by the face the ray entered through, not by a threshold, and walls get
-    /// facades. The project's default method.
+    /// facades. The ray is walked once per pixel, front to back across the ground tiles
+    /// it crosses, inside one box around the whole volume. The project's default
+    /// method.
     ProtrudedExact,
     /// Not a displacement method: the explicit-geometry baseline. The same
     /// nearest-texel column surface built as triangles ([`crate::mesh`]): tops merged
@@ -63,6 +65,13 @@ pub enum Method {
     /// depth buffer. Colours, classes and facades as `protruded-exact`'s. Exact
     /// geometry, so it is also a check of the CPU truth independent of any ray walk.
     Mesh,
+    /// Past the paper, after Dick, Kruger & Westermann (2010): each ground tile in view
+    /// drawn either as its chunk of `mesh` or by `protruded-exact`'s walk, whichever a
+    /// cost model ([`HybridCosts`]) says is cheaper this frame, from the tile's
+    /// triangles, the pixels it covers and the walk's steps per pixel. The mesh is
+    /// drawn first; the walk then skips the mesh's tiles and stops where the mesh was
+    /// met, so each pixel pays for one of the two. Both are exact: so is the image.
+    Hybrid,
 }
 
 impl Method {
@@ -82,6 +91,7 @@ impl Method {
         Method::ProtrudedSteep,
         Method::ProtrudedExact,
         Method::Mesh,
+        Method::Hybrid,
     ];
 
     /// The method used where none is named: the exact one.
@@ -102,6 +112,7 @@ impl Method {
             Method::ProtrudedSteep => "protruded-steep",
             Method::ProtrudedExact => "protruded-exact",
             Method::Mesh => "mesh",
+            Method::Hybrid => "hybrid",
         }
     }
 
@@ -119,7 +130,7 @@ impl Method {
     /// Whether the method tells walls from tops (and so can output
     /// [`crate::PixelClass::Wall`]) and paints walls with facades.
     pub fn detects_walls(self) -> bool {
-        matches!(self, Method::ProtrudedSteep | Method::ProtrudedExact | Method::Mesh)
+        matches!(self, Method::ProtrudedSteep | Method::ProtrudedExact | Method::Mesh | Method::Hybrid)
     }
 
     /// Looks a method up by name.
@@ -253,6 +264,8 @@ pub struct RenderSettings {
     /// one-ray truth was calibrated on (bit for bit as before filtering); the command
     /// line's `--filter` defaults to mip.
     pub filter: crate::TextureFilter,
+    /// What drawing a tile each way costs on the device, for `hybrid`'s choice.
+    pub hybrid: HybridCosts,
 }
 
 impl Default for RenderSettings {
@@ -268,6 +281,7 @@ impl Default for RenderSettings {
             cull_tiles: true,
             light: crate::Lighting::UNLIT,
             filter: crate::TextureFilter::Nearest,
+            hybrid: HybridCosts::default(),
         }
     }
 }
@@ -279,6 +293,83 @@ impl RenderSettings {
         if !(self.debug_scale.is_finite() && self.debug_scale >= 1.0) {
             return Err(Error::invalid("debug scale", self.debug_scale, "must be a finite number of at least 1"));
         }
+        self.hybrid.validate()?;
         self.steep.validate()
+    }
+}
+
+/// `hybrid`'s cost model: what drawing one ground tile each way costs on a device, in
+/// nanoseconds of GPU time. A tile covering `p` pixels with `n` triangles in its mesh
+/// chunk costs `n * per_triangle + p * per_mesh_pixel` as mesh and
+/// `p * walk_steps * per_walk_step` walked, where `walk_steps` is the walk's expected
+/// steps per pixel in the tile (two per level of its pyramid: down to the column and
+/// back up); the cheaper way is taken, per tile and frame.
+///
+/// The defaults were measured here with `protrude bench` on lavapipe (2 cores):
+/// `mesh` over the city's 3.45 M triangles and `protruded-exact`'s steps on the city
+/// and Helsinki at 800x600. `protrude bench` measures them on the device in use and
+/// writes them beside its report (`hybrid-costs.toml`), which `--hybrid-costs` reads.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HybridCosts {
+    /// A triangle of the mesh, drawn (vertex work, set-up, the fragments it loses).
+    pub per_triangle: f64,
+    /// A pixel the mesh shades.
+    pub per_mesh_pixel: f64,
+    /// One step of the walk for one pixel.
+    pub per_walk_step: f64,
+}
+
+impl Default for HybridCosts {
+    fn default() -> Self {
+        HybridCosts { per_triangle: 112.0, per_mesh_pixel: 42.0, per_walk_step: 8.3 }
+    }
+}
+
+impl HybridCosts {
+    /// Checks that every cost is finite and not negative.
+    pub fn validate(&self) -> Result<()> {
+        for (what, v) in [
+            ("hybrid cost per triangle", self.per_triangle),
+            ("hybrid cost per mesh pixel", self.per_mesh_pixel),
+            ("hybrid cost per walk step", self.per_walk_step),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::invalid(what, v, "must be a finite number of nanoseconds, 0 or more"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Reads costs from a TOML file with the three fields (what `protrude bench`
+    /// writes as `hybrid-costs.toml`), checked: a file that cannot be read, is not such
+    /// TOML or holds a negative or non-finite cost is an error naming it.
+    pub fn read(path: &std::path::Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+        let costs: HybridCosts = toml::from_str(&text).map_err(|e| Error::Decode {
+            path: path.to_owned(),
+            what: "hybrid cost file",
+            reason: e.message().to_owned(),
+        })?;
+        costs.validate().map_err(|e| Error::Decode {
+            path: path.to_owned(),
+            what: "hybrid cost file",
+            reason: e.to_string(),
+        })?;
+        Ok(costs)
+    }
+
+    /// The TOML text [`HybridCosts::read`] reads back, with a comment line `note` above.
+    pub fn to_toml(&self, note: &str) -> String {
+        let body = toml::to_string(self).unwrap_or_default();
+        format!("# {note}\n# Nanoseconds of GPU time: see protrude::HybridCosts.\n{body}")
+    }
+
+    /// Whether a tile of `triangles` triangles covering `pixels` pixels, walked in
+    /// `walk_steps` steps a pixel, is cheaper drawn as mesh.
+    pub fn prefers_mesh(&self, triangles: u64, pixels: f64, walk_steps: f64) -> bool {
+        let mesh = triangles as f64 * self.per_triangle + pixels * self.per_mesh_pixel;
+        let walk = pixels * walk_steps * self.per_walk_step;
+        mesh < walk
     }
 }

@@ -97,7 +97,8 @@ fn facing_normal(facing: u32) -> vec3<f32> {
 fn fs_mesh(v: MeshFragment) -> TargetOutput {
     let pixel_class = v.face & ((1u << FACE_CLASS_BITS) - 1u);
     let facing = v.face >> FACE_CLASS_BITS;
-    var shaded: MethodOutput;
+    let normal = facing_normal(facing);
+    var albedo: vec3<f32>;
     if pixel_class == CLASS_WALL {
         // The facade as protruded-exact paints it: the wall's column picks the style,
         // the point on the wall the panel. A wall on a line of constant grid y runs
@@ -105,12 +106,14 @@ fn fs_mesh(v: MeshFragment) -> TargetOutput {
         let cell = wall_texel(to_grid(v.world), facing);
         let uv_cell = (vec2<f32>(cell) + 0.5) / vec2<f32>(tiles.height.size);
         let along_x = facing == FACING_MINUS_Y || facing == FACING_PLUS_Y;
-        let albedo = facade_surface_color(v.world, along_x, facade_at(uv_cell), facing_normal(facing)).rgb;
-        shaded = shade_surface(v.world, albedo, CLASS_WALL, facing_normal(facing), true);
+        albedo = facade_surface_color(v.world, along_x, facade_at(uv_cell), normal).rgb;
     } else {
         // Tops, the underside and low steps: the colour texture at the point.
-        let albedo = surface_color(v.world, to_texture_space(v.world).xy, facing_normal(facing)).rgb;
-        shaded = shade_surface(v.world, albedo, pixel_class, facing_normal(facing), true);
+        albedo = surface_color(v.world, to_texture_space(v.world).xy, normal).rgb;
     }
+    // One shading for every face (a branch's code is paid by the pixels that skip it
+    // too, where neighbouring pixels run in lockstep).
+    var shaded = shade_surface(v.world, albedo, pixel_class, normal, true);
+    shaded.color = method_tint(shaded.color, MESH_TINT);
     return targets_of(shaded);
 }

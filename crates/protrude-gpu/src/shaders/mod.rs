@@ -42,6 +42,7 @@ const SOURCES: &[(&str, &str)] = &[
     ("protruded.wgsl", include_str!("protruded.wgsl")),
     ("protruded_exact.wgsl", include_str!("protruded_exact.wgsl")),
     ("mesh.wgsl", include_str!("mesh.wgsl")),
+    ("hybrid.wgsl", include_str!("hybrid.wgsl")),
     ("models.wgsl", include_str!("models.wgsl")),
 ];
 
@@ -132,6 +133,14 @@ pub fn method_shader(method: Method) -> MethodShader {
         Method::Mesh => {
             MethodShader { geometry: Geometry::Mesh, vertex: "vs_mesh", fragment: "fs_mesh", ..plain("mesh.wgsl") }
         }
+        // The walk half; the mesh half is `mesh`'s pipeline (src/hybrid.rs draws both).
+        Method::Hybrid => MethodShader {
+            geometry: Geometry::VolumeBox,
+            vertex: "vs_volume",
+            fragment: "fs_hybrid",
+            constants: &[("HYBRID", 1.0)],
+            ..plain("hybrid.wgsl")
+        },
         _ => unreachable!("every method has a shader"),
     }
 }

@@ -49,6 +49,9 @@
 // #import shared/facade.wgsl
 // #import shared/shadow.wgsl
 
+// Built for hybrid (hybrid.wgsl): the tiles drawn as mesh this frame are passed over.
+override HYBRID: bool = false;
+
 // The height of whole-heightmap texel `cell`, 0 outside the scene (where there is no
 // volume): the column a ray came from when it enters another through its side.
 fn neighbour_height(cell: vec2<i32>) -> f32 {
@@ -258,12 +261,16 @@ struct TileWalk {
 // The walk of the ray's segment `s` in the volume, before its first step: at the top
 // level, in the tile under the entry point (on an axis the ray entered through the
 // scene's side, the first tile on that side).
-fn walk_start(r: PixelRay, s: BoxSegment) -> TileWalk {
+fn walk_start(r: PixelRay, s: BoxSegment, walked: GroundTile) -> TileWalk {
     var out: TileWalk;
     out.state.level = r.walk.top_level;
     out.state.t = s.t0;
     out.state.entry = s.entry;
-    let c0 = walk_first_texel(r.walk, r.o_scene.xy + s.t0 * r.d.xy, s.entry);
+    // The first texel within the walked box, as walk_first_texel finds it in a tile.
+    var first = r.walk;
+    first.extent = vec2<i32>(walked.extent);
+    let lo = vec2<i32>(walked.origin);
+    let c0 = lo + walk_first_texel(first, r.o_scene.xy - vec2<f32>(lo) + s.t0 * r.d.xy, s.entry);
     out.state.cell = c0 >> vec2<u32>(u32(out.state.level));
     out.m = 0.0;
     out.t_exit = s.t1;
@@ -299,7 +306,31 @@ fn walk_step(r: PixelRay, s: BoxSegment, w: ptr<function, TileWalk>) -> u32 {
     let z_in = select(r.o_scene.z + t * d.z, s.z_start, t == s.t0);
     let z_out = select(r.o_scene.z + t_exit * d.z, s.z_end, t_exit >= s.t1);
     let z_low = min(z_in, z_out);
-    let here = pyramid_cell(state.cell - (tile.xy >> vec2<u32>(u32(state.level))), layer, state.level);
+    var here = pyramid_cell(state.cell - (tile.xy >> vec2<u32>(u32(state.level))), layer, state.level);
+    if HYBRID && drawn_as_mesh(layer) {
+        // hybrid.wgsl: the tile's mesh drew it, so the walk passes over it; all but
+        // the walls on its border that a neighbour's chunk holds (every grid line's
+        // walls are one tile's, protrude::mesh), which the walk meets where it enters
+        // the tile through a side: the column just inside, if the ray is at or below
+        // its top there. (A wall its own chunk holds is met too: the same surface.)
+        if any(state.entry) {
+            let level = vec2<u32>(u32(state.level));
+            let size = vec2<i32>(tiles.height.size);
+            var texel = clamp(vec2<i32>(floor(walk.local + t * d.xy)) + tile.xy, state.cell << level, min(((state.cell + 1) << level) - 1, size - 1));
+            let first = select(min(((state.cell + 1) << level) - 1, size - 1), state.cell << level, r.walk.step > vec2<i32>(0));
+            texel = select(texel, first, state.entry);
+            fetches += 1u;
+            let h = textureLoad(heightmap, texel - tile.xy, layer, 0).r;
+            if z_in <= h {
+                (*w).state = WalkState(texel, 0, state.entry, t);
+                (*w).m = h;
+                (*w).t_exit = t;
+                (*w).z_in = z_in;
+                return WALK_MET;
+            }
+        }
+        here = PyramidCell(-1.0, false);
+    }
     let m = walk_height(state, walk, here, layer, z_low);
     (*w).m = m;
     (*w).t_exit = t_exit;
@@ -479,15 +510,69 @@ fn shade_found(f: Surface) -> MethodOutput {
 // ---- The pixel ---------------------------------------------------------------------
 @fragment
 fn fs_main(v: VolumeVertex) -> MethodOutput {
-    let ray = pixel_ray(v.clip.xy);
-    let grid = tiles.height;
-    let span = clip_to_box(ray, GroundTile(vec2<u32>(0u), grid.size, 0u, frame.volume_top));
-    if !span.inside {
+    return exact_pixel(v.clip.xy, NEVER);
+}
+
+struct VolumeVertex {
+    @builtin(position) clip: vec4<f32>,
+}
+
+// The box the walk runs in (walked_box: the whole volume's, the scene's base polygon
+// from height 0 to its tallest column), 36 vertices, one instance, grown by a margin so that rasterisation,
+// which snaps vertices to a sub-pixel grid, never misses a pixel whose ray grazes it;
+// the fragment clips its ray against the exact box, so the margin adds no surface,
+// only fragments that discard at once. This is protruded-exact's one fragment per
+// pixel, which walks every tile its ray crosses.
+@vertex
+fn vs_volume(@builtin(vertex_index) index: u32) -> VolumeVertex {
+    let walked = walked_box();
+    let first = vec2<f32>(walked.origin);
+    let last = first + vec2<f32>(walked.extent);
+    let lo = grid_to_world(vec3<f32>(first.x, last.y, 0.0));
+    let hi = grid_to_world(vec3<f32>(last.x, first.y, walked.top));
+    let extent = max(max(hi.x - lo.x, hi.y - lo.y), hi.z - lo.z);
+    // A thousandth of the distance to the box's farthest corner: at least a pixel's
+    // angle wherever a ray grazes the box.
+    let far = select(lo, hi, frame.eye.xyz < 0.5 * (lo + hi));
+    let margin = 1e-3 * distance(frame.eye.xyz, far) + 1e-4 * extent + 1e-6;
+    let corner = BOX_CORNERS[index];
+    let bits = vec3<bool>((corner & 1u) != 0u, (corner & 2u) != 0u, (corner & 4u) != 0u);
+    var out: VolumeVertex;
+    out.clip = frame.view_proj * vec4<f32>(select(lo - margin, hi + margin, bits), 1.0);
+    return out;
+}
+
+// The box the walk runs in, as a GroundTile: the whole volume, or with HYBRID the
+// frame's walk box (the tiles the walk was given; frame.walk_box, walk_top).
+fn walked_box() -> GroundTile {
+    if HYBRID {
+        let lo = frame.walk_box.xy;
+        return GroundTile(lo, frame.walk_box.zw - lo, 0u, frame.walk_top);
+    }
+    return GroundTile(vec2<u32>(0u), tiles.height.size, 0u, frame.volume_top);
+}
+
+// The pixel at `pixel` (framebuffer coordinates), its ray walked no farther than
+// `limit` (a distance from the eye, in world units: where hybrid.wgsl's mesh already
+// met it; NEVER for no limit).
+fn exact_pixel(pixel: vec2<f32>, limit: f32) -> MethodOutput {
+    let ray = pixel_ray(pixel);
+    let walked = walked_box();
+    var span = clip_to_box(ray, walked);
+    // A hair past the limit, so that rounding cannot end the walk before a surface the
+    // limit's own lies on (the depth test then keeps the nearer of the two).
+    let t_limit = limit / length(ray.dir_world) * (1.0 + 1e-5);
+    if t_limit < span.t1 {
+        span.t1 = t_limit;
+        span.exit_z = false;
+        span.z_end = ray.o.z + t_limit * ray.d.z;
+    }
+    if !span.inside || span.t0 > span.t1 {
         discard;
     }
     // From below the base plane, through the bottom face: the underside, no walk.
     let from_below = span.through_z && ray.d.z > 0.0;
-    var w = walk_start(ray, span);
+    var w = walk_start(ray, span, walked);
     var found = false;
     var capped = false;
     if !from_below {
@@ -516,7 +601,8 @@ fn fs_main(v: VolumeVertex) -> MethodOutput {
     if from_below {
         surface = underside(ray, span);
     }
-    let out = shade_found(surface);
+    var out = shade_found(surface);
+    out.color = method_tint(out.color, WALK_TINT);
     if capped {
         return capped_output();
     }

@@ -96,7 +96,13 @@ fn uniform_layout_matches_wgsl() {
         ("light", std::mem::offset_of!(FrameUniforms, light)),
         ("volume_top", std::mem::offset_of!(FrameUniforms, volume_top)),
         ("texture_filter", std::mem::offset_of!(FrameUniforms, texture_filter)),
-        ("_filter_pad", std::mem::offset_of!(FrameUniforms, _filter_pad)),
+        ("debug_method", std::mem::offset_of!(FrameUniforms, debug_method)),
+        ("walk_box", std::mem::offset_of!(FrameUniforms, walk_box)),
+        ("walk_top", std::mem::offset_of!(FrameUniforms, walk_top)),
+        ("_walk_pad0", std::mem::offset_of!(FrameUniforms, _walk_pad)),
+        ("_walk_pad1", std::mem::offset_of!(FrameUniforms, _walk_pad) + 4),
+        ("_walk_pad2", std::mem::offset_of!(FrameUniforms, _walk_pad) + 8),
+        ("mesh_tiles", std::mem::offset_of!(FrameUniforms, mesh_tiles)),
     ];
     assert_eq!(members.len(), rust_offsets.len(), "member count");
     for (member, (name, offset)) in members.iter().zip(rust_offsets) {

@@ -109,7 +109,7 @@ impl Viewer {
             Command::ToggleIterations => {
                 let s = &mut self.controls.settings;
                 s.debug = match s.debug {
-                    DebugView::Shaded => DebugView::Iterations,
+                    DebugView::Shaded | DebugView::Method => DebugView::Iterations,
                     DebugView::Iterations => DebugView::Shaded,
                 };
             }

@@ -88,6 +88,12 @@ pub struct BenchArgs {
     /// contender), to measure what culling saves.
     #[arg(long)]
     no_culling: bool,
+    /// `hybrid`'s cost model, a TOML file (see `render --hybrid-costs`); default: the
+    /// costs measured on lavapipe. Whatever `hybrid` runs with, the bench fits the
+    /// costs to this run's `mesh` and `protruded-exact` frames and writes them to
+    /// `hybrid-costs.toml` in --out, for this device.
+    #[arg(long, value_name = "FILE")]
+    hybrid_costs: Option<PathBuf>,
     #[command(flatten)]
     gpu: GpuArgs,
     /// `--light lit`: time every method also lit (a second row, "METHOD lit", by the
@@ -156,6 +162,10 @@ impl Plan {
         if args.no_culling {
             all.iter_mut().for_each(|c| c.settings.cull_tiles = false);
         }
+        if let Some(path) = &args.hybrid_costs {
+            let costs = protrude::HybridCosts::read(path)?;
+            all.iter_mut().for_each(|c| c.settings.hybrid = costs);
+        }
         if light.lit {
             all = all.into_iter().flat_map(|c| [c.clone(), c.lit(light)]).collect();
         }
@@ -195,6 +205,8 @@ pub fn run(args: BenchArgs) -> Result<()> {
 
     let mut rows = Vec::new();
     let mut meshes = Vec::new();
+    // The frames `hybrid`'s costs are fitted to: (predictors, ms) of mesh and exact.
+    let (mut mesh_frames, mut walk_frames) = (Vec::new(), Vec::new());
     for name in &plan.scenes {
         bar.set_message(format!("loading {name}"));
         let scene = open_named_scene(name)?;
@@ -207,10 +219,17 @@ pub fn run(args: BenchArgs) -> Result<()> {
                     bar.set_message(format!("{name} {}x{} {view}: ground truth", size.width, size.height));
                     trace_with(&scene, &camera, size, &TraceOptions::default())
                 });
+                let mut plain_ms = [None, None];
                 for contender in &plan.contenders {
                     bar.set_message(format!("{name} {}x{} {view} {}", size.width, size.height, contender.label));
                     let (frame, timing) =
                         time_contender(&renderer, &targets, &gpu_scene, &camera, contender, args.warmup, args.frames)?;
+                    if contender.label == Method::Mesh.name() {
+                        plain_ms[0] = Some(timing.median);
+                    }
+                    if contender.label == Method::ProtrudedExact.name() {
+                        plain_ms[1] = Some(timing.median);
+                    }
                     let m = contender.settings.march;
                     rows.push(Row {
                         contender: contender.label.clone(),
@@ -229,6 +248,11 @@ pub fn run(args: BenchArgs) -> Result<()> {
                         ratio_to_mesh: None,
                     });
                     bar.inc(1);
+                }
+                if let (Some(chunks), [Some(mesh_ms), Some(walk_ms)]) = (gpu_scene.mesh_chunk_triangles(), plain_ms) {
+                    let x = protrude_gpu::hybrid::predictors(&gpu_scene, &camera, size, &chunks);
+                    mesh_frames.push((x, mesh_ms));
+                    walk_frames.push((x, walk_ms));
                 }
             }
         }
@@ -267,6 +291,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         scaling,
         skipped,
         meshes,
+        hybrid_costs: None,
         files: Vec::new(),
     };
 
@@ -287,6 +312,12 @@ pub fn run(args: BenchArgs) -> Result<()> {
     };
     report.seconds = started.elapsed().as_secs_f64();
     let links = ChartLinks { methods: Some(methods_svg), scaling: scaling_written.then_some(scaling_svg) };
+    let fitted = protrude_gpu::hybrid::fit_costs(&mesh_frames, &walk_frames);
+    if let Some(costs) = &fitted {
+        let note = format!("hybrid's costs on {}, fitted by protrude bench on {}", report.adapter, report.date);
+        report.files.push(write("hybrid-costs.toml", &costs.to_toml(&note))?);
+    }
+    report.hybrid_costs = fitted;
     let md = markdown(&report, &links);
     report.files.push(args.out.join("bench.md").display().to_string());
     report.files.push(args.out.join("bench.json").display().to_string());

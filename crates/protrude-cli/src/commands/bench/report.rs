@@ -96,6 +96,9 @@ pub struct Report {
     pub skipped: Vec<String>,
     /// The `mesh` method's triangles, per scene it drew.
     pub meshes: Vec<MeshRow>,
+    /// `hybrid`'s costs fitted to this run's `mesh` and `protruded-exact` frames
+    /// (written to `hybrid-costs.toml`), where both ran on enough views.
+    pub hybrid_costs: Option<protrude::HybridCosts>,
     /// The files written.
     pub files: Vec<String>,
 }

@@ -70,7 +70,40 @@ struct FrameUniforms {
     // The texture filter of the found point's colour (issue 11; surface_color below):
     // FILTER_NEAREST or FILTER_MIP.
     texture_filter: u32,
-    _filter_pad: u32,
+    // 1: tint each pixel by the way it was drawn, mesh or walk (MESH_TINT, WALK_TINT).
+    debug_method: u32,
+    // hybrid's walk's box (hybrid.wgsl): the texels [x0, y0, x1, y1) of the tiles it
+    // walks this frame, and their tallest column, heightmap units.
+    walk_box: vec4<u32>,
+    walk_top: f32,
+    _walk_pad0: u32,
+    _walk_pad1: u32,
+    _walk_pad2: u32,
+    // hybrid's ground tiles drawn as mesh this frame, a bit each (drawn_as_mesh).
+    mesh_tiles: array<vec4<u32>, 64>,
+}
+
+// Whether ground tile `layer` was drawn as mesh this frame (hybrid.wgsl): bit layer % 32
+// of word layer / 32 of frame.mesh_tiles; tiles past its 8192 bits never are.
+fn drawn_as_mesh(layer: u32) -> bool {
+    if layer >= 8192u {
+        return false;
+    }
+    let word = frame.mesh_tiles[layer / 128u][(layer / 32u) % 4u];
+    return ((word >> (layer % 32u)) & 1u) != 0u;
+}
+
+// The tints of the method view (protrude::DebugView::Method): what a tile's mesh
+// drew, and what the exact walk drew.
+const MESH_TINT: vec3<f32> = vec3<f32>(1.0, 0.55, 0.1);
+const WALK_TINT: vec3<f32> = vec3<f32>(0.15, 0.45, 1.0);
+
+// `color`, tinted by `tint` in the method view.
+fn method_tint(color: vec4<f32>, tint: vec3<f32>) -> vec4<f32> {
+    if frame.debug_method == 0u {
+        return color;
+    }
+    return vec4<f32>(mix(color.rgb, tint, 0.6), color.a);
 }
 
 // Tiled ground (src/tiles.rs): the heightmap, the colour texture and the facade map

@@ -10,8 +10,9 @@
 // blind spot: we draw its BACK faces (front faces culled), which lie behind the eye
 // even when the eye is inside the box. The box is convex, so each pixel gets exactly
 // one fragment, and that fragment walks its ray across the tiles front to back and
-// stops at the first hit (protruded_exact.wgsl's fs_main): no tile is walked by a
-// fragment of its own, so no walk is wasted behind a nearer hit.
+// stops at the first hit (protruded_exact.wgsl's vs_volume and fs_main): no tile is
+// walked by a fragment of its own, so no walk is wasted behind a nearer hit. This
+// file holds the grid space, the ground tiles and the box's corners.
 // #import shared/pyramid.wgsl
 
 // Grid space: the whole heightmap's texel grid. x and y count texels (texel (i, j) is
@@ -74,33 +75,6 @@ const BOX_CORNERS = array<u32, 36>(
     0u, 2u, 3u, 0u, 3u, 1u, // -z (the base polygon's underside)
     4u, 5u, 7u, 4u, 7u, 6u, // +z
 );
-
-struct VolumeVertex {
-    @builtin(position) clip: vec4<f32>,
-}
-
-// The whole volume's box (the scene's base polygon, from height 0 to its tallest
-// column), 36 vertices, one instance, grown by a margin so that rasterisation,
-// which snaps vertices to a sub-pixel grid, never misses a pixel whose ray grazes it;
-// the fragment clips its ray against the exact box, so the margin adds no surface,
-// only fragments that discard at once. This is protruded-exact's one fragment per
-// pixel, which walks every tile its ray crosses.
-@vertex
-fn vs_volume(@builtin(vertex_index) index: u32) -> VolumeVertex {
-    let size = vec2<f32>(tiles.height.size);
-    let lo = grid_to_world(vec3<f32>(0.0, size.y, 0.0));
-    let hi = grid_to_world(vec3<f32>(size.x, 0.0, frame.volume_top));
-    let extent = max(max(hi.x - lo.x, hi.y - lo.y), hi.z - lo.z);
-    // A thousandth of the distance to the box's farthest corner: at least a pixel's
-    // angle wherever a ray grazes the box.
-    let far = select(lo, hi, frame.eye.xyz < 0.5 * (lo + hi));
-    let margin = 1e-3 * distance(frame.eye.xyz, far) + 1e-4 * extent + 1e-6;
-    let corner = BOX_CORNERS[index];
-    let bits = vec3<bool>((corner & 1u) != 0u, (corner & 2u) != 0u, (corner & 4u) != 0u);
-    var out: VolumeVertex;
-    out.clip = frame.view_proj * vec4<f32>(select(lo - margin, hi + margin, bits), 1.0);
-    return out;
-}
 
 // The direction of the view ray through the centre of the pixel at framebuffer
 // position `pixel` (@builtin(position).xy), in world space: the ray the rasteriser
