@@ -55,7 +55,9 @@ impl TileWays {
 
 /// `hybrid`'s choice: the tiles in view whose mesh chunk (`chunk_triangles[layer]`
 /// triangles) costs less than walking the pixels they cover, by `costs`, go to the
-/// mesh. Tiles out of view are drawn neither way (no ray reaches them), and tiles past
+/// mesh, where that mixed frame is predicted to beat both one-way frames by
+/// [`HybridCosts::mixed_saving`]; otherwise every tile in view goes the cheaper way of the two.
+/// Tiles out of view are drawn neither way (no ray reaches them), and tiles past
 /// [`MESH_TILE_BITS`] are always walked (the frame has no bit for them).
 pub fn tile_ways(
     gpu_scene: &GpuScene,
@@ -69,6 +71,8 @@ pub fn tile_ways(
     let view_proj = camera.view_proj(size);
     // Down to the column and back up, a step per level.
     let walk_steps = 2.0 * f64::from(gpu_scene.scene_tiles().height_levels);
+    // What the frame costs all mesh, all walked, and each tile its cheaper way.
+    let mut totals = [0.0f64; 3];
     for run in visible_tiles(gpu_scene, camera, size, Method::Mesh, Geometry::Mesh) {
         for layer in run {
             let i = layer as usize;
@@ -78,7 +82,16 @@ pub fn tile_ways(
             }
             let pixels = covered_pixels(&gpu_scene.tile_volume(layer), view_proj, size);
             let triangles = chunk_triangles.get(i).copied().unwrap_or(0);
-            ways.mesh[i] = costs.prefers_mesh(triangles, pixels, walk_steps);
+            let (mesh, walk) = costs.tile_costs(triangles, pixels, walk_steps);
+            ways.mesh[i] = mesh < walk;
+            totals = [totals[0] + mesh, totals[1] + walk, totals[2] + mesh.min(walk)];
+        }
+    }
+    let [all_mesh, all_walk, mixed] = totals;
+    if mixed > (1.0 - costs.mixed_saving) * all_mesh.min(all_walk) {
+        let to_mesh = all_mesh < all_walk;
+        for i in 0..count.min(MESH_TILE_BITS) {
+            ways.mesh[i] = ways.visible[i] && to_mesh;
         }
     }
     ways
@@ -153,7 +166,7 @@ pub fn fit_costs(mesh: &[(Predictors, f64)], walk: &[(Predictors, f64)]) -> Opti
     if ss <= 0.0 {
         return None;
     }
-    let costs = HybridCosts { per_triangle: a, per_mesh_pixel: b, per_walk_step: sy / ss };
+    let costs = HybridCosts { per_triangle: a, per_mesh_pixel: b, per_walk_step: sy / ss, ..HybridCosts::default() };
     costs.validate().ok().map(|()| costs)
 }
 
@@ -231,7 +244,7 @@ mod tests {
 
     #[test]
     fn the_fit_recovers_the_costs_that_made_the_times() {
-        let truth = HybridCosts { per_triangle: 150.0, per_mesh_pixel: 35.0, per_walk_step: 18.0 };
+        let truth = HybridCosts { per_triangle: 150.0, per_mesh_pixel: 35.0, per_walk_step: 18.0, mixed_saving: 0.15 };
         let frame = |t: f64, p: f64| Predictors { triangles: t, pixels: p, walk_steps: 20.0 * p };
         let frames = [frame(1e5, 2e5), frame(3e6, 4e5), frame(5e4, 4.8e5), frame(8e5, 1e5)];
         let ms = |x: &Predictors, mesh: bool| {

@@ -46,7 +46,8 @@ fn splitting_costs(gpu: &TestGpu, gpu_scene: &GpuScene, cam: &Camera, size: Imag
     let median = ratios[ratios.len() / 2];
     // mesh iff triangles * a < pixels * steps * 1, i.e. pixels / triangles > a / steps.
     let steps = 2.0 * f64::from(gpu_scene.scene_tiles().height_levels);
-    Some(HybridCosts { per_triangle: median * steps * 0.999, per_mesh_pixel: 0.0, per_walk_step: 1.0 })
+    // Mixed whatever the frame-level saving: these tests hold mixed frames to the truth.
+    Some(HybridCosts { per_triangle: median * steps * 0.999, per_mesh_pixel: 0.0, per_walk_step: 1.0, mixed_saving: -1e9 })
 }
 
 /// Renders `scene` (uploaded as `gpu_scene`) from `cam` with `hybrid` at `costs` and
@@ -114,8 +115,8 @@ fn all_one_way_is_that_method_and_the_method_view_shows_the_split() {
     let mut rng = Rng::new(0x5eed_0022);
     let scene = random_scene(&mut rng, Kind::Blocks, 64, 64);
     let cam = random_camera(&mut rng, &scene, Placement::Orbit);
-    let only_mesh = HybridCosts { per_triangle: 0.0, per_mesh_pixel: 0.0, per_walk_step: 1.0 };
-    let only_walk = HybridCosts { per_triangle: 1.0, per_mesh_pixel: 1.0, per_walk_step: 0.0 };
+    let only_mesh = HybridCosts { per_triangle: 0.0, per_mesh_pixel: 0.0, per_walk_step: 1.0, mixed_saving: 0.0 };
+    let only_walk = HybridCosts { per_triangle: 1.0, per_mesh_pixel: 1.0, per_walk_step: 0.0, mixed_saving: 0.0 };
     for_each_backend(|gpu| {
         let gpu_scene = gpu.renderer.upload_tiled(&scene, Tiling { tile_texels: 16 }).unwrap();
         let render = |method: Method, costs: HybridCosts, debug: DebugView| {

@@ -74,6 +74,13 @@ pub struct ExportSummary {
     pub ground_tiles: [u32; 2],
 }
 
+/// The methods the page draws: all but `hybrid`, whose frame is two passes with a copy
+/// of the hit target between them (`protrude_gpu::hybrid`); the page draws one pass a
+/// frame.
+fn page_methods() -> Vec<Method> {
+    Method::ALL.iter().copied().filter(|&m| m != Method::Hybrid).collect()
+}
+
 /// The texture limits the page plans for: WebGPU's defaults, what every browser gives,
 /// so the tiles planned here are tiles the page can create.
 pub fn web_limits() -> TileLimits {
@@ -112,7 +119,7 @@ pub fn export_into(scene: &Scene, out: &Path, tiling: Tiling) -> Result<ExportSu
     let textures = write_textures(&mut w, scene, &plan)?;
     let mesh = write_mesh(&mut w, scene, &plan)?;
     let mut files = BTreeMap::new();
-    for &m in Method::ALL {
+    for m in page_methods() {
         let shader = shaders::method_shader(m);
         if !files.contains_key(shader.file) {
             let text = shaders::resolve(shader.file)?;
@@ -120,9 +127,9 @@ pub fn export_into(scene: &Scene, out: &Path, tiling: Tiling) -> Result<ExportSu
             files.insert(shader.file, format!("shaders/{}", shader.file));
         }
     }
-    let methods = Method::ALL
-        .iter()
-        .map(|&m| {
+    let methods = page_methods()
+        .into_iter()
+        .map(|m| {
             let s = shaders::method_shader(m);
             MethodJson {
                 name: m.name(),

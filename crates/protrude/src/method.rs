@@ -318,11 +318,22 @@ pub struct HybridCosts {
     pub per_mesh_pixel: f64,
     /// One step of the walk for one pixel.
     pub per_walk_step: f64,
+    /// The share of the cheaper one-way frame (every tile in view as mesh, or every
+    /// one walked) a mixed frame must be predicted to save before it is drawn: a mixed
+    /// frame's second pass and the copy between its passes cost a few per cent of a
+    /// frame (lavapipe: about 20 ms of 100 at 800x600), which the per-tile costs do
+    /// not count. 0.15 unless the file says otherwise.
+    #[serde(default = "default_mixed_saving")]
+    pub mixed_saving: f64,
+}
+
+fn default_mixed_saving() -> f64 {
+    0.15
 }
 
 impl Default for HybridCosts {
     fn default() -> Self {
-        HybridCosts { per_triangle: 112.0, per_mesh_pixel: 42.0, per_walk_step: 8.3 }
+        HybridCosts { per_triangle: 112.0, per_mesh_pixel: 42.0, per_walk_step: 8.3, mixed_saving: default_mixed_saving() }
     }
 }
 
@@ -337,6 +348,10 @@ impl HybridCosts {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::invalid(what, v, "must be a finite number of nanoseconds, 0 or more"));
             }
+        }
+        if !(self.mixed_saving.is_finite() && self.mixed_saving < 1.0) {
+            // Negative: mixed frames even where predicted slower (tests use it).
+            return Err(Error::invalid("hybrid mixed-frame saving", self.mixed_saving, "must be a finite share below 1"));
         }
         Ok(())
     }
@@ -365,11 +380,17 @@ impl HybridCosts {
         format!("# {note}\n# Nanoseconds of GPU time: see protrude::HybridCosts.\n{body}")
     }
 
+    /// What a tile of `triangles` triangles covering `pixels` pixels costs drawn as
+    /// mesh, and walked in `walk_steps` steps a pixel: `(mesh, walk)`, nanoseconds.
+    pub fn tile_costs(&self, triangles: u64, pixels: f64, walk_steps: f64) -> (f64, f64) {
+        let mesh = triangles as f64 * self.per_triangle + pixels * self.per_mesh_pixel;
+        (mesh, pixels * walk_steps * self.per_walk_step)
+    }
+
     /// Whether a tile of `triangles` triangles covering `pixels` pixels, walked in
     /// `walk_steps` steps a pixel, is cheaper drawn as mesh.
     pub fn prefers_mesh(&self, triangles: u64, pixels: f64, walk_steps: f64) -> bool {
-        let mesh = triangles as f64 * self.per_triangle + pixels * self.per_mesh_pixel;
-        let walk = pixels * walk_steps * self.per_walk_step;
+        let (mesh, walk) = self.tile_costs(triangles, pixels, walk_steps);
         mesh < walk
     }
 }
