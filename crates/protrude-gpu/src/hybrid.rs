@@ -45,10 +45,7 @@ impl TileWays {
         let walked = ground.iter().filter(|t| self.visible[t.layer as usize] && !self.mesh[t.layer as usize]);
         walked.fold(None, |acc, t| {
             let (b, top) = acc.unwrap_or(([u32::MAX, u32::MAX, 0, 0], 0.0f32));
-            Some((
-                [b[0].min(t.start[0]), b[1].min(t.start[1]), b[2].max(t.end[0]), b[3].max(t.end[1])],
-                top.max(t.top),
-            ))
+            Some(([b[0].min(t.start[0]), b[1].min(t.start[1]), b[2].max(t.end[0]), b[3].max(t.end[1])], top.max(t.top)))
         })
     }
 }
@@ -162,7 +159,9 @@ pub fn fit_costs(mesh: &[(Predictors, f64)], walk: &[(Predictors, f64)]) -> Opti
         b = 0.0;
         a = ty / tt;
     }
-    let (ss, sy) = walk.iter().fold((0.0, 0.0), |(ss, sy), (x, ms)| (ss + x.walk_steps * x.walk_steps, sy + x.walk_steps * ms * NS_PER_MS));
+    let (ss, sy) = walk
+        .iter()
+        .fold((0.0, 0.0), |(ss, sy), (x, ms)| (ss + x.walk_steps * x.walk_steps, sy + x.walk_steps * ms * NS_PER_MS));
     if ss <= 0.0 {
         return None;
     }

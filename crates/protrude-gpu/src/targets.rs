@@ -246,11 +246,7 @@ impl FrameTargets {
             let view = texture.create_view(&Default::default());
             (texture, view)
         });
-        encoder.copy_texture_to_texture(
-            self.others[HIT - 1].as_image_copy(),
-            texture.as_image_copy(),
-            texture.size(),
-        );
+        encoder.copy_texture_to_texture(self.others[HIT - 1].as_image_copy(), texture.as_image_copy(), texture.size());
         view
     }
 

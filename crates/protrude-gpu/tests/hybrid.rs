@@ -47,7 +47,12 @@ fn splitting_costs(gpu: &TestGpu, gpu_scene: &GpuScene, cam: &Camera, size: Imag
     // mesh iff triangles * a < pixels * steps * 1, i.e. pixels / triangles > a / steps.
     let steps = 2.0 * f64::from(gpu_scene.scene_tiles().height_levels);
     // Mixed whatever the frame-level saving: these tests hold mixed frames to the truth.
-    Some(HybridCosts { per_triangle: median * steps * 0.999, per_mesh_pixel: 0.0, per_walk_step: 1.0, mixed_saving: -1e9 })
+    Some(HybridCosts {
+        per_triangle: median * steps * 0.999,
+        per_mesh_pixel: 0.0,
+        per_walk_step: 1.0,
+        mixed_saving: -1e9,
+    })
 }
 
 /// Renders `scene` (uploaded as `gpu_scene`) from `cam` with `hybrid` at `costs` and
@@ -126,7 +131,8 @@ fn all_one_way_is_that_method_and_the_method_view_shows_the_split() {
         // Every tile one way: that method's frame exactly.
         let shaded = DebugView::Shaded;
         assert_eq!(render(Method::Hybrid, only_mesh, shaded).color, render(Method::Mesh, only_mesh, shaded).color);
-        let (walked, exact) = (render(Method::Hybrid, only_walk, shaded), render(Method::ProtrudedExact, only_walk, shaded));
+        let (walked, exact) =
+            (render(Method::Hybrid, only_walk, shaded), render(Method::ProtrudedExact, only_walk, shaded));
         assert_eq!((walked.color, walked.class), (exact.color, exact.class), "[{}] all walked", gpu.name);
         // The method view: orange where the mesh drew, blue where the walk did.
         let tints = |frame: &protrude::Frame| {

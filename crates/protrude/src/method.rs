@@ -333,7 +333,12 @@ fn default_mixed_saving() -> f64 {
 
 impl Default for HybridCosts {
     fn default() -> Self {
-        HybridCosts { per_triangle: 112.0, per_mesh_pixel: 42.0, per_walk_step: 8.3, mixed_saving: default_mixed_saving() }
+        HybridCosts {
+            per_triangle: 112.0,
+            per_mesh_pixel: 42.0,
+            per_walk_step: 8.3,
+            mixed_saving: default_mixed_saving(),
+        }
     }
 }
 
@@ -351,7 +356,11 @@ impl HybridCosts {
         }
         if !(self.mixed_saving.is_finite() && self.mixed_saving < 1.0) {
             // Negative: mixed frames even where predicted slower (tests use it).
-            return Err(Error::invalid("hybrid mixed-frame saving", self.mixed_saving, "must be a finite share below 1"));
+            return Err(Error::invalid(
+                "hybrid mixed-frame saving",
+                self.mixed_saving,
+                "must be a finite share below 1",
+            ));
         }
         Ok(())
     }

@@ -39,11 +39,25 @@ fn every_method_shader_validates_with_its_entry_points_and_constants() {
         }
         for (stage, name) in stages {
             assert_eq!(stage_of(name), Some(stage), "{method}: {} lacks {stage:?} entry {name}", shader.file);
-            // Specialise as the pipeline will, and validate the result again.
-            if let Err(e) =
-                naga::back::pipeline_constants::process_overrides(&module, &info, Some((stage, name)), &constants)
-            {
-                panic!("{method}: {name} with {:?}: {e:?}\n{source}", shader.constants);
+            // Specialise as the pipelines will (crate::pipelines::Specialisation: every
+            // light and filter), and validate the result again.
+            for light in 0..4u32 {
+                for filter in 0..2u32 {
+                    let mut constants = constants.clone();
+                    constants.insert("LIGHT_OF_PIPELINE".into(), f64::from(light));
+                    constants.insert("FILTER_OF_PIPELINE".into(), f64::from(filter));
+                    if let Err(e) = naga::back::pipeline_constants::process_overrides(
+                        &module,
+                        &info,
+                        Some((stage, name)),
+                        &constants,
+                    ) {
+                        panic!(
+                            "{method}: {name} with {:?}, light {light}, filter {filter}: {e:?}\n{source}",
+                            shader.constants
+                        );
+                    }
+                }
             }
         }
     }
