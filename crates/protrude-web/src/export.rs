@@ -77,7 +77,7 @@ pub struct ExportSummary {
 /// The methods the page draws: all but `hybrid`, whose frame is two passes with a copy
 /// of the hit target between them (`protrude_gpu::hybrid`); the page draws one pass a
 /// frame.
-fn page_methods() -> Vec<Method> {
+pub fn page_methods() -> Vec<Method> {
     Method::ALL.iter().copied().filter(|&m| m != Method::Hybrid).collect()
 }
 

@@ -297,7 +297,7 @@ fn every_method_runs_in_the_browser() {
     let renderer = native_renderer();
     let site = site(&renderer, builtin::by_name("block", None).unwrap());
     let close = views::close_view(&site.scene);
-    for m in Method::ALL.iter().copied().filter(|m| *m != Method::DEFAULT) {
+    for m in protrude_web::export::page_methods().into_iter().filter(|m| *m != Method::DEFAULT) {
         compare(&chromium, &renderer, &site, "close", &close, m, OTHER_MIN_MATCHING);
     }
 }
@@ -363,7 +363,7 @@ fn the_interactive_page_draws_and_times_its_frames() {
     assert_eq!(report["method"], "protruded-steep");
     assert_eq!(report["attribution"], "Box data © nobody, CC0", "the attribution is shown");
     let offered: Vec<&str> = report["methods"].as_array().unwrap().iter().map(|m| m.as_str().unwrap()).collect();
-    let all: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+    let all: Vec<&str> = protrude_web::export::page_methods().iter().map(|m| m.name()).collect();
     assert_eq!(offered, all, "the selector offers every method");
     let stats = report["stats"].as_str().unwrap_or("");
     assert!(stats.contains(" ms "), "no frame time shown: {stats}");
