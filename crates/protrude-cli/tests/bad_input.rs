@@ -192,3 +192,24 @@ fn truth_samples_out_of_range_names_the_option() {
 fn unknown_filter_names_the_option() {
     fails_with(&["compare", "--backend", "cpu", "--filter", "linear"], &["--filter", "linear", "nearest or mip"]);
 }
+
+#[test]
+fn bad_hybrid_cost_files_name_the_file_and_the_problem() {
+    let dir = scratch("hybrid-costs");
+    let render = |path: &Path, needles: &[&str]| {
+        fails_with(&["render", "--method", "hybrid", "--size", "32x24", "--hybrid-costs", s(path)], needles)
+    };
+    render(&dir.join("none.toml"), &["none.toml", "cannot read"]);
+    let write = |name: &str, text: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    render(&write("junk.toml", "per_triangle = \"many\"\n"), &["junk.toml", "not a readable hybrid cost file"]);
+    let negative = "per_triangle = 1.0\nper_mesh_pixel = 1.0\nper_walk_step = -3.0\n";
+    render(&write("negative.toml", negative), &["negative.toml", "per walk step"]);
+    let unknown = "per_triangle = 1.0\nper_mesh_pixel = 1.0\nper_walk_step = 1.0\nspeed = 3.0\n";
+    render(&write("unknown.toml", unknown), &["unknown.toml", "speed"]);
+    let saving = "per_triangle = 1.0\nper_mesh_pixel = 1.0\nper_walk_step = 1.0\nmixed_saving = 1.5\n";
+    render(&write("saving.toml", saving), &["saving.toml", "mixed-frame saving"]);
+}
