@@ -149,12 +149,7 @@ impl Renderer {
                 pass.draw(0..3, 0..1);
             }
         }
-        targets.resolve_timer(&mut encoder);
-        self.ctx.queue.submit([encoder.finish()]);
-        match pollster::block_on(scope.pop()) {
-            Some(e) => Err(GpuError::Wgpu { doing: "rendering a frame", message: e.to_string() }),
-            None => Ok(()),
-        }
+        self.submit_frame(targets, encoder, scope)
     }
 
     /// `hybrid`'s frame ([`crate::hybrid`]): the mesh chunks of the tiles the cost
@@ -215,8 +210,19 @@ impl Renderer {
                 pass.draw(0..3, 0..1);
             }
         }
+        self.submit_frame(targets, encoder, scope)
+    }
+
+    /// Submits a frame's commands with its timer's resolve, and reports a validation
+    /// error the frame's error `scope` caught.
+    fn submit_frame(
+        &self,
+        targets: &FrameTargets,
+        mut encoder: wgpu::CommandEncoder,
+        scope: wgpu::ErrorScopeGuard,
+    ) -> Result<(), GpuError> {
         targets.resolve_timer(&mut encoder);
-        ctx.queue.submit([encoder.finish()]);
+        self.ctx.queue.submit([encoder.finish()]);
         match pollster::block_on(scope.pop()) {
             Some(e) => Err(GpuError::Wgpu { doing: "rendering a frame", message: e.to_string() }),
             None => Ok(()),

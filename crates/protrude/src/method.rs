@@ -395,11 +395,4 @@ impl HybridCosts {
         let mesh = triangles as f64 * self.per_triangle + pixels * self.per_mesh_pixel;
         (mesh, pixels * walk_steps * self.per_walk_step)
     }
-
-    /// Whether a tile of `triangles` triangles covering `pixels` pixels, walked in
-    /// `walk_steps` steps a pixel, is cheaper drawn as mesh.
-    pub fn prefers_mesh(&self, triangles: u64, pixels: f64, walk_steps: f64) -> bool {
-        let (mesh, walk) = self.tile_costs(triangles, pixels, walk_steps);
-        mesh < walk
-    }
 }

@@ -241,9 +241,8 @@ struct VolumeVertex {
 // The box the walk runs in (walked_box: the whole volume's, the scene's base polygon
 // from height 0 to its tallest column), 36 vertices, one instance, grown by a margin
 // so that rasterisation, which snaps vertices to a sub-pixel grid, never misses a
-// pixel whose ray grazes it;
-// the fragment clips its ray against the exact box, so the margin adds no surface,
-// only fragments that discard at once. This is protruded-exact's one fragment per
+// pixel whose ray grazes it; the fragment clips its ray against the exact box, so the
+// margin adds no surface, only fragments that discard at once. This is protruded-exact's one fragment per
 // pixel, which walks every tile its ray crosses.
 @vertex
 fn vs_volume(@builtin(vertex_index) index: u32) -> VolumeVertex {
@@ -319,14 +318,17 @@ fn exact_pixel(pixel: vec2<f32>, limit: f32) -> MethodOutput {
             discard;
         }
     }
-    // The hit, in its tile: its point, then its shading, once.
-    let texel = met_texel(ray, w);
-    let tile = ground_tile(u32(tile_of(ray, texel, 0).z));
-    let r = in_tile(ray, tile);
-    w.state.cell = texel - vec2<i32>(tile.origin);
-    var surface = column_surface(r, w.state.entry, column_hit(r, tile, span, w));
+    // The surface shown (the underside, or the column met, in its tile: its top is
+    // not needed, so not read), then its shading, once.
+    var surface: Surface;
     if from_below {
         surface = underside(ray, span);
+    } else {
+        let texel = met_texel(ray, w);
+        let tile = ground_tile_with_top(u32(tile_of(ray, texel, 0).z), 0.0);
+        let r = in_tile(ray, tile);
+        w.state.cell = texel - vec2<i32>(tile.origin);
+        surface = column_surface(r, w.state.entry, column_hit(r, tile, span, w));
     }
     var out = shade_found(surface);
     out.color = method_tint(out.color, WALK_TINT);
