@@ -16,6 +16,7 @@
 //! - the column surface as triangles, the `mesh` method's geometry ([`mesh`]);
 //! - the [`Frame`]: what every renderer returns, GPU or exact CPU tracer alike
 //!   (colour, the class of what each pixel shows, and where it hit);
+//! - regions, areas read a block at a time, that tilesets are built from ([`region`]);
 //! - the seeded generator and hashes every repeatable choice comes from ([`random`]).
 //!
 //! Data flows one way: inputs → a validated [`Scene`] → (a GPU scene, in
@@ -38,6 +39,7 @@ pub mod model;
 pub mod open;
 pub mod overflow;
 pub mod random;
+pub mod region;
 pub mod scene;
 pub mod views;
 
