@@ -109,6 +109,9 @@ pub enum Error {
         /// The accepted names, comma separated.
         expected: String,
     },
+    /// A tileset that cannot be read, or is too large to open whole.
+    #[error(transparent)]
+    Tileset(#[from] crate::tileset::TilesetError),
 }
 
 impl Error {

@@ -17,6 +17,7 @@
 //! - the [`Frame`]: what every renderer returns, GPU or exact CPU tracer alike
 //!   (colour, the class of what each pixel shows, and where it hit);
 //! - regions, areas read a block at a time, that tilesets are built from ([`region`]);
+//! - tilesets: a region as one PMTiles archive, read a tile at a time ([`tileset`]);
 //! - the seeded generator and hashes every repeatable choice comes from ([`random`]).
 //!
 //! Data flows one way: inputs → a validated [`Scene`] → (a GPU scene, in
@@ -41,6 +42,7 @@ pub mod overflow;
 pub mod random;
 pub mod region;
 pub mod scene;
+pub mod tileset;
 pub mod views;
 
 pub use camera::Camera;

@@ -2,7 +2,8 @@
 //! viewer, the web page's export, the figures, the benchmarks and the tests.
 //!
 //! A name is, in this order: a built-in scene ([`crate::builtin::NAMES`]), a TOML scene
-//! file (`*.toml`, with the images it names), or a greyscale heightmap PNG (a unit base
+//! file (`*.toml`, with the images it names), a tileset (`*.pmtiles`, its level 0, where
+//! it fits one upload: [`crate::tileset::open_tileset`]), or a greyscale heightmap PNG (a unit base
 //! quad, the heights shown as a grey ramp, [`HEIGHTMAP_HEIGHT_SCALE`] unless a height
 //! scale is given).
 
@@ -23,6 +24,13 @@ pub fn open_scene(name: &str, height_scale: Option<f32>) -> Result<Scene> {
     let path = Path::new(name);
     if !path.exists() {
         return Err(Error::NoSuchScene { name: name.into(), builtins: builtin::NAMES.join(", ") });
+    }
+    if crate::tileset::is_tileset_path(path) {
+        let mut scene = crate::tileset::open_tileset(path)?;
+        if let Some(s) = height_scale {
+            scene.set_height_scale(s)?;
+        }
+        return Ok(scene);
     }
     let is_toml = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
     let mut scene = if is_toml {

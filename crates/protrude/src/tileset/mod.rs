@@ -1,0 +1,137 @@
+//! Tilesets: a region as one PMTiles v3 archive of tiles at every level, readable a
+//! tile at a time (`docs/tileset.md` describes the format for other readers).
+//!
+//! - [`tile`]: one tile's bytes and what they decode to ([`TileData`]);
+//! - [`meta`]: the archive's metadata ([`TilesetMeta`]);
+//! - [`archive`]: a checked reader of the archive ([`Archive`]);
+//! - [`open_tileset`]: a tileset small enough for one upload, as a [`Scene`] (level 0).
+//!
+//! Building tilesets is `protrude-tiles`'s work; this module is what every reader needs,
+//! so that `--scene FILE.pmtiles` works wherever a scene is opened ([`crate::open_scene`]).
+
+pub mod archive;
+pub mod meta;
+pub mod tile;
+
+pub use archive::{tile_coord, tile_id, Archive};
+pub use meta::{TilesetMeta, FORMAT_NAME};
+pub use tile::{ColourCodec, TileData, TileHeader, TILE_VERSION};
+
+use crate::region::height_value;
+use crate::scene::{ColorTexture, Heightfield, Scene, MAX_IMAGE_SIDE};
+use std::path::{Path, PathBuf};
+
+/// What can go wrong reading a tileset; every variant names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum TilesetError {
+    /// The archive as a whole: its header, directories or metadata.
+    #[error("tileset {}: {reason}", path.display())]
+    Archive {
+        /// The archive.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// One tile.
+    #[error("tileset {}: tile {x}/{y} of level {level}: {reason}", path.display())]
+    Tile {
+        /// The archive.
+        path: PathBuf,
+        /// The tile's level.
+        level: u8,
+        /// Its column.
+        x: u32,
+        /// Its row.
+        y: u32,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A tile's encoding, before it is known which tile it is.
+    #[error("{0}")]
+    Format(String),
+}
+
+/// Whether a path names a tileset (by its `.pmtiles` extension).
+pub fn is_tileset_path(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("pmtiles"))
+}
+
+/// Opens a tileset as one [`Scene`] from its level 0, where that fits one upload
+/// ([`MAX_IMAGE_SIDE`] texels a side, colour included). A larger tileset is refused with
+/// an error saying so: drawing it needs streaming, which is still to come.
+pub fn open_tileset(path: &Path) -> crate::Result<Scene> {
+    let archive = Archive::open(path)?;
+    let meta = archive.meta().clone();
+    if meta.shard.is_some() {
+        return Err(TilesetError::Archive {
+            path: path.to_owned(),
+            reason: "this is one shard's part of a build; join the parts with `protrude tiles merge` first".into(),
+        }
+        .into());
+    }
+    let r = meta.colour_ratio;
+    let (w, h) = (meta.width, meta.height);
+    if w.max(h) as u64 * r as u64 > MAX_IMAGE_SIDE as u64 {
+        return Err(TilesetError::Archive {
+            path: path.to_owned(),
+            reason: format!(
+                "{w}x{h} texels at level 0 (colour {}x{}) is more than one upload holds ({MAX_IMAGE_SIDE} a side); \
+                 drawing a tileset this large needs streaming (`--stream`), which is still to come",
+                w as u64 * r as u64,
+                h as u64 * r as u64
+            ),
+        }
+        .into());
+    }
+    let side = meta.tile_side;
+    let (cw, chh) = ((w * r) as usize, (h * r) as usize);
+    let mut heights = vec![0f32; w as usize * h as usize];
+    let mut colour = vec![[0u8, 0, 0, 255]; cw * chh];
+    let mut facade = meta.has_facade.then(|| vec![crate::facade::NO_FACADE; w as usize * h as usize]);
+    let (tx, ty) = meta.level_tiles(0);
+    for y in 0..ty {
+        for x in 0..tx {
+            let fail = |reason: String| TilesetError::Tile { path: path.to_owned(), level: 0, x, y, reason };
+            let tile = archive.tile(0, x, y)?.ok_or_else(|| fail("missing".into()))?;
+            let (x0, y0) = (x * side, y * side);
+            let (vw, vh) = ((w - x0).min(side), (h - y0).min(side));
+            if (tile.valid_width, tile.valid_height) != (vw, vh) {
+                return Err(fail(format!(
+                    "valid part {}x{}, expected {vw}x{vh}",
+                    tile.valid_width, tile.valid_height
+                ))
+                .into());
+            }
+            if meta.has_facade != tile.facade.is_some() {
+                return Err(fail("facade map present where the metadata says otherwise, or missing".into()).into());
+            }
+            for j in 0..vh as usize {
+                let row = (y0 as usize + j) * w as usize + x0 as usize;
+                let src = j * side as usize;
+                for i in 0..vw as usize {
+                    heights[row + i] = height_value(tile.heights[src + i]);
+                }
+                if let (Some(out), Some(f)) = (facade.as_mut(), tile.facade.as_ref()) {
+                    out[row..row + vw as usize].copy_from_slice(&f[src..src + vw as usize]);
+                }
+            }
+            let cs = (side * r) as usize;
+            for j in 0..(vh * r) as usize {
+                let row = (y0 * r) as usize + j;
+                for i in 0..(vw * r) as usize {
+                    let c = tile.colour[j * cs + i];
+                    colour[row * cw + (x0 * r) as usize + i] = [c[0], c[1], c[2], 255];
+                }
+            }
+        }
+    }
+    let heightfield = Heightfield::new(w, h, heights)?;
+    let texture = ColorTexture::new(w * r, h * r, colour)?;
+    let mut scene = Scene::new(meta.name.clone(), meta.base()?, heightfield, texture, meta.height_scale)?;
+    if let Some(map) = facade {
+        scene.set_facade_map(Some(ColorTexture::new(w, h, map)?))?;
+    }
+    scene.attribution = meta.attribution.clone();
+    scene.geo = meta.geo_origin();
+    Ok(scene)
+}
