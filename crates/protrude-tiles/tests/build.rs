@@ -210,3 +210,43 @@ fn tile_ids_agree_with_the_pmtiles_crate() {
         assert_eq!(protrude::tileset::tile_coord(theirs), (z, x, y));
     }
 }
+
+/// A long thin region wider than one upload: 20000 x 8 texels of a ramp.
+struct Strip(protrude::region::RegionInfo);
+
+impl protrude::region::Region for Strip {
+    fn info(&self) -> &protrude::region::RegionInfo {
+        &self.0
+    }
+
+    fn block(&self, rect: protrude::region::BlockRect) -> protrude::Result<protrude::region::RegionBlock> {
+        let heights = (0..rect.texels()).map(|k| ((rect.x as usize + k % rect.width as usize) % 65536) as u16).collect();
+        Ok(protrude::region::RegionBlock { rect, heights, colour: vec![[9, 9, 9, 255]; rect.texels()], facade: None })
+    }
+}
+
+#[test]
+fn a_tileset_too_large_for_one_upload_is_refused_naming_streaming() {
+    let d = dir("large");
+    let base = BaseQuad::new(glam::Vec2::new(-10000.0, -4.0), glam::Vec2::new(10000.0, 4.0)).unwrap();
+    let strip = Strip(protrude::region::RegionInfo {
+        name: "strip".into(),
+        width: 20000,
+        height: 8,
+        colour_ratio: 1,
+        base,
+        height_scale: 100.0,
+        has_facade: false,
+        attribution: None,
+        geo: None,
+        sources: vec!["a test".into()],
+    });
+    let out = d.join("strip.pmtiles");
+    build(&strip, &out, &options(256, ColourCodec::Jpeg(50)), &|_, _| {}).unwrap();
+    let err = open_tileset(&out).unwrap_err().to_string();
+    assert!(err.contains("strip.pmtiles") && err.contains("--stream"), "{err}");
+    let archive = Archive::open(&out).unwrap();
+    let tile = archive.tile(0, 78, 0).unwrap().unwrap();
+    assert_eq!((tile.valid_width, tile.valid_height), (20000 - 78 * 256, 8));
+    assert_eq!(tile.heights[0], (78 * 256) as u16);
+}

@@ -111,7 +111,7 @@ pub enum Error {
     },
     /// A tileset that cannot be read, or is too large to open whole.
     #[error(transparent)]
-    Tileset(#[from] crate::tileset::TilesetError),
+    Tileset(#[from] TilesetError),
 }
 
 impl Error {
@@ -119,4 +119,34 @@ impl Error {
     pub fn invalid(name: &'static str, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
         Error::InvalidValue { name, value: value.to_string(), reason: reason.into() }
     }
+}
+
+/// What can go wrong reading a tileset; every variant names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum TilesetError {
+    /// The archive as a whole: its header, directories or metadata.
+    #[error("tileset {}: {reason}", path.display())]
+    Archive {
+        /// The archive.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// One tile.
+    #[error("tileset {}: tile {x}/{y} of level {level}: {reason}", path.display())]
+    Tile {
+        /// The archive.
+        path: PathBuf,
+        /// The tile's level.
+        level: u8,
+        /// Its column.
+        x: u32,
+        /// Its row.
+        y: u32,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A tile's encoding, before it is known which tile it is.
+    #[error("{0}")]
+    Format(String),
 }

@@ -212,22 +212,25 @@ mod tests {
     }
 
     #[test]
-    fn a_scene_region_cuts_the_city_into_matching_blocks() {
-        let scene = crate::builtin::default_city().unwrap();
-        let region = SceneRegion::new(scene.clone(), vec!["city".into()]).unwrap();
+    fn a_scene_region_cuts_a_scene_into_matching_blocks() {
+        use crate::scene::{ColorTexture, Heightfield};
+        let hf = Heightfield::from_fn(96, 64, |i, j| ((i * 31 + j * 17) % 97) as f32 / 96.0).unwrap();
+        let tex = ColorTexture::from_fn(192, 128, |i, j| [i as u8, j as u8, (i ^ j) as u8, 255]).unwrap();
+        let scene = Scene::new("s", BaseQuad::UNIT, hf, tex, 1.0).unwrap();
+        let region = SceneRegion::new(scene, vec!["s".into()]).unwrap();
         assert_eq!(region.info().colour_ratio, 2);
-        let whole = region.block(BlockRect { x: 0, y: 0, width: 1024, height: 1024 }).unwrap();
-        let part = region.block(BlockRect { x: 100, y: 700, width: 31, height: 17 }).unwrap();
+        let whole = region.block(BlockRect { x: 0, y: 0, width: 96, height: 64 }).unwrap();
+        let part = region.block(BlockRect { x: 50, y: 40, width: 31, height: 17 }).unwrap();
         for j in 0..17 {
             for i in 0..31 {
-                assert_eq!(part.heights[j * 31 + i], whole.heights[(700 + j) * 1024 + 100 + i]);
+                assert_eq!(part.heights[j * 31 + i], whole.heights[(40 + j) * 96 + 50 + i]);
             }
         }
         for j in 0..34 {
             for i in 0..62 {
-                assert_eq!(part.colour[j * 62 + i], whole.colour[(1400 + j) * 2048 + 200 + i]);
+                assert_eq!(part.colour[j * 62 + i], whole.colour[(80 + j) * 192 + 100 + i]);
             }
         }
-        assert!(region.block(BlockRect { x: 1000, y: 0, width: 25, height: 1 }).is_err());
+        assert!(region.block(BlockRect { x: 90, y: 0, width: 25, height: 1 }).is_err());
     }
 }

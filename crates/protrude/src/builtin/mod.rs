@@ -8,6 +8,7 @@ mod upsampled;
 pub use block::block_scene;
 pub use box_scene::{box_scene, BOX_SQUARE_TEXELS};
 pub use city::{city_scene, default_city};
+pub use city::{CityRegion, District, DistrictKind};
 pub use upsampled::{upsampled, UPSAMPLED_COARSE_SIDE};
 
 use crate::error::{Error, Result};

@@ -171,6 +171,11 @@ impl Archive {
         let mut out = Vec::new();
         let root = self.root.clone();
         self.collect(&root, 0, &mut out)?;
+        let most: u64 = (0..self.meta.levels).map(|l| self.meta.level_tiles(l)).map(|(x, y)| x as u64 * y as u64).sum();
+        let addressed = out.iter().try_fold(0u64, |n, e| n.checked_add(e.run_length));
+        if addressed.is_none_or(|n| n > most) {
+            return Err(self.fail(format!("the directories address more tiles than the {most} its levels hold")));
+        }
         Ok(out)
     }
 

@@ -17,39 +17,10 @@ pub use archive::{tile_coord, tile_id, Archive};
 pub use meta::{TilesetMeta, FORMAT_NAME};
 pub use tile::{ColourCodec, TileData, TileHeader, TILE_VERSION};
 
+pub use crate::error::TilesetError;
 use crate::region::height_value;
 use crate::scene::{ColorTexture, Heightfield, Scene, MAX_IMAGE_SIDE};
-use std::path::{Path, PathBuf};
-
-/// What can go wrong reading a tileset; every variant names the file.
-#[derive(Debug, thiserror::Error)]
-pub enum TilesetError {
-    /// The archive as a whole: its header, directories or metadata.
-    #[error("tileset {}: {reason}", path.display())]
-    Archive {
-        /// The archive.
-        path: PathBuf,
-        /// What is wrong.
-        reason: String,
-    },
-    /// One tile.
-    #[error("tileset {}: tile {x}/{y} of level {level}: {reason}", path.display())]
-    Tile {
-        /// The archive.
-        path: PathBuf,
-        /// The tile's level.
-        level: u8,
-        /// Its column.
-        x: u32,
-        /// Its row.
-        y: u32,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A tile's encoding, before it is known which tile it is.
-    #[error("{0}")]
-    Format(String),
-}
+use std::path::Path;
 
 /// Whether a path names a tileset (by its `.pmtiles` extension).
 pub fn is_tileset_path(path: &Path) -> bool {

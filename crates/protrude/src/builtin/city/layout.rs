@@ -73,6 +73,11 @@ pub(super) struct City {
     pub(super) blocks: Vec<(Rect, BlockKind)>,
     pub(super) buildings: Vec<Building>,
     pub(super) ground: Vec<u8>,
+    /// The global heightmap texel of this map's north-west corner: `[0, 0]` for the
+    /// 1 km city, the district's corner in an N-km city. Texel noise and the patterns
+    /// painted on the ground (dashes, seams, trees) follow global coordinates, so they
+    /// run on across district borders.
+    pub(super) origin: [u32; 2],
 }
 
 /// Street positions along one axis: blocks of 70-115 m, an avenue every third or fourth.
@@ -110,66 +115,13 @@ impl City {
         let mut rng = Rng::new(seed);
         let x_streets = streets(&mut rng);
         let y_streets = streets(&mut rng);
-        let (xs, ys) = (spans(&x_streets), spans(&y_streets));
 
-        // Blocks, a few merged across a left-out side-street segment.
-        let mut merged = vec![false; xs.len() * ys.len()];
-        let mut rects = Vec::new();
-        for cy in 0..ys.len() {
-            for cx in 0..xs.len() {
-                if merged[cy * xs.len() + cx] || xs[cx].0 >= xs[cx].1 || ys[cy].0 >= ys[cy].1 {
-                    continue;
-                }
-                merged[cy * xs.len() + cx] = true;
-                let (mut x1, mut y1) = (xs[cx].1, ys[cy].1);
-                let east = cx + 1 < xs.len() && !x_streets[cx].avenue && !merged[cy * xs.len() + cx + 1];
-                let south = cy + 1 < ys.len() && !y_streets[cy].avenue && !merged[(cy + 1) * xs.len() + cx];
-                let r = rng.unit();
-                if east && r < 0.06 && xs[cx + 1].0 < xs[cx + 1].1 {
-                    merged[cy * xs.len() + cx + 1] = true;
-                    x1 = xs[cx + 1].1;
-                } else if south && r > 0.94 && ys[cy + 1].0 < ys[cy + 1].1 {
-                    merged[(cy + 1) * xs.len() + cx] = true;
-                    y1 = ys[cy + 1].1;
-                }
-                rects.push(Rect::new(xs[cx].0, ys[cy].0, x1, y1));
-            }
-        }
+        let rects = merged_blocks(&x_streets, &y_streets, &mut rng);
 
         // What each block is: towers and a plaza downtown, parks further out.
         let centre = Vec2::splat(SIDE as f32 / 2.0);
         let dist: Vec<f32> = rects.iter().map(|r| (r.centre() - centre).length()).collect();
-        let mut order: Vec<(f32, usize)> =
-            dist.iter().enumerate().map(|(i, d)| (d + rng.range(0.0, 160.0), i)).collect();
-        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let mut kinds: Vec<Option<BlockKind>> = vec![None; rects.len()];
-        let towers = rng.int(5, 8);
-        let tower_phase = rng.int(0, TOWER_KINDS - 1);
-        let mut placed = 0;
-        for &(_, i) in &order {
-            if placed < towers && rects[i].inset(PAVEMENT_WIDTH).min_side() >= 40 {
-                let height =
-                    if placed == 0 { rng.range(125.0, TOWER_MAX_M) } else { TOWER_MIN_M + 80.0 * rng.unit().powf(1.5) };
-                kinds[i] = Some(BlockKind::Tower { height, kind: (placed + tower_phase) % TOWER_KINDS });
-                placed += 1;
-            } else if placed >= towers && rects[i].inset(PAVEMENT_WIDTH).min_side() >= 30 {
-                kinds[i] = Some(BlockKind::Plaza);
-                break;
-            }
-        }
-        // The big park: the largest free block away from the centre, pond included;
-        // the small one a random free block.
-        let inside = |r: &Rect| r.x0 > 0 && r.y0 > 0 && r.x1 < SIDE && r.y1 < SIDE;
-        let free: Vec<usize> =
-            (0..rects.len()).filter(|&i| kinds[i].is_none() && dist[i] > 180.0 && inside(&rects[i])).collect();
-        if let Some(&big) = free.iter().max_by_key(|&&i| (rects[i].w() * rects[i].h(), std::cmp::Reverse(i))) {
-            kinds[big] = Some(BlockKind::Park { pond: true });
-            let rest: Vec<usize> = free.iter().copied().filter(|&i| i != big).collect();
-            if !rest.is_empty() {
-                let small = rest[rng.int(0, rest.len() as i32 - 1) as usize];
-                kinds[small] = Some(BlockKind::Park { pond: false });
-            }
-        }
+        let kinds = special_blocks(&rects, &dist, &ONE_KM_SPECIALS, &mut rng);
 
         let mut city = City {
             x_streets,
@@ -177,6 +129,7 @@ impl City {
             blocks: Vec::with_capacity(rects.len()),
             buildings: Vec::new(),
             ground: vec![ROAD; (SIDE * SIDE) as usize],
+            origin: [0, 0],
         };
         for (i, rect) in rects.into_iter().enumerate() {
             let kind = kinds[i].unwrap_or(if rng.chance(0.15) { BlockKind::Perimeter } else { BlockKind::Lots });
@@ -350,6 +303,113 @@ impl City {
             self.paint_shape(Shape::Disc { centre: c, radius }, WATER);
         }
     }
+}
+
+/// How many of a map's blocks are special, and how: towers, the plaza, parks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Specials {
+    /// The number of towers, drawn in `lo..=hi`.
+    pub(super) towers: (i32, i32),
+    /// The tallest tower's height in metres, drawn in `lo..hi`.
+    pub(super) tallest: (f32, f32),
+    /// The other towers stand `TOWER_MIN_M + spread * u^1.5` metres tall.
+    pub(super) spread: f32,
+    /// Whether a plaza with a fountain follows the towers.
+    pub(super) plaza: bool,
+    /// Parks: the first the largest free block, with a pond; the others at random.
+    pub(super) parks: usize,
+    /// Parks keep at least this far (metres) from the map's centre.
+    pub(super) park_distance: f32,
+}
+
+/// The 1 km city's special blocks: five to eight towers, a plaza, two parks.
+pub(super) const ONE_KM_SPECIALS: Specials = Specials {
+    towers: (5, 8),
+    tallest: (125.0, TOWER_MAX_M),
+    spread: 80.0,
+    plaza: true,
+    parks: 2,
+    park_distance: 180.0,
+};
+
+/// The kinds of a map's special blocks, `None` for an ordinary one: towers and the
+/// plaza nearest the centre (`dist`, metres, jittered), parks further out.
+pub(super) fn special_blocks(rects: &[Rect], dist: &[f32], sp: &Specials, rng: &mut Rng) -> Vec<Option<BlockKind>> {
+    let mut order: Vec<(f32, usize)> = dist.iter().enumerate().map(|(i, d)| (d + rng.range(0.0, 160.0), i)).collect();
+    order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut kinds: Vec<Option<BlockKind>> = vec![None; rects.len()];
+    let towers = rng.int(sp.towers.0, sp.towers.1);
+    let tower_phase = rng.int(0, TOWER_KINDS - 1);
+    let mut placed = 0;
+    for &(_, i) in &order {
+        if placed < towers && rects[i].inset(PAVEMENT_WIDTH).min_side() >= 40 {
+            let height = if placed == 0 {
+                rng.range(sp.tallest.0, sp.tallest.1)
+            } else {
+                TOWER_MIN_M + sp.spread * rng.unit().powf(1.5)
+            };
+            kinds[i] = Some(BlockKind::Tower { height, kind: (placed + tower_phase) % TOWER_KINDS });
+            placed += 1;
+        } else if placed >= towers {
+            if !sp.plaza {
+                break;
+            }
+            if rects[i].inset(PAVEMENT_WIDTH).min_side() >= 30 {
+                kinds[i] = Some(BlockKind::Plaza);
+                break;
+            }
+        }
+    }
+    // The big park: the largest free block away from the centre, pond included; the
+    // others random free blocks.
+    let inside = |r: &Rect| r.x0 > 0 && r.y0 > 0 && r.x1 < SIDE && r.y1 < SIDE;
+    let free: Vec<usize> =
+        (0..rects.len()).filter(|&i| kinds[i].is_none() && dist[i] > sp.park_distance && inside(&rects[i])).collect();
+    if sp.parks == 0 {
+        return kinds;
+    }
+    if let Some(&big) = free.iter().max_by_key(|&&i| (rects[i].w() * rects[i].h(), std::cmp::Reverse(i))) {
+        kinds[big] = Some(BlockKind::Park { pond: true });
+        let mut rest: Vec<usize> = free.iter().copied().filter(|&i| i != big).collect();
+        for _ in 1..sp.parks {
+            if rest.is_empty() {
+                break;
+            }
+            let small = rest.remove(rng.int(0, rest.len() as i32 - 1) as usize);
+            kinds[small] = Some(BlockKind::Park { pond: false });
+        }
+    }
+    kinds
+}
+
+/// The blocks between streets, a few merged across a left-out side-street segment
+/// (never across an avenue): about 6% with the block to the east, 6% to the south.
+pub(super) fn merged_blocks(x_streets: &[Street], y_streets: &[Street], rng: &mut Rng) -> Vec<Rect> {
+    let (xs, ys) = (spans(x_streets), spans(y_streets));
+    let mut merged = vec![false; xs.len() * ys.len()];
+    let mut rects = Vec::new();
+    for cy in 0..ys.len() {
+        for cx in 0..xs.len() {
+            if merged[cy * xs.len() + cx] || xs[cx].0 >= xs[cx].1 || ys[cy].0 >= ys[cy].1 {
+                continue;
+            }
+            merged[cy * xs.len() + cx] = true;
+            let (mut x1, mut y1) = (xs[cx].1, ys[cy].1);
+            let east = cx + 1 < xs.len() && !x_streets[cx].avenue && !merged[cy * xs.len() + cx + 1];
+            let south = cy + 1 < ys.len() && !y_streets[cy].avenue && !merged[(cy + 1) * xs.len() + cx];
+            let r = rng.unit();
+            if east && r < 0.06 && xs[cx + 1].0 < xs[cx + 1].1 {
+                merged[cy * xs.len() + cx + 1] = true;
+                x1 = xs[cx + 1].1;
+            } else if south && r > 0.94 && ys[cy + 1].0 < ys[cy + 1].1 {
+                merged[(cy + 1) * xs.len() + cx] = true;
+                y1 = ys[cy + 1].1;
+            }
+            rects.push(Rect::new(xs[cx].0, ys[cy].0, x1, y1));
+        }
+    }
+
+    rects
 }
 
 /// Splits a rectangle along its longer side until no side exceeds `max_side`.

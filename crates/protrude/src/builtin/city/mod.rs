@@ -33,14 +33,26 @@
 //! what stands on them, with `shapes`: rectangles and footprints), `building`
 //! (buildings, roofs and towers), `raster` (the height pass and the facade map) and
 //! `paint` (the colour texture).
+//!
+//! The same machinery builds the city at any size, `--city-km N` ([`CityRegion`], in
+//! `region`): N x N districts of a square kilometre each, every one laid out alone
+//! (`district`: its kind, the global avenues, its own side streets) and read a block
+//! at a time as a [`crate::region::Region`].
 
 mod building;
+mod district;
 mod layout;
 mod paint;
 mod raster;
+mod region;
+#[cfg(test)]
+mod region_tests;
 mod shapes;
 #[cfg(test)]
 mod tests;
+
+pub use district::DistrictKind;
+pub use region::{CityRegion, District, DISTRICT_SIDE, MAX_CITY_KM};
 
 use crate::error::Result;
 use crate::scene::{BaseQuad, Heightfield, Scene};

@@ -90,13 +90,18 @@ pub(super) fn color_texture(city: &City, maps: &Maps, salt: u32) -> Result<Color
             }
         })
     };
+    let [ox, oy] = city.origin.map(|o| o * COLOR_RATIO);
     ColorTexture::from_fn(COLOR_SIDE, COLOR_SIDE, |x, y| {
         let (i, j) = (x / COLOR_RATIO, y / COLOR_RATIO);
         let k = (j * HEIGHT_SIDE + i) as usize;
-        let grain = hash(x, y, salt);
+        // The global colour texel: noise and ground patterns follow it across districts.
+        let (gx, gy) = (x + ox, y + oy);
+        let grain = hash(gx, gy, salt);
         let jitter = |c: [u8; 3], amount: f32| shade(c, 1.0 + amount * (grain - 0.5));
-        // World position in metres, x east and y south from the north-west corner.
-        let (px, py) = ((x as f32 + 0.5) / COLOR_RATIO as f32, (y as f32 + 0.5) / COLOR_RATIO as f32);
+        // Global position in metres, x east and y south from the north-west corner of
+        // the city, for patterns; `lx`, `ly` the same within this map, for streets.
+        let (px, py) = ((gx as f32 + 0.5) / COLOR_RATIO as f32, (gy as f32 + 0.5) / COLOR_RATIO as f32);
+        let (lx, ly) = ((x as f32 + 0.5) / COLOR_RATIO as f32, (y as f32 + 0.5) / COLOR_RATIO as f32);
         let o = maps.owner[k];
         if o != 0 {
             let b = &city.buildings[o as usize - 1];
@@ -142,11 +147,11 @@ pub(super) fn color_texture(city: &City, maps: &Maps, salt: u32) -> Result<Color
                 let m = match (v, h) {
                     (Some(s), None) => {
                         let s = &city.x_streets[s];
-                        marking(s, px - s.start as f32, py, to_y_street[y as usize])
+                        marking(s, lx - s.start as f32, py, to_y_street[y as usize])
                     }
                     (None, Some(s)) => {
                         let s = &city.y_streets[s];
-                        marking(s, py - s.start as f32, px, to_x_street[x as usize])
+                        marking(s, ly - s.start as f32, px, to_x_street[x as usize])
                     }
                     _ => None,
                 };

@@ -55,6 +55,8 @@ impl Maps {
         }
         let mut flags = vec![0u8; n];
         let mut heights = vec![0f32; n];
+        // Roughness follows global texels (see `City::origin`).
+        let [ox, oy] = city.origin;
         for y in 0..SIDE {
             for x in 0..SIDE {
                 let k = (y * SIDE + x) as usize;
@@ -77,7 +79,7 @@ impl Maps {
                 let kind = roof[k] & ROOF_KIND;
                 let parapet = kind == ROOF_FLAT && (other || lower);
                 flags[k] = if parapet { FLAG_PARAPET } else { 0 } | if other { FLAG_OUTLINE } else { 0 };
-                let grain = hash(x as u32, y as u32, 11);
+                let grain = hash(x as u32 + ox, y as u32 + oy, 11);
                 heights[k] = if parapet {
                     l + PARAPET_M
                 } else {
