@@ -4,6 +4,7 @@
 # (llvmpipe), so everything runs without a GPU, and Chromium, whose headless WebGPU
 # (on SwiftShader) tests `protrude web`'s page. Idempotent; safe to run again.
 set -euo pipefail
+cd "$(dirname "$0")/.."
 
 need=()
 # xvfb and the X client libraries winit loads: the viewer's test runs a real window,
@@ -26,4 +27,15 @@ fi
 if ! command -v cargo >/dev/null 2>&1; then
   echo "setup: cargo not found; install Rust from https://rustup.rs (1.95 or newer)" >&2
   exit 1
+fi
+
+# Dask distributed, pinned, for scripts/tiles-dask.py (a tileset's shards as Dask tasks),
+# in a virtual environment of its own under target/ (never the system's Python).
+venv=target/dask-venv
+if ! "$venv/bin/python" -c "import distributed" >/dev/null 2>&1 \
+  || ! cmp -s scripts/requirements-dask.txt "$venv/requirements.txt"; then
+  echo "setup: installing Dask distributed into $venv" >&2
+  python3 -m venv "$venv" || { echo "setup: python3 cannot make a venv (on Debian: apt install python3-venv)" >&2; exit 1; }
+  "$venv/bin/pip" install -q --disable-pip-version-check -r scripts/requirements-dask.txt
+  cp scripts/requirements-dask.txt "$venv/requirements.txt"
 fi

@@ -11,4 +11,6 @@ export PROTRUDE_REQUIRE_BACKENDS="${PROTRUDE_REQUIRE_BACKENDS-vulkan,gl}"
 export PROTRUDE_REQUIRE_DISPLAY="${PROTRUDE_REQUIRE_DISPLAY-1}"
 # The web page's test needs Chromium (installed above); fail rather than skip without it.
 export PROTRUDE_REQUIRE_BROWSER="${PROTRUDE_REQUIRE_BROWSER-1}"
+# The Dask run of a sharded tileset build needs the venv scripts/setup.sh installs.
+export PROTRUDE_REQUIRE_DASK="${PROTRUDE_REQUIRE_DASK-1}"
 exec cargo test --workspace "$@"

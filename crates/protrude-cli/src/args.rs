@@ -9,10 +9,16 @@ use protrude_gpu::{AdapterPreference, Backend, GpuContext, GpuScene, Renderer, T
 /// Which scene, at which height scale.
 #[derive(Args, Clone, Debug, Default)]
 pub struct SceneArgs {
-    /// A built-in scene (box, block, city), a TOML scene file, or a greyscale
-    /// heightmap PNG (default: city for render and view, box for compare).
+    /// A built-in scene (box, block, city), a TOML scene file, a tileset (.pmtiles, small
+    /// enough to draw whole), or a greyscale heightmap PNG (default: city for render and
+    /// view, box for compare).
     #[arg(long)]
     pub scene: Option<String>,
+    /// With `--scene city`: the generated city of N x N km (each square kilometre a
+    /// district of its own), where it fits one upload (N up to 16); larger ones are
+    /// built as tilesets with `protrude tiles build city --city-km N`.
+    #[arg(long, value_name = "N")]
+    pub city_km: Option<u32>,
     /// World height of a heightmap value of 1 (default: the scene's own).
     #[arg(long, allow_negative_numbers = true)]
     pub height_scale: Option<f32>,
@@ -46,6 +52,14 @@ impl SceneArgs {
 
     /// The scene without models.
     fn load_surface(&self, default: &str) -> Result<Scene> {
+        if let Some(km) = self.city_km {
+            let name = self.scene.as_deref().unwrap_or(default);
+            if name != "city" {
+                bail!("--city-km goes with --scene city, not '{name}'");
+            }
+            let city = protrude::builtin::city::CityRegion::new(protrude::builtin::city::DEFAULT_SEED, km, self.height_scale)?;
+            return Ok(city.scene()?);
+        }
         Ok(protrude::open_scene(self.scene.as_deref().unwrap_or(default), self.height_scale)?)
     }
 }

@@ -10,6 +10,8 @@
 //!   with `bench.md` and charts.
 //! - `protrude import-osm`: an OpenStreetMap extract to a scene.
 //! - `protrude import-dsm`: a GeoTIFF elevation raster (DSM or DEM) to a scene.
+//! - `protrude tiles build|merge|info`: a region (up to a country) as one PMTiles
+//!   tileset, built out of core, on every core or in shards.
 //! - `protrude view`: the interactive viewer.
 //! - `protrude web`: a static WebGPU page of a scene, from the same WGSL (`--serve`
 //!   shows it on 127.0.0.1).
@@ -47,6 +49,9 @@ enum Command {
     ImportOsm(commands::import_osm::ImportOsmArgs),
     /// Turn a GeoTIFF elevation raster (a DSM or DEM) into a scene (heightmap, texture).
     ImportDsm(commands::import_dsm::ImportDsmArgs),
+    /// Build, merge and describe tilesets: a region of any size as one PMTiles archive
+    /// of tiles at every level.
+    Tiles(commands::tiles::TilesArgs),
     /// Open the interactive viewer: orbit or fly over a scene, switch methods and
     /// settings live, save screenshots.
     View(commands::view::ViewerArgs),
@@ -69,6 +74,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::Bench(args)) => commands::bench::run(args),
         Some(Command::ImportOsm(args)) => commands::import_osm::run(args),
         Some(Command::ImportDsm(args)) => commands::import_dsm::run(args),
+        Some(Command::Tiles(args)) => commands::tiles::run(args),
         Some(Command::View(args)) => commands::view::run(args),
         Some(Command::Web(args)) => commands::web::run(args),
     };

@@ -18,6 +18,7 @@
 //! | OSM PBF | `protrude_osm::pbf::read`, then `protrude_osm::build_city` |
 //! | GeoTIFF | `protrude_dsm::build_terrain` (strips, tiles, LZW, Deflate, PackBits, predictors, BigTIFF) |
 //! | glTF (binary .glb, and JSON .gltf with an embedded buffer) | `protrude_gltf::load` |
+//! | tileset (PMTiles) | `protrude::tileset::Archive`: every tile it lists, then `open_tileset` |
 //!
 //! The corpus is the same on every run (seeded from [`SEED`]). A failing input is written
 //! to `target/test-output/mutation-corpus/` to reproduce it. The `cargo fuzz` targets in
@@ -144,7 +145,45 @@ fn formats() -> Vec<Format> {
             serde_json::json!({ "KHR_texture_transform": { "offset": [0.5, 0.0], "rotation": 0.3 } });
     });
 
+    // Two small tilesets: lossless colour with a facade map, and JPEG colour.
+    let tilesets = [protrude::tileset::ColourCodec::Lossless, protrude::tileset::ColourCodec::Jpeg(70)]
+        .into_iter()
+        .enumerate()
+        .map(|(k, colour)| {
+            let hf = protrude::Heightfield::from_fn(40, 30, |i, j| ((i * 7 + j * 3) % 11) as f32 / 10.0).unwrap();
+            let tex = protrude::ColorTexture::from_fn(80, 60, |i, j| [i as u8 * 3, j as u8 * 4, 7, 255]).unwrap();
+            let mut scene = protrude::Scene::new("corpus", protrude::BaseQuad::UNIT, hf, tex, 1.0).unwrap();
+            if k == 0 {
+                let map = protrude::ColorTexture::from_fn(40, 30, |i, _| if i % 3 == 0 { facade } else { protrude::facade::NO_FACADE });
+                scene.set_facade_map(Some(map.unwrap())).unwrap();
+            }
+            let region = protrude::region::SceneRegion::new(scene, vec!["corpus".into()]).unwrap();
+            let out = dir.join(format!("seed-{k}.pmtiles"));
+            let options = protrude_tiles::BuildOptions { tile_side: 16, colour, force: true, ..Default::default() };
+            protrude_tiles::build(&region, &out, &options, &|_, _| {}).unwrap();
+            std::fs::read(&out).unwrap()
+        })
+        .collect();
+
     vec![
+        Format {
+            name: "tileset",
+            target: "tileset",
+            ext: "pmtiles",
+            seeds: tilesets,
+            reader: |p| {
+                let archive = protrude::tileset::Archive::open(p).map_err(|e| e.to_string())?;
+                let levels = archive.meta().levels;
+                for entry in archive.entries().map_err(|e| e.to_string())? {
+                    let (z, x, y) = protrude::tileset::tile_coord(entry.tile_id);
+                    if z < levels {
+                        archive.tile(levels - 1 - z, x, y).map_err(|e| e.to_string())?;
+                    }
+                }
+                protrude::tileset::open_tileset(p).map(drop).map_err(|e| e.to_string())
+            },
+            text: false,
+        },
         Format {
             name: "glTF binary",
             target: "gltf",

@@ -76,6 +76,17 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
+    /// A file does not fit the mosaic it is part of: another CRS or texel size than
+    /// the first file's, off its grid, a grid that is not north-up, too far from the
+    /// others; or the mosaic as a whole cannot be made (no files, no data anywhere, an
+    /// extent beyond the limits), named by its first file or folder.
+    #[error("{}: {reason}", path.display())]
+    Mosaic {
+        /// The file (or folder).
+        path: PathBuf,
+        /// What is wrong, with the values compared.
+        reason: String,
+    },
     /// What any import can meet: the file cannot be read or is truncated, an option is
     /// out of range, the output folder is occupied or cannot be written, the core crate
     /// refuses the rasters.

@@ -41,6 +41,48 @@ fn ramp(t: f64) -> [f64; 3] {
     RAMP[RAMP.len() - 1].1
 }
 
+/// The shading of one texel from its neighbours: the sun and the scale, set up once.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Shader {
+    height_scale_m: f64,
+    texel_m: [f64; 2],
+    sun: [f64; 3],
+    flat_light: f64,
+    rock_tan: f64,
+}
+
+impl Shader {
+    /// The shader of heightfield values times `height_scale_m` metres over texels of
+    /// `texel_m` metres (east-west, north-south).
+    pub fn new(height_scale_m: f64, texel_m: [f64; 2]) -> Self {
+        let (az, alt) = (SUN_AZIMUTH_DEG.to_radians(), SUN_ALTITUDE_DEG.to_radians());
+        let sun = [alt.cos() * az.sin(), alt.cos() * az.cos(), alt.sin()];
+        Shader { height_scale_m, texel_m, sun, flat_light: sun[2], rock_tan: ROCK_SLOPE_DEG.to_radians().tan() }
+    }
+
+    /// The colour of texel `(i, j)` of a `w x h` grid whose value at any texel is
+    /// `value(i, j)`. Slopes take central differences, one-sided at the grid's edges.
+    pub fn texel(&self, i: usize, j: usize, w: usize, h: usize, value: impl Fn(usize, usize) -> f32) -> [u8; 4] {
+        let z = |i: usize, j: usize| value(i, j) as f64 * self.height_scale_m;
+        let (il, ir) = (i.saturating_sub(1), (i + 1).min(w - 1));
+        let (jn, js) = (j.saturating_sub(1), (j + 1).min(h - 1));
+        // Row 0 is north: y grows towards smaller j.
+        let dzdx = (z(ir, j) - z(il, j)) / (((ir - il).max(1)) as f64 * self.texel_m[0]);
+        let dzdy = (z(i, jn) - z(i, js)) / (((js - jn).max(1)) as f64 * self.texel_m[1]);
+        let sun = self.sun;
+        let norm = (dzdx * dzdx + dzdy * dzdy + 1.0).sqrt();
+        let lambert = ((-dzdx * sun[0] - dzdy * sun[1] + sun[2]) / norm).max(0.0);
+        // Flat ground keeps its ramp colour; slopes lighten or darken about it.
+        let light = 0.3 + 0.7 * lambert / self.flat_light;
+        let t = (value(i, j) as f64).sqrt();
+        let steep = ((dzdx * dzdx + dzdy * dzdy).sqrt() / self.rock_tan).clamp(0.0, 1.0);
+        let base = ramp(t);
+        let c =
+            [0, 1, 2].map(|k| ((base[k] * (1.0 - steep) + ROCK[k] * steep) * light).round().clamp(0.0, 255.0) as u8);
+        [c[0], c[1], c[2], 255]
+    }
+}
+
 /// The texture of `heightfield` (values times `height_scale_m` are metres above the
 /// ground) with texels of `texel_m` metres (east-west, north-south).
 pub fn hillshade(
@@ -51,29 +93,11 @@ pub fn hillshade(
 ) -> ColorTexture {
     let (w, h) = (heightfield.width() as usize, heightfield.height() as usize);
     let values = heightfield.values();
-    let z = |i: usize, j: usize| values[j * w + i] as f64 * height_scale_m;
-    let (az, alt) = (SUN_AZIMUTH_DEG.to_radians(), SUN_ALTITUDE_DEG.to_radians());
-    let sun = [alt.cos() * az.sin(), alt.cos() * az.cos(), alt.sin()];
-    let flat_light = sun[2];
-    let rock_tan = ROCK_SLOPE_DEG.to_radians().tan();
+    let shader = Shader::new(height_scale_m, texel_m);
     let mut texels = Vec::with_capacity(w * h);
     for j in 0..h {
         for i in 0..w {
-            let (il, ir) = (i.saturating_sub(1), (i + 1).min(w - 1));
-            let (jn, js) = (j.saturating_sub(1), (j + 1).min(h - 1));
-            // Row 0 is north: y grows towards smaller j.
-            let dzdx = (z(ir, j) - z(il, j)) / (((ir - il).max(1)) as f64 * texel_m[0]);
-            let dzdy = (z(i, jn) - z(i, js)) / (((js - jn).max(1)) as f64 * texel_m[1]);
-            let norm = (dzdx * dzdx + dzdy * dzdy + 1.0).sqrt();
-            let lambert = ((-dzdx * sun[0] - dzdy * sun[1] + sun[2]) / norm).max(0.0);
-            // Flat ground keeps its ramp colour; slopes lighten or darken about it.
-            let light = 0.3 + 0.7 * lambert / flat_light;
-            let t = (values[j * w + i] as f64).sqrt();
-            let steep = ((dzdx * dzdx + dzdy * dzdy).sqrt() / rock_tan).clamp(0.0, 1.0);
-            let base = ramp(t);
-            let c = [0, 1, 2]
-                .map(|k| ((base[k] * (1.0 - steep) + ROCK[k] * steep) * light).round().clamp(0.0, 255.0) as u8);
-            texels.push([c[0], c[1], c[2], 255]);
+            texels.push(shader.texel(i, j, w, h, |i, j| values[j * w + i]));
         }
         if j % 64 == 63 || j + 1 == h {
             progress(Progress { stage: Stage::Hillshade, done: j as u64 + 1, total: h as u64 });

@@ -19,6 +19,12 @@
 //! 4. [`scene_out`] writes the images and the scene file into a staged folder renamed
 //!    into place; a [`DsmReport`] ([`report`]) says what was read, filled and clamped.
 //!
+//! Areas too large for one scene (a national surface model of thousands of tiles) are
+//! read as a [`Mosaic`] ([`mosaic`]): a [`protrude::region::Region`] whose blocks are
+//! decoded from the strips and tiles of the files they touch, on demand, with the same
+//! nodata filling (within a halo), ground level and hillshade or ortho per block, for a
+//! tileset builder that never holds the whole area.
+//!
 //! ## Promises
 //! - World units are metres, x east and y north along the raster's columns and rows,
 //!   z up; the base quad is the raster's extent centred on the origin; height 0 is the
@@ -33,6 +39,9 @@
 //!   corrupt, of an unsupported kind, beyond the limits, or all nodata, is an [`Error`]
 //!   naming the file and the problem. What can be worked around (no georeference, no
 //!   CRS keys, a rotated grid, several bands) is a warning saying what was assumed.
+//! - A [`Mosaic`] is at most [`mosaic::MAX_MOSAIC_SIDE`] texels a side, its files on one
+//!   grid; its blocks are pure functions of their rectangle, whatever the files' layout
+//!   (see [`mosaic`] for the rules of overlaps, gaps and the nodata filling's halo).
 //! - The library never prints; long steps report [`Progress`] to a callback.
 
 pub mod error;
@@ -40,6 +49,7 @@ pub mod georef;
 pub mod ground;
 pub mod hillshade;
 pub mod limits;
+pub mod mosaic;
 pub mod nodata;
 pub mod options;
 pub mod ortho;
@@ -50,6 +60,7 @@ pub mod scene_out;
 pub mod terrain;
 
 pub use error::{Error, Result};
+pub use mosaic::{Mosaic, MosaicOptions, MosaicReport};
 pub use options::{Ground, ImportOptions, GROUND_PERCENTILE};
 pub use progress::{no_progress, Progress, Stage};
 pub use report::DsmReport;

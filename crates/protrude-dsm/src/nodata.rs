@@ -6,12 +6,31 @@
 //! next, so a hole closes evenly from all sides (a wide gap in a DSM, water or a shadow,
 //! becomes a smooth surface spanning its rim, not a streak from one side). Each texel is
 //! visited a bounded number of times: the work is linear in the grid.
+//!
+//! A texel filled in round `d` lies `d` texels (Chebyshev distance, 8-neighbour steps)
+//! from the nearest known texel, and its value depends only on the texels within `d` of
+//! it. So the rounds can be bounded ([`fill_holes_within`]): a window of a larger grid
+//! that holds every texel within `d` of a texel fills that texel exactly as the whole
+//! grid would. This is what lets a mosaic fill its holes a block at a time, reading a
+//! halo around each block ([`crate::mosaic`]).
 
 use crate::progress::{Progress, Stage};
 
 /// Fills the NaN texels of a `width x height` grid in place (see the module docs).
 /// Returns the number filled. A grid with no known texel at all is left as it is.
 pub fn fill_holes(values: &mut [f32], width: u32, height: u32, progress: &mut dyn FnMut(Progress)) -> u64 {
+    fill_holes_within(values, width, height, u32::MAX, progress)
+}
+
+/// [`fill_holes`] for at most `rounds` rounds: the holes farther than `rounds` texels
+/// from every known texel stay NaN. Returns the number filled.
+pub fn fill_holes_within(
+    values: &mut [f32],
+    width: u32,
+    height: u32,
+    rounds: u32,
+    progress: &mut dyn FnMut(Progress),
+) -> u64 {
     let (w, h) = (width as usize, height as usize);
     let holes = values.iter().filter(|v| v.is_nan()).count() as u64;
     if holes == 0 || holes == values.len() as u64 {
@@ -31,7 +50,9 @@ pub fn fill_holes(values: &mut [f32], width: u32, height: u32, progress: &mut dy
     let mut filled = 0u64;
     let mut next: Vec<usize> = Vec::new();
     let mut new_values: Vec<f32> = Vec::new();
-    while !front.is_empty() {
+    let mut round = 0u32;
+    while !front.is_empty() && round < rounds {
+        round += 1;
         new_values.clear();
         for &k in &front {
             let (sum, n) = neighbours(k)
@@ -95,5 +116,21 @@ mod tests {
         one[11] = 7.5;
         assert_eq!(fill_holes(&mut one, 4, 3, &mut no_progress), 11);
         assert!(one.iter().all(|&x| x == 7.5));
+    }
+
+    #[test]
+    fn bounded_rounds_fill_the_near_holes_as_the_whole_fill_does() {
+        // A 9x3 grid known in its west column only: round d fills column d.
+        let mut all: Vec<f32> = (0..27).map(|k| if k % 9 == 0 { 3.0 + (k / 9) as f32 } else { f32::NAN }).collect();
+        let mut near = all.clone();
+        fill_holes(&mut all, 9, 3, &mut no_progress);
+        assert_eq!(fill_holes_within(&mut near, 9, 3, 4, &mut no_progress), 12);
+        for k in 0..27 {
+            if k % 9 <= 4 {
+                assert_eq!(near[k], all[k], "texel {k}");
+            } else {
+                assert!(near[k].is_nan(), "texel {k}");
+            }
+        }
     }
 }

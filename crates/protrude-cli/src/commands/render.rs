@@ -83,6 +83,7 @@ fn from_screenshot(args: &RenderArgs, shot: &Path) -> Result<()> {
         height_scale: Some(info.height_scale),
         models: args.draw.scene.models.clone(),
         street_cars: args.draw.scene.street_cars,
+        city_km: args.draw.scene.city_km,
     }
     .load("city")?;
     let gpu = GpuArgs { backend: args.draw.gpu.backend.clone(), tile_texels: Some(info.tile_texels) };

@@ -1,0 +1,111 @@
+//! `protrude tiles` from the command line: build, info, render from a tileset as from its
+//! source, shards merged and the Dask run identical to one build, and bad input refused.
+
+use protrude_test_support::scratch;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn protrude(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_protrude")).current_dir(dir).args(args).output().expect("run protrude")
+}
+
+fn ok(out: &Output) -> String {
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn fails(out: &Output) -> String {
+    assert_eq!(out.status.code(), Some(1), "stdout: {}", String::from_utf8_lossy(&out.stdout));
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(stderr.trim().lines().count(), 1, "one error line: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    stderr
+}
+
+#[test]
+fn a_tileset_renders_as_its_source_scene() {
+    let dir = scratch("tiles-render");
+    ok(&protrude(&dir, &["tiles", "build", "block", "--out", "block.pmtiles", "--tile-side", "64", "--quality", "lossless"]));
+    let info: serde_json::Value = serde_json::from_str(&ok(&protrude(&dir, &["tiles", "info", "block.pmtiles", "--json"]))).unwrap();
+    assert_eq!(info["meta"]["format"], "protrude-tileset");
+    assert!(info["levels"].as_array().unwrap().len() >= 2, "{info}");
+    let text = ok(&protrude(&dir, &["tiles", "info", "block.pmtiles"]));
+    assert!(text.contains("levels") && text.contains("bytes"), "{text}");
+    for (scene, png) in [("block", "a.png"), ("block.pmtiles", "b.png")] {
+        let out = protrude(&dir, &["render", "--scene", scene, "--size", "96x72", "--out", png]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        if !out.status.success() && stderr.contains("no GPU adapter") && std::env::var("PROTRUDE_REQUIRE_BACKENDS").is_err() {
+            eprintln!("skipped: {stderr}");
+            return;
+        }
+        ok(&out);
+    }
+    let (a, b) = (image::open(dir.join("a.png")).unwrap().to_rgba8(), image::open(dir.join("b.png")).unwrap().to_rgba8());
+    assert!(a == b, "a lossless tileset of the block scene renders as the scene");
+}
+
+#[test]
+fn shards_from_the_command_line_merge_to_one_build() {
+    let dir = scratch("tiles-shards");
+    let common = ["--tile-side", "32", "--quality", "80"];
+    let build = |extra: &[&str]| protrude(&dir, &[&["tiles", "build", "box"][..], &common, extra].concat());
+    ok(&build(&["--out", "one.pmtiles"]));
+    for i in 1..=3 {
+        let part = format!("part{i}.pmtiles");
+        let shard = format!("{i}/3");
+        ok(&build(&["--out", &part, "--shard", &shard]));
+    }
+    ok(&protrude(&dir, &["tiles", "merge", "part3.pmtiles", "part1.pmtiles", "part2.pmtiles", "--out", "merged.pmtiles"]));
+    assert!(std::fs::read(dir.join("one.pmtiles")).unwrap() == std::fs::read(dir.join("merged.pmtiles")).unwrap());
+}
+
+#[test]
+fn the_dask_run_on_a_local_cluster_matches_one_build() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let python = root.join("target/dask-venv/bin/python");
+    if !python.exists() {
+        assert!(std::env::var("PROTRUDE_REQUIRE_DASK").is_err(), "PROTRUDE_REQUIRE_DASK is set but {} is missing (scripts/setup.sh installs it)", python.display());
+        eprintln!("skipped: no Dask venv at {}", python.display());
+        return;
+    }
+    let dir = scratch("tiles-dask");
+    ok(&protrude(&dir, &["tiles", "build", "box", "--out", "one.pmtiles", "--tile-side", "32"]));
+    let out = Command::new(&python)
+        .current_dir(&dir)
+        .arg(root.join("scripts/tiles-dask.py"))
+        .args(["box", "--out", "dask.pmtiles", "--shards", "3", "--workers", "2", "--binary", env!("CARGO_BIN_EXE_protrude")])
+        .args(["--", "--tile-side", "32"])
+        .output()
+        .expect("run python");
+    let report: serde_json::Value = serde_json::from_str(&ok(&out)).expect("the script reports JSON");
+    assert_eq!(report["shards"], 3);
+    assert!(std::fs::read(dir.join("one.pmtiles")).unwrap() == std::fs::read(dir.join("dask.pmtiles")).unwrap());
+    assert!(!dir.join("dask.pmtiles.parts").exists(), "the parts are cleaned up");
+}
+
+#[test]
+fn bad_input_is_one_line_naming_what_is_wrong() {
+    let dir = scratch("tiles-bad");
+    let e = fails(&protrude(&dir, &["tiles", "build", "no-such.tif", "--out", "x.pmtiles"]));
+    assert!(e.contains("no-such.tif"), "{e}");
+    let e = fails(&protrude(&dir, &["tiles", "build", "box", "--city-km", "4", "--out", "x.pmtiles"]));
+    assert!(e.contains("--city-km"), "{e}");
+    let e = fails(&protrude(&dir, &["tiles", "build", "city", "--city-km", "0", "--out", "x.pmtiles"]));
+    assert!(e.contains("city"), "{e}");
+    let e = fails(&protrude(&dir, &["tiles", "build", "box", "--quality", "101", "--out", "x.pmtiles"]));
+    assert!(e.contains("quality"), "{e}");
+    let e = fails(&protrude(&dir, &["tiles", "build", "box", "--tile-side", "100", "--out", "x.pmtiles"]));
+    assert!(e.contains("tile side"), "{e}");
+    let out = protrude(&dir, &["tiles", "build", "box", "--shard", "0/3", "--out", "x.pmtiles"]);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("I/N"));
+    std::fs::write(dir.join("junk.pmtiles"), b"not an archive at all, but long enough to have a header of 127 bytes ........................................................").unwrap();
+    let e = fails(&protrude(&dir, &["tiles", "info", "junk.pmtiles"]));
+    assert!(e.contains("junk.pmtiles") && e.contains("PMTiles"), "{e}");
+    let e = fails(&protrude(&dir, &["render", "--scene", "junk.pmtiles", "--size", "32x24"]));
+    assert!(e.contains("junk.pmtiles"), "{e}");
+    assert!(!dir.join("x.pmtiles").exists(), "nothing half-written is left");
+    // A whole tileset is not a shard's part.
+    ok(&protrude(&dir, &["tiles", "build", "box", "--out", "ok.pmtiles"]));
+    let e = fails(&protrude(&dir, &["tiles", "merge", "ok.pmtiles", "--out", "m.pmtiles"]));
+    assert!(e.contains("ok.pmtiles") && e.contains("shard"), "{e}");
+}
