@@ -168,6 +168,9 @@ impl std::fmt::Display for TilesetInfo {
             Some(g) => writeln!(f, "  georeference: world (0, 0) at {:.6} N {:.6} E", g.lat, g.lon)?,
             None => writeln!(f, "  georeference: none")?,
         }
+        if let Some(c) = &m.crs {
+            writeln!(f, "  CRS: {}, world (0, 0) at east {:.3}, north {:.3}", c.name, c.origin[0], c.origin[1])?;
+        }
         if let Some(a) = &m.attribution {
             writeln!(f, "  attribution: {a}")?;
         }

@@ -239,6 +239,7 @@ fn a_tileset_too_large_for_one_upload_is_refused_naming_streaming() {
         has_facade: false,
         attribution: None,
         geo: None,
+        crs: None,
         sources: vec!["a test".into()],
     });
     let out = d.join("strip.pmtiles");

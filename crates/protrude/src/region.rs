@@ -58,6 +58,8 @@ pub struct RegionInfo {
     pub attribution: Option<String>,
     /// Where the region lies on the Earth.
     pub geo: Option<GeoOrigin>,
+    /// The projected CRS its source was delivered in, where it had one.
+    pub crs: Option<Crs>,
     /// What the region was made from (files, a generator and its seed), for `tiles info`.
     pub sources: Vec<String>,
 }
@@ -68,6 +70,17 @@ impl RegionInfo {
         let s = self.base.size();
         [s.x as f64 / self.width as f64, s.y as f64 / self.height as f64]
     }
+}
+
+/// A projected coordinate reference system, and where the region's world lies in it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Crs {
+    /// The CRS, e.g. `EPSG:25832 (projected, metre)`.
+    pub name: String,
+    /// The CRS coordinates (east, north) of world (0, 0).
+    pub origin: [f64; 2],
+    /// CRS units per world unit along x and y (1 for metre CRSs).
+    pub units_per_world: [f64; 2],
 }
 
 /// A rectangle of a region's heightmap texels.
@@ -154,6 +167,7 @@ impl SceneRegion {
             has_facade: scene.facade_map.is_some(),
             attribution: scene.attribution.clone(),
             geo: scene.geo,
+            crs: None,
             sources,
         };
         Ok(SceneRegion { info, scene })

@@ -310,9 +310,12 @@ impl Mosaic {
                 unique.push(c);
             }
         }
-        let mut sources: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
+        // File names, never paths: the metadata of a tileset must not depend on where
+        // the files lie (the shards of a cluster build see them at other paths).
+        let file_name = |p: &Path| p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned());
+        let mut sources: Vec<String> = files.iter().map(|p| file_name(p)).collect();
         if let Some(o) = &ortho {
-            sources.extend(o.files.iter().map(|p| format!("ortho {}", p.display())));
+            sources.extend(o.files.iter().map(|p| format!("ortho {}", file_name(p))));
         }
         let colour_ratio = ortho.as_ref().map_or(1, |o| o.ratio);
         let info = RegionInfo {
@@ -325,6 +328,7 @@ impl Mosaic {
             has_facade: true,
             attribution: (!unique.is_empty()).then(|| unique.join("; ")),
             geo: placement.geo,
+            crs: None, // set below, from the report
             sources,
         };
 
@@ -379,6 +383,12 @@ impl Mosaic {
             warnings,
             read_time: start.elapsed(),
         };
+        let mut info = info;
+        info.crs = layout.transform.map(|t| protrude::region::Crs {
+            name: report.crs.clone(),
+            origin: [t.c + t.a * w as f64 / 2.0, t.f + t.e * h as f64 / 2.0],
+            units_per_world: [t.a / texel_m[0], -t.e / texel_m[1]],
+        });
         let facade = FacadeTexel::new(FACADE_STYLE, STOREY_M, 0).expect("a valid style and storey").encode();
         Ok(Mosaic {
             info,

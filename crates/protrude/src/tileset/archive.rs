@@ -413,6 +413,7 @@ fn placeholder_meta() -> TilesetMeta {
         texel_size: [0.0; 2],
         has_facade: false,
         geo: None,
+        crs: None,
         attribution: None,
         sources: Vec::new(),
         shard: None,

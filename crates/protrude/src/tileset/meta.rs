@@ -86,6 +86,9 @@ pub struct TilesetMeta {
     pub has_facade: bool,
     /// Where the area lies on the Earth.
     pub geo: Option<GeoMeta>,
+    /// The projected CRS the sources were delivered in, and world (0, 0) in it.
+    #[serde(default)]
+    pub crs: Option<crate::region::Crs>,
     /// Attribution that must accompany images of the tileset.
     pub attribution: Option<String>,
     /// What it was made from (file names, not paths; a generator and its seed).
@@ -120,6 +123,7 @@ impl TilesetMeta {
             texel_size: info.texel_size(),
             has_facade: info.has_facade,
             geo: info.geo.map(|g| GeoMeta { lat: g.lat, lon: g.lon, metres_per_degree: g.metres_per_degree }),
+            crs: info.crs.clone(),
             attribution: info.attribution.clone(),
             sources: info.sources.clone(),
             shard: None,

@@ -138,6 +138,7 @@ impl CityRegion {
             has_facade: true,
             attribution: None,
             geo: None,
+            crs: None,
             sources: vec![format!("generated city, seed {seed}, {km} km")],
         };
         let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
