@@ -21,7 +21,7 @@ fn random_scene(seed: u64, w: u32, h: u32, ratio: u32) -> Scene {
     let height = |i: u32, j: u32| {
         let (i, j) = (i as i32, j as i32);
         let top = boxes.iter().filter(|b| i >= b[0] && i < b[2] && j >= b[1] && j < b[3]).map(|b| b[4]).max();
-        top.unwrap_or(((i * 7 + j * 13) % 50) as i32) as f32 / 65535.0
+        top.unwrap_or((i * 7 + j * 13) % 50) as f32 / 65535.0
     };
     let heightfield = Heightfield::from_fn(w, h, height).unwrap();
     let texture = ColorTexture::from_fn(w * ratio, h * ratio, |i, j| [(i * 3) as u8, (j * 5) as u8, ((i ^ j) * 11) as u8, 255]).unwrap();

@@ -65,6 +65,14 @@ pub struct RegionInfo {
 }
 
 impl RegionInfo {
+    /// Fails unless `rect` is non-empty and lies inside the region.
+    pub fn check_block(&self, rect: BlockRect) -> Result<()> {
+        if rect.fits(self.width, self.height) {
+            return Ok(());
+        }
+        Err(Error::invalid("block", format!("{rect:?}"), format!("must lie inside the {}x{} region", self.width, self.height)))
+    }
+
     /// World units per heightmap texel along x and y.
     pub fn texel_size(&self) -> [f64; 2] {
         let s = self.base.size();
@@ -181,13 +189,7 @@ impl Region for SceneRegion {
 
     fn block(&self, rect: BlockRect) -> Result<RegionBlock> {
         let info = &self.info;
-        if !rect.fits(info.width, info.height) {
-            return Err(Error::invalid(
-                "block",
-                format!("{rect:?}"),
-                format!("must lie inside the {}x{} region", info.width, info.height),
-            ));
-        }
+        info.check_block(rect)?;
         let values = self.scene.heightfield.values();
         let w = info.width as usize;
         let mut heights = Vec::with_capacity(rect.texels());

@@ -328,14 +328,7 @@ impl Region for CityRegion {
     }
 
     fn block(&self, rect: BlockRect) -> Result<RegionBlock> {
-        let info = &self.info;
-        if !rect.fits(info.width, info.height) {
-            return Err(Error::invalid(
-                "block",
-                format!("{rect:?}"),
-                format!("must lie inside the {}x{} region", info.width, info.height),
-            ));
-        }
+        self.info.check_block(rect)?;
         let mut out = empty_block(rect);
         let s = DISTRICT_SIDE;
         for dy in rect.y / s..=(rect.y + rect.height - 1) / s {
