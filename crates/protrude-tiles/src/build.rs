@@ -2,9 +2,11 @@
 //!
 //! The quadtree is built depth first from its root: a tile of level 0 is read from the
 //! region as one block; a tile above is made from its four children ([`crate::levels`]),
-//! which are built in parallel. A finished tile is encoded and spooled at once, and
-//! handed up only halved, so a thread holds about one tile per level of its path:
-//! memory is bounded by the tile side, the levels and the threads, not by the area.
+//! which are built in parallel (above the segment level, [`segment_level`]; below it a
+//! subtree is one thread's, in post-order, so that it can be written as a segment). A
+//! finished tile is encoded and written out at once (`output.rs`), and handed up
+//! only halved, so a thread holds about one tile per level of its path: memory is
+//! bounded by the tile side, the levels and the threads, not by the area.
 //!
 //! ## Shards
 //! `--shard I/N` builds whole quadtree blocks: the tiles of the block level
@@ -15,7 +17,7 @@
 //! build.
 
 use crate::levels::{assemble, halve, Quarter};
-use crate::output::Output;
+use crate::output::{Output, Segment};
 use crate::{BuildReport, TilesError};
 use protrude::facade::NO_FACADE;
 use protrude::region::{BlockRect, Region};
@@ -24,6 +26,7 @@ use protrude::tileset::{tile_id, ColourCodec, TileData, TilesetMeta};
 use rayon::prelude::*;
 use std::path::Path;
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 /// The default tile side, in height texels: GDAL's cloud-optimised GeoTIFF default, and
@@ -92,6 +95,22 @@ pub fn block_level(levels: u8, count: u32) -> u8 {
     (levels - 1).saturating_sub(k)
 }
 
+/// The segment level of a tileset of `levels`: each subtree of this level is built by
+/// one thread, in post-order, into a segment of its own (see `output.rs`). Four
+/// levels under the root: up to 256 subtrees to share among the threads.
+pub fn segment_level(levels: u8) -> u8 {
+    (levels - 1).saturating_sub(4)
+}
+
+/// Where a finished tile goes.
+#[derive(Clone, Copy)]
+pub(crate) enum Target<'a> {
+    /// The shared spool (tiles above the segments, merges).
+    Shared,
+    /// A segment being written, in post-order, by one thread.
+    Segment(&'a Mutex<Segment>),
+}
+
 /// The tiles of `level` in tile-id order.
 pub(crate) fn tiles_in_id_order(meta: &TilesetMeta, level: u8) -> Vec<(u32, u32)> {
     let (tx, ty) = meta.level_tiles(level);
@@ -154,27 +173,34 @@ pub(crate) struct Builder<'a> {
 
 impl Builder<'_> {
     /// Encodes and spools a finished tile.
-    pub fn emit(&self, tile: &TileData, x: u32, y: u32, codec: ColourCodec) -> Result<(), TilesError> {
+    pub fn emit(&self, tile: &TileData, x: u32, y: u32, codec: ColourCodec, target: Target) -> Result<(), TilesError> {
         let bytes = tile.encode(codec);
-        self.out.push(tile_id(self.meta.zoom(tile.level), x, y), &bytes)?;
+        let id = tile_id(self.meta.zoom(tile.level), x, y);
+        match target {
+            Target::Shared => self.out.push(id, &bytes)?,
+            Target::Segment(segment) => segment.lock().expect("segment").push(id, &bytes)?,
+        }
         let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
         (self.progress)(done, self.total);
         Ok(())
     }
 
-    /// A parent from its children, each made by `child` (in parallel), then emitted.
+    /// A parent from its children, each made by `child` (in parallel, unless `target`
+    /// is a segment, which takes its tiles in post-order), then emitted to `target`.
     pub fn parent(
         &self,
         level: u8,
         x: u32,
         y: u32,
         codec: ColourCodec,
+        target: Target,
         child: &(dyn Fn(u32, u32) -> Result<Quarter, TilesError> + Sync),
     ) -> Result<Quarter, TilesError> {
-        let kids: Vec<Option<Quarter>> = children(x, y)
-            .par_iter()
-            .map(|&(cx, cy)| if exists(self.meta, level - 1, cx, cy) { child(cx, cy).map(Some) } else { Ok(None) })
-            .collect::<Result<_, _>>()?;
+        let make = |&(cx, cy): &(u32, u32)| if exists(self.meta, level - 1, cx, cy) { child(cx, cy).map(Some) } else { Ok(None) };
+        let kids: Vec<Option<Quarter>> = match target {
+            Target::Shared => children(x, y).par_iter().map(make).collect::<Result<_, _>>()?,
+            Target::Segment(_) => children(x, y).iter().map(make).collect::<Result<_, _>>()?,
+        };
         let mut kids = kids.into_iter();
         let quarters = [(); 4].map(|_| kids.next().flatten());
         let tile = assemble(
@@ -185,7 +211,7 @@ impl Builder<'_> {
             self.meta.has_facade,
             quarters,
         );
-        self.emit(&tile, x, y, codec)?;
+        self.emit(&tile, x, y, codec, target)?;
         Ok(halve(&tile))
     }
 }
@@ -229,7 +255,7 @@ pub fn build(region: &dyn Region, out: &Path, options: &BuildOptions, progress: 
         .build()
         .map_err(|e| TilesError::Invalid(format!("cannot start {} threads: {e}", options.jobs)))?;
     pool.install(|| {
-        blocks.par_iter().try_for_each(|&(x, y)| subtree(&builder, region, block_lvl, x, y, top_codec).map(|_| ()))
+        blocks.par_iter().try_for_each(|&(x, y)| subtree(&builder, region, block_lvl, x, y, top_codec, None).map(|_| ()))
     })?;
     let lowest = builder.lowest.load(Ordering::Relaxed);
     let tallest = builder.tallest.load(Ordering::Relaxed);
@@ -254,14 +280,31 @@ fn block_texels(meta: &TilesetMeta, level: u8, x: u32, y: u32) -> u64 {
 }
 
 /// Builds and emits tile `(level, x, y)` and everything under it; the tile itself with
-/// `codec`, those under it with the build's.
-fn subtree(builder: &Builder, region: &dyn Region, level: u8, x: u32, y: u32, codec: ColourCodec) -> Result<Quarter, TilesError> {
+/// `codec`, those under it with the build's. `segment` is the segment being written,
+/// if one is; at the segment level (or at a subtree's root below it) one is opened.
+fn subtree(
+    builder: &Builder,
+    region: &dyn Region,
+    level: u8,
+    x: u32,
+    y: u32,
+    codec: ColourCodec,
+    segment: Option<&Mutex<Segment>>,
+) -> Result<Quarter, TilesError> {
+    if segment.is_none() && level <= segment_level(builder.meta.levels) {
+        let open = Mutex::new(builder.out.segment()?);
+        let quarter = subtree(builder, region, level, x, y, codec, Some(&open))?;
+        let root = tile_id(builder.meta.zoom(level), x, y);
+        builder.out.close(root, open.into_inner().expect("segment"))?;
+        return Ok(quarter);
+    }
+    let target = segment.map_or(Target::Shared, Target::Segment);
     if level == 0 {
         let tile = ground_tile(builder, region, x, y)?;
-        builder.emit(&tile, x, y, codec)?;
+        builder.emit(&tile, x, y, codec, target)?;
         return Ok(halve(&tile));
     }
-    builder.parent(level, x, y, codec, &|cx, cy| subtree(builder, region, level - 1, cx, cy, builder.codec))
+    builder.parent(level, x, y, codec, target, &|cx, cy| subtree(builder, region, level - 1, cx, cy, builder.codec, segment))
 }
 
 /// Tile `(0, x, y)` read from the region, padded to the tile side.

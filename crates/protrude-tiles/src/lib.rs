@@ -11,8 +11,8 @@
 //! - [`info()`]: what an archive holds.
 //!
 //! Data flows one way: a region hands out blocks → level-0 tiles → their parents
-//! ([`levels`]) → encoded tiles, spooled → the archive, written in tile-id order and
-//! renamed into place ([`output`]). The same input gives the same bytes however many
+//! ([`levels`]) → encoded tiles, in segments and a spool → the archive, written in the
+//! quadtree's post-order and renamed into place (`output`). The same input gives the same bytes however many
 //! threads or shards build it.
 
 pub mod build;

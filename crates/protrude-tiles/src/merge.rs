@@ -7,7 +7,7 @@
 //! are made from them as one build makes them, so the result is the same, byte for
 //! byte, as building the whole tileset at once.
 
-use crate::build::{children, exists, Builder};
+use crate::build::{children, exists, Builder, Target};
 use crate::levels::{halve, Quarter};
 use crate::output::Output;
 use crate::{BuildReport, TilesError};
@@ -109,11 +109,11 @@ fn above_blocks(
         let tile = archive.tile(level, x, y)?.ok_or_else(|| {
             TilesError::Invalid(format!("{}: block {x}/{y} listed but unreadable", archive.path().display()))
         })?;
-        builder.emit(&tile, x, y, builder.codec)?;
+        builder.emit(&tile, x, y, builder.codec, Target::Shared)?;
         return Ok(halve(&tile));
     }
     debug_assert!(children(x, y).iter().any(|&(cx, cy)| exists(builder.meta, level - 1, cx, cy)));
-    builder.parent(level, x, y, builder.codec, &|cx, cy| {
+    builder.parent(level, x, y, builder.codec, Target::Shared, &|cx, cy| {
         above_blocks(builder, archives, blocks, block_level, level - 1, cx, cy)
     })
 }

@@ -116,18 +116,19 @@ fn coarser_levels_bound_the_level_below_and_keep_thin_poles() {
 #[test]
 fn shards_merged_and_thread_counts_give_the_same_bytes() {
     let d = dir("shards");
-    let scene = random_scene(3, 500, 310, 2);
+    // 44 x 29 tiles of 16: 7 levels, so segments are subtrees of three levels.
+    let scene = random_scene(3, 700, 450, 1);
     let one = d.join("one.pmtiles");
-    build_scene(&scene, &one, &options(32, ColourCodec::Jpeg(80)));
-    let single = BuildOptions { jobs: 1, ..options(32, ColourCodec::Jpeg(80)) };
+    build_scene(&scene, &one, &options(16, ColourCodec::Jpeg(80)));
+    let single = BuildOptions { jobs: 1, ..options(16, ColourCodec::Jpeg(80)) };
     let serial = d.join("serial.pmtiles");
     build_scene(&scene, &serial, &single);
     assert!(std::fs::read(&one).unwrap() == std::fs::read(&serial).unwrap(), "1 and 2 threads differ");
-    for count in [2u32, 3, 7] {
+    for count in [2u32, 7, 40, 70] {
         let parts: Vec<PathBuf> = (0..count)
             .map(|i| {
                 let part = d.join(format!("part-{i}-of-{count}.pmtiles"));
-                let o = BuildOptions { shard: Some(Shard { index: i, count }), ..options(32, ColourCodec::Jpeg(80)) };
+                let o = BuildOptions { shard: Some(Shard { index: i, count }), ..options(16, ColourCodec::Jpeg(80)) };
                 build_scene(&scene, &part, &o);
                 part
             })
@@ -149,9 +150,11 @@ fn shards_merged_and_thread_counts_give_the_same_bytes() {
     }
     let report = info(&one).unwrap();
     assert_eq!(report.levels.len() as u8, report.meta.levels);
-    assert_eq!(report.levels[0].tiles, 16 * 10);
+    assert_eq!(report.levels.len(), 7);
+    assert_eq!(protrude_tiles::build::segment_level(7), 2);
+    assert_eq!(report.levels[0].tiles, 44 * 29);
     let text = report.to_string();
-    assert!(text.contains("500x310"), "{text}");
+    assert!(text.contains("700x450"), "{text}");
 }
 
 #[test]
