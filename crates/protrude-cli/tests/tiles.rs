@@ -45,6 +45,20 @@ fn a_tileset_renders_as_its_source_scene() {
 }
 
 #[test]
+fn real_geotiffs_build_tilesets() {
+    let dir = scratch("tiles-real");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data");
+    for (k, file) in ["rasterio-byte.tif", "rasterio-float-nodata.tif"].iter().enumerate() {
+        let out = format!("real-{k}.pmtiles");
+        let path = data.join(file);
+        ok(&protrude(&dir, &["tiles", "build", path.to_str().unwrap(), "--out", &out, "--tile-side", "16"]));
+        let info: serde_json::Value = serde_json::from_str(&ok(&protrude(&dir, &["tiles", "info", &out, "--json"]))).unwrap();
+        assert_eq!(info["meta"]["sources"][0], *file, "sources are file names: {info}");
+        assert!(info["meta"]["crs"]["name"].as_str().is_some_and(|c| !c.is_empty()), "{info}");
+    }
+}
+
+#[test]
 fn shards_from_the_command_line_merge_to_one_build() {
     let dir = scratch("tiles-shards");
     let common = ["--tile-side", "32", "--quality", "80"];
