@@ -8,7 +8,8 @@
 //! - [`build()`]: a region to an archive, out of core and on every core, or one shard of
 //!   it (`--shard I/N`);
 //! - [`merge()`]: the shards' parts to the archive one build would have written;
-//! - [`info()`]: what an archive holds.
+//! - [`info()`]: what an archive holds;
+//! - [`quadtree`]: which tiles exist, their children and valid parts.
 //!
 //! Data flows one way: a region hands out blocks → level-0 tiles → their parents
 //! ([`levels`]) → encoded tiles, in segments and a spool → the archive, written in the
@@ -19,6 +20,7 @@ pub mod build;
 pub mod info;
 pub mod levels;
 pub mod merge;
+pub mod quadtree;
 mod output;
 
 pub use build::{build, BuildOptions, Shard, DEFAULT_QUALITY, DEFAULT_TILE_SIDE};

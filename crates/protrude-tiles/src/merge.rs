@@ -7,7 +7,8 @@
 //! are made from them as one build makes them, so the result is the same, byte for
 //! byte, as building the whole tileset at once.
 
-use crate::build::{children, exists, Builder, Target};
+use crate::build::{Builder, Target};
+use crate::quadtree::{children, exists, tiles_in_id_order};
 use crate::levels::{halve, Quarter};
 use crate::output::Output;
 use crate::{BuildReport, TilesError};
@@ -61,7 +62,7 @@ pub fn merge(
             }
         }
     }
-    let expected = crate::build::tiles_in_id_order(&meta, block_level);
+    let expected = tiles_in_id_order(&meta, block_level);
     if let Some(&(x, y)) = expected.iter().find(|t| !blocks.contains_key(t)) {
         return Err(TilesError::Invalid(format!("no part holds block {x}/{y} of level {block_level}: a shard is missing")));
     }

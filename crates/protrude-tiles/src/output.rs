@@ -6,7 +6,7 @@
 //! PMTiles asks. The order depends on nothing but the area, so the same input gives the
 //! same bytes however many threads or shards built it.
 //!
-//! While a build runs, each subtree of the segment level ([`crate::build::segment_level`])
+//! While a build runs, each subtree of the segment level (`build::segment_level`)
 //! is built by one thread, in post-order, into a **segment** file of its own beside the
 //! output; the few tiles above the segments (and, in a merge, the re-encoded block
 //! tiles) go to a shared spool. At the end the tiles are written, in post-order, into a
@@ -202,8 +202,8 @@ impl Writing<'_> {
             return Ok(());
         }
         if level > 0 {
-            for (cx, cy) in crate::build::children(x, y) {
-                if crate::build::exists(self.meta, level - 1, cx, cy) {
+            for (cx, cy) in crate::quadtree::children(x, y) {
+                if crate::quadtree::exists(self.meta, level - 1, cx, cy) {
                     self.visit(level - 1, cx, cy, add)?;
                 }
             }
