@@ -45,6 +45,17 @@ fn a_tileset_renders_as_its_source_scene() {
 }
 
 #[test]
+fn the_seed_picks_the_generated_city() {
+    let dir = scratch("tiles-seed");
+    ok(&protrude(&dir, &["tiles", "build", "city", "--out", "a.pmtiles", "--quality", "50"]));
+    ok(&protrude(&dir, &["tiles", "build", "city", "--seed", "7", "--out", "b.pmtiles", "--quality", "50"]));
+    ok(&protrude(&dir, &["tiles", "build", "city", "--seed", "7", "--out", "c.pmtiles", "--quality", "50"]));
+    let read = |f: &str| std::fs::read(dir.join(f)).unwrap();
+    assert!(read("a.pmtiles") != read("b.pmtiles"), "--seed changes the city");
+    assert!(read("b.pmtiles") == read("c.pmtiles"), "the same seed gives the same bytes");
+}
+
+#[test]
 fn real_geotiffs_build_tilesets() {
     let dir = scratch("tiles-real");
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data");

@@ -51,7 +51,7 @@ pub struct BuildArgs {
     /// kilometre a district of its own, seeded and repeatable.
     #[arg(long, value_name = "N")]
     city_km: Option<u32>,
-    /// The generated city's seed.
+    /// The generated city's seed (the source `city`, with or without --city-km).
     #[arg(long, default_value_t = protrude::builtin::city::DEFAULT_SEED)]
     seed: u64,
     /// Tile side in height texels, a power of two from 16 to 4096.
@@ -225,7 +225,10 @@ fn open_region(args: &BuildArgs) -> Result<Box<dyn Region>> {
     }
     let name = file_name(first);
     let lower = first.to_ascii_lowercase();
-    let scene = if lower.ends_with(".pbf") {
+    let scene = if first == "city" {
+        // The built-in city of `--seed` (the 1 km city; --city-km gives the districted one).
+        protrude::builtin::city::city_scene(args.seed, None)?
+    } else if lower.ends_with(".pbf") {
         let options = protrude_osm::ImportOptions { resolution_m: args.resolution, ..Default::default() };
         options.validate()?;
         let data = protrude_osm::pbf::read(Path::new(first), &mut |_| {})?;
