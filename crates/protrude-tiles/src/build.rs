@@ -12,7 +12,7 @@
 //! `--shard I/N` builds whole quadtree blocks: the tiles of the block level
 //! ([`block_level`]) are taken in tile-id order and split into N runs of consecutive
 //! blocks; shard I builds the subtrees under its run, and writes its block-level tiles
-//! with lossless colour so that the merge ([`crate::merge`]) makes the levels above
+//! with lossless colour so that the merge ([`crate::merge()`]) makes the levels above
 //! from exactly what one build would have. Merged, the parts give the same bytes as one
 //! build.
 

@@ -49,6 +49,12 @@ impl Segment {
     }
 }
 
+/// A closed segment: its file and its tiles (id, bytes) in order.
+type SegmentFile = (PathBuf, Vec<(u64, u32)>);
+
+/// Where the walk hands each tile: to the archive's writer.
+type AddTile<'a> = dyn FnMut(u64, &[u8]) -> Result<(), TilesError> + 'a;
+
 struct Spool {
     file: BufWriter<File>,
     len: u64,
@@ -64,7 +70,7 @@ pub(crate) struct Output {
     spool: Mutex<Spool>,
     index: Mutex<HashMap<u64, Stored>>,
     /// Closed segments by the tile id of their root: the file and its tiles in order.
-    segments: Mutex<HashMap<u64, (PathBuf, Vec<(u64, u32)>)>>,
+    segments: Mutex<HashMap<u64, SegmentFile>>,
     next_segment: AtomicU64,
 }
 
@@ -170,7 +176,6 @@ impl Output {
                 writing.index.len() + writing.segments.len()
             )));
         }
-        drop(add);
         out.finalize().map_err(pm_fail)
     }
 }
@@ -182,12 +187,12 @@ struct Writing<'a> {
     parts: &'a [Archive],
     spool: File,
     index: HashMap<u64, Stored>,
-    segments: HashMap<u64, (PathBuf, Vec<(u64, u32)>)>,
+    segments: HashMap<u64, SegmentFile>,
     written: u64,
 }
 
 impl Writing<'_> {
-    fn visit(&mut self, level: u8, x: u32, y: u32, add: &mut dyn FnMut(u64, &[u8]) -> Result<(), TilesError>) -> Result<(), TilesError> {
+    fn visit(&mut self, level: u8, x: u32, y: u32, add: &mut AddTile) -> Result<(), TilesError> {
         let id = tile_id(self.meta.zoom(level), x, y);
         if let Some((path, tiles)) = self.segments.remove(&id) {
             let mut file = BufReader::new(File::open(&path).map_err(|source| TilesError::Io { path: path.clone(), source })?);

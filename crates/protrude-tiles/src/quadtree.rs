@@ -36,7 +36,7 @@ pub fn exists(meta: &TilesetMeta, level: u8, x: u32, y: u32) -> bool {
     x < tx && y < ty
 }
 
-/// The four children of a tile, in [`assemble`]'s order.
+/// The four children of a tile, in [`crate::levels::assemble`]'s order.
 pub fn children(x: u32, y: u32) -> [(u32, u32); 4] {
     [(2 * x, 2 * y), (2 * x + 1, 2 * y), (2 * x, 2 * y + 1), (2 * x + 1, 2 * y + 1)]
 }
