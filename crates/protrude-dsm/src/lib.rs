@@ -58,6 +58,7 @@ pub mod read;
 pub mod report;
 pub mod scene_out;
 pub mod terrain;
+pub mod utm;
 
 pub use error::{Error, Result};
 pub use mosaic::{Mosaic, MosaicOptions, MosaicReport};
