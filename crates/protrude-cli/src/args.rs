@@ -57,7 +57,8 @@ impl SceneArgs {
             if name != "city" {
                 bail!("--city-km goes with --scene city, not '{name}'");
             }
-            let city = protrude::builtin::city::CityRegion::new(protrude::builtin::city::DEFAULT_SEED, km, self.height_scale)?;
+            let city =
+                protrude::builtin::city::CityRegion::new(protrude::builtin::city::DEFAULT_SEED, km, self.height_scale)?;
             return Ok(city.scene()?);
         }
         Ok(protrude::open_scene(self.scene.as_deref().unwrap_or(default), self.height_scale)?)

@@ -154,7 +154,13 @@ fn formats() -> Vec<Format> {
             let tex = protrude::ColorTexture::from_fn(80, 60, |i, j| [i as u8 * 3, j as u8 * 4, 7, 255]).unwrap();
             let mut scene = protrude::Scene::new("corpus", protrude::BaseQuad::UNIT, hf, tex, 1.0).unwrap();
             if k == 0 {
-                let map = protrude::ColorTexture::from_fn(40, 30, |i, _| if i % 3 == 0 { facade } else { protrude::facade::NO_FACADE });
+                let map = protrude::ColorTexture::from_fn(40, 30, |i, _| {
+                    if i % 3 == 0 {
+                        facade
+                    } else {
+                        protrude::facade::NO_FACADE
+                    }
+                });
                 scene.set_facade_map(Some(map.unwrap())).unwrap();
             }
             let region = protrude::region::SceneRegion::new(scene, vec!["corpus".into()]).unwrap();

@@ -25,8 +25,12 @@ fn fails(out: &Output) -> String {
 #[test]
 fn a_tileset_renders_as_its_source_scene() {
     let dir = scratch("tiles-render");
-    ok(&protrude(&dir, &["tiles", "build", "block", "--out", "block.pmtiles", "--tile-side", "64", "--quality", "lossless"]));
-    let info: serde_json::Value = serde_json::from_str(&ok(&protrude(&dir, &["tiles", "info", "block.pmtiles", "--json"]))).unwrap();
+    ok(&protrude(
+        &dir,
+        &["tiles", "build", "block", "--out", "block.pmtiles", "--tile-side", "64", "--quality", "lossless"],
+    ));
+    let info: serde_json::Value =
+        serde_json::from_str(&ok(&protrude(&dir, &["tiles", "info", "block.pmtiles", "--json"]))).unwrap();
     assert_eq!(info["meta"]["format"], "protrude-tileset");
     assert!(info["levels"].as_array().unwrap().len() >= 2, "{info}");
     let text = ok(&protrude(&dir, &["tiles", "info", "block.pmtiles"]));
@@ -34,13 +38,17 @@ fn a_tileset_renders_as_its_source_scene() {
     for (scene, png) in [("block", "a.png"), ("block.pmtiles", "b.png")] {
         let out = protrude(&dir, &["render", "--scene", scene, "--size", "96x72", "--out", png]);
         let stderr = String::from_utf8_lossy(&out.stderr);
-        if !out.status.success() && stderr.contains("no GPU adapter") && std::env::var("PROTRUDE_REQUIRE_BACKENDS").is_err() {
+        if !out.status.success()
+            && stderr.contains("no GPU adapter")
+            && std::env::var("PROTRUDE_REQUIRE_BACKENDS").is_err()
+        {
             eprintln!("skipped: {stderr}");
             return;
         }
         ok(&out);
     }
-    let (a, b) = (image::open(dir.join("a.png")).unwrap().to_rgba8(), image::open(dir.join("b.png")).unwrap().to_rgba8());
+    let (a, b) =
+        (image::open(dir.join("a.png")).unwrap().to_rgba8(), image::open(dir.join("b.png")).unwrap().to_rgba8());
     assert!(a == b, "a lossless tileset of the block scene renders as the scene");
 }
 
@@ -63,7 +71,8 @@ fn real_geotiffs_build_tilesets() {
         let out = format!("real-{k}.pmtiles");
         let path = data.join(file);
         ok(&protrude(&dir, &["tiles", "build", path.to_str().unwrap(), "--out", &out, "--tile-side", "16"]));
-        let info: serde_json::Value = serde_json::from_str(&ok(&protrude(&dir, &["tiles", "info", &out, "--json"]))).unwrap();
+        let info: serde_json::Value =
+            serde_json::from_str(&ok(&protrude(&dir, &["tiles", "info", &out, "--json"]))).unwrap();
         assert_eq!(info["meta"]["sources"][0], *file, "sources are file names: {info}");
         assert!(info["meta"]["crs"]["name"].as_str().is_some_and(|c| !c.is_empty()), "{info}");
     }
@@ -80,7 +89,10 @@ fn shards_from_the_command_line_merge_to_one_build() {
         let shard = format!("{i}/3");
         ok(&build(&["--out", &part, "--shard", &shard]));
     }
-    ok(&protrude(&dir, &["tiles", "merge", "part3.pmtiles", "part1.pmtiles", "part2.pmtiles", "--out", "merged.pmtiles"]));
+    ok(&protrude(
+        &dir,
+        &["tiles", "merge", "part3.pmtiles", "part1.pmtiles", "part2.pmtiles", "--out", "merged.pmtiles"],
+    ));
     assert!(std::fs::read(dir.join("one.pmtiles")).unwrap() == std::fs::read(dir.join("merged.pmtiles")).unwrap());
 }
 
@@ -89,7 +101,11 @@ fn the_dask_run_on_a_local_cluster_matches_one_build() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let python = root.join("target/dask-venv/bin/python");
     if !python.exists() {
-        assert!(std::env::var("PROTRUDE_REQUIRE_DASK").is_err(), "PROTRUDE_REQUIRE_DASK is set but {} is missing (scripts/setup.sh installs it)", python.display());
+        assert!(
+            std::env::var("PROTRUDE_REQUIRE_DASK").is_err(),
+            "PROTRUDE_REQUIRE_DASK is set but {} is missing (scripts/setup.sh installs it)",
+            python.display()
+        );
         eprintln!("skipped: no Dask venv at {}", python.display());
         return;
     }
@@ -98,7 +114,17 @@ fn the_dask_run_on_a_local_cluster_matches_one_build() {
     let out = Command::new(&python)
         .current_dir(&dir)
         .arg(root.join("scripts/tiles-dask.py"))
-        .args(["box", "--out", "dask.pmtiles", "--shards", "3", "--workers", "2", "--binary", env!("CARGO_BIN_EXE_protrude")])
+        .args([
+            "box",
+            "--out",
+            "dask.pmtiles",
+            "--shards",
+            "3",
+            "--workers",
+            "2",
+            "--binary",
+            env!("CARGO_BIN_EXE_protrude"),
+        ])
         .args(["--", "--tile-side", "32"])
         .output()
         .expect("run python");

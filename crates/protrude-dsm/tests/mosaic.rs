@@ -412,7 +412,9 @@ fn a_mosaic_of_pieces_builds_the_one_files_tileset_tile_for_tile() {
     let dir = scratch("mosaic-tileset");
     let (w, h) = (300, 200);
     let values = raster(w, h);
-    let one = vec![piece(&values, w, [0, 0, w, h], Format::F32, Layout::Tiles(64, 48), Comp::Deflate).write(&dir, "whole.tif")];
+    let one = vec![
+        piece(&values, w, [0, 0, w, h], Format::F32, Layout::Tiles(64, 48), Comp::Deflate).write(&dir, "whole.tif")
+    ];
     let cuts = [
         ([0, 0, 150, 120], Format::I32, Layout::Strips(8), Comp::Lzw),
         ([150, 0, 150, 120], Format::F32, Layout::Tiles(32, 32), Comp::Zstd),
@@ -421,7 +423,9 @@ fn a_mosaic_of_pieces_builds_the_one_files_tileset_tile_for_tile() {
     let pieces: Vec<PathBuf> = cuts
         .iter()
         .enumerate()
-        .map(|(k, &(rect, format, layout, comp))| piece(&values, w, rect, format, layout, comp).write(&dir, &format!("p{k}.tif")))
+        .map(|(k, &(rect, format, layout, comp))| {
+            piece(&values, w, rect, format, layout, comp).write(&dir, &format!("p{k}.tif"))
+        })
         .collect();
     let options = MosaicOptions::default();
     let build = |paths: &[PathBuf], name: &str| {
@@ -432,13 +436,19 @@ fn a_mosaic_of_pieces_builds_the_one_files_tileset_tile_for_tile() {
         protrude::tileset::Archive::open(&out).unwrap()
     };
     let (a, b) = (build(&one, "one.pmtiles"), build(&pieces, "pieces.pmtiles"));
-    let strip = |m: &protrude::tileset::TilesetMeta| (m.width, m.height, m.levels, m.height_scale, m.height_range, m.base_min, m.base_max);
+    let strip = |m: &protrude::tileset::TilesetMeta| {
+        (m.width, m.height, m.levels, m.height_scale, m.height_range, m.base_min, m.base_max)
+    };
     assert_eq!(strip(a.meta()), strip(b.meta()));
     let (ea, eb) = (a.entries().unwrap(), b.entries().unwrap());
     assert_eq!(ea.len(), eb.len());
     assert!(ea.len() > 60, "several levels of tiles: {}", ea.len());
     for (x, y) in ea.iter().zip(&eb) {
         assert_eq!(x.tile_id, y.tile_id);
-        assert!(a.entry_bytes(x).unwrap() == b.entry_bytes(y).unwrap(), "tile {:?} differs", protrude::tileset::tile_coord(x.tile_id));
+        assert!(
+            a.entry_bytes(x).unwrap() == b.entry_bytes(y).unwrap(),
+            "tile {:?} differs",
+            protrude::tileset::tile_coord(x.tile_id)
+        );
     }
 }

@@ -78,7 +78,13 @@ pub struct BuildOptions {
 
 impl Default for BuildOptions {
     fn default() -> Self {
-        BuildOptions { tile_side: DEFAULT_TILE_SIDE, colour: ColourCodec::Jpeg(DEFAULT_QUALITY), jobs: 0, shard: None, force: false }
+        BuildOptions {
+            tile_side: DEFAULT_TILE_SIDE,
+            colour: ColourCodec::Jpeg(DEFAULT_QUALITY),
+            jobs: 0,
+            shard: None,
+            force: false,
+        }
     }
 }
 
@@ -158,7 +164,13 @@ impl Builder<'_> {
         target: Target,
         child: &(dyn Fn(u32, u32) -> Result<Quarter, TilesError> + Sync),
     ) -> Result<Quarter, TilesError> {
-        let make = |&(cx, cy): &(u32, u32)| if exists(self.meta, level - 1, cx, cy) { child(cx, cy).map(Some) } else { Ok(None) };
+        let make = |&(cx, cy): &(u32, u32)| {
+            if exists(self.meta, level - 1, cx, cy) {
+                child(cx, cy).map(Some)
+            } else {
+                Ok(None)
+            }
+        };
         let kids: Vec<Option<Quarter>> = match target {
             Target::Shared => children(x, y).par_iter().map(make).collect::<Result<_, _>>()?,
             Target::Segment(_) => children(x, y).iter().map(make).collect::<Result<_, _>>()?,
@@ -180,7 +192,12 @@ impl Builder<'_> {
 
 /// Builds the tileset of `region` into `out` (see the module's docs); with
 /// `options.shard`, only that shard's part.
-pub fn build(region: &dyn Region, out: &Path, options: &BuildOptions, progress: ProgressFn) -> Result<BuildReport, TilesError> {
+pub fn build(
+    region: &dyn Region,
+    out: &Path,
+    options: &BuildOptions,
+    progress: ProgressFn,
+) -> Result<BuildReport, TilesError> {
     let start = Instant::now();
     let info = region.info();
     let quality = match options.colour {
@@ -217,7 +234,9 @@ pub fn build(region: &dyn Region, out: &Path, options: &BuildOptions, progress: 
         .build()
         .map_err(|e| TilesError::Invalid(format!("cannot start {} threads: {e}", options.jobs)))?;
     pool.install(|| {
-        blocks.par_iter().try_for_each(|&(x, y)| subtree(&builder, region, block_lvl, x, y, top_codec, None).map(|_| ()))
+        blocks
+            .par_iter()
+            .try_for_each(|&(x, y)| subtree(&builder, region, block_lvl, x, y, top_codec, None).map(|_| ()))
     })?;
     let lowest = builder.lowest.load(Ordering::Relaxed);
     let tallest = builder.tallest.load(Ordering::Relaxed);
@@ -266,7 +285,9 @@ fn subtree(
         builder.emit(&tile, x, y, codec, target)?;
         return Ok(halve(&tile));
     }
-    builder.parent(level, x, y, codec, target, &|cx, cy| subtree(builder, region, level - 1, cx, cy, builder.codec, segment))
+    builder.parent(level, x, y, codec, target, &|cx, cy| {
+        subtree(builder, region, level - 1, cx, cy, builder.codec, segment)
+    })
 }
 
 /// Tile `(0, x, y)` read from the region, padded to the tile side.
@@ -278,7 +299,8 @@ fn ground_tile(builder: &Builder, region: &dyn Region, x: u32, y: u32) -> Result
     let block = region.block(rect)?;
     let r = meta.colour_ratio as usize;
     let (su, vwu, vhu) = (s as usize, vw as usize, vh as usize);
-    let bad = |what: &str| TilesError::Invalid(format!("region {} gave a block of the wrong {what} for {rect:?}", meta.name));
+    let bad =
+        |what: &str| TilesError::Invalid(format!("region {} gave a block of the wrong {what} for {rect:?}", meta.name));
     if block.heights.len() != vwu * vhu {
         return Err(bad("height count"));
     }

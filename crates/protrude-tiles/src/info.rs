@@ -71,7 +71,13 @@ pub fn info(path: &Path) -> Result<TilesetInfo, TilesError> {
         .map(|l| {
             let (w, h) = meta.level_size(l);
             let (tx, ty) = meta.level_tiles(l);
-            LevelInfo { level: l, texels: [w, h], grid: [tx, ty], tiles: 0, texel_size: meta.texel_size[0] * (1u64 << l) as f64 }
+            LevelInfo {
+                level: l,
+                texels: [w, h],
+                grid: [tx, ty],
+                tiles: 0,
+                texel_size: meta.texel_size[0] * (1u64 << l) as f64,
+            }
         })
         .collect();
     let mut layers = LayerBytes::default();
@@ -80,7 +86,11 @@ pub fn info(path: &Path) -> Result<TilesetInfo, TilesError> {
     for entry in archive.entries()? {
         let (z, x, y) = tile_coord(entry.tile_id);
         if z >= meta.levels {
-            return Err(TilesError::Invalid(format!("{}: tile at zoom {z}, beyond the {} levels", path.display(), meta.levels)));
+            return Err(TilesError::Invalid(format!(
+                "{}: tile at zoom {z}, beyond the {} levels",
+                path.display(),
+                meta.levels
+            )));
         }
         let level = meta.levels - 1 - z;
         levels[level as usize].tiles += entry.run_length;
@@ -89,7 +99,8 @@ pub fn info(path: &Path) -> Result<TilesetInfo, TilesError> {
             continue;
         }
         let bytes = archive.entry_bytes(&entry)?;
-        let fail = |reason: String| protrude::tileset::TilesetError::Tile { path: path.to_owned(), level, x, y, reason };
+        let fail =
+            |reason: String| protrude::tileset::TilesetError::Tile { path: path.to_owned(), level, x, y, reason };
         TileHeader::read(&bytes).map_err(fail)?;
         let parts = sections(&bytes).map_err(fail)?;
         layers.headers += protrude::tileset::tile::HEADER_BYTES as u64 + 8 * parts.len() as u64;

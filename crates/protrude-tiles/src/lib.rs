@@ -20,8 +20,8 @@ pub mod build;
 pub mod info;
 pub mod levels;
 pub mod merge;
-pub mod quadtree;
 mod output;
+pub mod quadtree;
 
 pub use build::{build, BuildOptions, Shard, DEFAULT_QUALITY, DEFAULT_TILE_SIDE};
 pub use info::{info, TilesetInfo};

@@ -8,9 +8,9 @@
 //! byte, as building the whole tileset at once.
 
 use crate::build::{Builder, Target};
-use crate::quadtree::{children, exists, tiles_in_id_order};
 use crate::levels::{halve, Quarter};
 use crate::output::Output;
+use crate::quadtree::{children, exists, tiles_in_id_order};
 use crate::{BuildReport, TilesError};
 use protrude::tileset::{tile_coord, Archive, ColourCodec, TilesetMeta};
 use std::collections::HashMap;
@@ -64,9 +64,12 @@ pub fn merge(
     }
     let expected = tiles_in_id_order(&meta, block_level);
     if let Some(&(x, y)) = expected.iter().find(|t| !blocks.contains_key(t)) {
-        return Err(TilesError::Invalid(format!("no part holds block {x}/{y} of level {block_level}: a shard is missing")));
+        return Err(TilesError::Invalid(format!(
+            "no part holds block {x}/{y} of level {block_level}: a shard is missing"
+        )));
     }
-    let above: u64 = (block_level + 1..meta.levels).map(|l| meta.level_tiles(l)).map(|(a, b)| a as u64 * b as u64).sum();
+    let above: u64 =
+        (block_level + 1..meta.levels).map(|l| meta.level_tiles(l)).map(|(a, b)| a as u64 * b as u64).sum();
     let total = expected.len() as u64 + above;
     let codec = match meta.colour_quality {
         Some(q) => ColourCodec::Jpeg(q),
@@ -123,7 +126,10 @@ fn above_blocks(
 fn whole_meta(archives: &[Archive]) -> Result<TilesetMeta, TilesError> {
     let first = archives[0].meta();
     let Some(shard) = first.shard else {
-        return Err(TilesError::Invalid(format!("{} is a whole tileset, not a shard's part", archives[0].path().display())));
+        return Err(TilesError::Invalid(format!(
+            "{} is a whole tileset, not a shard's part",
+            archives[0].path().display()
+        )));
     };
     let strip = |m: &TilesetMeta| TilesetMeta { shard: None, height_range: [0, 0], ..m.clone() };
     let common = strip(first);

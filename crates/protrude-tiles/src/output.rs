@@ -135,7 +135,8 @@ impl Output {
     /// Writes the archive in post-order and renames it into place; returns its bytes.
     pub fn finish(self, meta: &TilesetMeta, parts: &[Archive]) -> Result<u64, TilesError> {
         self.write(meta, parts)?;
-        std::fs::rename(&self.partial, &self.target).map_err(|source| TilesError::Io { path: self.target.clone(), source })?;
+        std::fs::rename(&self.partial, &self.target)
+            .map_err(|source| TilesError::Io { path: self.target.clone(), source })?;
         Ok(std::fs::metadata(&self.target).map(|m| m.len()).unwrap_or(0))
     }
 
@@ -152,7 +153,8 @@ impl Output {
             let (clat, clon) = geo.lat_lon((min + max) / 2.0);
             writer = writer.bounds(lon0, lat0, lon1, lat1).center(clon, clat).center_zoom(0);
         }
-        let file = File::create(&self.partial).map_err(|source| TilesError::Io { path: self.partial.clone(), source })?;
+        let file =
+            File::create(&self.partial).map_err(|source| TilesError::Io { path: self.partial.clone(), source })?;
         let mut out = writer.create(file).map_err(pm_fail)?;
         let mut add = |id: u64, bytes: &[u8]| -> Result<(), TilesError> {
             let (z, x, y) = tile_coord(id);
@@ -162,7 +164,8 @@ impl Output {
             output: self,
             meta,
             parts,
-            spool: File::open(&self.spool_path).map_err(|source| TilesError::Io { path: self.spool_path.clone(), source })?,
+            spool: File::open(&self.spool_path)
+                .map_err(|source| TilesError::Io { path: self.spool_path.clone(), source })?,
             index: std::mem::take(&mut *self.index.lock().expect("index")),
             segments: std::mem::take(&mut *self.segments.lock().expect("segments")),
             written: 0,
@@ -195,7 +198,8 @@ impl Writing<'_> {
     fn visit(&mut self, level: u8, x: u32, y: u32, add: &mut AddTile) -> Result<(), TilesError> {
         let id = tile_id(self.meta.zoom(level), x, y);
         if let Some((path, tiles)) = self.segments.remove(&id) {
-            let mut file = BufReader::new(File::open(&path).map_err(|source| TilesError::Io { path: path.clone(), source })?);
+            let mut file =
+                BufReader::new(File::open(&path).map_err(|source| TilesError::Io { path: path.clone(), source })?);
             let mut buf = Vec::new();
             for (tile, len) in tiles {
                 buf.resize(len as usize, 0);
@@ -248,7 +252,9 @@ impl Drop for Output {
         // of the work may stay.
         let _ = std::fs::remove_file(&self.spool_path);
         let _ = std::fs::remove_file(&self.partial);
-        for (path, _) in self.segments.lock().map(|mut s| s.drain().map(|(_, v)| v).collect::<Vec<_>>()).unwrap_or_default() {
+        for (path, _) in
+            self.segments.lock().map(|mut s| s.drain().map(|(_, v)| v).collect::<Vec<_>>()).unwrap_or_default()
+        {
             let _ = std::fs::remove_file(path);
         }
     }

@@ -40,4 +40,3 @@ pub fn exists(meta: &TilesetMeta, level: u8, x: u32, y: u32) -> bool {
 pub fn children(x: u32, y: u32) -> [(u32, u32); 4] {
     [(2 * x, 2 * y), (2 * x + 1, 2 * y), (2 * x, 2 * y + 1), (2 * x + 1, 2 * y + 1)]
 }
-

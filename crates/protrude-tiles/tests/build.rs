@@ -24,7 +24,9 @@ fn random_scene(seed: u64, w: u32, h: u32, ratio: u32) -> Scene {
         top.unwrap_or((i * 7 + j * 13) % 50) as f32 / 65535.0
     };
     let heightfield = Heightfield::from_fn(w, h, height).unwrap();
-    let texture = ColorTexture::from_fn(w * ratio, h * ratio, |i, j| [(i * 3) as u8, (j * 5) as u8, ((i ^ j) * 11) as u8, 255]).unwrap();
+    let texture =
+        ColorTexture::from_fn(w * ratio, h * ratio, |i, j| [(i * 3) as u8, (j * 5) as u8, ((i ^ j) * 11) as u8, 255])
+            .unwrap();
     let facade = ColorTexture::from_fn(w, h, |i, j| {
         if height(i, j) > 0.01 {
             FacadeTexel::new(1 + (i + j) % 8, 3.0 + (i % 3) as f32 * 0.1, 4).unwrap().encode()
@@ -140,7 +142,10 @@ fn shards_merged_and_thread_counts_give_the_same_bytes() {
         let mut reversed = parts.clone();
         reversed.reverse();
         merge(&reversed, &merged, false, 2, &|_, _| {}).unwrap();
-        assert!(std::fs::read(&merged).unwrap() == std::fs::read(&one).unwrap(), "{count} shards merged differ from one build");
+        assert!(
+            std::fs::read(&merged).unwrap() == std::fs::read(&one).unwrap(),
+            "{count} shards merged differ from one build"
+        );
         // Missing or repeated shards are refused, naming the problem.
         let missing = merge(&parts[1..], &d.join("x.pmtiles"), false, 1, &|_, _| {}).unwrap_err().to_string();
         assert!(missing.contains("missing"), "{missing}");
@@ -223,7 +228,8 @@ impl protrude::region::Region for Strip {
     }
 
     fn block(&self, rect: protrude::region::BlockRect) -> protrude::Result<protrude::region::RegionBlock> {
-        let heights = (0..rect.texels()).map(|k| ((rect.x as usize + k % rect.width as usize) % 65536) as u16).collect();
+        let heights =
+            (0..rect.texels()).map(|k| ((rect.x as usize + k % rect.width as usize) % 65536) as u16).collect();
         Ok(protrude::region::RegionBlock { rect, heights, colour: vec![[9, 9, 9, 255]; rect.texels()], facade: None })
     }
 }

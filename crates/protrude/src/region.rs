@@ -70,7 +70,11 @@ impl RegionInfo {
         if rect.fits(self.width, self.height) {
             return Ok(());
         }
-        Err(Error::invalid("block", format!("{rect:?}"), format!("must lie inside the {}x{} region", self.width, self.height)))
+        Err(Error::invalid(
+            "block",
+            format!("{rect:?}"),
+            format!("must lie inside the {}x{} region", self.width, self.height),
+        ))
     }
 
     /// World units per heightmap texel along x and y.

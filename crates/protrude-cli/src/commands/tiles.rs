@@ -141,7 +141,8 @@ fn build(args: BuildArgs) -> Result<()> {
         ColourCodec::Jpeg(q)
     };
     let region = open_region(&args)?;
-    let options = BuildOptions { tile_side: args.tile_side, colour, jobs: args.jobs, shard: args.shard, force: args.force };
+    let options =
+        BuildOptions { tile_side: args.tile_side, colour, jobs: args.jobs, shard: args.shard, force: args.force };
     let bar = tile_bar();
     let result = protrude_tiles::build(region.as_ref(), &args.out, &options, &|done, total| {
         bar.set_length(total);
@@ -172,7 +173,8 @@ fn report(r: &BuildReport, json: bool) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(r)?);
         return Ok(());
     }
-    let memory = r.peak_memory_bytes.map(|b| format!("{:.0} MiB", b as f64 / (1 << 20) as f64)).unwrap_or("unknown".into());
+    let memory =
+        r.peak_memory_bytes.map(|b| format!("{:.0} MiB", b as f64 / (1 << 20) as f64)).unwrap_or("unknown".into());
     println!(
         "wrote {}: {} tiles in {} levels, {:.1} MiB; {:.3} Gtexels at level 0 in {:.1} s ({:.2} Mtexels/s); peak memory {memory}",
         r.path,
@@ -240,8 +242,7 @@ fn open_region(args: &BuildArgs) -> Result<Box<dyn Region>> {
 }
 
 fn is_geotiff_source(path: &Path) -> bool {
-    path.is_dir()
-        || path.extension().is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"))
+    path.is_dir() || path.extension().is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"))
 }
 
 /// A source as the metadata records it: a file's name, never this machine's path.

@@ -84,7 +84,12 @@ pub fn run(args: TilesBenchArgs) -> Result<()> {
             texels_per_second: num("texels_per_second"),
             peak_memory_bytes: r["peak_memory_bytes"].as_u64(),
         };
-        eprintln!("  {:.1} s, {:.2} Mtexels/s, {}", row.seconds, row.texels_per_second / 1e6, mib(row.peak_memory_bytes));
+        eprintln!(
+            "  {:.1} s, {:.2} Mtexels/s, {}",
+            row.seconds,
+            row.texels_per_second / 1e6,
+            mib(row.peak_memory_bytes)
+        );
         rows.push(row);
         if !args.keep {
             let _ = std::fs::remove_file(&archive);
@@ -93,7 +98,11 @@ pub fn run(args: TilesBenchArgs) -> Result<()> {
     let folder = scene_folder_bytes(&args.out.join("city-1km-scene"))?;
     let report = Report {
         command: std::env::args().collect::<Vec<_>>().join(" "),
-        threads: if args.jobs == 0 { std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) } else { args.jobs },
+        threads: if args.jobs == 0 {
+            std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+        } else {
+            args.jobs
+        },
         city_1km_archive_bytes: rows.iter().find(|r| r.km == 1).map(|r| r.bytes),
         city_1km_scene_folder_bytes: folder,
         rows,
@@ -177,7 +186,8 @@ fn chart(rows: &[Row]) -> Result<String> {
         root.fill(&WHITE)?;
         let (left, right) = root.split_horizontally(380);
         let km: Vec<f64> = rows.iter().map(|r| r.km as f64).collect();
-        let (lo, hi) = (km.iter().copied().fold(f64::MAX, f64::min) / 1.4, km.iter().copied().fold(0.0, f64::max) * 1.4);
+        let (lo, hi) =
+            (km.iter().copied().fold(f64::MAX, f64::min) / 1.4, km.iter().copied().fold(0.0, f64::max) * 1.4);
         for (area, title, value, unit) in [
             (&left, "build throughput", (|r: &Row| r.texels_per_second / 1e6) as fn(&Row) -> f64, "Mtexels/s"),
             (&right, "peak memory", |r: &Row| r.peak_memory_bytes.unwrap_or(0) as f64 / (1u64 << 20) as f64, "MiB"),

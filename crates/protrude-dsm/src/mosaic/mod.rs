@@ -312,7 +312,8 @@ impl Mosaic {
         }
         // File names, never paths: the metadata of a tileset must not depend on where
         // the files lie (the shards of a cluster build see them at other paths).
-        let file_name = |p: &Path| p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned());
+        let file_name =
+            |p: &Path| p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned());
         let mut sources: Vec<String> = files.iter().map(|p| file_name(p)).collect();
         if let Some(o) = &ortho {
             sources.extend(o.files.iter().map(|p| format!("ortho {}", file_name(p))));

@@ -80,9 +80,12 @@ impl Archive {
         }
         file.read_exact(&mut bytes).map_err(|e| fail(format!("cannot read the header: {e}")))?;
         let header = parse_header(&bytes).map_err(fail)?;
-        for (name, (offset, len)) in
-            [("root directory", header.root), ("metadata", header.metadata), ("leaf directories", header.leaves), ("tile data", header.data)]
-        {
+        for (name, (offset, len)) in [
+            ("root directory", header.root),
+            ("metadata", header.metadata),
+            ("leaf directories", header.leaves),
+            ("tile data", header.data),
+        ] {
             if offset.checked_add(len).is_none_or(|end| end > file_len) {
                 return Err(fail(format!(
                     "the {name} at {offset}+{len} lies past the file's end ({file_len} bytes): truncated?"
@@ -140,7 +143,9 @@ impl Archive {
         for _depth in 0..4 {
             let Some(entry) = find(&dir, id) else { return Ok(None) };
             if entry.run_length > 0 {
-                return self.read_at(self.header.data.0, self.header.data.1, entry.offset, entry.length, "tile").map(Some);
+                return self
+                    .read_at(self.header.data.0, self.header.data.1, entry.offset, entry.length, "tile")
+                    .map(Some);
             }
             dir = self.leaf(&entry)?;
         }
@@ -151,9 +156,8 @@ impl Archive {
     /// does not decode is an error naming the file and the tile.
     pub fn tile(&self, level: u8, x: u32, y: u32) -> Result<Option<super::TileData>, TilesetError> {
         let Some(bytes) = self.tile_bytes(level, x, y)? else { return Ok(None) };
-        let tile = super::TileData::decode(&bytes, self.meta.tile_side, self.meta.colour_ratio).map_err(|reason| {
-            TilesetError::Tile { path: self.path.clone(), level, x, y, reason }
-        })?;
+        let tile = super::TileData::decode(&bytes, self.meta.tile_side, self.meta.colour_ratio)
+            .map_err(|reason| TilesetError::Tile { path: self.path.clone(), level, x, y, reason })?;
         if tile.level != level {
             return Err(TilesetError::Tile {
                 path: self.path.clone(),
@@ -203,7 +207,8 @@ impl Archive {
         if let Some(dir) = self.leaves.lock().expect("leaf cache").get(&entry.offset) {
             return Ok(dir.clone());
         }
-        let raw = self.read_at(self.header.leaves.0, self.header.leaves.1, entry.offset, entry.length, "leaf directory")?;
+        let raw =
+            self.read_at(self.header.leaves.0, self.header.leaves.1, entry.offset, entry.length, "leaf directory")?;
         let bytes = self.inflate(&raw, "leaf directory")?;
         let dir = std::sync::Arc::new(parse_directory(&bytes).map_err(|r| self.fail(format!("leaf directory: {r}")))?);
         let mut cache = self.leaves.lock().expect("leaf cache");
@@ -238,9 +243,18 @@ impl Archive {
     }
 
     /// Reads `len` bytes at `offset` within the section `[start, start + section_len)`.
-    fn read_at(&self, start: u64, section_len: u64, offset: u64, len: u64, what: &str) -> Result<Vec<u8>, TilesetError> {
+    fn read_at(
+        &self,
+        start: u64,
+        section_len: u64,
+        offset: u64,
+        len: u64,
+        what: &str,
+    ) -> Result<Vec<u8>, TilesetError> {
         if offset.checked_add(len).is_none_or(|end| end > section_len) || len > MAX_SECTION_BYTES {
-            return Err(self.fail(format!("a {what} at {offset}+{len} lies outside its section of {section_len} bytes")));
+            return Err(
+                self.fail(format!("a {what} at {offset}+{len} lies outside its section of {section_len} bytes"))
+            );
         }
         let mut buf = vec![0u8; len as usize];
         let mut file = self.file.lock().expect("archive file");
@@ -447,6 +461,9 @@ mod tests {
         assert!(parse_directory(&[]).is_err());
         assert!(parse_directory(&[200]).is_err());
         assert!(parse_directory(&[3, 1, 1]).is_err());
-        assert_eq!(parse_directory(&[1, 5, 1, 9, 1]).unwrap(), vec![DirEntry { tile_id: 5, offset: 0, length: 9, run_length: 1 }]);
+        assert_eq!(
+            parse_directory(&[1, 5, 1, 9, 1]).unwrap(),
+            vec![DirEntry { tile_id: 5, offset: 0, length: 9, run_length: 1 }]
+        );
     }
 }

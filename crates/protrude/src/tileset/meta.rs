@@ -173,7 +173,10 @@ impl TilesetMeta {
         }
         if let Some(s) = self.shard {
             if s.count == 0 || s.index >= s.count || s.block_level >= self.levels {
-                return Err(format!("shard {}/{} at block level {} of {} levels", s.index, s.count, s.block_level, self.levels));
+                return Err(format!(
+                    "shard {}/{} at block level {} of {} levels",
+                    s.index, s.count, s.block_level, self.levels
+                ));
             }
         }
         Ok(())

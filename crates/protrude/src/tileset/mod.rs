@@ -67,11 +67,9 @@ pub fn open_tileset(path: &Path) -> crate::Result<Scene> {
             let (x0, y0) = (x * side, y * side);
             let (vw, vh) = ((w - x0).min(side), (h - y0).min(side));
             if (tile.valid_width, tile.valid_height) != (vw, vh) {
-                return Err(fail(format!(
-                    "valid part {}x{}, expected {vw}x{vh}",
-                    tile.valid_width, tile.valid_height
-                ))
-                .into());
+                return Err(
+                    fail(format!("valid part {}x{}, expected {vw}x{vh}", tile.valid_width, tile.valid_height)).into()
+                );
             }
             if meta.has_facade != tile.facade.is_some() {
                 return Err(fail("facade map present where the metadata says otherwise, or missing".into()).into());

@@ -123,7 +123,9 @@ impl TileData {
             push_section(&mut out, section::MEAN_HEIGHTS, &zlib(&delta_rows(mean, side)));
         }
         match colour {
-            ColourCodec::Jpeg(quality) => push_section(&mut out, section::COLOUR_JPEG, &jpeg(&self.colour, cside, quality)),
+            ColourCodec::Jpeg(quality) => {
+                push_section(&mut out, section::COLOUR_JPEG, &jpeg(&self.colour, cside, quality))
+            }
             ColourCodec::Lossless => push_section(&mut out, section::COLOUR_RAW, &zlib(bytemuck_rgb(&self.colour))),
         }
         if let Some(facade) = &self.facade {
@@ -194,7 +196,11 @@ impl TileData {
             return Err("no colour section".into());
         }
         if tile.tallest() != header.tallest {
-            return Err(format!("header says tallest {} but the heights' tallest is {}", header.tallest, tile.tallest()));
+            return Err(format!(
+                "header says tallest {} but the heights' tallest is {}",
+                header.tallest,
+                tile.tallest()
+            ));
         }
         Ok(tile)
     }
@@ -395,7 +401,8 @@ mod tests {
         let back = TileData::decode(&tile.encode(ColourCodec::Jpeg(90)), 64, 2).unwrap();
         assert_eq!(back.heights, tile.heights);
         assert_eq!(back.facade, tile.facade);
-        let worst = back.colour.iter().zip(&tile.colour).flat_map(|(a, b)| (0..3).map(move |c| a[c].abs_diff(b[c]))).max();
+        let worst =
+            back.colour.iter().zip(&tile.colour).flat_map(|(a, b)| (0..3).map(move |c| a[c].abs_diff(b[c]))).max();
         assert!(worst.unwrap() <= 12, "JPEG at 90 on a smooth ramp: {worst:?}");
     }
 
