@@ -146,7 +146,4 @@ pub enum TilesetError {
         /// What is wrong.
         reason: String,
     },
-    /// A tile's encoding, before it is known which tile it is.
-    #[error("{0}")]
-    Format(String),
 }

@@ -13,7 +13,7 @@ use std::collections::HashMap;
 use std::fs::File;
 use std::io::{Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 /// Bytes of a PMTiles v3 header.
 pub const PMTILES_HEADER_BYTES: usize = 127;
@@ -59,12 +59,9 @@ pub struct DirEntry {
 
 /// A PMTiles archive open for reading, with the protrude metadata it holds, checked.
 pub struct Archive {
-    path: PathBuf,
-    file: Mutex<File>,
-    file_len: u64,
-    header: PmHeader,
-    root: Vec<DirEntry>,
-    leaves: Mutex<HashMap<u64, std::sync::Arc<Vec<DirEntry>>>>,
+    source: Source,
+    root: Arc<Vec<DirEntry>>,
+    leaves: Mutex<HashMap<u64, Arc<Vec<DirEntry>>>>,
     meta: TilesetMeta,
 }
 
@@ -92,18 +89,10 @@ impl Archive {
                 )));
             }
         }
-        let archive_partial = Archive {
-            path: path.to_owned(),
-            file: Mutex::new(file),
-            file_len,
-            header,
-            root: Vec::new(),
-            leaves: Mutex::new(HashMap::new()),
-            meta: placeholder_meta(),
-        };
-        let root_bytes = archive_partial.read_section(header.root, "root directory")?;
+        let source = Source { path: path.to_owned(), file: Mutex::new(file), file_len, header };
+        let root_bytes = source.read_section(header.root, "root directory")?;
         let root = parse_directory(&root_bytes).map_err(|r| fail(format!("root directory: {r}")))?;
-        let meta_bytes = archive_partial.read_section(header.metadata, "metadata")?;
+        let meta_bytes = source.read_section(header.metadata, "metadata")?;
         let meta: TilesetMeta = serde_json::from_slice(&meta_bytes)
             .map_err(|e| fail(format!("metadata is not a protrude tileset's: {e}")))?;
         meta.validate().map_err(|r| fail(format!("metadata: {r}")))?;
@@ -113,12 +102,12 @@ impl Archive {
                 header.tile_compression
             )));
         }
-        Ok(Archive { root, meta, ..archive_partial })
+        Ok(Archive { source, root: Arc::new(root), leaves: Mutex::new(HashMap::new()), meta })
     }
 
     /// The file.
     pub fn path(&self) -> &Path {
-        &self.path
+        &self.source.path
     }
 
     /// The metadata, checked.
@@ -128,28 +117,26 @@ impl Archive {
 
     /// The header.
     pub fn header(&self) -> &PmHeader {
-        &self.header
+        &self.source.header
     }
 
     /// The file's size in bytes.
     pub fn file_len(&self) -> u64 {
-        self.file_len
+        self.source.file_len
     }
 
     /// The bytes of tile `(level, x, y)`, or `None` where the archive has none.
     pub fn tile_bytes(&self, level: u8, x: u32, y: u32) -> Result<Option<Vec<u8>>, TilesetError> {
         let id = tile_id(self.meta.zoom(level), x, y);
-        let mut dir: std::sync::Arc<Vec<DirEntry>> = std::sync::Arc::new(self.root.clone());
+        let mut dir = self.root.clone();
         for _depth in 0..4 {
             let Some(entry) = find(&dir, id) else { return Ok(None) };
             if entry.run_length > 0 {
-                return self
-                    .read_at(self.header.data.0, self.header.data.1, entry.offset, entry.length, "tile")
-                    .map(Some);
+                return self.entry_bytes(&entry).map(Some);
             }
             dir = self.leaf(&entry)?;
         }
-        Err(self.fail("leaf directories nest deeper than 3".into()))
+        Err(self.source.fail("leaf directories nest deeper than 3".into()))
     }
 
     /// Decodes tile `(level, x, y)`, or `None` where the archive has none. A tile that
@@ -157,10 +144,10 @@ impl Archive {
     pub fn tile(&self, level: u8, x: u32, y: u32) -> Result<Option<super::TileData>, TilesetError> {
         let Some(bytes) = self.tile_bytes(level, x, y)? else { return Ok(None) };
         let tile = super::TileData::decode(&bytes, self.meta.tile_side, self.meta.colour_ratio)
-            .map_err(|reason| TilesetError::Tile { path: self.path.clone(), level, x, y, reason })?;
+            .map_err(|reason| TilesetError::Tile { path: self.source.path.clone(), level, x, y, reason })?;
         if tile.level != level {
             return Err(TilesetError::Tile {
-                path: self.path.clone(),
+                path: self.source.path.clone(),
                 level,
                 x,
                 y,
@@ -173,24 +160,25 @@ impl Archive {
     /// Every tile entry (leaf directories expanded), in tile-id order.
     pub fn entries(&self) -> Result<Vec<DirEntry>, TilesetError> {
         let mut out = Vec::new();
-        let root = self.root.clone();
-        self.collect(&root, 0, &mut out)?;
+        self.collect(&self.root, 0, &mut out)?;
         let most: u64 = (0..self.meta.levels).map(|l| self.meta.level_tiles(l)).map(|(x, y)| x as u64 * y as u64).sum();
         let addressed = out.iter().try_fold(0u64, |n, e| n.checked_add(e.run_length));
         if addressed.is_none_or(|n| n > most) {
-            return Err(self.fail(format!("the directories address more tiles than the {most} its levels hold")));
+            return Err(self
+                .source
+                .fail(format!("the directories address more tiles than the {most} its levels hold")));
         }
         Ok(out)
     }
 
     /// The bytes of a tile entry (from [`Archive::entries`]).
     pub fn entry_bytes(&self, entry: &DirEntry) -> Result<Vec<u8>, TilesetError> {
-        self.read_at(self.header.data.0, self.header.data.1, entry.offset, entry.length, "tile")
+        self.source.read_at(self.source.header.data.0, self.source.header.data.1, entry.offset, entry.length, "tile")
     }
 
     fn collect(&self, dir: &[DirEntry], depth: u32, out: &mut Vec<DirEntry>) -> Result<(), TilesetError> {
         if depth > 3 {
-            return Err(self.fail("leaf directories nest deeper than 3".into()));
+            return Err(self.source.fail("leaf directories nest deeper than 3".into()));
         }
         for entry in dir {
             if entry.run_length > 0 {
@@ -203,14 +191,19 @@ impl Archive {
         Ok(())
     }
 
-    fn leaf(&self, entry: &DirEntry) -> Result<std::sync::Arc<Vec<DirEntry>>, TilesetError> {
+    fn leaf(&self, entry: &DirEntry) -> Result<Arc<Vec<DirEntry>>, TilesetError> {
         if let Some(dir) = self.leaves.lock().expect("leaf cache").get(&entry.offset) {
             return Ok(dir.clone());
         }
-        let raw =
-            self.read_at(self.header.leaves.0, self.header.leaves.1, entry.offset, entry.length, "leaf directory")?;
-        let bytes = self.inflate(&raw, "leaf directory")?;
-        let dir = std::sync::Arc::new(parse_directory(&bytes).map_err(|r| self.fail(format!("leaf directory: {r}")))?);
+        let raw = self.source.read_at(
+            self.source.header.leaves.0,
+            self.source.header.leaves.1,
+            entry.offset,
+            entry.length,
+            "leaf directory",
+        )?;
+        let bytes = self.source.inflate(&raw, "leaf directory")?;
+        let dir = Arc::new(parse_directory(&bytes).map_err(|r| self.source.fail(format!("leaf directory: {r}")))?);
         let mut cache = self.leaves.lock().expect("leaf cache");
         if cache.len() > 256 {
             cache.clear();
@@ -218,7 +211,17 @@ impl Archive {
         cache.insert(entry.offset, dir.clone());
         Ok(dir)
     }
+}
 
+/// The file under an archive: its header, and checked reads of its sections.
+struct Source {
+    path: PathBuf,
+    file: Mutex<File>,
+    file_len: u64,
+    header: PmHeader,
+}
+
+impl Source {
     fn read_section(&self, (offset, len): (u64, u64), what: &str) -> Result<Vec<u8>, TilesetError> {
         let raw = self.read_at(0, self.file_len, offset, len, what)?;
         self.inflate(&raw, what)
@@ -403,35 +406,6 @@ fn parse_directory(bytes: &[u8]) -> Result<Vec<DirEntry>, String> {
         };
     }
     Ok(entries)
-}
-
-fn placeholder_meta() -> TilesetMeta {
-    TilesetMeta {
-        format: String::new(),
-        version: 0,
-        tile_version: 0,
-        name: String::new(),
-        width: 0,
-        height: 0,
-        tile_side: 0,
-        levels: 0,
-        colour_ratio: 0,
-        colour_codec: String::new(),
-        colour_quality: None,
-        coarser_heights: String::new(),
-        height_scale: 0.0,
-        height_steps: 0,
-        height_range: [0, 0],
-        base_min: [0.0; 2],
-        base_max: [0.0; 2],
-        texel_size: [0.0; 2],
-        has_facade: false,
-        geo: None,
-        crs: None,
-        attribution: None,
-        sources: Vec::new(),
-        shard: None,
-    }
 }
 
 #[cfg(test)]

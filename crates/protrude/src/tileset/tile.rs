@@ -29,7 +29,6 @@
 //!
 //! A tile has kind 1 and exactly one of 3 and 4; 2 and 5 are optional.
 
-use super::TilesetError;
 use flate2::read::ZlibDecoder;
 use flate2::write::ZlibEncoder;
 use std::io::{Read, Write};
@@ -126,7 +125,7 @@ impl TileData {
             ColourCodec::Jpeg(quality) => {
                 push_section(&mut out, section::COLOUR_JPEG, &jpeg(&self.colour, cside, quality))
             }
-            ColourCodec::Lossless => push_section(&mut out, section::COLOUR_RAW, &zlib(bytemuck_rgb(&self.colour))),
+            ColourCodec::Lossless => push_section(&mut out, section::COLOUR_RAW, &zlib(self.colour.as_flattened())),
         }
         if let Some(facade) = &self.facade {
             let bytes: Vec<u8> = facade.iter().flatten().copied().collect();
@@ -137,7 +136,8 @@ impl TileData {
     }
 
     /// Decodes a tile; `side` and `colour_ratio` are the tileset's, which every tile
-    /// must repeat. Any damage is a [`TilesetError::Tile`] saying what is wrong.
+    /// must repeat. Any damage is the reason, which [`super::Archive::tile`] puts in a
+    /// [`super::TilesetError::Tile`] naming the file and the tile.
     pub fn decode(bytes: &[u8], side: u32, colour_ratio: u32) -> Result<TileData, String> {
         let header = TileHeader::read(bytes)?;
         if header.side != side || header.colour_ratio != colour_ratio {
@@ -314,10 +314,6 @@ fn undelta_rows(bytes: &[u8], side: usize) -> Vec<u16> {
     out
 }
 
-fn bytemuck_rgb(colour: &[[u8; 3]]) -> &[u8] {
-    colour.as_flattened()
-}
-
 /// zlib at a fixed level, so the same input always gives the same bytes.
 fn zlib(bytes: &[u8]) -> Vec<u8> {
     let mut encoder = ZlibEncoder::new(Vec::with_capacity(bytes.len() / 4), flate2::Compression::new(6));
@@ -354,12 +350,6 @@ fn unjpeg(body: &[u8], side: usize) -> Result<Vec<[u8; 3]>, String> {
         return Err(format!("colour is {}x{}, expected {side}x{side}", image.width(), image.height()));
     }
     Ok(image.into_rgb8().pixels().map(|p| p.0).collect())
-}
-
-impl From<String> for TilesetError {
-    fn from(reason: String) -> Self {
-        TilesetError::Format(reason)
-    }
 }
 
 #[cfg(test)]
