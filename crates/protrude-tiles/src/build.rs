@@ -206,7 +206,6 @@ pub fn build(
         ColourCodec::Lossless => None,
     };
     let mut meta = TilesetMeta::for_region(info, options.tile_side, quality);
-    meta.height_range = [0, 65535]; // checked below; set from the tiles at the end
     meta.validate().map_err(|reason| TilesError::Invalid(format!("region {}: {reason}", info.name)))?;
     let output = Output::create(out, options.force)?;
     let (block_lvl, blocks) = match options.shard {

@@ -12,6 +12,7 @@ use crate::levels::{halve, Quarter};
 use crate::output::Output;
 use crate::quadtree::{children, exists, tiles_in_id_order};
 use crate::{BuildReport, TilesError};
+use protrude::tileset::archive::DirEntry;
 use protrude::tileset::{tile_coord, Archive, ColourCodec, TilesetMeta};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -31,7 +32,8 @@ pub fn merge(
         return Err(TilesError::Invalid("no parts to merge".into()));
     }
     let archives: Vec<Archive> = parts.iter().map(|p| Archive::open(p)).collect::<Result<_, _>>()?;
-    let meta = whole_meta(&archives)?;
+    let entries: Vec<Vec<DirEntry>> = archives.iter().map(Archive::entries).collect::<Result<_, _>>()?;
+    let meta = whole_meta(&archives, &entries)?;
     let block_level = archives[0].meta().shard.expect("checked by whole_meta").block_level;
     let output = Output::create(out, force)?;
 
@@ -39,8 +41,8 @@ pub fn merge(
     let block_zoom = meta.zoom(block_level);
     let mut blocks: HashMap<(u32, u32), usize> = HashMap::new();
     let mut copied = 0u64;
-    for (k, archive) in archives.iter().enumerate() {
-        for entry in archive.entries()? {
+    for (k, (archive, entries)) in archives.iter().zip(&entries).enumerate() {
+        for entry in entries {
             for id in entry.tile_id..entry.tile_id + entry.run_length {
                 let (z, x, y) = tile_coord(id);
                 if z == block_zoom {
@@ -123,7 +125,7 @@ fn above_blocks(
 }
 
 /// The metadata of the whole tileset, from its parts, checking they belong together.
-fn whole_meta(archives: &[Archive]) -> Result<TilesetMeta, TilesError> {
+fn whole_meta(archives: &[Archive], entries: &[Vec<DirEntry>]) -> Result<TilesetMeta, TilesError> {
     let first = archives[0].meta();
     let Some(shard) = first.shard else {
         return Err(TilesError::Invalid(format!(
@@ -135,7 +137,7 @@ fn whole_meta(archives: &[Archive]) -> Result<TilesetMeta, TilesError> {
     let common = strip(first);
     let mut seen = vec![false; shard.count as usize];
     let (mut lo, mut hi) = (u16::MAX, 0u16);
-    for archive in archives {
+    for (archive, entries) in archives.iter().zip(entries) {
         let m = archive.meta();
         let path = archive.path().display();
         let Some(s) = m.shard else {
@@ -150,7 +152,7 @@ fn whole_meta(archives: &[Archive]) -> Result<TilesetMeta, TilesError> {
         if std::mem::replace(&mut seen[s.index as usize], true) {
             return Err(TilesError::Invalid(format!("{path} repeats shard {}/{}", s.index + 1, s.count)));
         }
-        if !archive.entries()?.is_empty() {
+        if !entries.is_empty() {
             lo = lo.min(m.height_range[0]);
             hi = hi.max(m.height_range[1]);
         }

@@ -168,7 +168,6 @@ impl Output {
                 .map_err(|source| TilesError::Io { path: self.spool_path.clone(), source })?,
             index: std::mem::take(&mut *self.index.lock().expect("index")),
             segments: std::mem::take(&mut *self.segments.lock().expect("segments")),
-            written: 0,
         };
         if meta.levels > 0 && !(writing.index.is_empty() && writing.segments.is_empty()) {
             writing.visit(meta.levels - 1, 0, 0, &mut add)?;
@@ -191,7 +190,6 @@ struct Writing<'a> {
     spool: File,
     index: HashMap<u64, Stored>,
     segments: HashMap<u64, SegmentFile>,
-    written: u64,
 }
 
 impl Writing<'_> {
@@ -205,7 +203,6 @@ impl Writing<'_> {
                 buf.resize(len as usize, 0);
                 file.read_exact(&mut buf).map_err(|source| TilesError::Io { path: path.clone(), source })?;
                 add(tile, &buf)?;
-                self.written += 1;
             }
             let _ = std::fs::remove_file(&path);
             return Ok(());
@@ -232,7 +229,6 @@ impl Writing<'_> {
             }
         };
         add(id, &bytes)?;
-        self.written += 1;
         Ok(())
     }
 }
