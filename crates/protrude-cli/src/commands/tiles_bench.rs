@@ -6,6 +6,7 @@
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use plotters::prelude::*;
+use protrude::import::output::ImportedScene;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -116,32 +117,24 @@ pub fn run(args: TilesBenchArgs) -> Result<()> {
     Ok(())
 }
 
-/// Writes the 1 km city's scene folder as the importers write one and returns its bytes.
+/// Writes the 1 km city's scene folder as the importers write one
+/// ([`ImportedScene::write`]) and returns its bytes.
 fn scene_folder_bytes(dir: &Path) -> Result<u64> {
-    use protrude::scene::file;
-    let scene = protrude::builtin::default_city()?;
-    std::fs::create_dir_all(dir)?;
-    file::save_heightmap(&dir.join("heightmap.png"), &scene.heightfield)?;
-    file::save_texture(&dir.join("texture.png"), &scene.texture, false)?;
-    if let Some(map) = &scene.facade_map {
-        file::save_texture(&dir.join("facade.png"), map, true)?;
-    }
-    let doc = file::SceneFile {
-        name: Some(scene.name.clone()),
-        heightmap: "heightmap.png".into(),
-        texture: Some("texture.png".into()),
-        height_scale: scene.height_scale(),
-        base_min: Some(scene.base.min.to_array()),
-        base_max: Some(scene.base.max.to_array()),
-        facade_map: Some("facade.png".into()),
-        attribution: None,
-        geo_origin: None,
-        metres_per_degree: None,
-    };
-    doc.save(&dir.join("scene.toml"), "the generated 1 km city, as `protrude tiles bench` writes it")?;
+    let city = protrude::builtin::default_city()?;
+    let facade = city.facade_map.clone().context("the generated city has a facade map")?;
+    let scene = ImportedScene::new(
+        city.name.clone(),
+        city.base,
+        city.heightfield.clone(),
+        city.texture.clone(),
+        facade,
+        city.height_scale(),
+    );
+    let comment = "the generated 1 km city, as `protrude tiles bench` writes it";
+    let files = scene.write::<protrude_dsm::Stage>(dir, true, &scene.scene_file(), comment, &mut |_| {})?;
     let mut total = 0;
-    for entry in std::fs::read_dir(dir)? {
-        total += entry?.metadata()?.len();
+    for file in files {
+        total += std::fs::metadata(&file).with_context(|| format!("measuring {}", file.display()))?.len();
     }
     Ok(total)
 }
