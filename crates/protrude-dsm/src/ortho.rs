@@ -62,15 +62,14 @@ pub fn load_ortho(
     Ok((texture, warnings))
 }
 
-/// Decodes a TIFF colour image to RGBA8, with its georeference if it has one.
-fn read_tiff_rgba(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<(RgbaImage, Option<Affine>)> {
-    let as_ortho = |e: Error| match e {
-        Error::Ortho { .. } => e,
-        other => Error::Ortho { path: path.to_owned(), reason: other.to_string() },
-    };
-    let (mut decoder, geo) = open(path).map_err(as_ortho)?;
-    let (w, h) = decoder.dimensions().map_err(|e| as_ortho(Error::from_tiff(path, e)))?;
-    let colortype = decoder.colortype().map_err(|e| as_ortho(Error::from_tiff(path, e)))?;
+/// The channels of a colour TIFF's pixels (1 grey, 3 RGB, 4 RGBA, of 8 or 16 bits,
+/// interleaved): anything else is an [`Error::Ortho`] naming the file. Shared by the
+/// one-image ortho and the mosaic's.
+pub(crate) fn colour_channels<R: std::io::Read + std::io::Seek>(
+    decoder: &mut tiff::decoder::Decoder<R>,
+    path: &Path,
+) -> Result<usize> {
+    let colortype = decoder.colortype().map_err(|e| Error::from_tiff(path, e))?;
     let channels = match colortype {
         tiff::ColorType::RGB(8 | 16) => 3,
         tiff::ColorType::RGBA(8 | 16) => 4,
@@ -82,10 +81,6 @@ fn read_tiff_rgba(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<(Rg
             })
         }
     };
-    if w as u64 * h as u64 > (protrude::scene::MAX_IMAGE_SIDE as u64).pow(2) {
-        return Err(Error::Ortho { path: path.to_owned(), reason: format!("it is {w}x{h}, too large to read") });
-    }
-    let mut image = RgbaImage::new(w, h);
     let planar = matches!(decoder.find_tag_unsigned::<u16>(tiff::tags::Tag::PlanarConfiguration), Ok(Some(2)));
     if planar && channels > 1 {
         return Err(Error::Ortho {
@@ -93,6 +88,22 @@ fn read_tiff_rgba(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<(Rg
             reason: "its colour planes are stored separately (PlanarConfiguration 2), which is not read".into(),
         });
     }
+    Ok(channels)
+}
+
+/// Decodes a TIFF colour image to RGBA8, with its georeference if it has one.
+fn read_tiff_rgba(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<(RgbaImage, Option<Affine>)> {
+    let as_ortho = |e: Error| match e {
+        Error::Ortho { .. } => e,
+        other => Error::Ortho { path: path.to_owned(), reason: other.to_string() },
+    };
+    let (mut decoder, geo) = open(path).map_err(as_ortho)?;
+    let (w, h) = decoder.dimensions().map_err(|e| as_ortho(Error::from_tiff(path, e)))?;
+    let channels = colour_channels(&mut decoder, path).map_err(as_ortho)?;
+    if w as u64 * h as u64 > (protrude::scene::MAX_IMAGE_SIDE as u64).pow(2) {
+        return Err(Error::Ortho { path: path.to_owned(), reason: format!("it is {w}x{h}, too large to read") });
+    }
+    let mut image = RgbaImage::new(w, h);
     for_each_chunk(&mut decoder, path, Stage::Ortho, progress, |chunk| {
         let byte = |k: usize| -> u8 {
             match &chunk.data {

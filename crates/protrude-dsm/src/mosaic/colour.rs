@@ -107,25 +107,7 @@ fn ortho_err(path: &Path, e: Error) -> Error {
 /// An ortho TIFF's header: its tags, chunks and channels.
 fn header(path: &Path) -> Result<(GeoInfo, ChunkGrid, usize)> {
     let (mut decoder, geo) = open(path)?;
-    let colortype = decoder.colortype().map_err(|e| Error::from_tiff(path, e))?;
-    let channels = match colortype {
-        tiff::ColorType::RGB(8 | 16) => 3,
-        tiff::ColorType::RGBA(8 | 16) => 4,
-        tiff::ColorType::Gray(8 | 16) => 1,
-        other => {
-            return Err(Error::Ortho {
-                path: path.to_owned(),
-                reason: format!("its pixels are {other:?}; RGB, RGBA or grey of 8 or 16 bits are read"),
-            })
-        }
-    };
-    let planar = matches!(decoder.find_tag_unsigned::<u16>(tiff::tags::Tag::PlanarConfiguration), Ok(Some(2)));
-    if planar && channels > 1 {
-        return Err(Error::Ortho {
-            path: path.to_owned(),
-            reason: "its colour planes are stored separately (PlanarConfiguration 2), which is not read".into(),
-        });
-    }
+    let channels = crate::ortho::colour_channels(&mut decoder, path)?;
     let grid = ChunkGrid::of(&mut decoder, path)?;
     let side = crate::limits::MAX_SOURCE_SIDE;
     if grid.width > side || grid.height > side {
