@@ -3,8 +3,8 @@
 //! the 1 km city's machinery (`layout`, `building`) on a map of the same size.
 
 use super::building::{low_building, TOWER_MAX_M};
-use super::layout::{merged_blocks, special_blocks, split, BlockKind, City, Specials, Street};
-use super::layout::{AVENUE_WIDTH, PARKING, PAVEMENT, PAVEMENT_WIDTH, ROAD, STREET_WIDTH, YARD_GRASS, YARD_PAVED};
+use super::layout::{centre_distances, merged_blocks, special_blocks, split, BlockKind, City, Specials, Street};
+use super::layout::{AVENUE_WIDTH, PARKING, PAVEMENT, PAVEMENT_WIDTH, STREET_WIDTH, YARD_GRASS, YARD_PAVED};
 use super::shapes::Rect;
 use super::SIDE;
 use crate::random::{mix64, Rng};
@@ -246,17 +246,9 @@ pub(super) fn district_city(seed: u64, km: u32, dx: u32, dy: u32) -> (DistrictKi
     let x_streets = district_streets(district_avenues(seed, 0, dx), profile.block, &mut rng);
     let y_streets = district_streets(district_avenues(seed, 1, dy), profile.block, &mut rng);
     let rects = merged_blocks(&x_streets, &y_streets, &mut rng);
-    let centre = Vec2::splat(SIDE as f32 / 2.0);
-    let dist: Vec<f32> = rects.iter().map(|r| (r.centre() - centre).length()).collect();
+    let dist = centre_distances(&rects);
     let kinds = special_blocks(&rects, &dist, &profile.specials, &mut rng);
-    let mut city = City {
-        x_streets,
-        y_streets,
-        blocks: Vec::with_capacity(rects.len()),
-        buildings: Vec::new(),
-        ground: vec![ROAD; (SIDE * SIDE) as usize],
-        origin: [dx * SIDE as u32, dy * SIDE as u32],
-    };
+    let mut city = City::empty(x_streets, y_streets, rects.len(), [dx * SIDE as u32, dy * SIDE as u32]);
     let (inner, outer) = profile.storeys;
     for (i, rect) in rects.into_iter().enumerate() {
         let ordinary = if rng.chance(profile.perimeter) { BlockKind::Perimeter } else { BlockKind::Lots };

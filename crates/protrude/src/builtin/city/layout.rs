@@ -111,6 +111,19 @@ pub(super) fn spans(streets: &[Street]) -> Vec<(i32, i32)> {
 }
 
 impl City {
+    /// A map of these streets with nothing built yet, all road, room for `blocks`
+    /// blocks, its north-west corner at global texel `origin`.
+    pub(super) fn empty(x_streets: Vec<Street>, y_streets: Vec<Street>, blocks: usize, origin: [u32; 2]) -> City {
+        City {
+            x_streets,
+            y_streets,
+            blocks: Vec::with_capacity(blocks),
+            buildings: Vec::new(),
+            ground: vec![ROAD; (SIDE * SIDE) as usize],
+            origin,
+        }
+    }
+
     pub(super) fn generate(seed: u64) -> City {
         let mut rng = Rng::new(seed);
         let x_streets = streets(&mut rng);
@@ -119,18 +132,10 @@ impl City {
         let rects = merged_blocks(&x_streets, &y_streets, &mut rng);
 
         // What each block is: towers and a plaza downtown, parks further out.
-        let centre = Vec2::splat(SIDE as f32 / 2.0);
-        let dist: Vec<f32> = rects.iter().map(|r| (r.centre() - centre).length()).collect();
+        let dist = centre_distances(&rects);
         let kinds = special_blocks(&rects, &dist, &ONE_KM_SPECIALS, &mut rng);
 
-        let mut city = City {
-            x_streets,
-            y_streets,
-            blocks: Vec::with_capacity(rects.len()),
-            buildings: Vec::new(),
-            ground: vec![ROAD; (SIDE * SIDE) as usize],
-            origin: [0, 0],
-        };
+        let mut city = City::empty(x_streets, y_streets, rects.len(), [0, 0]);
         for (i, rect) in rects.into_iter().enumerate() {
             let kind = kinds[i].unwrap_or(if rng.chance(0.15) { BlockKind::Perimeter } else { BlockKind::Lots });
             // Taller downtown: 7 storeys on average at the centre, 3.5 at the edges.
@@ -331,6 +336,13 @@ pub(super) const ONE_KM_SPECIALS: Specials = Specials {
     parks: 2,
     park_distance: 180.0,
 };
+
+/// Each block's distance from the map's centre, metres: what [`special_blocks`] and the
+/// storeys go by.
+pub(super) fn centre_distances(rects: &[Rect]) -> Vec<f32> {
+    let centre = Vec2::splat(SIDE as f32 / 2.0);
+    rects.iter().map(|r| (r.centre() - centre).length()).collect()
+}
 
 /// The kinds of a map's special blocks, `None` for an ordinary one: towers and the
 /// plaza nearest the centre (`dist`, metres, jittered), parks further out.
