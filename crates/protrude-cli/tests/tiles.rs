@@ -79,6 +79,34 @@ fn real_geotiffs_build_tilesets() {
 }
 
 #[test]
+fn an_osm_extract_drawn_tile_by_tile_is_its_import() {
+    let dir = scratch("tiles-osm");
+    let pbf = protrude_osm::shipped::helsinki_path();
+    let pbf = pbf.to_str().unwrap();
+    let common = ["--tile-side", "256", "--quality", "lossless"];
+    let build =
+        |source: &str, out: &str| protrude(&dir, &[&["tiles", "build", source, "--out", out][..], &common].concat());
+    let out = build(pbf, "osm.pbf.pmtiles");
+    ok(&out);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("buildings"), "the import's report on stderr");
+    ok(&protrude(&dir, &["import-osm", pbf, "--out", "scene"]));
+    ok(&build("scene/scene.toml", "scene.pmtiles"));
+    let (a, b) = (
+        protrude::tileset::Archive::open(&dir.join("osm.pbf.pmtiles")).unwrap(),
+        protrude::tileset::Archive::open(&dir.join("scene.pmtiles")).unwrap(),
+    );
+    let (ea, eb) = (a.entries().unwrap(), b.entries().unwrap());
+    assert_eq!(ea.len(), eb.len());
+    assert!(ea.len() > 20, "several levels of tiles: {}", ea.len());
+    for (x, y) in ea.iter().zip(&eb) {
+        assert_eq!(x.tile_id, y.tile_id);
+        assert!(a.entry_bytes(x).unwrap() == b.entry_bytes(y).unwrap(), "tile {}", x.tile_id);
+    }
+    assert_eq!(a.meta().sources, ["helsinki.osm.pbf"]);
+    assert_eq!((a.meta().geo, &a.meta().attribution), (b.meta().geo, &b.meta().attribution));
+}
+
+#[test]
 fn shards_from_the_command_line_merge_to_one_build() {
     let dir = scratch("tiles-shards");
     let common = ["--tile-side", "32", "--quality", "80"];

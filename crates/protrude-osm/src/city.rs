@@ -6,7 +6,7 @@ use crate::features::extract;
 use crate::model::{LatLon, OsmData};
 use crate::options::ImportOptions;
 use crate::progress::Progress;
-use crate::raster::{rasterise, Grid};
+use crate::raster::{CityRasteriser, Grid};
 use crate::report::ImportReport;
 use glam::{DVec2, Vec2};
 use protrude::import::ImportedScene;
@@ -59,12 +59,24 @@ impl City {
     }
 }
 
-/// Projects and rasterises the buildings, streets and areas of `data`.
-///
-/// Fails on bad options, when no building can be drawn, for extracts beyond ±85°
-/// latitude, and when the buildings need more than the core crate's largest image side
-/// at this resolution. Problems with single buildings are warnings in the report.
-pub fn build_city(data: &OsmData, options: &ImportOptions, progress: &mut dyn FnMut(Progress)) -> Result<City> {
+/// The features of an extract, projected, and the grid over them: what both the whole
+/// city ([`build_city`]) and a region read a block at a time ([`crate::region`]) start
+/// from.
+pub(crate) struct Plan {
+    pub(crate) rasteriser: CityRasteriser,
+    pub(crate) report: ImportReport,
+    /// The tallest building, metres: the height scale.
+    pub(crate) top: f32,
+    /// The scene's name: the input file's stem.
+    pub(crate) name: String,
+    pub(crate) base: BaseQuad,
+    pub(crate) geo: GeoOrigin,
+    pub(crate) centre: DVec2,
+}
+
+/// Projects the buildings, streets and areas of `data` and lays the grid over them, at
+/// most `max_side` texels a side.
+pub(crate) fn plan(data: &OsmData, options: &ImportOptions, max_side: u32) -> Result<Plan> {
     options.validate()?;
     let start = Instant::now();
     let mut report = ImportReport::new(&data.source);
@@ -82,8 +94,8 @@ pub fn build_city(data: &OsmData, options: &ImportOptions, progress: &mut dyn Fn
     let size = hi - lo;
     let r = options.resolution_m;
     let need = ((size / r).ceil()).max(DVec2::ONE);
-    if need.x > MAX_IMAGE_SIDE as f64 || need.y > MAX_IMAGE_SIDE as f64 {
-        let suggested = (size.max_element() / MAX_IMAGE_SIDE as f64 * 10.0).ceil() / 10.0;
+    if need.x > max_side as f64 || need.y > max_side as f64 {
+        let suggested = (size.max_element() / max_side as f64 * 10.0).ceil() / 10.0;
         return Err(Error::TooLarge {
             source_name: data.source.clone(),
             width_m: size.x,
@@ -91,7 +103,7 @@ pub fn build_city(data: &OsmData, options: &ImportOptions, progress: &mut dyn Fn
             resolution: r,
             width: need.x as u64,
             height: need.y as u64,
-            max: MAX_IMAGE_SIDE,
+            max: max_side,
             suggested,
         });
     }
@@ -99,29 +111,44 @@ pub fn build_city(data: &OsmData, options: &ImportOptions, progress: &mut dyn Fn
     let centre = 0.5 * (lo + hi);
     let half = DVec2::new(w as f64, h as f64) * r * 0.5;
     let grid = Grid { width: w, height: h, resolution: r, min: centre - half };
-
-    let rasters = rasterise(&grid, &features, |b| b.height.storey_dm(&rules), progress);
-    let top = report.max_height_m as f32;
-    let values = rasters.heights_m.iter().map(|&v| (v / top).clamp(0.0, 1.0)).collect();
-    let heightfield = Heightfield::new(w, h, values)?;
-    let texture = ColorTexture::new(w, h, rasters.texture)?;
-    let facade_map = ColorTexture::new(w, h, rasters.facade)?;
     let base = BaseQuad::new(-half.as_vec2(), half.as_vec2())?;
 
     report.extent_m = [w as f64 * r, h as f64 * r];
     report.resolution_m = r;
     report.heightmap_size = [w, h];
     report.origin = Some(features.projection.unproject(centre));
-    report.time.build = start.elapsed();
     let name = data.source.split('.').next().filter(|s| !s.is_empty()).unwrap_or("osm").to_string();
     // Where it lies: the origin and the projection's metres per degree (the projection
     // is linear, so this maps every world point back exactly as `unproject` does).
     let (origin, m) = (features.projection.unproject(centre), features.projection.metres_per_degree());
     let geo = GeoOrigin::new(origin.lat, origin.lon, [m.x, m.y])?;
+    let top = report.max_height_m as f32;
+    let rasteriser = CityRasteriser::new(grid, features, |b| b.height.storey_dm(&rules));
+    report.time.build = start.elapsed();
+    Ok(Plan { rasteriser, report, top, name, base, geo, centre })
+}
+
+/// Projects and rasterises the buildings, streets and areas of `data`.
+///
+/// Fails on bad options, when no building can be drawn, for extracts beyond ±85°
+/// latitude, and when the buildings need more than the core crate's largest image side
+/// at this resolution. Problems with single buildings are warnings in the report.
+pub fn build_city(data: &OsmData, options: &ImportOptions, progress: &mut dyn FnMut(Progress)) -> Result<City> {
+    let start = Instant::now();
+    let Plan { rasteriser, mut report, top, name, base, geo, centre } = plan(data, options, MAX_IMAGE_SIDE)?;
+    let grid = *rasteriser.grid();
+    let rasters = rasteriser.draw(grid.whole(), progress);
+    let (w, h) = (grid.width, grid.height);
+    let values = rasters.heights_m.iter().map(|&v| (v / top).clamp(0.0, 1.0)).collect();
+    let heightfield = Heightfield::new(w, h, values)?;
+    let texture = ColorTexture::new(w, h, rasters.texture)?;
+    let facade_map = ColorTexture::new(w, h, rasters.facade)?;
+    report.time.build = start.elapsed();
     let scene = ImportedScene {
         attribution: Some(ATTRIBUTION.into()),
         geo: Some(geo),
         ..ImportedScene::new(name, base, heightfield, texture, facade_map, top)
     };
-    Ok(City { scene, report, projection: features.projection, centre })
+    let projection = rasteriser.features().projection;
+    Ok(City { scene, report, projection, centre })
 }

@@ -18,6 +18,9 @@
 //! 4. [`scene_out`] writes the images and the scene file; an [`ImportReport`]
 //!    ([`report`]) says what was read, drawn and skipped.
 //!
+//! For a tileset, [`OsmRegion`] ([`region`]) takes steps 1-2 and draws step 3 a block at a
+//! time, so an extract of any area is built without holding its rasters.
+//!
 //! Steps 2-4 take the in-memory model, so they are tested without PBF files.
 //!
 //! ## Promises
@@ -41,6 +44,7 @@ pub mod palette;
 pub mod pbf;
 pub mod progress;
 pub mod raster;
+pub mod region;
 pub mod report;
 pub mod scene_out;
 pub mod shipped;
@@ -51,6 +55,7 @@ pub use error::{Error, Result};
 pub use model::{ElementId, LatLon, OsmData};
 pub use options::ImportOptions;
 pub use progress::{no_progress, Progress, Stage};
+pub use region::OsmRegion;
 pub use report::{ImportReport, SkipReason};
 pub use scene_out::write_scene;
 

@@ -175,7 +175,9 @@ pub fn read(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<OsmData> 
         progress(Progress { stage: Stage::ReadWays, done: k as u64 + 1, total: way_blocks.len() as u64 });
     }
 
-    // Pass 3: the nodes those ways use.
+    // Pass 3: the nodes those ways use, into a table sized once (growing it would hold
+    // the old table and the new one at the same time).
+    data.nodes.reserve(needed.len());
     let node_blocks: Vec<BlockInfo> = blocks.iter().copied().filter(|b| b.has_nodes).collect();
     for (k, info) in node_blocks.iter().enumerate() {
         guarded(path, info.offset, || {

@@ -8,6 +8,12 @@
 //! self-intersecting footprint fills its odd-covered parts). Where footprints overlap, the
 //! taller building owns the texel: its height, roof colour and facade; a `building:part`
 //! replaces its own building's outline whatever their heights (see [`crate::features`]).
+//!
+//! A [`CityRasteriser`] indexes the features by place once and then draws any window of
+//! the grid on its own: the whole grid for a scene, one tile at a time for a tileset
+//! ([`crate::region`]), with the same texels either way, since every coverage test is
+//! made in the whole grid's coordinates and a window reads the one-texel halo its roof
+//! outlines need.
 
 use crate::features::{AreaKind, Building, Features};
 use crate::palette::{roof_color, FOREST, GREEN, GROUND, PAVEMENT, WATER};
@@ -15,6 +21,7 @@ use crate::progress::{Progress, Stage};
 use glam::DVec2;
 use protrude::facade::{FacadeTexel, FACADE_STYLES, NO_FACADE};
 use protrude::random::mix64;
+use protrude::region::BlockRect;
 use std::collections::HashMap;
 
 /// A grid of square texels over a rectangle of the projected plane.
@@ -47,14 +54,17 @@ impl Grid {
         DVec2::new((p.x - self.min.x) / self.resolution, (self.max().y - p.y) / self.resolution)
     }
 
-    fn texels(&self) -> usize {
-        self.width as usize * self.height as usize
+    /// The whole grid as a window.
+    pub fn whole(&self) -> BlockRect {
+        BlockRect { x: 0, y: 0, width: self.width, height: self.height }
     }
 }
 
-/// Calls `f` with the index of every texel whose centre lies inside the rings (given in
-/// projected metres) by the even-odd rule.
-pub fn fill_rings(grid: &Grid, rings: &[Vec<DVec2>], mut f: impl FnMut(usize)) {
+/// Calls `f` with the index in `window` (row-major, window-sized) of every texel of the
+/// window whose centre lies inside the rings (given in projected metres) by the even-odd
+/// rule. Every test is made in the whole grid's coordinates, so a texel is covered or not
+/// whatever window it is drawn in.
+pub fn fill_rings(grid: &Grid, window: BlockRect, rings: &[Vec<DVec2>], mut f: impl FnMut(usize)) {
     // Edges in grid units, as (top, bottom) with top.y < bottom.y; horizontal ones never
     // cross a scanline.
     let mut edges: Vec<(DVec2, DVec2)> = Vec::new();
@@ -72,9 +82,10 @@ pub fn fill_rings(grid: &Grid, rings: &[Vec<DVec2>], mut f: impl FnMut(usize)) {
     edges.sort_by(|a, b| a.0.y.total_cmp(&b.0.y));
     let y_min = edges[0].0.y;
     let y_max = edges.iter().map(|e| e.1.y).fold(f64::MIN, f64::max);
-    let (w, h) = (grid.width as i64, grid.height as i64);
-    let row_start = ((y_min - 0.5).ceil() as i64).clamp(0, h);
-    let row_end = ((y_max - 0.5).ceil() as i64).clamp(0, h);
+    let (x0, x1) = (window.x as i64, (window.x + window.width) as i64);
+    let (y0, y1) = (window.y as i64, (window.y + window.height) as i64);
+    let row_start = ((y_min - 0.5).ceil() as i64).clamp(y0, y1);
+    let row_end = ((y_max - 0.5).ceil() as i64).clamp(y0, y1);
     let (mut next, mut active, mut xs) = (0usize, Vec::<usize>::new(), Vec::<f64>::new());
     for j in row_start..row_end {
         let yc = j as f64 + 0.5;
@@ -89,26 +100,32 @@ pub fn fill_rings(grid: &Grid, rings: &[Vec<DVec2>], mut f: impl FnMut(usize)) {
             xs.push(a.x + (yc - a.y) * (b.x - a.x) / (b.y - a.y));
         }
         xs.sort_by(f64::total_cmp);
+        let row = (j - y0) as usize * window.width as usize;
         for pair in xs.chunks_exact(2) {
-            let i0 = ((pair[0] - 0.5).ceil() as i64).clamp(0, w);
-            let i1 = ((pair[1] - 0.5).ceil() as i64).clamp(0, w);
-            let row = j as usize * w as usize;
-            (i0..i1).for_each(|i| f(row + i as usize));
+            let i0 = ((pair[0] - 0.5).ceil() as i64).clamp(x0, x1);
+            let i1 = ((pair[1] - 0.5).ceil() as i64).clamp(x0, x1);
+            (i0..i1).for_each(|i| f(row + (i - x0) as usize));
         }
     }
 }
 
-/// Calls `f` with the index of every texel whose centre lies within `width_m / 2` of the
-/// polyline (at least half a texel, so thin paths do not vanish). Texels may repeat.
-pub fn stroke_line(grid: &Grid, line: &[DVec2], width_m: f64, mut f: impl FnMut(usize)) {
-    let half = (0.5 * width_m / grid.resolution).max(0.5);
-    let (w, h) = (grid.width as i64, grid.height as i64);
+/// A stroke's half width in texels: at least half a texel, so thin paths do not vanish.
+fn stroke_half_width(grid: &Grid, width_m: f64) -> f64 {
+    (0.5 * width_m / grid.resolution).max(0.5)
+}
+
+/// Calls `f` with the index in `window` of every texel of the window whose centre lies
+/// within `width_m / 2` of the polyline (at least half a texel). Texels may repeat.
+pub fn stroke_line(grid: &Grid, window: BlockRect, line: &[DVec2], width_m: f64, mut f: impl FnMut(usize)) {
+    let half = stroke_half_width(grid, width_m);
+    let (x0, x1) = (window.x as i64, (window.x + window.width) as i64);
+    let (y0, y1) = (window.y as i64, (window.y + window.height) as i64);
     for seg in line.windows(2) {
         let (a, b) = (grid.to_grid(seg[0]), grid.to_grid(seg[1]));
         let lo = a.min(b) - DVec2::splat(half + 0.5);
         let hi = a.max(b) + DVec2::splat(half + 0.5);
-        let (i0, i1) = ((lo.x.floor() as i64).max(0), (hi.x.ceil() as i64).min(w));
-        let (j0, j1) = ((lo.y.floor() as i64).max(0), (hi.y.ceil() as i64).min(h));
+        let (i0, i1) = ((lo.x.floor() as i64).max(x0), (hi.x.ceil() as i64).min(x1));
+        let (j0, j1) = ((lo.y.floor() as i64).max(y0), (hi.y.ceil() as i64).min(y1));
         let d = b - a;
         let len2 = d.length_squared();
         for j in j0..j1 {
@@ -116,14 +133,14 @@ pub fn stroke_line(grid: &Grid, line: &[DVec2], width_m: f64, mut f: impl FnMut(
                 let c = DVec2::new(i as f64 + 0.5, j as f64 + 0.5);
                 let t = if len2 > 0.0 { ((c - a).dot(d) / len2).clamp(0.0, 1.0) } else { 0.0 };
                 if (a + d * t - c).length_squared() <= half * half {
-                    f(j as usize * w as usize + i as usize);
+                    f((j - y0) as usize * window.width as usize + (i - x0) as usize);
                 }
             }
         }
     }
 }
 
-/// The three images, row-major, grid-sized.
+/// The three images of a window, row-major, window-sized.
 #[derive(Clone, Debug)]
 pub struct Rasters {
     /// Building top heights in metres (0 on the ground).
@@ -134,128 +151,291 @@ pub struct Rasters {
     pub facade: Vec<[u8; 4]>,
 }
 
-/// Draws the features into the grid. `storey_dm` gives each building's facade storey
-/// height (see [`crate::height::BuildingHeight::storey_dm`]).
-pub fn rasterise(
-    grid: &Grid,
-    features: &Features,
-    storey_dm: impl Fn(&Building) -> u8,
-    progress: &mut dyn FnMut(Progress),
-) -> Rasters {
-    let n = grid.texels();
-    let mut color: Vec<[u8; 3]> = vec![GROUND; n];
-    for area in &features.areas {
-        let c = match area.kind {
-            AreaKind::Green => GREEN,
-            AreaKind::Forest => FOREST,
-            AreaKind::Water => WATER,
-            AreaKind::Pavement => PAVEMENT,
-        };
-        fill_rings(grid, &area.rings, |k| color[k] = c);
+/// The grid's texels a set of points can reach, grown by `margin` texels: a conservative
+/// box, clipped to the grid; `None` when it misses the grid.
+fn texel_box<'a>(grid: &Grid, points: impl Iterator<Item = &'a DVec2>, margin: f64) -> Option<BlockRect> {
+    let (mut lo, mut hi) = (DVec2::splat(f64::MAX), DVec2::splat(f64::MIN));
+    for p in points {
+        let g = grid.to_grid(*p);
+        lo = lo.min(g);
+        hi = hi.max(g);
     }
-    for street in &features.streets {
-        stroke_line(grid, &street.line, street.class.width_m, |k| color[k] = street.class.color);
+    if lo.x > hi.x {
+        return None;
     }
+    let x0 = (lo.x - margin).floor().max(0.0);
+    let y0 = (lo.y - margin).floor().max(0.0);
+    let x1 = (hi.x + margin).ceil().min(grid.width as f64);
+    let y1 = (hi.y + margin).ceil().min(grid.height as f64);
+    (x1 > x0 && y1 > y0).then_some(BlockRect {
+        x: x0 as u32,
+        y: y0 as u32,
+        width: (x1 - x0) as u32,
+        height: (y1 - y0) as u32,
+    })
+}
 
-    let buildings = &features.buildings;
-    let total = buildings.len() as u64;
-    let mut done = 0u64;
-    let mut tick = |progress: &mut dyn FnMut(Progress)| {
-        done += 1;
-        if done.is_multiple_of(64) || done == total {
-            progress(Progress { stage: Stage::Rasterise, done, total });
-        }
-    };
-    // Outlines first, the taller one winning where they overlap. `owner` holds the
-    // index + 1 of the building or part that sets each texel (0: ground).
-    let mut heights = vec![0.0f32; n];
-    let mut owner = vec![0u32; n];
-    for (index, b) in buildings.iter().enumerate().filter(|(_, b)| !b.part) {
-        let top = b.height.top as f32;
-        fill_rings(grid, &b.rings, |k| {
-            if top > heights[k] {
-                heights[k] = top;
-                owner[k] = index as u32 + 1;
-            }
-        });
-        tick(progress);
-    }
-    // Each part's host: the outline under most of its texels.
-    let mut host: Vec<u32> = vec![0; buildings.len()];
-    for (index, b) in buildings.iter().enumerate().filter(|(_, b)| b.part) {
-        let mut votes: HashMap<u32, usize> = HashMap::new();
-        fill_rings(grid, &b.rings, |k| *votes.entry(owner[k]).or_default() += usize::from(owner[k] != 0));
-        host[index] = votes
-            .into_iter()
-            .filter(|&(_, v)| v > 0)
-            .max_by_key(|&(o, v)| (v, std::cmp::Reverse(o)))
-            .map_or(0, |(o, _)| o);
-    }
-    // Then the parts: over their own host's outline whatever its height, elsewhere the
-    // taller wins.
-    for (index, b) in buildings.iter().enumerate().filter(|(_, b)| b.part) {
-        let top = b.height.top as f32;
-        let h = host[index];
-        fill_rings(grid, &b.rings, |k| {
-            if (h != 0 && owner[k] == h) || top > heights[k] {
-                heights[k] = top;
-                owner[k] = index as u32 + 1;
-            }
-        });
-        tick(progress);
-    }
+fn overlaps(a: BlockRect, b: BlockRect) -> bool {
+    a.x < b.x + b.width && b.x < a.x + a.width && a.y < b.y + b.height && b.y < a.y + a.height
+}
 
-    // A part shows its host's roof colour and facade style, with its own storeys.
-    let look_of = |o: u32| if host[o as usize - 1] != 0 { host[o as usize - 1] } else { o };
-    let roofs: Vec<[u8; 3]> = buildings.iter().map(|b| roof_color(mix64(b.id.key()))).collect();
-    // Each building's or part's facade texel: its look's style, its own storeys.
-    let styles: Vec<u32> = buildings.iter().map(|b| facade_style(mix64(b.id.key()))).collect();
-    let facades: Vec<[u8; 4]> = (1..=buildings.len() as u32)
-        .map(|o| {
-            let b = &buildings[o as usize - 1];
-            let levels = b.height.levels.map_or(0, |l| l.round().clamp(0.0, 255.0) as u8);
-            // At least a decimetre, the least the encoding holds.
-            let storey = f32::from(storey_dm(b).max(1)) / 10.0;
-            let style = styles[look_of(o) as usize - 1];
-            FacadeTexel::new(style, storey, levels)
-                .expect("styles of 1..=FACADE_STYLES, storeys of 0.1..=25.5 m")
-                .encode()
-        })
-        .collect();
-    let (w, hgt) = (grid.width as usize, grid.height as usize);
-    let mut texture = vec![[0u8; 4]; n];
-    let mut facade = vec![NO_FACADE; n];
-    let look: Vec<u32> = owner.iter().map(|&o| if o == 0 { 0 } else { look_of(o) }).collect();
-    for j in 0..hgt {
-        for i in 0..w {
-            let k = j * w + i;
-            let o = owner[k];
-            let c = if o == 0 {
-                color[k]
-            } else {
-                let l = look[k];
-                facade[k] = facades[o as usize - 1];
-                let roof = roofs[l as usize - 1];
-                // The roof's outline: where the building (or the roof height) changes.
-                let differs = |q: usize| look[q] != l || (heights[q] - heights[k]).abs() > 0.5;
-                let edge = i == 0
-                    || j == 0
-                    || i + 1 == w
-                    || j + 1 == hgt
-                    || differs(k - 1)
-                    || differs(k + 1)
-                    || differs(k - w)
-                    || differs(k + w);
-                if edge {
-                    roof.map(|v| (v as u16 * 3 / 5) as u8)
-                } else {
-                    roof
+/// Where each feature of one kind lies: its texel box, and the bins of the grid it
+/// reaches, so a window finds its features without looking at the others.
+#[derive(Clone, Debug, Default)]
+struct KindIndex {
+    boxes: Vec<Option<BlockRect>>,
+    /// Texels a side of a bin: 256, or more on a grid so large that it would need more
+    /// than 512 bins a side.
+    bin_side: u32,
+    /// Bins along x.
+    bins_x: u32,
+    /// Per bin, row-major, the features reaching it in drawing order.
+    bins: Vec<Vec<u32>>,
+}
+
+impl KindIndex {
+    fn new(grid: &Grid, boxes: Vec<Option<BlockRect>>) -> KindIndex {
+        let bin_side = grid.width.max(grid.height).div_ceil(512).next_power_of_two().max(256);
+        let (bins_x, bins_y) = (grid.width.div_ceil(bin_side), grid.height.div_ceil(bin_side));
+        let mut bins = vec![Vec::new(); bins_x as usize * bins_y as usize];
+        for (k, b) in boxes.iter().enumerate() {
+            let Some(b) = b else { continue };
+            for y in b.y / bin_side..=(b.y + b.height - 1) / bin_side {
+                for x in b.x / bin_side..=(b.x + b.width - 1) / bin_side {
+                    bins[(y * bins_x + x) as usize].push(k as u32);
                 }
-            };
-            texture[k] = [c[0], c[1], c[2], 255];
+            }
         }
+        KindIndex { boxes, bin_side, bins_x, bins }
     }
-    Rasters { heights_m: heights, texture, facade }
+
+    /// The features whose box meets `window`, in drawing order.
+    fn query(&self, window: BlockRect) -> Vec<usize> {
+        let s = self.bin_side;
+        let mut found = Vec::new();
+        for y in window.y / s..=(window.y + window.height - 1) / s {
+            for x in window.x / s..=(window.x + window.width - 1) / s {
+                found.extend_from_slice(&self.bins[(y * self.bins_x + x) as usize]);
+            }
+        }
+        found.sort_unstable();
+        found.dedup();
+        found.into_iter().map(|k| k as usize).filter(|&k| self.boxes[k].is_some_and(|b| overlaps(b, window))).collect()
+    }
+}
+
+/// The city's features indexed by place, and what every building looks like: all that
+/// drawing a window needs besides the window. Built once ([`CityRasteriser::new`]); then
+/// any window is drawn on its own ([`CityRasteriser::draw`]), from any thread, and its
+/// texels equal those of the whole grid drawn at once.
+#[derive(Clone, Debug)]
+pub struct CityRasteriser {
+    grid: Grid,
+    features: Features,
+    buildings: KindIndex,
+    areas: KindIndex,
+    streets: KindIndex,
+    /// Per building, the index + 1 of the building whose roof colour and facade style it
+    /// shows: its host for a part inside a building (the outline under most of its
+    /// texels), itself otherwise.
+    looks: Vec<u32>,
+    /// Per building, its roof colour.
+    roofs: Vec<[u8; 3]>,
+    /// Per building, its facade texel: its look's style, its own storeys.
+    facades: Vec<[u8; 4]>,
+}
+
+impl CityRasteriser {
+    /// Indexes `features` over `grid`. `storey_dm` gives each building's facade storey
+    /// height (see [`crate::height::BuildingHeight::storey_dm`]).
+    pub fn new(grid: Grid, features: Features, storey_dm: impl Fn(&Building) -> u8) -> CityRasteriser {
+        let rings_box = |rings: &[Vec<DVec2>], margin| texel_box(&grid, rings.iter().flatten(), margin);
+        let buildings = KindIndex::new(&grid, features.buildings.iter().map(|b| rings_box(&b.rings, 1.0)).collect());
+        let areas = KindIndex::new(&grid, features.areas.iter().map(|a| rings_box(&a.rings, 1.0)).collect());
+        let streets = KindIndex::new(
+            &grid,
+            features
+                .streets
+                .iter()
+                .map(|s| texel_box(&grid, s.line.iter(), stroke_half_width(&grid, s.class.width_m) + 1.0))
+                .collect(),
+        );
+        let mut city = CityRasteriser {
+            grid,
+            features,
+            buildings,
+            areas,
+            streets,
+            looks: Vec::new(),
+            roofs: Vec::new(),
+            facades: Vec::new(),
+        };
+        let all = &city.features.buildings;
+        let hosts: Vec<u32> = (0..all.len()).map(|k| if all[k].part { city.host(k) } else { 0 }).collect();
+        city.looks = (0..all.len()).map(|k| if hosts[k] != 0 { hosts[k] } else { k as u32 + 1 }).collect();
+        city.roofs = all.iter().map(|b| roof_color(mix64(b.id.key()))).collect();
+        let styles: Vec<u32> = all.iter().map(|b| facade_style(mix64(b.id.key()))).collect();
+        city.facades = all
+            .iter()
+            .zip(&city.looks)
+            .map(|(b, &look)| {
+                let levels = b.height.levels.map_or(0, |l| l.round().clamp(0.0, 255.0) as u8);
+                // At least a decimetre, the least the encoding holds.
+                let storey = f32::from(storey_dm(b).max(1)) / 10.0;
+                FacadeTexel::new(styles[look as usize - 1], storey, levels)
+                    .expect("styles of 1..=FACADE_STYLES, storeys of 0.1..=25.5 m")
+                    .encode()
+            })
+            .collect();
+        city
+    }
+
+    /// The grid drawn.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// The features drawn.
+    pub fn features(&self) -> &Features {
+        &self.features
+    }
+
+    /// A part's host: the index + 1 of the building outline under most of its texels (0:
+    /// none), the lower index winning a tie of votes.
+    fn host(&self, part: usize) -> u32 {
+        let b = &self.features.buildings[part];
+        let Some(window) = self.buildings.boxes[part] else { return 0 };
+        let (_, owner) = self.outlines(window, || {});
+        let mut votes: HashMap<u32, usize> = HashMap::new();
+        fill_rings(&self.grid, window, &b.rings, |k| *votes.entry(owner[k]).or_default() += usize::from(owner[k] != 0));
+        votes.into_iter().filter(|&(_, v)| v > 0).max_by_key(|&(o, v)| (v, std::cmp::Reverse(o))).map_or(0, |(o, _)| o)
+    }
+
+    /// The building outlines (not parts) over `window`, the taller one winning where they
+    /// overlap: per texel its height in metres and the index + 1 of its building (0:
+    /// ground). `tick` is called once per outline drawn.
+    fn outlines(&self, window: BlockRect, mut tick: impl FnMut()) -> (Vec<f32>, Vec<u32>) {
+        let n = window.texels();
+        let (mut heights, mut owner) = (vec![0.0f32; n], vec![0u32; n]);
+        for k in self.buildings.query(window) {
+            let b = &self.features.buildings[k];
+            if b.part {
+                continue;
+            }
+            let top = b.height.top as f32;
+            fill_rings(&self.grid, window, &b.rings, |t| {
+                if top > heights[t] {
+                    heights[t] = top;
+                    owner[t] = k as u32 + 1;
+                }
+            });
+            tick();
+        }
+        (heights, owner)
+    }
+
+    /// Draws the texels of `window` (which lies in the grid). `progress` hears of the
+    /// buildings drawn.
+    pub fn draw(&self, window: BlockRect, progress: &mut dyn FnMut(Progress)) -> Rasters {
+        let grid = &self.grid;
+        // One texel more on every side (inside the grid): a roof's outline looks at its
+        // neighbours.
+        let ex = window.x.saturating_sub(1);
+        let ey = window.y.saturating_sub(1);
+        let halo = BlockRect {
+            x: ex,
+            y: ey,
+            width: (window.x + window.width + 1).min(grid.width) - ex,
+            height: (window.y + window.height + 1).min(grid.height) - ey,
+        };
+        let mut color: Vec<[u8; 3]> = vec![GROUND; halo.texels()];
+        for k in self.areas.query(halo) {
+            let area = &self.features.areas[k];
+            let c = match area.kind {
+                AreaKind::Green => GREEN,
+                AreaKind::Forest => FOREST,
+                AreaKind::Water => WATER,
+                AreaKind::Pavement => PAVEMENT,
+            };
+            fill_rings(grid, halo, &area.rings, |t| color[t] = c);
+        }
+        for k in self.streets.query(halo) {
+            let street = &self.features.streets[k];
+            stroke_line(grid, halo, &street.line, street.class.width_m, |t| color[t] = street.class.color);
+        }
+
+        let buildings = &self.features.buildings;
+        let total = buildings.len() as u64;
+        let mut done = 0u64;
+        let mut tick = |progress: &mut dyn FnMut(Progress)| {
+            done += 1;
+            if done.is_multiple_of(64) || done == total {
+                progress(Progress { stage: Stage::Rasterise, done, total });
+            }
+        };
+        // Outlines first, the taller one winning where they overlap. `owner` holds the
+        // index + 1 of the building or part that sets each texel (0: ground).
+        let mut drawn = 0u64;
+        let (mut heights, mut owner) = self.outlines(halo, || drawn += 1);
+        (0..drawn).for_each(|_| tick(progress));
+        // Then the parts: over their own host's outline whatever its height, elsewhere the
+        // taller wins.
+        for k in self.buildings.query(halo) {
+            let b = &buildings[k];
+            if !b.part {
+                continue;
+            }
+            let top = b.height.top as f32;
+            let host = self.looks[k];
+            let own = host == k as u32 + 1;
+            fill_rings(grid, halo, &b.rings, |t| {
+                if (!own && owner[t] == host) || top > heights[t] {
+                    heights[t] = top;
+                    owner[t] = k as u32 + 1;
+                }
+            });
+            tick(progress);
+        }
+
+        // A part shows its host's roof colour and facade style, with its own storeys.
+        let look: Vec<u32> = owner.iter().map(|&o| if o == 0 { 0 } else { self.looks[o as usize - 1] }).collect();
+        let hw = halo.width as usize;
+        let mut texture = Vec::with_capacity(window.texels());
+        let mut facade = Vec::with_capacity(window.texels());
+        let mut heights_m = Vec::with_capacity(window.texels());
+        for j in window.y..window.y + window.height {
+            for i in window.x..window.x + window.width {
+                let k = (j - halo.y) as usize * hw + (i - halo.x) as usize;
+                let o = owner[k];
+                heights_m.push(heights[k]);
+                let c = if o == 0 {
+                    facade.push(NO_FACADE);
+                    color[k]
+                } else {
+                    let l = look[k];
+                    facade.push(self.facades[o as usize - 1]);
+                    let roof = self.roofs[l as usize - 1];
+                    // The roof's outline: where the building (or the roof height) changes.
+                    let differs = |q: usize| look[q] != l || (heights[q] - heights[k]).abs() > 0.5;
+                    let edge = i == 0
+                        || j == 0
+                        || i + 1 == grid.width
+                        || j + 1 == grid.height
+                        || differs(k - 1)
+                        || differs(k + 1)
+                        || differs(k - hw)
+                        || differs(k + hw);
+                    if edge {
+                        roof.map(|v| (v as u16 * 3 / 5) as u8)
+                    } else {
+                        roof
+                    }
+                };
+                texture.push([c[0], c[1], c[2], 255]);
+            }
+        }
+        Rasters { heights_m, texture, facade }
+    }
 }
 
 /// A building's facade style from its hash: any of the atlas's styles.
@@ -272,8 +452,8 @@ mod tests {
     }
 
     fn covered(g: &Grid, rings: &[Vec<DVec2>]) -> Vec<bool> {
-        let mut out = vec![false; g.texels()];
-        fill_rings(g, rings, |k| out[k] = !out[k]);
+        let mut out = vec![false; g.whole().texels()];
+        fill_rings(g, g.whole(), rings, |k| out[k] = !out[k]);
         out
     }
 
@@ -313,8 +493,8 @@ mod tests {
     #[test]
     fn strokes_have_their_width() {
         let g = grid(20, 20);
-        let mut hit = vec![false; g.texels()];
-        stroke_line(&g, &[DVec2::new(2.0, 10.0), DVec2::new(18.0, 10.0)], 4.0, |k| hit[k] = true);
+        let mut hit = vec![false; g.whole().texels()];
+        stroke_line(&g, g.whole(), &[DVec2::new(2.0, 10.0), DVec2::new(18.0, 10.0)], 4.0, |k| hit[k] = true);
         let column: Vec<bool> = (0..20).map(|j| hit[j * 20 + 10]).collect();
         assert_eq!(column.iter().filter(|&&v| v).count(), 4);
     }

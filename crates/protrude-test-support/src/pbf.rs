@@ -272,27 +272,46 @@ impl Extract {
         self.relations.push((id, members, tags));
     }
 
-    /// The extract as a PBF file: a header block, then one block of nodes (dense, or
-    /// plain when `dense` is false) sorted by id, one of ways and one of relations, in
-    /// that order.
+    /// The extract as a PBF file: a header block, then the nodes (dense, or plain when
+    /// `dense` is false) sorted by id, the ways and the relations, in that order, in
+    /// blocks of at most [`BLOCK_ELEMENTS`] elements (the format's recommendation; a small
+    /// extract is one block of each).
     pub fn encode(&self, dense: bool) -> Vec<u8> {
         let mut out = Vec::new();
         blob(&mut out, "OSMHeader", &header_block(&["OsmSchema-V0.6", "DenseNodes"]));
         let mut nodes = self.nodes.clone();
         nodes.sort_by_key(|n| n.0);
-        let mut block = Block::new();
-        if dense {
-            block.dense_nodes(&nodes);
-        } else {
-            block.plain_nodes(&nodes);
+        for chunk in chunks(&nodes) {
+            let mut block = Block::new();
+            if dense {
+                block.dense_nodes(chunk);
+            } else {
+                block.plain_nodes(chunk);
+            }
+            blob(&mut out, "OSMData", &block.encode());
         }
-        blob(&mut out, "OSMData", &block.encode());
-        let mut block = Block::new();
-        block.ways(&self.ways);
-        blob(&mut out, "OSMData", &block.encode());
-        let mut block = Block::new();
-        block.relations(&self.relations);
-        blob(&mut out, "OSMData", &block.encode());
+        for chunk in chunks(&self.ways) {
+            let mut block = Block::new();
+            block.ways(chunk);
+            blob(&mut out, "OSMData", &block.encode());
+        }
+        for chunk in chunks(&self.relations) {
+            let mut block = Block::new();
+            block.relations(chunk);
+            blob(&mut out, "OSMData", &block.encode());
+        }
         out
+    }
+}
+
+/// The most elements [`Extract::encode`] puts in one block.
+pub const BLOCK_ELEMENTS: usize = 8000;
+
+/// `rows` in blocks of at most [`BLOCK_ELEMENTS`]; one (empty) block when there are none.
+fn chunks<T>(rows: &[T]) -> Vec<&[T]> {
+    if rows.is_empty() {
+        vec![rows]
+    } else {
+        rows.chunks(BLOCK_ELEMENTS).collect()
     }
 }

@@ -226,15 +226,22 @@ fn open_region(args: &BuildArgs) -> Result<Box<dyn Region>> {
         return Ok(Box::new(mosaic));
     }
     let name = file_name(first);
-    let lower = first.to_ascii_lowercase();
+    if first.to_ascii_lowercase().ends_with(".pbf") {
+        // Drawn a tile at a time: an extract of any area, never its rasters whole.
+        let options = protrude_osm::ImportOptions { resolution_m: args.resolution, ..Default::default() };
+        let mut bars = crate::progress::StageBars::default();
+        let region = protrude_osm::OsmRegion::open(Path::new(first), &options, &mut |p: protrude_osm::Progress| {
+            bars.update(&p.stage.to_string(), p.stage == protrude_osm::Stage::ScanFile, p.done, p.total);
+        });
+        bars.finish();
+        let region = region?;
+        // On stderr, as the mosaic's: stdout carries only the build's report.
+        eprint!("{}", region.report());
+        return Ok(Box::new(region));
+    }
     let scene = if first == "city" {
         // The built-in city of `--seed` (the 1 km city; --city-km gives the districted one).
         protrude::builtin::city::city_scene(args.seed, None)?
-    } else if lower.ends_with(".pbf") {
-        let options = protrude_osm::ImportOptions { resolution_m: args.resolution, ..Default::default() };
-        options.validate()?;
-        let data = protrude_osm::pbf::read(Path::new(first), &mut |_| {})?;
-        protrude_osm::build_city(&data, &options, &mut |_| {})?.to_scene()?
     } else {
         protrude::open_scene(first, None)?
     };

@@ -3,7 +3,7 @@
 //! ([`protrude_test_support::pbf::Extract`]), read as the importer's model or encoded as
 //! a PBF file.
 
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
 use protrude_osm::model::{Member, MemberKind, OsmData, Relation, Tags};
 use protrude_test_support::pbf::Extract;

@@ -1,0 +1,85 @@
+//! An extract as a [`Region`]: the city drawn a block at a time, for tilesets of any area.
+//!
+//! [`OsmRegion`] keeps what the extract holds (the projected buildings, streets and areas,
+//! indexed by place) and rasterises a block only when it is asked for, so a tileset of a
+//! metropolitan region never holds its rasters whole: the builder's memory is the vector
+//! data plus the blocks in flight. A block's texels are those the whole-city import
+//! ([`crate::build_city`]) gives for the same texels, by the same rasteriser; only the
+//! largest side differs (the tileset's, not one image's).
+
+use crate::attribution::ATTRIBUTION;
+use crate::city::{plan, Plan};
+use crate::error::Result;
+use crate::model::OsmData;
+use crate::options::ImportOptions;
+use crate::pbf;
+use crate::progress::Progress;
+use crate::raster::CityRasteriser;
+use crate::report::ImportReport;
+use protrude::region::{quantise_height, BlockRect, Region, RegionBlock, RegionInfo};
+use std::path::Path;
+use std::time::Instant;
+
+/// The largest side, in texels, of an extract read as a region: a tileset's.
+pub const MAX_REGION_SIDE: u32 = protrude::tileset::meta::MAX_AREA_SIDE;
+
+/// An OpenStreetMap extract, drawn a block at a time (see the module docs).
+pub struct OsmRegion {
+    info: RegionInfo,
+    rasteriser: CityRasteriser,
+    top: f32,
+    report: ImportReport,
+}
+
+impl OsmRegion {
+    /// Projects and indexes the features of `data`; fails as [`crate::build_city`] does,
+    /// with the region's larger limit on the side.
+    pub fn new(data: &OsmData, options: &ImportOptions) -> Result<OsmRegion> {
+        let Plan { rasteriser, report, top, name, base, geo, .. } = plan(data, options, MAX_REGION_SIDE)?;
+        let grid = rasteriser.grid();
+        let info = RegionInfo {
+            name,
+            width: grid.width,
+            height: grid.height,
+            colour_ratio: 1,
+            base,
+            height_scale: top,
+            has_facade: true,
+            attribution: Some(ATTRIBUTION.into()),
+            geo: Some(geo),
+            crs: None,
+            sources: vec![data.source.clone()],
+        };
+        Ok(OsmRegion { info, rasteriser, top, report })
+    }
+
+    /// Reads a `.osm.pbf` file ([`crate::pbf::read`]) and makes its region; the OSM model
+    /// is dropped once its features are taken.
+    pub fn open(path: &Path, options: &ImportOptions, progress: &mut dyn FnMut(Progress)) -> Result<OsmRegion> {
+        options.validate()?;
+        let start = Instant::now();
+        let data = pbf::read(path, progress)?;
+        let read = start.elapsed();
+        let mut region = OsmRegion::new(&data, options)?;
+        region.report.time.read = read;
+        Ok(region)
+    }
+
+    /// What was read and skipped (the warnings included); nothing is written.
+    pub fn report(&self) -> &ImportReport {
+        &self.report
+    }
+}
+
+impl Region for OsmRegion {
+    fn info(&self) -> &RegionInfo {
+        &self.info
+    }
+
+    fn block(&self, rect: BlockRect) -> protrude::Result<RegionBlock> {
+        self.info.check_block(rect)?;
+        let rasters = self.rasteriser.draw(rect, &mut |_| {});
+        let heights = rasters.heights_m.iter().map(|&v| quantise_height((v / self.top).clamp(0.0, 1.0))).collect();
+        Ok(RegionBlock { rect, heights, colour: rasters.texture, facade: Some(rasters.facade) })
+    }
+}
