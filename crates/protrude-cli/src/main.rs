@@ -18,6 +18,7 @@
 
 mod args;
 mod commands;
+mod interrupt;
 mod measure;
 mod progress;
 
@@ -82,7 +83,9 @@ fn main() -> std::process::ExitCode {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            std::process::ExitCode::FAILURE
+            // 128 + SIGINT, as shells report a command stopped by Ctrl-C.
+            let interrupted = matches!(e.downcast_ref(), Some(protrude_tiles::TilesError::Interrupted));
+            std::process::ExitCode::from(if interrupted { 130 } else { 1 })
         }
     }
 }

@@ -166,7 +166,7 @@ fn formats() -> Vec<Format> {
             let region = protrude::region::SceneRegion::new(scene, vec!["corpus".into()]).unwrap();
             let out = dir.join(format!("seed-{k}.pmtiles"));
             let options = protrude_tiles::BuildOptions { tile_side: 16, colour, force: true, ..Default::default() };
-            protrude_tiles::build(&region, &out, &options, &|_, _| {}).unwrap();
+            protrude_tiles::build(&region, &out, &options, &|_, _| true).unwrap();
             std::fs::read(&out).unwrap()
         })
         .collect();

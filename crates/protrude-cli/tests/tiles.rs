@@ -106,6 +106,36 @@ fn an_osm_extract_drawn_tile_by_tile_is_its_import() {
     assert_eq!((a.meta().geo, &a.meta().attribution), (b.meta().geo, &b.meta().attribution));
 }
 
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_a_build_and_leaves_nothing_behind() {
+    let dir = scratch("tiles-interrupt");
+    for signal in ["-INT", "-TERM"] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_protrude"))
+            .current_dir(&dir)
+            .args(["tiles", "build", "city", "--city-km", "4", "--out", "c.pmtiles", "--jobs", "2"])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("run protrude");
+        // Once the build has started writing (its hidden spool exists), interrupt it.
+        let started = std::time::Instant::now();
+        while !dir.join(".c.pmtiles.spool").exists() {
+            assert!(started.elapsed().as_secs() < 120, "the build never started writing");
+            assert!(child.try_wait().unwrap().is_none(), "the build ended before it was interrupted");
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let kill = Command::new("kill").args([signal, &child.id().to_string()]).status().expect("run kill");
+        assert!(kill.success());
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(130), "{signal}: {stderr}");
+        assert!(stderr.contains("interrupted"), "{stderr}");
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert!(left.is_empty(), "{signal} left {left:?}");
+    }
+}
+
 #[test]
 fn shards_from_the_command_line_merge_to_one_build() {
     let dir = scratch("tiles-shards");

@@ -432,7 +432,7 @@ fn a_mosaic_of_pieces_builds_the_one_files_tileset_tile_for_tile() {
         let mosaic = open(paths, &options);
         let out = dir.join(name);
         let o = protrude_tiles::BuildOptions { tile_side: 32, force: true, ..Default::default() };
-        protrude_tiles::build(&mosaic, &out, &o, &|_, _| {}).unwrap();
+        protrude_tiles::build(&mosaic, &out, &o, &|_, _| true).unwrap();
         protrude::tileset::Archive::open(&out).unwrap()
     };
     let (a, b) = (build(&one, "one.pmtiles"), build(&pieces, "pieces.pmtiles"));

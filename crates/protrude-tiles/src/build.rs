@@ -88,8 +88,11 @@ impl Default for BuildOptions {
     }
 }
 
-/// Progress of a build: tiles done and the total.
-pub type ProgressFn<'a> = &'a (dyn Fn(u64, u64) + Sync);
+/// Progress of a build or a merge: called with the tiles done and the total after each
+/// tile. Returning `false` stops it (as GDAL's progress callbacks do): the build ends with
+/// [`TilesError::Interrupted`] and removes everything it had written (a Ctrl-C handler
+/// uses this).
+pub type ProgressFn<'a> = &'a (dyn Fn(u64, u64) -> bool + Sync);
 
 /// The block level of `count` shards in a tileset of `levels`: the finest level from
 /// which the root is at least `log4(4 * count)` levels up, so there are about four
@@ -149,8 +152,11 @@ impl Builder<'_> {
             Target::Segment(segment) => segment.lock().expect("segment").push(id, &bytes)?,
         }
         let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
-        (self.progress)(done, self.total);
-        Ok(())
+        if (self.progress)(done, self.total) {
+            Ok(())
+        } else {
+            Err(TilesError::Interrupted)
+        }
     }
 
     /// A parent from its children, each made by `child` (in parallel, unless `target`

@@ -65,6 +65,9 @@ pub enum TilesError {
     /// Options or inputs that do not fit together.
     #[error("{0}")]
     Invalid(String),
+    /// The progress callback asked to stop (Ctrl-C); nothing was left behind.
+    #[error("interrupted; the partial output was removed")]
+    Interrupted,
 }
 
 /// What a build or a merge did.

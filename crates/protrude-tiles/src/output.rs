@@ -34,8 +34,11 @@ enum Stored {
 }
 
 /// A subtree's tiles in post-order, in a file of their own (see the module's docs).
+/// One that is dropped without being closed ([`Output::close`]: an error or an
+/// interruption stopped its subtree) removes its file.
 pub(crate) struct Segment {
-    file: BufWriter<File>,
+    /// `None` once closed.
+    file: Option<BufWriter<File>>,
     path: PathBuf,
     tiles: Vec<(u64, u32)>,
 }
@@ -43,9 +46,19 @@ pub(crate) struct Segment {
 impl Segment {
     /// Appends one tile; tiles must come in post-order.
     pub fn push(&mut self, id: u64, bytes: &[u8]) -> Result<(), TilesError> {
-        self.file.write_all(bytes).map_err(|source| TilesError::Io { path: self.path.clone(), source })?;
+        let file = self.file.as_mut().expect("a segment is written only while open");
+        file.write_all(bytes).map_err(|source| TilesError::Io { path: self.path.clone(), source })?;
         self.tiles.push((id, bytes.len() as u32));
         Ok(())
+    }
+}
+
+impl Drop for Segment {
+    fn drop(&mut self) {
+        if let Some(file) = self.file.take() {
+            drop(file);
+            let _ = std::fs::remove_file(&self.path);
+        }
     }
 }
 
@@ -121,13 +134,17 @@ impl Output {
         let k = self.next_segment.fetch_add(1, Ordering::Relaxed);
         let path = self.work.0.join(format!("{}.segment-{k}", self.work.1));
         let file = File::create(&path).map_err(|source| TilesError::Io { path: path.clone(), source })?;
-        Ok(Segment { file: BufWriter::new(file), path, tiles: Vec::new() })
+        Ok(Segment { file: Some(BufWriter::new(file)), path, tiles: Vec::new() })
     }
 
     /// Closes a segment: its tiles are the subtree under tile id `root`, in post-order.
-    pub fn close(&self, root: u64, segment: Segment) -> Result<(), TilesError> {
-        let Segment { file, path, tiles } = segment;
-        file.into_inner().map_err(|e| TilesError::Io { path: path.clone(), source: e.into_error() })?;
+    pub fn close(&self, root: u64, mut segment: Segment) -> Result<(), TilesError> {
+        let file = segment.file.take().expect("a segment is closed once");
+        let (path, tiles) = (segment.path.clone(), std::mem::take(&mut segment.tiles));
+        if let Err(e) = file.into_inner() {
+            let _ = std::fs::remove_file(&path);
+            return Err(TilesError::Io { path, source: e.into_error() });
+        }
         self.segments.lock().expect("segments").insert(root, (path, tiles));
         Ok(())
     }

@@ -55,7 +55,7 @@ fn options(side: u32, colour: ColourCodec) -> BuildOptions {
 
 fn build_scene(scene: &Scene, out: &Path, options: &BuildOptions) {
     let region = SceneRegion::new(scene.clone(), vec!["test".into()]).unwrap();
-    build(&region, out, options, &|_, _| {}).unwrap();
+    build(&region, out, options, &|_, _| true).unwrap();
 }
 
 #[test]
@@ -141,16 +141,16 @@ fn shards_merged_and_thread_counts_give_the_same_bytes() {
         let merged = d.join(format!("merged-{count}.pmtiles"));
         let mut reversed = parts.clone();
         reversed.reverse();
-        merge(&reversed, &merged, false, 2, &|_, _| {}).unwrap();
+        merge(&reversed, &merged, false, 2, &|_, _| true).unwrap();
         assert!(
             std::fs::read(&merged).unwrap() == std::fs::read(&one).unwrap(),
             "{count} shards merged differ from one build"
         );
         // Missing or repeated shards are refused, naming the problem.
-        let missing = merge(&parts[1..], &d.join("x.pmtiles"), false, 1, &|_, _| {}).unwrap_err().to_string();
+        let missing = merge(&parts[1..], &d.join("x.pmtiles"), false, 1, &|_, _| true).unwrap_err().to_string();
         assert!(missing.contains("missing"), "{missing}");
         let twice = [parts[0].clone(), parts[0].clone()];
-        let repeated = merge(&twice, &d.join("y.pmtiles"), false, 1, &|_, _| {}).unwrap_err().to_string();
+        let repeated = merge(&twice, &d.join("y.pmtiles"), false, 1, &|_, _| true).unwrap_err().to_string();
         assert!(repeated.contains("repeats") || repeated.contains("missing"), "{repeated}");
     }
     let report = info(&one).unwrap();
@@ -169,10 +169,10 @@ fn an_existing_output_is_kept_without_force() {
     let out = d.join("c.pmtiles");
     std::fs::write(&out, b"precious").unwrap();
     let region = SceneRegion::new(scene.clone(), vec![]).unwrap();
-    let err = build(&region, &out, &options(16, ColourCodec::Lossless), &|_, _| {}).unwrap_err().to_string();
+    let err = build(&region, &out, &options(16, ColourCodec::Lossless), &|_, _| true).unwrap_err().to_string();
     assert!(err.contains("--force"), "{err}");
     assert_eq!(std::fs::read(&out).unwrap(), b"precious");
-    build(&region, &out, &BuildOptions { force: true, ..options(16, ColourCodec::Lossless) }, &|_, _| {}).unwrap();
+    build(&region, &out, &BuildOptions { force: true, ..options(16, ColourCodec::Lossless) }, &|_, _| true).unwrap();
     assert!(open_tileset(&out).is_ok());
     let leftovers: Vec<_> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(leftovers.len(), 1, "no spool or partial file left: {leftovers:?}");
@@ -252,7 +252,7 @@ fn a_tileset_too_large_for_one_upload_is_refused_naming_streaming() {
         sources: vec!["a test".into()],
     });
     let out = d.join("strip.pmtiles");
-    build(&strip, &out, &options(256, ColourCodec::Jpeg(50)), &|_, _| {}).unwrap();
+    build(&strip, &out, &options(256, ColourCodec::Jpeg(50)), &|_, _| true).unwrap();
     let err = open_tileset(&out).unwrap_err().to_string();
     assert!(err.contains("strip.pmtiles") && err.contains("--stream"), "{err}");
     let archive = Archive::open(&out).unwrap();

@@ -49,18 +49,12 @@ pub const PAGE_FILES: &[(&str, &str)] = &[
 const DEFAULT_SIZE: [u32; 2] = [640, 480];
 
 /// How to export.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct ExportOptions {
     /// Replace an earlier export in the output folder.
     pub force: bool,
     /// The ground's tiling (the page uses the same grids).
     pub tiling: Tiling,
-}
-
-impl Default for ExportOptions {
-    fn default() -> Self {
-        ExportOptions { force: false, tiling: Tiling::default() }
-    }
 }
 
 /// What an export wrote.

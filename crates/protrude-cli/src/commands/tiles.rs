@@ -144,9 +144,11 @@ fn build(args: BuildArgs) -> Result<()> {
     let options =
         BuildOptions { tile_side: args.tile_side, colour, jobs: args.jobs, shard: args.shard, force: args.force };
     let bar = tile_bar();
+    crate::interrupt::watch();
     let result = protrude_tiles::build(region.as_ref(), &args.out, &options, &|done, total| {
         bar.set_length(total);
         bar.set_position(done);
+        crate::interrupt::go_on()
     });
     bar.finish_and_clear();
     report(&result?, args.json)
@@ -154,9 +156,11 @@ fn build(args: BuildArgs) -> Result<()> {
 
 fn merge(args: MergeArgs) -> Result<()> {
     let bar = tile_bar();
+    crate::interrupt::watch();
     let result = protrude_tiles::merge(&args.parts, &args.out, args.force, args.jobs, &|done, total| {
         bar.set_length(total);
         bar.set_position(done);
+        crate::interrupt::go_on()
     });
     bar.finish_and_clear();
     report(&result?, args.json)
