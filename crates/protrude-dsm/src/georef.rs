@@ -339,8 +339,9 @@ pub struct Placement {
     pub centre_model: Option<(f64, f64)>,
     /// The raster's centre in latitude and longitude (geographic rasters only).
     pub centre_latlon: Option<LatLon>,
-    /// The scene's georeference: geographic, north-up rasters only (a projected CRS
-    /// would need its inverse projection, which this importer does not have).
+    /// The scene's georeference: north-up rasters in geographic coordinates or in a
+    /// transverse Mercator grid [`crate::utm`] knows (UTM and national grids like it);
+    /// another projected CRS would need its inverse projection, which is not here.
     pub geo: Option<protrude::scene::geo::GeoOrigin>,
     /// How the georeference was interpreted, for the report.
     pub description: String,
@@ -352,6 +353,18 @@ pub struct Placement {
 pub const MAX_TEXEL_M: f64 = 100_000.0;
 /// The smallest texel side accepted, metres.
 pub const MIN_TEXEL_M: f64 = 1e-4;
+
+/// Where grid coordinates `origin` of a projected CRS in metres lie on the Earth, for a
+/// transverse Mercator grid [`crate::utm`] knows (`None` for any other CRS). The scene's
+/// metres are the grid's, so the local readout is off by the grid's convergence (up to
+/// about 2° at a UTM zone's edge).
+pub fn grid_origin(crs: Crs, origin: [f64; 2]) -> Option<protrude::scene::geo::GeoOrigin> {
+    let Crs::Projected { epsg: Some(code), unit } = crs else { return None };
+    if unit.metres != 1.0 {
+        return None;
+    }
+    crate::utm::tm_grid(code)?.geo_origin(origin[0], origin[1])
+}
 
 /// Texel sizes in metres for a `width x height` raster with `geo`'s georeference (see
 /// the module docs). A raster without one is taken as 1 m texels, and said so.
@@ -407,6 +420,9 @@ pub fn place(geo: &GeoInfo, width: u32, height: u32, path: &Path) -> Result<Plac
             let sx = (t.a * t.a + t.d * t.d).sqrt() * unit.metres;
             let sy = (t.b * t.b + t.e * t.e).sqrt() * unit.metres;
             let desc = format!("{}, centre at x {:.2}, y {:.2}", geo_desc(geo, crs), centre.0, centre.1);
+            if t.b == 0.0 && t.d == 0.0 {
+                geo_origin = grid_origin(crs, [centre.0, centre.1]);
+            }
             ([sx, sy], Some(centre), None, desc)
         }
         Crs::Geographic { .. } => {

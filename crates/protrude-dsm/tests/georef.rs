@@ -29,6 +29,28 @@ fn a_projected_raster_in_metres_keeps_its_size() {
 }
 
 #[test]
+fn a_raster_in_a_transverse_mercator_grid_is_placed_on_the_earth() {
+    // ETRS-TM35FIN over central Helsinki, and the German grid with the zone before the
+    // easting (EPSG:4647) over Hamburg; a CRS without a known inverse stays unplaced.
+    for (epsg, corner, want) in [
+        (3067u16, [385_700.0, 6_672_000.0], Some((60.17, 24.94))),
+        (4647, [32_566_000.0, 5_934_000.0], Some((53.55, 10.0))),
+        (2263, [980_000.0, 200_000.0], None),
+    ] {
+        let mut tiff = TestTiff::new(Format::F32);
+        tiff.georef = Georef::Projected { epsg, texel: [0.5, 0.5], corner, unit: None };
+        let t = import(&tiff, &format!("tm-{epsg}"));
+        match want {
+            Some((lat, lon)) => {
+                let geo = t.geo.unwrap_or_else(|| panic!("EPSG:{epsg} is placed"));
+                assert!((geo.lat - lat).abs() < 0.02 && (geo.lon - lon).abs() < 0.03, "EPSG:{epsg}: {geo:?}");
+            }
+            None => assert!(t.geo.is_none(), "EPSG:{epsg} has no inverse here"),
+        }
+    }
+}
+
+#[test]
 fn feet_are_converted_horizontally_and_vertically() {
     let mut tiff = TestTiff::new(Format::F32);
     tiff.georef = Georef::Projected { epsg: 2263, texel: [2.0, 2.0], corner: [980_000.0, 200_000.0], unit: Some(9003) };

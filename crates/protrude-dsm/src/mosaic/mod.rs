@@ -391,7 +391,7 @@ impl Mosaic {
             units_per_world: [t.a / texel_m[0], -t.e / texel_m[1]],
         });
         if info.geo.is_none() {
-            info.geo = info.crs.as_ref().and_then(|c| utm_origin(first_geo, c.origin));
+            info.geo = info.crs.as_ref().and_then(|c| crate::georef::grid_origin(first_geo.crs, c.origin));
         }
         let facade = FacadeTexel::new(FACADE_STYLE, STOREY_M, 0).expect("a valid style and storey").encode();
         Ok(Mosaic {
@@ -460,18 +460,4 @@ impl Region for Mosaic {
         };
         Ok(RegionBlock { rect, heights, colour, facade: Some(vec![self.facade; rect.texels()]) })
     }
-}
-
-/// Where world (0, 0) lies on the Earth for a mosaic in a UTM grid ([`crate::utm`]) in
-/// metres: `origin` is its grid coordinates. The scene's metres are the grid's, so the
-/// local readout is off by the grid's convergence (up to about 2° at a zone's edge).
-fn utm_origin(geo: &GeoInfo, origin: [f64; 2]) -> Option<protrude::scene::geo::GeoOrigin> {
-    let crate::georef::Crs::Projected { epsg: Some(code), unit } = geo.crs else { return None };
-    let (zone, north) = crate::utm::utm_zone(code)?;
-    if unit.metres != 1.0 {
-        return None;
-    }
-    let (lat, lon) = crate::utm::utm_to_lat_lon(zone, north, origin[0], origin[1]);
-    let m = protrude::scene::geo::Projection::new(protrude::scene::geo::LatLon { lat, lon }).metres_per_degree();
-    protrude::scene::geo::GeoOrigin::new(lat, lon, [m.x, m.y]).ok()
 }
