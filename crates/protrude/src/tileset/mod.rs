@@ -4,12 +4,14 @@
 //! - [`tile`]: one tile's bytes and what they decode to ([`TileData`]);
 //! - [`meta`]: the archive's metadata ([`TilesetMeta`]);
 //! - [`archive`]: a checked reader of the archive ([`Archive`]);
+//! - [`lod`]: which tiles a frame draws, at which level ([`lod::select`]);
 //! - [`open_tileset`]: a tileset small enough for one upload, as a [`Scene`] (level 0).
 //!
 //! Building tilesets is `protrude-tiles`'s work; this module is what every reader needs,
 //! so that `--scene FILE.pmtiles` works wherever a scene is opened ([`crate::open_scene`]).
 
 pub mod archive;
+pub mod lod;
 pub mod meta;
 pub mod tile;
 
