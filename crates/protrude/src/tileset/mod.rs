@@ -5,12 +5,14 @@
 //! - [`meta`]: the archive's metadata ([`TilesetMeta`]);
 //! - [`archive`]: a checked reader of the archive ([`Archive`]);
 //! - [`lod`]: which tiles a frame draws, at which level ([`lod::select`]);
+//! - [`cache`]: a fixed-size tile cache's slots, by least-recent use ([`cache::SlotCache`]);
 //! - [`open_tileset`]: a tileset small enough for one upload, as a [`Scene`] (level 0).
 //!
 //! Building tilesets is `protrude-tiles`'s work; this module is what every reader needs,
 //! so that `--scene FILE.pmtiles` works wherever a scene is opened ([`crate::open_scene`]).
 
 pub mod archive;
+pub mod cache;
 pub mod lod;
 pub mod meta;
 pub mod tile;
