@@ -13,6 +13,7 @@ use protrude::import::ImportedScene;
 use protrude::scene::geo::{GeoOrigin, Projection};
 use protrude::scene::MAX_IMAGE_SIDE;
 use protrude::{BaseQuad, ColorTexture, Heightfield, Scene};
+use std::borrow::Borrow;
 use std::ops::Deref;
 use std::time::Instant;
 
@@ -75,14 +76,17 @@ pub(crate) struct Plan {
 }
 
 /// Projects the buildings, streets and areas of `data` and lays the grid over them, at
-/// most `max_side` texels a side.
-pub(crate) fn plan(data: &OsmData, options: &ImportOptions, max_side: u32) -> Result<Plan> {
+/// most `max_side` texels a side. Given the data itself rather than a reference, it
+/// frees it once the features are taken, before indexing them.
+pub(crate) fn plan(data: impl Borrow<OsmData>, options: &ImportOptions, max_side: u32) -> Result<Plan> {
     options.validate()?;
     let start = Instant::now();
-    let mut report = ImportReport::new(&data.source);
-    report.warnings.extend(data.warnings.iter().cloned());
+    let source = data.borrow().source.clone();
+    let mut report = ImportReport::new(&source);
+    report.warnings.extend(data.borrow().warnings.iter().cloned());
     let rules = options.height_rules();
-    let features = extract(data, &rules, &mut report)?;
+    let features = extract(data.borrow(), &rules, &mut report)?;
+    drop(data);
 
     let (mut lo, mut hi) = (DVec2::splat(f64::MAX), DVec2::splat(f64::MIN));
     for p in features.buildings.iter().flat_map(|b| b.rings.iter().flatten()) {
@@ -97,7 +101,7 @@ pub(crate) fn plan(data: &OsmData, options: &ImportOptions, max_side: u32) -> Re
     if need.x > max_side as f64 || need.y > max_side as f64 {
         let suggested = (size.max_element() / max_side as f64 * 10.0).ceil() / 10.0;
         return Err(Error::TooLarge {
-            source_name: data.source.clone(),
+            source_name: source.clone(),
             width_m: size.x,
             height_m: size.y,
             resolution: r,
@@ -117,7 +121,7 @@ pub(crate) fn plan(data: &OsmData, options: &ImportOptions, max_side: u32) -> Re
     report.resolution_m = r;
     report.heightmap_size = [w, h];
     report.origin = Some(features.projection.unproject(centre));
-    let name = data.source.split('.').next().filter(|s| !s.is_empty()).unwrap_or("osm").to_string();
+    let name = source.split('.').next().filter(|s| !s.is_empty()).unwrap_or("osm").to_string();
     // Where it lies: the origin and the projection's metres per degree (the projection
     // is linear, so this maps every world point back exactly as `unproject` does).
     let (origin, m) = (features.projection.unproject(centre), features.projection.metres_per_degree());

@@ -2,10 +2,9 @@
 //! self-intersection check. The local metric projection the rings are put into is the
 //! core's ([`protrude::scene::geo::Projection`]), shared with the GeoTIFF importer.
 
-use crate::model::LatLon;
+use crate::model::Nodes;
 use glam::DVec2;
 use protrude::scene::geo::Projection;
-use std::collections::HashMap;
 
 /// Rings stitched from way node lists, and the pieces left open.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -103,11 +102,7 @@ impl std::fmt::Display for RingProblem {
 
 /// Turns a closed node-id ring into projected points (the closing point not repeated,
 /// consecutive duplicates removed), or says why it cannot be drawn.
-pub fn ring_points(
-    ring: &[i64],
-    nodes: &HashMap<i64, LatLon>,
-    projection: &Projection,
-) -> Result<Vec<DVec2>, RingProblem> {
+pub fn ring_points(ring: &[i64], nodes: &Nodes, projection: &Projection) -> Result<Vec<DVec2>, RingProblem> {
     let missing: Vec<i64> = ring.iter().copied().filter(|id| !nodes.contains_key(id)).collect();
     if let Some(&first) = missing.first() {
         return Err(RingProblem::MissingNodes { count: missing.len(), first });

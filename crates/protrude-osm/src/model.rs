@@ -5,7 +5,6 @@
 //! after reading (geometry, heights, rasterising) takes this model, so every rule can be
 //! tested without a PBF file.
 
-use std::collections::HashMap;
 use std::fmt;
 
 /// The tag keys the importer reads; the PBF reader drops all others to save memory.
@@ -150,13 +149,103 @@ impl fmt::Display for ElementId {
     }
 }
 
+/// Node positions by id: a table sorted by id, looked up by binary search (24 bytes a
+/// node, against some 50 in a hash map at its usual load). Nodes are added in any order;
+/// a node added twice keeps its last position.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Nodes {
+    /// Ids, ascending, each once.
+    ids: Vec<i64>,
+    /// The positions, in the ids' order.
+    positions: Vec<LatLon>,
+}
+
+impl Nodes {
+    /// A table of `(id, position)` pairs in any order (a repeated id keeps its last).
+    pub fn from_unsorted(mut pairs: Vec<(i64, LatLon)>) -> Nodes {
+        // A stable sort keeps repeats in the order given, so the last is the one kept.
+        pairs.sort_by_key(|p| p.0);
+        let mut nodes = Nodes { ids: Vec::with_capacity(pairs.len()), positions: Vec::with_capacity(pairs.len()) };
+        for (id, p) in pairs {
+            if nodes.ids.last() == Some(&id) {
+                *nodes.positions.last_mut().expect("a position per id") = p;
+            } else {
+                nodes.ids.push(id);
+                nodes.positions.push(p);
+            }
+        }
+        nodes
+    }
+
+    /// Adds or replaces a node (in constant time when ids come in ascending order).
+    pub fn insert(&mut self, id: i64, p: LatLon) {
+        match self.ids.last() {
+            Some(&last) if last >= id => match self.ids.binary_search(&id) {
+                Ok(k) => self.positions[k] = p,
+                Err(k) => {
+                    self.ids.insert(k, id);
+                    self.positions.insert(k, p);
+                }
+            },
+            _ => {
+                self.ids.push(id);
+                self.positions.push(p);
+            }
+        }
+    }
+
+    /// The position of node `id`.
+    pub fn get(&self, id: &i64) -> Option<&LatLon> {
+        self.ids.binary_search(id).ok().map(|k| &self.positions[k])
+    }
+
+    /// Whether node `id` is known.
+    pub fn contains_key(&self, id: &i64) -> bool {
+        self.ids.binary_search(id).is_ok()
+    }
+
+    /// Nodes held.
+    pub fn len(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// Whether none is held.
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    /// The positions, in id order.
+    pub fn values(&self) -> impl Iterator<Item = &LatLon> {
+        self.positions.iter()
+    }
+
+    /// `(id, position)` pairs in id order.
+    pub fn iter(&self) -> impl Iterator<Item = (&i64, &LatLon)> {
+        self.ids.iter().zip(&self.positions)
+    }
+}
+
+impl std::ops::Index<&i64> for Nodes {
+    type Output = LatLon;
+
+    fn index(&self, id: &i64) -> &LatLon {
+        self.get(id).expect("a node the table holds")
+    }
+}
+
+impl FromIterator<(i64, LatLon)> for Nodes {
+    fn from_iter<I: IntoIterator<Item = (i64, LatLon)>>(iter: I) -> Nodes {
+        Nodes::from_unsorted(iter.into_iter().collect())
+    }
+}
+
 /// Nodes, ways and relations, as read from one source.
 #[derive(Clone, Debug, Default)]
 pub struct OsmData {
     /// Where the data came from (a file name), used in messages.
     pub source: String,
     /// Node positions by id (only the nodes that kept ways refer to).
-    pub nodes: HashMap<i64, LatLon>,
+    pub nodes: Nodes,
     /// The kept ways.
     pub ways: Vec<Way>,
     /// The kept relations.
@@ -188,5 +277,33 @@ impl OsmData {
         let mut tags = Tags::from_pairs(tags.iter().copied());
         tags.insert("type", "multipolygon");
         self.relations.push(Relation { id, members, tags });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_node_table_finds_nodes_added_in_any_order_and_keeps_the_last_of_a_repeat() {
+        let at = |lat: f64| LatLon { lat, lon: 0.0 };
+        let mut nodes = Nodes::default();
+        for (id, lat) in [(5, 1.0), (9, 2.0), (2, 3.0), (7, 4.0), (9, 5.0), (-3, 6.0)] {
+            nodes.insert(id, at(lat));
+        }
+        assert_eq!(nodes.len(), 5);
+        assert_eq!(nodes.get(&9), Some(&at(5.0)));
+        assert_eq!(nodes[&-3], at(6.0));
+        assert!(nodes.get(&4).is_none() && !nodes.contains_key(&8));
+        assert_eq!(nodes.iter().map(|(k, _)| *k).collect::<Vec<_>>(), [-3, 2, 5, 7, 9]);
+        let bulk = Nodes::from_unsorted(vec![
+            (5, at(1.0)),
+            (9, at(2.0)),
+            (2, at(3.0)),
+            (7, at(4.0)),
+            (9, at(5.0)),
+            (-3, at(6.0)),
+        ]);
+        assert_eq!(bulk, nodes);
     }
 }

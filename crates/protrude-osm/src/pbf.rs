@@ -25,7 +25,7 @@
 
 use crate::error::{Error, Result};
 use crate::features::{relation_is_wanted, way_is_wanted};
-use crate::model::{LatLon, Member, MemberKind, OsmData, Relation, Tags, Way};
+use crate::model::{LatLon, Member, MemberKind, Nodes, OsmData, Relation, Tags, Way};
 use crate::progress::{Progress, Stage};
 use osmpbf::{BlobDecode, BlobReader, BlobType, ByteOffset, PrimitiveBlock, RelMemberType};
 use protrude::import::Error as ImportError;
@@ -175,22 +175,21 @@ pub fn read(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<OsmData> 
         progress(Progress { stage: Stage::ReadWays, done: k as u64 + 1, total: way_blocks.len() as u64 });
     }
 
-    // Pass 3: the nodes those ways use, into a table sized once (growing it would hold
-    // the old table and the new one at the same time).
-    data.nodes.reserve(needed.len());
+    // Pass 3: the nodes those ways use, gathered and then sorted into the table once.
     let node_blocks: Vec<BlockInfo> = blocks.iter().copied().filter(|b| b.has_nodes).collect();
+    let mut found: Vec<(i64, LatLon)> = Vec::with_capacity(needed.len());
     for (k, info) in node_blocks.iter().enumerate() {
         guarded(path, info.offset, || {
             let block = decode_at(&mut seek, path, info.offset)?;
             for group in block.groups() {
                 for n in group.nodes() {
                     if needed.contains(&n.id()) {
-                        data.nodes.insert(n.id(), LatLon { lat: n.lat(), lon: n.lon() });
+                        found.push((n.id(), LatLon { lat: n.lat(), lon: n.lon() }));
                     }
                 }
                 for n in group.dense_nodes() {
                     if needed.contains(&n.id()) {
-                        data.nodes.insert(n.id(), LatLon { lat: n.lat(), lon: n.lon() });
+                        found.push((n.id(), LatLon { lat: n.lat(), lon: n.lon() }));
                     }
                 }
             }
@@ -198,6 +197,8 @@ pub fn read(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<OsmData> 
         })?;
         progress(Progress { stage: Stage::ReadNodes, done: k as u64 + 1, total: node_blocks.len() as u64 });
     }
+    drop(needed);
+    data.nodes = Nodes::from_unsorted(found);
     Ok(data)
 }
 

@@ -32,9 +32,10 @@ pub struct OsmRegion {
 }
 
 impl OsmRegion {
-    /// Projects and indexes the features of `data`; fails as [`crate::build_city`] does,
-    /// with the region's larger limit on the side.
-    pub fn new(data: &OsmData, options: &ImportOptions) -> Result<OsmRegion> {
+    /// Projects and indexes the features of `data`, which it frees once they are taken;
+    /// fails as [`crate::build_city`] does, with the region's larger limit on the side.
+    pub fn new(data: OsmData, options: &ImportOptions) -> Result<OsmRegion> {
+        let source = data.source.clone();
         let Plan { rasteriser, report, top, name, base, geo, .. } = plan(data, options, MAX_REGION_SIDE)?;
         let grid = rasteriser.grid();
         let info = RegionInfo {
@@ -48,19 +49,18 @@ impl OsmRegion {
             attribution: Some(ATTRIBUTION.into()),
             geo: Some(geo),
             crs: None,
-            sources: vec![data.source.clone()],
+            sources: vec![source],
         };
         Ok(OsmRegion { info, rasteriser, top, report })
     }
 
-    /// Reads a `.osm.pbf` file ([`crate::pbf::read`]) and makes its region; the OSM model
-    /// is dropped once its features are taken.
+    /// Reads a `.osm.pbf` file ([`crate::pbf::read`]) and makes its region.
     pub fn open(path: &Path, options: &ImportOptions, progress: &mut dyn FnMut(Progress)) -> Result<OsmRegion> {
         options.validate()?;
         let start = Instant::now();
         let data = pbf::read(path, progress)?;
         let read = start.elapsed();
-        let mut region = OsmRegion::new(&data, options)?;
+        let mut region = OsmRegion::new(data, options)?;
         region.report.time.read = read;
         Ok(region)
     }

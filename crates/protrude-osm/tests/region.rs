@@ -89,7 +89,7 @@ fn random_blocks_of_random_cities_are_the_whole_imports_texels() {
     for seed in 1..=4u64 {
         let data = random_city(seed);
         let city = build_city(&data, &options, &mut no_progress).unwrap();
-        let region = OsmRegion::new(&data, &options).unwrap();
+        let region = OsmRegion::new(data.clone(), &options).unwrap();
         let info = region.info();
         assert_eq!((info.width, info.height), (city.heightfield.width(), city.heightfield.height()));
         assert_eq!((info.base, info.height_scale, info.geo), (city.base, city.height_scale, city.geo));
@@ -114,7 +114,7 @@ fn helsinki_in_tiles_is_the_whole_import() {
     let data = protrude_osm::pbf::read(&common::helsinki(), &mut no_progress).unwrap();
     let options = ImportOptions::default();
     let city = build_city(&data, &options, &mut no_progress).unwrap();
-    let region = OsmRegion::new(&data, &options).unwrap();
+    let region = OsmRegion::new(data.clone(), &options).unwrap();
     let (w, h) = (region.info().width, region.info().height);
     let side = 384;
     for y in (0..h).step_by(side as usize) {

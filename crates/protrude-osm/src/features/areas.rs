@@ -4,7 +4,7 @@
 use super::rings::relation_rings;
 use super::tags::{area_kind, is_building, is_part, AreaKind};
 use crate::geometry::ring_points;
-use crate::model::{ElementId, LatLon, OsmData, Way};
+use crate::model::{ElementId, Nodes, OsmData, Way};
 use crate::report::ImportReport;
 use glam::DVec2;
 use protrude::scene::geo::Projection;
@@ -36,7 +36,7 @@ pub fn draw_order(kind: AreaKind) -> u8 {
 /// extract's border).
 pub(super) fn project_areas(
     data: &OsmData,
-    nodes: &HashMap<i64, LatLon>,
+    nodes: &Nodes,
     ways: &HashMap<i64, &Way>,
     relation_members: &HashSet<i64>,
     projection: &Projection,

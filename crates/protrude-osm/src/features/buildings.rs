@@ -6,7 +6,7 @@ use super::tags::{is_building, is_part, relation_is_wanted};
 use crate::error::{Error, Result};
 use crate::geometry::{ring_points, self_intersects, RingProblem};
 use crate::height::{building_height, BuildingHeight, HeightRules, HeightSource};
-use crate::model::{ElementId, LatLon, OsmData, Tags, Way};
+use crate::model::{ElementId, Nodes, OsmData, Tags, Way};
 use crate::report::{ImportReport, SkipReason};
 use glam::DVec2;
 use protrude::scene::geo::{Projection, MAX_GEO_LATITUDE};
@@ -122,7 +122,7 @@ pub(super) fn projection_for(data: &OsmData, candidates: &[Candidate]) -> Result
 
 pub(super) fn project_building(
     c: Candidate,
-    nodes: &HashMap<i64, LatLon>,
+    nodes: &Nodes,
     projection: &Projection,
     rules: &HeightRules,
     report: &mut ImportReport,

@@ -45,7 +45,7 @@ pub use tags::{
 
 use crate::error::{Error, Result};
 use crate::height::HeightRules;
-use crate::model::{LatLon, MemberKind, OsmData, Way};
+use crate::model::{MemberKind, Nodes, OsmData, Way};
 use crate::report::ImportReport;
 use areas::project_areas;
 use buildings::{candidates, project_building, projection_for};
@@ -121,7 +121,7 @@ fn skipped_note(report: &ImportReport) -> String {
 }
 
 /// Only nodes with finite coordinates count as present.
-fn finite_nodes(data: &OsmData) -> Option<HashMap<i64, LatLon>> {
+fn finite_nodes(data: &OsmData) -> Option<Nodes> {
     data.nodes.values().any(|p| !(p.lat.is_finite() && p.lon.is_finite())).then(|| {
         data.nodes.iter().filter(|(_, p)| p.lat.is_finite() && p.lon.is_finite()).map(|(k, v)| (*k, *v)).collect()
     })

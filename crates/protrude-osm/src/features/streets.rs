@@ -1,11 +1,10 @@
 //! Streets: `highway=*` ways projected to centre lines, in drawing order.
 
 use super::tags::{area_kind, is_building, street_class, StreetClass};
-use crate::model::{LatLon, OsmData};
+use crate::model::{Nodes, OsmData};
 use crate::report::ImportReport;
 use glam::DVec2;
 use protrude::scene::geo::Projection;
-use std::collections::HashMap;
 
 /// A street stroke, projected.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,7 +21,7 @@ pub struct Street {
 /// higher over the lower); counts them in `report`.
 pub(super) fn project_streets(
     data: &OsmData,
-    nodes: &HashMap<i64, LatLon>,
+    nodes: &Nodes,
     projection: &Projection,
     report: &mut ImportReport,
 ) -> Vec<Street> {
