@@ -260,3 +260,80 @@ fn a_tileset_too_large_for_one_upload_is_refused_naming_streaming() {
     assert_eq!((tile.valid_width, tile.valid_height), (20000 - 78 * 256, 8));
     assert_eq!(tile.heights[0], (78 * 256) as u16);
 }
+
+#[test]
+fn the_background_loader_reads_what_is_wanted_once_and_reports_a_damaged_tile() {
+    use protrude::tileset::loader::TileLoader;
+    use protrude::tileset::lod::TileKey;
+    use std::collections::HashMap;
+    use std::time::Duration;
+    let d = dir("loader");
+    let out = d.join("a.pmtiles");
+    build_scene(&random_scene(4, 300, 170, 1), &out, &options(32, ColourCodec::Lossless));
+    let archive = Archive::open(&out).unwrap();
+    let meta = archive.meta().clone();
+    let mut keys = Vec::new();
+    for level in 0..meta.levels {
+        let (tx, ty) = meta.level_tiles(level);
+        keys.extend((0..ty).flat_map(|y| (0..tx).map(move |x| TileKey { level, x, y })));
+    }
+    let loader = TileLoader::new(Archive::open(&out).unwrap(), 3);
+    // Asked twice over, and for a tile past the area: each once, the missing one as none.
+    let past = TileKey { level: 0, x: 500, y: 0 };
+    let mut asked = keys.clone();
+    asked.extend(keys.iter().copied());
+    asked.push(past);
+    loader.want(&asked);
+    let mut got: HashMap<TileKey, Option<protrude::tileset::TileData>> = HashMap::new();
+    while got.len() < keys.len() + 1 {
+        let loaded = loader.next(Duration::from_secs(60)).expect("every wanted tile arrives");
+        assert!(got.insert(loaded.key, loaded.result.unwrap()).is_none(), "{:?} read twice", loaded.key);
+    }
+    assert!(got[&past].is_none(), "a tile past the area is none, not another tile's");
+    assert!(archive.tile(meta.levels, 0, 0).unwrap().is_none(), "a level past the top is none");
+    for k in &keys {
+        assert!(got[k] == archive.tile(k.level, k.x, k.y).unwrap(), "{k:?}");
+    }
+    assert_eq!(loader.pending(), 0);
+    assert!(loader.take().is_empty());
+
+    // A new wish replaces what is not started: the tile of the last wish still comes
+    // (read now, or already in flight from the first), each tile at most once.
+    loader.want(&keys);
+    loader.want(&[keys[0]]);
+    let start = std::time::Instant::now();
+    while loader.pending() > 0 {
+        assert!(start.elapsed() < Duration::from_secs(60), "the queue drains");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let arrived: Vec<TileKey> = loader.take().into_iter().map(|l| l.key).collect();
+    assert!(arrived.contains(&keys[0]), "{arrived:?}");
+    let mut unique = arrived.clone();
+    unique.sort();
+    unique.dedup();
+    assert_eq!(unique.len(), arrived.len(), "{arrived:?}");
+
+    // Damage one tile's bytes: it arrives as an error naming it; the rest as before.
+    let entry = archive.entries().unwrap()[1];
+    let mut bytes = std::fs::read(&out).unwrap();
+    let at = (archive.header().data.0 + entry.offset + entry.length / 2) as usize;
+    for b in &mut bytes[at..at + 8.min(entry.length as usize / 2)] {
+        *b ^= 0x5a;
+    }
+    let bad = d.join("bad.pmtiles");
+    std::fs::write(&bad, &bytes).unwrap();
+    let (z, x, y) = protrude::tileset::tile_coord(entry.tile_id);
+    let damaged = TileKey { level: meta.levels - 1 - z, x, y };
+    let loader = TileLoader::new(Archive::open(&bad).unwrap(), 2);
+    loader.want(&[damaged, keys[0]]);
+    let mut results = HashMap::new();
+    while results.len() < 2 {
+        let loaded = loader.next(Duration::from_secs(60)).expect("both arrive");
+        results.insert(loaded.key, loaded.result);
+    }
+    let err = results[&damaged].as_ref().expect_err("the damaged tile fails").to_string();
+    assert!(err.contains("bad.pmtiles"), "{err}");
+    if damaged != keys[0] {
+        assert!(results[&keys[0]].is_ok());
+    }
+}

@@ -6,6 +6,7 @@
 //! - [`archive`]: a checked reader of the archive ([`Archive`]);
 //! - [`lod`]: which tiles a frame draws, at which level ([`lod::select`]);
 //! - [`cache`]: a fixed-size tile cache's slots, by least-recent use ([`cache::SlotCache`]);
+//! - [`loader`]: tiles read and decoded on background threads, most needed first ([`loader::TileLoader`]);
 //! - [`open_tileset`]: a tileset small enough for one upload, as a [`Scene`] (level 0).
 //!
 //! Building tilesets is `protrude-tiles`'s work; this module is what every reader needs,
@@ -13,6 +14,7 @@
 
 pub mod archive;
 pub mod cache;
+pub mod loader;
 pub mod lod;
 pub mod meta;
 pub mod tile;

@@ -1,0 +1,165 @@
+//! Tiles read and decoded in the background, in the order a frame needs them.
+//!
+//! A [`TileLoader`] owns a few worker threads and one queue. Each frame the renderer says
+//! which tiles it still lacks, most needed first ([`TileLoader::want`], fed by
+//! [`super::cache::load_order`]); the queue is replaced by that list, so a tile the view
+//! has left behind is never read, and a tile already being read is not read twice.
+//! Workers take the head of the queue, read and decode it ([`Archive::tile`]) off the
+//! frame's thread, and hand the result back ([`TileLoader::take`]): the tile, or the
+//! error that names it, so a damaged tile is reported and drawn from its ancestor rather
+//! than stopping anything. A tile the archive does not hold arrives as `Ok(None)`.
+
+use super::archive::Archive;
+use super::lod::TileKey;
+use super::tile::TileData;
+use super::TilesetError;
+use std::collections::{HashSet, VecDeque};
+use std::sync::mpsc::{channel, Receiver, RecvTimeoutError, Sender};
+use std::sync::{Arc, Condvar, Mutex};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+/// One finished read.
+#[derive(Debug)]
+pub struct Loaded {
+    /// The tile asked for.
+    pub key: TileKey,
+    /// Its data (`None`: the archive has no such tile), or why it could not be had.
+    pub result: Result<Option<TileData>, TilesetError>,
+}
+
+#[derive(Default)]
+struct Queue {
+    /// Tiles to read, most needed first.
+    wanted: VecDeque<TileKey>,
+    /// Tiles being read now.
+    in_flight: HashSet<TileKey>,
+    /// Tiles read whose results the caller has not taken yet.
+    untaken: HashSet<TileKey>,
+    stop: bool,
+}
+
+struct Shared {
+    archive: Archive,
+    queue: Mutex<Queue>,
+    ready: Condvar,
+}
+
+/// Background readers of one archive (see the module docs).
+pub struct TileLoader {
+    shared: Arc<Shared>,
+    results: Receiver<Loaded>,
+    workers: Vec<JoinHandle<()>>,
+}
+
+impl TileLoader {
+    /// Starts `threads` readers (at least one) of `archive`.
+    pub fn new(archive: Archive, threads: usize) -> TileLoader {
+        let shared = Arc::new(Shared { archive, queue: Mutex::new(Queue::default()), ready: Condvar::new() });
+        let (send, results) = channel();
+        let workers = (0..threads.max(1))
+            .map(|k| {
+                let (shared, send) = (shared.clone(), send.clone());
+                std::thread::Builder::new()
+                    .name(format!("tile-loader-{k}"))
+                    .spawn(move || work(&shared, &send))
+                    .expect("a tile loader thread starts")
+            })
+            .collect();
+        TileLoader { shared, results, workers }
+    }
+
+    /// The archive read.
+    pub fn archive(&self) -> &Archive {
+        &self.shared.archive
+    }
+
+    /// Replaces the queue with `keys`, most needed first; a key being read already, or
+    /// read and not yet taken, is not queued again, and one given twice is queued once.
+    pub fn want(&self, keys: &[TileKey]) {
+        let mut q = self.shared.queue.lock().unwrap_or_else(|e| e.into_inner());
+        let mut seen = HashSet::new();
+        let busy: HashSet<TileKey> = q.in_flight.union(&q.untaken).copied().collect();
+        q.wanted = keys.iter().copied().filter(|k| !busy.contains(k) && seen.insert(*k)).collect();
+        drop(q);
+        self.shared.ready.notify_all();
+    }
+
+    /// Tiles queued or being read.
+    pub fn pending(&self) -> usize {
+        let q = self.shared.queue.lock().unwrap_or_else(|e| e.into_inner());
+        q.wanted.len() + q.in_flight.len()
+    }
+
+    /// Whether `key` is queued or being read.
+    pub fn is_pending(&self, key: TileKey) -> bool {
+        let q = self.shared.queue.lock().unwrap_or_else(|e| e.into_inner());
+        q.in_flight.contains(&key) || q.wanted.contains(&key)
+    }
+
+    /// The reads finished since the last call, without waiting.
+    pub fn take(&self) -> Vec<Loaded> {
+        let loaded: Vec<Loaded> = self.results.try_iter().collect();
+        self.taken(&loaded);
+        loaded
+    }
+
+    /// The next finished read, waiting at most `timeout` for one.
+    pub fn next(&self, timeout: Duration) -> Option<Loaded> {
+        match self.results.recv_timeout(timeout) {
+            Ok(loaded) => {
+                self.taken(std::slice::from_ref(&loaded));
+                Some(loaded)
+            }
+            Err(RecvTimeoutError::Timeout | RecvTimeoutError::Disconnected) => None,
+        }
+    }
+
+    fn taken(&self, loaded: &[Loaded]) {
+        let mut q = self.shared.queue.lock().unwrap_or_else(|e| e.into_inner());
+        for l in loaded {
+            q.untaken.remove(&l.key);
+        }
+    }
+}
+
+impl Drop for TileLoader {
+    fn drop(&mut self) {
+        self.shared.queue.lock().unwrap_or_else(|e| e.into_inner()).stop = true;
+        self.shared.ready.notify_all();
+        for worker in self.workers.drain(..) {
+            let _ = worker.join();
+        }
+    }
+}
+
+/// A reader's loop: the head of the queue, read, decoded and sent, until told to stop.
+fn work(shared: &Shared, send: &Sender<Loaded>) {
+    loop {
+        let key = {
+            let mut q = shared.queue.lock().unwrap_or_else(|e| e.into_inner());
+            loop {
+                if q.stop {
+                    return;
+                }
+                if let Some(key) = q.wanted.pop_front() {
+                    q.in_flight.insert(key);
+                    break key;
+                }
+                q = shared.ready.wait(q).unwrap_or_else(|e| e.into_inner());
+            }
+        };
+        let result = shared.archive.tile(key.level, key.x, key.y);
+        // Marked untaken and sent before it leaves the in-flight set, so a caller that
+        // sees it gone from `pending` finds it in `take`, and does not queue it again
+        // before taking it.
+        let mut q = shared.queue.lock().unwrap_or_else(|e| e.into_inner());
+        q.untaken.insert(key);
+        let sent = send.send(Loaded { key, result });
+        q.in_flight.remove(&key);
+        drop(q);
+        if sent.is_err() {
+            return;
+        }
+    }
+}
