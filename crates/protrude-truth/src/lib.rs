@@ -28,4 +28,6 @@ pub mod tracer;
 pub use measure::{median, MethodReport, Timing, Truth};
 pub use metrics::{compare, coverage_mismatch, overflow_recall, wall_flip_mean, Measured, Metrics, MetricsError};
 pub use models::{ModelHit, ModelSet};
-pub use tracer::{trace, trace_ray, trace_with, Hit, PixelRays, TraceOptions, MIN_WALL_STEP};
+pub use tracer::{
+    trace, trace_ray, trace_ray_over, trace_with, Heights, Hit, PixelRays, TilesetHeights, TraceOptions, MIN_WALL_STEP,
+};

@@ -1,11 +1,11 @@
 //! Light on the exact surface: a hit's face normal and its shadow ray toward the sun,
 //! through the same walk ([`protrude::light`] has the shading rule).
 
-use super::{Grid, Hit};
+use super::{Grid, Heights, Hit};
 use glam::{DVec2, DVec3};
 use protrude::PixelClass;
 
-impl Grid<'_> {
+impl<H: Heights + ?Sized> Grid<'_, H> {
     /// The unit world face normal at a hit of the ray along `dir`: a wall's faces back
     /// along the axis it was crossed in (`across_x`: a boundary of constant x), the
     /// base polygon's underside (seen from below) down, every top up.

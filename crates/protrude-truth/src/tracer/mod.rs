@@ -37,13 +37,15 @@
 //! camera ([`trace`], [`trace_with`], [`PixelRays`]) and [`light`] a hit's normal and
 //! its shadow ray.
 
+mod heights;
 pub mod image;
 mod light;
 
+pub use heights::{Heights, TilesetHeights};
 pub use image::{trace, trace_with, PixelRays, TraceOptions};
 
 use glam::{DVec2, DVec3};
-use protrude::{PixelClass, Scene};
+use protrude::{BaseQuad, Heightfield, PixelClass, Scene};
 
 /// The first intersection of a ray with the heightfield volume.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -93,11 +95,11 @@ struct Ray {
 /// exact GPU method classes walls by the same rule.
 pub use protrude::MIN_WALL_STEP;
 
-/// The scene's heightfield as the tracer walks it, in grid coordinates:
-/// `gx = (x - min.x) * w / size.x`, `gy = (max.y - y) * h / size.y`, so texel `(i, j)`
-/// is the unit square `[i, i+1] x [j, j+1]`.
-struct Grid<'a> {
-    values: &'a [f32],
+/// The scene's heightfield (or any [`Heights`]) as the tracer walks it, in grid
+/// coordinates: `gx = (x - min.x) * w / size.x`, `gy = (max.y - y) * h / size.y`, so
+/// texel `(i, j)` is the unit square `[i, i+1] x [j, j+1]`.
+struct Grid<'a, H: Heights + ?Sized = Heightfield> {
+    heights: &'a H,
     w: i64,
     h: i64,
     scale: f64,
@@ -113,18 +115,24 @@ struct Grid<'a> {
 
 impl<'a> Grid<'a> {
     fn new(scene: &'a Scene) -> Self {
-        let hf = &scene.heightfield;
-        let (w, h) = (hf.width() as i64, hf.height() as i64);
-        let size = scene.base.size().as_dvec2();
-        let scale = scene.height_scale() as f64;
+        Grid::over(&scene.heightfield, scene.base, scene.height_scale())
+    }
+}
+
+impl<'a, H: Heights + ?Sized> Grid<'a, H> {
+    /// `heights` over the base quad `base`, a value of 1 standing `height_scale` high.
+    fn over(heights: &'a H, base: BaseQuad, height_scale: f32) -> Self {
+        let (w, h) = (heights.width() as i64, heights.height() as i64);
+        let size = base.size().as_dvec2();
+        let scale = height_scale as f64;
         Grid {
-            values: hf.values(),
+            heights,
             w,
             h,
             scale,
-            top: hf.max_value() as f64 * scale,
-            x0: scene.base.min.x as f64,
-            y1: scene.base.max.y as f64,
+            top: heights.max_value() as f64 * scale,
+            x0: base.min.x as f64,
+            y1: base.max.y as f64,
             size,
             k: DVec2::new(w as f64, h as f64) / size,
             min_wall: MIN_WALL_STEP as f64 * scale,
@@ -137,7 +145,7 @@ impl<'a> Grid<'a> {
         if i < 0 || j < 0 || i >= self.w || j >= self.h {
             return f64::NEG_INFINITY;
         }
-        self.values[(j * self.w + i) as usize] as f64 * self.scale
+        self.heights.value(i as u32, j as u32) as f64 * self.scale
     }
 
     /// The class of a column's top.
@@ -361,4 +369,22 @@ pub fn trace_ray(scene: &Scene, origin: DVec3, dir: DVec3) -> Option<Hit> {
     }
     let dir = if len == 1.0 { dir } else { dir / len };
     Grid::new(scene).trace(origin, dir)
+}
+
+/// [`trace_ray`] through any [`Heights`] (a tileset's level 0 read on demand:
+/// [`TilesetHeights`]) over the base quad `base`, a value of 1 standing `height_scale`
+/// high: the same walk, so the same hits as the scene holding those heights.
+pub fn trace_ray_over<H: Heights + ?Sized>(
+    heights: &H,
+    base: BaseQuad,
+    height_scale: f32,
+    origin: DVec3,
+    dir: DVec3,
+) -> Option<Hit> {
+    let len = dir.length();
+    if !(origin.is_finite() && dir.is_finite() && len > 0.0) {
+        return None;
+    }
+    let dir = if len == 1.0 { dir } else { dir / len };
+    Grid::over(heights, base, height_scale).trace(origin, dir)
 }
