@@ -5,6 +5,7 @@
 //! after reading (geometry, heights, rasterising) takes this model, so every rule can be
 //! tested without a PBF file.
 
+use std::borrow::Cow;
 use std::fmt;
 
 /// The tag keys the importer reads; the PBF reader drops all others to save memory.
@@ -30,24 +31,41 @@ pub const KEPT_KEYS: &[&str] = &[
 /// A node's position in WGS84 degrees (the core's, which the projection takes).
 pub use protrude::scene::geo::LatLon;
 
-/// An element's tags, in the order they were read.
+/// An element's tags, in the order they were read. Held compactly, as a city's ways are
+/// many: a boxed slice (no spare capacity), each key borrowed from [`KEPT_KEYS`] where it
+/// is one of them, each value one allocation.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Tags(Vec<(String, String)>);
+pub struct Tags(Box<[(Cow<'static, str>, Box<str>)]>);
+
+/// `key` as a kept key's static name where it is one, so it costs no allocation.
+fn key_of(key: String) -> Cow<'static, str> {
+    match KEPT_KEYS.iter().find(|k| **k == key) {
+        Some(k) => Cow::Borrowed(k),
+        None => Cow::Owned(key),
+    }
+}
 
 impl Tags {
     /// Tags from key-value pairs.
     pub fn from_pairs<K: Into<String>, V: Into<String>>(pairs: impl IntoIterator<Item = (K, V)>) -> Self {
-        Tags(pairs.into_iter().map(|(k, v)| (k.into(), v.into())).collect())
+        Tags(pairs.into_iter().map(|(k, v)| (key_of(k.into()), v.into().into_boxed_str())).collect())
     }
 
     /// Tags from key-value pairs, keeping only the [`KEPT_KEYS`].
     pub fn kept<'a>(pairs: impl IntoIterator<Item = (&'a str, &'a str)>) -> Self {
-        Tags(pairs.into_iter().filter(|(k, _)| KEPT_KEYS.contains(k)).map(|(k, v)| (k.into(), v.into())).collect())
+        Tags(
+            pairs
+                .into_iter()
+                .filter_map(|(k, v)| {
+                    KEPT_KEYS.iter().find(|kept| **kept == k).map(|kept| (Cow::Borrowed(*kept), v.into()))
+                })
+                .collect(),
+        )
     }
 
     /// The value of `key`, if the element carries it.
     pub fn get(&self, key: &str) -> Option<&str> {
-        self.0.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
+        self.0.iter().find(|(k, _)| k == key).map(|(_, v)| &**v)
     }
 
     /// Whether there are no tags.
@@ -57,16 +75,20 @@ impl Tags {
 
     /// Sets `key` to `value`, replacing an earlier value.
     pub fn insert(&mut self, key: impl Into<String>, value: impl Into<String>) {
-        let (key, value) = (key.into(), value.into());
+        let (key, value) = (key.into(), value.into().into_boxed_str());
         match self.0.iter_mut().find(|(k, _)| *k == key) {
             Some(slot) => slot.1 = value,
-            None => self.0.push((key, value)),
+            None => {
+                let mut all = std::mem::take(&mut self.0).into_vec();
+                all.push((key_of(key), value));
+                self.0 = all.into_boxed_slice();
+            }
         }
     }
 
     /// The key-value pairs.
     pub fn iter(&self) -> impl Iterator<Item = (&str, &str)> {
-        self.0.iter().map(|(k, v)| (k.as_str(), v.as_str()))
+        self.0.iter().map(|(k, v)| (&**k, &**v))
     }
 }
 

@@ -10,6 +10,7 @@ use crate::model::{ElementId, Nodes, OsmData, Tags, Way};
 use crate::report::{ImportReport, SkipReason};
 use glam::DVec2;
 use protrude::scene::geo::{Projection, MAX_GEO_LATITUDE};
+use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 
 /// A building, projected.
@@ -30,8 +31,9 @@ pub struct Building {
 /// A building before projection: node-id rings.
 pub(super) struct Candidate<'a> {
     pub(super) id: ElementId,
-    pub(super) outer: Vec<Vec<i64>>,
-    pub(super) inner: Vec<Vec<i64>>,
+    /// Rings of node ids: a closed way's own list, borrowed; a multipolygon's stitched.
+    pub(super) outer: Vec<Cow<'a, [i64]>>,
+    pub(super) inner: Vec<Cow<'a, [i64]>>,
     pub(super) tags: &'a Tags,
     pub(super) part: bool,
     /// Problems with its rings, reported if it is drawn, folded into the skip otherwise.
@@ -58,7 +60,11 @@ pub(super) fn candidates<'a>(
         let id = ElementId::Relation(r.id);
         relation_outers.extend(r.members.iter().filter(|m| is_outer(&m.role)).map(|m| (m.id, part)));
         match relation_rings(r, ways) {
-            Ok((outer, inner, notes)) => candidates.push(Candidate { id, outer, inner, tags: &r.tags, part, notes }),
+            Ok((outer, inner, notes)) => {
+                let (outer, inner) =
+                    (outer.into_iter().map(Cow::Owned).collect(), inner.into_iter().map(Cow::Owned).collect());
+                candidates.push(Candidate { id, outer, inner, tags: &r.tags, part, notes })
+            }
             Err((reason, why)) => report.skip(reason, format!("{id}: {why}; skipped")),
         }
     }
@@ -77,7 +83,7 @@ pub(super) fn candidates<'a>(
         } else if w.is_closed() {
             candidates.push(Candidate {
                 id,
-                outer: vec![w.nodes.clone()],
+                outer: vec![Cow::Borrowed(&w.nodes[..])],
                 inner: Vec::new(),
                 tags: &w.tags,
                 part,
@@ -98,7 +104,7 @@ pub(super) fn candidates<'a>(
 pub(super) fn projection_for(data: &OsmData, candidates: &[Candidate]) -> Result<Projection> {
     let mut points = Vec::new();
     for c in candidates {
-        for id in c.outer.iter().flatten() {
+        for id in c.outer.iter().flat_map(|r| r.iter()) {
             let Some(&p) = data.nodes.get(id) else { continue };
             if !(p.lat.is_finite() && p.lon.is_finite()) {
                 continue;
@@ -130,7 +136,7 @@ pub(super) fn project_building(
     let id = c.id;
     let mut notes = c.notes;
     let mut first_problem = None;
-    let mut project = |rings: &[Vec<i64>], what: &str, notes: &mut Vec<String>| -> Vec<Vec<DVec2>> {
+    let mut project = |rings: &[Cow<[i64]>], what: &str, notes: &mut Vec<String>| -> Vec<Vec<DVec2>> {
         let mut out = Vec::new();
         for ring in rings {
             match ring_points(ring, nodes, projection) {
