@@ -1,6 +1,16 @@
 //! The tiny static server of `protrude web --serve`: files of one folder over HTTP/1.1
 //! on 127.0.0.1, one thread per connection, nothing cached, nothing outside the folder.
 //!
+//! It answers **range requests**, as a tileset in the page needs (a PMTiles archive is
+//! read a directory and a tile at a time): every file is sent with `Accept-Ranges:
+//! bytes`; `Range: bytes=A-B`, `bytes=A-` and `bytes=-N` (one range) give `206 Partial
+//! Content` with its `Content-Range`, the end clamped to the file; a range that starts
+//! past the end is `416 Range Not Satisfiable` with `Content-Range: bytes */LEN`. As
+//! RFC 9110 asks, a `Range` it cannot parse, or one of several ranges, is ignored and
+//! the whole file sent (200). Files are streamed from disk, never read whole, so an
+//! archive of any size is served in constant memory. Responses allow any origin to read
+//! them (a page elsewhere may stream an archive served here).
+//!
 //! It also takes `POST /report`: the page in test mode (`&test=1&report=1`) posts its
 //! result there (pixels, packed uniforms, or the error it showed), and the test that
 //! started the server reads it with [`Server::next_report`].
@@ -99,7 +109,7 @@ fn handle(stream: TcpStream, root: &Path, reports: &Sender<Vec<u8>>) -> std::io:
     reader.read_line(&mut line)?;
     let mut parts = line.split_whitespace();
     let (method, target) = (parts.next().unwrap_or(""), parts.next().unwrap_or("/"));
-    let mut length = 0usize;
+    let (mut length, mut range) = (0usize, None);
     loop {
         let mut header = String::new();
         if reader.read_line(&mut header)? == 0 || header.trim().is_empty() {
@@ -108,6 +118,8 @@ fn handle(stream: TcpStream, root: &Path, reports: &Sender<Vec<u8>>) -> std::io:
         if let Some((k, v)) = header.split_once(':') {
             if k.trim().eq_ignore_ascii_case("content-length") {
                 length = v.trim().parse().unwrap_or(0);
+            } else if k.trim().eq_ignore_ascii_case("range") {
+                range = Some(v.trim().to_owned());
             }
         }
     }
@@ -119,11 +131,8 @@ fn handle(stream: TcpStream, root: &Path, reports: &Sender<Vec<u8>>) -> std::io:
             let _ = reports.send(body);
             respond(&mut stream, "204 No Content", "text/plain", b"")
         }
-        "GET" | "HEAD" => match file_of(root, path).and_then(|p| std::fs::read(&p).ok().map(|b| (p, b))) {
-            Some((p, body)) => {
-                let body = if method == "HEAD" { Vec::new() } else { body };
-                respond(&mut stream, "200 OK", content_type(&p), &body)
-            }
+        "GET" | "HEAD" => match file_of(root, path) {
+            Some(p) => send_file(&mut stream, &p, range.as_deref(), method == "HEAD"),
             None => respond(&mut stream, "404 Not Found", "text/plain", b"not found\n"),
         },
         _ => respond(&mut stream, "405 Method Not Allowed", "text/plain", b"method not allowed\n"),
@@ -153,6 +162,86 @@ fn content_type(p: &Path) -> &'static str {
     }
 }
 
+/// What a `Range` header asks of a file of `len` bytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum RangeAsk {
+    /// No range, or one to ignore (unparseable, several ranges): the whole file.
+    Whole,
+    /// Bytes `start..=end`, inside the file.
+    Part(u64, u64),
+    /// A range that starts past the end (or a suffix of zero bytes).
+    Unsatisfiable,
+}
+
+/// Reads a `Range` header (see the module docs).
+fn range_of(header: Option<&str>, len: u64) -> RangeAsk {
+    let Some(spec) = header.and_then(|h| h.strip_prefix("bytes=")) else { return RangeAsk::Whole };
+    if spec.contains(',') {
+        return RangeAsk::Whole;
+    }
+    let Some((a, b)) = spec.trim().split_once('-') else { return RangeAsk::Whole };
+    let number = |s: &str| -> Option<u64> {
+        (!s.is_empty() && s.bytes().all(|c| c.is_ascii_digit())).then(|| s.parse().ok()).flatten()
+    };
+    match (a.trim(), b.trim()) {
+        ("", suffix) => match number(suffix) {
+            Some(0) => RangeAsk::Unsatisfiable,
+            Some(_) if len == 0 => RangeAsk::Unsatisfiable,
+            Some(n) => RangeAsk::Part(len.saturating_sub(n), len - 1),
+            None => RangeAsk::Whole,
+        },
+        (first, "") => match number(first) {
+            Some(f) if f < len => RangeAsk::Part(f, len - 1),
+            Some(_) => RangeAsk::Unsatisfiable,
+            None => RangeAsk::Whole,
+        },
+        (first, last) => match (number(first), number(last)) {
+            (Some(f), Some(l)) if f > l => RangeAsk::Whole,
+            (Some(f), Some(_)) if f >= len => RangeAsk::Unsatisfiable,
+            (Some(f), Some(l)) => RangeAsk::Part(f, l.min(len - 1)),
+            _ => RangeAsk::Whole,
+        },
+    }
+}
+
+/// Sends file `p` (its whole, or the range asked for), streamed from disk; with
+/// `head_only`, the headers alone.
+fn send_file(stream: &mut TcpStream, p: &Path, range: Option<&str>, head_only: bool) -> std::io::Result<()> {
+    use std::io::{Seek, SeekFrom};
+    let Ok(mut file) = std::fs::File::open(p) else {
+        return respond(stream, "404 Not Found", "text/plain", b"not found\n");
+    };
+    let len = file.metadata()?.len();
+    let (status, start, count, content_range) = match range_of(range, len) {
+        RangeAsk::Whole => ("200 OK", 0, len, None),
+        RangeAsk::Part(a, b) => ("206 Partial Content", a, b - a + 1, Some(format!("bytes {a}-{b}/{len}"))),
+        RangeAsk::Unsatisfiable => {
+            let head = format!(
+                "HTTP/1.1 416 Range Not Satisfiable\r\nContent-Range: bytes */{len}\r\nAccept-Ranges: bytes\r\n\
+                 Content-Length: 0\r\nAccess-Control-Allow-Origin: *\r\nConnection: close\r\n\r\n"
+            );
+            stream.write_all(head.as_bytes())?;
+            return stream.flush();
+        }
+    };
+    let mut head = format!(
+        "HTTP/1.1 {status}\r\nContent-Type: {}\r\nContent-Length: {count}\r\nAccept-Ranges: bytes\r\n\
+         Cache-Control: no-store\r\nAccess-Control-Allow-Origin: *\r\n\
+         Access-Control-Expose-Headers: Content-Range, Content-Length, Accept-Ranges\r\nConnection: close\r\n",
+        content_type(p)
+    );
+    if let Some(r) = content_range {
+        head.push_str(&format!("Content-Range: {r}\r\n"));
+    }
+    head.push_str("\r\n");
+    stream.write_all(head.as_bytes())?;
+    if !head_only {
+        file.seek(SeekFrom::Start(start))?;
+        std::io::copy(&mut file.take(count), stream)?;
+    }
+    stream.flush()
+}
+
 fn respond(stream: &mut TcpStream, status: &str, ty: &str, body: &[u8]) -> std::io::Result<()> {
     let head = format!(
         "HTTP/1.1 {status}\r\nContent-Type: {ty}\r\nContent-Length: {}\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n",
@@ -165,8 +254,27 @@ fn respond(stream: &mut TcpStream, status: &str, ty: &str, body: &[u8]) -> std::
 
 #[cfg(test)]
 mod tests {
-    use super::file_of;
+    use super::{file_of, range_of, RangeAsk};
     use std::path::Path;
+
+    #[test]
+    fn ranges_are_read_as_rfc_9110_asks() {
+        use RangeAsk::*;
+        let r = |h: &str| range_of(Some(h), 100);
+        assert_eq!(range_of(None, 100), Whole);
+        assert_eq!(r("bytes=0-9"), Part(0, 9));
+        assert_eq!(r("bytes=90-200"), Part(90, 99), "the end is clamped");
+        assert_eq!(r("bytes=95-"), Part(95, 99));
+        assert_eq!(r("bytes=-10"), Part(90, 99));
+        assert_eq!(r("bytes=-500"), Part(0, 99), "a suffix longer than the file is all of it");
+        assert_eq!(r("bytes=100-"), Unsatisfiable);
+        assert_eq!(r("bytes=150-160"), Unsatisfiable);
+        assert_eq!(r("bytes=-0"), Unsatisfiable);
+        assert_eq!(range_of(Some("bytes=0-"), 0), Unsatisfiable, "no byte of an empty file");
+        for ignored in ["bytes=9-2", "bytes=a-b", "bytes=0-1,5-6", "items=0-1", "bytes=", "bytes=-", "bytes=1"] {
+            assert_eq!(r(ignored), Whole, "{ignored}");
+        }
+    }
 
     #[test]
     fn paths_outside_the_folder_are_never_served() {

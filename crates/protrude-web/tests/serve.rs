@@ -1,0 +1,76 @@
+//! `protrude web --serve` over real sockets: whole files, byte ranges (206 with
+//! `Content-Range`), a range past the end (416), ranges it ignores (200), HEAD, and paths
+//! outside the folder.
+
+use protrude_web::Server;
+use std::io::{Read, Write};
+use std::net::TcpStream;
+
+/// One request; the status line, the headers (lower-case names) and the body.
+fn get(port: u16, method: &str, path: &str, range: Option<&str>) -> (String, Vec<(String, String)>, Vec<u8>) {
+    let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    let range = range.map(|r| format!("Range: {r}\r\n")).unwrap_or_default();
+    write!(s, "{method} {path} HTTP/1.1\r\nHost: 127.0.0.1\r\n{range}\r\n").unwrap();
+    let mut raw = Vec::new();
+    s.read_to_end(&mut raw).unwrap();
+    let split = raw.windows(4).position(|w| w == b"\r\n\r\n").expect("a header block");
+    let head = String::from_utf8(raw[..split].to_vec()).unwrap();
+    let mut lines = head.lines();
+    let status = lines.next().unwrap().to_owned();
+    let headers = lines
+        .filter_map(|l| l.split_once(':'))
+        .map(|(k, v)| (k.trim().to_ascii_lowercase(), v.trim().to_owned()))
+        .collect();
+    (status, headers, raw[split + 4..].to_vec())
+}
+
+fn header<'a>(headers: &'a [(String, String)], name: &str) -> Option<&'a str> {
+    headers.iter().find(|(k, _)| k == name).map(|(_, v)| v.as_str())
+}
+
+#[test]
+fn files_are_served_whole_and_by_byte_ranges() {
+    let dir = std::env::temp_dir().join(format!("protrude-web-serve-ranges-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("index.html"), "<!doctype html>").unwrap();
+    let data: Vec<u8> = (0..10_000u32).map(|i| (i * 7 % 251) as u8).collect();
+    std::fs::write(dir.join("city.pmtiles"), &data).unwrap();
+    let server = Server::start(&dir, 0).unwrap();
+    let port = server.port();
+
+    let (status, h, body) = get(port, "GET", "/city.pmtiles", None);
+    assert!(status.contains("200"), "{status}");
+    assert_eq!(header(&h, "accept-ranges"), Some("bytes"));
+    assert_eq!(header(&h, "content-length"), Some("10000"));
+    assert!(body == data);
+
+    for (range, start, end) in [
+        ("bytes=100-199", 100, 199),
+        ("bytes=9990-20000", 9990, 9999),
+        ("bytes=-16", 9984, 9999),
+        ("bytes=5000-", 5000, 9999),
+    ] {
+        let (status, h, body) = get(port, "GET", "/city.pmtiles", Some(range));
+        assert!(status.contains("206"), "{range}: {status}");
+        assert_eq!(header(&h, "content-range"), Some(format!("bytes {start}-{end}/10000").as_str()), "{range}");
+        assert_eq!(header(&h, "content-length"), Some((end - start + 1).to_string().as_str()));
+        assert!(body == data[start..=end], "{range}");
+    }
+
+    let (status, h, body) = get(port, "GET", "/city.pmtiles", Some("bytes=10000-10010"));
+    assert!(status.contains("416"), "{status}");
+    assert_eq!(header(&h, "content-range"), Some("bytes */10000"));
+    assert!(body.is_empty());
+
+    for ignored in ["bytes=0-1,5-6", "bytes=20-10", "lines=1-2"] {
+        let (status, _, body) = get(port, "GET", "/city.pmtiles", Some(ignored));
+        assert!(status.contains("200") && body == data, "{ignored}: {status}");
+    }
+
+    let (status, h, body) = get(port, "HEAD", "/city.pmtiles", Some("bytes=0-99"));
+    assert!(status.contains("206") && body.is_empty(), "{status}");
+    assert_eq!(header(&h, "content-length"), Some("100"));
+
+    let (status, _, _) = get(port, "GET", "/../city.pmtiles", None);
+    assert!(status.contains("404"), "{status}");
+}
