@@ -28,7 +28,7 @@ use protrude::{views, Camera, ImageSize, Method, RenderSettings, Scene};
 use protrude_gpu::distance_field::DistanceField;
 use protrude_gpu::shaders;
 use protrude_gpu::tiles::TileGrid;
-use protrude_gpu::uniforms::FrameUniforms;
+use protrude_gpu::uniforms::{light_bits, FrameUniforms};
 use protrude_gpu::upload_plan::{facade_map_of, TexturePlan, DISTANCE_FORMAT};
 use protrude_gpu::{pyramid, AdapterPreference, Backend, GpuContext, TileLimits, Tiling, UploadPlan};
 use serde::Serialize;
@@ -138,6 +138,16 @@ pub fn export_into(scene: &Scene, out: &Path, tiling: Tiling) -> Result<ExportSu
             }
         })
         .collect();
+    // The sky behind lit frames, resolved as the methods are.
+    let sky_text = shaders::resolve(SKY_SHADER)?;
+    w.write(&format!("shaders/{SKY_SHADER}"), sky_text.as_bytes())?;
+    let lit = protrude::Lighting::lit(protrude::light::Sun::AFTERNOON);
+    let light = LightJson {
+        lit: light_bits(&protrude::Lighting { shadows: false, ..lit }),
+        shadows: light_bits(&lit) & !light_bits(&protrude::Lighting { shadows: false, ..lit }),
+        sun: [lit.sun.azimuth, lit.sun.elevation],
+        sky: SkyJson { shader: format!("shaders/{SKY_SHADER}"), vertex: "vs_sky", fragment: "fs_sky" },
+    };
     let camera = views::default_view(scene);
     let size = ImageSize::new(DEFAULT_SIZE[0], DEFAULT_SIZE[1])?;
     let frame =
@@ -164,6 +174,7 @@ pub fn export_into(scene: &Scene, out: &Path, tiling: Tiling) -> Result<ExportSu
         default_method: Method::DEFAULT.name(),
         max_extension: protrude::overflow::MAX_EXTENSION,
         methods,
+        light,
         views: named_views(scene),
         layout,
         textures,
@@ -372,6 +383,9 @@ impl Writer {
     }
 }
 
+/// The sky's shader file (`protrude_gpu`'s `shaders/sky.wgsl`).
+const SKY_SHADER: &str = "sky.wgsl";
+
 /// `scene.json`.
 #[derive(Serialize)]
 struct SceneJson {
@@ -393,10 +407,29 @@ struct SceneJson {
     default_method: &'static str,
     max_extension: f32,
     methods: Vec<MethodJson>,
+    light: LightJson,
     views: Vec<ViewJson>,
     layout: Layout,
     textures: TexturesJson,
     mesh: Vec<MeshChunkJson>,
+}
+
+/// What the page needs to light a frame as the renderer does: the `light` uniform's
+/// bits (`uniforms::light_bits`), the default sun (azimuth, elevation in degrees), and
+/// the sky's shader, drawn after the method where nothing was.
+#[derive(Serialize)]
+struct LightJson {
+    lit: u32,
+    shadows: u32,
+    sun: [f32; 2],
+    sky: SkyJson,
+}
+
+#[derive(Serialize)]
+struct SkyJson {
+    shader: String,
+    vertex: &'static str,
+    fragment: &'static str,
 }
 
 #[derive(Serialize)]

@@ -10,7 +10,7 @@
 //! PATH. Without one the tests skip with a message, unless `PROTRUDE_REQUIRE_BROWSER=1`
 //! (scripts/test.sh, and so CI, sets it): then they fail.
 
-use protrude::{builtin, views, Camera, Frame, ImageSize, Method, PixelClass, RenderSettings, Scene};
+use protrude::{builtin, views, Camera, Frame, ImageSize, Lighting, Method, PixelClass, RenderSettings, Scene};
 use protrude_gpu::uniforms::FrameUniforms;
 use protrude_gpu::{Backend, GpuScene, Renderer, Tiling};
 use protrude_web::export::camera_query;
@@ -138,13 +138,22 @@ fn site(renderer: &Renderer, scene: Scene) -> Site {
     Site { scene, gpu_scene, layout: json["layout"]["frame"].clone(), server, _dir: dir }
 }
 
-/// The native frame's colours, background black (as the page shows it).
-fn native_rgba(frame: &Frame) -> Vec<u8> {
+/// The native frame's colours, background black (as the page shows it) unless `lit`
+/// (then the sky, on both sides).
+fn native_rgba(frame: &Frame, lit: bool) -> Vec<u8> {
     frame
         .color
         .iter()
         .zip(&frame.class)
-        .flat_map(|(c, k)| if *k == PixelClass::Background { Frame::BACKGROUND } else { [c[0], c[1], c[2], 255] })
+        .flat_map(
+            |(c, k)| {
+                if *k == PixelClass::Background && !lit {
+                    Frame::BACKGROUND
+                } else {
+                    [c[0], c[1], c[2], 255]
+                }
+            },
+        )
         .collect()
 }
 
@@ -190,7 +199,7 @@ fn check_uniforms(layout: &Value, page: &[u8], rust: &[u8], what: &str) {
     eprintln!("  {what}: uniforms match Rust's, largest difference {:.1e} of the field's size ({})", worst.0, worst.1);
 }
 
-/// Renders `camera` with `method` in the browser and natively and compares both.
+/// Renders `camera` with `method` in the browser and natively and compares both, unlit.
 fn compare(
     chromium: &Path,
     renderer: &Renderer,
@@ -200,19 +209,40 @@ fn compare(
     method: Method,
     min_matching: f64,
 ) -> f64 {
+    compare_lit(chromium, renderer, site, view, camera, method, Lighting::UNLIT, min_matching)
+}
+
+/// [`compare`] under `light` (the page's `&light=lit&sun=..&shadows=..`).
+#[allow(clippy::too_many_arguments)]
+fn compare_lit(
+    chromium: &Path,
+    renderer: &Renderer,
+    site: &Site,
+    view: &str,
+    camera: &Camera,
+    method: Method,
+    light: Lighting,
+    min_matching: f64,
+) -> f64 {
     let size = ImageSize::new(SIZE.0, SIZE.1).unwrap();
-    let what = format!("{} {view} {method}", site.scene.name);
-    let query = format!("method={method}&{}&size={}x{}&test=1", camera_query(camera), SIZE.0, SIZE.1);
+    let lit = if light.lit { " lit" } else { "" };
+    let what = format!("{} {view} {method}{lit}", site.scene.name);
+    let light_query = if light.lit {
+        format!("&light=lit&sun={},{}&shadows={}", light.sun.azimuth, light.sun.elevation, u8::from(light.shadows))
+    } else {
+        String::new()
+    };
+    let query = format!("method={method}&{}&size={}x{}&test=1{light_query}", camera_query(camera), SIZE.0, SIZE.1);
     let report = page_report(chromium, &site.server, &query, true);
     assert_eq!(report["ok"], true, "{what}: the page failed: {}", report["error"]);
     let bytes =
         |k: &str| -> Vec<u8> { report[k].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u8).collect() };
     let (pixels, uniforms) = (bytes("pixels"), bytes("uniforms"));
-    let settings = RenderSettings::default();
+    let settings = RenderSettings { light, ..RenderSettings::default() };
     let rust = FrameUniforms::new(&site.gpu_scene, camera, size, method, &settings);
     check_uniforms(&site.layout, &uniforms, bytemuck::bytes_of(&rust), &what);
     let frame = renderer.render(&site.gpu_scene, camera, method, &settings, size).expect("native render");
-    let native = native_rgba(&frame);
+    let native = native_rgba(&frame, light.lit);
     let share = matching(&pixels, &native);
     eprintln!("  {what}: {:.2} % of pixels within {CHANNEL_TOLERANCE}/255 ({})", share * 100.0, report["adapter"]);
     if share < min_matching {
@@ -284,6 +314,31 @@ fn the_browser_draws_what_the_native_renderer_draws() {
     }
 }
 
+/// Sunlight and shadows from the same WGSL: `protruded-exact` lit, with its shadow walk
+/// and the sky, on every built-in scene from the default, an oblique and a grazing view
+/// (and a street view of the city), held to the same 99 % as unlit frames.
+#[test]
+fn the_browser_lights_and_shadows_as_the_native_renderer_does() {
+    let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(chromium) = chromium() else { return };
+    let renderer = native_renderer();
+    let light = Lighting::lit(protrude::light::Sun::new(200.0, 40.0).unwrap());
+    for name in builtin::NAMES {
+        let site = site(&renderer, builtin::by_name(name, None).unwrap());
+        let mut cameras = vec![("default", views::default_view(&site.scene))];
+        let mut names = vec!["oblique", "grazing"];
+        if *name == "city" {
+            names.push("street");
+        }
+        for v in names {
+            cameras.push((v, fitted(&site.scene, views::by_name(&site.scene, v).unwrap())));
+        }
+        for (view, camera) in &cameras {
+            compare_lit(&chromium, &renderer, &site, view, camera, Method::DEFAULT, light, MIN_MATCHING);
+        }
+    }
+}
+
 /// Every other method, once, on the block seen close up. Their colours come from
 /// varyings the browser's rasteriser interpolates (the default method derives each
 /// pixel's ray from the uniforms alone), and SwiftShader interpolates them a little
@@ -306,7 +361,8 @@ fn every_method_runs_in_the_browser() {
 /// shows), as the browser drew it.
 fn screenshot(chromium: &Path, site: &Site, path: &Path) {
     let camera = views::default_view(&site.scene);
-    let query = format!("{}&size=480x360&test=1", camera_query(&camera));
+    // Lit, with shadows and the sky (the page's `&light=lit`).
+    let query = format!("{}&size=480x360&test=1&light=lit", camera_query(&camera));
     let report = page_report(chromium, &site.server, &query, true);
     assert_eq!(report["ok"], true, "screenshot: {}", report["error"]);
     let pixels: Vec<u8> = report["pixels"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u8).collect();

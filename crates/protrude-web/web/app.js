@@ -2,7 +2,8 @@
 // #import resolver) drawn with WebGPU, with the bind group layout, uniform layout,
 // targets and primitive states read from scene.json, which Rust wrote.
 //
-// URL: ?method=NAME&eye=x,y,z&target=x,y,z&fov=deg&size=WxH. With &test=1 one frame is
+// URL: ?method=NAME&eye=x,y,z&target=x,y,z&fov=deg&size=WxH, and the light as on the
+// command line: &light=lit|unlit&sun=AZIMUTH,ELEVATION&shadows=0|1. With &test=1 one frame is
 // rendered into a texture, read back and drawn into a plain 2D canvas filling the page
 // (headless browsers present no WebGPU canvas); &report=1 also posts the pixels and
 // the uniform bytes to the server's /report, where the browser test reads them.
@@ -44,6 +45,22 @@ async function fetchOk(url, kind) {
 
 class PageError extends Error {
   constructor(title, message) { super(message); this.title = title; }
+}
+
+/** The light the URL asks for (&light=lit|unlit&sun=AZ,EL&shadows=0|1), as `--light` and `--sun` do natively: unlit by default. */
+function lightOf(scene) {
+  const mode = params.get('light') ?? 'unlit';
+  if (mode !== 'lit' && mode !== 'unlit') throw new PageError('Bad URL', `light=${mode}: expected lit or unlit`);
+  let sun = [...scene.light.sun];
+  if (params.has('sun')) {
+    const parts = params.get('sun').split(',').map(Number);
+    if (parts.length !== 2 || !parts.every(Number.isFinite)) throw new PageError('Bad URL', `sun=${params.get('sun')}: expected AZIMUTH,ELEVATION in degrees, e.g. 225,35`);
+    if (!(parts[1] > 0 && parts[1] <= 90)) throw new PageError('Bad URL', `sun=${params.get('sun')}: the elevation must be above the horizon: more than 0 and at most 90 degrees`);
+    sun = [((parts[0] % 360) + 360) % 360, parts[1]];
+  }
+  const shadows = params.get('shadows') ?? '1';
+  if (shadows !== '0' && shadows !== '1') throw new PageError('Bad URL', `shadows=${shadows}: expected 0 or 1`);
+  return { lit: mode === 'lit', shadows: shadows === '1', sun };
 }
 
 const parseVec3 = (name, text) => {
@@ -165,6 +182,26 @@ class Renderer {
     return pipes;
   }
 
+  /**
+   * The sky behind lit frames (pipelines.rs's overlay pipeline): one triangle at depth
+   * 0 with an equal depth test and no depth write, so it covers only the pixels nothing
+   * was drawn in, writing the colour target only. Built on first use.
+   */
+  async skyPipeline() {
+    if (this.sky) return this.sky;
+    const L = this.scene.layout, S = this.scene.light.sky;
+    const module = await compileShader(this.device, S.shader);
+    this.sky = await this.device.createRenderPipelineAsync({
+      label: 'sky',
+      layout: this.pipelineLayout,
+      vertex: { module, entryPoint: S.vertex, buffers: [] },
+      primitive: { topology: 'triangle-list' },
+      depthStencil: { format: L.depth_format, depthWriteEnabled: false, depthCompare: 'equal' },
+      fragment: { module, entryPoint: S.fragment, targets: L.targets.map((format, i) => ({ format, writeMask: i === 0 ? GPUColorWrite.ALL : 0 })) },
+    });
+    return this.sky;
+  }
+
   /** The render targets of one size (draw's `colorView` replaces the colour target's). */
   targets(width, height, readable) {
     const key = `${width}x${height}`;
@@ -178,9 +215,10 @@ class Renderer {
     return this.targetTextures;
   }
 
-  /** Draws one frame (renderer.rs's draw, every tile, no culling: the same image). */
-  async draw(method, uniforms, width, height, colorView) {
+  /** Draws one frame (renderer.rs's draw, every tile, no culling: the same image); `lit` adds the sky. */
+  async draw(method, uniforms, width, height, colorView, lit) {
     const pipes = await this.pipelinesOf(method);
+    const sky = lit ? await this.skyPipeline() : null;
     const { bindGroup, mesh } = await this.resourcesFor(method);
     const targets = this.targets(width, height, !colorView);
     const device = this.device;
@@ -217,6 +255,10 @@ class Renderer {
       pass.setPipeline(pipes.aux);
       pass.draw(4, 4);
     }
+    if (sky) {
+      pass.setPipeline(sky);
+      pass.draw(3);
+    }
     pass.end();
     const timed = this.timestamps && !this.reading;
     if (timed) {
@@ -238,7 +280,7 @@ class Renderer {
   }
 
   /** Reads the colour and class targets back: RGBA with background pixels black. */
-  async readPixels(width, height) {
+  async readPixels(width, height, lit) {
     const device = this.device;
     const rowColor = Math.ceil(width * 4 / 256) * 256, rowClass = Math.ceil(width / 256) * 256;
     const color = device.createBuffer({ size: rowColor * height, usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
@@ -252,8 +294,9 @@ class Renderer {
     const out = new Uint8ClampedArray(width * height * 4);
     for (let y = 0; y < height; y++) for (let x = 0; x < width; x++) {
       const i = (y * width + x) * 4, s = y * rowColor + x * 4;
-      // Frame::background: pixels that show nothing are opaque black, as natively.
-      const hit = k[y * rowClass + x] !== 0;
+      // Frame::background: pixels that show nothing are opaque black, as natively; in a
+      // lit frame they show the sky.
+      const hit = lit || k[y * rowClass + x] !== 0;
       out[i] = hit ? c[s] : 0; out[i + 1] = hit ? c[s + 1] : 0; out[i + 2] = hit ? c[s + 2] : 0; out[i + 3] = 255;
     }
     color.unmap(); klass.unmap();
@@ -419,7 +462,7 @@ async function main() {
   const renderer = new Renderer(device, scene, layout, resourcesFor);
   renderer.frameBuffer = frameBuffer;
 
-  const settings = { heightScale: scene.height_scale, linearSteps: scene.linear_steps, binarySteps: scene.binary_steps };
+  const settings = { heightScale: scene.height_scale, linearSteps: scene.linear_steps, binarySteps: scene.binary_steps, light: lightOf(scene) };
   const boundsNow = () => [scene.bounds_min, [scene.bounds_max[0], scene.bounds_max[1], Math.fround(scene.max_value * settings.heightScale)]];
   const urlView = () => {
     const d = scene.views[0];
@@ -444,8 +487,8 @@ async function main() {
     const camera = cameraFor(urlView());
     const uniforms = pack(scene.layout.frame, frameValues(scene, camera, width, height, method, settings));
     device.pushErrorScope('validation');
-    await renderer.draw(method, uniforms, width, height, null);
-    const pixels = await renderer.readPixels(width, height);
+    await renderer.draw(method, uniforms, width, height, null, settings.light.lit);
+    const pixels = await renderer.readPixels(width, height, settings.light.lit);
     const err = await device.popErrorScope();
     if (err) throw new PageError('WebGPU error', err.message);
     const canvas = $('view');
@@ -490,6 +533,12 @@ async function main() {
   slider('height-scale', hs * 0.1, hs * 3, hs / 100, hs, (v) => { settings.heightScale = v; }, (v) => v.toPrecision(3));
   slider('linear-steps', 4, 128, 1, settings.linearSteps, (v) => { settings.linearSteps = v; }, String);
   slider('binary-steps', 0, 16, 1, settings.binarySteps, (v) => { settings.binarySteps = v; }, String);
+  const light = settings.light;
+  const toggle = (id, get, set) => { const c = $(id); c.checked = get(); c.onchange = () => { set(c.checked); redraw(); }; };
+  toggle('lit', () => light.lit, (v) => { light.lit = v; });
+  toggle('shadows', () => light.shadows, (v) => { light.shadows = v; });
+  slider('sun-azimuth', 0, 359, 1, light.sun[0], (v) => { light.sun[0] = v; }, (v) => `${v}°`);
+  slider('sun-elevation', 1, 90, 1, light.sun[1], (v) => { light.sun[1] = v; }, (v) => `${v}°`);
   let gpuMs = null, cpuMs = null;
   const frame = async () => {
     try {
@@ -504,7 +553,7 @@ async function main() {
         // &offscreen=1 draws into the page's own target instead of the canvas: how the
         // test runs this loop in headless Chromium, whose WebGPU canvas cannot present.
         const view = OFFSCREEN ? null : context.getCurrentTexture().createView();
-        const timed = await renderer.draw(current, uniforms, w, h, view);
+        const timed = await renderer.draw(current, uniforms, w, h, view, settings.light.lit);
         const done = (timed
           ? renderer.gpuMs().then((ms) => { gpuMs = ms; showStats(); })
           : device.queue.onSubmittedWorkDone().then(() => { cpuMs = performance.now() - start; showStats(); }))

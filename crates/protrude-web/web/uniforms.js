@@ -55,7 +55,18 @@ export function frameValues(scene, camera, width, height, method, settings) {
     binary_steps: settings.binarySteps,
     aux_edges: method.aux_faces ? auxFaceEdges(scene.base_min, scene.base_max, camera.eye) : 0,
     repeat_textures: 0,
+    // protrude::light and uniforms.rs's light_bits, with the bits scene.json gives.
+    sun: sunDirection(settings.light.sun),
+    light: (settings.light.lit ? scene.light.lit : 0) | (settings.light.shadows ? scene.light.shadows : 0),
   };
+}
+
+/** The unit world direction toward a sun at [azimuth, elevation] degrees (protrude::light::Sun::direction). */
+export function sunDirection([azimuth, elevation]) {
+  const a = Math.fround(azimuth * Math.PI / 180), e = Math.fround(elevation * Math.PI / 180);
+  const v = [Math.sin(a) * Math.cos(e), Math.cos(a) * Math.cos(e), Math.sin(e)];
+  const n = Math.hypot(...v);
+  return [v[0] / n, v[1] / n, v[2] / n, 0];
 }
 
 /** The camera a URL's eye/target/fov give, fitted to the scene's bounds. */
