@@ -28,7 +28,7 @@ use protrude::{views, Camera, ImageSize, Method, RenderSettings, Scene};
 use protrude_gpu::distance_field::DistanceField;
 use protrude_gpu::shaders;
 use protrude_gpu::tiles::TileGrid;
-use protrude_gpu::uniforms::{light_bits, FrameUniforms};
+use protrude_gpu::uniforms::{filter_code, light_bits, FrameUniforms};
 use protrude_gpu::upload_plan::{facade_map_of, TexturePlan, DISTANCE_FORMAT};
 use protrude_gpu::{pyramid, AdapterPreference, Backend, GpuContext, TileLimits, Tiling, UploadPlan};
 use serde::Serialize;
@@ -175,6 +175,7 @@ pub fn export_into(scene: &Scene, out: &Path, tiling: Tiling) -> Result<ExportSu
         max_extension: protrude::overflow::MAX_EXTENSION,
         methods,
         light,
+        filters: protrude::TextureFilter::ALL.iter().map(|&f| (f.name(), filter_code(f))).collect(),
         views: named_views(scene),
         layout,
         textures,
@@ -262,6 +263,7 @@ fn write_textures(w: &mut Writer, scene: &Scene, plan: &UploadPlan) -> Result<Te
         encoding: "rgba8",
         size: [atlas.width(), atlas.height(), 1],
         files: vec![w.png("textures/facade-atlas.png", atlas_png)?],
+        mip_levels: plan.facade_atlas().mip_levels,
     };
     // The distance method's field, for the scene's own height scale (the native
     // renderer rebuilds it when the scale changes; the page keeps this one).
@@ -272,6 +274,7 @@ fn write_textures(w: &mut Writer, scene: &Scene, plan: &UploadPlan) -> Result<Te
         encoding: "grey8-slices",
         size: field.dims,
         files: vec![w.png("textures/distance.png", Png::Grey8 { width: dw, height: dh * dd, bytes: field.texels })?],
+        mip_levels: 1,
     };
     Ok(TexturesJson { heightmap, pyramid, color, facade_map, facade_atlas, distance })
 }
@@ -379,7 +382,13 @@ impl Writer {
             .map(|layer| self.png(&format!("textures/{stem}-{layer}.png"), png_of(layer)))
             .collect::<Result<Vec<_>, _>>()?;
         let [w, h] = plan.layer_size;
-        Ok(TextureJson { format: texture_format(plan.format)?, encoding, size: [w, h, plan.layers], files })
+        Ok(TextureJson {
+            format: texture_format(plan.format)?,
+            encoding,
+            size: [w, h, plan.layers],
+            files,
+            mip_levels: plan.mip_levels,
+        })
     }
 }
 
@@ -408,6 +417,8 @@ struct SceneJson {
     max_extension: f32,
     methods: Vec<MethodJson>,
     light: LightJson,
+    /// The `texture_filter` uniform's codes by name (`uniforms::filter_code`).
+    filters: BTreeMap<&'static str, u32>,
     views: Vec<ViewJson>,
     layout: Layout,
     textures: TexturesJson,
@@ -472,6 +483,10 @@ struct TextureJson {
     /// Width, height, and layers (or depth for the 3D field).
     size: [u32; 3],
     files: Vec<String>,
+    /// Mip levels, level 0 included: the page builds levels 1 and below from each
+    /// layer with the renderer's box filter (`protrude_gpu::mips::box_chain`), as the
+    /// renderer does at upload, so they cost no download.
+    mip_levels: u32,
 }
 
 #[derive(Serialize)]

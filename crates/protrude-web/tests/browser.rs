@@ -10,7 +10,9 @@
 //! PATH. Without one the tests skip with a message, unless `PROTRUDE_REQUIRE_BROWSER=1`
 //! (scripts/test.sh, and so CI, sets it): then they fail.
 
-use protrude::{builtin, views, Camera, Frame, ImageSize, Lighting, Method, PixelClass, RenderSettings, Scene};
+use protrude::{
+    builtin, views, Camera, Frame, ImageSize, Lighting, Method, PixelClass, RenderSettings, Scene, TextureFilter,
+};
 use protrude_gpu::uniforms::FrameUniforms;
 use protrude_gpu::{Backend, GpuScene, Renderer, Tiling};
 use protrude_web::export::camera_query;
@@ -31,6 +33,8 @@ const MIN_MATCHING: f64 = 0.99;
 /// The share of pixels that must match for the other methods (see
 /// `every_method_runs_in_the_browser`).
 const OTHER_MIN_MATCHING: f64 = 0.92;
+/// The share for the paper's `protruded-aux` lit (issue 24's target).
+const AUX_MIN_MATCHING: f64 = 0.95;
 /// How long one page may take to render and report.
 const PAGE_TIMEOUT: Duration = Duration::from_secs(90);
 
@@ -199,7 +203,8 @@ fn check_uniforms(layout: &Value, page: &[u8], rust: &[u8], what: &str) {
     eprintln!("  {what}: uniforms match Rust's, largest difference {:.1e} of the field's size ({})", worst.0, worst.1);
 }
 
-/// Renders `camera` with `method` in the browser and natively and compares both, unlit.
+/// Renders `camera` with `method` in the browser and natively and compares both,
+/// unlit and unfiltered (`RenderSettings::default`'s light and filter).
 fn compare(
     chromium: &Path,
     renderer: &Renderer,
@@ -209,10 +214,11 @@ fn compare(
     method: Method,
     min_matching: f64,
 ) -> f64 {
-    compare_lit(chromium, renderer, site, view, camera, method, Lighting::UNLIT, min_matching)
+    compare_lit(chromium, renderer, site, view, camera, method, (Lighting::UNLIT, TextureFilter::Nearest), min_matching)
 }
 
-/// [`compare`] under `light` (the page's `&light=lit&sun=..&shadows=..`).
+/// [`compare`] under a light and a texture filter (the page's
+/// `&light=..&sun=..&shadows=..&filter=..`).
 #[allow(clippy::too_many_arguments)]
 fn compare_lit(
     chromium: &Path,
@@ -221,24 +227,26 @@ fn compare_lit(
     view: &str,
     camera: &Camera,
     method: Method,
-    light: Lighting,
+    (light, filter): (Lighting, TextureFilter),
     min_matching: f64,
 ) -> f64 {
     let size = ImageSize::new(SIZE.0, SIZE.1).unwrap();
     let lit = if light.lit { " lit" } else { "" };
-    let what = format!("{} {view} {method}{lit}", site.scene.name);
-    let light_query = if light.lit {
-        format!("&light=lit&sun={},{}&shadows={}", light.sun.azimuth, light.sun.elevation, u8::from(light.shadows))
-    } else {
-        String::new()
-    };
+    let what = format!("{} {view} {method}{lit} {filter}", site.scene.name);
+    let light_query = format!(
+        "&light={}&sun={},{}&shadows={}&filter={filter}",
+        if light.lit { "lit" } else { "unlit" },
+        light.sun.azimuth,
+        light.sun.elevation,
+        u8::from(light.shadows)
+    );
     let query = format!("method={method}&{}&size={}x{}&test=1{light_query}", camera_query(camera), SIZE.0, SIZE.1);
     let report = page_report(chromium, &site.server, &query, true);
     assert_eq!(report["ok"], true, "{what}: the page failed: {}", report["error"]);
     let bytes =
         |k: &str| -> Vec<u8> { report[k].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u8).collect() };
     let (pixels, uniforms) = (bytes("pixels"), bytes("uniforms"));
-    let settings = RenderSettings { light, ..RenderSettings::default() };
+    let settings = RenderSettings { light, filter, ..RenderSettings::default() };
     let rust = FrameUniforms::new(&site.gpu_scene, camera, size, method, &settings);
     check_uniforms(&site.layout, &uniforms, bytemuck::bytes_of(&rust), &what);
     let frame = renderer.render(&site.gpu_scene, camera, method, &settings, size).expect("native render");
@@ -314,15 +322,17 @@ fn the_browser_draws_what_the_native_renderer_draws() {
     }
 }
 
-/// Sunlight and shadows from the same WGSL: `protruded-exact` lit, with its shadow walk
-/// and the sky, on every built-in scene from the default, an oblique and a grazing view
-/// (and a street view of the city), held to the same 99 % as unlit frames.
+/// Sunlight, shadows and filtering from the same WGSL: `protruded-exact` lit, with its
+/// shadow walk, the sky and mip-mapped colour and facades (the page builds the mip
+/// levels as the renderer does), on every built-in scene from the default, an oblique
+/// and a grazing view (and a street view of the city), held to the same 99 % as unlit
+/// frames; and the paper's `protruded-aux`, lit, to 95 %.
 #[test]
 fn the_browser_lights_and_shadows_as_the_native_renderer_does() {
     let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
     let Some(chromium) = chromium() else { return };
     let renderer = native_renderer();
-    let light = Lighting::lit(protrude::light::Sun::new(200.0, 40.0).unwrap());
+    let look = (Lighting::lit(protrude::light::Sun::new(200.0, 40.0).unwrap()), TextureFilter::Mip);
     for name in builtin::NAMES {
         let site = site(&renderer, builtin::by_name(name, None).unwrap());
         let mut cameras = vec![("default", views::default_view(&site.scene))];
@@ -334,8 +344,18 @@ fn the_browser_lights_and_shadows_as_the_native_renderer_does() {
             cameras.push((v, fitted(&site.scene, views::by_name(&site.scene, v).unwrap())));
         }
         for (view, camera) in &cameras {
-            compare_lit(&chromium, &renderer, &site, view, camera, Method::DEFAULT, light, MIN_MATCHING);
+            compare_lit(&chromium, &renderer, &site, view, camera, Method::DEFAULT, look, MIN_MATCHING);
         }
+        compare_lit(
+            &chromium,
+            &renderer,
+            &site,
+            "default",
+            &cameras[0].1,
+            Method::ProtrudedAux,
+            look,
+            AUX_MIN_MATCHING,
+        );
     }
 }
 
@@ -361,8 +381,8 @@ fn every_method_runs_in_the_browser() {
 /// shows), as the browser drew it.
 fn screenshot(chromium: &Path, site: &Site, path: &Path) {
     let camera = views::default_view(&site.scene);
-    // Lit, with shadows and the sky (the page's `&light=lit`).
-    let query = format!("{}&size=480x360&test=1&light=lit", camera_query(&camera));
+    // Lit, with shadows and the sky, mip-mapped (the page's defaults, as the viewer's).
+    let query = format!("{}&size=480x360&test=1&light=lit&filter=mip", camera_query(&camera));
     let report = page_report(chromium, &site.server, &query, true);
     assert_eq!(report["ok"], true, "screenshot: {}", report["error"]);
     let pixels: Vec<u8> = report["pixels"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u8).collect();

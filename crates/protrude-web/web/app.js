@@ -3,7 +3,8 @@
 // targets and primitive states read from scene.json, which Rust wrote.
 //
 // URL: ?method=NAME&eye=x,y,z&target=x,y,z&fov=deg&size=WxH, and the light as on the
-// command line: &light=lit|unlit&sun=AZIMUTH,ELEVATION&shadows=0|1. With &test=1 one frame is
+// command line: &light=lit|unlit&sun=AZIMUTH,ELEVATION&shadows=0|1, and &filter=nearest|mip.
+// With &test=1 one frame is
 // rendered into a texture, read back and drawn into a plain 2D canvas filling the page
 // (headless browsers present no WebGPU canvas); &report=1 also posts the pixels and
 // the uniform bytes to the server's /report, where the browser test reads them.
@@ -47,9 +48,9 @@ class PageError extends Error {
   constructor(title, message) { super(message); this.title = title; }
 }
 
-/** The light the URL asks for (&light=lit|unlit&sun=AZ,EL&shadows=0|1), as `--light` and `--sun` do natively: unlit by default. */
+/** The light the URL asks for (&light=lit|unlit&sun=AZ,EL&shadows=0|1), as `--light` and `--sun` do natively: lit by default, as in the viewer. */
 function lightOf(scene) {
-  const mode = params.get('light') ?? 'unlit';
+  const mode = params.get('light') ?? 'lit';
   if (mode !== 'lit' && mode !== 'unlit') throw new PageError('Bad URL', `light=${mode}: expected lit or unlit`);
   let sun = [...scene.light.sun];
   if (params.has('sun')) {
@@ -63,6 +64,13 @@ function lightOf(scene) {
   return { lit: mode === 'lit', shadows: shadows === '1', sun };
 }
 
+/** The texture filter the URL asks for (&filter=nearest|mip, as --filter natively): mip by default, as natively. */
+function filterOf(scene) {
+  const name = params.get('filter') ?? 'mip';
+  if (!(name in scene.filters)) throw new PageError('Bad URL', `filter=${name}: expected one of ${Object.keys(scene.filters).join(', ')}`);
+  return name;
+}
+
 const parseVec3 = (name, text) => {
   const v = text.split(',').map(Number);
   if (v.length !== 3 || !v.every(Number.isFinite)) throw new PageError('Bad URL', `${name}=${text}: expected three numbers x,y,z`);
@@ -71,13 +79,36 @@ const parseVec3 = (name, text) => {
 
 // ---- Resources -------------------------------------------------------------------
 
-/** Uploads one exported texture (all its layer PNGs) as the renderer does. */
+/**
+ * Levels 1 to `levels - 1` of an RGBA8 image (`width x height`): each the 2x2 box filter
+ * of the level above, rounded to nearest, a level's odd last texel dropped and a side
+ * of 1 repeated; protrude-gpu's mips.rs box_chain, the same bytes.
+ */
+function boxChain(texels, width, height, levels) {
+  const out = [];
+  let above = texels, [w, h] = [width, height];
+  for (let level = 1; level < levels; level++) {
+    const nw = Math.max(1, width >> level), nh = Math.max(1, height >> level);
+    const next = new Uint8Array(nw * nh * 4);
+    const at = (x, y) => (Math.min(y, h - 1) * w + Math.min(x, w - 1)) * 4;
+    for (let y = 0; y < nh; y++) for (let x = 0; x < nw; x++) {
+      const a = at(2 * x, 2 * y), b = at(2 * x + 1, 2 * y), c = at(2 * x, 2 * y + 1), d = at(2 * x + 1, 2 * y + 1);
+      for (let k = 0; k < 4; k++) next[(y * nw + x) * 4 + k] = (above[a + k] + above[b + k] + above[c + k] + above[d + k] + 2) >> 2;
+    }
+    out.push({ bytes: next, width: nw, height: nh });
+    [above, w, h] = [next, nw, nh];
+  }
+  return out;
+}
+
+/** Uploads one exported texture (all its layer PNGs, and the mip levels the renderer builds from each) as the renderer does. */
 async function loadTexture(device, tex, label) {
   const pngs = await Promise.all(tex.files.map(async (f) => decodePng(await fetchOk(f, 'bytes'), f)));
   const is3d = tex.encoding === 'grey8-slices';
   const [w, h, d] = tex.size;
+  const levels = tex.mip_levels ?? 1;
   const texture = device.createTexture({
-    label, size: [w, h, is3d ? d : tex.files.length], format: tex.format, dimension: is3d ? '3d' : '2d',
+    label, size: [w, h, is3d ? d : tex.files.length], format: tex.format, dimension: is3d ? '3d' : '2d', mipLevelCount: levels,
     usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
   });
   const texel = { r32float: 4, r16uint: 2, rgba8unorm: 4, r8unorm: 1 }[tex.format];
@@ -86,6 +117,10 @@ async function loadTexture(device, tex, label) {
     const rows = is3d ? h : png.height;
     device.queue.writeTexture({ texture, origin: [0, 0, is3d ? 0 : layer] }, bytes,
       { bytesPerRow: w * texel, rowsPerImage: rows }, [w, rows, is3d ? d : 1]);
+    if (levels > 1) {
+      boxChain(bytes, w, rows, levels).forEach((m, i) => device.queue.writeTexture({ texture, mipLevel: i + 1, origin: [0, 0, layer] }, m.bytes,
+        { bytesPerRow: m.width * 4, rowsPerImage: m.height }, [m.width, m.height, 1]));
+    }
   });
   return texture;
 }
@@ -430,8 +465,8 @@ async function main() {
   const tiles = device.createBuffer({ label: 'scene tiles', size: scene.layout.tiles.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
   device.queue.writeBuffer(tiles, 0, pack(scene.layout.tiles, {}));
   const frameBuffer = device.createBuffer({ label: 'frame uniforms', size: scene.layout.frame.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
-  // The native renderer's colour sampler (protrude-gpu's bindings.rs): clamped, bilinear.
-  const sampler = device.createSampler({ addressModeU: 'clamp-to-edge', addressModeV: 'clamp-to-edge', addressModeW: 'clamp-to-edge', magFilter: 'linear', minFilter: 'linear' });
+  // The native renderer's colour sampler (protrude-gpu's bindings.rs): clamped, bilinear, trilinear between mip levels.
+  const sampler = device.createSampler({ addressModeU: 'clamp-to-edge', addressModeV: 'clamp-to-edge', addressModeW: 'clamp-to-edge', magFilter: 'linear', minFilter: 'linear', mipmapFilter: 'linear' });
   const array = { dimension: '2d-array' };
   const resources = {
     frame: { buffer: frameBuffer }, heightmap: heightmap.createView(array), color_map: color.createView(array), color_sampler: sampler,
@@ -462,7 +497,7 @@ async function main() {
   const renderer = new Renderer(device, scene, layout, resourcesFor);
   renderer.frameBuffer = frameBuffer;
 
-  const settings = { heightScale: scene.height_scale, linearSteps: scene.linear_steps, binarySteps: scene.binary_steps, light: lightOf(scene) };
+  const settings = { heightScale: scene.height_scale, linearSteps: scene.linear_steps, binarySteps: scene.binary_steps, light: lightOf(scene), filter: filterOf(scene) };
   const boundsNow = () => [scene.bounds_min, [scene.bounds_max[0], scene.bounds_max[1], Math.fround(scene.max_value * settings.heightScale)]];
   const urlView = () => {
     const d = scene.views[0];
@@ -537,6 +572,7 @@ async function main() {
   const toggle = (id, get, set) => { const c = $(id); c.checked = get(); c.onchange = () => { set(c.checked); redraw(); }; };
   toggle('lit', () => light.lit, (v) => { light.lit = v; });
   toggle('shadows', () => light.shadows, (v) => { light.shadows = v; });
+  toggle('mip', () => settings.filter === 'mip', (v) => { settings.filter = v ? 'mip' : 'nearest'; });
   slider('sun-azimuth', 0, 359, 1, light.sun[0], (v) => { light.sun[0] = v; }, (v) => `${v}°`);
   slider('sun-elevation', 1, 90, 1, light.sun[1], (v) => { light.sun[1] = v; }, (v) => `${v}°`);
   let gpuMs = null, cpuMs = null;

@@ -58,6 +58,7 @@ export function frameValues(scene, camera, width, height, method, settings) {
     // protrude::light and uniforms.rs's light_bits, with the bits scene.json gives.
     sun: sunDirection(settings.light.sun),
     light: (settings.light.lit ? scene.light.lit : 0) | (settings.light.shadows ? scene.light.shadows : 0),
+    texture_filter: scene.filters[settings.filter],
   };
 }
 
