@@ -46,7 +46,7 @@ mod gpu_scene;
 pub mod hybrid;
 pub mod mesh;
 pub mod mips;
-mod models;
+pub mod models;
 pub mod pipelines;
 pub mod pyramid;
 pub mod readback;

@@ -12,7 +12,7 @@ use wgpu::util::DeviceExt;
 /// `shaders/models.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
-pub(crate) struct ModelVertex {
+pub struct ModelVertex {
     /// World position.
     position: [f32; 3],
     /// The triangle's display colour, RGBA8.
@@ -20,11 +20,25 @@ pub(crate) struct ModelVertex {
 }
 
 /// The vertex layout of [`ModelVertex`]: position (3 x f32) and colour (4 x unorm8).
-pub(crate) const VERTEX_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+pub const VERTEX_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
     array_stride: std::mem::size_of::<ModelVertex>() as wgpu::BufferAddress,
     step_mode: wgpu::VertexStepMode::Vertex,
     attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Unorm8x4],
 };
+
+/// The vertices of every triangle of `models`, three a triangle, in order: what the
+/// renderer uploads (and the web export writes).
+pub fn vertices(models: &[Model]) -> Vec<ModelVertex> {
+    models
+        .iter()
+        .flat_map(|m| {
+            m.positions()
+                .iter()
+                .enumerate()
+                .map(|(i, p)| ModelVertex { position: p.to_array(), color: m.colors()[i / 3] })
+        })
+        .collect()
+}
 
 /// Every model triangle of a scene, three vertices each.
 pub(crate) struct GpuModels {
@@ -36,15 +50,7 @@ impl GpuModels {
     /// Uploads `models`; `None` when there are none. Fails, saying so, when the
     /// triangles do not fit the device's largest buffer.
     pub(crate) fn upload(ctx: &GpuContext, models: &[Model]) -> Result<Option<Self>, GpuError> {
-        let vertices: Vec<ModelVertex> = models
-            .iter()
-            .flat_map(|m| {
-                m.positions()
-                    .iter()
-                    .enumerate()
-                    .map(|(i, p)| ModelVertex { position: p.to_array(), color: m.colors()[i / 3] })
-            })
-            .collect();
+        let vertices = vertices(models);
         if vertices.is_empty() {
             return Ok(None);
         }

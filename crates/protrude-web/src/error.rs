@@ -15,9 +15,6 @@ pub enum WebError {
     /// The folder to serve holds no exported page.
     #[error("{0} holds no exported page (no index.html); run `protrude web --scene NAME --out DIR` first")]
     NotASite(PathBuf),
-    /// The scene holds something the page cannot draw yet.
-    #[error("the web page cannot draw {0} yet; export the scene without them")]
-    Unsupported(String),
     /// Reading or writing a file failed.
     #[error("{doing} {path}: {source}")]
     Io {

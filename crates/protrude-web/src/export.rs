@@ -97,14 +97,12 @@ pub fn web_context(backend: Backend) -> Result<GpuContext, WebError> {
 /// Writes the site of `scene` into `out` (which must not exist, unless
 /// `options.force` and it holds an earlier export).
 pub fn export(scene: &Scene, out: &Path, options: ExportOptions) -> Result<ExportSummary, WebError> {
-    check_drawable(scene)?;
     prepare_folder(out, options.force)?;
     export_into(scene, out, options.tiling)
 }
 
 /// [`export`] into a folder that may exist.
 pub fn export_into(scene: &Scene, out: &Path, tiling: Tiling) -> Result<ExportSummary, WebError> {
-    check_drawable(scene)?;
     let plan = UploadPlan::new(scene, tiling, web_limits())?;
     let mut w = Writer { root: out.to_owned(), files: 0, bytes: 0 };
     for (name, text) in PAGE_FILES {
@@ -138,6 +136,7 @@ pub fn export_into(scene: &Scene, out: &Path, tiling: Tiling) -> Result<ExportSu
             }
         })
         .collect();
+    let models = write_models(&mut w, scene)?;
     // The sky behind lit frames, resolved as the methods are.
     let sky_text = shaders::resolve(SKY_SHADER)?;
     w.write(&format!("shaders/{SKY_SHADER}"), sky_text.as_bytes())?;
@@ -174,6 +173,7 @@ pub fn export_into(scene: &Scene, out: &Path, tiling: Tiling) -> Result<ExportSu
         default_method: Method::DEFAULT.name(),
         max_extension: protrude::overflow::MAX_EXTENSION,
         methods,
+        models,
         light,
         filters: protrude::TextureFilter::ALL.iter().map(|&f| (f.name(), filter_code(f))).collect(),
         views: named_views(scene),
@@ -184,15 +184,6 @@ pub fn export_into(scene: &Scene, out: &Path, tiling: Tiling) -> Result<ExportSu
     let text = serde_json::to_string_pretty(&json).map_err(|e| WebError::Layout(e.to_string()))?;
     w.write("scene.json", text.as_bytes())?;
     Ok(ExportSummary { files: w.files, bytes: w.bytes, ground_tiles: plan.height.counts() })
-}
-
-/// Refuses what the page would silently leave out: the renderer draws a scene's
-/// models (glTF meshes) beside every method; the page does not yet.
-fn check_drawable(scene: &Scene) -> Result<(), WebError> {
-    match scene.models().len() {
-        0 => Ok(()),
-        n => Err(WebError::Unsupported(format!("models ({n} in scene {})", scene.name))),
-    }
 }
 
 /// Checks the output folder: absent, or (with `force`) an earlier export, removed.
@@ -277,6 +268,25 @@ fn write_textures(w: &mut Writer, scene: &Scene, plan: &UploadPlan) -> Result<Te
         mip_levels: 1,
     };
     Ok(TexturesJson { heightmap, pyramid, color, facade_map, facade_atlas, distance })
+}
+
+/// Writes the scene's models (their shader and vertices), if it has any.
+fn write_models(w: &mut Writer, scene: &Scene) -> Result<Option<ModelsJson>, WebError> {
+    let vertices = protrude_gpu::models::vertices(scene.models());
+    if vertices.is_empty() {
+        return Ok(None);
+    }
+    let text = shaders::resolve(MODELS_SHADER)?;
+    w.write(&format!("shaders/{MODELS_SHADER}"), text.as_bytes())?;
+    let file = "models/vertices.zlib".to_string();
+    w.write(&file, &zlib(&file, bytemuck::cast_slice(&vertices))?)?;
+    Ok(Some(ModelsJson {
+        shader: format!("shaders/{MODELS_SHADER}"),
+        vertex: "vs_model",
+        fragment: "fs_model",
+        vertices: file,
+        vertex_count: vertices.len() as u32,
+    }))
 }
 
 /// Writes the `mesh` method's chunks, one per ground tile.
@@ -392,6 +402,9 @@ impl Writer {
     }
 }
 
+/// The models' shader file (`protrude_gpu`'s `shaders/models.wgsl`).
+const MODELS_SHADER: &str = "models.wgsl";
+
 /// The sky's shader file (`protrude_gpu`'s `shaders/sky.wgsl`).
 const SKY_SHADER: &str = "sky.wgsl";
 
@@ -416,6 +429,8 @@ struct SceneJson {
     default_method: &'static str,
     max_extension: f32,
     methods: Vec<MethodJson>,
+    /// The scene's models, drawn after the method by depth, if it has any.
+    models: Option<ModelsJson>,
     light: LightJson,
     /// The `texture_filter` uniform's codes by name (`uniforms::filter_code`).
     filters: BTreeMap<&'static str, u32>,
@@ -434,6 +449,17 @@ struct LightJson {
     shadows: u32,
     sun: [f32; 2],
     sky: SkyJson,
+}
+
+/// The models: their shader (`protrude_gpu`'s `shaders/models.wgsl`) and one
+/// zlib-compressed buffer of every triangle's vertices (`layout.model_vertex`).
+#[derive(Serialize)]
+struct ModelsJson {
+    shader: String,
+    vertex: &'static str,
+    fragment: &'static str,
+    vertices: String,
+    vertex_count: u32,
 }
 
 #[derive(Serialize)]

@@ -37,6 +37,8 @@ pub struct Layout {
     pub primitives: BTreeMap<String, Primitive>,
     /// The `mesh` method's vertex buffer layout.
     pub mesh_vertex: VertexLayout,
+    /// The models' vertex buffer layout (`protrude_gpu::models`).
+    pub model_vertex: VertexLayout,
 }
 
 /// A uniform struct as WGSL lays it out.
@@ -149,18 +151,6 @@ impl Layout {
             .into_iter()
             .map(|g| (geometry_name(g).to_owned(), primitive(pipelines::primitive_state(g))))
             .collect();
-        let v = protrude_gpu::mesh::VERTEX_LAYOUT;
-        let attributes = v
-            .attributes
-            .iter()
-            .map(|a| {
-                Ok(VertexAttribute {
-                    shader_location: a.shader_location,
-                    offset: a.offset,
-                    format: vertex_format(a.format)?,
-                })
-            })
-            .collect::<Result<_, WebError>>()?;
         let color_bytes_per_sample = color_bytes_per_sample(&targets)?;
         Ok(Layout {
             frame,
@@ -170,9 +160,26 @@ impl Layout {
             color_bytes_per_sample,
             depth_format: texture_format(targets::DEPTH_FORMAT)?,
             primitives,
-            mesh_vertex: VertexLayout { array_stride: v.array_stride, attributes },
+            mesh_vertex: vertex_layout(&protrude_gpu::mesh::VERTEX_LAYOUT)?,
+            model_vertex: vertex_layout(&protrude_gpu::models::VERTEX_LAYOUT)?,
         })
     }
+}
+
+/// A vertex buffer layout as the page declares it.
+fn vertex_layout(v: &wgpu::VertexBufferLayout<'_>) -> Result<VertexLayout, WebError> {
+    let attributes = v
+        .attributes
+        .iter()
+        .map(|a| {
+            Ok(VertexAttribute {
+                shader_location: a.shader_location,
+                offset: a.offset,
+                format: vertex_format(a.format)?,
+            })
+        })
+        .collect::<Result<_, WebError>>()?;
+    Ok(VertexLayout { array_stride: v.array_stride, attributes })
 }
 
 impl UniformBlock {
@@ -388,6 +395,7 @@ fn vertex_format(f: wgpu::VertexFormat) -> Result<String, WebError> {
         wgpu::VertexFormat::Float32x3 => "float32x3",
         wgpu::VertexFormat::Float32x4 => "float32x4",
         wgpu::VertexFormat::Uint32 => "uint32",
+        wgpu::VertexFormat::Unorm8x4 => "unorm8x4",
         other => return Err(WebError::Layout(format!("vertex format {other:?} has no WebGPU name the page knows"))),
     };
     Ok(name.to_owned())

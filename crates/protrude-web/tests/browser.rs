@@ -359,6 +359,29 @@ fn the_browser_lights_and_shadows_as_the_native_renderer_does() {
     }
 }
 
+/// A scene with models (the city's street cars): drawn by depth with the method, lit
+/// and shadowed by the buildings as natively, from the default and the street view.
+#[test]
+fn models_are_drawn_by_depth_lit_and_shadowed_as_natively() {
+    let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(chromium) = chromium() else { return };
+    let renderer = native_renderer();
+    let mut scene = builtin::by_name("city", None).unwrap();
+    for car in protrude::model::props::street_cars(&scene, 60, 1.0) {
+        scene.add_model(car).unwrap();
+    }
+    assert!(!scene.models().is_empty());
+    let site = site(&renderer, scene);
+    let look = (Lighting::lit(protrude::light::Sun::new(200.0, 40.0).unwrap()), TextureFilter::Mip);
+    for view in ["default", "street"] {
+        let camera = fitted(&site.scene, views::by_name(&site.scene, view).unwrap());
+        compare_lit(&chromium, &renderer, &site, view, &camera, Method::DEFAULT, look, MIN_MATCHING);
+    }
+    let unlit = (Lighting::UNLIT, TextureFilter::Nearest);
+    let street = fitted(&site.scene, views::street_view(&site.scene));
+    compare_lit(&chromium, &renderer, &site, "street", &street, Method::DEFAULT, unlit, MIN_MATCHING);
+}
+
 /// Every other method, once, on the block seen close up. Their colours come from
 /// varyings the browser's rasteriser interpolates (the default method derives each
 /// pixel's ray from the uniforms alone), and SwiftShader interpolates them a little

@@ -218,6 +218,27 @@ class Renderer {
   }
 
   /**
+   * The scene's models (pipelines.rs's overlay pipeline): plain triangles, two-sided,
+   * with the methods' depth test and every target, composited with the method by
+   * depth. Built on first use.
+   */
+  async modelsPipeline() {
+    if (this.models) return this.models;
+    const L = this.scene.layout, M = this.scene.models;
+    const module = await compileShader(this.device, M.shader);
+    const v = L.model_vertex;
+    this.models = await this.device.createRenderPipelineAsync({
+      label: 'models',
+      layout: this.pipelineLayout,
+      vertex: { module, entryPoint: M.vertex, buffers: [{ arrayStride: v.array_stride, attributes: v.attributes.map((a) => ({ shaderLocation: a.shader_location, offset: a.offset, format: a.format })) }] },
+      primitive: { topology: 'triangle-list', cullMode: 'none' },
+      depthStencil: { format: L.depth_format, depthWriteEnabled: true, depthCompare: 'greater' },
+      fragment: { module, entryPoint: M.fragment, targets: L.targets.map((format) => ({ format })) },
+    });
+    return this.models;
+  }
+
+  /**
    * The sky behind lit frames (pipelines.rs's overlay pipeline): one triangle at depth
    * 0 with an equal depth test and no depth write, so it covers only the pixels nothing
    * was drawn in, writing the colour target only. Built on first use.
@@ -254,6 +275,7 @@ class Renderer {
   async draw(method, uniforms, width, height, colorView, lit) {
     const pipes = await this.pipelinesOf(method);
     const sky = lit ? await this.skyPipeline() : null;
+    const models = this.modelVertices ? await this.modelsPipeline() : null;
     const { bindGroup, mesh } = await this.resourcesFor(method);
     const targets = this.targets(width, height, !colorView);
     const device = this.device;
@@ -289,6 +311,12 @@ class Renderer {
       // One instance per border edge; the vertex stage drops the unchosen ones.
       pass.setPipeline(pipes.aux);
       pass.draw(4, 4);
+    }
+    if (models) {
+      // The scene's models, composited with the method by depth (renderer.rs's order).
+      pass.setPipeline(models);
+      pass.setVertexBuffer(0, this.modelVertices);
+      pass.draw(this.scene.models.vertex_count);
     }
     if (sky) {
       pass.setPipeline(sky);
@@ -449,18 +477,17 @@ async function main() {
   // As natively: a 1x1x1 distance texture until the distance method first draws, and
   // the mesh loaded the first time the mesh method does.
   const placeholder = device.createTexture({ size: [1, 1, 1], dimension: '3d', format: T.distance.format, usage: GPUTextureUsage.TEXTURE_BINDING });
-  const loadMesh = () => Promise.all(scene.mesh.map(async (c) => {
-    const make = async (file, usage) => {
-      // zlib-compressed buffers (export.rs): DecompressionStream's "deflate" is zlib.
-      const packed = await fetchOk(file, 'bytes');
-      const stream = new Blob([packed]).stream().pipeThrough(new DecompressionStream('deflate'));
-      const bytes = new Uint8Array(await new Response(stream).arrayBuffer());
-      const b = device.createBuffer({ size: Math.max(4, Math.ceil(bytes.length / 4) * 4), usage: usage | GPUBufferUsage.COPY_DST });
-      if (bytes.length) device.queue.writeBuffer(b, 0, bytes);
-      return b;
-    };
-    return { vertices: await make(c.vertices, GPUBufferUsage.VERTEX), indices: await make(c.indices, GPUBufferUsage.INDEX), count: c.index_count };
-  }));
+  const make = async (file, usage) => {
+    // zlib-compressed buffers (export.rs): DecompressionStream's "deflate" is zlib.
+    const packed = await fetchOk(file, 'bytes');
+    const stream = new Blob([packed]).stream().pipeThrough(new DecompressionStream('deflate'));
+    const bytes = new Uint8Array(await new Response(stream).arrayBuffer());
+    const b = device.createBuffer({ size: Math.max(4, Math.ceil(bytes.length / 4) * 4), usage: usage | GPUBufferUsage.COPY_DST });
+    if (bytes.length) device.queue.writeBuffer(b, 0, bytes);
+    return b;
+  };
+  const loadMesh = () => Promise.all(scene.mesh.map(async (c) => (
+    { vertices: await make(c.vertices, GPUBufferUsage.VERTEX), indices: await make(c.indices, GPUBufferUsage.INDEX), count: c.index_count })));
   const layout = bindGroupLayout(device, scene.layout.bindings);
   const tiles = device.createBuffer({ label: 'scene tiles', size: scene.layout.tiles.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
   device.queue.writeBuffer(tiles, 0, pack(scene.layout.tiles, {}));
@@ -496,6 +523,8 @@ async function main() {
   };
   const renderer = new Renderer(device, scene, layout, resourcesFor);
   renderer.frameBuffer = frameBuffer;
+  // The models are in every frame: loaded before the first.
+  renderer.modelVertices = scene.models ? await make(scene.models.vertices, GPUBufferUsage.VERTEX) : null;
 
   const settings = { heightScale: scene.height_scale, linearSteps: scene.linear_steps, binarySteps: scene.binary_steps, light: lightOf(scene), filter: filterOf(scene) };
   const boundsNow = () => [scene.bounds_min, [scene.bounds_max[0], scene.bounds_max[1], Math.fround(scene.max_value * settings.heightScale)]];
