@@ -324,9 +324,9 @@ fn the_browser_draws_what_the_native_renderer_draws() {
 
 /// Sunlight, shadows and filtering from the same WGSL: `protruded-exact` lit, with its
 /// shadow walk, the sky and mip-mapped colour and facades (the page builds the mip
-/// levels as the renderer does), on every built-in scene from the default, an oblique
-/// and a grazing view (and a street view of the city), held to the same 99 % as unlit
-/// frames; and the paper's `protruded-aux`, lit, to 95 %.
+/// levels as the renderer does), on every built-in scene from the default, an oblique,
+/// a grazing and a street view, held to the same 99 % as unlit frames; and the paper's
+/// `protruded-aux`, lit, to 95 %.
 #[test]
 fn the_browser_lights_and_shadows_as_the_native_renderer_does() {
     let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
@@ -336,11 +336,7 @@ fn the_browser_lights_and_shadows_as_the_native_renderer_does() {
     for name in builtin::NAMES {
         let site = site(&renderer, builtin::by_name(name, None).unwrap());
         let mut cameras = vec![("default", views::default_view(&site.scene))];
-        let mut names = vec!["oblique", "grazing"];
-        if *name == "city" {
-            names.push("street");
-        }
-        for v in names {
+        for v in ["oblique", "grazing", "street"] {
             cameras.push((v, fitted(&site.scene, views::by_name(&site.scene, v).unwrap())));
         }
         for (view, camera) in &cameras {
