@@ -203,24 +203,13 @@ fn check_uniforms(layout: &Value, page: &[u8], rust: &[u8], what: &str) {
     eprintln!("  {what}: uniforms match Rust's, largest difference {:.1e} of the field's size ({})", worst.0, worst.1);
 }
 
-/// Renders `camera` with `method` in the browser and natively and compares both,
-/// unlit and unfiltered (`RenderSettings::default`'s light and filter).
-fn compare(
-    chromium: &Path,
-    renderer: &Renderer,
-    site: &Site,
-    view: &str,
-    camera: &Camera,
-    method: Method,
-    min_matching: f64,
-) -> f64 {
-    compare_lit(chromium, renderer, site, view, camera, method, (Lighting::UNLIT, TextureFilter::Nearest), min_matching)
-}
+/// Unlit and unfiltered: `RenderSettings::default`'s light and texture filter.
+const PLAIN: (Lighting, TextureFilter) = (Lighting::UNLIT, TextureFilter::Nearest);
 
-/// [`compare`] under a light and a texture filter (the page's
-/// `&light=..&sun=..&shadows=..&filter=..`).
+/// Renders `camera` with `method` in the browser and natively under a light and a
+/// texture filter (the page's `&light=..&sun=..&shadows=..&filter=..`), and compares both.
 #[allow(clippy::too_many_arguments)]
-fn compare_lit(
+fn compare(
     chromium: &Path,
     renderer: &Renderer,
     site: &Site,
@@ -312,7 +301,7 @@ fn the_browser_draws_what_the_native_renderer_draws() {
             cameras.push((v, fitted(&site.scene, view.camera(&site.scene).unwrap())));
         }
         for (view, camera) in &cameras {
-            compare(&chromium, &renderer, &site, view, camera, Method::DEFAULT, MIN_MATCHING);
+            compare(&chromium, &renderer, &site, view, camera, Method::DEFAULT, PLAIN, MIN_MATCHING);
         }
         if *name == "city" {
             if let Ok(path) = std::env::var("PROTRUDE_WEB_SCREENSHOT") {
@@ -340,18 +329,9 @@ fn the_browser_lights_and_shadows_as_the_native_renderer_does() {
             cameras.push((v, fitted(&site.scene, views::by_name(&site.scene, v).unwrap())));
         }
         for (view, camera) in &cameras {
-            compare_lit(&chromium, &renderer, &site, view, camera, Method::DEFAULT, look, MIN_MATCHING);
+            compare(&chromium, &renderer, &site, view, camera, Method::DEFAULT, look, MIN_MATCHING);
         }
-        compare_lit(
-            &chromium,
-            &renderer,
-            &site,
-            "default",
-            &cameras[0].1,
-            Method::ProtrudedAux,
-            look,
-            AUX_MIN_MATCHING,
-        );
+        compare(&chromium, &renderer, &site, "default", &cameras[0].1, Method::ProtrudedAux, look, AUX_MIN_MATCHING);
     }
 }
 
@@ -371,11 +351,10 @@ fn models_are_drawn_by_depth_lit_and_shadowed_as_natively() {
     let look = (Lighting::lit(protrude::light::Sun::new(200.0, 40.0).unwrap()), TextureFilter::Mip);
     for view in ["default", "street"] {
         let camera = fitted(&site.scene, views::by_name(&site.scene, view).unwrap());
-        compare_lit(&chromium, &renderer, &site, view, &camera, Method::DEFAULT, look, MIN_MATCHING);
+        compare(&chromium, &renderer, &site, view, &camera, Method::DEFAULT, look, MIN_MATCHING);
     }
-    let unlit = (Lighting::UNLIT, TextureFilter::Nearest);
     let street = fitted(&site.scene, views::street_view(&site.scene));
-    compare_lit(&chromium, &renderer, &site, "street", &street, Method::DEFAULT, unlit, MIN_MATCHING);
+    compare(&chromium, &renderer, &site, "street", &street, Method::DEFAULT, PLAIN, MIN_MATCHING);
 }
 
 /// Every other method, once, on the block seen close up. Their colours come from
@@ -392,7 +371,7 @@ fn every_method_runs_in_the_browser() {
     let site = site(&renderer, builtin::by_name("block", None).unwrap());
     let close = views::close_view(&site.scene);
     for m in protrude_web::export::page_methods().into_iter().filter(|m| *m != Method::DEFAULT) {
-        compare(&chromium, &renderer, &site, "close", &close, m, OTHER_MIN_MATCHING);
+        compare(&chromium, &renderer, &site, "close", &close, m, PLAIN, OTHER_MIN_MATCHING);
     }
 }
 
