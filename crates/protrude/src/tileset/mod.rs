@@ -7,6 +7,7 @@
 //! - [`lod`]: which tiles a frame draws, at which level ([`lod::select`]);
 //! - [`cache`]: a fixed-size tile cache's slots, by least-recent use ([`cache::SlotCache`]);
 //! - [`loader`]: tiles read and decoded on background threads, most needed first ([`loader::TileLoader`]);
+//! - [`table`]: per level-0 tile, the slot and level a frame draws it from ([`table::TileTable`]);
 //! - [`open_tileset`]: a tileset small enough for one upload, as a [`Scene`] (level 0).
 //!
 //! Building tilesets is `protrude-tiles`'s work; this module is what every reader needs,
@@ -17,6 +18,7 @@ pub mod cache;
 pub mod loader;
 pub mod lod;
 pub mod meta;
+pub mod table;
 pub mod tile;
 
 pub use archive::{tile_coord, tile_id, Archive};
