@@ -1,10 +1,12 @@
-//! What the exact walk reads: a grid of heightfield values, held whole ([`Heightfield`])
-//! or read a tile at a time from a tileset's level 0 ([`TilesetHeights`]), so the truth
-//! of an area larger than memory is still traced against its full resolution.
+//! What the exact image reads: a grid of heightfield values ([`Heights`]: the walk), and
+//! besides it the colour texture, the facade map and the models ([`Surface`]: the
+//! colouring); held whole (a [`Scene`]) or read a tile at a time from a tileset's level 0
+//! ([`TilesetHeights`]), so the truth of an area larger than memory is still traced
+//! against its full resolution.
 
 use protrude::region::height_value;
 use protrude::tileset::{Archive, TilesetError};
-use protrude::Heightfield;
+use protrude::{BaseQuad, Heightfield, Model, Scene};
 use std::cell::RefCell;
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -42,8 +44,77 @@ impl Heights for Heightfield {
     }
 }
 
-/// One decoded level-0 tile's heights, `side x side`.
-type TileHeightsData = Arc<Vec<u16>>;
+/// A heightfield's surface as the exact image colours it: the volume's place, its colour
+/// texture and facade map texel by texel, and the models standing on it.
+pub trait Surface: Heights {
+    /// The base quad.
+    fn base(&self) -> BaseQuad;
+    /// World height of a value of 1.
+    fn height_scale(&self) -> f32;
+    /// The colour texture's size in texels.
+    fn colour_size(&self) -> (u32, u32);
+    /// Colour texel `(i, j)`, which lies inside the texture.
+    fn colour_texel(&self, i: u32, j: u32) -> [u8; 4];
+    /// Facade map texel `(i, j)` (heightmap-sized, inside it), where there is a map.
+    fn facade_texel(&self, i: u32, j: u32) -> Option<[u8; 4]>;
+    /// The models standing in the scene.
+    fn models(&self) -> &[Model];
+}
+
+impl Heights for Scene {
+    fn width(&self) -> u32 {
+        self.heightfield.width()
+    }
+
+    fn height(&self) -> u32 {
+        self.heightfield.height()
+    }
+
+    #[inline]
+    fn value(&self, i: u32, j: u32) -> f32 {
+        Heights::value(&self.heightfield, i, j)
+    }
+
+    fn max_value(&self) -> f32 {
+        self.heightfield.max_value()
+    }
+}
+
+impl Surface for Scene {
+    fn base(&self) -> BaseQuad {
+        self.base
+    }
+
+    fn height_scale(&self) -> f32 {
+        Scene::height_scale(self)
+    }
+
+    fn colour_size(&self) -> (u32, u32) {
+        (self.texture.width(), self.texture.height())
+    }
+
+    fn colour_texel(&self, i: u32, j: u32) -> [u8; 4] {
+        self.texture.texels()[j as usize * self.texture.width() as usize + i as usize]
+    }
+
+    fn facade_texel(&self, i: u32, j: u32) -> Option<[u8; 4]> {
+        self.facade_map.as_ref().map(|m| m.texels()[j as usize * m.width() as usize + i as usize])
+    }
+
+    fn models(&self) -> &[Model] {
+        Scene::models(self)
+    }
+}
+
+/// One decoded level-0 tile: its heights (`side x side`), colour (`side·r` a side) and
+/// facade map, as stored.
+struct Level0Tile {
+    heights: Vec<u16>,
+    colour: Vec<[u8; 3]>,
+    facade: Option<Vec<[u8; 4]>>,
+}
+
+type TileHeightsData = Arc<Level0Tile>;
 
 /// A source's id, so a thread's last tile is never taken from another source.
 static NEXT_SOURCE: AtomicU64 = AtomicU64::new(1);
@@ -62,6 +133,7 @@ thread_local! {
 /// thread).
 pub struct TilesetHeights {
     archive: Archive,
+    base: BaseQuad,
     id: u64,
     capacity: usize,
     cache: Mutex<Cache>,
@@ -76,15 +148,18 @@ struct Cache {
 }
 
 impl TilesetHeights {
-    /// Level 0 of `archive`, holding at most `capacity` (at least 1) decoded tiles.
-    pub fn new(archive: Archive, capacity: usize) -> TilesetHeights {
-        TilesetHeights {
+    /// Level 0 of `archive`, holding at most `capacity` (at least 1) decoded tiles; fails
+    /// only on metadata whose base quad is not one.
+    pub fn new(archive: Archive, capacity: usize) -> protrude::Result<TilesetHeights> {
+        let base = archive.meta().base()?;
+        Ok(TilesetHeights {
             archive,
+            base,
             id: NEXT_SOURCE.fetch_add(1, Ordering::Relaxed),
             capacity: capacity.max(1),
             cache: Mutex::new(Cache::default()),
             error: Mutex::new(None),
-        }
+        })
     }
 
     /// The archive read.
@@ -120,15 +195,22 @@ impl TilesetHeights {
         // Decoded under the lock: two threads never decode the same tile, and the cache
         // never holds more than its capacity.
         cache.reads += 1;
-        let side = self.archive.meta().tile_side as usize;
-        let data = match self.archive.tile(0, x, y) {
-            Ok(Some(tile)) => Arc::new(tile.heights),
-            Ok(None) => Arc::new(vec![0; side * side]),
+        let meta = self.archive.meta();
+        let side = meta.tile_side as usize;
+        let r = meta.colour_ratio as usize;
+        let blank = || Level0Tile {
+            heights: vec![0; side * side],
+            colour: vec![[0; 3]; side * side * r * r],
+            facade: meta.has_facade.then(|| vec![protrude::facade::NO_FACADE; side * side]),
+        };
+        let data = Arc::new(match self.archive.tile(0, x, y) {
+            Ok(Some(tile)) => Level0Tile { heights: tile.heights, colour: tile.colour, facade: tile.facade },
+            Ok(None) => blank(),
             Err(e) => {
                 self.error.lock().unwrap_or_else(|e| e.into_inner()).get_or_insert(e);
-                Arc::new(vec![0; side * side])
+                blank()
             }
-        };
+        });
         if cache.tiles.len() >= self.capacity {
             let oldest = cache.tiles.iter().min_by_key(|(_, (_, used))| *used).map(|(k, _)| *k);
             if let Some(k) = oldest {
@@ -137,6 +219,58 @@ impl TilesetHeights {
         }
         cache.tiles.insert((x, y), (data.clone(), clock));
         data
+    }
+}
+
+impl TilesetHeights {
+    /// `f` of level-0 tile `(x, y)`: this thread's last tile, or the cache's.
+    #[inline]
+    fn with_tile<T>(&self, x: u32, y: u32, f: impl FnOnce(&Level0Tile) -> T) -> T {
+        LAST.with(|last| {
+            let mut last = last.borrow_mut();
+            if let Some((id, lx, ly, data)) = last.as_ref() {
+                if *id == self.id && *lx == x && *ly == y {
+                    return f(data);
+                }
+            }
+            let data = self.tile(x, y);
+            let out = f(&data);
+            *last = Some((self.id, x, y, data));
+            out
+        })
+    }
+}
+
+impl Surface for TilesetHeights {
+    fn base(&self) -> BaseQuad {
+        self.base
+    }
+
+    fn height_scale(&self) -> f32 {
+        self.archive.meta().height_scale
+    }
+
+    fn colour_size(&self) -> (u32, u32) {
+        let m = self.archive.meta();
+        (m.width * m.colour_ratio, m.height * m.colour_ratio)
+    }
+
+    fn colour_texel(&self, i: u32, j: u32) -> [u8; 4] {
+        let m = self.archive.meta();
+        let cs = m.tile_side * m.colour_ratio;
+        let k = (j % cs) as usize * cs as usize + (i % cs) as usize;
+        let c = self.with_tile(i / cs, j / cs, |t| t.colour[k]);
+        [c[0], c[1], c[2], 255]
+    }
+
+    fn facade_texel(&self, i: u32, j: u32) -> Option<[u8; 4]> {
+        let side = self.archive.meta().tile_side;
+        let k = (j % side) as usize * side as usize + (i % side) as usize;
+        self.with_tile(i / side, j / side, |t| t.facade.as_ref().map(|f| f[k]))
+    }
+
+    fn models(&self) -> &[Model] {
+        &[]
     }
 }
 
@@ -152,20 +286,8 @@ impl Heights for TilesetHeights {
     #[inline]
     fn value(&self, i: u32, j: u32) -> f32 {
         let side = self.archive.meta().tile_side;
-        let (tx, ty) = (i / side, j / side);
         let k = (j % side) as usize * side as usize + (i % side) as usize;
-        LAST.with(|last| {
-            let mut last = last.borrow_mut();
-            if let Some((id, x, y, data)) = last.as_ref() {
-                if *id == self.id && *x == tx && *y == ty {
-                    return height_value(data[k]);
-                }
-            }
-            let data = self.tile(tx, ty);
-            let v = height_value(data[k]);
-            *last = Some((self.id, tx, ty, data));
-            v
-        })
+        self.with_tile(i / side, j / side, |t| height_value(t.heights[k]))
     }
 
     fn max_value(&self) -> f32 {

@@ -2,9 +2,10 @@
 //! colouring what each meets (the colour texture or the facades, the models, the
 //! light), rows in parallel.
 
+use super::heights::{Heights, Surface};
 use super::Grid;
-use glam::{DVec2, DVec3, DVec4, Vec4Swizzles};
-use protrude::facade::{facade_at, facade_color};
+use glam::{DVec2, DVec3, DVec4, Vec2, Vec4, Vec4Swizzles};
+use protrude::facade::{facade_color, FacadeTexel};
 use protrude::{Camera, Frame, ImageSize, PixelClass, Scene};
 use rayon::prelude::*;
 
@@ -97,7 +98,13 @@ pub struct TraceOptions {
 
 /// [`trace`] with options.
 pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &TraceOptions) -> Frame {
-    let grid = Grid::new(scene);
+    trace_surface(scene, camera, size, options)
+}
+
+/// [`trace_with`] of any [`Surface`]: a scene, or a tileset's level 0 read a tile at a
+/// time ([`super::TilesetHeights`]), the same image of the same data.
+pub fn trace_surface<S: Surface>(scene: &S, camera: &Camera, size: ImageSize, options: &TraceOptions) -> Frame {
+    let grid = Grid::over(scene, scene.base(), scene.height_scale());
     let models = crate::models::ModelSet::new(scene.models());
     let rays = PixelRays::new(camera, size);
     let light = options.light;
@@ -179,9 +186,9 @@ struct RaySample {
 
 /// Traces one ray through the volume and the models and colours what it meets, the
 /// way [`trace_with`] colours a pixel.
-fn shade_ray(
-    scene: &Scene,
-    grid: &Grid,
+fn shade_ray<S: Surface>(
+    scene: &S,
+    grid: &Grid<'_, S>,
     models: &crate::models::ModelSet,
     options: &TraceOptions,
     origin: DVec3,
@@ -217,16 +224,16 @@ fn shade_ray(
     };
     // A wall hit lies exactly on a texel boundary; a boundary across x means
     // the wall runs along y.
-    let gx = (h.uv.x * scene.heightfield.width() as f64).fract();
+    let gx = (h.uv.x * Heights::width(scene) as f64).fract();
     let across_x = !(1e-6..=1.0 - 1e-6).contains(&gx);
     let c = match (&options.facades, h.class) {
         (Some((atlas, panel)), PixelClass::Wall) => {
             // The wall belongs to the column the ray moves into.
             let inside = h.uv + DVec2::new(dir.x, -dir.y).normalize_or_zero() * 1e-7;
-            let (style, panel) = facade_at(scene.facade_map.as_ref(), inside.as_vec2(), *panel);
+            let (style, panel) = facade_at(scene, inside.as_vec2(), *panel);
             facade_color(atlas, h.point.as_vec3(), !across_x, style, panel)
         }
-        _ => scene.texture.sample_bilinear(h.uv.as_vec2()),
+        _ => sample_bilinear(scene, h.uv.as_vec2()),
     };
     let mut c = c.truncate();
     let mut shadow = None;
@@ -239,4 +246,36 @@ fn shade_ray(
     }
     let hit = [h.point.x as f32, h.point.y as f32, h.point.z as f32, h.t as f32];
     RaySample { color: RayColor::Unit(c), surface: Some((h.class, hit)), shadow }
+}
+
+/// The colour texture's bilinear sample at `uv`, clamp-to-edge, texel centres at
+/// `(i + 0.5) / w`: [`protrude::ColorTexture::sample_bilinear`]'s arithmetic, over any
+/// surface's texels.
+fn sample_bilinear<S: Surface>(s: &S, uv: Vec2) -> Vec4 {
+    let (w, h) = s.colour_size();
+    let texel = |i: i64, j: i64| {
+        let t = s.colour_texel(i.clamp(0, w as i64 - 1) as u32, j.clamp(0, h as i64 - 1) as u32);
+        Vec4::new(t[0] as f32, t[1] as f32, t[2] as f32, t[3] as f32) / 255.0
+    };
+    let x = uv.x * w as f32 - 0.5;
+    let y = uv.y * h as f32 - 0.5;
+    let (x0, y0) = (x.floor(), y.floor());
+    let (fx, fy) = (x - x0, y - y0);
+    let (i, j) = (x0 as i64, y0 as i64);
+    let top = texel(i, j).lerp(texel(i + 1, j), fx);
+    let bottom = texel(i, j + 1).lerp(texel(i + 1, j + 1), fx);
+    top.lerp(bottom, fy)
+}
+
+/// The facade style and panel size at `uv` from the surface's facade map (style 0 and
+/// `default_panel` where it has none, or no entry there): [`protrude::facade::facade_at`]
+/// over any surface's texels.
+fn facade_at<S: Surface>(s: &S, uv: Vec2, default_panel: Vec2) -> (u32, Vec2) {
+    let (w, h) = (Heights::width(s), Heights::height(s));
+    let i = ((uv.x * w as f32).floor() as i64).clamp(0, w as i64 - 1) as u32;
+    let j = ((uv.y * h as f32).floor() as i64).clamp(0, h as i64 - 1) as u32;
+    match s.facade_texel(i, j).map(FacadeTexel::decode) {
+        Some(Ok(Some(t))) => (t.style(), Vec2::splat(t.storey_m())),
+        _ => (0, default_panel),
+    }
 }

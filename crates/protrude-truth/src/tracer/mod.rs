@@ -41,8 +41,8 @@ mod heights;
 pub mod image;
 mod light;
 
-pub use heights::{Heights, TilesetHeights};
-pub use image::{trace, trace_with, PixelRays, TraceOptions};
+pub use heights::{Heights, Surface, TilesetHeights};
+pub use image::{trace, trace_surface, trace_with, PixelRays, TraceOptions};
 
 use glam::{DVec2, DVec3};
 use protrude::{BaseQuad, Heightfield, PixelClass, Scene};
