@@ -29,6 +29,6 @@ pub use measure::{median, MethodReport, Timing, Truth};
 pub use metrics::{compare, coverage_mismatch, overflow_recall, wall_flip_mean, Measured, Metrics, MetricsError};
 pub use models::{ModelHit, ModelSet};
 pub use tracer::{
-    trace, trace_ray, trace_ray_over, trace_surface, trace_with, Heights, Hit, PixelRays, Surface, TilesetHeights,
+    trace, trace_ray, trace_ray_over, trace_surface, trace_with, Heights, Hit, PixelRays, Surface, TilesetSurface,
     TraceOptions, MIN_WALL_STEP,
 };

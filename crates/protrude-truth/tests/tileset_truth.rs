@@ -10,7 +10,7 @@ use protrude::region::SceneRegion;
 use protrude::scene::{BaseQuad, ColorTexture, Heightfield, Scene};
 use protrude::tileset::{Archive, ColourCodec};
 use protrude::{Camera, ImageSize};
-use protrude_truth::{trace_ray, trace_ray_over, trace_surface, trace_with, TilesetHeights, TraceOptions};
+use protrude_truth::{trace_ray, trace_ray_over, trace_surface, trace_with, TilesetSurface, TraceOptions};
 
 /// Heights on the 16-bit steps a tileset stores, so the tileset holds them exactly; a
 /// facade map on the towers.
@@ -65,7 +65,7 @@ fn built(name: &str) -> (Scene, std::path::PathBuf) {
 #[test]
 fn the_exact_image_through_a_tileset_is_its_scenes_lit_with_shadows_and_facades() {
     let (scene, out) = built("image");
-    let tiles = TilesetHeights::new(Archive::open(&out).unwrap(), 4).unwrap();
+    let tiles = TilesetSurface::new(Archive::open(&out).unwrap(), 4).unwrap();
     let options = TraceOptions {
         facades: Some(protrude_truth::measure::facades(&protrude::SteepSettings::default())),
         light: protrude::Lighting::lit(protrude::light::Sun::new(210.0, 30.0).unwrap()),
@@ -91,7 +91,7 @@ fn the_exact_image_through_a_tileset_is_its_scenes_lit_with_shadows_and_facades(
 fn the_truth_through_a_tileset_is_the_truth_of_its_scene() {
     let (scene, out) = built("rays");
     // Three tiles of a 7x5 grid at a time: rays cross many, so the cache turns over.
-    let heights = TilesetHeights::new(Archive::open(&out).unwrap(), 3).unwrap();
+    let heights = TilesetSurface::new(Archive::open(&out).unwrap(), 3).unwrap();
     let meta = heights.archive().meta().clone();
     let base = meta.base().unwrap();
     let mut rng = Rng::new(4);

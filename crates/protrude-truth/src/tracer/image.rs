@@ -2,7 +2,7 @@
 //! colouring what each meets (the colour texture or the facades, the models, the
 //! light), rows in parallel.
 
-use super::heights::{Heights, Surface};
+use super::surface::{Heights, Surface};
 use super::Grid;
 use glam::{DVec2, DVec3, DVec4, Vec2, Vec4, Vec4Swizzles};
 use protrude::facade::{facade_color, FacadeTexel};
@@ -102,7 +102,7 @@ pub fn trace_with(scene: &Scene, camera: &Camera, size: ImageSize, options: &Tra
 }
 
 /// [`trace_with`] of any [`Surface`]: a scene, or a tileset's level 0 read a tile at a
-/// time ([`super::TilesetHeights`]), the same image of the same data.
+/// time ([`super::TilesetSurface`]), the same image of the same data.
 pub fn trace_surface<S: Surface>(scene: &S, camera: &Camera, size: ImageSize, options: &TraceOptions) -> Frame {
     let grid = Grid::over(scene, scene.base(), scene.height_scale());
     let models = crate::models::ModelSet::new(scene.models());

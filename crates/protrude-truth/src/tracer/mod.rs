@@ -37,12 +37,12 @@
 //! camera ([`trace`], [`trace_with`], [`PixelRays`]) and [`light`] a hit's normal and
 //! its shadow ray.
 
-mod heights;
 pub mod image;
 mod light;
+mod surface;
 
-pub use heights::{Heights, Surface, TilesetHeights};
 pub use image::{trace, trace_surface, trace_with, PixelRays, TraceOptions};
+pub use surface::{Heights, Surface, TilesetSurface};
 
 use glam::{DVec2, DVec3};
 use protrude::{BaseQuad, Heightfield, PixelClass, Scene};
@@ -372,7 +372,7 @@ pub fn trace_ray(scene: &Scene, origin: DVec3, dir: DVec3) -> Option<Hit> {
 }
 
 /// [`trace_ray`] through any [`Heights`] (a tileset's level 0 read on demand:
-/// [`TilesetHeights`]) over the base quad `base`, a value of 1 standing `height_scale`
+/// [`TilesetSurface`]) over the base quad `base`, a value of 1 standing `height_scale`
 /// high: the same walk, so the same hits as the scene holding those heights.
 pub fn trace_ray_over<H: Heights + ?Sized>(
     heights: &H,

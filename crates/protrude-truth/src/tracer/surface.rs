@@ -1,7 +1,7 @@
 //! What the exact image reads: a grid of heightfield values ([`Heights`]: the walk), and
 //! besides it the colour texture, the facade map and the models ([`Surface`]: the
 //! colouring); held whole (a [`Scene`]) or read a tile at a time from a tileset's level 0
-//! ([`TilesetHeights`]), so the truth of an area larger than memory is still traced
+//! ([`TilesetSurface`]), so the truth of an area larger than memory is still traced
 //! against its full resolution.
 
 use protrude::region::height_value;
@@ -114,24 +114,24 @@ struct Level0Tile {
     facade: Option<Vec<[u8; 4]>>,
 }
 
-type TileHeightsData = Arc<Level0Tile>;
+type CachedTile = Arc<Level0Tile>;
 
 /// A source's id, so a thread's last tile is never taken from another source.
 static NEXT_SOURCE: AtomicU64 = AtomicU64::new(1);
 
 thread_local! {
-    /// Per thread, the last tile read: `(source, tile x, tile y, heights)`. A ray walks
+    /// Per thread, the last tile read: `(source, tile x, tile y, tile)`. A ray walks
     /// cell after cell of the same tile, so most reads stop here, with no lock.
-    static LAST: RefCell<Option<(u64, u32, u32, TileHeightsData)>> = const { RefCell::new(None) };
+    static LAST: RefCell<Option<(u64, u32, u32, CachedTile)>> = const { RefCell::new(None) };
 }
 
 /// A tileset's level 0, read on demand through a cache of at most `capacity` decoded
 /// tiles (least recently used out first), so tracing holds a bounded number of tiles
 /// whatever the area. A tile that cannot be read counts as flat ground, and the first
-/// such error is kept for [`TilesetHeights::take_error`]; a caller reports it after
+/// such error is kept for [`TilesetSurface::take_error`]; a caller reports it after
 /// tracing. Besides the cache, each thread keeps the last tile it read (one more per
 /// thread).
-pub struct TilesetHeights {
+pub struct TilesetSurface {
     archive: Archive,
     base: BaseQuad,
     id: u64,
@@ -142,17 +142,17 @@ pub struct TilesetHeights {
 
 #[derive(Default)]
 struct Cache {
-    tiles: HashMap<(u32, u32), (TileHeightsData, u64)>,
+    tiles: HashMap<(u32, u32), (CachedTile, u64)>,
     clock: u64,
     reads: u64,
 }
 
-impl TilesetHeights {
+impl TilesetSurface {
     /// Level 0 of `archive`, holding at most `capacity` (at least 1) decoded tiles; fails
     /// only on metadata whose base quad is not one.
-    pub fn new(archive: Archive, capacity: usize) -> protrude::Result<TilesetHeights> {
+    pub fn new(archive: Archive, capacity: usize) -> protrude::Result<TilesetSurface> {
         let base = archive.meta().base()?;
-        Ok(TilesetHeights {
+        Ok(TilesetSurface {
             archive,
             base,
             id: NEXT_SOURCE.fetch_add(1, Ordering::Relaxed),
@@ -184,7 +184,7 @@ impl TilesetHeights {
     }
 
     /// Tile `(x, y)` of level 0, from the cache or decoded now.
-    fn tile(&self, x: u32, y: u32) -> TileHeightsData {
+    fn tile(&self, x: u32, y: u32) -> CachedTile {
         let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
         cache.clock += 1;
         let clock = cache.clock;
@@ -222,7 +222,7 @@ impl TilesetHeights {
     }
 }
 
-impl TilesetHeights {
+impl TilesetSurface {
     /// `f` of level-0 tile `(x, y)`: this thread's last tile, or the cache's.
     #[inline]
     fn with_tile<T>(&self, x: u32, y: u32, f: impl FnOnce(&Level0Tile) -> T) -> T {
@@ -241,7 +241,7 @@ impl TilesetHeights {
     }
 }
 
-impl Surface for TilesetHeights {
+impl Surface for TilesetSurface {
     fn base(&self) -> BaseQuad {
         self.base
     }
@@ -274,7 +274,7 @@ impl Surface for TilesetHeights {
     }
 }
 
-impl Heights for TilesetHeights {
+impl Heights for TilesetSurface {
     fn width(&self) -> u32 {
         self.archive.meta().width
     }
