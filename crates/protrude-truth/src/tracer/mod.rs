@@ -33,9 +33,11 @@
 //! - A heightfield of zeros is a flat bounding box; rays then hit the base polygon.
 //!
 //! ## The parts
-//! This module walks one ray ([`trace_ray`]); [`image`] makes the exact image of a
-//! camera ([`trace`], [`trace_with`], [`PixelRays`]) and [`light`] a hit's normal and
-//! its shadow ray.
+//! This module walks one ray ([`trace_ray`], or [`trace_ray_over`] any [`Heights`]);
+//! [`image`] makes the exact image of a camera ([`trace`], [`trace_with`],
+//! [`trace_surface`], [`PixelRays`]); `light` finds a hit's normal and its shadow ray; and
+//! `surface` is what the image reads ([`Surface`]: a scene, or a tileset's level 0 a tile
+//! at a time, [`TilesetSurface`]).
 
 pub mod image;
 mod light;
