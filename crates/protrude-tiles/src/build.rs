@@ -18,7 +18,7 @@
 
 use crate::levels::{assemble, halve, Quarter};
 use crate::output::{Output, Segment};
-use crate::quadtree::{children, exists, subtree_tiles, tiles_in_id_order, valid_part};
+use crate::quadtree::{children, subtree_tiles, tiles_in_id_order, valid_part};
 use crate::{BuildReport, TilesError};
 use protrude::facade::NO_FACADE;
 use protrude::region::{BlockRect, Region};
@@ -171,7 +171,7 @@ impl Builder<'_> {
         child: &(dyn Fn(u32, u32) -> Result<Quarter, TilesError> + Sync),
     ) -> Result<Quarter, TilesError> {
         let make = |&(cx, cy): &(u32, u32)| {
-            if exists(self.meta, level - 1, cx, cy) {
+            if self.meta.has_tile(level - 1, cx, cy) {
                 child(cx, cy).map(Some)
             } else {
                 Ok(None)

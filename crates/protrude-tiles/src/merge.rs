@@ -10,7 +10,7 @@
 use crate::build::{Builder, Target};
 use crate::levels::{halve, Quarter};
 use crate::output::Output;
-use crate::quadtree::{children, exists, tiles_in_id_order};
+use crate::quadtree::{children, tiles_in_id_order};
 use crate::{BuildReport, TilesError};
 use protrude::tileset::archive::DirEntry;
 use protrude::tileset::{tile_coord, Archive, ColourCodec, TilesetMeta};
@@ -118,7 +118,7 @@ fn above_blocks(
         builder.emit(&tile, x, y, builder.codec, Target::Shared)?;
         return Ok(halve(&tile));
     }
-    debug_assert!(children(x, y).iter().any(|&(cx, cy)| exists(builder.meta, level - 1, cx, cy)));
+    debug_assert!(children(x, y).iter().any(|&(cx, cy)| builder.meta.has_tile(level - 1, cx, cy)));
     builder.parent(level, x, y, builder.codec, Target::Shared, &|cx, cy| {
         above_blocks(builder, archives, blocks, block_level, level - 1, cx, cy)
     })

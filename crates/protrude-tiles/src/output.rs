@@ -226,7 +226,7 @@ impl Writing<'_> {
         }
         if level > 0 {
             for (cx, cy) in crate::quadtree::children(x, y) {
-                if crate::quadtree::exists(self.meta, level - 1, cx, cy) {
+                if self.meta.has_tile(level - 1, cx, cy) {
                     self.visit(level - 1, cx, cy, add)?;
                 }
             }

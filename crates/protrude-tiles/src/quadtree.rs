@@ -1,4 +1,5 @@
-//! The quadtree of a tileset: which tiles exist, their children, their valid parts.
+//! The quadtree of a tileset: tiles in id order, subtree sizes, children, valid parts
+//! (which tiles exist: [`TilesetMeta::has_tile`]).
 
 use protrude::tileset::{tile_id, TilesetMeta};
 
@@ -28,12 +29,6 @@ pub fn valid_part(meta: &TilesetMeta, level: u8, x: u32, y: u32) -> (u32, u32) {
     let (w, h) = meta.level_size(level);
     let s = meta.tile_side;
     ((w - x * s).min(s), (h - y * s).min(s))
-}
-
-/// Whether tile `(level, x, y)` lies in the area.
-pub fn exists(meta: &TilesetMeta, level: u8, x: u32, y: u32) -> bool {
-    let (tx, ty) = meta.level_tiles(level);
-    x < tx && y < ty
 }
 
 /// The four children of a tile, in [`crate::levels::assemble`]'s order.

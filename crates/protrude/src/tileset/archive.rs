@@ -128,8 +128,7 @@ impl Archive {
     /// The bytes of tile `(level, x, y)`, or `None` where the archive has none (a level
     /// or a place outside the tileset included: its id would alias another tile's).
     pub fn tile_bytes(&self, level: u8, x: u32, y: u32) -> Result<Option<Vec<u8>>, TilesetError> {
-        let (tx, ty) = if level < self.meta.levels { self.meta.level_tiles(level) } else { (0, 0) };
-        if x >= tx || y >= ty {
+        if !self.meta.has_tile(level, x, y) {
             return Ok(None);
         }
         let id = tile_id(self.meta.zoom(level), x, y);

@@ -55,7 +55,7 @@ impl TileKey {
     }
 
     /// The four tiles one level down (some may lie outside the area; see
-    /// [`tile_exists`]); none at level 0.
+    /// [`TilesetMeta::has_tile`]); none at level 0.
     pub fn children(self) -> Option<[TileKey; 4]> {
         let (l, x, y) = (self.level.checked_sub(1)?, 2 * self.x, 2 * self.y);
         Some([
@@ -73,12 +73,6 @@ impl TileKey {
             (self.x >> d) == other.x && (self.y >> d) == other.y
         }
     }
-}
-
-/// Whether a tile holds any of the area.
-pub fn tile_exists(meta: &TilesetMeta, key: TileKey) -> bool {
-    let (tx, ty) = meta.level_tiles(key.level);
-    key.level < meta.levels && key.x < tx && key.y < ty
 }
 
 /// The world rectangle of a tile's ground, `(min, max)` in x and y: the level-0 texels
@@ -231,7 +225,7 @@ fn visit(
     let children = key.children().filter(|_| error_px > max_error_px);
     match children {
         Some(children) => {
-            for child in children.into_iter().filter(|c| tile_exists(meta, *c)) {
+            for child in children.into_iter().filter(|c| meta.has_tile(c.level, c.x, c.y)) {
                 visit(meta, view, max_error_px, tallest, child, top, out);
             }
         }
@@ -243,7 +237,7 @@ fn visit(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::random::Rng;
     use crate::region::RegionInfo;
@@ -252,7 +246,7 @@ mod tests {
 
     /// A flat `side x side` tileset of 1 m texels in 512-texel tiles, centred on the
     /// origin, `tallest` metres at most (height scale 100).
-    fn meta(side: u32, tallest_m: f32) -> TilesetMeta {
+    pub(crate) fn meta(side: u32, tallest_m: f32) -> TilesetMeta {
         let half = side as f32 / 2.0;
         let info = RegionInfo {
             name: "t".into(),

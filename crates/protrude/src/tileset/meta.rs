@@ -203,6 +203,13 @@ impl TilesetMeta {
         (w.div_ceil(self.tile_side), h.div_ceil(self.tile_side))
     }
 
+    /// Whether tile `(level, x, y)` holds any of the area (a level past the top holds
+    /// none).
+    pub fn has_tile(&self, level: u8, x: u32, y: u32) -> bool {
+        let (tx, ty) = self.level_tiles(level);
+        level < self.levels && x < tx && y < ty
+    }
+
     /// The PMTiles zoom of `level`: the coarsest level is zoom 0.
     pub fn zoom(&self, level: u8) -> u8 {
         self.levels - 1 - level

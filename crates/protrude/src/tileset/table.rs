@@ -96,27 +96,10 @@ impl TileTable {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::region::RegionInfo;
-    use crate::scene::BaseQuad;
     use crate::tileset::lod::{SelectedTile, TileKey};
-    use glam::Vec2;
 
     fn meta(side: u32) -> TilesetMeta {
-        let half = side as f32 / 2.0;
-        let info = RegionInfo {
-            name: "t".into(),
-            width: side,
-            height: side,
-            colour_ratio: 1,
-            base: BaseQuad::new(Vec2::splat(-half), Vec2::splat(half)).unwrap(),
-            height_scale: 10.0,
-            has_facade: false,
-            attribution: None,
-            geo: None,
-            crs: None,
-            sources: vec![],
-        };
-        TilesetMeta::for_region(&info, 512, None)
+        crate::tileset::lod::tests::meta(side, 0.0)
     }
 
     fn selected(keys: &[TileKey]) -> Selection {
