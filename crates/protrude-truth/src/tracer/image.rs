@@ -4,8 +4,9 @@
 
 use super::surface::{Heights, Surface};
 use super::Grid;
-use glam::{DVec2, DVec3, DVec4, Vec2, Vec4, Vec4Swizzles};
-use protrude::facade::{facade_color, FacadeTexel};
+use glam::{DVec2, DVec3, DVec4, Vec4Swizzles};
+use protrude::facade::{facade_at_texels, facade_color, NO_FACADE};
+use protrude::scene::sample_bilinear_texels;
 use protrude::{Camera, Frame, ImageSize, PixelClass, Scene};
 use rayon::prelude::*;
 
@@ -230,10 +231,12 @@ fn shade_ray<S: Surface>(
         (Some((atlas, panel)), PixelClass::Wall) => {
             // The wall belongs to the column the ray moves into.
             let inside = h.uv + DVec2::new(dir.x, -dir.y).normalize_or_zero() * 1e-7;
-            let (style, panel) = facade_at(scene, inside.as_vec2(), *panel);
+            let size = (Heights::width(scene), Heights::height(scene));
+            let texel = |i, j| scene.facade_texel(i, j).unwrap_or(NO_FACADE);
+            let (style, panel) = facade_at_texels(size, inside.as_vec2(), *panel, texel);
             facade_color(atlas, h.point.as_vec3(), !across_x, style, panel)
         }
-        _ => sample_bilinear(scene, h.uv.as_vec2()),
+        _ => sample_bilinear_texels(scene.colour_size(), h.uv.as_vec2(), |i, j| scene.colour_texel(i, j)),
     };
     let mut c = c.truncate();
     let mut shadow = None;
@@ -246,36 +249,4 @@ fn shade_ray<S: Surface>(
     }
     let hit = [h.point.x as f32, h.point.y as f32, h.point.z as f32, h.t as f32];
     RaySample { color: RayColor::Unit(c), surface: Some((h.class, hit)), shadow }
-}
-
-/// The colour texture's bilinear sample at `uv`, clamp-to-edge, texel centres at
-/// `(i + 0.5) / w`: [`protrude::ColorTexture::sample_bilinear`]'s arithmetic, over any
-/// surface's texels.
-fn sample_bilinear<S: Surface>(s: &S, uv: Vec2) -> Vec4 {
-    let (w, h) = s.colour_size();
-    let texel = |i: i64, j: i64| {
-        let t = s.colour_texel(i.clamp(0, w as i64 - 1) as u32, j.clamp(0, h as i64 - 1) as u32);
-        Vec4::new(t[0] as f32, t[1] as f32, t[2] as f32, t[3] as f32) / 255.0
-    };
-    let x = uv.x * w as f32 - 0.5;
-    let y = uv.y * h as f32 - 0.5;
-    let (x0, y0) = (x.floor(), y.floor());
-    let (fx, fy) = (x - x0, y - y0);
-    let (i, j) = (x0 as i64, y0 as i64);
-    let top = texel(i, j).lerp(texel(i + 1, j), fx);
-    let bottom = texel(i, j + 1).lerp(texel(i + 1, j + 1), fx);
-    top.lerp(bottom, fy)
-}
-
-/// The facade style and panel size at `uv` from the surface's facade map (style 0 and
-/// `default_panel` where it has none, or no entry there): [`protrude::facade::facade_at`]
-/// over any surface's texels.
-fn facade_at<S: Surface>(s: &S, uv: Vec2, default_panel: Vec2) -> (u32, Vec2) {
-    let (w, h) = (Heights::width(s), Heights::height(s));
-    let i = ((uv.x * w as f32).floor() as i64).clamp(0, w as i64 - 1) as u32;
-    let j = ((uv.y * h as f32).floor() as i64).clamp(0, h as i64 - 1) as u32;
-    match s.facade_texel(i, j).map(FacadeTexel::decode) {
-        Some(Ok(Some(t))) => (t.style(), Vec2::splat(t.storey_m())),
-        _ => (0, default_panel),
-    }
 }

@@ -136,9 +136,22 @@ pub fn validate_facade_map(map: &ColorTexture) -> Result<()> {
 /// The CPU twin of `facade_at` in protrude-gpu's `shaders/facade.wgsl`.
 pub fn facade_at(map: Option<&ColorTexture>, uv: Vec2, default_panel: Vec2) -> (u32, Vec2) {
     let Some(map) = map else { return (0, default_panel) };
-    let i = ((uv.x * map.width() as f32).floor() as i64).clamp(0, map.width() as i64 - 1);
-    let j = ((uv.y * map.height() as f32).floor() as i64).clamp(0, map.height() as i64 - 1);
-    match FacadeTexel::decode(map.texels()[j as usize * map.width() as usize + i as usize]) {
+    let w = map.width() as usize;
+    facade_at_texels((map.width(), map.height()), uv, default_panel, |i, j| map.texels()[j as usize * w + i as usize])
+}
+
+/// [`facade_at`] of a `size` (width, height) facade map held anywhere: `texel(i, j)`
+/// gives its texel `(i, j)`, which lies inside it (a map read a tile at a time, say).
+pub fn facade_at_texels(
+    size: (u32, u32),
+    uv: Vec2,
+    default_panel: Vec2,
+    texel: impl FnOnce(u32, u32) -> [u8; 4],
+) -> (u32, Vec2) {
+    let (w, h) = size;
+    let i = ((uv.x * w as f32).floor() as i64).clamp(0, w as i64 - 1) as u32;
+    let j = ((uv.y * h as f32).floor() as i64).clamp(0, h as i64 - 1) as u32;
+    match FacadeTexel::decode(texel(i, j)) {
         Ok(Some(t)) => (t.style(), Vec2::splat(t.storey_m())),
         _ => (0, default_panel),
     }

@@ -18,4 +18,4 @@ pub mod map;
 pub use atlas::{
     atlas_row, facade_atlas, facade_color, panel_origin, FacadeStyle, ATLAS_STYLE_COLUMNS, FACADE_PANEL_TEXELS,
 };
-pub use map::{facade_at, validate_facade_map, FacadeTexel, DEFAULT_STYLE, FACADE_STYLES, NO_FACADE};
+pub use map::{facade_at, facade_at_texels, validate_facade_map, FacadeTexel, DEFAULT_STYLE, FACADE_STYLES, NO_FACADE};

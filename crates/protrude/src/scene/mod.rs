@@ -20,7 +20,7 @@ mod heightfield;
 mod texture;
 
 pub use heightfield::{Heightfield, MAX_IMAGE_SIDE};
-pub use texture::ColorTexture;
+pub use texture::{sample_bilinear_texels, ColorTexture};
 
 use crate::error::{Error, Result};
 use glam::{Vec2, Vec3};

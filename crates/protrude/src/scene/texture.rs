@@ -59,13 +59,27 @@ impl ColorTexture {
     /// Bilinear sample at `uv`, clamp-to-edge, texel centres at `(i + 0.5) / w`:
     /// what a GPU sampler with linear filtering returns at mip level 0.
     pub fn sample_bilinear(&self, uv: Vec2) -> Vec4 {
-        let x = uv.x * self.width as f32 - 0.5;
-        let y = uv.y * self.height as f32 - 0.5;
-        let (x0, y0) = (x.floor(), y.floor());
-        let (fx, fy) = (x - x0, y - y0);
-        let (i, j) = (x0 as i64, y0 as i64);
-        let top = self.texel(i, j).lerp(self.texel(i + 1, j), fx);
-        let bottom = self.texel(i, j + 1).lerp(self.texel(i + 1, j + 1), fx);
-        top.lerp(bottom, fy)
+        sample_bilinear_texels((self.width, self.height), uv, |i, j| {
+            self.texels[j as usize * self.width as usize + i as usize]
+        })
     }
+}
+
+/// [`ColorTexture::sample_bilinear`] of a `size` (width, height) texture held anywhere:
+/// `texel(i, j)` gives its RGBA8 texel `(i, j)`, which lies inside it (coordinates are
+/// clamped before the call).
+pub fn sample_bilinear_texels(size: (u32, u32), uv: Vec2, texel: impl Fn(u32, u32) -> [u8; 4]) -> Vec4 {
+    let (w, h) = size;
+    let at = |i: i64, j: i64| {
+        let t = texel(i.clamp(0, w as i64 - 1) as u32, j.clamp(0, h as i64 - 1) as u32);
+        Vec4::new(t[0] as f32, t[1] as f32, t[2] as f32, t[3] as f32) / 255.0
+    };
+    let x = uv.x * w as f32 - 0.5;
+    let y = uv.y * h as f32 - 0.5;
+    let (x0, y0) = (x.floor(), y.floor());
+    let (fx, fy) = (x - x0, y - y0);
+    let (i, j) = (x0 as i64, y0 as i64);
+    let top = at(i, j).lerp(at(i + 1, j), fx);
+    let bottom = at(i, j + 1).lerp(at(i + 1, j + 1), fx);
+    top.lerp(bottom, fy)
 }
