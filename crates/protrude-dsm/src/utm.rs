@@ -82,24 +82,6 @@ pub fn tm_grid(epsg: u16) -> Option<TmGrid> {
     }
 }
 
-/// The zone (1-60) and hemisphere (true: north) of an EPSG code, where it is a UTM grid
-/// this module knows.
-pub fn utm_zone(epsg: u16) -> Option<(u32, bool)> {
-    match epsg {
-        32601..=32660 => Some(((epsg - 32600) as u32, true)),
-        32701..=32760 => Some(((epsg - 32700) as u32, false)),
-        25801..=25860 => Some(((epsg - 25800) as u32, true)),
-        3067 => Some((35, true)),
-        _ => None,
-    }
-}
-
-/// The latitude and longitude (degrees) of grid coordinates `(east, north)` in metres
-/// of UTM zone `zone` (1-60) in the northern or southern hemisphere.
-pub fn utm_to_lat_lon(zone: u32, north_hemisphere: bool, east: f64, north: f64) -> (f64, f64) {
-    TmGrid::utm(zone, north_hemisphere).to_lat_lon(east, north)
-}
-
 /// Snyder's inverse series for `grid`, at `x, y` metres from its false origin.
 fn inverse(grid: &TmGrid, x: f64, y: f64) -> (f64, f64) {
     let (central, k0) = (grid.central_meridian.to_radians(), grid.scale);
@@ -136,10 +118,7 @@ mod tests {
 
     #[test]
     fn known_points() {
-        assert_eq!(utm_zone(32632), Some((32, true)));
-        assert_eq!(utm_zone(32733), Some((33, false)));
-        assert_eq!(utm_zone(3067), Some((35, true)));
-        assert_eq!(utm_zone(4326), None);
+        let utm_to_lat_lon = |zone, north, e, n| TmGrid::utm(zone, north).to_lat_lon(e, n);
         // On the central meridian: the northing is k0 times the meridian arc, 4984944.378 m to 45°.
         let (lat, lon) = utm_to_lat_lon(32, true, 500_000.0, K0 * 4_984_944.378);
         assert!((lat - 45.0).abs() < 1e-6 && (lon - 9.0).abs() < 1e-12, "{lat} {lon}");
@@ -158,10 +137,10 @@ mod tests {
     #[test]
     fn national_grids() {
         // Every UTM code gives the grid of its zone.
-        for code in [32632u16, 32733, 25833, 3067] {
-            let (zone, north) = utm_zone(code).unwrap();
+        for (code, zone, north) in [(32632u16, 32, true), (32733, 33, false), (25833, 33, true), (3067, 35, true)] {
             assert_eq!(tm_grid(code), Some(TmGrid::utm(zone, north)), "EPSG:{code}");
         }
+        let utm_to_lat_lon = |zone, north, e, n| TmGrid::utm(zone, north).to_lat_lon(e, n);
         assert_eq!(tm_grid(4326), None);
         // The zone-prefixed German grids are UTM 32 and 33 with the zone before the easting.
         let (a, b) = (

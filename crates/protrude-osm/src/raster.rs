@@ -375,9 +375,7 @@ impl CityRasteriser {
         };
         // Outlines first, the taller one winning where they overlap. `owner` holds the
         // index + 1 of the building or part that sets each texel (0: ground).
-        let mut drawn = 0u64;
-        let (mut heights, mut owner) = self.outlines(halo, || drawn += 1);
-        (0..drawn).for_each(|_| tick(progress));
+        let (mut heights, mut owner) = self.outlines(halo, || tick(progress));
         // Then the parts: over their own host's outline whatever its height, elsewhere the
         // taller wins.
         for k in self.buildings.query(halo) {

@@ -27,7 +27,6 @@ pub const MAX_REGION_SIDE: u32 = protrude::tileset::meta::MAX_AREA_SIDE;
 pub struct OsmRegion {
     info: RegionInfo,
     rasteriser: CityRasteriser,
-    top: f32,
     report: ImportReport,
 }
 
@@ -51,7 +50,7 @@ impl OsmRegion {
             crs: None,
             sources: vec![source],
         };
-        Ok(OsmRegion { info, rasteriser, top, report })
+        Ok(OsmRegion { info, rasteriser, report })
     }
 
     /// Reads a `.osm.pbf` file ([`crate::pbf::read`]) and makes its region.
@@ -79,7 +78,8 @@ impl Region for OsmRegion {
     fn block(&self, rect: BlockRect) -> protrude::Result<RegionBlock> {
         self.info.check_block(rect)?;
         let rasters = self.rasteriser.draw(rect, &mut |_| {});
-        let heights = rasters.heights_m.iter().map(|&v| quantise_height((v / self.top).clamp(0.0, 1.0))).collect();
+        let heights =
+            rasters.heights_m.iter().map(|&v| quantise_height((v / self.info.height_scale).clamp(0.0, 1.0))).collect();
         Ok(RegionBlock { rect, heights, colour: rasters.texture, facade: Some(rasters.facade) })
     }
 }

@@ -79,8 +79,9 @@ impl TileLoader {
     pub fn want(&self, keys: &[TileKey]) {
         let mut q = self.shared.queue.lock().unwrap_or_else(|e| e.into_inner());
         let mut seen = HashSet::new();
-        let busy: HashSet<TileKey> = q.in_flight.union(&q.untaken).copied().collect();
-        q.wanted = keys.iter().copied().filter(|k| !busy.contains(k) && seen.insert(*k)).collect();
+        let wanted =
+            keys.iter().copied().filter(|k| !q.in_flight.contains(k) && !q.untaken.contains(k) && seen.insert(*k));
+        q.wanted = wanted.collect();
         drop(q);
         self.shared.ready.notify_all();
     }
