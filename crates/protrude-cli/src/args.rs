@@ -4,7 +4,10 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use glam::Vec3;
 use protrude::{Camera, DebugView, ImageSize, Lighting, MarchSettings, RenderSettings, Scene, SteepSettings, Sun};
-use protrude_gpu::{AdapterPreference, Backend, GpuContext, GpuScene, Renderer, Tiling};
+use protrude_gpu::stream::{DEFAULT_CACHE_MIB, DEFAULT_MAX_ERROR_PX};
+use protrude_gpu::{AdapterPreference, Backend, GpuContext, GpuScene, Renderer, StreamFrame, StreamOptions, TileStream};
+use protrude_gpu::{Tiling, Uploads};
+use std::path::{Path, PathBuf};
 
 /// Which scene, at which height scale.
 #[derive(Args, Clone, Debug, Default)]
@@ -333,6 +336,59 @@ pub fn tiling(tile_texels: Option<u32>) -> Result<Tiling> {
     }
 }
 
+/// Drawing a tileset streamed (issue 23): any size, from a tile cache of fixed size.
+#[derive(Args, Clone, Debug)]
+pub struct StreamArgs {
+    /// Draw the tileset (--scene FILE.pmtiles) streamed: each tile at the coarsest level
+    /// whose texels cover at most --max-error pixels, from a GPU tile cache of
+    /// --cache-mib, with protruded-exact. Any size of tileset; without it a tileset is
+    /// read whole, which only small ones allow.
+    #[arg(long)]
+    pub stream: bool,
+    /// The GPU memory of the tile cache with --stream, MiB.
+    #[arg(long, value_name = "MIB", default_value_t = DEFAULT_CACHE_MIB)]
+    pub cache_mib: u64,
+    /// With --stream: the most pixels one texel of a drawn tile may cover (0: every tile
+    /// in view at level 0, full resolution).
+    #[arg(long, value_name = "PX", default_value_t = DEFAULT_MAX_ERROR_PX)]
+    pub max_error: f32,
+}
+
+impl Default for StreamArgs {
+    fn default() -> Self {
+        StreamArgs { stream: false, cache_mib: DEFAULT_CACHE_MIB, max_error: DEFAULT_MAX_ERROR_PX }
+    }
+}
+
+impl StreamArgs {
+    /// The tileset to stream, if --stream was given: `scene` must name one.
+    pub fn tileset(&self, scene: Option<&str>) -> Result<Option<PathBuf>> {
+        if !self.stream {
+            return Ok(None);
+        }
+        match scene {
+            Some(s) if protrude::tileset::is_tileset_path(Path::new(s)) => Ok(Some(PathBuf::from(s))),
+            Some(s) => bail!("--stream draws a tileset (.pmtiles), not '{s}'; build one with `protrude tiles build`"),
+            None => bail!("--stream needs --scene FILE.pmtiles"),
+        }
+    }
+
+    /// The stream's options, checked.
+    pub fn options(&self) -> Result<StreamOptions> {
+        if !(self.max_error >= 0.0 && self.max_error.is_finite()) {
+            bail!("--max-error {}: expected a number of pixels, 0 or more", self.max_error);
+        }
+        if self.cache_mib == 0 {
+            bail!("--cache-mib must be at least 1");
+        }
+        Ok(StreamOptions { cache_bytes: self.cache_mib << 20, max_error_px: self.max_error, ..Default::default() })
+    }
+}
+
+/// The largest side, in height texels, of the overview a streamed tileset's views are
+/// chosen from ([`protrude::tileset::open_overview`]).
+pub const OVERVIEW_SIDE: u32 = 4096;
+
 /// What `render` and `compare` draw: the scene, the camera, the methods' settings and
 /// the GPU.
 #[derive(Args, Clone, Debug, Default)]
@@ -345,13 +401,58 @@ pub struct DrawArgs {
     pub march: MarchArgs,
     #[command(flatten)]
     pub gpu: GpuArgs,
+    #[command(flatten)]
+    pub stream: StreamArgs,
+}
+
+/// The ground on the GPU: a scene uploaded whole, or a tileset streamed.
+pub enum Ground {
+    /// Uploaded whole.
+    Whole(GpuScene),
+    /// Streamed, with the report of the last frame it was made ready for.
+    Streamed(Box<TileStream>, Option<StreamFrame>),
+}
+
+impl Ground {
+    /// The scene to draw `camera` on an image of `size` with: a streamed tileset's tiles
+    /// for that view loaded first (all of them: a complete frame).
+    pub fn ready(&mut self, renderer: &Renderer, camera: &Camera, size: ImageSize) -> Result<&GpuScene> {
+        match self {
+            Ground::Whole(scene) => Ok(scene),
+            Ground::Streamed(stream, report) => {
+                let frame = stream.prepare(renderer.context(), camera, size, Uploads::Complete)?;
+                for (key, why) in &frame.failures {
+                    eprintln!(
+                        "warning: tileset {}: tile {}/{} of level {} drawn from its ancestor: {why}",
+                        stream.path().display(),
+                        key.x,
+                        key.y,
+                        key.level
+                    );
+                }
+                *report = Some(frame);
+                Ok(stream.scene())
+            }
+        }
+    }
+
+    /// The stream and its last frame's report, where the ground is streamed.
+    pub fn streamed(&self) -> Option<(&TileStream, Option<&StreamFrame>)> {
+        match self {
+            Ground::Whole(_) => None,
+            Ground::Streamed(stream, report) => Some((stream, report.as_ref())),
+        }
+    }
 }
 
 /// What `render` and `compare` start from: the scene loaded and uploaded, the view
 /// and the settings checked.
 pub struct Prepared {
-    /// The validated scene.
+    /// The validated scene; for a streamed tileset its overview (the finest level that
+    /// fits [`OVERVIEW_SIDE`]), which the views are chosen from.
     pub scene: Scene,
+    /// The streamed tileset, where there is one.
+    pub tileset: Option<PathBuf>,
     /// The image size.
     pub size: ImageSize,
     /// The camera.
@@ -360,26 +461,41 @@ pub struct Prepared {
     pub settings: RenderSettings,
     /// The renderer and the scene on the GPU, in the tiles asked for; `None` where the
     /// exact CPU tracer draws instead (see [`GpuArgs::renderer_or_cpu`]).
-    pub gpu: Option<(Renderer, GpuScene)>,
+    pub gpu: Option<(Renderer, Ground)>,
 }
 
 impl Prepared {
     /// Loads (`default_scene` unless a scene was named), checks and uploads, in that
     /// order, so bad input is reported before a GPU is opened.
     pub fn new(args: &DrawArgs, default_scene: &str) -> Result<Self> {
-        let scene = args.scene.load(default_scene)?;
+        let tileset = args.stream.tileset(args.scene.scene.as_deref())?;
+        let scene = match &tileset {
+            Some(path) => {
+                if !args.scene.models.is_empty() || args.scene.street_cars > 0 || args.scene.height_scale.is_some() {
+                    bail!("--stream draws the tileset as built: --model, --street-cars and --height-scale do not apply");
+                }
+                protrude::tileset::open_overview(path, OVERVIEW_SIDE)?.0
+            }
+            None => args.scene.load(default_scene)?,
+        };
         let size = args.camera.size()?;
         let camera = args.camera.camera(&scene)?;
         let settings = args.march.settings()?;
         let tiling = args.gpu.tiling()?;
-        let gpu = match args.gpu.renderer_or_cpu()? {
-            Some(renderer) => {
-                let gpu_scene = renderer.upload_tiled(&scene, tiling)?;
-                Some((renderer, gpu_scene))
+        let options = args.stream.options()?;
+        let gpu = match (args.gpu.renderer_or_cpu()?, &tileset) {
+            (Some(renderer), Some(path)) => {
+                let stream = renderer.open_stream(path, options)?;
+                Some((renderer, Ground::Streamed(Box::new(stream), None)))
             }
-            None => None,
+            (Some(renderer), None) => {
+                let gpu_scene = renderer.upload_tiled(&scene, tiling)?;
+                Some((renderer, Ground::Whole(gpu_scene)))
+            }
+            (None, Some(_)) => bail!("--stream draws on a GPU; the exact CPU tracer draws a tileset whole"),
+            (None, None) => None,
         };
-        Ok(Prepared { scene, size, camera, settings, gpu })
+        Ok(Prepared { scene, tileset, size, camera, settings, gpu })
     }
 }
 

@@ -4,7 +4,7 @@
 
 use anyhow::Result;
 use protrude::{Camera, Frame, ImageSize, Method, RenderSettings, Scene};
-use protrude_gpu::{FrameTargets, GpuScene, Renderer};
+use protrude_gpu::{FrameTargets, GpuScene, Renderer, StreamFrame, TileStream};
 use protrude_truth::measure::Subject;
 pub use protrude_truth::measure::{MethodReport, Truth};
 
@@ -46,4 +46,23 @@ pub fn side_by_side(frames: &[&Frame]) -> image::RgbaImage {
         image::imageops::replace(&mut out, &f.class_image(), (i as u32 * w) as i64, h as i64);
     }
     out
+}
+
+/// One line on a streamed frame: the tiles drawn per level, those drawn from an
+/// ancestor, the cache's use and bytes, and what loading cost.
+pub fn stream_line(stream: &TileStream, r: &StreamFrame) -> String {
+    let levels: Vec<String> =
+        r.tiles_drawn.iter().enumerate().filter(|(_, n)| **n > 0).map(|(l, n)| format!("{n} at level {l}")).collect();
+    let ancestors = if r.from_ancestor > 0 { format!(", {} from an ancestor", r.from_ancestor) } else { String::new() };
+    format!(
+        "streamed: tiles drawn {}{ancestors}; {} loaded in {:.0} ms; {} of {} cache slots resident, {:.1} MiB on the GPU \
+         (cache {} MiB)",
+        levels.join(", "),
+        r.tiles_loaded,
+        r.load_ms,
+        r.resident,
+        stream.slots(),
+        r.gpu_bytes as f64 / f64::from(1 << 20),
+        stream.options().cache_bytes >> 20
+    )
 }

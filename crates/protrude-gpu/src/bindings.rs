@@ -31,6 +31,8 @@ pub(crate) struct BoundResources<'a> {
     pub(crate) tiles: &'a wgpu::Buffer,
     /// 8: the maximum pyramid's layers.
     pub(crate) pyramid: &'a wgpu::TextureView,
+    /// 9: the tile table of a streamed tileset (a 1x1 placeholder otherwise).
+    pub(crate) tile_table: &'a wgpu::TextureView,
 }
 
 impl SceneBindings {
@@ -93,6 +95,7 @@ impl SceneBindings {
                 wgpu::BindGroupEntry { binding: 6, resource: view(r.facade_map) },
                 wgpu::BindGroupEntry { binding: 7, resource: r.tiles.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 8, resource: view(r.pyramid) },
+                wgpu::BindGroupEntry { binding: 9, resource: view(r.tile_table) },
             ],
         })
     }
@@ -152,6 +155,17 @@ pub fn bind_group_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
                 multisampled: false,
             },
             ..tex_entry(8, false, D2Array)
+        },
+        // The tile table's entries are 32-bit words (slot and level), read by both
+        // stages' walks where the scene is streamed.
+        wgpu::BindGroupLayoutEntry {
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Uint,
+                view_dimension: D2,
+                multisampled: false,
+            },
+            ..tex_entry(9, false, D2)
         },
     ]
 }

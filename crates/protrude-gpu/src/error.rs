@@ -65,6 +65,41 @@ pub enum GpuError {
     /// The GPU did not finish in time or reading back failed.
     #[error("GPU readback failed: {0}")]
     Readback(String),
+    /// A method that needs the whole scene uploaded, asked to draw a streamed tileset.
+    #[error(
+        "the method {method} draws a scene uploaded whole; a streamed tileset is drawn with protruded-exact \
+         (or open a tileset small enough to upload whole without --stream)"
+    )]
+    NotStreamable {
+        /// The method.
+        method: String,
+    },
+    /// A streamed tileset that cannot be drawn as asked: a tile that did not arrive, a
+    /// root tile that failed, a tileset the stream cannot hold.
+    #[error("streaming {}: {reason}", path.display())]
+    Stream {
+        /// The tileset.
+        path: std::path::PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
+    /// A tile cache too small for what a frame must hold.
+    #[error(
+        "the tile cache of {cache_mib:.0} MiB holds {slots} tiles of {slot_mib:.1} MiB, and this frame needs \
+         {needed} (its tiles and the pinned root levels); give a larger --cache-mib (at least {:.0}) or a \
+         larger --max-error",
+        (f64::from(*needed) * slot_mib).ceil()
+    )]
+    CacheTooSmall {
+        /// The cache's budget, MiB.
+        cache_mib: f64,
+        /// Its slots.
+        slots: u32,
+        /// The slots needed.
+        needed: u32,
+        /// One slot's size, MiB.
+        slot_mib: f64,
+    },
     /// The device was lost (destroyed, a driver reset, the GPU removed): nothing more
     /// can be done on it; a new context must be opened.
     #[error("the GPU device was lost ({0}); open it again to go on")]

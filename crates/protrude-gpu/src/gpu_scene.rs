@@ -16,10 +16,13 @@ use crate::error::GpuError;
 use crate::mesh::{GpuMesh, MeshStats};
 use crate::models::GpuModels;
 use crate::pyramid;
-use crate::textures::{upload_distance, upload_mipped, upload_mipped_tiles, upload_pyramid, upload_tiles};
+use crate::textures::{
+    create_empty, upload_distance, upload_mipped, upload_mipped_tiles, upload_pyramid, upload_tiles, write_chain,
+    write_layer,
+};
 use crate::tiles::{TileGrid, TileLimits, Tiling};
 use crate::uniforms::{FrameUniforms, SceneTiles, UniformScene};
-use crate::upload_plan::{facade_map_of, UploadPlan};
+use crate::upload_plan::{facade_map_of, StreamShape, UploadPlan};
 use protrude::facade::facade_atlas;
 use protrude::{BaseQuad, Heightfield, Scene};
 use std::sync::{Arc, Mutex};
@@ -45,8 +48,11 @@ pub struct GpuScene {
     base: BaseQuad,
     height_scale: f32,
     /// The heightfield, kept on the CPU for the distance field and the mesh (the
-    /// resources built after upload from the scene's contents).
-    heightfield: Heightfield,
+    /// resources built after upload from the scene's contents); `None` for a streamed
+    /// tileset, which no memory holds whole.
+    heightfield: Option<Heightfield>,
+    /// The largest heightfield value.
+    max_value: f32,
     /// The scene's models, drawn with every method (`None`: the scene has none).
     models: Option<GpuModels>,
 }
@@ -71,6 +77,13 @@ struct TextureViews {
     facade: wgpu::TextureView,
     facade_map: wgpu::TextureView,
     tiles: wgpu::Buffer,
+    /// The tile table of a streamed tileset (1x1, never read, for a scene uploaded
+    /// whole), and its texture, written each streamed frame.
+    tile_table_texture: wgpu::Texture,
+    tile_table: wgpu::TextureView,
+    /// The textures a streamed tileset's tiles are written into.
+    color_texture: wgpu::Texture,
+    facade_map_texture: wgpu::Texture,
 }
 
 impl GpuScene {
@@ -91,6 +104,51 @@ impl GpuScene {
         let color = upload_mipped_tiles(ctx, &plan.color_texture(), &plan.color, scene.texture.texels());
         let facade_map = upload_tiles(ctx, &plan.facade_map(), &plan.facade, map.texels());
         let facade = upload_mipped(ctx, &plan.facade_atlas(), facade_atlas().texels());
+        let table = create_table(ctx, [1, 1]);
+        let textures = Uploaded { heightmap, pyramid, color, facade, facade_map, table };
+        let heightfield = Some(scene.heightfield.clone());
+        let max_value = hf.max_value();
+        let parts = Parts { plan, base: scene.base, height_scale: scene.height_scale(), heightfield, max_value };
+        let mut gpu_scene = Self::assemble(ctx, bindings, textures, parts);
+        check_upload(invalid, out_of_memory)?;
+        gpu_scene.models = GpuModels::upload(ctx, scene.models())?;
+        Ok(gpu_scene)
+    }
+
+    /// The GPU scene of a streamed tileset (`shape`, on `base` with `height_scale`):
+    /// its ground textures `shape.slots` layers deep, nothing in them yet, and a tile
+    /// table of one texel per level-0 tile ([`crate::stream`] fills both).
+    pub(crate) fn streamed(
+        ctx: &GpuContext,
+        bindings: &SceneBindings,
+        base: BaseQuad,
+        height_scale: f32,
+        shape: &StreamShape,
+    ) -> Result<Self, GpuError> {
+        let plan = UploadPlan::streamed(shape);
+        let out_of_memory = ctx.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let invalid = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let facade_map = create_empty(ctx, &plan.facade_map());
+        if !shape.has_facade {
+            write_layer(ctx, &facade_map, 0, &[[0u8; 4]], [1, 1]);
+        }
+        let textures = Uploaded {
+            heightmap: create_empty(ctx, &plan.heightmap()),
+            pyramid: create_empty(ctx, &plan.pyramid()),
+            color: create_empty(ctx, &plan.color_texture()),
+            facade: upload_mipped(ctx, &plan.facade_atlas(), facade_atlas().texels()),
+            facade_map,
+            table: create_table(ctx, plan.height.counts()),
+        };
+        let parts = Parts { plan, base, height_scale, heightfield: None, max_value: shape.top };
+        let scene = Self::assemble(ctx, bindings, textures, parts);
+        check_upload(invalid, out_of_memory)?;
+        Ok(scene)
+    }
+
+    /// The scene of uploaded `textures` and its other `parts`: the uniform buffers and
+    /// the bind group.
+    fn assemble(ctx: &GpuContext, bindings: &SceneBindings, textures: Uploaded, parts: Parts) -> Self {
         let uniform_buffer = |label, size: usize| {
             ctx.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -101,41 +159,69 @@ impl GpuScene {
         };
         let uniforms = uniform_buffer("frame uniforms", std::mem::size_of::<FrameUniforms>());
         let tiles_buffer = uniform_buffer("scene tiles", std::mem::size_of::<SceneTiles>());
-        ctx.queue.write_buffer(&tiles_buffer, 0, bytemuck::bytes_of(&plan.tiles));
+        ctx.queue.write_buffer(&tiles_buffer, 0, bytemuck::bytes_of(&parts.plan.tiles));
         let placeholder = upload_distance(ctx, &DistanceField { dims: [1, 1, 1], texels: vec![0] });
         let array =
             wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() };
+        let Uploaded { heightmap, pyramid, color, facade, facade_map, table } = textures;
         let views = TextureViews {
             heightmap: heightmap.create_view(&array),
             heightmap_texture: heightmap,
             pyramid: pyramid.create_view(&array),
             pyramid_texture: pyramid,
             color: color.create_view(&array),
+            color_texture: color,
             facade: facade.create_view(&Default::default()),
             facade_map: facade_map.create_view(&array),
+            facade_map_texture: facade_map,
             tiles: tiles_buffer,
+            tile_table: table.create_view(&Default::default()),
+            tile_table_texture: table,
         };
         let bind_group = bindings.bind_group(&ctx.device, &views.bound(&uniforms, &placeholder));
-        let failed = |e: wgpu::Error| GpuError::Wgpu { doing: "uploading the scene", message: e.to_string() };
-        if let Some(e) = pollster::block_on(invalid.pop()) {
-            return Err(failed(e));
-        }
-        if let Some(e) = pollster::block_on(out_of_memory.pop()) {
-            return Err(failed(e));
-        }
-        let models = GpuModels::upload(ctx, scene.models())?;
-        Ok(GpuScene {
-            models,
+        let Parts { plan, base, height_scale, heightfield, max_value } = parts;
+        GpuScene {
+            models: None,
             uniforms,
             bind_group,
             distance_bind_group: Mutex::new(None),
             mesh: Mutex::new(None),
             views,
             plan,
-            base: scene.base,
-            height_scale: scene.height_scale(),
-            heightfield: scene.heightfield.clone(),
-        })
+            base,
+            height_scale,
+            heightfield,
+            max_value,
+        }
+    }
+
+    /// Whether this is a streamed tileset's scene ([`crate::stream`]): only
+    /// `protruded-exact` draws it.
+    pub fn is_streamed(&self) -> bool {
+        self.plan.slots.is_some()
+    }
+
+    /// Writes a streamed tile's layers into slot `slot` (see [`crate::stream`]).
+    pub(crate) fn write_slot(&self, ctx: &GpuContext, slot: u32, layers: &crate::stream::SlotLayers) {
+        let side = self.plan.height.tile;
+        write_layer(ctx, &self.views.heightmap_texture, slot, &layers.heights, side);
+        let atlas = pyramid::AtlasLayout { side: side[0] }.layer_size();
+        write_layer(ctx, &self.views.pyramid_texture, slot, &layers.pyramid, atlas);
+        write_chain(ctx, &self.views.color_texture, slot, &layers.colour, self.plan.color.layer_size());
+        if let Some(facade) = &layers.facade {
+            write_layer(ctx, &self.views.facade_map_texture, slot, facade, side);
+        }
+    }
+
+    /// Writes a streamed frame's tile table (one word per level-0 tile, row-major:
+    /// [`protrude::tileset::table`]).
+    pub(crate) fn write_table(&self, ctx: &GpuContext, words: &[u32]) {
+        write_layer(ctx, &self.views.tile_table_texture, 0, words, self.plan.height.counts());
+    }
+
+    /// The colour layers (for the aprons streamed tiles share, [`crate::stream`]).
+    pub(crate) fn color_layers(&self) -> &wgpu::Texture {
+        &self.views.color_texture
     }
 
     /// The scene's models on the GPU, if it has any.
@@ -180,7 +266,7 @@ impl GpuScene {
 
     /// The largest heightfield value.
     pub fn max_value(&self) -> f32 {
-        self.heightfield.max_value()
+        self.max_value
     }
 
     /// The axis-aligned box that holds all of the volume: `(min, max)`, as
@@ -286,7 +372,8 @@ impl GpuScene {
         if let Some(mesh) = &*cache {
             return Ok(mesh.clone());
         }
-        let mesh = Arc::new(GpuMesh::build(ctx, &self.heightfield, &self.plan.height)?);
+        let heightfield = self.whole_heightfield("mesh")?;
+        let mesh = Arc::new(GpuMesh::build(ctx, heightfield, &self.plan.height)?);
         *cache = Some(mesh.clone());
         Ok(mesh)
     }
@@ -307,7 +394,10 @@ impl GpuScene {
         match &*cache {
             Some((k, group)) if *k == key => group.clone(),
             _ => {
-                let field = DistanceField::build(&self.heightfield, self.base.size(), self.height_scale, key.periodic);
+                // A streamed tileset is refused the method before it gets here
+                // (Renderer::draw); its placeholder keeps the frame drawable anyway.
+                let Ok(heightfield) = self.whole_heightfield("distance") else { return self.bind_group.clone() };
+                let field = DistanceField::build(heightfield, self.base.size(), self.height_scale, key.periodic);
                 let field = upload_distance(ctx, &field);
                 let group = bindings.bind_group(&ctx.device, &self.views.bound(&self.uniforms, &field));
                 *cache = Some((key, group.clone()));
@@ -315,6 +405,62 @@ impl GpuScene {
             }
         }
     }
+}
+
+impl GpuScene {
+    /// The whole heightfield `method` builds from, or the error saying a streamed
+    /// tileset has none.
+    pub(crate) fn whole_heightfield(&self, method: &str) -> Result<&Heightfield, GpuError> {
+        self.heightfield.as_ref().ok_or_else(|| GpuError::NotStreamable { method: method.to_owned() })
+    }
+}
+
+/// A scene's textures, uploaded.
+struct Uploaded {
+    heightmap: wgpu::Texture,
+    pyramid: wgpu::Texture,
+    color: wgpu::Texture,
+    facade: wgpu::Texture,
+    facade_map: wgpu::Texture,
+    table: wgpu::Texture,
+}
+
+/// The rest of a scene besides its textures.
+struct Parts {
+    plan: UploadPlan,
+    base: BaseQuad,
+    height_scale: f32,
+    heightfield: Option<Heightfield>,
+    max_value: f32,
+}
+
+/// A tile table texture of `size` words (R32Uint), all 0.
+fn create_table(ctx: &GpuContext, size: [u32; 2]) -> wgpu::Texture {
+    let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("tile table"),
+        size: wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::R32Uint,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    write_layer(ctx, &texture, 0, &vec![0u32; size[0] as usize * size[1] as usize], size);
+    texture
+}
+
+/// The errors an upload's scopes caught (validation inside, out of memory outside), as
+/// the error reported.
+fn check_upload(invalid: wgpu::ErrorScopeGuard, out_of_memory: wgpu::ErrorScopeGuard) -> Result<(), GpuError> {
+    let failed = |e: wgpu::Error| GpuError::Wgpu { doing: "uploading the scene", message: e.to_string() };
+    if let Some(e) = pollster::block_on(invalid.pop()) {
+        return Err(failed(e));
+    }
+    if let Some(e) = pollster::block_on(out_of_memory.pop()) {
+        return Err(failed(e));
+    }
+    Ok(())
 }
 
 impl TextureViews {
@@ -330,6 +476,7 @@ impl TextureViews {
             facade_map: &self.facade_map,
             tiles: &self.tiles,
             pyramid: &self.pyramid,
+            tile_table: &self.tile_table,
         }
     }
 }

@@ -32,7 +32,9 @@
 //! - [`upload_plan`]: how a scene's textures are tiled and uploaded, computed without a
 //!   device ([`UploadPlan`]), which [`GpuScene`] uploads and the web export writes;
 //! - [`uniforms`]: the uniform blocks; [`renderer`]: one frame's draw;
-//! - [`hybrid`]: `hybrid`'s per-tile choice between the mesh and the walk.
+//! - [`hybrid`]: `hybrid`'s per-tile choice between the mesh and the walk;
+//! - [`stream`]: a tileset streamed from a fixed-size tile cache, each tile at its
+//!   level of detail ([`TileStream`]).
 //!
 //! Data flows one way: `Scene` -> [`UploadPlan`] -> [`GpuScene`] -> [`Renderer`]
 //! (pipelines, uniforms) -> [`FrameTargets`] -> `Frame`.
@@ -52,6 +54,7 @@ pub mod pyramid;
 pub mod readback;
 pub mod renderer;
 pub mod shaders;
+pub mod stream;
 pub mod targets;
 mod textures;
 pub mod tiles;
@@ -65,6 +68,7 @@ pub use error::GpuError;
 pub use gpu_scene::GpuScene;
 pub use mesh::MeshStats;
 pub use renderer::Renderer;
+pub use stream::{StreamFrame, StreamOptions, TileStream, Uploads};
 pub use targets::FrameTargets;
 pub use tiles::{TileGrid, TileLimits, Tiling};
 pub use upload_plan::UploadPlan;

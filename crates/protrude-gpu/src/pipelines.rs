@@ -198,20 +198,33 @@ pub struct Specialisation {
     pub light: u32,
     /// The texture filter's code ([`crate::uniforms::filter_code`]).
     pub filter: u32,
+    /// Whether the scene is a streamed tileset, its ground read through the tile table
+    /// (`STREAMED`; [`crate::stream`]).
+    pub streamed: bool,
 }
 
 impl Specialisation {
-    /// The specialisation a frame drawn with `settings` needs.
+    /// The specialisation a frame drawn with `settings` needs, of a scene uploaded whole.
     pub fn of(settings: &protrude::RenderSettings) -> Self {
         Specialisation {
             light: crate::uniforms::light_bits(&settings.light),
             filter: crate::uniforms::filter_code(settings.filter),
+            streamed: false,
         }
     }
 
+    /// The same, for a scene streamed (`true`) or uploaded whole.
+    pub fn streamed(self, streamed: bool) -> Self {
+        Specialisation { streamed, ..self }
+    }
+
     /// Its pipeline constants.
-    pub fn constants(&self) -> [(&'static str, f64); 2] {
-        [("LIGHT_OF_PIPELINE", f64::from(self.light)), ("FILTER_OF_PIPELINE", f64::from(self.filter))]
+    pub fn constants(&self) -> [(&'static str, f64); 3] {
+        [
+            ("LIGHT_OF_PIPELINE", f64::from(self.light)),
+            ("FILTER_OF_PIPELINE", f64::from(self.filter)),
+            ("STREAMED", f64::from(u8::from(self.streamed))),
+        ]
     }
 }
 

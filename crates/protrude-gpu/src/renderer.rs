@@ -9,6 +9,7 @@ use crate::gpu_scene::GpuScene;
 use crate::hybrid;
 use crate::pipelines::{FramePipelines, Specialisation};
 use crate::shaders;
+use crate::stream::{StreamOptions, TileStream};
 use crate::targets::{FrameTargets, PassPart};
 use crate::tiles::Tiling;
 use crate::uniforms::FrameUniforms;
@@ -48,6 +49,13 @@ impl Renderer {
     /// (within the device's limits: textures larger than it allows are always tiled).
     pub fn upload_tiled(&self, scene: &Scene, tiling: Tiling) -> Result<GpuScene, GpuError> {
         GpuScene::new(&self.ctx, &self.bindings, scene, tiling)
+    }
+
+    /// Opens a tileset for streaming (`--stream`): a scene of fixed-size tile cache,
+    /// its root levels loaded; call [`TileStream::prepare`] before each frame and draw
+    /// [`TileStream::scene`] with `protruded-exact`.
+    pub fn open_stream(&self, path: &std::path::Path, options: StreamOptions) -> Result<TileStream, GpuError> {
+        TileStream::open(&self.ctx, &self.bindings, path, options)
     }
 
     /// Renders one frame of an uploaded scene and reads it back. The frame's `gpu_ms`
@@ -92,11 +100,15 @@ impl Renderer {
         method: Method,
         settings: &RenderSettings,
     ) -> Result<(), GpuError> {
+        if gpu_scene.is_streamed() && method != Method::ProtrudedExact {
+            return Err(GpuError::NotStreamable { method: method.name().to_owned() });
+        }
         if method == Method::Hybrid {
             return self.draw_hybrid(targets, gpu_scene, camera, jitter, settings);
         }
         let device = &self.ctx.device;
-        let pipelines = self.pipelines.method(&self.ctx, method, Specialisation::of(settings))?;
+        let specialisation = Specialisation::of(settings).streamed(gpu_scene.is_streamed());
+        let pipelines = self.pipelines.method(&self.ctx, method, specialisation)?;
         // The mesh is built the first time a scene is drawn with it.
         let mesh = match pipelines.geometry {
             shaders::Geometry::Mesh => Some(gpu_scene.mesh(&self.ctx)?),

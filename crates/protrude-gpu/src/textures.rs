@@ -60,9 +60,28 @@ pub(crate) fn upload_mipped(ctx: &GpuContext, plan: &TexturePlan, texels: &[[u8;
     texture
 }
 
+/// Creates the textures of `plan` with nothing written yet: a streamed tileset's layers,
+/// filled as tiles arrive ([`crate::stream`]).
+pub(crate) fn create_empty(ctx: &GpuContext, plan: &TexturePlan) -> wgpu::Texture {
+    create_layers(ctx, plan)
+}
+
+/// Writes layer `layer` of `texture` (level 0, `size` texels) with tightly packed `texels`.
+pub(crate) fn write_layer<T: bytemuck::Pod>(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    layer: u32,
+    texels: &[T],
+    size: [u32; 2],
+) {
+    let extent = wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 };
+    let origin = wgpu::Origin3d { x: 0, y: 0, z: layer };
+    write(ctx, texture, origin, bytemuck::cast_slice(texels), extent, std::mem::size_of::<T>() as u32, 0);
+}
+
 /// Writes the RGBA8 image `level0` (`size` texels) into layer `layer` of `texture`, and
 /// below it its `levels - 1` box-filtered levels ([`crate::mips::box_chain`]).
-fn write_mip_chain(
+pub(crate) fn write_mip_chain(
     ctx: &GpuContext,
     texture: &wgpu::Texture,
     layer: u32,
@@ -80,6 +99,23 @@ fn write_mip_chain(
     put(0, level0);
     for (level, data) in (1..).zip(box_chain(level0, width, height, levels)) {
         put(level, &data);
+    }
+}
+
+/// Writes a mip chain built already (`chain[0]` level 0, `size` texels) into layer
+/// `layer` of `texture`.
+pub(crate) fn write_chain(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    layer: u32,
+    chain: &[Vec<[u8; 4]>],
+    size: [u32; 2],
+) {
+    let origin = wgpu::Origin3d { x: 0, y: 0, z: layer };
+    for (level, data) in (0..).zip(chain) {
+        let [w, h] = level_size(size[0], size[1], level);
+        let extent = wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 };
+        write(ctx, texture, origin, bytemuck::cast_slice(data), extent, 4, level);
     }
 }
 

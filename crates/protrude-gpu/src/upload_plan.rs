@@ -83,6 +83,29 @@ pub struct UploadPlan {
     pub tiles: SceneTiles,
     /// The ground's tiles, by layer.
     pub ground: Vec<GroundTilePlan>,
+    /// For a streamed tileset ([`UploadPlan::streamed`]): the array layers of each
+    /// ground texture, the tile cache's slots; `None` for a scene uploaded whole, one
+    /// layer per tile.
+    pub slots: Option<u32>,
+}
+
+/// What the GPU holds of a streamed tileset's ground ([`crate::stream`]): its level-0
+/// area, cut into square tiles, and a fixed number of cache slots, each holding one
+/// tile of any level.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StreamShape {
+    /// The level-0 area in height texels.
+    pub size: [u32; 2],
+    /// A tile's side in height texels, a power of two.
+    pub side: u32,
+    /// Colour texels per height texel.
+    pub colour_ratio: u32,
+    /// Whether the tileset has a facade map.
+    pub has_facade: bool,
+    /// The cache's slots: the layers of every ground texture.
+    pub slots: u32,
+    /// The tallest column anywhere, heightmap units.
+    pub top: f32,
 }
 
 /// The facade map a scene's textures are uploaded with: its own, or a 1x1 "none"
@@ -119,12 +142,57 @@ impl UploadPlan {
             _pad: [0; 3],
         };
         let ground = ground_tiles(&height, hf);
-        Ok(UploadPlan { height, color, facade, facade_atlas: atlas, tiles, ground })
+        Ok(UploadPlan { height, color, facade, facade_atlas: atlas, tiles, ground, slots: None })
+    }
+
+    /// The plan of a streamed tileset's ground (`shape`): the same grids a whole upload
+    /// of its level 0 in tiles of `shape.side` would have (the shaders address the ground
+    /// in level-0 terms whatever level a tile is drawn at), the colour in tiles of the
+    /// ground's (its side times the colour's ratio) and the facade map in the ground's,
+    /// but `shape.slots` layers for each, filled as tiles arrive. Every tile's box is
+    /// planned as high as the tallest column, until its own is known.
+    pub fn streamed(shape: &StreamShape) -> UploadPlan {
+        let [w, h] = shape.size;
+        let (side, r) = (shape.side, shape.colour_ratio);
+        let height = TileGrid { size: [w, h], tile: [side, side], apron: 0 };
+        let color = TileGrid { size: [w * r, h * r], tile: [side * r, side * r], apron: COLOR_APRON };
+        let facade = match shape.has_facade {
+            true => TileGrid { size: [w, h], tile: [side, side], apron: 0 },
+            false => TileGrid { size: [1, 1], tile: [1, 1], apron: 0 },
+        };
+        let atlas = protrude::facade::facade_atlas();
+        let tiles = SceneTiles {
+            height: height.layout(),
+            color: color.layout(),
+            facade: facade.layout(),
+            height_levels: pyramid::level_count(side),
+            _pad: [0; 3],
+        };
+        let ground = (0..height.tile_count())
+            .map(|layer| {
+                let (start, end) = height.texel_range(layer);
+                GroundTilePlan { layer, start, end, top: shape.top }
+            })
+            .collect();
+        UploadPlan {
+            height,
+            color,
+            facade,
+            facade_atlas: [atlas.width(), atlas.height()],
+            tiles,
+            ground,
+            slots: Some(shape.slots),
+        }
+    }
+
+    /// The array layers of each ground texture: one per tile, or the cache's slots.
+    pub fn ground_layers(&self) -> u32 {
+        self.slots.unwrap_or_else(|| self.height.tile_count())
     }
 
     /// The heightmap's layers.
     pub fn heightmap(&self) -> TexturePlan {
-        tiled("heightmap", HEIGHTMAP_FORMAT, &self.height, 1, 4)
+        tiled("heightmap", HEIGHTMAP_FORMAT, &self.height, self.slots, 1, 4)
     }
 
     /// The maximum pyramid's atlas layers (levels 1 and up of each ground tile,
@@ -134,7 +202,7 @@ impl UploadPlan {
             label: "height pyramid",
             format: PYRAMID_FORMAT,
             layer_size: pyramid::AtlasLayout { side: self.height.tile[0] }.layer_size(),
-            layers: self.height.tile_count(),
+            layers: self.ground_layers(),
             mip_levels: 1,
             texel_bytes: 2,
         }
@@ -142,12 +210,14 @@ impl UploadPlan {
 
     /// The colour texture's layers, with their mip levels.
     pub fn color_texture(&self) -> TexturePlan {
-        tiled("colour texture", RGBA8_FORMAT, &self.color, COLOR_MIP_LEVELS, 4)
+        tiled("colour texture", RGBA8_FORMAT, &self.color, self.slots, COLOR_MIP_LEVELS, 4)
     }
 
     /// The facade map's layers.
     pub fn facade_map(&self) -> TexturePlan {
-        tiled("facade map", RGBA8_FORMAT, &self.facade, 1, 4)
+        // A tileset without a facade map has one 1x1 layer of "none", streamed or not.
+        let slots = self.slots.filter(|_| self.facade.size != [1, 1]);
+        tiled("facade map", RGBA8_FORMAT, &self.facade, slots, 1, 4)
     }
 
     /// The facade atlas, with its mip levels.
@@ -192,15 +262,17 @@ impl UploadPlan {
     }
 }
 
-/// A tiled texture's plan.
+/// A tiled texture's plan: a layer per tile of `grid`, or `slots` layers.
 fn tiled(
     label: &'static str,
     format: wgpu::TextureFormat,
     grid: &TileGrid,
+    slots: Option<u32>,
     mip_levels: u32,
     texel_bytes: u32,
 ) -> TexturePlan {
-    TexturePlan { label, format, layer_size: grid.layer_size(), layers: grid.tile_count(), mip_levels, texel_bytes }
+    let layers = slots.unwrap_or_else(|| grid.tile_count());
+    TexturePlan { label, format, layer_size: grid.layer_size(), layers, mip_levels, texel_bytes }
 }
 
 /// The ground's tile table: each tile's texels and its largest height.

@@ -12,7 +12,7 @@
 //!   for the benchmarks.
 
 use crate::metrics::{compare, overflow_recall, wall_flip_mean, MetricsError};
-use crate::tracer::{trace_with, TraceOptions};
+use crate::tracer::{trace_surface, trace_with, Surface, TraceOptions};
 use protrude::facade::facade_atlas;
 use protrude::{Camera, Frame, ImageSize, Lighting, Method, RenderSettings, Scene, SteepSettings};
 use serde::Serialize;
@@ -48,11 +48,24 @@ impl Truth {
     /// Traces both, with `samples x samples` rays per pixel averaged for the colour
     /// (1: one ray through the centre; see [`TraceOptions::samples`]).
     pub fn trace(scene: &Scene, camera: &Camera, size: ImageSize, settings: &RenderSettings, samples: u32) -> Self {
+        Self::trace_surface(scene, camera, size, settings, samples)
+    }
+
+    /// [`Truth::trace`] of any [`Surface`]: a scene, or a tileset's level 0 read a tile
+    /// at a time ([`crate::TilesetSurface`]): the full-resolution truth of a tileset
+    /// however it is drawn.
+    pub fn trace_surface<S: Surface>(
+        scene: &S,
+        camera: &Camera,
+        size: ImageSize,
+        settings: &RenderSettings,
+        samples: u32,
+    ) -> Self {
         let start = Instant::now();
         let plain =
-            trace_with(scene, camera, size, &TraceOptions { light: settings.light, samples, ..Default::default() });
+            trace_surface(scene, camera, size, &TraceOptions { light: settings.light, samples, ..Default::default() });
         let ms = start.elapsed().as_secs_f64() * 1e3;
-        let facades = trace_with(
+        let facades = trace_surface(
             scene,
             camera,
             size,

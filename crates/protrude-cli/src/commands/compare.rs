@@ -2,7 +2,10 @@
 //! side by side, with metrics.
 
 use crate::args::{DrawArgs, Prepared};
-use crate::measure::{measure, opt, side_by_side, MethodReport, Truth};
+use crate::measure::{measure, opt, side_by_side, stream_line, MethodReport, Truth};
+use protrude::tileset::Archive;
+use protrude_gpu::{StreamFrame, TileStream};
+use protrude_truth::TilesetSurface;
 use anyhow::{Context, Result};
 use clap::Args;
 use protrude::{frame::save_png_attributed, Method};
@@ -58,23 +61,87 @@ struct Report {
     image: String,
     attribution: Option<String>,
     methods: Vec<MethodReport>,
+    /// A streamed tileset's frame (the last method's), or null.
+    stream: Option<StreamReport>,
 }
+
+/// What streaming a tileset's frame took.
+#[derive(Serialize)]
+struct StreamReport {
+    /// Tiles drawn per level (index 0: level 0).
+    tiles_drawn: Vec<u32>,
+    /// Of them, drawn from a resident ancestor.
+    from_ancestor: u32,
+    /// Tiles loaded for the frame.
+    tiles_loaded: u32,
+    /// Time to load them (waiting, writing), ms.
+    load_ms: f64,
+    /// The tile cache's textures on the GPU, bytes.
+    gpu_bytes: u64,
+    /// The cache's budget, bytes (`--cache-mib`).
+    cache_bytes: u64,
+    /// Its slots, and those holding a tile.
+    slots: u32,
+    resident: usize,
+    /// The process's peak resident memory, bytes, where the system says.
+    peak_memory_bytes: Option<u64>,
+    /// The line printed.
+    #[serde(skip)]
+    line: String,
+}
+
+impl StreamReport {
+    fn of(stream: &TileStream, r: &StreamFrame) -> Self {
+        StreamReport {
+            tiles_drawn: r.tiles_drawn.clone(),
+            from_ancestor: r.from_ancestor,
+            tiles_loaded: r.tiles_loaded,
+            load_ms: r.load_ms,
+            gpu_bytes: r.gpu_bytes,
+            cache_bytes: stream.options().cache_bytes,
+            slots: stream.slots(),
+            resident: r.resident,
+            peak_memory_bytes: protrude_dsm::report::peak_memory(),
+            line: stream_line(stream, r),
+        }
+    }
+}
+
+/// Level-0 tiles the truth of a streamed tileset keeps decoded.
+const TRUTH_TILES: usize = 32;
 
 /// Runs the command.
 pub fn run(args: CompareArgs) -> Result<()> {
     let methods = Method::parse_list(&args.methods)?;
     let truth_samples = crate::args::truth_samples(args.truth_samples)?;
-    let Prepared { scene, size, camera, settings, gpu } = Prepared::new(&args.draw, "box")?;
+    let Prepared { scene, tileset, size, camera, settings, mut gpu } = Prepared::new(&args.draw, "box")?;
 
-    let truth = Truth::trace(&scene, &camera, size, &settings, truth_samples);
+    // A streamed tileset is measured against its full-resolution truth, read from its
+    // level 0 a tile at a time, never against the level of detail drawn.
+    let truth = match &tileset {
+        Some(path) => {
+            let surface = TilesetSurface::new(Archive::open(path)?, TRUTH_TILES)?;
+            let truth = Truth::trace_surface(&surface, &camera, size, &settings, truth_samples);
+            if let Some(e) = surface.take_error() {
+                return Err(e).context("tracing the truth");
+            }
+            truth
+        }
+        None => Truth::trace(&scene, &camera, size, &settings, truth_samples),
+    };
     let mut frames = Vec::new();
     let mut rows = Vec::new();
+    let mut stream = None;
     // Without a GPU only the truth is drawn: the methods are GPU shaders.
-    for &method in methods.iter().filter(|_| gpu.is_some()) {
-        let (renderer, gpu_scene) = gpu.as_ref().expect("filtered on a GPU");
-        let (frame, row) = measure(renderer, gpu_scene, &scene, &camera, method, &settings, size, args.repeat, &truth)?;
-        rows.push(row);
-        frames.push(frame);
+    if let Some((renderer, ground)) = gpu.as_mut() {
+        for &method in &methods {
+            let gpu_scene = ground.ready(renderer, &camera, size)?;
+            let (frame, row) =
+                measure(renderer, gpu_scene, &scene, &camera, method, &settings, size, args.repeat, &truth)?;
+            rows.push(row);
+            frames.push(frame);
+        }
+        stream = ground.streamed().and_then(|(s, r)| Some(StreamReport::of(s, r?)));
     }
 
     let out = args.out.unwrap_or_else(|| PathBuf::from(format!("out/compare-{}.png", scene.name)));
@@ -102,6 +169,7 @@ pub fn run(args: CompareArgs) -> Result<()> {
         image: out.display().to_string(),
         attribution: scene.attribution.clone(),
         methods: rows,
+        stream,
     };
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -168,6 +236,10 @@ fn print_table(r: &Report) {
         if m.capped > 0 {
             println!("  {}: {} pixels reached the traversal's safety cap", m.method, m.capped);
         }
+    }
+    if let Some(s) = &r.stream {
+        let peak = s.peak_memory_bytes.map(|b| format!("; process peak memory {:.0} MiB", b as f64 / f64::from(1 << 20)));
+        println!("{}{}", s.line, peak.unwrap_or_default());
     }
     println!("image (truth, then each method; classes below): {}", r.image);
     if let Some(a) = &r.attribution {

@@ -35,11 +35,13 @@ pub fn run(args: RenderArgs) -> Result<()> {
         return from_screenshot(&args, shot);
     }
     let method = args.method.as_deref().map(Method::from_name).transpose()?.unwrap_or(Method::DEFAULT);
-    let Prepared { scene, size, camera, settings, gpu } = Prepared::new(&args.draw, "city")?;
-    let Some((renderer, gpu_scene)) = gpu else {
+    let Prepared { scene, size, camera, settings, gpu, .. } = Prepared::new(&args.draw, "city")?;
+    let Some((renderer, mut ground)) = gpu else {
         return run_on_cpu(&scene, &camera, size, method, &settings, args.out);
     };
-    let frame = renderer.render(&gpu_scene, &camera, method, &settings, size)?;
+    let gpu_scene = ground.ready(&renderer, &camera, size)?;
+    let frame = renderer.render(gpu_scene, &camera, method, &settings, size)?;
+    let ([across, down], cap) = (gpu_scene.ground_tiles().counts(), gpu_scene.iteration_cap());
     let debug = settings.debug == DebugView::Iterations;
     let suffix = if debug { "-iterations" } else { "" };
     let out = args.out.unwrap_or_else(|| PathBuf::from(format!("out/{}-{}{suffix}.png", scene.name, method)));
@@ -50,7 +52,6 @@ pub fn run(args: RenderArgs) -> Result<()> {
         frame.save_color_png_attributed(scene.attribution.as_deref(), &out)?;
     }
     let time = frame.gpu_ms.map(|ms| format!(", {ms:.2} ms GPU")).unwrap_or_default();
-    let [across, down] = gpu_scene.ground_tiles().counts();
     println!(
         "wrote {} ({} {}x{}, {method}{time}, ground in {across}x{down} tiles)",
         out.display(),
@@ -58,8 +59,11 @@ pub fn run(args: RenderArgs) -> Result<()> {
         size.width,
         size.height
     );
+    if let Some((stream, Some(report))) = ground.streamed() {
+        println!("{}", crate::measure::stream_line(stream, report));
+    }
     if let Some((mean, max)) = frame.iteration_stats() {
-        let capped = frame.pixels_at_cap(gpu_scene.iteration_cap());
+        let capped = frame.pixels_at_cap(cap);
         let capped =
             if method == Method::ProtrudedExact { format!(", {capped} at the safety cap") } else { String::new() };
         println!("search iterations per pixel: mean {mean:.1}, max {max}{capped}");

@@ -52,9 +52,7 @@ fn neighbour_height(cell: vec2<i32>) -> f32 {
     if any(cell < vec2<i32>(0)) || any(cell >= vec2<i32>(tiles.height.size)) {
         return 0.0;
     }
-    let at = tile_texel(tiles.height, vec2<u32>(cell));
-    fetches += 1u;
-    return textureLoad(heightmap, at.texel, at.layer, 0).r;
+    return ground_height(cell);
 }
 
 // ---- The surface shown ---------------------------------------------------------
@@ -268,9 +266,9 @@ fn vs_volume(@builtin(vertex_index) index: u32) -> VolumeVertex {
 fn walked_box() -> GroundTile {
     if HYBRID {
         let lo = frame.walk_box.xy;
-        return GroundTile(lo, frame.walk_box.zw - lo, 0u, frame.walk_top);
+        return volume_box(lo, frame.walk_box.zw - lo, frame.walk_top);
     }
-    return GroundTile(vec2<u32>(0u), tiles.height.size, 0u, frame.volume_top);
+    return volume_box(vec2<u32>(0u), tiles.height.size, frame.volume_top);
 }
 
 @fragment
@@ -325,7 +323,7 @@ fn exact_pixel(pixel: vec2<f32>, limit: f32) -> MethodOutput {
         surface = underside(ray, span);
     } else {
         let texel = met_texel(ray, w);
-        let tile = ground_tile_with_top(u32(tile_of(ray, texel, 0).z), 0.0);
+        let tile = ground_tile_with_top(ground_tile_of(texel), 0.0);
         let r = in_tile(ray, tile);
         w.state.cell = texel - vec2<i32>(tile.origin);
         surface = column_surface(r, w.state.entry, column_hit(r, tile, span, w));

@@ -43,19 +43,23 @@ fn every_method_shader_validates_with_its_entry_points_and_constants() {
             // light and filter), and validate the result again.
             for light in 0..4u32 {
                 for filter in 0..2u32 {
-                    let mut constants = constants.clone();
-                    constants.insert("LIGHT_OF_PIPELINE".into(), f64::from(light));
-                    constants.insert("FILTER_OF_PIPELINE".into(), f64::from(filter));
-                    if let Err(e) = naga::back::pipeline_constants::process_overrides(
-                        &module,
-                        &info,
-                        Some((stage, name)),
-                        &constants,
-                    ) {
-                        panic!(
-                            "{method}: {name} with {:?}, light {light}, filter {filter}: {e:?}\n{source}",
-                            shader.constants
-                        );
+                    for streamed in [false, true] {
+                        let mut constants = constants.clone();
+                        constants.insert("LIGHT_OF_PIPELINE".into(), f64::from(light));
+                        constants.insert("FILTER_OF_PIPELINE".into(), f64::from(filter));
+                        constants.insert("STREAMED".into(), f64::from(u8::from(streamed)));
+                        if let Err(e) = naga::back::pipeline_constants::process_overrides(
+                            &module,
+                            &info,
+                            Some((stage, name)),
+                            &constants,
+                        ) {
+                            panic!(
+                                "{method}: {name} with {:?}, light {light}, filter {filter}, streamed {streamed}: \
+                                 {e:?}\n{source}",
+                                shader.constants
+                            );
+                        }
                     }
                 }
             }

@@ -95,6 +95,24 @@ impl SlotCache {
         })
     }
 
+    /// The slot of `key`, if held, without marking it used.
+    pub fn peek(&self, key: TileKey) -> Option<u32> {
+        self.entries.get(&key).map(|e| e.slot)
+    }
+
+    /// The nearest of `key` and its ancestors that is held, with its slot, without
+    /// marking it used (what a frame may fall back on but does not need to keep).
+    pub fn peek_ancestor(&self, key: TileKey, levels: u8) -> Option<(TileKey, u32)> {
+        let mut at = Some(key);
+        while let Some(k) = at {
+            if let Some(slot) = self.peek(k) {
+                return Some((k, slot));
+            }
+            at = k.parent(levels);
+        }
+        None
+    }
+
     /// The nearest of `key` and its ancestors that is held, with its slot, marking it
     /// used by this frame; `levels` is the tileset's.
     pub fn resident_ancestor(&mut self, key: TileKey, levels: u8) -> Option<(TileKey, u32)> {

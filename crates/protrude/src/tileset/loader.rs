@@ -8,6 +8,10 @@
 //! frame's thread, and hand the result back ([`TileLoader::take`]): the tile, or the
 //! error that names it, so a damaged tile is reported and drawn from its ancestor rather
 //! than stopping anything. A tile the archive does not hold arrives as `Ok(None)`.
+//!
+//! What a worker hands back may be the decoded [`TileData`] itself or whatever a
+//! renderer makes of it before uploading ([`TileLoader::with_prepare`]: a GPU's layers,
+//! say), so that work stays off the frame's thread too.
 
 use super::archive::Archive;
 use super::lod::TileKey;
@@ -21,12 +25,15 @@ use std::time::Duration;
 
 /// One finished read.
 #[derive(Debug)]
-pub struct Loaded {
+pub struct Loaded<T = TileData> {
     /// The tile asked for.
     pub key: TileKey,
     /// Its data (`None`: the archive has no such tile), or why it could not be had.
-    pub result: Result<Option<TileData>, TilesetError>,
+    pub result: Result<Option<T>, TilesetError>,
 }
+
+/// What a worker makes of a decoded tile before handing it back.
+type Prepare<T> = dyn Fn(TileKey, TileData) -> T + Send + Sync;
 
 #[derive(Default)]
 struct Queue {
@@ -39,23 +46,42 @@ struct Queue {
     stop: bool,
 }
 
-struct Shared {
+struct Shared<T> {
     archive: Archive,
     queue: Mutex<Queue>,
     ready: Condvar,
+    prepare: Box<Prepare<T>>,
 }
 
-/// Background readers of one archive (see the module docs).
-pub struct TileLoader {
-    shared: Arc<Shared>,
-    results: Receiver<Loaded>,
+/// Background readers of one archive (see the module docs), handing back `T`s made of
+/// the tiles they decode.
+pub struct TileLoader<T: Send + 'static = TileData> {
+    shared: Arc<Shared<T>>,
+    results: Receiver<Loaded<T>>,
     workers: Vec<JoinHandle<()>>,
 }
 
-impl TileLoader {
-    /// Starts `threads` readers (at least one) of `archive`.
-    pub fn new(archive: Archive, threads: usize) -> TileLoader {
-        let shared = Arc::new(Shared { archive, queue: Mutex::new(Queue::default()), ready: Condvar::new() });
+impl TileLoader<TileData> {
+    /// Starts `threads` readers (at least one) of `archive`, handing back the tiles.
+    pub fn new(archive: Archive, threads: usize) -> TileLoader<TileData> {
+        TileLoader::with_prepare(archive, threads, |_, tile| tile)
+    }
+}
+
+impl<T: Send + 'static> TileLoader<T> {
+    /// Starts `threads` readers (at least one) of `archive`, each handing back
+    /// `prepare(key, tile)` of what it decoded (on its own thread).
+    pub fn with_prepare(
+        archive: Archive,
+        threads: usize,
+        prepare: impl Fn(TileKey, TileData) -> T + Send + Sync + 'static,
+    ) -> TileLoader<T> {
+        let shared = Arc::new(Shared {
+            archive,
+            queue: Mutex::new(Queue::default()),
+            ready: Condvar::new(),
+            prepare: Box::new(prepare),
+        });
         let (send, results) = channel();
         let workers = (0..threads.max(1))
             .map(|k| {
@@ -99,14 +125,14 @@ impl TileLoader {
     }
 
     /// The reads finished since the last call, without waiting.
-    pub fn take(&self) -> Vec<Loaded> {
-        let loaded: Vec<Loaded> = self.results.try_iter().collect();
+    pub fn take(&self) -> Vec<Loaded<T>> {
+        let loaded: Vec<Loaded<T>> = self.results.try_iter().collect();
         self.taken(&loaded);
         loaded
     }
 
     /// The next finished read, waiting at most `timeout` for one.
-    pub fn next(&self, timeout: Duration) -> Option<Loaded> {
+    pub fn next(&self, timeout: Duration) -> Option<Loaded<T>> {
         match self.results.recv_timeout(timeout) {
             Ok(loaded) => {
                 self.taken(std::slice::from_ref(&loaded));
@@ -116,7 +142,7 @@ impl TileLoader {
         }
     }
 
-    fn taken(&self, loaded: &[Loaded]) {
+    fn taken(&self, loaded: &[Loaded<T>]) {
         let mut q = self.shared.queue.lock().unwrap_or_else(|e| e.into_inner());
         for l in loaded {
             q.untaken.remove(&l.key);
@@ -124,7 +150,7 @@ impl TileLoader {
     }
 }
 
-impl Drop for TileLoader {
+impl<T: Send + 'static> Drop for TileLoader<T> {
     fn drop(&mut self) {
         self.shared.queue.lock().unwrap_or_else(|e| e.into_inner()).stop = true;
         self.shared.ready.notify_all();
@@ -135,7 +161,7 @@ impl Drop for TileLoader {
 }
 
 /// A reader's loop: the head of the queue, read, decoded and sent, until told to stop.
-fn work(shared: &Shared, send: &Sender<Loaded>) {
+fn work<T>(shared: &Shared<T>, send: &Sender<Loaded<T>>) {
     loop {
         let key = {
             let mut q = shared.queue.lock().unwrap_or_else(|e| e.into_inner());
@@ -150,7 +176,7 @@ fn work(shared: &Shared, send: &Sender<Loaded>) {
                 q = shared.ready.wait(q).unwrap_or_else(|e| e.into_inner());
             }
         };
-        let result = shared.archive.tile(key.level, key.x, key.y);
+        let result = shared.archive.tile(key.level, key.x, key.y).map(|t| t.map(|t| (shared.prepare)(key, t)));
         // Marked untaken and sent before it leaves the in-flight set, so a caller that
         // sees it gone from `pending` finds it in `take`, and does not queue it again
         // before taking it.

@@ -37,17 +37,11 @@ pub fn is_tileset_path(path: &Path) -> bool {
 
 /// Opens a tileset as one [`Scene`] from its level 0, where that fits one upload
 /// ([`MAX_IMAGE_SIDE`] texels a side, colour included). A larger tileset is refused with
-/// an error saying so: drawing it needs streaming, which is still to come.
+/// an error saying so: drawing it needs streaming (`--stream`).
 pub fn open_tileset(path: &Path) -> crate::Result<Scene> {
     let archive = Archive::open(path)?;
     let meta = archive.meta().clone();
-    if meta.shard.is_some() {
-        return Err(TilesetError::Archive {
-            path: path.to_owned(),
-            reason: "this is one shard's part of a build; join the parts with `protrude tiles merge` first".into(),
-        }
-        .into());
-    }
+    refuse_shard(path, &meta)?;
     let r = meta.colour_ratio;
     let (w, h) = (meta.width, meta.height);
     if w.max(h) as u64 * r as u64 > MAX_IMAGE_SIDE as u64 {
@@ -55,23 +49,61 @@ pub fn open_tileset(path: &Path) -> crate::Result<Scene> {
             path: path.to_owned(),
             reason: format!(
                 "{w}x{h} texels at level 0 (colour {}x{}) is more than one upload holds ({MAX_IMAGE_SIDE} a side); \
-                 drawing a tileset this large needs streaming (`--stream`), which is still to come",
+                 draw it streamed with `--stream` (protruded-exact, from a tile cache of --cache-mib)",
                 w as u64 * r as u64,
                 h as u64 * r as u64
             ),
         }
         .into());
     }
+    level_scene(&archive, 0)
+}
+
+/// The finest level of a tileset whose whole area is at most `max_side` height texels a
+/// side (and its colour at most [`MAX_IMAGE_SIDE`]), as one [`Scene`] on the tileset's
+/// base polygon with its height scale: what a streamed tileset's views are chosen from
+/// (a level's heights are the maxima of those below, so open ground there is open at
+/// level 0 too). Also its level.
+pub fn open_overview(path: &Path, max_side: u32) -> crate::Result<(Scene, u8)> {
+    let archive = Archive::open(path)?;
+    let meta = archive.meta().clone();
+    refuse_shard(path, &meta)?;
+    let fits = |level: u8| {
+        let (w, h) = meta.level_size(level);
+        w.max(h) <= max_side && w.max(h) as u64 * meta.colour_ratio as u64 <= MAX_IMAGE_SIDE as u64
+    };
+    let level = (0..meta.levels).find(|&l| fits(l)).unwrap_or(meta.levels - 1);
+    Ok((level_scene(&archive, level)?, level))
+}
+
+/// A shard's part of a build is not a tileset to draw.
+fn refuse_shard(path: &Path, meta: &TilesetMeta) -> crate::Result<()> {
+    if meta.shard.is_some() {
+        return Err(TilesetError::Archive {
+            path: path.to_owned(),
+            reason: "this is one shard's part of a build; join the parts with `protrude tiles merge` first".into(),
+        }
+        .into());
+    }
+    Ok(())
+}
+
+/// Level `level` of `archive`, read whole into one [`Scene`] on the tileset's base.
+fn level_scene(archive: &Archive, level: u8) -> crate::Result<Scene> {
+    let path = archive.path();
+    let meta = archive.meta();
+    let r = meta.colour_ratio;
+    let (w, h) = meta.level_size(level);
     let side = meta.tile_side;
     let (cw, chh) = ((w * r) as usize, (h * r) as usize);
     let mut heights = vec![0f32; w as usize * h as usize];
     let mut colour = vec![[0u8, 0, 0, 255]; cw * chh];
     let mut facade = meta.has_facade.then(|| vec![crate::facade::NO_FACADE; w as usize * h as usize]);
-    let (tx, ty) = meta.level_tiles(0);
+    let (tx, ty) = meta.level_tiles(level);
     for y in 0..ty {
         for x in 0..tx {
-            let fail = |reason: String| TilesetError::Tile { path: path.to_owned(), level: 0, x, y, reason };
-            let tile = archive.tile(0, x, y)?.ok_or_else(|| fail("missing".into()))?;
+            let fail = |reason: String| TilesetError::Tile { path: path.to_owned(), level, x, y, reason };
+            let tile = archive.tile(level, x, y)?.ok_or_else(|| fail("missing".into()))?;
             let (x0, y0) = (x * side, y * side);
             let (vw, vh) = ((w - x0).min(side), (h - y0).min(side));
             if (tile.valid_width, tile.valid_height) != (vw, vh) {

@@ -82,6 +82,33 @@ impl TileTable {
         table
     }
 
+    /// Fills every empty cell (a tile outside the frustum, or one no resident ancestor
+    /// covered) with its nearest resident ancestor in `cache`, without marking it used:
+    /// no ray of the frame's own reaches those cells, but a shadow ray toward the sun
+    /// may, and should meet the coarse buildings there rather than nothing. Call it after
+    /// the frame's last insert into the cache, so no slot it names is reused before the
+    /// frame is drawn. Cells no resident tile covers stay empty (a cache that pins the
+    /// root never leaves one).
+    pub fn fill_empty(&mut self, meta: &TilesetMeta, cache: &SlotCache) {
+        for cy in 0..self.height {
+            for cx in 0..self.width {
+                let i = (cy * self.width + cx) as usize;
+                if self.entries[i] != TableEntry::EMPTY {
+                    continue;
+                }
+                let key = TileKey { level: 0, x: cx, y: cy };
+                if let Some((drawn, slot)) = cache.peek_ancestor(key, meta.levels) {
+                    self.entries[i] = TableEntry::new(slot, drawn.level);
+                }
+            }
+        }
+    }
+
+    /// The words of the table as the GPU reads them, row-major.
+    pub fn words(&self) -> Vec<u32> {
+        self.entries.iter().map(|e| e.0).collect()
+    }
+
     /// The entry of level-0 tile `(cx, cy)`.
     pub fn at(&self, cx: u32, cy: u32) -> TableEntry {
         self.entries[(cy * self.width + cx) as usize]

@@ -157,6 +157,16 @@ struct SceneTiles {
 // pyramid_cell reads it): per cell the maximum as half-float bits, rounded up so no
 // maximum is understated, and in bit 15 whether the cell is flat.
 @group(0) @binding(8) var height_pyramid: texture_2d_array<u32>;
+// The tile table of a streamed tileset (issue 23; protrude::tileset::table, src/stream.rs):
+// one texel per level-0 ground tile, saying which array layer (cache slot) holds the
+// tile drawn over it this frame and at what level of detail. A 1x1 placeholder for a
+// scene uploaded whole, whose pipelines never read it (STREAMED is false).
+@group(0) @binding(9) var tile_table: texture_2d<u32>;
+
+// Set for a streamed tileset (issue 23): the ground's array layers are a tile cache's
+// slots, and the tile table says what each level-0 tile is drawn from. A pipeline
+// constant, so a scene uploaded whole compiles the fixed layout below and nothing else.
+override STREAMED: bool = false;
 
 // Keep in sync with `COLOR_APRON` in `src/mips.rs`: 2^(COLOR_MIP_LEVELS - 1)
 // texels, so every mip level keeps an apron (src/mips.rs).
@@ -196,6 +206,48 @@ fn tile_texel_at(grid: TileLayout, uv: vec2<f32>) -> TileTexel {
     let dims = vec2<i32>(grid.size);
     let texel = clamp(vec2<i32>(floor(uv * vec2<f32>(dims))), vec2<i32>(0), dims - 1);
     return tile_texel(grid, vec2<u32>(texel));
+}
+
+// ---- What a ground tile is drawn from -----------------------------------------------
+// Every read of the ground (heights, pyramid, colour, facade map) goes through the
+// level-0 ground tile that holds the point: which array layer holds it, and at which
+// level of detail. Uploaded whole, level-0 tile (i, j) is layer j * columns + i, at
+// level 0. Streamed (STREAMED), the tile table says: a tile of level L covers 2^L x 2^L
+// level-0 tiles with texels 2^L level-0 texels wide, so its texel under level-0 texel
+// `x` is (x - origin) >> L, origin being the coarse tile's first level-0 texel. Walks
+// and lookups stay in level-0 coordinates whatever the level, so tiles of two levels
+// meet on their common border with no crack and no pixel drawn twice.
+struct GroundSlot {
+    // The array layer that holds the tile drawn.
+    layer: u32,
+    // Its level: 0 full resolution, L texels 2^L level-0 texels wide.
+    level: u32,
+    // Its first texel, in level-0 grid coordinates.
+    origin: vec2<i32>,
+}
+
+// What level-0 ground tile `tile` (its column and row) is drawn from.
+fn ground_slot(tile: vec2<i32>) -> GroundSlot {
+    let side = vec2<i32>(tiles.height.tile);
+    if STREAMED {
+        // Bit 31 set, the level in bits 24-28, the slot in bits 0-23; the table is
+        // never empty (every cell falls back to a resident ancestor, the root at worst).
+        fetches += 1u;
+        let entry = textureLoad(tile_table, tile, 0).r;
+        let level = (entry >> 24u) & 31u;
+        return GroundSlot(entry & 0xffffffu, level, ((tile >> vec2<u32>(level)) << vec2<u32>(level)) * side);
+    }
+    return GroundSlot(u32(tile.y) * tile_counts(tiles.height).x + u32(tile.x), 0u, tile * side);
+}
+
+// The level-0 ground tile that holds level-0 texel `texel` (in range).
+fn ground_tile_of(texel: vec2<i32>) -> vec2<i32> {
+    return texel / vec2<i32>(tiles.height.tile);
+}
+
+// The texel of the tile drawn at `slot` under level-0 texel `texel`.
+fn slot_texel(slot: GroundSlot, texel: vec2<i32>) -> vec2<i32> {
+    return (texel - slot.origin) >> vec2<u32>(slot.level);
 }
 
 // Pixel classes; keep in sync with `PixelClass` in the `protrude` crate.
@@ -301,10 +353,23 @@ fn color_at_level(uv_in: vec2<f32>, lod: f32) -> vec4<f32> {
     let tile = vec2<f32>(tiles.color.tile);
     let x = clamp(uv * size, vec2<f32>(0.0), size);
     let cell = min(floor(x / tile), vec2<f32>(tile_counts(tiles.color)) - 1.0);
-    let local = (x - cell * tile + COLOR_APRON) / (tile + 2.0 * COLOR_APRON);
-    let layer = u32(cell.y) * tile_counts(tiles.color).x + u32(cell.x);
+    var local = x - cell * tile;
+    var layer = u32(cell.y) * tile_counts(tiles.color).x + u32(cell.x);
+    var level = lod;
+    if STREAMED {
+        // Streamed colour tiles are the ground tiles (tiles.color.tile is the ground
+        // tile's side times the colour's ratio); a tile drawn at level L holds colour
+        // 2^L times coarser, so its level 0 is the whole texture's level L.
+        let slot = ground_slot(vec2<i32>(cell));
+        let ratio = tile.x / f32(tiles.height.tile.x);
+        let scale = f32(1u << slot.level);
+        local = (x - vec2<f32>(slot.origin) * ratio) / scale;
+        layer = slot.layer;
+        level = max(lod - f32(slot.level), 0.0);
+    }
+    let at = (local + COLOR_APRON) / (tile + 2.0 * COLOR_APRON);
     fetches += 1u;
-    return textureSampleLevel(color_map, color_sampler, local, layer, lod);
+    return textureSampleLevel(color_map, color_sampler, at, layer, level);
 }
 
 // ---- Filtered texture lookups (issue 11) -------------------------------------------

@@ -191,12 +191,26 @@ fn walk_start(r: PixelRay, s: BoxSegment, walked: GroundTile) -> TileWalk {
     return out;
 }
 
-// The first texel, scene-wide, of the ground tile that holds scene-wide cell `cell`
-// of `level`, and that tile's layer.
-fn tile_of(r: PixelRay, cell: vec2<i32>, level: i32) -> vec3<i32> {
-    let tile = cell >> vec2<u32>(u32(r.walk.top_level - level));
-    let layer = tile.y * i32(tile_counts(tiles.height).x) + tile.x;
-    return vec3<i32>(tile * vec2<i32>(tiles.height.tile), layer);
+// The level-0 ground tile that holds scene-wide cell `cell` of `level`.
+fn tile_of(r: PixelRay, cell: vec2<i32>, level: i32) -> vec2<i32> {
+    return cell >> vec2<u32>(u32(r.walk.top_level - level));
+}
+
+// The walk's state `state` in a tile drawn at level `level` or coarser: where the walk
+// came in from a finer tile (it climbs one level a step), the cell of `level` that holds
+// its cell. The ray lies on that cell's boundary only on the axes where it lay on its
+// cell's and that boundary is one of the coarser cell's too (a tile border always is).
+fn at_least_level(r: PixelRay, state: WalkState, level: i32) -> WalkState {
+    if state.level >= level {
+        return state;
+    }
+    var out = state;
+    out.level = level;
+    out.cell = state.cell >> vec2<u32>(u32(level - state.level));
+    let crossed = select(state.cell + 1, state.cell, r.walk.step > vec2<i32>(0)) << vec2<u32>(u32(state.level));
+    let coarse = vec2<i32>((1 << u32(level)) - 1);
+    out.entry = state.entry & ((crossed & coarse) == vec2<i32>(0));
+    return out;
 }
 
 // One step of the walk `w` of ray `r` through the volume segment `s` (WALK_ON,
@@ -204,12 +218,17 @@ fn tile_of(r: PixelRay, cell: vec2<i32>, level: i32) -> vec3<i32> {
 fn walk_step(r: PixelRay, s: BoxSegment, w: ptr<function, TileWalk>) -> u32 {
     let d = r.d;
     var state = (*w).state;
-    // The tile the cell lies in: its layer, and the walk measured from its first texel.
+    // The level-0 tile the cell lies in, what it is drawn from, and the walk measured
+    // from the tile's first texel.
     let tile = tile_of(r, state.cell, state.level);
-    let layer = u32(tile.z);
+    let slot = ground_slot(tile);
+    if STREAMED {
+        state = at_least_level(r, state, i32(slot.level));
+    }
+    let first = tile * vec2<i32>(tiles.height.tile);
     var walk = r.walk;
-    walk.base = tile.xy;
-    walk.local = r.o_scene.xy - vec2<f32>(tile.xy);
+    walk.base = first;
+    walk.local = r.o_scene.xy - vec2<f32>(first);
     // When the ray leaves this cell: the nearer of its exit boundaries on x and y.
     let t_axis = walk_exit_times(state, walk);
     let t = state.t;
@@ -219,8 +238,8 @@ fn walk_step(r: PixelRay, s: BoxSegment, w: ptr<function, TileWalk>) -> u32 {
     let z_in = select(r.o_scene.z + t * d.z, s.z_start, t == s.t0);
     let z_out = select(r.o_scene.z + t_exit * d.z, s.z_end, t_exit >= s.t1);
     let z_low = min(z_in, z_out);
-    var here = pyramid_cell(state.cell - (tile.xy >> vec2<u32>(u32(state.level))), layer, state.level);
-    if HYBRID && drawn_as_mesh(layer) {
+    var here = ground_cell(slot, state.cell, state.level);
+    if HYBRID && drawn_as_mesh(slot.layer) {
         // hybrid.wgsl: the tile's mesh drew it, so the walk passes over it; all but
         // the walls on its border that a neighbour's chunk holds (every grid line's
         // walls are one tile's, protrude::mesh), which the walk meets where it enters
@@ -229,11 +248,11 @@ fn walk_step(r: PixelRay, s: BoxSegment, w: ptr<function, TileWalk>) -> u32 {
         if any(state.entry) {
             let level = vec2<u32>(u32(state.level));
             let size = vec2<i32>(tiles.height.size);
-            var texel = clamp(vec2<i32>(floor(walk.local + t * d.xy)) + tile.xy, state.cell << level, min(((state.cell + 1) << level) - 1, size - 1));
-            let first = select(min(((state.cell + 1) << level) - 1, size - 1), state.cell << level, r.walk.step > vec2<i32>(0));
-            texel = select(texel, first, state.entry);
+            var texel = clamp(vec2<i32>(floor(walk.local + t * d.xy)) + first, state.cell << level, min(((state.cell + 1) << level) - 1, size - 1));
+            let first_texel = select(min(((state.cell + 1) << level) - 1, size - 1), state.cell << level, r.walk.step > vec2<i32>(0));
+            texel = select(texel, first_texel, state.entry);
             fetches += 1u;
-            let h = textureLoad(heightmap, texel - tile.xy, layer, 0).r;
+            let h = textureLoad(heightmap, texel - first, slot.layer, 0).r;
             if z_in <= h {
                 (*w).state = WalkState(texel, 0, state.entry, t);
                 (*w).m = h;
@@ -244,7 +263,7 @@ fn walk_step(r: PixelRay, s: BoxSegment, w: ptr<function, TileWalk>) -> u32 {
         }
         here = PyramidCell(-1.0, false);
     }
-    let m = walk_height(state, walk, here, layer, z_low);
+    let m = walk_height(state, walk, here, slot, z_low);
     (*w).m = m;
     (*w).t_exit = t_exit;
     (*w).z_in = z_in;
@@ -268,7 +287,7 @@ fn met_texel(r: PixelRay, w: TileWalk) -> vec2<i32> {
     let hi = min(((w.state.cell + 1) << vec2<u32>(u32(level))) - 1, r.walk.extent - 1);
     let side_hit = w.z_in <= w.m;
     let t_hit = select(clamp((w.m - r.o_scene.z) / d.z, w.state.t, w.t_exit), w.state.t, side_hit);
-    let base = tile_of(r, w.state.cell, level).xy;
+    let base = tile_of(r, w.state.cell, level) * vec2<i32>(tiles.height.tile);
     var texel = clamp(vec2<i32>(floor(r.o_scene.xy - vec2<f32>(base) + t_hit * d.xy)) + base, lo, hi);
     if side_hit && w.state.entry.x {
         texel.x = select(hi.x, lo.x, step.x > 0);

@@ -33,8 +33,19 @@ fn facade_at(uv: vec2<f32>) -> Facade {
     f.panel = frame.facade_panel;
     if any(tiles.facade.size > vec2<u32>(1u)) {
         let at = tile_texel_at(tiles.facade, uv);
+        var layer = at.layer;
+        var texel = vec2<i32>(at.texel);
+        if STREAMED {
+            // Streamed, the facade map's tiles are the ground's (common.wgsl's
+            // GroundSlot), at the level each is drawn at.
+            let dims = vec2<i32>(tiles.facade.size);
+            let g = clamp(vec2<i32>(floor(uv * vec2<f32>(dims))), vec2<i32>(0), dims - 1);
+            let slot = ground_slot(ground_tile_of(g));
+            layer = slot.layer;
+            texel = slot_texel(slot, g);
+        }
         fetches += 1u;
-        let m = textureLoad(facade_map, at.texel, at.layer, 0);
+        let m = textureLoad(facade_map, texel, layer, 0);
         let style = u32(round(m.r * 255.0));
         let storey = round(m.g * 255.0) / 10.0;
         // The encoding of protrude::facade::map (keep in sync): R = style s in

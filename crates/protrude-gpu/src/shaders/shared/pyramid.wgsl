@@ -44,13 +44,23 @@ fn half_to_f32(bits: u32) -> f32 {
     return bitcast<f32>(((exponent + 112u) << 23u) | (mantissa << 13u));
 }
 
+// Cell `cell` of level `level` (both in level-0 grid terms: the cell covers texels
+// [cell << level, (cell + 1) << level)) of the pyramid of the ground tile drawn at
+// `slot` (common.wgsl's GroundSlot). `level` is at least the slot's: a tile drawn at
+// level L has no finer cells, and its cells of level L are its own texels, each a
+// column (flat).
+fn ground_cell(slot: GroundSlot, cell: vec2<i32>, level: i32) -> PyramidCell {
+    return pyramid_cell(cell - (slot.origin >> vec2<u32>(u32(level))), slot.layer, level - i32(slot.level));
+}
+
+// The height of the column at level-0 texel `texel` (in range), as drawn this frame.
+fn ground_height(texel: vec2<i32>) -> f32 {
+    let slot = ground_slot(ground_tile_of(texel));
+    fetches += 1u;
+    return textureLoad(heightmap, slot_texel(slot, texel), slot.layer, 0).r;
+}
+
 // The largest height under a cell (see pyramid_cell).
 fn max_height(cell: vec2<i32>, layer: u32, level: i32) -> f32 {
     return pyramid_cell(cell, layer, level).max;
-}
-
-// The tallest column of ground tile `layer` (never understated): the one cell of its
-// pyramid's last level.
-fn tile_top(layer: u32) -> f32 {
-    return max_height(vec2<i32>(0), layer, i32(tiles.height_levels) - 1);
 }

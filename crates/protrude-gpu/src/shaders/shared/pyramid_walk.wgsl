@@ -91,13 +91,15 @@ fn walk_exit_times(w: WalkState, r: WalkRay) -> vec2<f32> {
 }
 
 // The height a ray whose lowest point in the cell is `z_low` is compared with in the
-// walk's cell (`here`, its pyramid cell, of ground tile `layer`): the stored maximum,
-// or in a flat cell the ray may reach, its exact height from any texel under it (the
-// stored maximum is rounded up).
-fn walk_height(w: WalkState, r: WalkRay, here: PyramidCell, layer: u32, z_low: f32) -> f32 {
-    if here.flat && w.level > 0 && z_low <= here.max {
+// walk's cell (`here`, its pyramid cell, of the ground tile drawn at `slot`): the
+// stored maximum, or in a flat cell the ray may reach, its exact height from any
+// texel under it (the stored maximum is rounded up; a cell of the slot's own level is
+// a texel, read exactly already).
+fn walk_height(w: WalkState, r: WalkRay, here: PyramidCell, slot: GroundSlot, z_low: f32) -> f32 {
+    if here.flat && w.level > i32(slot.level) && z_low <= here.max {
         fetches += 1u;
-        return textureLoad(heightmap, (w.cell << vec2<u32>(u32(w.level))) - r.base, layer, 0).r;
+        let texel = slot_texel(slot, r.origin + (w.cell << vec2<u32>(u32(w.level))));
+        return textureLoad(heightmap, texel, slot.layer, 0).r;
     }
     return here.max;
 }

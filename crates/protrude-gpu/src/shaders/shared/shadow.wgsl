@@ -56,8 +56,11 @@ fn shadow_in_tile(r: ShadowRay, tile: GroundTile, t_in: f32, t_out: f32, entered
     let origin = vec2<i32>(tile.origin);
     let levels = i32(tiles.height_levels);
     let walk = WalkRay(r.o.xy, r.d.xy, r.o.xy, vec2<f32>(origin), r.moving, r.d_xy, r.step, origin, vec2<i32>(tile.extent), levels, levels - 2, vec2<i32>(0));
+    // Cells are tile-local; a streamed tile drawn at level L has none finer than L.
+    let slot = tile.slot;
+    let finest = i32(slot.level);
     var w: WalkState;
-    w.level = max(walk.levels - 2, 0);
+    w.level = max(walk.levels - 2, finest);
     w.t = t_in;
     w.entry = entered;
     // The first texel: the one under the point at t_in; on an axis entered through the
@@ -72,11 +75,11 @@ fn shadow_in_tile(r: ShadowRay, tile: GroundTile, t_in: f32, t_out: f32, entered
         // point on the ground or at a wall's foot starts low, one on open ground or a
         // roof above its surroundings high.
         let z0 = r.o.z + t_in * r.d.z;
-        var lo = 0;
+        var lo = finest;
         var hi = w.level;
         while lo < hi {
             let mid = (lo + hi + 1) / 2;
-            if z0 > max_height(c0 >> vec2<u32>(u32(mid)), tile.layer, mid) {
+            if z0 > ground_cell(slot, (c0 + origin) >> vec2<u32>(u32(mid)), mid).max {
                 lo = mid;
             } else {
                 hi = mid - 1;
@@ -94,8 +97,8 @@ fn shadow_in_tile(r: ShadowRay, tile: GroundTile, t_in: f32, t_out: f32, entered
         let t_exit = max(min(min(t_axis.x, t_axis.y), t_out), w.t);
         // A rising ray is lowest where it enters the cell.
         let z_low = r.o.z + w.t * r.d.z;
-        let here = pyramid_cell(w.cell, tile.layer, w.level);
-        let outcome = walk_advance(&w, walk, here, walk_height(w, walk, here, tile.layer, z_low), z_low, t_axis, t_exit, t_out);
+        let here = ground_cell(slot, w.cell + (origin >> vec2<u32>(u32(w.level))), w.level);
+        let outcome = walk_advance(&w, walk, here, walk_height(w, walk, here, slot, z_low), z_low, t_axis, t_exit, t_out);
         if outcome != WALK_ON {
             // WALK_MET: at or below a column's top inside its footprint: blocked.
             return outcome == WALK_MET;
@@ -132,8 +135,7 @@ fn shadowed(o: vec3<f32>, d: vec3<f32>) -> bool {
             break;
         }
         steps += 1u;
-        let layer = u32(tile.y * counts.x + tile.x);
-        let ground = ground_tile(layer);
+        let ground = ground_tile(tile);
         let lo = vec2<i32>(ground.origin);
         let t_axis = shadow_exit_times(r, lo, lo + vec2<i32>(ground.extent));
         let t_leave = min(min(t_axis.x, t_axis.y), t_end);

@@ -35,33 +35,41 @@ fn grid_to_world(g: vec3<f32>) -> vec3<f32> {
     return to_world(vec3<f32>(g.xy / vec2<f32>(tiles.height.size), g.z));
 }
 
-// One ground tile: where its texels lie in the whole heightmap, which array layer
-// holds them, and its tallest column (the top of its pyramid).
+// One ground tile: where its texels lie in the whole heightmap, what it is drawn
+// from (common.wgsl's GroundSlot: its array layer and level), and its tallest column
+// (the top of its pyramid).
 struct GroundTile {
     // The grid coordinates of its first texel.
     origin: vec2<u32>,
     // Its texels across and down (the last column and row of tiles may be short).
     extent: vec2<u32>,
-    layer: u32,
+    slot: GroundSlot,
     // The largest height in the tile, heightmap units.
     top: f32,
 }
 
-// Ground tile `layer`, its top read from its pyramid.
-fn ground_tile(layer: u32) -> GroundTile {
-    return ground_tile_with_top(layer, tile_top(layer));
+// Level-0 ground tile `tile` (its column and row), its top read from its pyramid.
+fn ground_tile(tile: vec2<i32>) -> GroundTile {
+    var t = ground_tile_with_top(tile, 0.0);
+    t.top = ground_cell(t.slot, tile, i32(tiles.height_levels) - 1).max;
+    return t;
 }
 
-// Ground tile `layer` with its top already known.
-fn ground_tile_with_top(layer: u32, top: f32) -> GroundTile {
+// Level-0 ground tile `tile` with its top already known.
+fn ground_tile_with_top(tile: vec2<i32>, top: f32) -> GroundTile {
     let grid = tiles.height;
-    let cell = tile_cell(grid, layer);
     var t: GroundTile;
-    t.origin = cell * grid.tile;
+    t.origin = vec2<u32>(tile) * grid.tile;
     t.extent = min(t.origin + grid.tile, grid.size) - t.origin;
-    t.layer = layer;
+    t.slot = ground_slot(tile);
     t.top = top;
     return t;
+}
+
+// A box that is no one ground tile (the whole volume's, hybrid's walk box): texels
+// [origin, origin + extent), `top` high.
+fn volume_box(origin: vec2<u32>, extent: vec2<u32>, top: f32) -> GroundTile {
+    return GroundTile(origin, extent, GroundSlot(0u, 0u, vec2<i32>(0)), top);
 }
 
 // The box's corners, three per triangle, two triangles per face, counter-clockwise

@@ -1,0 +1,532 @@
+//! Streaming a tileset (issue 23): a region far larger than memory drawn by
+//! `protruded-exact` from a GPU tile cache of fixed size, each tile at the level of
+//! detail its distance allows.
+//!
+//! Each frame ([`TileStream::prepare`]):
+//! 1. the tiles to draw are chosen by screen-space error ([`protrude::tileset::lod`]):
+//!    the coarsest level whose texels cover at most `max_error_px` pixels in the tile's
+//!    box, level 0 wherever the box reaches the near plane;
+//! 2. those not resident are asked of the background loader, nearest first
+//!    ([`protrude::tileset::loader`]), whose threads read, decode and turn them into the
+//!    layers a slot holds ([`SlotLayers`]: the heights, the maximum pyramid, the colour's
+//!    mip chain, the facade map), so none of that runs on the frame's thread;
+//! 3. the tiles that have arrived are written into cache slots (array layers), reclaimed
+//!    by least-recent use ([`protrude::tileset::cache`]); the root levels are pinned,
+//!    so every tile always has a resident ancestor;
+//! 4. the tile table ([`protrude::tileset::table`]) says, per level-0 tile, which slot
+//!    and level it is drawn from: its own, or until it arrives its nearest resident
+//!    ancestor's, so a frame never has a hole and never waits on the disk (`render` and
+//!    `compare` ask for a complete frame, and wait for what it needs first).
+//!
+//! The shaders then walk the ground in level-0 terms whatever the level of the tile a
+//! point lies in (`GroundSlot` in `shaders/shared/common.wgsl`): a tile of level L is a
+//! grid of columns 2^L texels wide, so where tiles of two levels meet, the walk crosses
+//! their common border like any cell boundary: no crack, no pixel drawn twice.
+//!
+//! Colour is filtered across tile borders as in a scene uploaded whole: each colour
+//! layer carries an apron of its neighbours' texels, copied on the GPU from the
+//! neighbours of the same level that are resident when a tile arrives (and into theirs
+//! from it); toward a neighbour not resident, the apron repeats the tile's edge.
+
+use crate::bindings::SceneBindings;
+use crate::context::GpuContext;
+use crate::error::GpuError;
+use crate::gpu_scene::GpuScene;
+use crate::mips::{box_chain, level_size, COLOR_APRON, COLOR_MIP_LEVELS};
+use crate::pyramid;
+use crate::tiles::TileGrid;
+use crate::upload_plan::{StreamShape, UploadPlan};
+use protrude::region::height_value;
+use protrude::tileset::cache::{load_order, SlotCache};
+use protrude::tileset::loader::{Loaded, TileLoader};
+use protrude::tileset::lod::{self, LodView, TileKey};
+use protrude::tileset::table::TileTable;
+use protrude::tileset::{Archive, TileData, TilesetMeta};
+use protrude::{Camera, ImageSize};
+use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// The tile cache's size when none is given (`--cache-mib`), in MiB: Cesium's default.
+pub const DEFAULT_CACHE_MIB: u64 = 512;
+
+/// The default most pixels one drawn texel may cover (`--max-error`).
+pub const DEFAULT_MAX_ERROR_PX: f32 = 1.0;
+
+/// How long a complete frame waits for one tile before giving up.
+const TILE_WAIT: Duration = Duration::from_secs(120);
+
+/// How a tileset is streamed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StreamOptions {
+    /// The GPU bytes the tile cache's layers may take.
+    pub cache_bytes: u64,
+    /// The most pixels one texel of a drawn tile may cover anywhere in its box.
+    pub max_error_px: f32,
+    /// Background loader threads.
+    pub threads: usize,
+}
+
+impl Default for StreamOptions {
+    fn default() -> Self {
+        let threads = std::thread::available_parallelism().map_or(2, |n| n.get()).clamp(1, 4);
+        StreamOptions { cache_bytes: DEFAULT_CACHE_MIB << 20, max_error_px: DEFAULT_MAX_ERROR_PX, threads }
+    }
+}
+
+/// One tile's layers as a cache slot holds them, made on a loader thread.
+#[derive(Clone, Debug)]
+pub struct SlotLayers {
+    /// Heights, heightmap units, the tile's side squared (a short tile's padding repeats
+    /// its last column and row, as in a scene uploaded whole).
+    pub heights: Vec<f32>,
+    /// The maximum pyramid's atlas layer ([`pyramid::tile_atlas`]).
+    pub pyramid: Vec<u16>,
+    /// The colour layer, apron included (edges repeated), and its mip levels below it.
+    pub colour: Vec<Vec<[u8; 4]>>,
+    /// The facade map, the tile's side squared, where the tileset has one.
+    pub facade: Option<Vec<[u8; 4]>>,
+    /// The tile's tallest quantised height (its box, for the next selections).
+    pub tallest: u16,
+}
+
+/// The layers of decoded `tile` in a tileset of tiles `side` texels a side with
+/// `colour_ratio` colour texels per height texel: what [`GpuScene::write_slot`] writes.
+/// A tile whose sizes disagree with the tileset's is an error saying so.
+pub fn slot_layers(tile: &TileData, side: u32, colour_ratio: u32) -> Result<SlotLayers, String> {
+    let (vw, vh) = (tile.valid_width, tile.valid_height);
+    if tile.side != side || tile.colour_ratio != colour_ratio || vw == 0 || vh == 0 || vw > side || vh > side {
+        return Err(format!(
+            "a {}x{} texel tile ({} valid, colour ratio {}) in a tileset of {side}-texel tiles, ratio {colour_ratio}",
+            tile.side,
+            tile.side,
+            format_args!("{vw}x{vh}"),
+            tile.colour_ratio
+        ));
+    }
+    // The tile's valid part as its own small texture, laid out in one tile of the
+    // tileset's side: the same layers a whole upload makes of its last (short) tiles.
+    let valid = |n: usize| -> (usize, usize) { (vw as usize * n, vh as usize * n) };
+    let crop = |values: &[u16]| -> Vec<f32> {
+        let (w, h) = valid(1);
+        (0..h).flat_map(|j| values[j * side as usize..][..w].iter().map(|&q| height_value(q))).collect()
+    };
+    let heights = crop(&tile.heights);
+    let grid = TileGrid { size: [vw, vh], tile: [side, side], apron: 0 };
+    let pyramid = pyramid::tile_atlas(&grid, &heights, 0);
+    let heights = grid.layer_texels(&heights, 0);
+    let cs = (side * colour_ratio) as usize;
+    let (cw, ch) = valid(colour_ratio as usize);
+    let colour: Vec<[u8; 4]> =
+        (0..ch).flat_map(|j| tile.colour[j * cs..][..cw].iter().map(|c| [c[0], c[1], c[2], 255])).collect();
+    let colour_grid = TileGrid { size: [cw as u32, ch as u32], tile: [cs as u32, cs as u32], apron: COLOR_APRON };
+    let layer = colour_grid.layer_texels(&colour, 0);
+    let [lw, lh] = colour_grid.layer_size();
+    let mut chain = vec![layer];
+    chain.extend(box_chain(&chain[0], lw, lh, COLOR_MIP_LEVELS));
+    let facade = tile.facade.as_ref().map(|f| {
+        let texels: Vec<[u8; 4]> =
+            (0..vh as usize).flat_map(|j| f[j * side as usize..][..vw as usize].iter().copied()).collect();
+        grid.layer_texels(&texels, 0)
+    });
+    Ok(SlotLayers { heights, pyramid, colour: chain, facade, tallest: tile.tallest() })
+}
+
+/// What a streamed frame drew and what getting it ready cost.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StreamFrame {
+    /// Tiles selected per level (index 0: level 0).
+    pub tiles_drawn: Vec<u32>,
+    /// Selected tiles drawn from a resident ancestor, not yet their own.
+    pub from_ancestor: u32,
+    /// Tiles written into the cache for this frame.
+    pub tiles_loaded: u32,
+    /// Time spent on them on the frame's thread (waiting for them in a complete frame,
+    /// writing them, the table), milliseconds.
+    pub load_ms: f64,
+    /// Tiles still queued or being read.
+    pub pending: usize,
+    /// Tiles resident in the cache.
+    pub resident: usize,
+    /// Bytes of the cache's textures on the GPU (every slot, filled or not, and the tile
+    /// table): never more than the cache's budget.
+    pub gpu_bytes: u64,
+    /// Tiles that failed to read or decode this frame, each reported once, with why;
+    /// they are drawn from their ancestors.
+    pub failures: Vec<(TileKey, String)>,
+}
+
+/// A tileset drawn from a fixed-size GPU tile cache (see the module docs).
+pub struct TileStream {
+    path: PathBuf,
+    meta: TilesetMeta,
+    options: StreamOptions,
+    loader: TileLoader<Result<SlotLayers, String>>,
+    cache: SlotCache,
+    scene: GpuScene,
+    /// The tallest height of each tile loaded so far (tighter boxes for selection).
+    tallest: HashMap<TileKey, u16>,
+    /// Tiles that failed, never asked for again.
+    failed: HashSet<TileKey>,
+    /// The bytes one slot takes.
+    slot_bytes: u64,
+    /// The root tiles pinned.
+    pinned: u32,
+    /// The slots the frame being prepared needs: its tiles and the pinned ones.
+    frame_needs: u32,
+    /// Tiles read and prepared but not written yet (beyond a frame's upload budget).
+    arrived: Vec<Loaded<Result<SlotLayers, String>>>,
+}
+
+/// How many of the tiles a frame lacks [`TileStream::prepare`] writes before it is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Uploads {
+    /// Every one: the frame waits for them (a still image, a measurement).
+    Complete,
+    /// At most this many of those that have arrived, without waiting (a viewer's frame).
+    AtMost(usize),
+}
+
+impl TileStream {
+    /// Opens the tileset at `path` for streaming on `ctx` with `options`, and loads its
+    /// root levels (pinned: every tile has them to fall back on). A cache too small for
+    /// them and a frame is an error naming `--cache-mib`.
+    pub(crate) fn open(
+        ctx: &GpuContext,
+        bindings: &SceneBindings,
+        path: &Path,
+        options: StreamOptions,
+    ) -> Result<TileStream, GpuError> {
+        let archive = Archive::open(path).map_err(protrude::Error::from)?;
+        let meta = archive.meta().clone();
+        let refuse = |reason: String| GpuError::Stream { path: path.to_owned(), reason };
+        if meta.shard.is_some() {
+            return Err(refuse(
+                "this is one shard's part of a build; join the parts with `protrude tiles merge`".into(),
+            ));
+        }
+        let side = meta.tile_side;
+        // A tile of level L draws columns 2^L texels wide inside each level-0 tile it
+        // covers; the walk's top cell is one level-0 tile, so L is at most log2(side).
+        let deepest = side.trailing_zeros();
+        if u32::from(meta.levels) > deepest + 1 {
+            return Err(refuse(format!(
+                "{} levels of {side}-texel tiles: streaming draws at most {} levels with tiles of that side; \
+                 rebuild it with a larger --tile-side",
+                meta.levels,
+                deepest + 1
+            )));
+        }
+        let top = height_value(meta.height_range[1]);
+        let mut shape = StreamShape {
+            size: [meta.width, meta.height],
+            side,
+            colour_ratio: meta.colour_ratio,
+            has_facade: meta.has_facade,
+            slots: 1,
+            top,
+        };
+        let slot_bytes = UploadPlan::streamed(&shape).tiled_texture_bytes();
+        let most = ctx.device.limits().max_texture_array_layers.saturating_sub(1);
+        // No more slots than the budget buys, the device holds, or the tileset has tiles.
+        let tiles: u64 = (0..meta.levels).map(|l| meta.level_tiles(l)).map(|(x, y)| u64::from(x) * u64::from(y)).sum();
+        let slots = protrude::tileset::cache::slots_for(options.cache_bytes, slot_bytes).min(most);
+        let slots = slots.min(u32::try_from(tiles).unwrap_or(u32::MAX));
+        let pinned = root_keys(&meta);
+        // The root levels, and a slot to load into beside them.
+        let needed = pinned.len() as u32 + 1;
+        if slots < needed {
+            return Err(GpuError::CacheTooSmall {
+                cache_mib: options.cache_bytes as f64 / f64::from(1 << 20),
+                slots,
+                needed,
+                slot_mib: slot_bytes as f64 / f64::from(1 << 20),
+            });
+        }
+        shape.slots = slots;
+        let base = meta.base().map_err(GpuError::Invalid)?;
+        let scene = GpuScene::streamed(ctx, bindings, base, meta.height_scale, &shape)?;
+        let ratio = meta.colour_ratio;
+        let loader = TileLoader::with_prepare(archive, options.threads, move |_, tile| slot_layers(&tile, side, ratio));
+        let mut stream = TileStream {
+            path: path.to_owned(),
+            meta,
+            options,
+            loader,
+            cache: SlotCache::new(slots),
+            scene,
+            tallest: HashMap::new(),
+            failed: HashSet::new(),
+            slot_bytes,
+            pinned: pinned.len() as u32,
+            frame_needs: needed,
+            arrived: Vec::new(),
+        };
+        stream.load_pinned(ctx, &pinned)?;
+        Ok(stream)
+    }
+
+    /// The scene the renderer draws: pass it to [`crate::Renderer::render`] after
+    /// [`TileStream::prepare`].
+    pub fn scene(&self) -> &GpuScene {
+        &self.scene
+    }
+
+    /// The tileset's metadata.
+    pub fn meta(&self) -> &TilesetMeta {
+        &self.meta
+    }
+
+    /// The archive's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The options it streams with.
+    pub fn options(&self) -> StreamOptions {
+        self.options
+    }
+
+    /// The cache's slots.
+    pub fn slots(&self) -> u32 {
+        self.cache.capacity()
+    }
+
+    /// The bytes one slot takes on the GPU.
+    pub fn slot_bytes(&self) -> u64 {
+        self.slot_bytes
+    }
+
+    /// Makes the scene ready to draw the view of `camera` on an image of `size`: selects
+    /// the tiles, asks for those not resident, writes those that have arrived and the
+    /// tile table. [`Uploads::Complete`] waits until every tile the frame selected is
+    /// resident (or has failed), so the frame is drawn at its full level of detail
+    /// (`render`, `compare`); [`Uploads::AtMost`] writes at most that many of the tiles
+    /// that have arrived, without waiting, and draws the rest from their ancestors (a
+    /// viewer's frame, which must not stall).
+    pub fn prepare(
+        &mut self,
+        ctx: &GpuContext,
+        camera: &Camera,
+        size: ImageSize,
+        uploads: Uploads,
+    ) -> Result<StreamFrame, GpuError> {
+        let started = Instant::now();
+        self.cache.begin_frame();
+        let view = LodView::new(camera, size);
+        let tallest = &self.tallest;
+        let selection = lod::select(&self.meta, &view, self.options.max_error_px, &|k| tallest.get(&k).copied());
+        // What the frame draws from now is kept through its loads: each selected tile
+        // or the ancestor it falls back on.
+        for t in &selection.tiles {
+            self.cache.resident_ancestor(t.key, self.meta.levels);
+        }
+        let missing: Vec<TileKey> =
+            load_order(&selection.tiles, &self.cache).into_iter().filter(|k| !self.failed.contains(k)).collect();
+        let arrived: HashSet<TileKey> = self.arrived.iter().map(|l| l.key).collect();
+        let wanted: Vec<TileKey> = missing.iter().copied().filter(|k| !arrived.contains(k)).collect();
+        self.loader.want(&wanted);
+        let mut frame = StreamFrame { tiles_drawn: selection.per_level.clone(), ..Default::default() };
+        self.frame_needs = self.pinned + selection.tiles.len() as u32;
+        match uploads {
+            Uploads::Complete => {
+                let mut waiting: HashSet<TileKey> = missing.into_iter().collect();
+                for loaded in std::mem::take(&mut self.arrived) {
+                    waiting.remove(&loaded.key);
+                    self.accept(ctx, loaded, false, true, &mut frame)?;
+                }
+                while !waiting.is_empty() {
+                    let Some(loaded) = self.loader.next(TILE_WAIT) else {
+                        return Err(GpuError::Stream {
+                            path: self.path.clone(),
+                            reason: format!("{} tiles did not arrive within {} s", waiting.len(), TILE_WAIT.as_secs()),
+                        });
+                    };
+                    waiting.remove(&loaded.key);
+                    self.accept(ctx, loaded, false, true, &mut frame)?;
+                }
+            }
+            Uploads::AtMost(n) => {
+                self.arrived.extend(self.loader.take());
+                let now: Vec<_> = self.arrived.drain(..n.min(self.arrived.len())).collect();
+                for loaded in now {
+                    self.accept(ctx, loaded, false, false, &mut frame)?;
+                }
+            }
+        }
+        let mut table = TileTable::build(&self.meta, &selection, &mut self.cache);
+        table.fill_empty(&self.meta, &self.cache);
+        self.scene.write_table(ctx, &table.words());
+        frame.from_ancestor = table.from_ancestor;
+        frame.pending = self.loader.pending() + self.arrived.len();
+        frame.resident = self.cache.len();
+        frame.gpu_bytes = self.scene.tiled_texture_bytes() + table.words().len() as u64 * 4;
+        frame.load_ms = started.elapsed().as_secs_f64() * 1e3;
+        Ok(frame)
+    }
+
+    /// Loads the pinned root tiles before the first frame.
+    fn load_pinned(&mut self, ctx: &GpuContext, keys: &[TileKey]) -> Result<(), GpuError> {
+        self.loader.want(keys);
+        let mut frame = StreamFrame::default();
+        for _ in keys {
+            let Some(loaded) = self.loader.next(TILE_WAIT) else {
+                return Err(GpuError::Stream {
+                    path: self.path.clone(),
+                    reason: "the root tiles did not arrive".into(),
+                });
+            };
+            self.accept(ctx, loaded, true, true, &mut frame)?;
+        }
+        // A root tile that fails leaves nothing to fall back on: the tileset cannot be
+        // drawn.
+        if let Some((key, why)) = frame.failures.first() {
+            return Err(GpuError::Stream {
+                path: self.path.clone(),
+                reason: format!("root tile {}/{} of level {}: {why}", key.x, key.y, key.level),
+            });
+        }
+        Ok(())
+    }
+
+    /// Takes one finished read: writes the tile into a slot (`pinned` for the root
+    /// levels) and shares aprons with its resident neighbours, or records its failure.
+    /// A cache with no slot left for it is an error in a `complete` frame (the frame
+    /// cannot be drawn as asked), and in a viewer's frame leaves it to a later one.
+    fn accept(
+        &mut self,
+        ctx: &GpuContext,
+        loaded: Loaded<Result<SlotLayers, String>>,
+        pinned: bool,
+        complete: bool,
+        frame: &mut StreamFrame,
+    ) -> Result<(), GpuError> {
+        let key = loaded.key;
+        let layers = match loaded.result {
+            Ok(Some(Ok(layers))) => Ok(layers),
+            Ok(Some(Err(why))) => Err(why),
+            Ok(None) => Err("missing from the archive".to_owned()),
+            Err(e) => Err(e.to_string()),
+        };
+        let layers = match layers {
+            Ok(layers) => layers,
+            Err(why) => {
+                self.failed.insert(key);
+                frame.failures.push((key, why));
+                return Ok(());
+            }
+        };
+        let placed = match self.cache.insert(key, pinned) {
+            Ok(placed) => placed,
+            Err(full) if complete => {
+                return Err(GpuError::CacheTooSmall {
+                    cache_mib: self.options.cache_bytes as f64 / f64::from(1 << 20),
+                    slots: full.capacity,
+                    needed: self.frame_needs,
+                    slot_mib: self.slot_bytes as f64 / f64::from(1 << 20),
+                })
+            }
+            Err(_) => return Ok(()),
+        };
+        if let Some(evicted) = placed.evicted {
+            self.tallest.remove(&evicted);
+        }
+        self.scene.write_slot(ctx, placed.slot, &layers);
+        self.tallest.insert(key, layers.tallest);
+        self.share_aprons(ctx, key, placed.slot);
+        frame.tiles_loaded += 1;
+        Ok(())
+    }
+
+    /// Copies, on the GPU, each resident neighbour's texels of the same level into the
+    /// apron of `key`'s colour layer (`slot`), and `key`'s into theirs, at every mip
+    /// level: the aprons a whole upload fills from the whole texture.
+    fn share_aprons(&self, ctx: &GpuContext, key: TileKey, slot: u32) {
+        let (across, down) = self.meta.level_tiles(key.level);
+        let texture = self.scene.color_layers();
+        let side = self.scene.plan().color.tile[0];
+        let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("aprons") });
+        for (dx, dy) in [(-1i64, -1i64), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
+            let (nx, ny) = (i64::from(key.x) + dx, i64::from(key.y) + dy);
+            if nx < 0 || ny < 0 || nx >= i64::from(across) || ny >= i64::from(down) {
+                continue;
+            }
+            let neighbour = TileKey { level: key.level, x: nx as u32, y: ny as u32 };
+            let Some(other) = self.cache.peek(neighbour) else { continue };
+            // A strip along the area's edge takes the corner beyond it too: there the
+            // whole texture repeats its edge, which the neighbour's own apron holds.
+            let edges =
+                |x: u32, y: u32| Edges { west: x == 0, east: x + 1 == across, north: y == 0, south: y + 1 == down };
+            for level in 0..COLOR_MIP_LEVELS {
+                let into_key = ApronCopy { from: other, to: slot, dx, dy, edges: edges(key.x, key.y) };
+                let into_other =
+                    ApronCopy { from: slot, to: other, dx: -dx, dy: -dy, edges: edges(neighbour.x, neighbour.y) };
+                into_key.record(&mut encoder, texture, side, level);
+                into_other.record(&mut encoder, texture, side, level);
+            }
+        }
+        ctx.queue.submit([encoder.finish()]);
+    }
+}
+
+/// The root levels a cache pins: the root, and the level below it where there is one.
+fn root_keys(meta: &TilesetMeta) -> Vec<TileKey> {
+    let root = TileKey::root(meta.levels);
+    let mut keys = vec![root];
+    if let Some(children) = root.children() {
+        keys.extend(children.into_iter().filter(|c| meta.has_tile(c.level, c.x, c.y)));
+    }
+    keys
+}
+
+/// Which edges of the area a tile lies on.
+#[derive(Clone, Copy, Debug)]
+struct Edges {
+    west: bool,
+    east: bool,
+    north: bool,
+    south: bool,
+}
+
+/// One apron shared between colour layers: `from`'s texels next to layer `to` copied
+/// into `to`'s apron on that side; `from` lies `(dx, dy)` tiles from `to`, which lies
+/// on the area's `edges`.
+#[derive(Clone, Copy, Debug)]
+struct ApronCopy {
+    from: u32,
+    to: u32,
+    dx: i64,
+    dy: i64,
+    edges: Edges,
+}
+
+impl ApronCopy {
+    /// Records the copy at mip level `level`; `side` is a colour tile's side at level 0
+    /// (aprons are [`COLOR_APRON`] texels there, halving with each level).
+    fn record(&self, encoder: &mut wgpu::CommandEncoder, texture: &wgpu::Texture, side: u32, level: u32) {
+        let a = COLOR_APRON >> level;
+        let [t, _] = level_size(side, side, level);
+        // Per axis: where the strip starts in the neighbour, where it goes in this layer,
+        // and how wide it is (a layer's interior is [a, a + t)). Along the axis the two
+        // tiles share, the strip takes the apron beyond an edge of the area as well.
+        let span = |d: i64, low_edge: bool, high_edge: bool| match d {
+            -1 => (t, 0, a),
+            1 => (a, a + t, a),
+            _ => {
+                let start = if low_edge { 0 } else { a };
+                let end = if high_edge { 2 * a + t } else { a + t };
+                (start, start, end - start)
+            }
+        };
+        let e = self.edges;
+        let ((sx, tx, w), (sy, ty, h)) = (span(self.dx, e.west, e.east), span(self.dy, e.north, e.south));
+        let at = |layer: u32, x: u32, y: u32| wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: level,
+            origin: wgpu::Origin3d { x, y, z: layer },
+            aspect: wgpu::TextureAspect::All,
+        };
+        let extent = wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 };
+        encoder.copy_texture_to_texture(at(self.from, sx, sy), at(self.to, tx, ty), extent);
+    }
+}
