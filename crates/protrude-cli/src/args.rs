@@ -5,7 +5,9 @@ use clap::Args;
 use glam::Vec3;
 use protrude::{Camera, DebugView, ImageSize, Lighting, MarchSettings, RenderSettings, Scene, SteepSettings, Sun};
 use protrude_gpu::stream::{DEFAULT_CACHE_MIB, DEFAULT_MAX_ERROR_PX};
-use protrude_gpu::{AdapterPreference, Backend, GpuContext, GpuScene, Renderer, StreamFrame, StreamOptions, TileStream};
+use protrude_gpu::{
+    AdapterPreference, Backend, GpuContext, GpuScene, Renderer, StreamFrame, StreamOptions, TileStream,
+};
 use protrude_gpu::{Tiling, Uploads};
 use std::path::{Path, PathBuf};
 
@@ -408,7 +410,7 @@ pub struct DrawArgs {
 /// The ground on the GPU: a scene uploaded whole, or a tileset streamed.
 pub enum Ground {
     /// Uploaded whole.
-    Whole(GpuScene),
+    Whole(Box<GpuScene>),
     /// Streamed, with the report of the last frame it was made ready for.
     Streamed(Box<TileStream>, Option<StreamFrame>),
 }
@@ -472,7 +474,9 @@ impl Prepared {
         let scene = match &tileset {
             Some(path) => {
                 if !args.scene.models.is_empty() || args.scene.street_cars > 0 || args.scene.height_scale.is_some() {
-                    bail!("--stream draws the tileset as built: --model, --street-cars and --height-scale do not apply");
+                    bail!(
+                        "--stream draws the tileset as built: --model, --street-cars and --height-scale do not apply"
+                    );
                 }
                 protrude::tileset::open_overview(path, OVERVIEW_SIDE)?.0
             }
@@ -490,7 +494,7 @@ impl Prepared {
             }
             (Some(renderer), None) => {
                 let gpu_scene = renderer.upload_tiled(&scene, tiling)?;
-                Some((renderer, Ground::Whole(gpu_scene)))
+                Some((renderer, Ground::Whole(Box::new(gpu_scene))))
             }
             (None, Some(_)) => bail!("--stream draws on a GPU; the exact CPU tracer draws a tileset whole"),
             (None, None) => None,

@@ -122,7 +122,7 @@ fn a_tileset_streamed_at_no_error_draws_the_frames_of_its_level_0_uploaded_whole
         let whole = gpu.renderer.upload_tiled(&scene, Tiling { tile_texels: 32 }).unwrap();
         let mut stream = gpu.renderer.open_stream(&path, options(0.0, 64)).unwrap();
         for (k, camera) in whole_views().iter().enumerate() {
-            for (name, settings) in [("unlit", RenderSettings::default()), ("lit", lit.clone())] {
+            for (name, settings) in [("unlit", RenderSettings::default()), ("lit", lit)] {
                 let expected = gpu.renderer.render(&whole, camera, Method::ProtrudedExact, &settings, size).unwrap();
                 let (frame, report) = streamed_frame(gpu, &mut stream, camera, &settings, size);
                 assert_eq!(report.from_ancestor, 0, "{}: view {k}: {report:?}", gpu.name);

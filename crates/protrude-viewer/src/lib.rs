@@ -97,6 +97,7 @@ pub mod camera;
 mod capture;
 pub mod compose;
 pub mod error;
+mod gpu_ground;
 pub mod ground;
 mod input;
 mod overlay;
@@ -129,6 +130,8 @@ pub use error::ViewerError;
 use protrude::{Camera, ImageSize, Method, RenderSettings, Scene};
 use protrude_gpu::{Backend, Tiling};
 use std::path::PathBuf;
+
+pub use gpu_ground::{StreamSource, UPLOADS_PER_FRAME};
 
 /// A scripted camera motion, for tests and demos.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -198,6 +201,9 @@ pub struct ViewerOptions {
     /// Print one `TRACE` line per frame on stdout (pass, samples, render scale,
     /// eye, mode, ...): for tests and scripts that drive the window.
     pub trace: bool,
+    /// A tileset to stream instead of uploading `scene` (then `scene` is its overview:
+    /// the views and the ground under the camera come from it).
+    pub stream: Option<StreamSource>,
     /// The time the automatic render scale aims for, in milliseconds: the method
     /// pass's GPU time where the adapter has timestamp queries, else the frame
     /// interval.
@@ -228,6 +234,7 @@ impl ViewerOptions {
             scene_source: None,
             trace: false,
             lose_device_at: None,
+            stream: None,
             frame_budget_ms: 20.0,
         }
     }

@@ -28,6 +28,8 @@ pub(crate) struct FrameKey {
     pub settings: RenderSettings,
     pub height_scale: f32,
     pub window: ImageSize,
+    /// The ground's generation (a streamed tileset's tile writes change the image).
+    pub ground: u64,
 }
 
 /// The frame to draw.
@@ -116,6 +118,7 @@ mod tests {
             settings: RenderSettings::default(),
             height_scale: 0.5,
             window: ImageSize::new(64, 48).unwrap(),
+            ground: 0,
         }
     }
 

@@ -3,12 +3,12 @@
 
 use crate::args::{DrawArgs, Prepared};
 use crate::measure::{measure, opt, side_by_side, stream_line, MethodReport, Truth};
-use protrude::tileset::Archive;
-use protrude_gpu::{StreamFrame, TileStream};
-use protrude_truth::TilesetSurface;
 use anyhow::{Context, Result};
 use clap::Args;
+use protrude::tileset::Archive;
 use protrude::{frame::save_png_attributed, Method};
+use protrude_gpu::{StreamFrame, TileStream};
+use protrude_truth::TilesetSurface;
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -238,7 +238,8 @@ fn print_table(r: &Report) {
         }
     }
     if let Some(s) = &r.stream {
-        let peak = s.peak_memory_bytes.map(|b| format!("; process peak memory {:.0} MiB", b as f64 / f64::from(1 << 20)));
+        let peak =
+            s.peak_memory_bytes.map(|b| format!("; process peak memory {:.0} MiB", b as f64 / f64::from(1 << 20)));
         println!("{}{}", s.line, peak.unwrap_or_default());
     }
     println!("image (truth, then each method; classes below): {}", r.image);

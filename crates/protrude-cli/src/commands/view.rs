@@ -1,6 +1,6 @@
 //! `protrude view`: the interactive viewer (winit + egui on wgpu).
 
-use crate::args::{CameraArgs, MarchArgs, SceneArgs};
+use crate::args::{CameraArgs, MarchArgs, SceneArgs, StreamArgs};
 use anyhow::{Context, Result};
 use clap::Args;
 use protrude::{builtin, ImageSize, Method};
@@ -15,6 +15,8 @@ pub struct ViewerArgs {
     // on `render`.
     #[command(flatten)]
     scene: SceneArgs,
+    #[command(flatten)]
+    stream: StreamArgs,
     /// The method shown first (default protruded-exact; any of them, switch in the
     /// window).
     #[arg(long)]
@@ -85,9 +87,18 @@ const DEFAULT_SCENE: &str = "city";
 /// Runs the command.
 pub fn run(args: ViewerArgs) -> Result<()> {
     // Opened as every command opens one (`protrude::open_scene`), with the models.
-    let scene = args.scene.load(DEFAULT_SCENE)?;
+    // A streamed tileset opens as its overview (views, the ground under the camera), the
+    // GPU drawing its tiles as they arrive.
+    let tileset = args.stream.tileset(args.scene.scene.as_deref())?;
+    let scene = match &tileset {
+        Some(path) => protrude::tileset::open_overview(path, crate::args::OVERVIEW_SIDE)?.0,
+        None => args.scene.load(DEFAULT_SCENE)?,
+    };
     let scene_name = args.scene.scene.clone().unwrap_or_else(|| DEFAULT_SCENE.to_owned());
     let mut options = ViewerOptions::new(scene);
+    if let Some(path) = tileset {
+        options.stream = Some(protrude_viewer::StreamSource { path, options: args.stream.options()? });
+    }
     let view = CameraArgs {
         view: args.view.clone(),
         eye: args.eye.clone(),

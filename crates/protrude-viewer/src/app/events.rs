@@ -4,6 +4,7 @@
 use super::Viewer;
 use crate::camera::{CameraController, CameraMode};
 use crate::error::ViewerError;
+use crate::gpu_ground::GpuGround;
 use crate::input::{self, CameraMove, Command, Input, Key};
 use crate::ui::UiActions;
 use crate::window::{Flow, Surface};
@@ -151,11 +152,17 @@ impl Viewer {
             position: Some(at),
             scale: crate::ground::metre(&self.scene),
         };
+        if self.ground_gpu.is_streamed() {
+            return Err(ViewerError::InvalidOption {
+                name: "model",
+                reason: "a streamed tileset is drawn as built; stand models in a scene instead".into(),
+            });
+        }
         let model = protrude_gltf::load_placed(&placement, at)?;
         let mut scene = self.scene.clone();
         scene.add_model(model)?;
         let tiling = protrude_gpu::Tiling { tile_texels: self.tile_texels };
-        self.gpu_scene = self.renderer.upload_tiled(&scene, tiling)?;
+        self.ground_gpu = GpuGround::Whole(Box::new(self.renderer.upload_tiled(&scene, tiling)?));
         self.scene = scene;
         self.drawn = false;
         self.refiner = crate::refine::Refiner::default();
@@ -195,7 +202,7 @@ impl Viewer {
         self.viewpoint = (self.viewpoint + 1) % self.viewpoints.len();
         let mode = self.camera.mode;
         let speed = self.camera.fly_speed;
-        self.camera = CameraController::new(&self.viewpoints[self.viewpoint], self.gpu_scene.bounds());
+        self.camera = CameraController::new(&self.viewpoints[self.viewpoint], self.ground_gpu.scene().bounds());
         self.camera.mode = mode;
         self.camera.fly_speed = speed;
         self.readout.status = Some(format!("viewpoint {} of {}", self.viewpoint + 1, self.viewpoints.len()));
@@ -216,7 +223,7 @@ impl Viewer {
     fn reset_camera(&mut self) {
         let mode = self.camera.mode;
         let speed = self.camera.fly_speed;
-        self.camera = CameraController::new(&self.initial_camera, self.gpu_scene.bounds());
+        self.camera = CameraController::new(&self.initial_camera, self.ground_gpu.scene().bounds());
         self.camera.mode = mode;
         self.camera.fly_speed = speed;
     }
@@ -249,7 +256,7 @@ impl Viewer {
             // Down into the longest street, flying, at walking pace.
             let street = protrude::views::street_view(&self.scene);
             let speed = self.camera.fly_speed;
-            self.camera = CameraController::new(&street, self.gpu_scene.bounds());
+            self.camera = CameraController::new(&street, self.ground_gpu.scene().bounds());
             self.camera.mode = CameraMode::Fly;
             self.camera.fly_speed = speed;
         }
@@ -271,14 +278,21 @@ impl Viewer {
     /// screenshots record it, the CPU views and the ground read it), and tells the GPU
     /// scene and the camera's bounds. A value the scene refuses changes nothing.
     fn set_height_scale(&mut self, height_scale: f32) -> Result<(), ViewerError> {
+        if self.ground_gpu.is_streamed() {
+            return Err(ViewerError::InvalidOption {
+                name: "height scale",
+                reason: "a streamed tileset is drawn at the height scale it was built with".into(),
+            });
+        }
         let before = self.scene.height_scale();
         self.scene.set_height_scale(height_scale)?;
-        if let Err(e) = self.gpu_scene.set_height_scale(height_scale) {
+        let GpuGround::Whole(gpu_scene) = &mut self.ground_gpu else { return Ok(()) };
+        if let Err(e) = gpu_scene.set_height_scale(height_scale) {
             // The same checks as the scene's: not expected, but keep the two equal.
             self.scene.set_height_scale(before)?;
             return Err(e.into());
         }
-        self.camera.set_bounds(self.gpu_scene.bounds());
+        self.camera.set_bounds(self.ground_gpu.scene().bounds());
         Ok(())
     }
 

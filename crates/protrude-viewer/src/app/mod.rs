@@ -14,6 +14,7 @@ use crate::camera::{CameraController, CameraMode};
 use crate::capture::{Screenshots, WindowCapture};
 use crate::compose::Compose;
 use crate::error::ViewerError;
+use crate::gpu_ground::{GpuGround, StreamSource};
 use crate::input::Input;
 use crate::overlay::Overlay;
 use crate::refine::{FrameKey, Pass, Refiner};
@@ -25,13 +26,16 @@ use crate::window::{self, Flow, NextFrame, Surface, WindowApp, WindowSpec};
 use crate::{ViewerOptions, ViewerReport};
 use protrude::scene::MAX_RELATIVE_HEIGHT_SCALE;
 use protrude::{Camera, ImageSize, Scene};
-use protrude_gpu::{FrameTargets, GpuContext, GpuScene, Renderer};
+use protrude_gpu::{FrameTargets, GpuContext, Renderer};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 use winit::event::WindowEvent;
 
 mod events;
+
+/// How often a still view looks for streamed tiles that have arrived.
+const STREAM_POLL: std::time::Duration = std::time::Duration::from_millis(30);
 
 /// Opens the window, runs the viewer in it, and once it closes saves the scripted
 /// run's screenshot and reports.
@@ -75,8 +79,10 @@ struct Viewer {
     targets: Option<FrameTargets>,
     /// Whether `targets` has been drawn into since it was made.
     drawn: bool,
-    gpu_scene: GpuScene,
+    ground_gpu: GpuGround,
     renderer: Renderer,
+    /// The streamed tileset, to open again on a new device.
+    stream_source: Option<StreamSource>,
 
     scene: Scene,
     controls: Controls,
@@ -118,6 +124,7 @@ impl Viewer {
     /// Uploads the scene to `ctx` and sets up the panel for `surface`.
     fn new(options: ViewerOptions, ctx: GpuContext, surface: &Surface) -> Result<Self, ViewerError> {
         let ViewerOptions { scene, camera, method, settings, tiling, .. } = options;
+        let stream_source = options.stream.clone();
         let scene_source = options.scene_source.clone().unwrap_or_else(|| scene.name.clone());
 
         let gpu_errors = Arc::new(Mutex::new(None));
@@ -129,7 +136,7 @@ impl Viewer {
         let adapter = ctx.adapter_label.clone();
         let timestamps = ctx.timestamps;
         let renderer = Renderer::new(ctx)?;
-        let gpu_scene = renderer.upload_tiled(&scene, tiling)?;
+        let ground_gpu = GpuGround::open(&renderer, &scene, tiling, stream_source.as_ref())?;
 
         let initial_camera = camera.unwrap_or_else(|| protrude::views::default_view(&scene));
         let mut camera = CameraController::new(&initial_camera, scene.bounds());
@@ -156,11 +163,7 @@ impl Viewer {
             surface_format: format!("{:?}", surface.format()),
             scene_name: scene.name.clone(),
             height_scale,
-            ground_tiles: {
-                let grid = gpu_scene.ground_tiles();
-                let [across, down] = grid.counts();
-                format!("ground: {across}x{down} tiles of {}x{} texels", grid.tile[0], grid.tile[1])
-            },
+            ground_tiles: ground_gpu.status(),
             attribution: scene.attribution.clone(),
             ..Default::default()
         };
@@ -173,8 +176,9 @@ impl Viewer {
             compose,
             targets: None,
             drawn: false,
-            gpu_scene,
+            ground_gpu,
             renderer,
+            stream_source,
             scene,
             controls,
             readout,
@@ -214,7 +218,8 @@ impl Viewer {
         self.readout.adapter = ctx.adapter_label.clone();
         self.readout.timestamps = ctx.timestamps;
         let renderer = Renderer::new(ctx)?;
-        self.gpu_scene = renderer.upload_tiled(&self.scene, protrude_gpu::Tiling { tile_texels: self.tile_texels })?;
+        let tiling = protrude_gpu::Tiling { tile_texels: self.tile_texels };
+        self.ground_gpu = GpuGround::open(&renderer, &self.scene, tiling, self.stream_source.as_ref())?;
         self.renderer = renderer;
         self.targets = None;
         self.drawn = false;
@@ -261,7 +266,8 @@ impl Viewer {
         let camera = self.camera.camera();
         if let Some(targets) = &self.targets {
             let c = &self.controls;
-            match self.renderer.draw_jittered(targets, &self.gpu_scene, &camera, jitter, c.method, &c.settings) {
+            match self.renderer.draw_jittered(targets, self.ground_gpu.scene(), &camera, jitter, c.method, &c.settings)
+            {
                 Ok(()) => {
                     self.drawn = true;
                     self.compose_n = Some(n);
@@ -300,7 +306,13 @@ impl Viewer {
         let size = ImageSize::new(width, height)?;
         let camera = self.camera.camera();
         let c = &self.controls;
-        let frame = self.renderer.render(&self.gpu_scene, &camera, c.method, &c.settings, size)?;
+        if self.ground_gpu.is_streamed() {
+            // A screenshot is a still image: every tile of its view at its level.
+            if let GpuGround::Streamed { stream, .. } = &mut self.ground_gpu {
+                stream.prepare(self.renderer.context(), &camera, size, protrude_gpu::Uploads::Complete)?;
+            }
+        }
+        let frame = self.renderer.render(self.ground_gpu.scene(), &camera, c.method, &c.settings, size)?;
         let info = crate::shot::ShotInfo {
             scene: self.scene_source.clone(),
             height_scale: self.scene.height_scale(),
@@ -326,7 +338,7 @@ impl Viewer {
             unit: if in_metres { "m" } else { "units" },
             lat_lon: self.scene.geo.map(|g| g.format(eye.truncate())),
         });
-        let top = self.gpu_scene.bounds().1.z;
+        let top = self.ground_gpu.scene().bounds().1.z;
         let uv = self.scene.base.uv(eye.truncate());
         let inside = uv.cmpge(glam::Vec2::ZERO).all() && uv.cmple(glam::Vec2::ONE).all();
         self.readout.hint = ui::method_hint(self.controls.method, inside && eye.z < top);
@@ -365,6 +377,18 @@ impl Viewer {
             self.viewpoints.len(),
             self.input.held_seconds(),
         );
+        if let Some(f) = self.ground_gpu.last_frame() {
+            // A streamed tileset's frame: what it drew from, and what is still coming.
+            println!(
+                "TRACE stream frame={} resident={} pending={} from_ancestor={} loaded={} gpu_bytes={}",
+                self.timer.frames(),
+                f.resident,
+                f.pending,
+                f.from_ancestor,
+                f.tiles_loaded,
+                f.gpu_bytes
+            );
+        }
     }
 
     /// What the session did.
@@ -429,12 +453,25 @@ impl WindowApp for Viewer {
 
         self.read_gpu_time(start);
         let (width, height) = surface.size();
+        let window = ImageSize::new(width, height).unwrap_or(ImageSize { width: 1, height: 1 });
+        // A streamed tileset: the tiles this view needs asked for, those arrived written.
+        match self.ground_gpu.prepare(&self.renderer, &self.camera.camera(), window) {
+            Ok(failures) => {
+                for line in failures {
+                    eprintln!("warning: {line}");
+                    self.readout.status = Some(line);
+                }
+            }
+            Err(e) => self.readout.status = Some(e.to_string()),
+        }
+        self.readout.ground_tiles = self.ground_gpu.status();
         let key = FrameKey {
             camera: self.camera.camera(),
             method: self.controls.method,
             settings: self.controls.settings,
             height_scale: self.scene.height_scale(),
-            window: ImageSize::new(width, height).unwrap_or(ImageSize { width: 1, height: 1 }),
+            window,
+            ground: self.ground_gpu.generation(),
         };
         let busy = motion.any() || settling || self.input.dragging() || self.controls.continuous;
         let busy = busy || self.script.drives_frames() && self.script.moves();
@@ -527,6 +564,10 @@ impl WindowApp for Viewer {
     fn next_frame(&self) -> NextFrame {
         if self.animating() {
             return NextFrame::Now;
+        }
+        if self.ground_gpu.refining() {
+            // Tiles are on their way: look again shortly.
+            return NextFrame::At(Instant::now() + STREAM_POLL);
         }
         match [self.repaint_at, self.refiner.next_frame()].into_iter().flatten().min() {
             Some(at) => NextFrame::At(at),
