@@ -202,7 +202,7 @@ impl GpuScene {
     }
 
     /// Writes a streamed tile's layers into slot `slot` (see [`crate::stream`]).
-    pub(crate) fn write_slot(&self, ctx: &GpuContext, slot: u32, layers: &crate::stream::SlotLayers) {
+    pub(crate) fn write_slot(&self, ctx: &GpuContext, slot: u32, layers: &crate::slot::SlotLayers) {
         let side = self.plan.height.tile;
         write_layer(ctx, &self.views.heightmap_texture, slot, &layers.heights, side);
         let atlas = pyramid::AtlasLayout { side: side[0] }.layer_size();

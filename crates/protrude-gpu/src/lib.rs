@@ -54,6 +54,7 @@ pub mod pyramid;
 pub mod readback;
 pub mod renderer;
 pub mod shaders;
+pub mod slot;
 pub mod stream;
 pub mod targets;
 mod textures;
