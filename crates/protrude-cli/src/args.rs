@@ -352,7 +352,7 @@ pub struct StreamArgs {
     pub cache_mib: u64,
     /// With --stream: the most pixels one texel of a drawn tile may cover (0: every tile
     /// in view at level 0, full resolution).
-    #[arg(long, value_name = "PX", default_value_t = DEFAULT_MAX_ERROR_PX)]
+    #[arg(long, value_name = "PX", default_value_t = DEFAULT_MAX_ERROR_PX, allow_negative_numbers = true)]
     pub max_error: f32,
 }
 
@@ -373,6 +373,14 @@ impl StreamArgs {
             Some(s) => bail!("--stream draws a tileset (.pmtiles), not '{s}'; build one with `protrude tiles build`"),
             None => bail!("--stream needs --scene FILE.pmtiles"),
         }
+    }
+
+    /// Refuses methods other than protruded-exact with --stream, before a GPU is opened.
+    pub fn check_methods(&self, methods: &[protrude::Method]) -> Result<()> {
+        if let Some(m) = methods.iter().find(|m| self.stream && **m != protrude::Method::ProtrudedExact) {
+            bail!("--stream draws with protruded-exact, not {m}: the other methods read a scene uploaded whole");
+        }
+        Ok(())
     }
 
     /// The stream's options, checked.

@@ -218,3 +218,60 @@ fn bad_input_is_one_line_naming_what_is_wrong() {
     let e = fails(&protrude(&dir, &["tiles", "merge", "ok.pmtiles", "--out", "m.pmtiles"]));
     assert!(e.contains("ok.pmtiles") && e.contains("shard"), "{e}");
 }
+
+#[test]
+fn a_tileset_streamed_renders_and_compares_against_its_full_resolution_truth() {
+    let dir = scratch("tiles-stream");
+    ok(&protrude(
+        &dir,
+        &["tiles", "build", "block", "--out", "block.pmtiles", "--tile-side", "32", "--quality", "lossless"],
+    ));
+    let out = protrude(&dir, &["render", "--scene", "block.pmtiles", "--stream", "--size", "96x72", "--out", "s.png"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success() && stderr.contains("no GPU adapter") && std::env::var("PROTRUDE_REQUIRE_BACKENDS").is_err()
+    {
+        eprintln!("skipped: {stderr}");
+        return;
+    }
+    let text = ok(&out);
+    assert!(text.contains("streamed: tiles drawn") && text.contains("cache slots resident"), "{text}");
+    assert!(dir.join("s.png").exists());
+    // At no error every tile in view is at level 0: the exact method matches the truth
+    // traced from level 0, class for class.
+    let json = ok(&protrude(
+        &dir,
+        &[
+            "compare",
+            "--scene",
+            "block.pmtiles",
+            "--stream",
+            "--max-error",
+            "0",
+            "--size",
+            "96x72",
+            "--methods",
+            "protruded-exact",
+            "--repeat",
+            "0",
+            "--json",
+            "--out",
+            "c.png",
+        ],
+    ));
+    let report: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(report["methods"][0]["coverage_mismatch"], 0.0, "{report}");
+    let stream = &report["stream"];
+    let drawn = stream["tiles_drawn"].as_array().unwrap();
+    assert!(drawn[0].as_u64().unwrap() > 0 && drawn[1..].iter().all(|n| n == 0), "{stream}");
+    assert!(stream["gpu_bytes"].as_u64().unwrap() <= stream["cache_bytes"].as_u64().unwrap(), "{stream}");
+    assert!(stream["peak_memory_bytes"].as_u64().is_some_and(|b| b > 0), "{stream}");
+    // What streaming refuses, each in one line naming the option.
+    let e = fails(&protrude(&dir, &["render", "--scene", "block", "--stream", "--out", "x.png"]));
+    assert!(e.contains("--stream") && e.contains(".pmtiles"), "{e}");
+    let e = fails(&protrude(&dir, &["render", "--scene", "block.pmtiles", "--stream", "--cache-mib", "0"]));
+    assert!(e.contains("--cache-mib"), "{e}");
+    let e = fails(&protrude(&dir, &["render", "--scene", "block.pmtiles", "--stream", "--max-error", "-1"]));
+    assert!(e.contains("--max-error"), "{e}");
+    let e = fails(&protrude(&dir, &["render", "--scene", "block.pmtiles", "--stream", "--method", "mesh"]));
+    assert!(e.contains("protruded-exact"), "{e}");
+}

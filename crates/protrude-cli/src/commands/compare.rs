@@ -112,7 +112,12 @@ const TRUTH_TILES: usize = 32;
 
 /// Runs the command.
 pub fn run(args: CompareArgs) -> Result<()> {
-    let methods = Method::parse_list(&args.methods)?;
+    // Streamed, `all` is the one method that draws a stream.
+    let methods = match args.draw.stream.stream && args.methods.trim() == "all" {
+        true => vec![Method::ProtrudedExact],
+        false => Method::parse_list(&args.methods)?,
+    };
+    args.draw.stream.check_methods(&methods)?;
     let truth_samples = crate::args::truth_samples(args.truth_samples)?;
     let Prepared { scene, tileset, size, camera, settings, mut gpu } = Prepared::new(&args.draw, "box")?;
 

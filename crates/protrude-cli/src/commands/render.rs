@@ -35,6 +35,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         return from_screenshot(&args, shot);
     }
     let method = args.method.as_deref().map(Method::from_name).transpose()?.unwrap_or(Method::DEFAULT);
+    args.draw.stream.check_methods(&[method])?;
     let Prepared { scene, size, camera, settings, gpu, .. } = Prepared::new(&args.draw, "city")?;
     let Some((renderer, mut ground)) = gpu else {
         return run_on_cpu(&scene, &camera, size, method, &settings, args.out);

@@ -10,8 +10,10 @@
 //! - [`timing`]: timing one contender's frames;
 //! - [`report`]: the rows, the ratios, and the per-view summary the charts show;
 //! - [`table`], [`markdown`] and [`charts`]: the printed table, `bench.md`, and the
-//!   two SVG charts.
+//!   two SVG charts;
+//! - [`areas`]: `--areas`, a streamed tileset's cost and memory against its area.
 
+pub mod areas;
 pub mod charts;
 pub mod contenders;
 pub mod markdown;
@@ -101,6 +103,25 @@ pub struct BenchArgs {
     /// main rows stay unlit.
     #[command(flatten)]
     light: LightArgs,
+    /// Instead of the method benchmark: the streaming area series. The generated city of
+    /// each size (km a side, comma separated, e.g. 1,4,16,32) is built as a tileset (once,
+    /// kept in --out/areas) and drawn streamed with protruded-exact, framed whole from the
+    /// air and from a street; GPU time and memory against the area, with mesh's memory
+    /// for the same area beside them. Writes areas.md, areas.json and areas.svg.
+    #[arg(long, value_name = "KM,...")]
+    areas: Option<String>,
+    /// Image size of the area series, WxH.
+    #[arg(long, default_value = "1000x1000")]
+    area_size: String,
+    /// The area series' tile cache, MiB.
+    #[arg(long, value_name = "MIB", default_value_t = protrude_gpu::stream::DEFAULT_CACHE_MIB)]
+    cache_mib: u64,
+    /// The area series' level-of-detail error, pixels.
+    #[arg(long, value_name = "PX", default_value_t = protrude_gpu::stream::DEFAULT_MAX_ERROR_PX)]
+    max_error: f32,
+    /// One size of the area series, in a process of its own (internal).
+    #[arg(long, hide = true)]
+    area_child: bool,
 }
 
 /// What the options ask for, checked before anything is loaded or a GPU opened.
@@ -191,6 +212,16 @@ fn names(option: &str, list: &str) -> Result<Vec<String>> {
 /// Runs the command.
 pub fn run(args: BenchArgs) -> Result<()> {
     let started = Instant::now();
+    if let Some(list) = &args.areas {
+        let mut plan =
+            areas::AreaPlan::parse(list, &args.area_size, args.frames, args.cache_mib, args.max_error, &args.out)?;
+        plan.backend = args.gpu.backend.clone();
+        if args.area_child {
+            return areas::run_child(&plan, &args.gpu.renderer()?);
+        }
+        let adapter = args.gpu.renderer()?.context().adapter_label.clone();
+        return areas::run(&plan, &adapter);
+    }
     let plan = Plan::new(&args)?;
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let renderer = args.gpu.renderer()?;

@@ -3,7 +3,7 @@
 
 use super::contenders::Contender;
 use anyhow::{bail, Result};
-use protrude::{Camera, Frame};
+use protrude::{Camera, Frame, Method, RenderSettings};
 use protrude_gpu::{FrameTargets, GpuScene, Renderer};
 use protrude_truth::Timing;
 use std::time::Instant;
@@ -22,10 +22,27 @@ pub fn time_contender(
     warmup: u32,
     frames: u32,
 ) -> Result<(Frame, Timing)> {
-    let ctx = renderer.context();
     let (method, settings) = (contender.method, &contender.settings);
     renderer.draw(targets, gpu_scene, camera, method, settings)?;
     let frame = renderer.read_back(targets)?;
+    let timing = time_frames(renderer, targets, gpu_scene, camera, method, settings, warmup, frames)?;
+    Ok((frame, timing))
+}
+
+/// Times `frames` frames of `method` after `warmup` untimed ones: the GPU time of each
+/// where the adapter has timestamps, else its wall-clock time.
+#[allow(clippy::too_many_arguments)]
+pub fn time_frames(
+    renderer: &Renderer,
+    targets: &FrameTargets,
+    gpu_scene: &GpuScene,
+    camera: &Camera,
+    method: Method,
+    settings: &RenderSettings,
+    warmup: u32,
+    frames: u32,
+) -> Result<Timing> {
+    let ctx = renderer.context();
     for _ in 0..warmup {
         renderer.draw(targets, gpu_scene, camera, method, settings)?;
         ctx.wait_idle()?;
@@ -39,7 +56,7 @@ pub fn time_contender(
         samples.push(gpu.unwrap_or_else(|| start.elapsed().as_secs_f64() * 1e3));
     }
     match Timing::of(&samples) {
-        Some(t) => Ok((frame, t)),
+        Some(t) => Ok(t),
         None => bail!("no frames were timed (--frames must be at least 1)"),
     }
 }
