@@ -129,7 +129,18 @@ impl CameraArgs {
 
     /// The camera: the named view of the scene, with any option given replacing its part.
     pub fn camera(&self, scene: &Scene) -> Result<Camera> {
-        let default = protrude::views::by_name(scene, &self.view)?;
+        self.camera_from(scene, protrude::views::by_name(scene, &self.view)?)
+    }
+
+    /// The camera of a streamed tileset (`path`, its overview `scene`): the named view
+    /// as [`streamed_view`] finds it, with the options given.
+    pub fn streamed_camera(&self, path: &Path, scene: &Scene) -> Result<Camera> {
+        self.camera_from(scene, streamed_view(path, scene, &self.view)?)
+    }
+
+    /// `default` with the eye, target and field of view given, its near plane fitted to
+    /// `scene`.
+    fn camera_from(&self, scene: &Scene, default: Camera) -> Result<Camera> {
         let eye = self.eye.as_deref().map(|t| parse_vec3("--eye", t)).transpose()?.unwrap_or(default.eye);
         let target = self.target.as_deref().map(|t| parse_vec3("--target", t)).transpose()?.unwrap_or(default.target);
         let fov = self.fov.unwrap_or(default.fov_y_deg);
@@ -399,6 +410,24 @@ impl StreamArgs {
 /// chosen from ([`protrude::tileset::open_overview`]).
 pub const OVERVIEW_SIDE: u32 = 4096;
 
+/// The side, in level-0 texels, of the window at a streamed tileset's centre its
+/// street-level views are found in ([`protrude::tileset::open_centre`]).
+pub const CENTRE_SIDE: u32 = 2048;
+
+/// The camera of the view named `view` on a streamed tileset (its overview given):
+/// street-level views are found in the level-0 window at its centre, the others framed
+/// on the overview.
+pub fn streamed_view(path: &Path, overview: &Scene, view: &str) -> Result<Camera> {
+    if matches!(view, "street" | "courtyard") {
+        let centre = protrude::tileset::open_centre(path, CENTRE_SIDE)?;
+        let mut camera = protrude::views::by_name(&centre, view)?;
+        let (min, max) = overview.bounds();
+        camera.fit_near_plane(min, max);
+        return Ok(camera);
+    }
+    Ok(protrude::views::by_name(overview, view)?)
+}
+
 /// What `render` and `compare` draw: the scene, the camera, the methods' settings and
 /// the GPU.
 #[derive(Args, Clone, Debug, Default)]
@@ -491,7 +520,10 @@ impl Prepared {
             None => args.scene.load(default_scene)?,
         };
         let size = args.camera.size()?;
-        let camera = args.camera.camera(&scene)?;
+        let camera = match &tileset {
+            Some(path) => args.camera.streamed_camera(path, &scene)?,
+            None => args.camera.camera(&scene)?,
+        };
         let settings = args.march.settings()?;
         let tiling = args.gpu.tiling()?;
         let options = args.stream.options()?;

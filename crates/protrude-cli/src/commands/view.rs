@@ -106,7 +106,10 @@ pub fn run(args: ViewerArgs) -> Result<()> {
         fov: args.fov,
         size: args.size.clone(),
     };
-    options.camera = Some(view.camera(&options.scene)?);
+    options.camera = Some(match &options.stream {
+        Some(s) => view.streamed_camera(&s.path, &options.scene)?,
+        None => view.camera(&options.scene)?,
+    });
     options.camera_mode = match args.mode.as_str() {
         "orbit" => CameraMode::Orbit,
         "fly" => CameraMode::Fly,

@@ -56,13 +56,14 @@ pub fn open_tileset(path: &Path) -> crate::Result<Scene> {
         }
         .into());
     }
-    level_scene(&archive, 0)
+    level_scene(&archive, 0, true)
 }
 
 /// The finest level of a tileset whose whole area is at most `max_side` height texels a
-/// side (and its colour at most [`MAX_IMAGE_SIDE`]), as one [`Scene`] on the tileset's
-/// base polygon with its height scale: what a streamed tileset's views are chosen from
-/// (a level's heights are the maxima of those below, so open ground there is open at
+/// side, as one [`Scene`] of its heights alone (a 1x1 grey colour texture, no facade
+/// map) on the tileset's base polygon with its height scale: what a streamed tileset's
+/// views are chosen from and the ground under a viewer's camera is read from (a
+/// level's heights are the maxima of those below, so open ground there is open at
 /// level 0 too). Also its level.
 pub fn open_overview(path: &Path, max_side: u32) -> crate::Result<(Scene, u8)> {
     let archive = Archive::open(path)?;
@@ -70,10 +71,54 @@ pub fn open_overview(path: &Path, max_side: u32) -> crate::Result<(Scene, u8)> {
     refuse_shard(path, &meta)?;
     let fits = |level: u8| {
         let (w, h) = meta.level_size(level);
-        w.max(h) <= max_side && w.max(h) as u64 * meta.colour_ratio as u64 <= MAX_IMAGE_SIDE as u64
+        w.max(h) <= max_side.min(MAX_IMAGE_SIDE)
     };
     let level = (0..meta.levels).find(|&l| fits(l)).unwrap_or(meta.levels - 1);
-    Ok((level_scene(&archive, level)?, level))
+    Ok((level_scene(&archive, level, false)?, level))
+}
+
+/// The heights of level 0 in the `side` x `side` texels at the centre of a tileset's
+/// area (all of it where it is smaller), as one [`Scene`] (a 1x1 grey colour texture,
+/// no facade map) on the window's own part of the base polygon, in the tileset's world
+/// coordinates: where a streamed tileset's street-level views are found (they need
+/// every street at full resolution, which no coarser level keeps).
+pub fn open_centre(path: &Path, side: u32) -> crate::Result<Scene> {
+    let archive = Archive::open(path)?;
+    let meta = archive.meta().clone();
+    refuse_shard(path, &meta)?;
+    let (w, h) = (side.min(meta.width).max(1), side.min(meta.height).max(1));
+    let (x0, y0) = ((meta.width - w) / 2, (meta.height - h) / 2);
+    let t = meta.tile_side;
+    let mut heights = vec![0f32; w as usize * h as usize];
+    for ty in y0 / t..(y0 + h).div_ceil(t) {
+        for tx in x0 / t..(x0 + w).div_ceil(t) {
+            let fail = |reason: String| TilesetError::Tile { path: path.to_owned(), level: 0, x: tx, y: ty, reason };
+            let tile = archive.tile(0, tx, ty)?.ok_or_else(|| fail("missing".into()))?;
+            // The overlap of the tile and the window, in level-0 texels.
+            let (ax, ay) = ((tx * t).max(x0), (ty * t).max(y0));
+            let (bx, by) = ((tx * t + tile.valid_width).min(x0 + w), (ty * t + tile.valid_height).min(y0 + h));
+            for y in ay..by {
+                for x in ax..bx {
+                    let q = tile.heights[((y - ty * t) * t + (x - tx * t)) as usize];
+                    heights[((y - y0) * w + (x - x0)) as usize] = height_value(q);
+                }
+            }
+        }
+    }
+    let base = meta.base()?;
+    let (sx, sy) = (base.size().x / meta.width as f32, base.size().y / meta.height as f32);
+    let min = glam::Vec2::new(base.min.x + x0 as f32 * sx, base.max.y - (y0 + h) as f32 * sy);
+    let max = glam::Vec2::new(base.min.x + (x0 + w) as f32 * sx, base.max.y - y0 as f32 * sy);
+    let grey = ColorTexture::new(1, 1, vec![[128, 128, 128, 255]])?;
+    let mut scene = Scene::new(
+        meta.name.clone(),
+        crate::scene::BaseQuad::new(min, max)?,
+        Heightfield::new(w, h, heights)?,
+        grey,
+        meta.height_scale,
+    )?;
+    scene.attribution = meta.attribution.clone();
+    Ok(scene)
 }
 
 /// A shard's part of a build is not a tileset to draw.
@@ -88,17 +133,18 @@ fn refuse_shard(path: &Path, meta: &TilesetMeta) -> crate::Result<()> {
     Ok(())
 }
 
-/// Level `level` of `archive`, read whole into one [`Scene`] on the tileset's base.
-fn level_scene(archive: &Archive, level: u8) -> crate::Result<Scene> {
+/// Level `level` of `archive`, read whole into one [`Scene`] on the tileset's base; with
+/// `colour` false, its heights alone (a 1x1 grey texture, no facade map).
+fn level_scene(archive: &Archive, level: u8, colour: bool) -> crate::Result<Scene> {
     let path = archive.path();
     let meta = archive.meta();
-    let r = meta.colour_ratio;
+    let r = if colour { meta.colour_ratio } else { 0 };
     let (w, h) = meta.level_size(level);
     let side = meta.tile_side;
     let (cw, chh) = ((w * r) as usize, (h * r) as usize);
     let mut heights = vec![0f32; w as usize * h as usize];
-    let mut colour = vec![[0u8, 0, 0, 255]; cw * chh];
-    let mut facade = meta.has_facade.then(|| vec![crate::facade::NO_FACADE; w as usize * h as usize]);
+    let mut colour_texels = vec![[0u8, 0, 0, 255]; cw * chh];
+    let mut facade = (colour && meta.has_facade).then(|| vec![crate::facade::NO_FACADE; w as usize * h as usize]);
     let (tx, ty) = meta.level_tiles(level);
     for y in 0..ty {
         for x in 0..tx {
@@ -129,13 +175,16 @@ fn level_scene(archive: &Archive, level: u8) -> crate::Result<Scene> {
                 let row = (y0 * r) as usize + j;
                 for i in 0..(vw * r) as usize {
                     let c = tile.colour[j * cs + i];
-                    colour[row * cw + (x0 * r) as usize + i] = [c[0], c[1], c[2], 255];
+                    colour_texels[row * cw + (x0 * r) as usize + i] = [c[0], c[1], c[2], 255];
                 }
             }
         }
     }
     let heightfield = Heightfield::new(w, h, heights)?;
-    let texture = ColorTexture::new(w * r, h * r, colour)?;
+    let texture = match r {
+        0 => ColorTexture::new(1, 1, vec![[128, 128, 128, 255]])?,
+        _ => ColorTexture::new(w * r, h * r, colour_texels)?,
+    };
     let mut scene = Scene::new(meta.name.clone(), meta.base()?, heightfield, texture, meta.height_scale)?;
     if let Some(map) = facade {
         scene.set_facade_map(Some(ColorTexture::new(w, h, map)?))?;

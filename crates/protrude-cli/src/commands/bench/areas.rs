@@ -12,7 +12,7 @@
 use super::timing::time_frames;
 use anyhow::{bail, Context, Result};
 use plotters::prelude::*;
-use protrude::{views, ImageSize, Method, RenderSettings};
+use protrude::{ImageSize, Method, RenderSettings};
 use protrude_gpu::{FrameTargets, Renderer, StreamOptions, Uploads};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -190,7 +190,7 @@ pub fn run_child(plan: &AreaPlan, renderer: &Renderer) -> Result<()> {
     let settings = RenderSettings::default();
     let mut out = Vec::new();
     for view in AREA_VIEWS {
-        let camera = views::by_name(&overview, view)?;
+        let camera = crate::args::streamed_view(&path, &overview, view)?;
         let frame = stream.prepare(renderer.context(), &camera, plan.size, Uploads::Complete)?;
         let timing = time_frames(
             renderer,
