@@ -5,8 +5,9 @@
 //! which are built in parallel (above the segment level, [`segment_level`]; below it a
 //! subtree is one thread's, in post-order, so that it can be written as a segment). A
 //! finished tile is encoded and written out at once (`output.rs`), and handed up
-//! only halved, so a thread holds about one tile per level of its path: memory is
-//! bounded by the tile side, the levels and the threads, not by the area.
+//! only halved; the halves of the higher levels wait for their siblings on disk
+//! (`spill.rs`), so a thread holds a few tiles of the lowest levels of its path:
+//! memory is bounded by the tile side and the threads, not by the area.
 //!
 //! ## Shards
 //! `--shard I/N` builds whole quadtree blocks: the tiles of the block level
@@ -19,6 +20,7 @@
 use crate::levels::{assemble, halve, Quarter};
 use crate::output::{Output, Segment};
 use crate::quadtree::{children, subtree_tiles, tiles_in_id_order, valid_part};
+use crate::spill::{Held, SPILL_LEVEL};
 use crate::{BuildReport, TilesError};
 use protrude::facade::NO_FACADE;
 use protrude::region::{BlockRect, Region};
@@ -159,6 +161,16 @@ impl Builder<'_> {
         }
     }
 
+    /// Holds the quarter of a finished child of `level` until its parent is assembled:
+    /// in memory, or on disk from [`SPILL_LEVEL`] up (see `spill.rs`).
+    fn hold(&self, level: u8, quarter: Quarter) -> Result<Held, TilesError> {
+        if level >= SPILL_LEVEL {
+            Held::spill(quarter, self.out.work_file("quarter"))
+        } else {
+            Ok(Held::Memory(quarter))
+        }
+    }
+
     /// A parent from its children, each made by `child` (in parallel, unless `target`
     /// is a segment, which takes its tiles in post-order), then emitted to `target`.
     pub fn parent(
@@ -172,17 +184,19 @@ impl Builder<'_> {
     ) -> Result<Quarter, TilesError> {
         let make = |&(cx, cy): &(u32, u32)| {
             if self.meta.has_tile(level - 1, cx, cy) {
-                child(cx, cy).map(Some)
+                child(cx, cy).and_then(|quarter| self.hold(level - 1, quarter)).map(Some)
             } else {
                 Ok(None)
             }
         };
-        let kids: Vec<Option<Quarter>> = match target {
+        let kids: Vec<Option<Held>> = match target {
             Target::Shared => children(x, y).par_iter().map(make).collect::<Result<_, _>>()?,
             Target::Segment(_) => children(x, y).iter().map(make).collect::<Result<_, _>>()?,
         };
-        let mut kids = kids.into_iter();
-        let quarters = [(); 4].map(|_| kids.next().flatten());
+        let mut quarters = [None, None, None, None];
+        for (quarter, kid) in quarters.iter_mut().zip(kids) {
+            *quarter = kid.map(Held::into_quarter).transpose()?;
+        }
         let tile = assemble(
             level,
             self.meta.tile_side,

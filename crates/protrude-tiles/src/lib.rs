@@ -22,6 +22,7 @@ pub mod levels;
 pub mod merge;
 mod output;
 pub mod quadtree;
+mod spill;
 
 pub use build::{build, BuildOptions, Shard, DEFAULT_QUALITY, DEFAULT_TILE_SIDE};
 pub use info::{info, TilesetInfo};

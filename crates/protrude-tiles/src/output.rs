@@ -84,7 +84,8 @@ pub(crate) struct Output {
     index: Mutex<HashMap<u64, Stored>>,
     /// Closed segments by the tile id of their root: the file and its tiles in order.
     segments: Mutex<HashMap<u64, SegmentFile>>,
-    next_segment: AtomicU64,
+    /// The number of the next working file.
+    next_file: AtomicU64,
 }
 
 impl Output {
@@ -109,7 +110,7 @@ impl Output {
             spool: Mutex::new(Spool { file: BufWriter::new(file), len: 0 }),
             index: Mutex::new(HashMap::new()),
             segments: Mutex::new(HashMap::new()),
-            next_segment: AtomicU64::new(0),
+            next_file: AtomicU64::new(0),
         })
     }
 
@@ -129,10 +130,15 @@ impl Output {
         self.index.lock().expect("index").insert(id, Stored::Part(part, offset, length));
     }
 
+    /// A new hidden working file beside the output, `.<name>.<kind>-<k>`.
+    pub fn work_file(&self, kind: &str) -> PathBuf {
+        let k = self.next_file.fetch_add(1, Ordering::Relaxed);
+        self.work.0.join(format!("{}.{kind}-{k}", self.work.1))
+    }
+
     /// Opens a segment for the subtree under tile id `root`.
     pub fn segment(&self) -> Result<Segment, TilesError> {
-        let k = self.next_segment.fetch_add(1, Ordering::Relaxed);
-        let path = self.work.0.join(format!("{}.segment-{k}", self.work.1));
+        let path = self.work_file("segment");
         let file = File::create(&path).map_err(|source| TilesError::Io { path: path.clone(), source })?;
         Ok(Segment { file: Some(BufWriter::new(file)), path, tiles: Vec::new() })
     }

@@ -95,5 +95,15 @@ pub(crate) fn check_side(name: &'static str, side: u32) -> Result<()> {
 /// `f(i, j)` for every texel of a `width x height` grid, row by row: the texels of a
 /// grid built from a function.
 pub(crate) fn row_major<T>(width: u32, height: u32, f: impl Fn(u32, u32) -> T) -> Vec<T> {
-    (0..height).flat_map(|j| (0..width).map(move |i| (i, j))).map(|(i, j)| f(i, j)).collect()
+    row_major_into(Vec::new(), width, height, f)
+}
+
+/// [`row_major`] into `texels`, whose contents are replaced and whose allocation is
+/// reused where it is large enough.
+pub(crate) fn row_major_into<T>(mut texels: Vec<T>, width: u32, height: u32, f: impl Fn(u32, u32) -> T) -> Vec<T> {
+    texels.clear();
+    texels.reserve_exact(width as usize * height as usize);
+    let f = &f;
+    texels.extend((0..height).flat_map(|j| (0..width).map(move |i| f(i, j))));
+    texels
 }

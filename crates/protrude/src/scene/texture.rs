@@ -1,6 +1,6 @@
 //! The colour texture laid over the base polygon.
 
-use super::heightfield::{check_side, row_major};
+use super::heightfield::{check_side, row_major, row_major_into};
 use crate::error::{Error, Result};
 use glam::{Vec2, Vec4};
 
@@ -31,6 +31,22 @@ impl ColorTexture {
     /// Builds a texture by evaluating `f(i, j)` for every texel.
     pub fn from_fn(width: u32, height: u32, f: impl Fn(u32, u32) -> [u8; 4]) -> Result<Self> {
         Self::new(width, height, row_major(width, height, f))
+    }
+
+    /// [`ColorTexture::from_fn`] into `texels`, whose allocation is reused (its contents
+    /// are replaced): to make many textures of one size without allocating each.
+    pub fn from_fn_into(
+        width: u32,
+        height: u32,
+        texels: Vec<[u8; 4]>,
+        f: impl Fn(u32, u32) -> [u8; 4],
+    ) -> Result<Self> {
+        Self::new(width, height, row_major_into(texels, width, height, f))
+    }
+
+    /// The row-major texels, giving the texture up (to reuse their allocation).
+    pub fn into_texels(self) -> Vec<[u8; 4]> {
+        self.texels
     }
 
     /// Width in texels.

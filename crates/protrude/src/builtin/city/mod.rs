@@ -91,8 +91,8 @@ pub fn city_scene(seed: u64, height_scale: Option<f32>) -> Result<Scene> {
         HEIGHT_SIDE,
         maps.heights.iter().map(|h| h / DEFAULT_HEIGHT_SCALE).map(|v| v.clamp(0.0, 1.0)).collect(),
     )?;
-    let texture = color_texture(&city, &maps, salt)?;
-    let facade_map = facade_map(&city, &maps)?;
+    let texture = color_texture(&city, &maps, salt, Vec::new())?;
+    let facade_map = facade_map(&city, &maps, Vec::new())?;
     let base = BaseQuad::new(Vec2::splat(-(SIDE as f32) / 2.0), Vec2::splat(SIDE as f32 / 2.0))?;
     let mut scene = Scene::new("city", base, heightfield, texture, height_scale.unwrap_or(DEFAULT_HEIGHT_SCALE))?;
     scene.set_facade_map(Some(facade_map))?;

@@ -74,7 +74,8 @@ pub(super) fn marking(s: &Street, across: f32, along: f32, to_cross: f32) -> Opt
     }
 }
 
-pub(super) fn color_texture(city: &City, maps: &Maps, salt: u32) -> Result<ColorTexture> {
+/// The colour texture of `city`, written into `texels` (whose allocation is reused).
+pub(super) fn color_texture(city: &City, maps: &Maps, salt: u32, texels: Vec<[u8; 4]>) -> Result<ColorTexture> {
     let cols = street_lookup(&city.x_streets);
     let rows = street_lookup(&city.y_streets);
     let to_x_street = street_distance(&city.x_streets);
@@ -91,7 +92,7 @@ pub(super) fn color_texture(city: &City, maps: &Maps, salt: u32) -> Result<Color
         })
     };
     let [ox, oy] = city.origin.map(|o| o * COLOR_RATIO);
-    ColorTexture::from_fn(COLOR_SIDE, COLOR_SIDE, |x, y| {
+    ColorTexture::from_fn_into(COLOR_SIDE, COLOR_SIDE, texels, |x, y| {
         let (i, j) = (x / COLOR_RATIO, y / COLOR_RATIO);
         let k = (j * HEIGHT_SIDE + i) as usize;
         // The global colour texel: noise and ground patterns follow it across districts.

@@ -21,6 +21,7 @@ pub(super) const FLAG_PARAPET: u8 = 1;
 pub(super) const FLAG_OUTLINE: u8 = 2;
 
 /// The city drawn into per-texel maps at heightmap resolution.
+#[derive(Default)]
 pub(super) struct Maps {
     /// Building index + 1, 0 for ground.
     pub(super) owner: Vec<u32>,
@@ -35,9 +36,19 @@ pub(super) struct Maps {
 }
 
 impl Maps {
+    /// The city drawn into new maps.
     pub(super) fn rasterise(city: &City) -> Maps {
+        Maps::rasterise_into(city, Maps::default())
+    }
+
+    /// The city drawn into `maps`, whose contents are replaced and whose allocations
+    /// are reused.
+    pub(super) fn rasterise_into(city: &City, maps: Maps) -> Maps {
         let n = (SIDE * SIDE) as usize;
-        let (mut owner, mut level, mut roof) = (vec![0u32; n], vec![0f32; n], vec![0u8; n]);
+        let Maps { mut owner, mut level, mut roof, mut flags, mut heights } = maps;
+        zeroed(&mut owner, n);
+        zeroed(&mut level, n);
+        zeroed(&mut roof, n);
         for (id, b) in city.buildings.iter().enumerate() {
             let o = id as u32 + 1;
             for part in &b.parts {
@@ -53,8 +64,8 @@ impl Maps {
                 }
             }
         }
-        let mut flags = vec![0u8; n];
-        let mut heights = vec![0f32; n];
+        zeroed(&mut flags, n);
+        zeroed(&mut heights, n);
         // Roughness follows global texels (see `City::origin`).
         let [ox, oy] = city.origin;
         for y in 0..SIDE {
@@ -95,21 +106,26 @@ impl Maps {
     }
 }
 
+/// Makes `v` `n` zeros (its allocation reused).
+fn zeroed<T: Clone + Default>(v: &mut Vec<T>, n: usize) {
+    v.clear();
+    v.resize(n, T::default());
+}
+
 /// The facade map (see [`crate::facade::map`]): per building texel its style, storey
-/// height and the storeys its column spans; no entry on the ground.
-pub(super) fn facade_map(city: &City, maps: &Maps) -> Result<ColorTexture> {
-    let texels = maps
-        .owner
-        .iter()
-        .zip(&maps.level)
-        .map(|(&o, &l)| {
-            if o == 0 {
-                return Ok(NO_FACADE);
-            }
-            let b = &city.buildings[o as usize - 1];
-            let levels = (l / b.storey).round().clamp(1.0, 255.0) as u8;
-            Ok(FacadeTexel::new(b.style as u32, b.storey, levels)?.encode())
-        })
-        .collect::<Result<_>>()?;
+/// height and the storeys its column spans; no entry on the ground. Written into
+/// `texels`, whose allocation is reused.
+pub(super) fn facade_map(city: &City, maps: &Maps, mut texels: Vec<[u8; 4]>) -> Result<ColorTexture> {
+    texels.clear();
+    texels.reserve_exact(maps.owner.len());
+    for (&o, &l) in maps.owner.iter().zip(&maps.level) {
+        if o == 0 {
+            texels.push(NO_FACADE);
+            continue;
+        }
+        let b = &city.buildings[o as usize - 1];
+        let levels = (l / b.storey).round().clamp(1.0, 255.0) as u8;
+        texels.push(FacadeTexel::new(b.style as u32, b.storey, levels)?.encode());
+    }
     ColorTexture::new(HEIGHT_SIDE, HEIGHT_SIDE, texels)
 }

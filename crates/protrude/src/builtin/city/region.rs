@@ -32,7 +32,11 @@
 //! overlap, so a block is a pure function of the rectangle. A small cache keeps the
 //! last districts used (about 22 MB each; [`CityRegion::with_cache`]), so a builder
 //! asking for the four 512² tiles of a district generates it once; two threads asking
-//! for the same district wait for one generation.
+//! for the same district wait for one generation. The texels of a district the cache
+//! lets go, and the height pass's maps, are reused by the next generation, so a long
+//! build allocates no district-sized buffers after its first few (freed and allocated
+//! again, they would leave holes in the heap that glibc's allocator keeps, and the
+//! peak memory would grow with the build's length).
 
 use super::district::{district_city, DistrictKind};
 use super::paint::color_texture;
@@ -43,7 +47,7 @@ use crate::region::{height_value, quantise_height, BlockRect, Region, RegionBloc
 use crate::scene::{check_height_scale, BaseQuad, ColorTexture, Heightfield, Scene, MAX_IMAGE_SIDE};
 use glam::Vec2;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
 /// The largest city, in kilometres a side.
 pub const MAX_CITY_KM: u32 = 256;
@@ -101,6 +105,18 @@ impl District {
 /// A district being generated or generated, shared by the threads that asked for it.
 type Slot = Arc<OnceLock<std::result::Result<Arc<District>, String>>>;
 
+/// A district's heights, colour and facade texels, to be reused.
+type Texels = (Vec<u16>, Vec<[u8; 4]>, Vec<[u8; 4]>);
+
+/// What generations may reuse (see the module's doc).
+#[derive(Default)]
+struct Spare {
+    /// The texels of districts the cache let go.
+    districts: Vec<Texels>,
+    /// The height pass's maps of generations done.
+    maps: Vec<Maps>,
+}
+
 /// An N x N km generated city, readable a block at a time (see the module's doc).
 pub struct CityRegion {
     seed: u64,
@@ -110,6 +126,7 @@ pub struct CityRegion {
     cache: Mutex<Vec<((u32, u32), Slot)>>,
     capacity: usize,
     generated: AtomicUsize,
+    spare: Mutex<Spare>,
 }
 
 impl CityRegion {
@@ -143,7 +160,15 @@ impl CityRegion {
         };
         let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
         let capacity = (2 * threads).max(4);
-        Ok(CityRegion { seed, km, info, cache: Mutex::new(Vec::new()), capacity, generated: AtomicUsize::new(0) })
+        Ok(CityRegion {
+            seed,
+            km,
+            info,
+            cache: Mutex::new(Vec::new()),
+            capacity,
+            generated: AtomicUsize::new(0),
+            spare: Mutex::default(),
+        })
     }
 
     /// Keeps at most `districts` (at least 1) generated districts for later blocks,
@@ -240,30 +265,52 @@ impl CityRegion {
 
     /// District `(dx, dy)`, from the cache or generated once however many threads ask.
     pub(super) fn cached(&self, dx: u32, dy: u32) -> Result<Arc<District>> {
-        let slot = {
+        let (slot, evicted) = {
             let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
             let slot = match cache.iter().position(|(key, _)| *key == (dx, dy)) {
                 Some(i) => cache.remove(i).1,
                 None => Slot::default(),
             };
             cache.push(((dx, dy), slot.clone()));
-            if cache.len() > self.capacity {
-                cache.remove(0);
-            }
-            slot
+            let evicted = (cache.len() > self.capacity).then(|| cache.remove(0).1);
+            (slot, evicted)
         };
+        if let Some(evicted) = evicted {
+            self.recycle(evicted);
+        }
         let made = slot.get_or_init(|| self.generate(dx, dy).map(Arc::new).map_err(|e| e.to_string()));
         made.clone().map_err(|reason| Error::invalid("city district", format!("({dx}, {dy})"), reason))
     }
 
-    /// Generates district `(dx, dy)`.
+    /// Keeps the texels of a district the cache let go for the next generation, unless
+    /// a thread still reads it (they are then freed when it is done).
+    fn recycle(&self, slot: Slot) {
+        let district = Arc::try_unwrap(slot)
+            .ok()
+            .and_then(OnceLock::into_inner)
+            .and_then(|made| made.ok())
+            .and_then(|district| Arc::try_unwrap(district).ok());
+        if let Some(d) = district {
+            self.spare().districts.push((d.heights, d.colour.into_texels(), d.facade.into_texels()));
+        }
+    }
+
+    /// What generations may reuse.
+    fn spare(&self) -> MutexGuard<'_, Spare> {
+        self.spare.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Generates district `(dx, dy)`, into spare buffers where there are some.
     fn generate(&self, dx: u32, dy: u32) -> Result<District> {
         self.generated.fetch_add(1, Ordering::Relaxed);
         let (kind, city) = district_city(self.seed, self.km, dx, dy);
-        let maps = Maps::rasterise(&city);
-        let heights = maps.heights.iter().map(|h| quantise_height(h / DEFAULT_HEIGHT_SCALE)).collect();
-        let colour = color_texture(&city, &maps, salt(self.seed))?;
-        let facade = facade_map(&city, &maps)?;
+        let (mut heights, colour, facade) = self.spare().districts.pop().unwrap_or_default();
+        let maps = Maps::rasterise_into(&city, self.spare().maps.pop().unwrap_or_default());
+        heights.clear();
+        heights.extend(maps.heights.iter().map(|h| quantise_height(h / DEFAULT_HEIGHT_SCALE)));
+        let colour = color_texture(&city, &maps, salt(self.seed), colour)?;
+        let facade = facade_map(&city, &maps, facade)?;
+        self.spare().maps.push(maps);
         let b = self.info.base;
         let side = DISTRICT_SIDE as f32;
         let min = Vec2::new(b.min.x + dx as f32 * side, b.max.y - (dy + 1) as f32 * side);

@@ -253,6 +253,6 @@ fn any_seed_builds_a_valid_city() {
         let maps = Maps::rasterise(&city);
         assert!(maps.heights.iter().all(|h| (0.0..DEFAULT_HEIGHT_SCALE).contains(h)), "seed {seed}");
         assert!(city.buildings.iter().filter(|b| b.tower).count() >= 3, "seed {seed}");
-        assert!(facade_map(&city, &maps).is_ok());
+        assert!(facade_map(&city, &maps, Vec::new()).is_ok());
     }
 }
