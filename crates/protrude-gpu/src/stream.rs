@@ -174,8 +174,8 @@ impl TileStream {
         let slots = protrude::tileset::cache::slots_for(options.cache_bytes, slot_bytes).min(most);
         let slots = slots.min(u32::try_from(tiles).unwrap_or(u32::MAX));
         let pinned = root_keys(&meta);
-        // The root levels, and a slot to load into beside them.
-        let needed = pinned.len() as u32 + 1;
+        // The root levels, and a slot to load into beside them (unless they are all).
+        let needed = (pinned.len() as u32 + 1).min(u32::try_from(tiles).unwrap_or(u32::MAX));
         if slots < needed {
             return Err(GpuError::CacheTooSmall {
                 cache_mib: options.cache_bytes as f64 / f64::from(1 << 20),
@@ -268,7 +268,9 @@ impl TileStream {
         let wanted: Vec<TileKey> = missing.iter().copied().filter(|k| !arrived.contains(k)).collect();
         self.loader.want(&wanted);
         let mut frame = StreamFrame { tiles_drawn: selection.per_level.clone(), ..Default::default() };
-        self.frame_needs = self.pinned + selection.tiles.len() as u32;
+        // The slots it needs: the pinned root levels and its other tiles.
+        let unpinned = selection.tiles.iter().filter(|t| t.key.level + 2 < self.meta.levels).count();
+        self.frame_needs = self.pinned + unpinned as u32;
         match uploads {
             Uploads::Complete => {
                 let mut waiting: HashSet<TileKey> = missing.into_iter().collect();

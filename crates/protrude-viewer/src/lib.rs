@@ -139,16 +139,22 @@ pub enum CameraPath {
     /// Turn about the target at the starting distance and elevation: one full turn
     /// over [`ViewerOptions::frames`] frames, or 3 degrees a frame without a limit.
     Orbit,
+    /// Fly straight ahead, level, at the starting height: each frame the eye moves a
+    /// five-hundredth of the scene's diagonal along the view's horizontal direction
+    /// (for the 32 km city, 93 m a frame): a fast flight across a large area, for
+    /// measuring how streaming keeps up.
+    Flight,
 }
 
 impl CameraPath {
-    /// Parses a path name (`orbit`).
+    /// Parses a path name (`orbit`, `flight`).
     pub fn parse(name: &str) -> Result<Self, ViewerError> {
         match name.to_ascii_lowercase().as_str() {
             "orbit" => Ok(CameraPath::Orbit),
+            "flight" => Ok(CameraPath::Flight),
             _ => Err(ViewerError::InvalidOption {
                 name: "camera path",
-                reason: format!("unknown path '{name}' (expected: orbit)"),
+                reason: format!("unknown path '{name}' (expected: orbit or flight)"),
             }),
         }
     }

@@ -9,6 +9,9 @@ use std::path::PathBuf;
 /// Degrees an orbit turns per frame where no frame count makes it one full turn.
 const ORBIT_DEG_PER_FRAME: f32 = 3.0;
 
+/// How far a flight goes each frame, as a fraction of the scene's diagonal.
+const FLIGHT_STEP: f32 = 1.0 / 500.0;
+
 /// What the run was told to do by itself.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Script {
@@ -36,8 +39,10 @@ impl Script {
 
     /// Moves the camera one frame's step along the path.
     pub fn step(&self, camera: &mut CameraController) {
-        if let Some(CameraPath::Orbit) = self.path {
-            camera.rotate_about_target(orbit_step_deg(self.frames), 0.0);
+        match self.path {
+            Some(CameraPath::Orbit) => camera.rotate_about_target(orbit_step_deg(self.frames), 0.0),
+            Some(CameraPath::Flight) => camera.fly_level(FLIGHT_STEP * camera.scene_size()),
+            None => {}
         }
     }
 

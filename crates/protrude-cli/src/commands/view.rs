@@ -60,7 +60,8 @@ pub struct ViewerArgs {
     /// Exit after drawing this many frames (for scripts and tests).
     #[arg(long)]
     frames: Option<u64>,
-    /// A scripted camera motion: orbit (one turn over --frames).
+    /// A scripted camera motion: orbit (one turn over --frames) or flight (straight
+    /// ahead, level, a five-hundredth of the scene's diagonal a frame).
     #[arg(long)]
     camera_path: Option<String>,
     /// Save a screenshot of the last frame here before exiting.

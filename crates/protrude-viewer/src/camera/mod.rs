@@ -268,6 +268,13 @@ impl CameraController {
         self.eye = target - self.direction() * self.distance;
     }
 
+    /// Moves the eye (and the target with it) `distance` along the view's horizontal
+    /// direction, keeping its height and where it looks.
+    pub fn fly_level(&mut self, distance: f32) {
+        let d = self.direction();
+        self.eye += Vec3::new(d.x, d.y, 0.0).normalize_or_zero() * distance;
+    }
+
     /// Orbit: moves the eye toward (positive `steps`) or away from the target.
     pub fn zoom(&mut self, steps: f32) {
         let target = self.target();

@@ -318,7 +318,11 @@ fn chart(rows: &[AreaRow]) -> Result<String> {
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], colour.stroke_width(2)));
             c.draw_series(points.into_iter().map(|p| Circle::new(p, 4, colour.filled())))?;
         }
-        c.configure_series_labels().border_style(BLACK).background_style(WHITE).draw()?;
+        c.configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .border_style(BLACK)
+            .background_style(WHITE)
+            .draw()?;
         let memory = |r: &AreaRow| {
             [
                 r.views.iter().map(|v| v.gpu_bytes).max().unwrap_or(0) as f64,
@@ -349,7 +353,11 @@ fn chart(rows: &[AreaRow]) -> Result<String> {
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], colour.stroke_width(2)));
             c.draw_series(points.into_iter().map(|p| Circle::new(p, 4, colour.filled())))?;
         }
-        c.configure_series_labels().border_style(BLACK).background_style(WHITE).draw()?;
+        c.configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .border_style(BLACK)
+            .background_style(WHITE)
+            .draw()?;
         root.present()?;
     }
     Ok(svg)
