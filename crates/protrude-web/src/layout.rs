@@ -443,9 +443,11 @@ mod tests {
         assert_eq!(f("tile_bounds").scalar, "u32");
         assert_eq!(layout.tiles.size as usize, std::mem::size_of::<SceneTiles>());
         // Every binding the renderer declares is exported, the pyramid as uint.
-        assert_eq!(layout.bindings.len(), 9);
+        assert_eq!(layout.bindings.len(), 10);
         assert_eq!(layout.bindings[8].ty, "uint");
         assert_eq!(layout.bindings[8].name, "height_pyramid");
+        // The tile table of a streamed tileset: a placeholder the page binds, never reads.
+        assert_eq!((layout.bindings[9].name.as_str(), layout.bindings[9].ty.as_str()), ("tile_table", "uint"));
         assert_eq!(layout.bindings[0].name, "frame");
         assert_eq!(layout.targets[0], "rgba8unorm");
     }

@@ -477,6 +477,9 @@ async function main() {
   // As natively: a 1x1x1 distance texture until the distance method first draws, and
   // the mesh loaded the first time the mesh method does.
   const placeholder = device.createTexture({ size: [1, 1, 1], dimension: '3d', format: T.distance.format, usage: GPUTextureUsage.TEXTURE_BINDING });
+  // The tile table of a streamed tileset (protrude-gpu's stream.rs): the page draws scenes uploaded whole, whose
+  // pipelines never read it (STREAMED is false), so a 1x1 placeholder.
+  const tileTable = device.createTexture({ label: 'tile table', size: [1, 1, 1], format: 'r32uint', usage: GPUTextureUsage.TEXTURE_BINDING });
   const make = async (file, usage) => {
     // zlib-compressed buffers (export.rs): DecompressionStream's "deflate" is zlib.
     const packed = await fetchOk(file, 'bytes');
@@ -498,7 +501,7 @@ async function main() {
   const resources = {
     frame: { buffer: frameBuffer }, heightmap: heightmap.createView(array), color_map: color.createView(array), color_sampler: sampler,
     distance_map: placeholder.createView(), facade_atlas: facadeAtlas.createView(), facade_map: facadeMap.createView(array),
-    tiles: { buffer: tiles }, height_pyramid: pyramid.createView(array),
+    tiles: { buffer: tiles }, height_pyramid: pyramid.createView(array), tile_table: tileTable.createView(),
   };
   const bindGroupWith = (distanceView) => device.createBindGroup({
     label: 'scene', layout,

@@ -172,6 +172,16 @@ mod tests {
         assert_eq!(t.at(3, 0), TableEntry::EMPTY);
         assert_eq!(t.at(0, 3), TableEntry::EMPTY);
         assert_eq!(TileTable::first_cell(k(2, 1, 1)), (4, 4));
+        // Filled, they show the nearest resident tile over them, and nothing else moves.
+        let mut filled = t.clone();
+        filled.fill_empty(&m, &cache);
+        assert_eq!(filled.at(3, 0).get(), Some((l2, 2)), "under the resident level-2 tile (2, 0, 0)");
+        assert_eq!(filled.at(0, 3).get(), Some((l2, 2)));
+        assert_eq!((t.at(4, 0), filled.at(4, 0).get()), (TableEntry::EMPTY, Some((root, 3))), "only the root over it");
+        assert!(filled.entries.iter().all(|e| *e != TableEntry::EMPTY));
+        let kept = t.entries.iter().zip(&filled.entries).filter(|(a, _)| **a != TableEntry::EMPTY);
+        assert!(kept.clone().all(|(a, b)| a == b) && kept.count() > 0);
+        assert_eq!(filled.words()[0], filled.at(0, 0).0);
     }
 
     #[test]
