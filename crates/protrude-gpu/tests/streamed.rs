@@ -1,50 +1,40 @@
 //! A tileset streamed from a fixed-size tile cache (issue 23): at `max_error 0` its
-//! frames are those of its level 0 uploaded whole; with a larger error, tiles of several
+//! frames are those of its level 0 uploaded whole (class for class; colour and hit to a
+//! rounding); with a larger error, tiles of several
 //! levels meet with no crack; a tile not yet resident is drawn from its ancestor and
 //! replaced when it arrives; a damaged tile is reported once and drawn from its ancestor;
 //! the cache's bytes stay within its budget however far the eye goes.
 
 mod common;
 
+use common::random::Kind;
 use common::{dump, for_each_backend, TestGpu};
 use glam::Vec3;
-use protrude::random::Rng;
 use protrude::region::SceneRegion;
+use protrude::region::{height_value, quantise_height};
 use protrude::scene::{BaseQuad, ColorTexture, Heightfield, Scene};
 use protrude::tileset::ColourCodec;
 use protrude::{Camera, Frame, ImageSize, Method, PixelClass, RenderSettings, TextureFilter};
 use protrude_gpu::{StreamOptions, Tiling, Uploads};
 use std::path::PathBuf;
 
-/// A random city on the 16-bit height steps a tileset stores (so it holds them
-/// exactly): towers, thin poles and rough ground, a facade map on the towers, colour at
-/// one texel per height texel.
+/// The GPU tests' random blocks (`common::random`) on the 16-bit height steps a tileset
+/// stores (so it holds them exactly), one texel a metre centred on the origin, 40 m at
+/// most, with a facade map on the columns and colour at one texel per height texel.
 fn random_scene(seed: u64, w: u32, h: u32) -> Scene {
-    let mut rng = Rng::new(seed);
-    let towers: Vec<[i32; 5]> = (0..40)
-        .map(|_| {
-            let (x, y) = (rng.int(0, w as i32), rng.int(0, h as i32));
-            let (dx, dy) = if rng.chance(0.3) { (1, 1) } else { (rng.int(2, 24), rng.int(2, 24)) };
-            [x, y, x + dx, y + dy, rng.int(1000, 65535)]
-        })
-        .collect();
-    let hf = Heightfield::from_fn(w, h, |i, j| {
-        let (i, j) = (i as i32, j as i32);
-        let top = towers.iter().filter(|t| i >= t[0] && i < t[2] && j >= t[1] && j < t[3]).map(|t| t[4]).max();
-        top.unwrap_or((i * 31 + j * 17) % 300) as f32 / 65535.0
-    })
-    .unwrap();
+    let blocks = common::random::random_scene(&mut common::random::Rng::new(seed), Kind::Blocks, w, h);
+    let stepped = |i, j| height_value(quantise_height(blocks.heightfield.at(i, j)));
+    let hf = Heightfield::from_fn(w, h, stepped).unwrap();
     let texture = ColorTexture::from_fn(w, h, |i, j| [(i * 5) as u8, (j * 3) as u8, ((i ^ j) * 7) as u8, 255]).unwrap();
-    let facade = ColorTexture::from_fn(w, h, |i, j| {
-        if hf.at(i, j) > 0.01 {
+    let facade = ColorTexture::from_fn(w, h, |i, j| match hf.at(i, j) > 0.01 {
+        true => {
             protrude::facade::FacadeTexel::new(1 + (i * 7 + j) % 8, 2.5 + (j % 4) as f32 * 0.5, 5).unwrap().encode()
-        } else {
-            protrude::facade::NO_FACADE
         }
+        false => protrude::facade::NO_FACADE,
     })
     .unwrap();
-    let base = BaseQuad::new(glam::Vec2::new(-100.0, -75.0), glam::Vec2::new(100.0, 75.0)).unwrap();
-    let mut scene = Scene::new("streamed", base, hf, texture, 40.0).unwrap();
+    let half = glam::Vec2::new(w as f32, h as f32) * 0.5;
+    let mut scene = Scene::new("streamed", BaseQuad::new(-half, half).unwrap(), hf, texture, 40.0).unwrap();
     scene.set_facade_map(Some(facade)).unwrap();
     scene
 }
@@ -103,6 +93,18 @@ fn streamed_frame(
     (frame, report)
 }
 
+/// Pixels of `b` not alike `a`'s: another class, a colour channel more than 2 apart,
+/// or a hit point more than 10^-5 of its distance away. (The pipelines of a streamed
+/// and of a whole scene are compiled apart, and the shader compiler may fuse a
+/// multiply-add in one and not the other: a texture coordinate one rounding apart.)
+fn not_alike(a: &Frame, b: &Frame) -> usize {
+    let near = |p: [f32; 4], q: [f32; 4]| (0..3).all(|k| (p[k] - q[k]).abs() <= 1e-5 * p[3].max(1.0));
+    let colour = |p: [u8; 4], q: [u8; 4]| (0..4).all(|k| p[k].abs_diff(q[k]) <= 2);
+    (0..a.class.len())
+        .filter(|&i| a.class[i] != b.class[i] || !colour(a.color[i], b.color[i]) || !near(a.hit[i], b.hit[i]))
+        .count()
+}
+
 /// Pixels whose colour, class or hit differ.
 fn differing(a: &Frame, b: &Frame) -> usize {
     (0..a.class.len()).filter(|&i| a.color[i] != b.color[i] || a.class[i] != b.class[i] || a.hit[i] != b.hit[i]).count()
@@ -110,8 +112,15 @@ fn differing(a: &Frame, b: &Frame) -> usize {
 
 #[test]
 fn a_tileset_streamed_at_no_error_draws_the_frames_of_its_level_0_uploaded_whole() {
-    let path = tileset("identity", 5);
-    let scene = protrude::tileset::open_tileset(&path).unwrap();
+    for seed in [5, 23] {
+        streamed_is_whole(&tileset(&format!("identity-{seed}"), seed));
+    }
+}
+
+/// [`a_tileset_streamed_at_no_error_draws_the_frames_of_its_level_0_uploaded_whole`]
+/// for one tileset.
+fn streamed_is_whole(path: &std::path::Path) {
+    let scene = protrude::tileset::open_tileset(path).unwrap();
     let size = ImageSize::new(160, 120).unwrap();
     let lit = RenderSettings {
         light: protrude::Lighting::lit(protrude::light::Sun::new(210.0, 30.0).unwrap()),
@@ -120,7 +129,7 @@ fn a_tileset_streamed_at_no_error_draws_the_frames_of_its_level_0_uploaded_whole
     };
     for_each_backend(|gpu| {
         let whole = gpu.renderer.upload_tiled(&scene, Tiling { tile_texels: 32 }).unwrap();
-        let mut stream = gpu.renderer.open_stream(&path, options(0.0, 64)).unwrap();
+        let mut stream = gpu.renderer.open_stream(path, options(0.0, 64)).unwrap();
         for (k, camera) in whole_views().iter().enumerate() {
             for (name, settings) in [("unlit", RenderSettings::default()), ("lit", lit)] {
                 let expected = gpu.renderer.render(&whole, camera, Method::ProtrudedExact, &settings, size).unwrap();
@@ -129,7 +138,7 @@ fn a_tileset_streamed_at_no_error_draws_the_frames_of_its_level_0_uploaded_whole
                 assert!(report.tiles_drawn[0] > 0 && report.tiles_drawn[1..].iter().all(|&n| n == 0), "{report:?}");
                 let covered = expected.class.iter().filter(|c| **c != PixelClass::Background).count();
                 assert!(covered > 1000, "view {k} sees the scene: {covered}");
-                let apart = differing(&expected, &frame);
+                let apart = not_alike(&expected, &frame);
                 if apart != 0 {
                     let dir = dump(&format!("streamed-identity-{}-{k}-{name}", gpu.name), &expected, &frame);
                     panic!(

@@ -353,7 +353,10 @@ fn color_at_level(uv_in: vec2<f32>, lod: f32) -> vec4<f32> {
     let tile = vec2<f32>(tiles.color.tile);
     let x = clamp(uv * size, vec2<f32>(0.0), size);
     let cell = min(floor(x / tile), vec2<f32>(tile_counts(tiles.color)) - 1.0);
-    var local = x - cell * tile;
+    // The layer's first texel in whole-texture texels, and how many of those one of
+    // its texels spans.
+    var first = cell * tile;
+    var span = 1.0;
     var layer = u32(cell.y) * tile_counts(tiles.color).x + u32(cell.x);
     var level = lod;
     if STREAMED {
@@ -361,13 +364,12 @@ fn color_at_level(uv_in: vec2<f32>, lod: f32) -> vec4<f32> {
         // tile's side times the colour's ratio); a tile drawn at level L holds colour
         // 2^L times coarser, so its level 0 is the whole texture's level L.
         let slot = ground_slot(vec2<i32>(cell));
-        let ratio = tile.x / f32(tiles.height.tile.x);
-        let scale = f32(1u << slot.level);
-        local = (x - vec2<f32>(slot.origin) * ratio) / scale;
+        first = vec2<f32>(slot.origin) * (tile.x / f32(tiles.height.tile.x));
+        span = f32(1u << slot.level);
         layer = slot.layer;
         level = max(lod - f32(slot.level), 0.0);
     }
-    let at = (local + COLOR_APRON) / (tile + 2.0 * COLOR_APRON);
+    let at = ((x - first) / span + COLOR_APRON) / (tile + 2.0 * COLOR_APRON);
     fetches += 1u;
     return textureSampleLevel(color_map, color_sampler, at, layer, level);
 }
