@@ -252,6 +252,21 @@ impl TileStream {
         size: ImageSize,
         uploads: Uploads,
     ) -> Result<StreamFrame, GpuError> {
+        self.prepare_ahead(ctx, camera, None, size, uploads)
+    }
+
+    /// [`TileStream::prepare`], and where the camera is going (`ahead`: where it will be
+    /// shortly, as a viewer extrapolates its motion), the tiles that view will need are
+    /// asked for too, after the frame's own: prefetch along the motion, so a flight
+    /// finds them resident.
+    pub fn prepare_ahead(
+        &mut self,
+        ctx: &GpuContext,
+        camera: &Camera,
+        ahead: Option<&Camera>,
+        size: ImageSize,
+        uploads: Uploads,
+    ) -> Result<StreamFrame, GpuError> {
         let started = Instant::now();
         self.cache.begin_frame();
         let view = LodView::new(camera, size);
@@ -265,7 +280,14 @@ impl TileStream {
         let missing: Vec<TileKey> =
             load_order(&selection.tiles, &self.cache).into_iter().filter(|k| !self.failed.contains(k)).collect();
         let arrived: HashSet<TileKey> = self.arrived.iter().map(|l| l.key).collect();
-        let wanted: Vec<TileKey> = missing.iter().copied().filter(|k| !arrived.contains(k)).collect();
+        let mut wanted: Vec<TileKey> = missing.iter().copied().filter(|k| !arrived.contains(k)).collect();
+        if let Some(ahead) = ahead {
+            let later = lod::select(&self.meta, &LodView::new(ahead, size), self.options.max_error_px, &|k| {
+                tallest.get(&k).copied()
+            });
+            let soon = load_order(&later.tiles, &self.cache);
+            wanted.extend(soon.into_iter().filter(|k| !self.failed.contains(k) && !arrived.contains(k)));
+        }
         self.loader.want(&wanted);
         let mut frame = StreamFrame { tiles_drawn: selection.per_level.clone(), ..Default::default() };
         // The slots it needs: the pinned root levels and its other tiles.

@@ -13,6 +13,22 @@ use std::path::PathBuf;
 /// that the writes stay a small part of a frame.
 pub const UPLOADS_PER_FRAME: usize = 6;
 
+/// How far ahead a moving camera's tiles are asked for: where its last frame's motion
+/// takes it in this many frames.
+pub const PREFETCH_FRAMES: f32 = 10.0;
+
+/// Where a camera that moved from `before` to `now` in one frame will be in
+/// [`PREFETCH_FRAMES`] frames, going on as it went: `None` where it did not move.
+pub(crate) fn ahead_of(before: &Camera, now: &Camera) -> Option<Camera> {
+    let step = now.eye - before.eye;
+    let turn = now.target - before.target;
+    if step.length_squared() == 0.0 && turn.length_squared() == 0.0 {
+        return None;
+    }
+    let ahead = Camera { eye: now.eye + step * PREFETCH_FRAMES, target: now.target + turn * PREFETCH_FRAMES, ..*now };
+    ahead.validate().is_ok().then_some(ahead)
+}
+
 /// A tileset to stream, and how.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StreamSource {
@@ -68,14 +84,17 @@ impl GpuGround {
     /// (the window's: the level of detail is chosen for the pixels shown): asks for the
     /// tiles it lacks and writes those that have arrived, within the frame's budget.
     /// Returns the tiles that failed this frame, each once, to report.
+    /// `ahead` is where the camera is going (see [`TileStream::prepare_ahead`]).
     pub(crate) fn prepare(
         &mut self,
         renderer: &Renderer,
         camera: &Camera,
+        ahead: Option<&Camera>,
         size: ImageSize,
     ) -> Result<Vec<String>, GpuError> {
         let GpuGround::Streamed { stream, generation, last } = self else { return Ok(Vec::new()) };
-        let frame = stream.prepare(renderer.context(), camera, size, Uploads::AtMost(UPLOADS_PER_FRAME))?;
+        let uploads = Uploads::AtMost(UPLOADS_PER_FRAME);
+        let frame = stream.prepare_ahead(renderer.context(), camera, ahead, size, uploads)?;
         if frame.tiles_loaded > 0 {
             *generation += 1;
         }
@@ -145,5 +164,21 @@ impl GpuGround {
             GpuGround::Whole(_) => None,
             GpuGround::Streamed { last, .. } => last.as_ref(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    #[test]
+    fn a_moving_camera_is_fetched_for_where_its_motion_leads_and_a_still_one_not() {
+        let before = Camera::new(Vec3::new(0.0, 0.0, 10.0), Vec3::new(0.0, 50.0, 0.0), 50.0).unwrap();
+        let now = Camera { eye: before.eye + Vec3::Y * 2.0, target: before.target + Vec3::Y * 2.0, ..before };
+        let ahead = ahead_of(&before, &now).expect("it moves");
+        assert!((ahead.eye - (now.eye + Vec3::Y * 2.0 * PREFETCH_FRAMES)).length() < 1e-4);
+        assert!((ahead.target - ahead.eye - (now.target - now.eye)).length() < 1e-4, "looking the same way");
+        assert!(ahead_of(&now, &now).is_none());
     }
 }

@@ -83,6 +83,9 @@ struct Viewer {
     renderer: Renderer,
     /// The streamed tileset, to open again on a new device.
     stream_source: Option<StreamSource>,
+    /// The camera of the last frame (a streamed tileset's tiles are fetched ahead of
+    /// the motion since).
+    last_camera: Option<Camera>,
 
     scene: Scene,
     controls: Controls,
@@ -179,6 +182,7 @@ impl Viewer {
             ground_gpu,
             renderer,
             stream_source,
+            last_camera: None,
             scene,
             controls,
             readout,
@@ -454,8 +458,12 @@ impl WindowApp for Viewer {
         self.read_gpu_time(start);
         let (width, height) = surface.size();
         let window = ImageSize::new(width, height).unwrap_or(ImageSize { width: 1, height: 1 });
-        // A streamed tileset: the tiles this view needs asked for, those arrived written.
-        match self.ground_gpu.prepare(&self.renderer, &self.camera.camera(), window) {
+        // A streamed tileset: the tiles this view needs asked for (and, moving, those
+        // where the motion leads), those arrived written.
+        let camera_now = self.camera.camera();
+        let ahead = self.last_camera.and_then(|before| crate::gpu_ground::ahead_of(&before, &camera_now));
+        self.last_camera = Some(camera_now);
+        match self.ground_gpu.prepare(&self.renderer, &camera_now, ahead.as_ref(), window) {
             Ok(failures) => {
                 for line in failures {
                     eprintln!("warning: {line}");
