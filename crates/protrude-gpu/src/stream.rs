@@ -36,7 +36,7 @@ use crate::mips::{level_size, COLOR_APRON, COLOR_MIP_LEVELS};
 use crate::slot::{slot_layers, SlotLayers};
 use crate::upload_plan::{StreamShape, UploadPlan};
 use protrude::region::height_value;
-use protrude::tileset::cache::{load_order, SlotCache};
+use protrude::tileset::cache::{load_order, CacheFull, SlotCache};
 use protrude::tileset::loader::{Loaded, TileLoader};
 use protrude::tileset::lod::{self, LodView, TileKey};
 use protrude::tileset::table::TileTable;
@@ -113,8 +113,6 @@ pub struct TileStream {
     slot_bytes: u64,
     /// The root tiles pinned.
     pinned: u32,
-    /// The slots the frame being prepared needs: its tiles and the pinned ones.
-    frame_needs: u32,
     /// Tiles read and prepared but not written yet (beyond a frame's upload budget).
     arrived: Vec<Loaded<Result<SlotLayers, String>>>,
 }
@@ -200,7 +198,6 @@ impl TileStream {
             failed: HashSet::new(),
             slot_bytes,
             pinned: pinned.len() as u32,
-            frame_needs: needed,
             arrived: Vec::new(),
         };
         stream.load_pinned(ctx, &pinned)?;
@@ -290,15 +287,15 @@ impl TileStream {
         }
         self.loader.want(&wanted);
         let mut frame = StreamFrame { tiles_drawn: selection.per_level.clone(), ..Default::default() };
-        // The slots it needs: the pinned root levels and its other tiles.
-        let unpinned = selection.tiles.iter().filter(|t| t.key.level + 2 < self.meta.levels).count();
-        self.frame_needs = self.pinned + unpinned as u32;
         match uploads {
             Uploads::Complete => {
+                // The slots the frame needs: the pinned root levels and its other tiles.
+                let unpinned = selection.tiles.iter().filter(|t| !is_pinned(&self.meta, t.key)).count() as u32;
+                let needs = self.pinned + unpinned;
                 let mut waiting: HashSet<TileKey> = missing.into_iter().collect();
                 for loaded in std::mem::take(&mut self.arrived) {
                     waiting.remove(&loaded.key);
-                    self.accept(ctx, loaded, false, true, &mut frame)?;
+                    self.accept(ctx, loaded, false, &mut frame).map_err(|full| self.too_small(full, needs))?;
                 }
                 while !waiting.is_empty() {
                     let Some(loaded) = self.loader.next(TILE_WAIT) else {
@@ -308,24 +305,27 @@ impl TileStream {
                         });
                     };
                     waiting.remove(&loaded.key);
-                    self.accept(ctx, loaded, false, true, &mut frame)?;
+                    self.accept(ctx, loaded, false, &mut frame).map_err(|full| self.too_small(full, needs))?;
                 }
             }
             Uploads::AtMost(n) => {
                 self.arrived.extend(self.loader.take());
                 let now: Vec<_> = self.arrived.drain(..n.min(self.arrived.len())).collect();
                 for loaded in now {
-                    self.accept(ctx, loaded, false, false, &mut frame)?;
+                    // A tile with no slot free this frame is dropped; the frame draws its
+                    // ancestor, and a later frame asks for it again.
+                    let _no_slot = self.accept(ctx, loaded, false, &mut frame);
                 }
             }
         }
         let mut table = TileTable::build(&self.meta, &selection, &mut self.cache);
         table.fill_empty(&self.meta, &self.cache);
-        self.scene.write_table(ctx, &table.words());
+        let words = table.words();
+        self.scene.write_table(ctx, &words);
         frame.from_ancestor = table.from_ancestor;
         frame.pending = self.loader.pending() + self.arrived.len();
         frame.resident = self.cache.len();
-        frame.gpu_bytes = self.scene.tiled_texture_bytes() + table.words().len() as u64 * 4;
+        frame.gpu_bytes = self.scene.tiled_texture_bytes() + words.len() as u64 * 4;
         frame.load_ms = started.elapsed().as_secs_f64() * 1e3;
         Ok(frame)
     }
@@ -341,7 +341,8 @@ impl TileStream {
                     reason: "the root tiles did not arrive".into(),
                 });
             };
-            self.accept(ctx, loaded, true, true, &mut frame)?;
+            let needs = keys.len() as u32 + 1;
+            self.accept(ctx, loaded, true, &mut frame).map_err(|full| self.too_small(full, needs))?;
         }
         // A root tile that fails leaves nothing to fall back on: the tileset cannot be
         // drawn.
@@ -354,18 +355,27 @@ impl TileStream {
         Ok(())
     }
 
+    /// The error of a cache `full` for a frame that needs `needs` slots.
+    fn too_small(&self, full: CacheFull, needs: u32) -> GpuError {
+        GpuError::CacheTooSmall {
+            cache_mib: self.options.cache_bytes as f64 / f64::from(1 << 20),
+            slots: full.capacity,
+            needed: needs,
+            slot_mib: self.slot_bytes as f64 / f64::from(1 << 20),
+        }
+    }
+
     /// Takes one finished read: writes the tile into a slot (`pinned` for the root
     /// levels) and shares aprons with its resident neighbours, or records its failure.
-    /// A cache with no slot left for it is an error in a `complete` frame (the frame
-    /// cannot be drawn as asked), and in a viewer's frame leaves it to a later one.
+    /// Where the cache has no slot left for it (every one pinned or used by this frame),
+    /// the read is dropped and the refusal returned.
     fn accept(
         &mut self,
         ctx: &GpuContext,
         loaded: Loaded<Result<SlotLayers, String>>,
         pinned: bool,
-        complete: bool,
         frame: &mut StreamFrame,
-    ) -> Result<(), GpuError> {
+    ) -> Result<(), CacheFull> {
         let key = loaded.key;
         let layers = match loaded.result {
             Ok(Some(Ok(layers))) => Ok(layers),
@@ -381,18 +391,7 @@ impl TileStream {
                 return Ok(());
             }
         };
-        let placed = match self.cache.insert(key, pinned) {
-            Ok(placed) => placed,
-            Err(full) if complete => {
-                return Err(GpuError::CacheTooSmall {
-                    cache_mib: self.options.cache_bytes as f64 / f64::from(1 << 20),
-                    slots: full.capacity,
-                    needed: self.frame_needs,
-                    slot_mib: self.slot_bytes as f64 / f64::from(1 << 20),
-                })
-            }
-            Err(_) => return Ok(()),
-        };
+        let placed = self.cache.insert(key, pinned)?;
         if let Some(evicted) = placed.evicted {
             self.tallest.remove(&evicted);
         }
@@ -434,14 +433,22 @@ impl TileStream {
     }
 }
 
-/// The root levels a cache pins: the root, and the level below it where there is one.
+/// The levels a cache pins, counted from the top: the root, and the level below it.
+const PINNED_LEVELS: u8 = 2;
+
+/// Whether `key` lies in the pinned root levels.
+fn is_pinned(meta: &TilesetMeta, key: TileKey) -> bool {
+    key.level + PINNED_LEVELS >= meta.levels
+}
+
+/// The tiles a cache pins: every tile of the root levels.
 fn root_keys(meta: &TilesetMeta) -> Vec<TileKey> {
-    let root = TileKey::root(meta.levels);
-    let mut keys = vec![root];
-    if let Some(children) = root.children() {
-        keys.extend(children.into_iter().filter(|c| meta.has_tile(c.level, c.x, c.y)));
-    }
-    keys
+    (meta.levels.saturating_sub(PINNED_LEVELS)..meta.levels)
+        .flat_map(|level| {
+            let (across, down) = meta.level_tiles(level);
+            (0..down).flat_map(move |y| (0..across).map(move |x| TileKey { level, x, y }))
+        })
+        .collect()
 }
 
 /// Which edges of the area a tile lies on.
