@@ -1,17 +1,23 @@
 //! What the viewer draws on the GPU: a scene uploaded whole, or a tileset streamed
 //! (issue 23). A streamed tileset opens as soon as its root levels are resident; each
 //! frame then asks for the tiles its view needs, nearest first, and writes at most
-//! [`UPLOADS_PER_FRAME`] of those that have arrived, so a frame never waits on the disk
-//! and shows what is not resident yet from its nearest resident ancestor.
+//! [`UPLOADS_PER_FRAME`] of those that have arrived ([`STILL_UPLOADS_PER_FRAME`] while
+//! the camera rests), so a frame never waits on the disk and shows what is not resident
+//! yet from its nearest resident ancestor.
 
 use crate::error::ViewerError;
 use protrude::{Camera, ImageSize, Scene};
 use protrude_gpu::{GpuError, GpuScene, Renderer, StreamFrame, StreamOptions, TileStream, Tiling, Uploads};
 use std::path::PathBuf;
 
-/// Tiles written into the cache per frame: enough to refine within a second, few enough
-/// that the writes stay a small part of a frame.
+/// Tiles written into the cache per frame while the camera moves: enough to refine
+/// within a second, few enough that the writes stay a small part of a frame.
 pub const UPLOADS_PER_FRAME: usize = 6;
+
+/// Tiles written per frame while the camera is still: a still view has no motion to
+/// keep smooth, so it takes what has arrived in bigger steps and is complete sooner
+/// (the street view of the 32 km city, 34 tiles: in two frames instead of six).
+pub const STILL_UPLOADS_PER_FRAME: usize = 32;
 
 /// How far ahead a moving camera's tiles are asked for: where its last frame's motion
 /// takes it in this many frames.
@@ -84,16 +90,18 @@ impl GpuGround {
     /// (the window's: the level of detail is chosen for the pixels shown): asks for the
     /// tiles it lacks and writes those that have arrived, within the frame's budget.
     /// Returns the tiles that failed this frame, each once, to report.
-    /// `ahead` is where the camera is going (see [`TileStream::prepare_ahead`]).
+    /// `ahead` is where the camera is going (see [`TileStream::prepare_ahead`]); `still`
+    /// whether it rests this frame (then more tiles are written at once).
     pub(crate) fn prepare(
         &mut self,
         renderer: &Renderer,
         camera: &Camera,
         ahead: Option<&Camera>,
+        still: bool,
         size: ImageSize,
     ) -> Result<Vec<String>, GpuError> {
         let GpuGround::Streamed { stream, generation, last } = self else { return Ok(Vec::new()) };
-        let uploads = Uploads::AtMost(UPLOADS_PER_FRAME);
+        let uploads = Uploads::AtMost(if still { STILL_UPLOADS_PER_FRAME } else { UPLOADS_PER_FRAME });
         let frame = stream.prepare_ahead(renderer.context(), camera, ahead, size, uploads)?;
         if frame.tiles_loaded > 0 {
             *generation += 1;

@@ -265,6 +265,9 @@ pub(crate) struct Surface {
     instance: wgpu::Instance,
     backend: Backend,
     window: Arc<Window>,
+    /// When the window was created: the clock of the viewer's trace, so that its times
+    /// (the first frame, the first complete one) count from the window opening.
+    pub(crate) opened_at: Instant,
 }
 
 impl Surface {
@@ -279,6 +282,7 @@ impl Surface {
         let attributes = Window::default_attributes()
             .with_title(spec.title.as_str())
             .with_inner_size(PhysicalSize::new(spec.size.width, spec.size.height));
+        let opened_at = Instant::now();
         let window = Arc::new(
             event_loop
                 .create_window(attributes)
@@ -331,7 +335,7 @@ impl Surface {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(ViewerError::Surface(format!("configuring it as {:?}: {e}", config.format)));
         }
-        Ok((Surface { surface, config, device: ctx.device.clone(), instance, backend, window }, ctx))
+        Ok((Surface { surface, config, device: ctx.device.clone(), instance, backend, window, opened_at }, ctx))
     }
 
     /// A new GPU context for this surface once the old device is lost (a driver

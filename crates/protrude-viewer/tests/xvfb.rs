@@ -274,6 +274,9 @@ struct Trace {
 fn traces(log: &Path) -> Vec<Trace> {
     let text = std::fs::read_to_string(log).unwrap_or_default();
     text.lines()
+        // One line a frame; the viewer's other trace lines (the stream's, the ground's
+        // readiness) are not frames.
+        .filter(|l| l.starts_with("TRACE frame="))
         .filter_map(|l| l.strip_prefix("TRACE "))
         .map(|l| {
             let mut t = Trace::default();

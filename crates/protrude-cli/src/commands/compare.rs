@@ -120,6 +120,11 @@ pub fn run(args: CompareArgs) -> Result<()> {
     args.draw.stream.check_methods(&methods)?;
     let truth_samples = crate::args::truth_samples(args.truth_samples)?;
     let Prepared { scene, tileset, size, camera, settings, mut gpu } = Prepared::new(&args.draw, "box")?;
+    // The ground made ready before the (long) truth is traced, so that a cache too
+    // small for the view is said at once.
+    if let Some((renderer, ground)) = gpu.as_mut() {
+        ground.ready(renderer, &camera, size)?;
+    }
 
     // A streamed tileset is measured against its full-resolution truth, read from its
     // level 0 a tile at a time, never against the level of detail drawn.

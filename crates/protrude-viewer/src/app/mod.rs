@@ -115,7 +115,7 @@ struct Viewer {
     tile_texels: u32,
     /// Print a line per frame (for tests and scripts).
     trace: bool,
-    /// When the viewer opened (the trace's clock).
+    /// When the window opened (the trace's clock).
     opened_at: Instant,
     /// Destroy the device before drawing this frame (a test of recovery).
     lose_device_at: Option<u64>,
@@ -140,6 +140,11 @@ impl Viewer {
         let timestamps = ctx.timestamps;
         let renderer = Renderer::new(ctx)?;
         let ground_gpu = GpuGround::open(&renderer, &scene, tiling, stream_source.as_ref())?;
+        if options.trace {
+            // Where the time before the first frame goes: the window and the GPU, then
+            // the ground (a streamed tileset's root levels).
+            println!("TRACE ground-ready t={:.3}", surface.opened_at.elapsed().as_secs_f64());
+        }
 
         let initial_camera = camera.unwrap_or_else(|| protrude::views::default_view(&scene));
         let mut camera = CameraController::new(&initial_camera, scene.bounds());
@@ -204,7 +209,7 @@ impl Viewer {
             scene_source,
             tile_texels: tiling.tile_texels,
             trace: options.trace,
-            opened_at: Instant::now(),
+            opened_at: surface.opened_at,
             lose_device_at: options.lose_device_at,
             recoveries: 0,
         })
@@ -463,7 +468,8 @@ impl WindowApp for Viewer {
         let camera_now = self.camera.camera();
         let ahead = self.last_camera.and_then(|before| crate::gpu_ground::ahead_of(&before, &camera_now));
         self.last_camera = Some(camera_now);
-        match self.ground_gpu.prepare(&self.renderer, &camera_now, ahead.as_ref(), window) {
+        let still = ahead.is_none() && !motion.any() && !settling && !self.input.dragging();
+        match self.ground_gpu.prepare(&self.renderer, &camera_now, ahead.as_ref(), still, window) {
             Ok(failures) => {
                 for line in failures {
                     eprintln!("warning: {line}");

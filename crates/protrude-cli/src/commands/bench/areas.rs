@@ -7,8 +7,12 @@
 //! view: the GPU time (median of the timed frames), the tiles drawn per level, the
 //! cache's GPU bytes and the tiles resident, and beside them the bytes `mesh` would
 //! need for the same area (measured on the 1 km city, extrapolated by texels for the
-//! rest, and labelled so). Writes `areas.md`, `areas.json` and `areas.svg`.
+//! rest, and labelled so). Then, unless `--no-truth`, [`super::area_truth`] measures
+//! the streamed frames against the full-resolution truth. Writes `areas.md`,
+//! `areas.json` and `areas.svg`.
 
+use super::area_truth::{self, Streaming, TruthReport};
+use super::cities::{city_tileset, city_tileset_path};
 use super::timing::time_frames;
 use anyhow::{bail, Context, Result};
 use plotters::prelude::*;
@@ -38,6 +42,9 @@ pub struct AreaPlan {
     pub out: PathBuf,
     /// `--backend`, passed on to the children.
     pub backend: Option<String>,
+    /// Whether to measure the frames against the full-resolution truth too
+    /// ([`super::area_truth`]; off with `--no-truth`).
+    pub truth: bool,
 }
 
 impl AreaPlan {
@@ -59,12 +66,31 @@ impl AreaPlan {
         if cache_mib == 0 || !(max_error >= 0.0 && max_error.is_finite()) {
             bail!("--cache-mib must be at least 1 and --max-error a number of pixels, 0 or more");
         }
-        Ok(AreaPlan { kms, size, frames: frames.max(1), cache_mib, max_error, out: out.to_owned(), backend: None })
+        Ok(AreaPlan {
+            kms,
+            size,
+            frames: frames.max(1),
+            cache_mib,
+            max_error,
+            out: out.to_owned(),
+            backend: None,
+            truth: true,
+        })
     }
 
     /// The tileset of the `km` city.
     fn tileset(&self, km: u32) -> PathBuf {
-        self.out.join("areas").join(format!("city-{km}km.pmtiles"))
+        city_tileset_path(&self.out, km)
+    }
+
+    /// How the truth part streams: as this plan does.
+    fn streaming(&self) -> Streaming<'_> {
+        Streaming {
+            cache_mib: self.cache_mib,
+            max_error: self.max_error,
+            out: &self.out,
+            backend: self.backend.as_deref(),
+        }
     }
 }
 
@@ -115,6 +141,8 @@ struct AreaReport {
     rows: Vec<AreaRow>,
     /// The largest city's GPU time over the smallest's, per view.
     ratios: Vec<(String, f64)>,
+    /// The frames against the full-resolution truth, unless `--no-truth`.
+    truth: Option<TruthReport>,
 }
 
 /// Runs the series: builds what is missing, runs each size in a child, writes the
@@ -124,17 +152,7 @@ pub fn run(plan: &AreaPlan, adapter: &str) -> Result<()> {
     let exe = std::env::current_exe().context("finding this program to run the sizes")?;
     let mut rows: Vec<AreaRow> = Vec::new();
     for &km in &plan.kms {
-        let path = plan.tileset(km);
-        if !path.exists() {
-            eprintln!("building the {km} km city's tileset into {}", path.display());
-            let status = Command::new(&exe)
-                .args(["tiles", "build", "city", "--city-km", &km.to_string(), "--out"])
-                .arg(&path)
-                .status()?;
-            if !status.success() {
-                bail!("building {} failed", path.display());
-            }
-        }
+        city_tileset(&exe, &plan.out, km)?;
         eprintln!("streaming the {km} km city");
         let mut child = Command::new(&exe);
         child.args(["bench", "--area-child", "--areas", &km.to_string(), "--area-size"]);
@@ -160,6 +178,7 @@ pub fn run(plan: &AreaPlan, adapter: &str) -> Result<()> {
             Some((v.to_string(), ms(rows.last()?)? / ms(rows.first()?)?))
         })
         .collect();
+    let truth = if plan.truth { Some(area_truth::run(&plan.streaming(), &exe)?) } else { None };
     let report = AreaReport {
         command: std::env::args().collect::<Vec<_>>().join(" "),
         adapter: adapter.to_owned(),
@@ -168,6 +187,7 @@ pub fn run(plan: &AreaPlan, adapter: &str) -> Result<()> {
         max_error_px: plan.max_error,
         rows,
         ratios,
+        truth,
     };
     std::fs::write(plan.out.join("areas.json"), serde_json::to_string_pretty(&report)?)?;
     std::fs::write(plan.out.join("areas.md"), markdown(&report))?;
@@ -284,6 +304,9 @@ fn markdown(r: &AreaReport) -> String {
     md += "\n";
     for (view, ratio) in &r.ratios {
         md += &format!("- {view}: the largest city's GPU time is {ratio:.2}x the smallest's\n");
+    }
+    if let Some(truth) = &r.truth {
+        md += &area_truth::markdown(truth);
     }
     md
 }

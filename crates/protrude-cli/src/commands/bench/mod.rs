@@ -11,10 +11,13 @@
 //! - [`report`]: the rows, the ratios, and the per-view summary the charts show;
 //! - [`table`], [`markdown`] and [`charts`]: the printed table, `bench.md`, and the
 //!   two SVG charts;
-//! - [`areas`]: `--areas`, a streamed tileset's cost and memory against its area.
+//! - [`areas`]: `--areas`, a streamed tileset's cost and memory against its area, and
+//!   [`area_truth`], its frames against the full-resolution truth.
 
+pub mod area_truth;
 pub mod areas;
 pub mod charts;
+pub mod cities;
 pub mod contenders;
 pub mod markdown;
 pub mod report;
@@ -69,7 +72,8 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 2)]
     warmup: u32,
     /// Skip the exact CPU ground truth (traced once per scene, size and view and shared
-    /// by the methods; slow at large sizes on few cores): no coverage mismatch.
+    /// by the methods; slow at large sizes on few cores): no coverage mismatch. With
+    /// --areas: no measurement against the full-resolution truth.
     #[arg(long)]
     no_truth: bool,
     /// Heightmap sides of the heightmap-size series (the city sampled down to 256² and
@@ -107,7 +111,10 @@ pub struct BenchArgs {
     /// each size (km a side, comma separated, e.g. 1,4,16,32) is built as a tileset (once,
     /// kept in --out/areas) and drawn streamed with protruded-exact, framed whole from the
     /// air and from a street; GPU time and memory against the area, with mesh's memory
-    /// for the same area beside them. Writes areas.md, areas.json and areas.svg.
+    /// for the same area beside them. Then (unless --no-truth) the 4 km city near and the
+    /// 8 km city far against the full-resolution truth, through protrude compare: class
+    /// and shadow mismatch near, FLIP against level 0's far. Writes areas.md, areas.json
+    /// and areas.svg.
     #[arg(long, value_name = "KM,...")]
     areas: Option<String>,
     /// Image size of the area series, WxH.
@@ -216,6 +223,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         let mut plan =
             areas::AreaPlan::parse(list, &args.area_size, args.frames, args.cache_mib, args.max_error, &args.out)?;
         plan.backend = args.gpu.backend.clone();
+        plan.truth = !args.no_truth;
         if args.area_child {
             return areas::run_child(&plan, &args.gpu.renderer()?);
         }
