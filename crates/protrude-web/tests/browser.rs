@@ -4,7 +4,7 @@
 //! here): at least 99 % of pixels within 8/255 in every channel. The uniform block the
 //! page packed for the URL's camera is held against `FrameUniforms::new`'s bytes. The
 //! page's error panel is checked for a shader that does not compile, a failed fetch,
-//! a bad URL and a browser without WebGPU.
+//! a bad URL, a browser without WebGPU and a GPU whose limits are too small.
 //!
 //! Chromium is `$PROTRUDE_CHROMIUM`, else `chromium` or `chromium-browser` on the
 //! PATH. Without one the tests skip with a message, unless `PROTRUDE_REQUIRE_BROWSER=1`
@@ -407,6 +407,10 @@ fn the_page_shows_an_error_panel_instead_of_a_blank_canvas() {
     assert!(e.starts_with("Bad URL") && e.contains("eye"), "{e}");
     let e = error("", false);
     assert!(e.contains("WebGPU"), "{e}");
+    // A GPU whose limits are too small for the scene's textures: said before any upload.
+    let e = error("limits=maxTextureDimension2D:16,maxTextureArrayLayers:64", true);
+    assert!(e.starts_with("GPU too small") && e.contains("maxTextureDimension2D: the scene needs"), "{e}");
+    assert!(!e.contains("maxTextureArrayLayers"), "only the limit too small is named: {e}");
     // A shader Tint refuses: the panel shows the compiler's message and the line.
     let texture = dir.join("shaders/texture.wgsl");
     let good = std::fs::read_to_string(&texture).unwrap();

@@ -441,6 +441,53 @@ class Controls {
 
 // ---- The page --------------------------------------------------------------------
 
+/**
+ * What the scene needs of the GPU beyond WebGPU's default limits, from scene.json alone: the
+ * renderer's colour targets (more than the default 32 bytes a pixel once aligned), its
+ * textures' sides and layers, its uniform blocks.
+ */
+function neededLimits(scene) {
+  const need = {
+    maxColorAttachmentBytesPerSample: scene.layout.color_bytes_per_sample,
+    maxTextureDimension2D: 1, maxTextureArrayLayers: 1, maxTextureDimension3D: 1,
+    maxUniformBufferBindingSize: Math.max(scene.layout.tiles.size, scene.layout.frame.size),
+  };
+  for (const t of Object.values(scene.textures)) {
+    const [w, h, d] = t.size;
+    if (t.encoding === 'grey8-slices') {
+      need.maxTextureDimension3D = Math.max(need.maxTextureDimension3D, w, h, d);
+    } else {
+      need.maxTextureDimension2D = Math.max(need.maxTextureDimension2D, w, h);
+      need.maxTextureArrayLayers = Math.max(need.maxTextureArrayLayers, t.files.length);
+    }
+  }
+  return need;
+}
+
+/**
+ * Checks the adapter's limits against what the scene needs before anything is fetched or
+ * uploaded, and returns the limits to ask the device for (the adapter's own, for each one
+ * needed). A limit too small is a panel naming it. In test mode `&limits=NAME:VALUE,...`
+ * makes the adapter look smaller, for the browser test of that panel.
+ */
+function checkLimits(scene, adapter) {
+  const allowed = {};
+  for (const name of Object.keys(neededLimits(scene))) allowed[name] = adapter.limits[name];
+  if (TEST && params.get('limits')) {
+    for (const pair of params.get('limits').split(',')) {
+      const [name, value] = pair.split(':');
+      if (name in allowed) allowed[name] = Math.min(allowed[name], Number(value));
+    }
+  }
+  const short = Object.entries(neededLimits(scene)).filter(([name, need]) => allowed[name] < need)
+    .map(([name, need]) => `${name}: the scene needs ${need}, this adapter allows ${allowed[name]}`);
+  if (short.length) {
+    throw new PageError('GPU too small', `This GPU's WebGPU limits are too small for the scene: ${short.join('; ')}. `
+      + 'protrude web --tile-texels sets the side and the number of its texture layers; or open it on a larger GPU.');
+  }
+  return allowed;
+}
+
 async function main() {
   if (!navigator.gpu) {
     throw new PageError('No WebGPU', 'This browser has no WebGPU (navigator.gpu is missing). Use a recent Chrome, Edge or Opera, '
@@ -450,16 +497,7 @@ async function main() {
   const adapter = await navigator.gpu.requestAdapter();
   if (!adapter) throw new PageError('No WebGPU adapter', 'navigator.gpu.requestAdapter() found no adapter (WebGPU is disabled or the GPU is blocklisted).');
   const features = adapter.features.has('timestamp-query') && !TEST ? ['timestamp-query'] : [];
-  // The renderer's five targets take more than WebGPU's default 32 bytes a pixel once
-  // aligned (layout.color_bytes_per_sample): ask for what the adapter has.
-  const needed = scene.layout.color_bytes_per_sample, allowed = adapter.limits.maxColorAttachmentBytesPerSample;
-  if (allowed < needed) {
-    throw new PageError('GPU too small', `the renderer's colour targets take ${needed} bytes a pixel; this adapter allows ${allowed} (maxColorAttachmentBytesPerSample)`);
-  }
-  const device = await adapter.requestDevice({
-    requiredFeatures: features,
-    requiredLimits: { maxColorAttachmentBytesPerSample: adapter.limits.maxColorAttachmentBytesPerSample },
-  });
+  const device = await adapter.requestDevice({ requiredFeatures: features, requiredLimits: checkLimits(scene, adapter) });
   device.lost.then((info) => { if (info.reason !== 'destroyed') fail('WebGPU device lost', info.message); });
   device.addEventListener('uncapturederror', (e) => fail('WebGPU error', e.error.message));
 
