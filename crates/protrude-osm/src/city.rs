@@ -3,17 +3,19 @@
 use crate::attribution::ATTRIBUTION;
 use crate::error::{Error, Result};
 use crate::features::extract;
+use crate::features::WaySource;
 use crate::model::{LatLon, OsmData};
 use crate::options::ImportOptions;
 use crate::progress::Progress;
-use crate::raster::{CityRasteriser, Grid};
+use crate::raster::{feature_box, CityRasteriser, Grid};
 use crate::report::ImportReport;
+use crate::scratch::Scratch;
+use crate::store::StoreWriter;
 use glam::{DVec2, Vec2};
 use protrude::import::ImportedScene;
 use protrude::scene::geo::{GeoOrigin, Projection};
 use protrude::scene::MAX_IMAGE_SIDE;
 use protrude::{BaseQuad, ColorTexture, Heightfield, Scene};
-use std::borrow::Borrow;
 use std::ops::Deref;
 use std::time::Instant;
 
@@ -60,9 +62,9 @@ impl City {
     }
 }
 
-/// The features of an extract, projected, and the grid over them: what both the whole
-/// city ([`build_city`]) and a region read a block at a time ([`crate::region`]) start
-/// from.
+/// The features of an extract, projected and indexed on disk, and the grid over them:
+/// what both the whole city ([`build_city`]) and a region read a block at a time
+/// ([`crate::region`]) start from.
 pub(crate) struct Plan {
     pub(crate) rasteriser: CityRasteriser,
     pub(crate) report: ImportReport,
@@ -73,26 +75,24 @@ pub(crate) struct Plan {
     pub(crate) base: BaseQuad,
     pub(crate) geo: GeoOrigin,
     pub(crate) centre: DVec2,
+    pub(crate) projection: Projection,
 }
 
-/// Projects the buildings, streets and areas of `data` and lays the grid over them, at
-/// most `max_side` texels a side. Given the data itself rather than a reference, it
-/// frees it once the features are taken, before indexing them.
-pub(crate) fn plan(data: impl Borrow<OsmData>, options: &ImportOptions, max_side: u32) -> Result<Plan> {
+/// Projects the buildings, streets and areas of `src` into a feature store in a new
+/// scratch directory and lays the grid over them, at most `max_side` texels a side.
+/// `warnings` are the reader's, carried into the report.
+pub(crate) fn plan(src: &dyn WaySource, warnings: &[String], options: &ImportOptions, max_side: u32) -> Result<Plan> {
     options.validate()?;
     let start = Instant::now();
-    let source = data.borrow().source.clone();
+    let source = src.source().to_owned();
     let mut report = ImportReport::new(&source);
-    report.warnings.extend(data.borrow().warnings.iter().cloned());
+    report.warnings.extend(warnings.iter().cloned());
     let rules = options.height_rules();
-    let features = extract(data.borrow(), &rules, &mut report)?;
-    drop(data);
+    let scratch = Scratch::new()?;
+    let mut store = StoreWriter::new(&scratch)?;
+    let projection = extract(src, &rules, &mut report, &scratch, &mut store)?;
 
-    let (mut lo, mut hi) = (DVec2::splat(f64::MAX), DVec2::splat(f64::MIN));
-    for p in features.buildings.iter().flat_map(|b| b.rings.iter().flatten()) {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
-    }
+    let (lo, hi) = store.extent();
     let margin = DVec2::splat(options.margin_m);
     let (lo, hi) = (lo - margin, hi + margin);
     let size = hi - lo;
@@ -120,16 +120,17 @@ pub(crate) fn plan(data: impl Borrow<OsmData>, options: &ImportOptions, max_side
     report.extent_m = [w as f64 * r, h as f64 * r];
     report.resolution_m = r;
     report.heightmap_size = [w, h];
-    report.origin = Some(features.projection.unproject(centre));
+    report.origin = Some(projection.unproject(centre));
     let name = source.split('.').next().filter(|s| !s.is_empty()).unwrap_or("osm").to_string();
     // Where it lies: the origin and the projection's metres per degree (the projection
     // is linear, so this maps every world point back exactly as `unproject` does).
-    let (origin, m) = (features.projection.unproject(centre), features.projection.metres_per_degree());
+    let (origin, m) = (projection.unproject(centre), projection.metres_per_degree());
     let geo = GeoOrigin::new(origin.lat, origin.lon, [m.x, m.y])?;
     let top = report.max_height_m as f32;
-    let rasteriser = CityRasteriser::new(grid, features, |b| b.height.storey_dm(&rules));
+    let store = store.finish(grid.width, grid.height, &|f| feature_box(&grid, f))?;
+    let rasteriser = CityRasteriser::new(grid, store, scratch)?;
     report.time.build = start.elapsed();
-    Ok(Plan { rasteriser, report, top, name, base, geo, centre })
+    Ok(Plan { rasteriser, report, top, name, base, geo, centre, projection })
 }
 
 /// Projects and rasterises the buildings, streets and areas of `data`.
@@ -139,9 +140,10 @@ pub(crate) fn plan(data: impl Borrow<OsmData>, options: &ImportOptions, max_side
 /// at this resolution. Problems with single buildings are warnings in the report.
 pub fn build_city(data: &OsmData, options: &ImportOptions, progress: &mut dyn FnMut(Progress)) -> Result<City> {
     let start = Instant::now();
-    let Plan { rasteriser, mut report, top, name, base, geo, centre } = plan(data, options, MAX_IMAGE_SIDE)?;
+    let Plan { rasteriser, mut report, top, name, base, geo, centre, projection } =
+        plan(data, &data.warnings, options, MAX_IMAGE_SIDE)?;
     let grid = *rasteriser.grid();
-    let rasters = rasteriser.draw(grid.whole(), progress);
+    let rasters = rasteriser.draw(grid.whole(), progress)?;
     let (w, h) = (grid.width, grid.height);
     let values = rasters.heights_m.iter().map(|&v| (v / top).clamp(0.0, 1.0)).collect();
     let heightfield = Heightfield::new(w, h, values)?;
@@ -153,6 +155,5 @@ pub fn build_city(data: &OsmData, options: &ImportOptions, progress: &mut dyn Fn
         geo: Some(geo),
         ..ImportedScene::new(name, base, heightfield, texture, facade_map, top)
     };
-    let projection = rasteriser.features().projection;
     Ok(City { scene, report, projection, centre })
 }

@@ -46,8 +46,12 @@ pub mod progress;
 pub mod raster;
 pub mod region;
 pub mod report;
+pub mod resolve;
+pub mod runs;
 pub mod scene_out;
+pub mod scratch;
 pub mod shipped;
+pub mod store;
 
 pub use attribution::ATTRIBUTION;
 pub use city::{build_city, City};

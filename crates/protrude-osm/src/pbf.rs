@@ -72,18 +72,59 @@ impl<R: Read> Read for Counting<R> {
 
 /// Reads the buildings, streets and areas of a PBF file (see the module docs).
 pub fn read(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<OsmData> {
+    let scan = scan(path, progress)?;
+    let mut data = OsmData::new(scan.name.clone());
+    data.warnings.clone_from(&scan.warnings);
+    data.relations.clone_from(&scan.relations);
+
+    // Pass 2: ways.
+    let mut needed: HashSet<i64> = HashSet::new();
+    kept_ways(path, &scan, progress, &mut |way| {
+        needed.extend(way.nodes.iter().copied());
+        data.ways.push(way);
+        if data.ways.len() > MAX_WAYS || needed.len() > MAX_NODES {
+            return Err(too_many(path, data.ways.len(), needed.len()));
+        }
+        Ok(())
+    })?;
+
+    // Pass 3: the nodes those ways use, gathered and then sorted into the table once.
+    let mut found: Vec<(i64, LatLon)> = Vec::with_capacity(needed.len());
+    all_nodes(path, &scan, progress, &mut |id, p| {
+        if needed.contains(&id) {
+            found.push((id, p));
+        }
+        Ok(())
+    })?;
+    drop(needed);
+    data.nodes = Nodes::from_unsorted(found);
+    Ok(data)
+}
+
+/// What the first pass learns of a file: where its blocks are and what they hold, the
+/// kept relations and the ways they use.
+pub(crate) struct Scan {
+    /// The file's name, for messages.
+    pub(crate) name: String,
+    blocks: Vec<BlockInfo>,
+    /// The kept multipolygon relations, in file order.
+    pub(crate) relations: Vec<Relation>,
+    member_ways: HashSet<i64>,
+    /// Blocks of unknown types, skipped.
+    pub(crate) warnings: Vec<String>,
+}
+
+/// Pass 1: every block; keeps the relations, notes what each block holds.
+pub(crate) fn scan(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<Scan> {
     let io = |error| Error::from(ImportError::Io { path: path.to_owned(), error });
     let len = std::fs::metadata(path).map_err(io)?.len();
     sniff(path, len)?;
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| path.display().to_string());
-    let mut data = OsmData::new(name);
-
-    // Pass 1: every block; keep relations, note what each block holds.
+    let mut scan =
+        Scan { name, blocks: Vec::new(), relations: Vec::new(), member_ways: HashSet::new(), warnings: Vec::new() };
     let count = Arc::new(AtomicU64::new(0));
     let file = File::open(path).map_err(io)?;
     let reader = BlobReader::new(Counting { inner: BufReader::new(file), count: count.clone() });
-    let mut blocks: Vec<BlockInfo> = Vec::new();
-    let mut member_ways: HashSet<i64> = HashSet::new();
     let mut end_of_last = 0u64;
     for item in reader {
         let offset = end_of_last;
@@ -126,16 +167,16 @@ pub fn read(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<OsmData> 
                                     role: m.role().unwrap_or("").to_owned(),
                                 })
                                 .collect();
-                            member_ways.extend(members.iter().map(|m| m.id));
-                            data.relations.push(Relation { id: r.id(), members, tags });
+                            scan.member_ways.extend(members.iter().map(|m| m.id));
+                            scan.relations.push(Relation { id: r.id(), members, tags });
                         }
                     }
                     Ok(info)
                 })?;
-                blocks.push(info);
+                scan.blocks.push(info);
             }
             BlobType::Unknown(kind) => {
-                data.warnings.push(format!("the block at byte {offset} has the unknown type '{kind}'; skipped"))
+                scan.warnings.push(format!("the block at byte {offset} has the unknown type '{kind}'; skipped"))
             }
         }
         progress(Progress { stage: Stage::ScanFile, done: end_of_last, total: len });
@@ -149,24 +190,27 @@ pub fn read(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<OsmData> 
             ),
         }));
     }
+    Ok(scan)
+}
 
-    // Pass 2: ways.
+/// Pass 2: calls `keep` with every way that is a building, street or area, or a member
+/// of a kept relation, in file order.
+pub(crate) fn kept_ways(
+    path: &Path,
+    scan: &Scan,
+    progress: &mut dyn FnMut(Progress),
+    keep: &mut dyn FnMut(Way) -> Result<()>,
+) -> Result<()> {
     let mut seek = BlobReader::seekable_from_path(path).map_err(|e| corrupt(path, 0, e.to_string()))?;
-    let way_blocks: Vec<BlockInfo> = blocks.iter().copied().filter(|b| b.has_ways).collect();
-    let mut needed: HashSet<i64> = HashSet::new();
+    let way_blocks: Vec<BlockInfo> = scan.blocks.iter().copied().filter(|b| b.has_ways).collect();
     for (k, info) in way_blocks.iter().enumerate() {
         guarded(path, info.offset, || {
             let block = decode_at(&mut seek, path, info.offset)?;
             for group in block.groups() {
                 for w in group.ways() {
                     let tags = Tags::kept(w.tags());
-                    if way_is_wanted(&tags) || member_ways.contains(&w.id()) {
-                        let nodes: Vec<i64> = w.refs().collect();
-                        needed.extend(nodes.iter().copied());
-                        data.ways.push(Way { id: w.id(), nodes, tags });
-                        if data.ways.len() > MAX_WAYS || needed.len() > MAX_NODES {
-                            return Err(too_many(path, data.ways.len(), needed.len()));
-                        }
+                    if way_is_wanted(&tags) || scan.member_ways.contains(&w.id()) {
+                        keep(Way { id: w.id(), nodes: w.refs().collect(), tags })?;
                     }
                 }
             }
@@ -174,32 +218,34 @@ pub fn read(path: &Path, progress: &mut dyn FnMut(Progress)) -> Result<OsmData> 
         })?;
         progress(Progress { stage: Stage::ReadWays, done: k as u64 + 1, total: way_blocks.len() as u64 });
     }
+    Ok(())
+}
 
-    // Pass 3: the nodes those ways use, gathered and then sorted into the table once.
-    let node_blocks: Vec<BlockInfo> = blocks.iter().copied().filter(|b| b.has_nodes).collect();
-    let mut found: Vec<(i64, LatLon)> = Vec::with_capacity(needed.len());
+/// Pass 3: calls `node` with every node of the file (plain and dense), in file order.
+pub(crate) fn all_nodes(
+    path: &Path,
+    scan: &Scan,
+    progress: &mut dyn FnMut(Progress),
+    node: &mut dyn FnMut(i64, LatLon) -> Result<()>,
+) -> Result<()> {
+    let mut seek = BlobReader::seekable_from_path(path).map_err(|e| corrupt(path, 0, e.to_string()))?;
+    let node_blocks: Vec<BlockInfo> = scan.blocks.iter().copied().filter(|b| b.has_nodes).collect();
     for (k, info) in node_blocks.iter().enumerate() {
         guarded(path, info.offset, || {
             let block = decode_at(&mut seek, path, info.offset)?;
             for group in block.groups() {
                 for n in group.nodes() {
-                    if needed.contains(&n.id()) {
-                        found.push((n.id(), LatLon { lat: n.lat(), lon: n.lon() }));
-                    }
+                    node(n.id(), LatLon { lat: n.lat(), lon: n.lon() })?;
                 }
                 for n in group.dense_nodes() {
-                    if needed.contains(&n.id()) {
-                        found.push((n.id(), LatLon { lat: n.lat(), lon: n.lon() }));
-                    }
+                    node(n.id(), LatLon { lat: n.lat(), lon: n.lon() })?;
                 }
             }
             Ok(())
         })?;
         progress(Progress { stage: Stage::ReadNodes, done: k as u64 + 1, total: node_blocks.len() as u64 });
     }
-    drop(needed);
-    data.nodes = Nodes::from_unsorted(found);
-    Ok(data)
+    Ok(())
 }
 
 /// The error for a file past [`MAX_WAYS`] or [`MAX_NODES`].

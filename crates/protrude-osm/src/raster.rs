@@ -15,9 +15,12 @@
 //! made in the whole grid's coordinates and a window reads the one-texel halo its roof
 //! outlines need.
 
-use crate::features::{AreaKind, Building, Features};
+use crate::error::Result;
+use crate::features::AreaKind;
 use crate::palette::{roof_color, FOREST, GREEN, GROUND, PAVEMENT, WATER};
 use crate::progress::{Progress, Stage};
+use crate::scratch::{scratch_error, Scratch};
+use crate::store::{Kind, Store, StoreReader, Stored, StoredBuilding};
 use glam::DVec2;
 use protrude::facade::{FacadeTexel, FACADE_STYLES, NO_FACADE};
 use protrude::random::mix64;
@@ -110,7 +113,7 @@ pub fn fill_rings(grid: &Grid, window: BlockRect, rings: &[Vec<DVec2>], mut f: i
 }
 
 /// A stroke's half width in texels: at least half a texel, so thin paths do not vanish.
-fn stroke_half_width(grid: &Grid, width_m: f64) -> f64 {
+pub(crate) fn stroke_half_width(grid: &Grid, width_m: f64) -> f64 {
     (0.5 * width_m / grid.resolution).max(0.5)
 }
 
@@ -153,7 +156,7 @@ pub struct Rasters {
 
 /// The grid's texels a set of points can reach, grown by `margin` texels: a conservative
 /// box, clipped to the grid; `None` when it misses the grid.
-fn texel_box<'a>(grid: &Grid, points: impl Iterator<Item = &'a DVec2>, margin: f64) -> Option<BlockRect> {
+pub(crate) fn texel_box<'a>(grid: &Grid, points: impl Iterator<Item = &'a DVec2>, margin: f64) -> Option<BlockRect> {
     let (mut lo, mut hi) = (DVec2::splat(f64::MAX), DVec2::splat(f64::MIN));
     for p in points {
         let g = grid.to_grid(*p);
@@ -175,66 +178,16 @@ fn texel_box<'a>(grid: &Grid, points: impl Iterator<Item = &'a DVec2>, margin: f
     })
 }
 
-fn overlaps(a: BlockRect, b: BlockRect) -> bool {
-    a.x < b.x + b.width && b.x < a.x + a.width && a.y < b.y + b.height && b.y < a.y + a.height
-}
-
-/// Where each feature of one kind lies: its texel box, and the bins of the grid it
-/// reaches, so a window finds its features without looking at the others.
-#[derive(Clone, Debug, Default)]
-struct KindIndex {
-    boxes: Vec<Option<BlockRect>>,
-    /// Texels a side of a bin: 256, or more on a grid so large that it would need more
-    /// than 512 bins a side.
-    bin_side: u32,
-    /// Bins along x.
-    bins_x: u32,
-    /// Per bin, row-major, the features reaching it in drawing order.
-    bins: Vec<Vec<u32>>,
-}
-
-impl KindIndex {
-    fn new(grid: &Grid, boxes: Vec<Option<BlockRect>>) -> KindIndex {
-        let bin_side = grid.width.max(grid.height).div_ceil(512).next_power_of_two().max(256);
-        let (bins_x, bins_y) = (grid.width.div_ceil(bin_side), grid.height.div_ceil(bin_side));
-        let mut bins = vec![Vec::new(); bins_x as usize * bins_y as usize];
-        for (k, b) in boxes.iter().enumerate() {
-            let Some(b) = b else { continue };
-            for y in b.y / bin_side..=(b.y + b.height - 1) / bin_side {
-                for x in b.x / bin_side..=(b.x + b.width - 1) / bin_side {
-                    bins[(y * bins_x + x) as usize].push(k as u32);
-                }
-            }
-        }
-        KindIndex { boxes, bin_side, bins_x, bins }
-    }
-
-    /// The features whose box meets `window`, in drawing order.
-    fn query(&self, window: BlockRect) -> Vec<usize> {
-        let s = self.bin_side;
-        let mut found = Vec::new();
-        for y in window.y / s..=(window.y + window.height - 1) / s {
-            for x in window.x / s..=(window.x + window.width - 1) / s {
-                found.extend_from_slice(&self.bins[(y * self.bins_x + x) as usize]);
-            }
-        }
-        found.sort_unstable();
-        found.dedup();
-        found.into_iter().map(|k| k as usize).filter(|&k| self.boxes[k].is_some_and(|b| overlaps(b, window))).collect()
-    }
-}
-
-/// The city's features indexed by place, and what every building looks like: all that
-/// drawing a window needs besides the window. Built once ([`CityRasteriser::new`]); then
-/// any window is drawn on its own ([`CityRasteriser::draw`]), from any thread, and its
-/// texels equal those of the whole grid drawn at once.
-#[derive(Clone, Debug)]
+/// The city's features indexed by place on disk ([`crate::store`]), and what every
+/// building looks like: all that drawing a window needs besides the window. Built once
+/// ([`CityRasteriser::new`]); then any window is drawn on its own
+/// ([`CityRasteriser::draw`]), from any thread, and its texels equal those of the whole
+/// grid drawn at once. Memory holds, per building, its look, roof colour and facade
+/// texel (11 bytes); the rest is read a window at a time.
+#[derive(Debug)]
 pub struct CityRasteriser {
     grid: Grid,
-    features: Features,
-    buildings: KindIndex,
-    areas: KindIndex,
-    streets: KindIndex,
+    store: Store,
     /// Per building, the index + 1 of the building whose roof colour and facade style it
     /// shows: its host for a part inside a building (the outline under most of its
     /// texels), itself otherwise.
@@ -243,51 +196,53 @@ pub struct CityRasteriser {
     roofs: Vec<[u8; 3]>,
     /// Per building, its facade texel: its look's style, its own storeys.
     facades: Vec<[u8; 4]>,
+    /// Owns the store's files (removed with it); dropped after the store.
+    _scratch: Scratch,
 }
 
 impl CityRasteriser {
-    /// Indexes `features` over `grid`. `storey_dm` gives each building's facade storey
-    /// height (see [`crate::height::BuildingHeight::storey_dm`]).
-    pub fn new(grid: Grid, features: Features, storey_dm: impl Fn(&Building) -> u8) -> CityRasteriser {
-        let rings_box = |rings: &[Vec<DVec2>], margin| texel_box(&grid, rings.iter().flatten(), margin);
-        let buildings = KindIndex::new(&grid, features.buildings.iter().map(|b| rings_box(&b.rings, 1.0)).collect());
-        let areas = KindIndex::new(&grid, features.areas.iter().map(|a| rings_box(&a.rings, 1.0)).collect());
-        let streets = KindIndex::new(
-            &grid,
-            features
-                .streets
-                .iter()
-                .map(|s| texel_box(&grid, s.line.iter(), stroke_half_width(&grid, s.class.width_m) + 1.0))
-                .collect(),
-        );
+    /// Finds each building's look over the indexed `store` (a part's host by its texels),
+    /// whose files lie in `scratch`.
+    pub fn new(grid: Grid, store: Store, scratch: Scratch) -> Result<CityRasteriser> {
+        let n = store.buildings() as usize;
         let mut city = CityRasteriser {
             grid,
-            features,
-            buildings,
-            areas,
-            streets,
-            looks: Vec::new(),
-            roofs: Vec::new(),
-            facades: Vec::new(),
+            store,
+            looks: Vec::with_capacity(n),
+            roofs: Vec::with_capacity(n),
+            facades: Vec::with_capacity(n),
+            _scratch: scratch,
         };
-        let all = &city.features.buildings;
-        let hosts: Vec<u32> = (0..all.len()).map(|k| if all[k].part { city.host(k) } else { 0 }).collect();
-        city.looks = (0..all.len()).map(|k| if hosts[k] != 0 { hosts[k] } else { k as u32 + 1 }).collect();
-        city.roofs = all.iter().map(|b| roof_color(mix64(b.id.key()))).collect();
-        let styles: Vec<u32> = all.iter().map(|b| facade_style(mix64(b.id.key()))).collect();
-        city.facades = all
+        let mut styles: Vec<u32> = Vec::with_capacity(n);
+        let mut own: Vec<(u8, u8)> = Vec::with_capacity(n);
+        let mut reader = city.store.reader();
+        let mut looks = Vec::with_capacity(n);
+        city.store.each_building(&mut |b| {
+            let host = if b.part {
+                host(&grid, &mut reader, &b).map_err(|e| scratch_error(reader.path(Kind::Building), e))?
+            } else {
+                0
+            };
+            looks.push(if host != 0 { host } else { b.index + 1 });
+            city.roofs.push(roof_color(mix64(b.id_key)));
+            styles.push(facade_style(mix64(b.id_key)));
+            own.push((b.levels, b.storey_dm));
+            Ok(())
+        })?;
+        drop(reader);
+        city.looks = looks;
+        city.facades = own
             .iter()
             .zip(&city.looks)
-            .map(|(b, &look)| {
-                let levels = b.height.levels.map_or(0, |l| l.round().clamp(0.0, 255.0) as u8);
+            .map(|(&(levels, storey_dm), &look)| {
                 // At least a decimetre, the least the encoding holds.
-                let storey = f32::from(storey_dm(b).max(1)) / 10.0;
+                let storey = f32::from(storey_dm.max(1)) / 10.0;
                 FacadeTexel::new(styles[look as usize - 1], storey, levels)
                     .expect("styles of 1..=FACADE_STYLES, storeys of 0.1..=25.5 m")
                     .encode()
             })
             .collect();
-        city
+        Ok(city)
     }
 
     /// The grid drawn.
@@ -295,48 +250,19 @@ impl CityRasteriser {
         &self.grid
     }
 
-    /// The features drawn.
-    pub fn features(&self) -> &Features {
-        &self.features
-    }
-
-    /// A part's host: the index + 1 of the building outline under most of its texels (0:
-    /// none), the lower index winning a tie of votes.
-    fn host(&self, part: usize) -> u32 {
-        let b = &self.features.buildings[part];
-        let Some(window) = self.buildings.boxes[part] else { return 0 };
-        let (_, owner) = self.outlines(window, || {});
-        let mut votes: HashMap<u32, usize> = HashMap::new();
-        fill_rings(&self.grid, window, &b.rings, |k| *votes.entry(owner[k]).or_default() += usize::from(owner[k] != 0));
-        votes.into_iter().filter(|&(_, v)| v > 0).max_by_key(|&(o, v)| (v, std::cmp::Reverse(o))).map_or(0, |(o, _)| o)
-    }
-
-    /// The building outlines (not parts) over `window`, the taller one winning where they
-    /// overlap: per texel its height in metres and the index + 1 of its building (0:
-    /// ground). `tick` is called once per outline drawn.
-    fn outlines(&self, window: BlockRect, mut tick: impl FnMut()) -> (Vec<f32>, Vec<u32>) {
-        let n = window.texels();
-        let (mut heights, mut owner) = (vec![0.0f32; n], vec![0u32; n]);
-        for k in self.buildings.query(window) {
-            let b = &self.features.buildings[k];
-            if b.part {
-                continue;
-            }
-            let top = b.height.top as f32;
-            fill_rings(&self.grid, window, &b.rings, |t| {
-                if top > heights[t] {
-                    heights[t] = top;
-                    owner[t] = k as u32 + 1;
-                }
-            });
-            tick();
-        }
-        (heights, owner)
-    }
-
     /// Draws the texels of `window` (which lies in the grid). `progress` hears of the
-    /// buildings drawn.
-    pub fn draw(&self, window: BlockRect, progress: &mut dyn FnMut(Progress)) -> Rasters {
+    /// buildings drawn. Fails only when a scratch file cannot be read.
+    pub fn draw(&self, window: BlockRect, progress: &mut dyn FnMut(Progress)) -> Result<Rasters> {
+        let mut reader = self.store.reader();
+        self.draw_with(&mut reader, window, progress).map_err(|(kind, e)| scratch_error(reader.path(kind), e))
+    }
+
+    fn draw_with(
+        &self,
+        reader: &mut StoreReader,
+        window: BlockRect,
+        progress: &mut dyn FnMut(Progress),
+    ) -> std::result::Result<Rasters, (Kind, std::io::Error)> {
         let grid = &self.grid;
         // One texel more on every side (inside the grid): a roof's outline looks at its
         // neighbours.
@@ -349,8 +275,7 @@ impl CityRasteriser {
             height: (window.y + window.height + 1).min(grid.height) - ey,
         };
         let mut color: Vec<[u8; 3]> = vec![GROUND; halo.texels()];
-        for k in self.areas.query(halo) {
-            let area = &self.features.areas[k];
+        for area in reader.areas(halo).map_err(|e| (Kind::Area, e))? {
             let c = match area.kind {
                 AreaKind::Green => GREEN,
                 AreaKind::Forest => FOREST,
@@ -359,13 +284,12 @@ impl CityRasteriser {
             };
             fill_rings(grid, halo, &area.rings, |t| color[t] = c);
         }
-        for k in self.streets.query(halo) {
-            let street = &self.features.streets[k];
-            stroke_line(grid, halo, &street.line, street.class.width_m, |t| color[t] = street.class.color);
+        for street in reader.streets(halo).map_err(|e| (Kind::Street, e))? {
+            stroke_line(grid, halo, &street.line, street.width_m, |t| color[t] = street.color);
         }
 
-        let buildings = &self.features.buildings;
-        let total = buildings.len() as u64;
+        let buildings = reader.buildings(halo).map_err(|e| (Kind::Building, e))?;
+        let total = self.store.buildings() as u64;
         let mut done = 0u64;
         let mut tick = |progress: &mut dyn FnMut(Progress)| {
             done += 1;
@@ -375,15 +299,12 @@ impl CityRasteriser {
         };
         // Outlines first, the taller one winning where they overlap. `owner` holds the
         // index + 1 of the building or part that sets each texel (0: ground).
-        let (mut heights, mut owner) = self.outlines(halo, || tick(progress));
+        let (mut heights, mut owner) = outlines(grid, halo, &buildings, || tick(progress));
         // Then the parts: over their own host's outline whatever its height, elsewhere the
         // taller wins.
-        for k in self.buildings.query(halo) {
-            let b = &buildings[k];
-            if !b.part {
-                continue;
-            }
-            let top = b.height.top as f32;
+        for b in buildings.iter().filter(|b| b.part) {
+            let k = b.index as usize;
+            let top = b.top;
             let host = self.looks[k];
             let own = host == k as u32 + 1;
             fill_rings(grid, halo, &b.rings, |t| {
@@ -432,7 +353,51 @@ impl CityRasteriser {
                 texture.push([c[0], c[1], c[2], 255]);
             }
         }
-        Rasters { heights_m, texture, facade }
+        Ok(Rasters { heights_m, texture, facade })
+    }
+}
+
+/// The building outlines (not parts) among `buildings` over `window`, the taller one
+/// winning where they overlap: per texel its height in metres and the index + 1 of its
+/// building (0: ground). `tick` is called once per outline drawn.
+fn outlines(
+    grid: &Grid,
+    window: BlockRect,
+    buildings: &[StoredBuilding],
+    mut tick: impl FnMut(),
+) -> (Vec<f32>, Vec<u32>) {
+    let n = window.texels();
+    let (mut heights, mut owner) = (vec![0.0f32; n], vec![0u32; n]);
+    for b in buildings.iter().filter(|b| !b.part) {
+        let top = b.top;
+        fill_rings(grid, window, &b.rings, |t| {
+            if top > heights[t] {
+                heights[t] = top;
+                owner[t] = b.index + 1;
+            }
+        });
+        tick();
+    }
+    (heights, owner)
+}
+
+/// A part's host: the index + 1 of the building outline under most of its texels (0:
+/// none), the lower index winning a tie of votes.
+fn host(grid: &Grid, reader: &mut StoreReader, part: &StoredBuilding) -> std::io::Result<u32> {
+    let Some(window) = texel_box(grid, part.rings.iter().flatten(), 1.0) else { return Ok(0) };
+    let (_, owner) = outlines(grid, window, &reader.buildings(window)?, || {});
+    let mut votes: HashMap<u32, usize> = HashMap::new();
+    fill_rings(grid, window, &part.rings, |k| *votes.entry(owner[k]).or_default() += usize::from(owner[k] != 0));
+    Ok(votes.into_iter().filter(|&(_, v)| v > 0).max_by_key(|&(o, v)| (v, std::cmp::Reverse(o))).map_or(0, |(o, _)| o))
+}
+
+/// The texels a stored feature can reach ([`texel_box`]): a building's or an area's
+/// rings grown by a texel, a street's line by its half width and a texel.
+pub fn feature_box(grid: &Grid, feature: &Stored) -> Option<BlockRect> {
+    match feature {
+        Stored::Building(b) => texel_box(grid, b.rings.iter().flatten(), 1.0),
+        Stored::Area(a) => texel_box(grid, a.rings.iter().flatten(), 1.0),
+        Stored::Street(s) => texel_box(grid, s.line.iter(), stroke_half_width(grid, s.width_m) + 1.0),
     }
 }
 
@@ -444,6 +409,9 @@ fn facade_style(h: u64) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scratch::Scratch;
+    use crate::store::{StoreWriter, StoredArea, StoredStreet};
+    use protrude::random::Rng;
 
     fn grid(w: u32, h: u32) -> Grid {
         Grid { width: w, height: h, resolution: 1.0, min: DVec2::ZERO }
@@ -495,5 +463,95 @@ mod tests {
         stroke_line(&g, g.whole(), &[DVec2::new(2.0, 10.0), DVec2::new(18.0, 10.0)], 4.0, |k| hit[k] = true);
         let column: Vec<bool> = (0..20).map(|j| hit[j * 20 + 10]).collect();
         assert_eq!(column.iter().filter(|&&v| v).count(), 4);
+    }
+
+    fn rect(rng: &mut Rng, grid: &Grid) -> Vec<DVec2> {
+        let (w, h) = (f64::from(grid.width), f64::from(grid.height));
+        // Mostly small, some across many bins, some partly or wholly off the grid.
+        let size = if rng.chance(0.1) { f64::from(rng.range(100.0, 900.0)) } else { f64::from(rng.range(0.2, 30.0)) };
+        let x = f64::from(rng.range(-50.0, 50.0 + w as f32));
+        let y = f64::from(rng.range(-50.0, 50.0 + h as f32));
+        let (dx, dy) = (size, size * f64::from(rng.range(0.3, 2.0)));
+        vec![DVec2::new(x, y), DVec2::new(x + dx, y), DVec2::new(x + dx, y + dy), DVec2::new(x, y + dy)]
+    }
+
+    #[test]
+    fn random_windows_find_the_features_whose_boxes_meet_them_in_drawing_order() {
+        for seed in 1..=5u64 {
+            let mut rng = Rng::new(seed);
+            let grid = Grid {
+                width: rng.int(1, 1500) as u32,
+                height: rng.int(1, 1500) as u32,
+                resolution: 1.0,
+                min: DVec2::ZERO,
+            };
+            let scratch = Scratch::new().unwrap();
+            let mut writer = StoreWriter::new(&scratch).unwrap();
+            let mut buildings = Vec::new();
+            for k in 0..rng.int(0, 300) {
+                let mut rings = vec![rect(&mut rng, &grid)];
+                if rng.chance(0.2) {
+                    rings.push(rect(&mut rng, &grid));
+                }
+                let b = StoredBuilding {
+                    index: k as u32,
+                    id_key: rng.next_u64(),
+                    top: rng.range(0.0, 90.0),
+                    part: rng.chance(0.3),
+                    levels: rng.int(0, 255) as u8,
+                    storey_dm: rng.int(1, 255) as u8,
+                    rings,
+                };
+                writer.push_building(b.clone()).unwrap();
+                buildings.push(b);
+            }
+            let class = crate::features::StreetClass { width_m: 7.0, color: [1, 2, 3], rank: 4 };
+            let mut streets = Vec::new();
+            let mut areas = Vec::new();
+            for k in 0..rng.int(0, 100) {
+                let key = order_key(rng.int(0, 9) as u64, k as u64);
+                let line = rect(&mut rng, &grid)[..rng.int(1, 4) as usize].to_vec();
+                writer
+                    .push_street(key, StoredStreet { width_m: class.width_m, color: class.color, line: line.clone() })
+                    .unwrap();
+                streets.push((key, line));
+                let key = order_key(rng.int(0, 2) as u64, k as u64);
+                let rings = vec![rect(&mut rng, &grid)];
+                writer.push_area(key, StoredArea { kind: AreaKind::Water, rings: rings.clone() }).unwrap();
+                areas.push((key, rings));
+            }
+            let store = writer.finish(grid.width, grid.height, &|f| feature_box(&grid, f)).unwrap();
+            let mut reader = store.reader();
+            for _ in 0..40 {
+                let width = rng.int(1, grid.width as i32) as u32;
+                let height = rng.int(1, grid.height as i32) as u32;
+                let x = rng.int(0, (grid.width - width) as i32) as u32;
+                let y = rng.int(0, (grid.height - height) as i32) as u32;
+                let window = BlockRect { x, y, width, height };
+                let meets = |b: Option<BlockRect>| {
+                    b.is_some_and(|b| b.x < x + width && x < b.x + b.width && b.y < y + height && y < b.y + b.height)
+                };
+                let want: Vec<&StoredBuilding> =
+                    buildings.iter().filter(|b| meets(texel_box(&grid, b.rings.iter().flatten(), 1.0))).collect();
+                let got = reader.buildings(window).unwrap();
+                assert_eq!(got.iter().collect::<Vec<_>>(), want, "seed {seed}, {window:?}");
+                let half = stroke_half_width(&grid, class.width_m) + 1.0;
+                let mut want: Vec<&(u64, Vec<DVec2>)> =
+                    streets.iter().filter(|s| meets(texel_box(&grid, s.1.iter(), half))).collect();
+                want.sort_by_key(|s| s.0);
+                let got: Vec<Vec<DVec2>> = reader.streets(window).unwrap().into_iter().map(|s| s.line).collect();
+                assert_eq!(got, want.iter().map(|s| s.1.clone()).collect::<Vec<_>>(), "seed {seed}, {window:?}");
+                let mut want: Vec<&(u64, Vec<Vec<DVec2>>)> =
+                    areas.iter().filter(|a| meets(texel_box(&grid, a.1.iter().flatten(), 1.0))).collect();
+                want.sort_by_key(|a| a.0);
+                let got: Vec<Vec<Vec<DVec2>>> = reader.areas(window).unwrap().into_iter().map(|a| a.rings).collect();
+                assert_eq!(got, want.iter().map(|a| a.1.clone()).collect::<Vec<_>>(), "seed {seed}, {window:?}");
+            }
+        }
+    }
+
+    /// A drawing-order key as the importer makes them.
+    fn order_key(rank: u64, seq: u64) -> u64 {
+        (rank << 40) | seq
     }
 }

@@ -125,3 +125,25 @@ fn helsinki_in_tiles_is_the_whole_import() {
     }
     assert!(region.block(BlockRect { x: w - 1, y: 0, width: 2, height: 1 }).is_err(), "a block past the edge");
 }
+
+#[test]
+fn a_region_read_from_its_file_on_disk_is_the_one_read_into_memory() {
+    let options = ImportOptions::default();
+    let path = common::helsinki();
+    let data = protrude_osm::pbf::read(&path, &mut no_progress).unwrap();
+    let memory = OsmRegion::new(data, &options).unwrap();
+    let disk = OsmRegion::open(&path, &options, &mut no_progress).unwrap();
+    assert_eq!(disk.info(), memory.info());
+    let (a, b) = (disk.report(), memory.report());
+    assert_eq!(
+        (a.buildings, a.parts, a.streets, &a.warnings, &a.skipped),
+        (b.buildings, b.parts, b.streets, &b.warnings, &b.skipped)
+    );
+    let (w, h) = (disk.info().width, disk.info().height);
+    for rect in
+        [BlockRect { x: 0, y: 0, width: w, height: h }, BlockRect { x: w / 3, y: h / 4, width: 97, height: 301 }]
+    {
+        let (x, y) = (disk.block(rect).unwrap(), memory.block(rect).unwrap());
+        assert!(x.heights == y.heights && x.colour == y.colour && x.facade == y.facade, "{rect:?}");
+    }
+}

@@ -4,7 +4,7 @@
 use super::rings::relation_rings;
 use super::tags::{area_kind, is_building, is_part, AreaKind};
 use crate::geometry::ring_points;
-use crate::model::{ElementId, Nodes, OsmData, Way};
+use crate::model::{ElementId, Nodes, Relation, Way};
 use crate::report::ImportReport;
 use glam::DVec2;
 use protrude::scene::geo::Projection;
@@ -31,59 +31,71 @@ pub fn draw_order(kind: AreaKind) -> u8 {
     }
 }
 
-/// Green, water and paved areas, in drawing order ([`draw_order`]); those that cannot
-/// be drawn are counted, not warned about (large areas are routinely cut by an
-/// extract's border).
-pub(super) fn project_areas(
-    data: &OsmData,
+/// An area's rings: the outer ones that can be drawn, then the inner ones; `None` (to be
+/// counted as skipped) when no outer ring can be drawn.
+fn area_rings(
+    outer: &[Vec<i64>],
+    inner: &[Vec<i64>],
     nodes: &Nodes,
-    ways: &HashMap<i64, &Way>,
+    projection: &Projection,
+) -> Option<Vec<Vec<DVec2>>> {
+    let points = |rings: &[Vec<i64>]| -> Vec<Vec<DVec2>> {
+        rings.iter().filter_map(|r| ring_points(r, nodes, projection).ok()).collect()
+    };
+    let mut rings = points(outer);
+    if rings.is_empty() {
+        return None;
+    }
+    rings.extend(points(inner));
+    Some(rings)
+}
+
+/// A way as a ground area: `None` for a way that is not one; `Some(None)` for one that
+/// cannot be drawn and is counted as skipped (not closed, and no relation's member, or
+/// with no ring left).
+pub(super) fn way_area(
+    w: &Way,
+    nodes: &Nodes,
     relation_members: &HashSet<i64>,
     projection: &Projection,
-    report: &mut ImportReport,
-) -> Vec<Area> {
-    let mut areas = Vec::new();
-    let mut push =
-        |id: ElementId, kind: AreaKind, outer: &[Vec<i64>], inner: &[Vec<i64>], report: &mut ImportReport| {
-            let points = |rings: &[Vec<i64>]| -> Vec<Vec<DVec2>> {
-                rings.iter().filter_map(|r| ring_points(r, nodes, projection).ok()).collect()
-            };
-            let mut rings = points(outer);
-            if rings.is_empty() {
-                report.areas_skipped += 1;
-            } else {
-                rings.extend(points(inner));
-                areas.push(Area { id, kind, rings });
-            }
-        };
-    for w in &data.ways {
-        let Some(kind) = area_kind(&w.tags) else { continue };
-        if is_building(&w.tags) || is_part(&w.tags) {
-            continue;
-        }
-        if w.is_closed() {
-            push(ElementId::Way(w.id), kind, std::slice::from_ref(&w.nodes), &[], report);
-        } else if !relation_members.contains(&w.id) {
-            report.areas_skipped += 1;
-        }
+) -> Option<Option<Area>> {
+    let kind = area_kind(&w.tags)?;
+    if is_building(&w.tags) || is_part(&w.tags) {
+        return None;
     }
-    for r in &data.relations {
-        let Some(kind) = area_kind(&r.tags) else { continue };
-        if r.tags.get("type") != Some("multipolygon") || is_building(&r.tags) || is_part(&r.tags) {
-            continue;
-        }
-        match relation_rings(r, ways) {
-            Ok((outer, inner, _)) => push(ElementId::Relation(r.id), kind, &outer, &inner, report),
-            Err(_) => report.areas_skipped += 1,
-        }
+    if w.is_closed() {
+        let rings = area_rings(std::slice::from_ref(&w.nodes), &[], nodes, projection);
+        Some(rings.map(|rings| Area { id: ElementId::Way(w.id), kind, rings }))
+    } else if !relation_members.contains(&w.id) {
+        Some(None)
+    } else {
+        None
     }
-    for a in &areas {
-        match a.kind {
-            AreaKind::Water => report.water_areas += 1,
-            AreaKind::Green | AreaKind::Forest => report.green_areas += 1,
-            AreaKind::Pavement => report.paved_areas += 1,
-        }
+}
+
+/// A multipolygon as a ground area, as [`way_area`] gives a way's.
+pub(super) fn relation_area(
+    r: &Relation,
+    ways: &HashMap<i64, &Way>,
+    nodes: &Nodes,
+    projection: &Projection,
+) -> Option<Option<Area>> {
+    let kind = area_kind(&r.tags)?;
+    if r.tags.get("type") != Some("multipolygon") || is_building(&r.tags) || is_part(&r.tags) {
+        return None;
     }
-    areas.sort_by_key(|a| draw_order(a.kind));
-    areas
+    let rings = match relation_rings(r, ways) {
+        Ok((outer, inner, _)) => area_rings(&outer, &inner, nodes, projection),
+        Err(_) => None,
+    };
+    Some(rings.map(|rings| Area { id: ElementId::Relation(r.id), kind, rings }))
+}
+
+/// Counts a drawn area in the report.
+pub(super) fn count_area(a: &Area, report: &mut ImportReport) {
+    match a.kind {
+        AreaKind::Water => report.water_areas += 1,
+        AreaKind::Green | AreaKind::Forest => report.green_areas += 1,
+        AreaKind::Pavement => report.paved_areas += 1,
+    }
 }

@@ -6,7 +6,7 @@ use super::tags::{is_building, is_part, relation_is_wanted};
 use crate::error::{Error, Result};
 use crate::geometry::{ring_points, self_intersects, RingProblem};
 use crate::height::{building_height, BuildingHeight, HeightRules, HeightSource};
-use crate::model::{ElementId, Nodes, OsmData, Tags, Way};
+use crate::model::{ElementId, LatLon, Nodes, Relation, Tags, Way};
 use crate::report::{ImportReport, SkipReason};
 use glam::DVec2;
 use protrude::scene::geo::{Projection, MAX_GEO_LATITUDE};
@@ -40,19 +40,18 @@ pub(super) struct Candidate<'a> {
     pub(super) notes: Vec<String>,
 }
 
-/// The buildings and parts of the data, before projection: closed ways and
-/// multipolygons (a closed way that is also the outer ring of a multipolygon of its kind
-/// is skipped as a duplicate); open ways and relations that cannot be drawn are
-/// reported as skipped.
-pub(super) fn candidates<'a>(
-    data: &'a OsmData,
+/// The building and part multipolygons of `relations`, before projection, and the
+/// outer members of each kind (`(way id, is a part)`), whose closed ways of that kind are
+/// the same buildings mapped twice. Relations that cannot be drawn are reported as
+/// skipped.
+pub(super) fn relation_candidates<'a>(
+    relations: &'a [Relation],
     ways: &HashMap<i64, &'a Way>,
-    relation_members: &HashSet<i64>,
     report: &mut ImportReport,
-) -> Vec<Candidate<'a>> {
+) -> (Vec<Candidate<'a>>, HashSet<(i64, bool)>) {
     let mut candidates: Vec<Candidate> = Vec::new();
     let mut relation_outers: HashSet<(i64, bool)> = HashSet::new();
-    for r in data.relations.iter().filter(|r| relation_is_wanted(&r.tags)) {
+    for r in relations.iter().filter(|r| relation_is_wanted(&r.tags)) {
         let part = is_part(&r.tags);
         if !(part || is_building(&r.tags)) {
             continue;
@@ -68,28 +67,43 @@ pub(super) fn candidates<'a>(
             Err((reason, why)) => report.skip(reason, format!("{id}: {why}; skipped")),
         }
     }
-    for w in &data.ways {
-        let part = is_part(&w.tags);
-        if !(part || is_building(&w.tags)) {
-            continue;
-        }
-        let id = ElementId::Way(w.id);
-        let what = if part { "building:part" } else { "building" };
-        if relation_outers.contains(&(w.id, part)) && w.is_closed() {
+    (candidates, relation_outers)
+}
+
+/// A way as a building or part before projection, if it is a closed one that is not also
+/// a multipolygon's outer ring of its kind (skipped as a duplicate). Open building ways
+/// that no relation uses are skipped. The skips go to `report` when one is given (the
+/// first of the importer's passes over the ways; later passes decide alike, silently).
+pub(super) fn way_candidate<'a>(
+    w: &'a Way,
+    relation_outers: &HashSet<(i64, bool)>,
+    relation_members: &HashSet<i64>,
+    report: Option<&mut ImportReport>,
+) -> Option<Candidate<'a>> {
+    let part = is_part(&w.tags);
+    if !(part || is_building(&w.tags)) {
+        return None;
+    }
+    let id = ElementId::Way(w.id);
+    let what = if part { "building:part" } else { "building" };
+    if relation_outers.contains(&(w.id, part)) && w.is_closed() {
+        if let Some(report) = report {
             report.skip(
                 SkipReason::DuplicateOfRelation,
                 format!("{id}: also the outer ring of a {what} multipolygon; drawn once, as the multipolygon"),
             );
-        } else if w.is_closed() {
-            candidates.push(Candidate {
-                id,
-                outer: vec![Cow::Borrowed(&w.nodes[..])],
-                inner: Vec::new(),
-                tags: &w.tags,
-                part,
-                notes: Vec::new(),
-            });
-        } else if !relation_members.contains(&w.id) {
+        }
+    } else if w.is_closed() {
+        return Some(Candidate {
+            id,
+            outer: vec![Cow::Borrowed(&w.nodes[..])],
+            inner: Vec::new(),
+            tags: &w.tags,
+            part,
+            notes: Vec::new(),
+        });
+    } else if !relation_members.contains(&w.id) {
+        if let Some(report) = report {
             let ends = match (w.nodes.first(), w.nodes.last()) {
                 (Some(a), Some(b)) => format!(" (starts at node {a}, ends at node {b})"),
                 _ => " (it has no nodes)".into(),
@@ -97,31 +111,41 @@ pub(super) fn candidates<'a>(
             report.skip(SkipReason::NotClosed, format!("{id}: tagged {what} but not closed{ends}; skipped"));
         }
     }
-    candidates
+    None
 }
 
-/// The projection around the buildings; refuses extracts too near a pole.
-pub(super) fn projection_for(data: &OsmData, candidates: &[Candidate]) -> Result<Projection> {
-    let mut points = Vec::new();
-    for c in candidates {
-        for id in c.outer.iter().flat_map(|r| r.iter()) {
-            let Some(&p) = data.nodes.get(id) else { continue };
-            if !(p.lat.is_finite() && p.lon.is_finite()) {
-                continue;
-            }
-            if p.lat.abs() > MAX_GEO_LATITUDE {
-                return Err(Error::Latitude {
-                    source_name: data.source.clone(),
-                    element: c.id.to_string(),
-                    lat: p.lat,
-                    max: MAX_GEO_LATITUDE,
-                });
-            }
-            points.push(p);
+/// The positions of a candidate's outer rings that the projection is laid around, in
+/// order (the nodes the data lacks left out); an error for a position too near a pole.
+pub(super) fn projection_points(
+    source: &str,
+    c: &Candidate,
+    nodes: &Nodes,
+    point: &mut dyn FnMut(LatLon) -> Result<()>,
+) -> Result<()> {
+    for id in c.outer.iter().flat_map(|r| r.iter()) {
+        let Some(&p) = nodes.get(id) else { continue };
+        if p.lat.abs() > MAX_GEO_LATITUDE {
+            return Err(Error::Latitude {
+                source_name: source.to_owned(),
+                element: c.id.to_string(),
+                lat: p.lat,
+                max: MAX_GEO_LATITUDE,
+            });
         }
+        point(p)?;
     }
-    Projection::around(points.iter().copied()).ok_or_else(|| Error::NoBuildings {
-        source_name: data.source.clone(),
+    Ok(())
+}
+
+/// The projection around the buildings' points ([`projection_points`]).
+pub(super) fn projection_for_points(source: &str, points: super::Points) -> Result<Projection> {
+    let failed = points.failed();
+    let projection = Projection::around(points);
+    if let Some(e) = failed.borrow_mut().take() {
+        return Err(e);
+    }
+    projection.ok_or_else(|| Error::NoBuildings {
+        source_name: source.to_owned(),
         reason: "none of the building footprints' nodes is in the data".into(),
     })
 }

@@ -32,12 +32,14 @@
 
 mod areas;
 mod buildings;
+mod points;
 mod rings;
 mod streets;
 mod tags;
 
 pub use areas::{draw_order, Area};
 pub use buildings::Building;
+pub use points::{Points, PointsWriter};
 pub use streets::Street;
 pub use tags::{
     area_kind, is_building, is_part, relation_is_wanted, street_class, way_is_wanted, AreaKind, StreetClass,
@@ -45,70 +47,183 @@ pub use tags::{
 
 use crate::error::{Error, Result};
 use crate::height::HeightRules;
-use crate::model::{MemberKind, Nodes, OsmData, Way};
+use crate::model::{MemberKind, Nodes, OsmData, Relation, Way};
 use crate::report::ImportReport;
-use areas::project_areas;
-use buildings::{candidates, project_building, projection_for};
+use crate::scratch::Scratch;
+use areas::{count_area, relation_area, way_area};
+use buildings::{project_building, projection_for_points, projection_points, relation_candidates, way_candidate};
 use protrude::scene::geo::Projection;
 use std::collections::{HashMap, HashSet};
-use streets::project_streets;
+use streets::{is_street, street_pieces};
 
-/// Everything drawn, in metres around the projection's origin.
-#[derive(Clone, Debug)]
-pub struct Features {
-    /// The projection used.
-    pub projection: Projection,
-    /// The buildings that could be drawn.
-    pub buildings: Vec<Building>,
-    /// The streets.
-    pub streets: Vec<Street>,
-    /// The ground areas.
-    pub areas: Vec<Area>,
+/// Where the importer reads an extract's ways from, as often as it needs: the in-memory
+/// [`OsmData`], or the ways resolved on disk ([`crate::resolve::ResolvedWays`]).
+pub trait WaySource {
+    /// The source's name, for messages.
+    fn source(&self) -> &str;
+    /// The kept multipolygon relations.
+    fn relations(&self) -> &[Relation];
+    /// How many ways [`WaySource::each_way`] gives.
+    fn way_count(&self) -> usize;
+    /// Calls `f` with every way in order and a node table holding (at least) the
+    /// positions of those of its nodes that the data has, with finite coordinates.
+    fn each_way(&self, f: &mut dyn FnMut(&Way, &Nodes) -> Result<()>) -> Result<()>;
 }
 
-/// Takes buildings, streets and areas out of the model; counts and warnings go to
-/// `report`. Fails when no building can be drawn, or when buildings lie beyond
+impl WaySource for OsmData {
+    fn source(&self) -> &str {
+        &self.source
+    }
+
+    fn relations(&self) -> &[Relation] {
+        &self.relations
+    }
+
+    fn way_count(&self) -> usize {
+        self.ways.len()
+    }
+
+    fn each_way(&self, f: &mut dyn FnMut(&Way, &Nodes) -> Result<()>) -> Result<()> {
+        let filtered = finite_nodes(self);
+        let nodes = filtered.as_ref().unwrap_or(&self.nodes);
+        self.ways.iter().try_for_each(|w| f(w, nodes))
+    }
+}
+
+/// Where the importer puts the features it projects, in drawing order: buildings by
+/// their order of coming, streets and areas by their keys.
+pub trait FeatureSink {
+    /// Takes the next building, with its facade's storey height in decimetres.
+    fn building(&mut self, b: Building, storey_dm: u8) -> Result<()>;
+    /// Takes a street drawn in the order of `key`.
+    fn street(&mut self, key: u64, s: Street) -> Result<()>;
+    /// Takes an area drawn in the order of `key`.
+    fn area(&mut self, key: u64, a: Area) -> Result<()>;
+}
+
+/// A drawing-order key: a rank, then the order of finding.
+fn order_key(rank: u8, seq: u64) -> u64 {
+    (u64::from(rank) << 40) | seq
+}
+
+/// Takes the buildings, streets and areas out of `src` into `sink`, in drawing order,
+/// in three passes over the ways (the multipolygons' member ways; the candidates and the
+/// projection's points; the projection), so that memory holds only the relations and
+/// their members; counts and warnings go to `report`. Returns the projection. Fails
+/// when no building can be drawn, or when buildings lie beyond
 /// ±[`MAX_GEO_LATITUDE`](protrude::scene::geo::MAX_GEO_LATITUDE).
-pub fn extract(data: &OsmData, rules: &HeightRules, report: &mut ImportReport) -> Result<Features> {
-    let ways: HashMap<i64, &Way> = data.ways.iter().map(|w| (w.id, w)).collect();
+pub fn extract(
+    src: &dyn WaySource,
+    rules: &HeightRules,
+    report: &mut ImportReport,
+    scratch: &Scratch,
+    sink: &mut dyn FeatureSink,
+) -> Result<Projection> {
+    let relations = src.relations();
     let mut relation_members: HashSet<i64> = HashSet::new();
-    for r in &data.relations {
+    for r in relations {
         relation_members.extend(r.members.iter().filter(|m| m.kind == MemberKind::Way).map(|m| m.id));
     }
-    let mut candidates = candidates(data, &ways, &relation_members, report);
-    if !candidates.iter().any(|c| !c.part) {
-        candidates.clear();
+    // The member ways and their nodes.
+    let mut members: HashMap<i64, Way> = HashMap::new();
+    let mut member_nodes = Vec::new();
+    src.each_way(&mut |w, nodes| {
+        if relation_members.contains(&w.id) {
+            member_nodes.extend(w.nodes.iter().filter_map(|id| nodes.get(id).map(|p| (*id, *p))));
+            members.insert(w.id, w.clone());
+        }
+        Ok(())
+    })?;
+    let member_nodes = Nodes::from_unsorted(member_nodes);
+    let ways: HashMap<i64, &Way> = members.iter().map(|(id, w)| (*id, w)).collect();
+
+    // The candidates, relations first, and the points the projection is laid around.
+    let (relation_candidates, relation_outers) = relation_candidates(relations, &ways, report);
+    let mut any_building = relation_candidates.iter().any(|c| !c.part);
+    let mut points = Points::create(scratch)?;
+    let mut too_far = None;
+    for c in &relation_candidates {
+        if too_far.is_none() {
+            too_far = projection_points(src.source(), c, &member_nodes, &mut |p| points.push(p)).err();
+        }
     }
-    if candidates.is_empty() {
+    src.each_way(&mut |w, nodes| {
+        if let Some(c) = way_candidate(w, &relation_outers, &relation_members, Some(&mut *report)) {
+            any_building |= !c.part;
+            if too_far.is_none() {
+                too_far = projection_points(src.source(), &c, nodes, &mut |p| points.push(p)).err();
+            }
+        }
+        Ok(())
+    })?;
+    if !any_building {
         return Err(Error::NoBuildings {
-            source_name: data.source.clone(),
+            source_name: src.source().to_owned(),
             reason: format!(
                 "no closed way or multipolygon relation is tagged building=* (read {} ways, {} relations{})",
-                data.ways.len(),
-                data.relations.len(),
+                src.way_count(),
+                relations.len(),
                 skipped_note(report)
             ),
         });
     }
+    if let Some(e) = too_far {
+        return Err(e);
+    }
+    let projection = projection_for_points(src.source(), points.finish()?)?;
 
-    let filtered = finite_nodes(data);
-    let nodes = filtered.as_ref().unwrap_or(&data.nodes);
-    let projection = projection_for(data, &candidates)?;
-    let mut buildings = Vec::new();
-    for c in candidates {
-        if let Some(b) = project_building(c, nodes, &projection, rules, report) {
-            buildings.push(b);
+    // The projection: buildings (relations first), streets and areas.
+    let mut drawn = false;
+    for c in relation_candidates {
+        if let Some(b) = project_building(c, &member_nodes, &projection, rules, report) {
+            drawn |= !b.part;
+            let storey = b.height.storey_dm(rules);
+            sink.building(b, storey)?;
         }
     }
-    if !buildings.iter().any(|b| !b.part) {
+    let (mut street_seq, mut area_seq) = (0u64, 0u64);
+    src.each_way(&mut |w, nodes| {
+        if let Some(c) = way_candidate(w, &relation_outers, &relation_members, None) {
+            if let Some(b) = project_building(c, nodes, &projection, rules, report) {
+                drawn |= !b.part;
+                let storey = b.height.storey_dm(rules);
+                sink.building(b, storey)?;
+            }
+        }
+        report.streets += usize::from(is_street(w));
+        for s in street_pieces(w, nodes, &projection) {
+            sink.street(order_key(s.class.rank, street_seq), s)?;
+            street_seq += 1;
+        }
+        match way_area(w, nodes, &relation_members, &projection) {
+            Some(Some(a)) => {
+                count_area(&a, report);
+                sink.area(order_key(draw_order(a.kind), area_seq), a)?;
+                area_seq += 1;
+            }
+            Some(None) => report.areas_skipped += 1,
+            None => {}
+        }
+        Ok(())
+    })?;
+    if !drawn {
         return Err(Error::NoBuildings {
-            source_name: data.source.clone(),
+            source_name: src.source().to_owned(),
             reason: format!("every building found had to be skipped{}", skipped_note(report)),
         });
     }
-    let streets = project_streets(data, nodes, &projection, report);
-    let areas = project_areas(data, nodes, &ways, &relation_members, &projection, report);
-    Ok(Features { projection, buildings, streets, areas })
+    for r in relations {
+        match relation_area(r, &ways, &member_nodes, &projection) {
+            Some(Some(a)) => {
+                count_area(&a, report);
+                sink.area(order_key(draw_order(a.kind), area_seq), a)?;
+                area_seq += 1;
+            }
+            Some(None) => report.areas_skipped += 1,
+            None => {}
+        }
+    }
+    Ok(projection)
 }
 
 fn skipped_note(report: &ImportReport) -> String {
