@@ -1,8 +1,9 @@
 //! The kept ways of an extract with their nodes' positions, on disk: what a tileset
 //! build reads instead of the whole [`OsmData`](crate::model::OsmData).
 //!
-//! Ways come before nodes in a PBF file, and a way holds only node ids. So, as the
-//! classic external join does:
+//! A way holds only node ids, and the nodes of a large extract are more than a build
+//! should keep in memory. So, as the classic external join does (the file read in
+//! separate passes for ways and for nodes, whatever their order in it):
 //! 1. while the ways are read, each way is written to a scratch file as it is, and each
 //!    of its node references, `(node id, way number)`, goes to a sorter of runs
 //!    ([`crate::runs`]);

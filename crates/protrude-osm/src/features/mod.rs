@@ -195,16 +195,7 @@ pub fn extract(
             sink.street(order_key(s.class.rank, street_seq), s)?;
             street_seq += 1;
         }
-        match way_area(w, nodes, &relation_members, &projection) {
-            Some(Some(a)) => {
-                count_area(&a, report);
-                sink.area(order_key(draw_order(a.kind), area_seq), a)?;
-                area_seq += 1;
-            }
-            Some(None) => report.areas_skipped += 1,
-            None => {}
-        }
-        Ok(())
+        take_area(way_area(w, nodes, &relation_members, &projection), report, sink, &mut area_seq)
     })?;
     if !drawn {
         return Err(Error::NoBuildings {
@@ -213,17 +204,29 @@ pub fn extract(
         });
     }
     for r in relations {
-        match relation_area(r, &ways, &member_nodes, &projection) {
-            Some(Some(a)) => {
-                count_area(&a, report);
-                sink.area(order_key(draw_order(a.kind), area_seq), a)?;
-                area_seq += 1;
-            }
-            Some(None) => report.areas_skipped += 1,
-            None => {}
-        }
+        take_area(relation_area(r, &ways, &member_nodes, &projection), report, sink, &mut area_seq)?;
     }
     Ok(projection)
+}
+
+/// An area found (`Some(Some)`, counted and passed to `sink` as the next in order),
+/// skipped (`Some(None)`, counted), or not an area at all (`None`).
+fn take_area(
+    found: Option<Option<Area>>,
+    report: &mut ImportReport,
+    sink: &mut dyn FeatureSink,
+    seq: &mut u64,
+) -> Result<()> {
+    match found {
+        Some(Some(a)) => {
+            count_area(&a, report);
+            sink.area(order_key(draw_order(a.kind), *seq), a)?;
+            *seq += 1;
+        }
+        Some(None) => report.areas_skipped += 1,
+        None => {}
+    }
+    Ok(())
 }
 
 fn skipped_note(report: &ImportReport) -> String {
