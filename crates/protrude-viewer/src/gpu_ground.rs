@@ -15,8 +15,9 @@ use std::path::PathBuf;
 pub const UPLOADS_PER_FRAME: usize = 6;
 
 /// Tiles written per frame while the camera is still: a still view has no motion to
-/// keep smooth, so it takes what has arrived in bigger steps and is complete sooner
-/// (the street view of the 32 km city, 34 tiles: in two frames instead of six).
+/// keep smooth, so it takes what has arrived in bigger steps and is complete as soon as
+/// the loaders are done (the street view of the 32 km city, 34 tiles: in three or four
+/// frames instead of seven).
 pub const STILL_UPLOADS_PER_FRAME: usize = 32;
 
 /// How far ahead a moving camera's tiles are asked for: where its last frame's motion
