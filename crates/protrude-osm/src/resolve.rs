@@ -25,7 +25,6 @@ use crate::features::WaySource;
 use crate::model::{LatLon, Nodes, Relation, Tags, Way};
 use crate::runs::{Record, Sorter};
 use crate::scratch::{scratch_error, Scratch};
-use std::cmp::Ordering;
 use std::fs::File;
 use std::io::{self, BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
@@ -41,7 +40,11 @@ struct Ref {
 }
 
 impl Record for Ref {
+    type Key = Ref;
     const SIZE: usize = 12;
+    fn key(&self) -> Ref {
+        *self
+    }
     fn put(&self, out: &mut [u8]) {
         out[..8].copy_from_slice(&self.node.to_le_bytes());
         out[8..12].copy_from_slice(&self.seq.to_le_bytes());
@@ -51,32 +54,19 @@ impl Record for Ref {
     }
 }
 
-/// A node as read, ordered by id only (so a stable sort keeps repeats in file order).
+/// A node as read, sorted by id only (so a stable sort keeps repeats in file order).
 #[derive(Clone, Copy, Debug)]
 struct Node {
     id: i64,
     at: LatLon,
 }
 
-impl PartialEq for Node {
-    fn eq(&self, other: &Self) -> bool {
-        self.id == other.id
-    }
-}
-impl Eq for Node {}
-impl PartialOrd for Node {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Node {
-    fn cmp(&self, other: &Self) -> Ordering {
-        self.id.cmp(&other.id)
-    }
-}
-
 impl Record for Node {
+    type Key = i64;
     const SIZE: usize = 24;
+    fn key(&self) -> i64 {
+        self.id
+    }
     fn put(&self, out: &mut [u8]) {
         out[..8].copy_from_slice(&self.id.to_le_bytes());
         out[8..16].copy_from_slice(&self.at.lat.to_le_bytes());
@@ -87,32 +77,19 @@ impl Record for Node {
     }
 }
 
-/// A node found for way number `seq`, ordered by `(seq, id)`.
+/// A node found for way number `seq`, sorted by `(seq, id)`.
 #[derive(Clone, Copy, Debug)]
 struct Found {
     seq: u32,
     node: Node,
 }
 
-impl PartialEq for Found {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-impl Eq for Found {}
-impl PartialOrd for Found {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Found {
-    fn cmp(&self, other: &Self) -> Ordering {
-        (self.seq, self.node.id).cmp(&(other.seq, other.node.id))
-    }
-}
-
 impl Record for Found {
+    type Key = (u32, i64);
     const SIZE: usize = 28;
+    fn key(&self) -> (u32, i64) {
+        (self.seq, self.node.id)
+    }
     fn put(&self, out: &mut [u8]) {
         out[..4].copy_from_slice(&self.seq.to_le_bytes());
         self.node.put(&mut out[4..28]);

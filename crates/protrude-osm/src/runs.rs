@@ -3,19 +3,24 @@
 //! and the runs merged when read back. Memory is the buffer (or, while merging, one
 //! buffered reader a run), whatever the count.
 //!
-//! The sort is stable: records that compare equal come back in the order they were
-//! pushed (within a run by a stable sort, across runs by the run's number).
+//! Records are ordered by their [`Record::key`]. The sort is stable: records of equal
+//! keys come back in the order they were pushed (within a run by a stable sort, across
+//! runs by the run's number).
 
-use std::cmp::Reverse;
+use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
 use std::fs::File;
 use std::io::{self, BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 
-/// A record of a fixed size on disk.
-pub trait Record: Ord + Sized {
+/// A record of a fixed size on disk, sorted by its key.
+pub trait Record: Sized {
+    /// What records are sorted by.
+    type Key: Ord;
     /// Bytes a record takes on disk.
     const SIZE: usize;
+    /// The record's key.
+    fn key(&self) -> Self::Key;
     /// Writes the record into `out`, [`Record::SIZE`] bytes.
     fn put(&self, out: &mut [u8]);
     /// Reads back what [`Record::put`] wrote.
@@ -58,7 +63,7 @@ impl<T: Record> Sorter<T> {
     }
 
     fn spill(&mut self) -> io::Result<()> {
-        self.buffer.sort();
+        self.buffer.sort_by_key(T::key);
         let path = self.next_path();
         let mut out = BufWriter::new(File::create(&path)?);
         let mut bytes = vec![0u8; T::SIZE];
@@ -75,7 +80,7 @@ impl<T: Record> Sorter<T> {
     /// written.
     pub fn finish(mut self) -> io::Result<Merged<T>> {
         if self.runs.is_empty() {
-            self.buffer.sort();
+            self.buffer.sort_by_key(T::key);
             return Ok(Merged {
                 memory: std::mem::take(&mut self.buffer).into_iter(),
                 readers: Vec::new(),
@@ -95,7 +100,7 @@ impl<T: Record> Sorter<T> {
         for (k, path) in merged.runs.iter().enumerate() {
             let mut reader = BufReader::with_capacity(64 * 1024, File::open(path)?);
             if let Some(first) = read_record(&mut reader)? {
-                merged.heap.push(Reverse((first, k)));
+                merged.heap.push(Reverse(Head::new(first, k)));
             }
             merged.readers.push(reader);
         }
@@ -125,11 +130,42 @@ fn read_record<T: Record>(reader: &mut impl Read) -> io::Result<Option<T>> {
     Ok(Some(T::get(bytes)))
 }
 
+/// A run's next record in the merge, ordered by its key and then its run (so equal keys
+/// leave in the order they were pushed).
+struct Head<T: Record> {
+    key: T::Key,
+    run: usize,
+    record: T,
+}
+
+impl<T: Record> Head<T> {
+    fn new(record: T, run: usize) -> Self {
+        Head { key: record.key(), run, record }
+    }
+}
+
+impl<T: Record> PartialEq for Head<T> {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl<T: Record> Eq for Head<T> {}
+impl<T: Record> PartialOrd for Head<T> {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl<T: Record> Ord for Head<T> {
+    fn cmp(&self, other: &Self) -> Ordering {
+        (&self.key, self.run).cmp(&(&other.key, other.run))
+    }
+}
+
 /// The records of a [`Sorter`], in order; its runs are removed when this is dropped.
 pub struct Merged<T: Record> {
     memory: std::vec::IntoIter<T>,
     readers: Vec<BufReader<File>>,
-    heap: BinaryHeap<Reverse<(T, usize)>>,
+    heap: BinaryHeap<Reverse<Head<T>>>,
     runs: Vec<PathBuf>,
 }
 
@@ -140,9 +176,9 @@ impl<T: Record> Iterator for Merged<T> {
         if let Some(r) = self.memory.next() {
             return Some(Ok(r));
         }
-        let Reverse((record, k)) = self.heap.pop()?;
-        match read_record(&mut self.readers[k]) {
-            Ok(Some(next)) => self.heap.push(Reverse((next, k))),
+        let Reverse(Head { run, record, .. }) = self.heap.pop()?;
+        match read_record(&mut self.readers[run]) {
+            Ok(Some(next)) => self.heap.push(Reverse(Head::new(next, run))),
             Ok(None) => {}
             Err(e) => {
                 self.heap.clear();
@@ -167,28 +203,16 @@ mod tests {
     use crate::scratch::Scratch;
     use protrude::random::Rng;
 
-    /// A key and the order it was pushed in (not compared).
+    /// A key and the order it was pushed in (not part of the key).
     #[derive(Debug, Clone, Copy)]
     struct Item(i64, u32);
 
-    impl PartialEq for Item {
-        fn eq(&self, o: &Self) -> bool {
-            self.0 == o.0
-        }
-    }
-    impl Eq for Item {}
-    impl PartialOrd for Item {
-        fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-            Some(self.cmp(o))
-        }
-    }
-    impl Ord for Item {
-        fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-            self.0.cmp(&o.0)
-        }
-    }
     impl Record for Item {
+        type Key = i64;
         const SIZE: usize = 12;
+        fn key(&self) -> i64 {
+            self.0
+        }
         fn put(&self, out: &mut [u8]) {
             out[..8].copy_from_slice(&self.0.to_le_bytes());
             out[8..12].copy_from_slice(&self.1.to_le_bytes());

@@ -88,7 +88,11 @@ struct Entry {
 }
 
 impl Record for Entry {
+    type Key = Entry;
     const SIZE: usize = 40;
+    fn key(&self) -> Entry {
+        *self
+    }
     fn put(&self, out: &mut [u8]) {
         out[..4].copy_from_slice(&self.bin.to_le_bytes());
         out[4..12].copy_from_slice(&self.key.to_le_bytes());
