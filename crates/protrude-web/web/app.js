@@ -471,15 +471,15 @@ function neededLimits(scene) {
  * makes the adapter look smaller, for the browser test of that panel.
  */
 function checkLimits(scene, adapter) {
-  const allowed = {};
-  for (const name of Object.keys(neededLimits(scene))) allowed[name] = adapter.limits[name];
+  const needed = neededLimits(scene), allowed = {};
+  for (const name of Object.keys(needed)) allowed[name] = adapter.limits[name];
   if (TEST && params.get('limits')) {
     for (const pair of params.get('limits').split(',')) {
       const [name, value] = pair.split(':');
       if (name in allowed) allowed[name] = Math.min(allowed[name], Number(value));
     }
   }
-  const short = Object.entries(neededLimits(scene)).filter(([name, need]) => allowed[name] < need)
+  const short = Object.entries(needed).filter(([name, need]) => allowed[name] < need)
     .map(([name, need]) => `${name}: the scene needs ${need}, this adapter allows ${allowed[name]}`);
   if (short.length) {
     throw new PageError('GPU too small', `This GPU's WebGPU limits are too small for the scene: ${short.join('; ')}. `
