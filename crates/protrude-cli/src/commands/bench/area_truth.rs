@@ -111,7 +111,7 @@ pub fn run(plan: &Streaming, exe: &Path) -> Result<TruthReport> {
         let mut args = stream_args(plan, &near, NEAR_SIZE);
         args.extend(camera.iter().cloned());
         args.extend(["--light", "lit"].map(String::from));
-        let r = compare(exe, plan, &args)?;
+        let r = compare(exe, plan, &args, &format!("near-{}", view.replace(' ', "-")))?;
         report.near.push(NearRow {
             view: view.to_owned(),
             class_mismatch: number(&r, "/methods/0/coverage_mismatch")?,
@@ -132,10 +132,10 @@ pub fn run(plan: &Streaming, exe: &Path) -> Result<TruthReport> {
             ["--view", view, "--light", light, "--truth-samples", &FAR_TRUTH_SAMPLES.to_string()].map(String::from);
         let mut args = stream_args(plan, &far, FAR_SIZE);
         args.extend(samples.iter().cloned());
-        let streamed = compare(exe, plan, &args)?;
+        let streamed = compare(exe, plan, &args, &format!("far-{view}-{light}-streamed"))?;
         let mut args = whole_args(&far, FAR_SIZE);
         args.extend(samples.iter().cloned());
-        let whole = compare(exe, plan, &args)?;
+        let whole = compare(exe, plan, &args, &format!("far-{view}-{light}-level0"))?;
         let slot_bytes = number(&streamed, "/stream/gpu_bytes")? / number(&streamed, "/stream/slots")?.max(1.0);
         report.far.push(FarRow {
             view: view.to_owned(),
@@ -170,10 +170,11 @@ fn whole_args(path: &Path, size: &str) -> Vec<String> {
         .to_vec()
 }
 
-/// Runs `protrude compare ARGS` (its image beside the tilesets) and returns its report.
-fn compare(exe: &Path, plan: &Streaming, args: &[String]) -> Result<Value> {
+/// Runs `protrude compare ARGS` and returns its report; its image is
+/// `OUT/areas/compare-NAME.png`, beside the tilesets.
+fn compare(exe: &Path, plan: &Streaming, args: &[String], name: &str) -> Result<Value> {
     let mut child = Command::new(exe);
-    child.arg("compare").args(args).arg("--out").arg(plan.out.join("areas").join("compare.png"));
+    child.arg("compare").args(args).arg("--out").arg(plan.out.join("areas").join(format!("compare-{name}.png")));
     if let Some(b) = plan.backend {
         child.args(["--backend", b]);
     }
