@@ -406,26 +406,11 @@ impl StreamArgs {
     }
 }
 
-/// The largest side, in height texels, of the overview a streamed tileset's views are
-/// chosen from ([`protrude::tileset::open_overview`]).
-pub const OVERVIEW_SIDE: u32 = 4096;
+pub use protrude::tileset::OVERVIEW_SIDE;
 
-/// The side, in level-0 texels, of the window at a streamed tileset's centre its
-/// street-level views are found in ([`protrude::tileset::open_centre`]).
-pub const CENTRE_SIDE: u32 = 2048;
-
-/// The camera of the view named `view` on a streamed tileset (its overview given):
-/// street-level views are found in the level-0 window at its centre, the others framed
-/// on the overview.
+/// [`protrude::tileset::streamed_view`].
 pub fn streamed_view(path: &Path, overview: &Scene, view: &str) -> Result<Camera> {
-    if matches!(view, "street" | "courtyard") {
-        let centre = protrude::tileset::open_centre(path, CENTRE_SIDE)?;
-        let mut camera = protrude::views::by_name(&centre, view)?;
-        let (min, max) = overview.bounds();
-        camera.fit_near_plane(min, max);
-        return Ok(camera);
-    }
-    Ok(protrude::views::by_name(overview, view)?)
+    Ok(protrude::tileset::streamed_view(path, overview, view)?)
 }
 
 /// What `render` and `compare` draw: the scene, the camera, the methods' settings and

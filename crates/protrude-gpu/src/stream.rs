@@ -138,51 +138,9 @@ impl TileStream {
     ) -> Result<TileStream, GpuError> {
         let archive = Archive::open(path).map_err(protrude::Error::from)?;
         let meta = archive.meta().clone();
-        let refuse = |reason: String| GpuError::Stream { path: path.to_owned(), reason };
-        if meta.shard.is_some() {
-            return Err(refuse(
-                "this is one shard's part of a build; join the parts with `protrude tiles merge`".into(),
-            ));
-        }
-        let side = meta.tile_side;
-        // A tile of level L draws columns 2^L texels wide inside each level-0 tile it
-        // covers; the walk's top cell is one level-0 tile, so L is at most log2(side).
-        let deepest = side.trailing_zeros();
-        if u32::from(meta.levels) > deepest + 1 {
-            return Err(refuse(format!(
-                "{} levels of {side}-texel tiles: streaming draws at most {} levels with tiles of that side; \
-                 rebuild it with a larger --tile-side",
-                meta.levels,
-                deepest + 1
-            )));
-        }
-        let top = height_value(meta.height_range[1]);
-        let mut shape = StreamShape {
-            size: [meta.width, meta.height],
-            side,
-            colour_ratio: meta.colour_ratio,
-            has_facade: meta.has_facade,
-            slots: 1,
-            top,
-        };
-        let slot_bytes = UploadPlan::streamed(&shape).tiled_texture_bytes();
-        let most = ctx.device.limits().max_texture_array_layers.saturating_sub(1);
-        // No more slots than the budget buys, the device holds, or the tileset has tiles.
-        let tiles: u64 = (0..meta.levels).map(|l| meta.level_tiles(l)).map(|(x, y)| u64::from(x) * u64::from(y)).sum();
-        let slots = protrude::tileset::cache::slots_for(options.cache_bytes, slot_bytes).min(most);
-        let slots = slots.min(u32::try_from(tiles).unwrap_or(u32::MAX));
-        let pinned = root_keys(&meta);
-        // The root levels, and a slot to load into beside them (unless they are all).
-        let needed = (pinned.len() as u32 + 1).min(u32::try_from(tiles).unwrap_or(u32::MAX));
-        if slots < needed {
-            return Err(GpuError::CacheTooSmall {
-                cache_mib: options.cache_bytes as f64 / f64::from(1 << 20),
-                slots,
-                needed,
-                slot_mib: slot_bytes as f64 / f64::from(1 << 20),
-            });
-        }
-        shape.slots = slots;
+        let most = ctx.device.limits().max_texture_array_layers;
+        let StreamPlan { shape, slot_bytes, pinned, .. } = StreamPlan::new(&meta, path, options.cache_bytes, most)?;
+        let (side, slots) = (shape.side, shape.slots);
         let base = meta.base().map_err(GpuError::Invalid)?;
         let scene = GpuScene::streamed(ctx, bindings, base, meta.height_scale, &shape)?;
         let ratio = meta.colour_ratio;
@@ -433,8 +391,79 @@ impl TileStream {
     }
 }
 
+/// What streaming a tileset takes on a device, worked out before anything is created:
+/// the ground textures' shape (their layers are the cache's slots), the bytes of one
+/// slot, and the root tiles pinned. The native stream ([`TileStream`]) and the web page
+/// (`protrude web`, which plans for WebGPU's limits) plan the same way.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StreamPlan {
+    /// The ground textures' shape, `slots` layers deep.
+    pub shape: StreamShape,
+    /// The GPU bytes one slot takes (every ground texture's layer).
+    pub slot_bytes: u64,
+    /// The tiles pinned in the cache: every tile of the root levels ([`PINNED_LEVELS`]).
+    pub pinned: Vec<TileKey>,
+    /// The tileset's tiles, every level.
+    pub tiles: u64,
+}
+
+impl StreamPlan {
+    /// The plan for the tileset of `meta` (at `path`, for errors) with a cache of
+    /// `cache_bytes` on a device of `max_layers` array layers: no more slots than the
+    /// budget buys, the device holds, or the tileset has tiles. A shard's part, too many
+    /// levels for the tile side, and a cache too small for the root levels and one tile
+    /// more are errors saying what to do.
+    pub fn new(meta: &TilesetMeta, path: &Path, cache_bytes: u64, max_layers: u32) -> Result<StreamPlan, GpuError> {
+        let refuse = |reason: String| GpuError::Stream { path: path.to_owned(), reason };
+        if meta.shard.is_some() {
+            return Err(refuse(
+                "this is one shard's part of a build; join the parts with `protrude tiles merge`".into(),
+            ));
+        }
+        let side = meta.tile_side;
+        // A tile of level L draws columns 2^L texels wide inside each level-0 tile it
+        // covers; the walk's top cell is one level-0 tile, so L is at most log2(side).
+        let deepest = side.trailing_zeros();
+        if u32::from(meta.levels) > deepest + 1 {
+            return Err(refuse(format!(
+                "{} levels of {side}-texel tiles: streaming draws at most {} levels with tiles of that side; \
+                 rebuild it with a larger --tile-side",
+                meta.levels,
+                deepest + 1
+            )));
+        }
+        let mut shape = StreamShape {
+            size: [meta.width, meta.height],
+            side,
+            colour_ratio: meta.colour_ratio,
+            has_facade: meta.has_facade,
+            slots: 1,
+            top: height_value(meta.height_range[1]),
+        };
+        let slot_bytes = UploadPlan::streamed(&shape).tiled_texture_bytes();
+        let tiles: u64 = (0..meta.levels).map(|l| meta.level_tiles(l)).map(|(x, y)| u64::from(x) * u64::from(y)).sum();
+        let most_tiles = u32::try_from(tiles).unwrap_or(u32::MAX);
+        let slots = protrude::tileset::cache::slots_for(cache_bytes, slot_bytes)
+            .min(max_layers.saturating_sub(1))
+            .min(most_tiles);
+        let pinned = root_keys(meta);
+        // The root levels, and a slot to load into beside them (unless they are all).
+        let needed = (pinned.len() as u32 + 1).min(most_tiles);
+        if slots < needed {
+            return Err(GpuError::CacheTooSmall {
+                cache_mib: cache_bytes as f64 / f64::from(1 << 20),
+                slots,
+                needed,
+                slot_mib: slot_bytes as f64 / f64::from(1 << 20),
+            });
+        }
+        shape.slots = slots;
+        Ok(StreamPlan { shape, slot_bytes, pinned, tiles })
+    }
+}
+
 /// The levels a cache pins, counted from the top: the root, and the level below it.
-const PINNED_LEVELS: u8 = 2;
+pub const PINNED_LEVELS: u8 = 2;
 
 /// Whether `key` lies in the pinned root levels.
 fn is_pinned(meta: &TilesetMeta, key: TileKey) -> bool {

@@ -20,5 +20,6 @@ pub mod layout;
 pub mod serve;
 
 pub use error::WebError;
+pub use export::tileset::{export_tileset, ArchiveAt, TilesetExportOptions, TilesetExportSummary};
 pub use export::{export, export_into, web_context, web_limits, ExportOptions, ExportSummary};
 pub use serve::Server;

@@ -20,9 +20,9 @@ use protrude_web::layout::{decode, Layout};
 use protrude_web::{export_into, web_context, Server};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
-use std::sync::Mutex;
-use std::time::{Duration, Instant};
+
+mod common;
+use common::{chromium, page_report, tempdir, LOCK};
 
 /// The image size of every comparison.
 const SIZE: (u32, u32) = (96, 72);
@@ -35,94 +35,6 @@ const MIN_MATCHING: f64 = 0.99;
 const OTHER_MIN_MATCHING: f64 = 0.92;
 /// The share for the paper's `protruded-aux` lit (issue 24's target).
 const AUX_MIN_MATCHING: f64 = 0.95;
-/// How long one page may take to render and report.
-const PAGE_TIMEOUT: Duration = Duration::from_secs(90);
-
-/// One test at a time drives the browser and the software rasterisers (they use every
-/// core already).
-static LOCK: Mutex<()> = Mutex::new(());
-
-/// Headless Chromium, or `None` (with a message) where it is missing and not required.
-fn chromium() -> Option<PathBuf> {
-    let candidates: Vec<PathBuf> = match std::env::var_os("PROTRUDE_CHROMIUM") {
-        Some(p) => vec![PathBuf::from(p)],
-        None => std::env::var_os("PATH")
-            .map(|path| {
-                std::env::split_paths(&path).flat_map(|d| [d.join("chromium"), d.join("chromium-browser")]).collect()
-            })
-            .unwrap_or_default(),
-    };
-    if let Some(found) = candidates.into_iter().find(|p| p.is_file()) {
-        return Some(found);
-    }
-    let required = std::env::var("PROTRUDE_REQUIRE_BROWSER").is_ok_and(|v| v == "1");
-    assert!(!required, "PROTRUDE_REQUIRE_BROWSER=1 but no chromium found (scripts/setup.sh installs it)");
-    eprintln!(
-        "skipping: no chromium on the PATH (scripts/setup.sh installs it; PROTRUDE_REQUIRE_BROWSER=1 makes this fail)"
-    );
-    None
-}
-
-/// A browser process, killed when dropped.
-struct Browser(Child, #[allow(dead_code)] tempdir::Dir);
-
-impl Drop for Browser {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-/// A private temporary folder, removed when dropped.
-mod tempdir {
-    use std::path::{Path, PathBuf};
-    use std::sync::atomic::{AtomicU32, Ordering};
-
-    static NEXT: AtomicU32 = AtomicU32::new(0);
-
-    pub struct Dir(PathBuf);
-
-    impl Dir {
-        pub fn new(what: &str) -> Self {
-            let n = NEXT.fetch_add(1, Ordering::SeqCst);
-            let p = std::env::temp_dir().join(format!("protrude-web-{what}-{}-{n}", std::process::id()));
-            let _ = std::fs::remove_dir_all(&p);
-            std::fs::create_dir_all(&p).expect("temp dir");
-            Dir(p)
-        }
-
-        pub fn path(&self) -> &Path {
-            &self.0
-        }
-    }
-
-    impl Drop for Dir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
-}
-
-/// Opens `url` in headless Chromium and waits for the page's report.
-fn page_report(chromium: &Path, server: &Server, query: &str, webgpu: bool) -> Value {
-    let profile = tempdir::Dir::new("profile");
-    let mut cmd = Command::new(chromium);
-    cmd.arg("--headless=new")
-        .arg("--no-sandbox")
-        .arg("--no-first-run")
-        .arg("--disable-extensions")
-        .arg(format!("--user-data-dir={}", profile.path().display()));
-    if webgpu {
-        cmd.arg("--enable-unsafe-webgpu");
-    }
-    let url = format!("{}?{query}&report=1", server.url());
-    let child = cmd.arg(&url).stdout(Stdio::null()).stderr(Stdio::null()).spawn().expect("starting chromium");
-    let _browser = Browser(child, profile);
-    let start = Instant::now();
-    let body = server.next_report(PAGE_TIMEOUT).unwrap_or_else(|| panic!("no report from {url} in {PAGE_TIMEOUT:?}"));
-    eprintln!("  browser: {query} in {:.1} s", start.elapsed().as_secs_f64());
-    serde_json::from_slice(&body).expect("the report is JSON")
-}
 
 /// One scene exported, served and uploaded natively.
 struct Site {

@@ -4,6 +4,9 @@
 //
 // URL: ?method=NAME&eye=x,y,z&target=x,y,z&fov=deg&size=WxH, and the light as on the
 // command line: &light=lit|unlit&sun=AZIMUTH,ELEVATION&shadows=0|1, and &filter=nearest|mip.
+// A tileset's page (scene.json has a `tileset`) streams the archive with range requests
+// (stream.js): &tiles=URL reads another archive of the same shape, &cache-mib=N and
+// &max-error=PX set the tile cache and the level of detail as --cache-mib and --max-error do.
 // With &test=1 one frame is
 // rendered into a texture, read back and drawn into a plain 2D canvas filling the page
 // (headless browsers present no WebGPU canvas); &report=1 also posts the pixels and
@@ -11,7 +14,10 @@
 
 import { decodePng, texelBytes } from './png.js';
 import { pack, frameValues, cameraOf } from './uniforms.js';
-import { add, sub, scale, normalize, cross, length } from './camera.js';
+import { add, sub, scale, normalize, cross, length, Camera } from './camera.js';
+import { openArchive } from './pmtiles.js';
+import { LodView, select, keyName } from './lod.js';
+import { TileStream, rootKeys, slotsFor, CacheFull } from './stream.js';
 
 const params = new URLSearchParams(location.search);
 const TEST = params.get('test') === '1';
@@ -35,6 +41,13 @@ function fail(title, message) {
   document.title = `protrude: ${title}`;
   document.body.dataset.state = 'error';
   report({ ok: false, error: `${title}: ${message}` });
+}
+
+/** Shows a warning that does not stop the page (a server that ignored ranges, a tile that failed). */
+function notice(message) {
+  const n = $('notice');
+  n.hidden = false;
+  n.textContent = n.textContent ? `${n.textContent}\n${message}` : message;
 }
 
 async function fetchOk(url, kind) {
@@ -456,10 +469,18 @@ function neededLimits(scene) {
     const [w, h, d] = t.size;
     if (t.encoding === 'grey8-slices') {
       need.maxTextureDimension3D = Math.max(need.maxTextureDimension3D, w, h, d);
+    } else if (t.encoding === 'slots') {
+      // A tileset's ground: its layers are the cache's slots, as many as the adapter
+      // allows; it needs the pinned root tiles and one more, and one layer spare.
+      need.maxTextureDimension2D = Math.max(need.maxTextureDimension2D, w, h);
     } else {
       need.maxTextureDimension2D = Math.max(need.maxTextureDimension2D, w, h);
-      need.maxTextureArrayLayers = Math.max(need.maxTextureArrayLayers, t.files.length);
+      need.maxTextureArrayLayers = Math.max(need.maxTextureArrayLayers, d);
     }
+  }
+  if (scene.tileset) {
+    const roots = rootKeys(scene.tileset.meta, scene.tileset.pinned_levels).length;
+    need.maxTextureArrayLayers = Math.max(need.maxTextureArrayLayers, Math.min(roots + 1, scene.tileset.tile_count) + 1);
   }
   return need;
 }
@@ -488,11 +509,106 @@ function checkLimits(scene, adapter) {
   return allowed;
 }
 
+// ---- A tileset, streamed -----------------------------------------------------------
+
+/** The tileset fields the page's scene.json was exported for; another archive must agree on each. */
+const SHAPE = ['width', 'height', 'tile_side', 'levels', 'colour_ratio', 'has_facade', 'height_scale', 'base_min', 'base_max', 'texel_size'];
+
+/** A positive number from the URL, or `fallback` where it is absent. */
+function positive(name, fallback, allowZero = false) {
+  if (!params.has(name)) return fallback;
+  const v = Number(params.get(name));
+  if (!Number.isFinite(v) || v < 0 || (!allowZero && v === 0)) throw new PageError('Bad URL', `${name}=${params.get(name)}: expected a number ${allowZero ? '0 or more' : 'above 0'}`);
+  return v;
+}
+
+/**
+ * Opens scene.json's tileset (or &tiles=URL's), creates its slot textures for the cache
+ * the URL asks for (&cache-mib=, as many slots as the adapter's layers allow) and loads
+ * the pinned root tiles: a TileStream ready for its first frame.
+ */
+async function openStream(device, scene, maxLayers) {
+  const S = scene.tileset;
+  const url = new URL(params.get('tiles') ?? S.archive, location.href).href;
+  const archive = await openArchive(url);
+  const differs = SHAPE.filter((k) => JSON.stringify(archive.meta[k]) !== JSON.stringify(S.meta[k]));
+  if (differs.length) {
+    throw new PageError('Another tileset', `${url} is not the tileset this page was exported for (${differs.map((k) => `${k}: ${JSON.stringify(archive.meta[k])}, not ${JSON.stringify(S.meta[k])}`).join('; ')}). `
+      + `Export a page for it: protrude web --scene FILE.pmtiles --out DIR.`);
+  }
+  const cacheMiB = positive('cache-mib', S.cache_mib);
+  const maxErrorPx = positive('max-error', S.max_error_px, true);
+  const roots = rootKeys(archive.meta, S.pinned_levels).length;
+  const slots = Math.min(slotsFor(cacheMiB * 2 ** 20, S.slot_bytes), maxLayers - 1, S.tile_count);
+  const needed = Math.min(roots + 1, S.tile_count);
+  if (slots < needed) {
+    throw new PageError('Tile cache too small', `a cache of ${cacheMiB} MiB holds ${slots} tiles of ${(S.slot_bytes / 2 ** 20).toFixed(1)} MiB; `
+      + `the tileset's root levels and one tile more need ${needed}: raise &cache-mib=`);
+  }
+  const T = scene.textures;
+  const usage = GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST | GPUTextureUsage.COPY_SRC;
+  const layers = (t, label) => device.createTexture({ label, size: [t.size[0], t.size[1], slots], format: t.format, mipLevelCount: t.mip_levels, usage });
+  const hasFacade = archive.meta.has_facade;
+  const textures = {
+    heightmap: layers(T.heightmap, 'heightmap slots'),
+    pyramid: layers(T.pyramid, 'height pyramid slots'),
+    color: layers(T.color, 'colour slots'),
+    facadeMap: hasFacade ? layers(T.facade_map, 'facade map slots') : device.createTexture({ label: 'no facade map', size: [1, 1, 1], format: T.facade_map.format, usage }),
+    tileTable: device.createTexture({ label: 'tile table', size: T.tile_table.size, format: T.tile_table.format, usage }),
+  };
+  // No facade map: one texel of "none", as natively.
+  if (!hasFacade) device.queue.writeTexture({ texture: textures.facadeMap }, new Uint8Array(4), { bytesPerRow: 4 }, [1, 1, 1]);
+  const stream = new TileStream(device, archive, textures, {
+    maxErrorPx, slots, slotBytes: S.slot_bytes, pinnedLevels: S.pinned_levels, apron: S.colour_apron,
+    colourSide: archive.meta.tile_side * archive.meta.colour_ratio, mipLevels: T.color.mip_levels,
+  });
+  await stream.openRoots();
+  return stream;
+}
+
+/** A complete streamed frame (every selected tile resident or failed); a cache too small for it is a panel. */
+async function prepareComplete(stream, camera, width, height) {
+  try {
+    return await stream.prepare(camera, width, height, 'complete');
+  } catch (e) {
+    if (!(e instanceof CacheFull)) throw e;
+    throw new PageError('Tile cache too small', `${e.message}: this view needs more tiles at once than ${stream.options.slots} slots hold; raise &cache-mib= or &max-error=`);
+  }
+}
+
+/** One line on a streamed frame: tiles by level, pending, cache use, bytes fetched. */
+function streamLine(stream, r) {
+  const levels = r.perLevel.map((n, l) => (n ? `${n} at L${l}` : null)).filter(Boolean).join(', ');
+  const mib = (b) => (b / 2 ** 20).toFixed(0);
+  return `tiles ${levels || 'none'}; ${r.fromAncestor} from an ancestor, ${r.pending} pending; cache ${r.resident}/${stream.options.slots} slots `
+    + `(${mib(stream.gpuBytes())} MiB); fetched ${(stream.archive.bytesFetched / 1e6).toFixed(1)} MB`;
+}
+
+/**
+ * &lodtest=FILE (the browser test): the selection of lod.js for each case of FILE
+ * ({ cases: [{ meta, eye, target, fov, near, width, height, max_error, tallest }] }),
+ * reported to be held against Rust's lod::select.
+ */
+async function lodTest(file) {
+  const { cases } = await fetchOk(file, 'json');
+  const selections = cases.map((c) => {
+    const meta = c.meta;
+    const camera = new Camera(c.eye, c.target, c.fov);
+    camera.near = Math.fround(c.near);
+    const tallest = new Map(Object.entries(c.tallest));
+    const s = select(meta, new LodView(camera, c.width, c.height), c.max_error, (name) => tallest.get(name));
+    return s.tiles.map((t) => keyName(t.key));
+  });
+  document.body.dataset.state = 'done';
+  await report({ ok: true, selections });
+}
+
 async function main() {
   if (!navigator.gpu) {
     throw new PageError('No WebGPU', 'This browser has no WebGPU (navigator.gpu is missing). Use a recent Chrome, Edge or Opera, '
       + 'Safari 26, or Firefox 141+ on Windows; on Linux, Chromium with --enable-unsafe-webgpu (or chrome://flags#enable-unsafe-webgpu).');
   }
+  if (params.has('lodtest')) return lodTest(params.get('lodtest'));
   const scene = await fetchOk('scene.json', 'json');
   const adapter = await navigator.gpu.requestAdapter();
   if (!adapter) throw new PageError('No WebGPU adapter', 'navigator.gpu.requestAdapter() found no adapter (WebGPU is disabled or the GPU is blocklisted).');
@@ -507,17 +623,23 @@ async function main() {
   if (!method) throw new PageError('Bad URL', `unknown method '${methodName}' (expected one of: ${methods.map((m) => m.name).join(', ')})`);
 
   const T = scene.textures;
-  const [heightmap, pyramid, color, facadeMap, facadeAtlas] = await Promise.all([
-    loadTexture(device, T.heightmap, 'heightmap'), loadTexture(device, T.pyramid, 'height pyramid'),
-    loadTexture(device, T.color, 'colour texture'), loadTexture(device, T.facade_map, 'facade map'),
-    loadTexture(device, T.facade_atlas, 'facade atlas'),
-  ]);
+  const facadeAtlas = await loadTexture(device, T.facade_atlas, 'facade atlas');
+  // A tileset streams its ground into textures of the cache's slots; a scene's textures
+  // are downloaded whole.
+  const stream = scene.tileset ? await openStream(device, scene, device.limits.maxTextureArrayLayers) : null;
+  const [heightmap, pyramid, color, facadeMap] = stream
+    ? [stream.textures.heightmap, stream.textures.pyramid, stream.textures.color, stream.textures.facadeMap]
+    : await Promise.all([
+      loadTexture(device, T.heightmap, 'heightmap'), loadTexture(device, T.pyramid, 'height pyramid'),
+      loadTexture(device, T.color, 'colour texture'), loadTexture(device, T.facade_map, 'facade map'),
+    ]);
   // As natively: a 1x1x1 distance texture until the distance method first draws, and
   // the mesh loaded the first time the mesh method does.
   const placeholder = device.createTexture({ size: [1, 1, 1], dimension: '3d', format: T.distance.format, usage: GPUTextureUsage.TEXTURE_BINDING });
-  // The tile table of a streamed tileset (protrude-gpu's stream.rs): the page draws scenes uploaded whole, whose
-  // pipelines never read it (STREAMED is false), so a 1x1 placeholder.
-  const tileTable = device.createTexture({ label: 'tile table', size: [1, 1, 1], format: 'r32uint', usage: GPUTextureUsage.TEXTURE_BINDING });
+  // The tile table: a streamed tileset's (written each frame); a scene uploaded whole
+  // has pipelines that never read it (STREAMED is false), so a 1x1 placeholder.
+  const tileTable = stream ? stream.textures.tileTable
+    : device.createTexture({ label: 'tile table', size: [1, 1, 1], format: 'r32uint', usage: GPUTextureUsage.TEXTURE_BINDING });
   const make = async (file, usage) => {
     // zlib-compressed buffers (export.rs): DecompressionStream's "deflate" is zlib.
     const packed = await fetchOk(file, 'bytes');
@@ -592,7 +714,28 @@ async function main() {
     const camera = cameraFor(urlView());
     const uniforms = pack(scene.layout.frame, frameValues(scene, camera, width, height, method, settings));
     device.pushErrorScope('validation');
-    await renderer.draw(method, uniforms, width, height, null, settings.light.lit);
+    let streamed = null;
+    if (stream) {
+      // The first frame from the root tiles (as an interactive page shows it while the
+      // rest arrive), timed from the navigation's start; then the settled frame, every
+      // tile the view selects resident, which is what is read back.
+      await stream.prepare(camera, width, height, 0);
+      await renderer.draw(method, uniforms, width, height, null, settings.light.lit);
+      await device.queue.onSubmittedWorkDone();
+      const firstFrameMs = performance.now();
+      const fetchedFirst = stream.archive.bytesFetched;
+      const r = await prepareComplete(stream, camera, width, height);
+      await renderer.draw(method, uniforms, width, height, null, settings.light.lit);
+      await device.queue.onSubmittedWorkDone();
+      streamed = {
+        first_frame_ms: firstFrameMs, settled_ms: performance.now(), bytes_first_frame: fetchedFirst,
+        bytes_fetched: stream.archive.bytesFetched, per_level: r.perLevel, from_ancestor: r.fromAncestor,
+        resident: r.resident, slots: stream.options.slots, failures: r.failures.map((x) => `${keyName(x.key)}: ${x.error}`),
+        warning: stream.archive.warning, line: streamLine(stream, r),
+      };
+    } else {
+      await renderer.draw(method, uniforms, width, height, null, settings.light.lit);
+    }
     const pixels = await renderer.readPixels(width, height, settings.light.lit);
     const err = await device.popErrorScope();
     if (err) throw new PageError('WebGPU error', err.message);
@@ -605,7 +748,7 @@ async function main() {
     document.body.dataset.state = 'done';
     const info = adapter.info ?? {};
     await report({ ok: true, width, height, method: method.name, adapter: `${info.vendor ?? ''} ${info.architecture ?? ''} ${info.description ?? ''}`.trim(),
-      pixels: Array.from(pixels), uniforms: Array.from(new Uint8Array(uniforms)) });
+      pixels: Array.from(pixels), uniforms: Array.from(new Uint8Array(uniforms)), streamed });
     return;
   }
 
@@ -616,10 +759,13 @@ async function main() {
   $('panel').hidden = false;
   $('title').textContent = `protrude: ${scene.name}`;
   if (scene.attribution) { $('attribution').textContent = scene.attribution; $('attribution').hidden = false; }
-  let current = method, dirty = true;
+  let current = method, dirty = true, movedAt = 0, streamStats = '';
   const redraw = () => { dirty = true; };
+  const moved = () => { movedAt = performance.now(); redraw(); };
+  if (stream) stream.onArrival = redraw;
+  if (stream?.archive.warning) notice(stream.archive.warning);
   const diag = length(sub(scene.bounds_max, scene.bounds_min));
-  const controls = new Controls(canvas, urlView(), diag * 0.004, redraw);
+  const controls = new Controls(canvas, urlView(), diag * 0.004, moved);
   const select = $('method');
   for (const m of methods) select.add(new Option(m.name + (m.name === scene.default_method ? ' (default)' : ''), m.name, false, m === method));
   select.onchange = () => { current = methods.find((m) => m.name === select.value); redraw(); };
@@ -648,7 +794,7 @@ async function main() {
   let gpuMs = null, cpuMs = null;
   const frame = async () => {
     try {
-      if (controls.step()) dirty = true;
+      if (controls.step()) moved();
       const w = Math.max(1, Math.floor(canvas.clientWidth * devicePixelRatio)), h = Math.max(1, Math.floor(canvas.clientHeight * devicePixelRatio));
       if (canvas.width !== w || canvas.height !== h) { canvas.width = w; canvas.height = h; dirty = true; }
       if (dirty) {
@@ -656,6 +802,14 @@ async function main() {
         const camera = cameraFor(controls);
         const uniforms = pack(scene.layout.frame, frameValues(scene, camera, w, h, current, settings));
         const start = performance.now();
+        if (stream) {
+          // While the camera moves a frame writes a few arrived tiles, at rest many (as
+          // the viewer does); the rest are drawn from their ancestors meanwhile.
+          const r = await stream.prepare(camera, w, h, performance.now() - movedAt < 250 ? 6 : 32);
+          if (stream.arrived.length) dirty = true;
+          streamStats = streamLine(stream, r);
+          for (const x of r.failures) notice(`tile ${keyName(x.key)} (level/x/y) failed: ${x.error}; it is drawn from its ancestor`);
+        }
         // &offscreen=1 draws into the page's own target instead of the canvas: how the
         // test runs this loop in headless Chromium, whose WebGPU canvas cannot present.
         const view = OFFSCREEN ? null : context.getCurrentTexture().createView();
@@ -667,7 +821,7 @@ async function main() {
         // Report mode without test=1: say that the interactive page drew a frame.
         if (REPORT && !reported) {
           done.then(() => report({
-            ok: true, interactive: true, method: current.name, width: w, height: h, gpu_ms: gpuMs, stats: $('stats').textContent,
+            ok: true, interactive: true, method: current.name, width: w, height: h, gpu_ms: gpuMs, stats: $('stats').textContent, stream: streamStats,
             methods: [...select.options].map((o) => o.value), attribution: $('attribution').hidden ? null : $('attribution').textContent,
           }));
         }
@@ -680,6 +834,7 @@ async function main() {
   const showStats = () => {
     const t = gpuMs !== null ? `${gpuMs.toFixed(2)} ms GPU (timestamp queries)` : cpuMs !== null ? `${cpuMs.toFixed(1)} ms submit to done (no timestamp queries here)` : '';
     $('stats').textContent = `${current.name}, ${canvas.width}x${canvas.height}: ${t}`;
+    $('stream-stats').textContent = streamStats;
   };
   requestAnimationFrame(frame);
 }

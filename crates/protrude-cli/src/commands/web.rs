@@ -2,10 +2,10 @@
 //! `--serve` shows it on 127.0.0.1.
 
 use crate::args::SceneArgs;
-use anyhow::Result;
+use anyhow::{bail, Result};
 use clap::Args;
 use protrude::Method;
-use protrude_web::{ExportOptions, Server};
+use protrude_web::{export_tileset, ArchiveAt, ExportOptions, Server, TilesetExportOptions};
 use std::path::PathBuf;
 
 /// Options of `protrude web`.
@@ -32,6 +32,11 @@ pub struct WebArgs {
     /// The method the printed link opens with (default: the page's, protruded-exact).
     #[arg(long)]
     method: Option<String>,
+    /// With --scene FILE.pmtiles: the URL the page streams the archive from (absolute, or
+    /// relative to the page), for an archive on another host that answers range requests.
+    /// Without it the archive is placed beside the page (hard-linked, or copied).
+    #[arg(long, value_name = "URL")]
+    tiles_url: Option<String>,
 }
 
 /// Runs the command.
@@ -40,7 +45,32 @@ pub fn run(args: WebArgs) -> Result<()> {
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("site"));
     // Export unless only asked to serve an existing site.
     let export = args.scene.scene.is_some() || !args.serve;
-    if export {
+    let tileset = args.scene.scene.as_deref().map(PathBuf::from).filter(|p| protrude::tileset::is_tileset_path(p));
+    if args.tiles_url.is_some() && tileset.is_none() {
+        bail!("--tiles-url names where a tileset's page streams its archive from: it needs --scene FILE.pmtiles");
+    }
+    if let Some(path) = tileset {
+        if args.tile_texels.is_some() {
+            bail!("--tile-texels does not apply to a tileset: its tiles are those it was built with");
+        }
+        if out.exists() && !args.force {
+            return Err(protrude_web::WebError::OutputExists(out).into());
+        }
+        let archive = match args.tiles_url.clone() {
+            Some(url) => ArchiveAt::Url(url),
+            None => ArchiveAt::Beside,
+        };
+        let summary = export_tileset(&path, &out, &TilesetExportOptions { force: args.force, archive })?;
+        let (across, down, levels) = summary.tiles;
+        println!(
+            "wrote {} ({} files, {:.1} MB), streaming {} ({across}x{down} tiles at level 0, {levels} levels){}",
+            out.display(),
+            summary.files,
+            summary.bytes as f64 / 1e6,
+            summary.archive_url,
+            if summary.copied { "; the archive was copied beside the page (another file system)" } else { "" }
+        );
+    } else if export {
         let scene = args.scene.load("city")?;
         if out.exists() && !args.force {
             return Err(protrude_web::WebError::OutputExists(out).into());

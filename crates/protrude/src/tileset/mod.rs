@@ -30,6 +30,30 @@ use crate::region::height_value;
 use crate::scene::{ColorTexture, Heightfield, Scene, MAX_IMAGE_SIDE};
 use std::path::Path;
 
+/// The largest side, in height texels, of the overview a streamed tileset's views are
+/// chosen from ([`open_overview`]).
+pub const OVERVIEW_SIDE: u32 = 4096;
+
+/// The side, in level-0 texels, of the window at a streamed tileset's centre its
+/// street-level views are found in ([`open_centre`]).
+pub const CENTRE_SIDE: u32 = 2048;
+
+/// The camera of the view named `view` (any name [`crate::views::by_name`] takes) on the
+/// tileset at `path`, whose overview ([`open_overview`]) is `overview`: street-level
+/// views are found in the level-0 window at its centre (no coarser level keeps every
+/// street), the others framed on the overview. What `render --stream`, `bench` and
+/// `protrude web` open a streamed tileset with.
+pub fn streamed_view(path: &Path, overview: &Scene, view: &str) -> crate::Result<crate::Camera> {
+    if matches!(view, "street" | "courtyard") {
+        let centre = open_centre(path, CENTRE_SIDE)?;
+        let mut camera = crate::views::by_name(&centre, view)?;
+        let (min, max) = overview.bounds();
+        camera.fit_near_plane(min, max);
+        return Ok(camera);
+    }
+    crate::views::by_name(overview, view)
+}
+
 /// Whether a path names a tileset (by its `.pmtiles` extension).
 pub fn is_tileset_path(path: &Path) -> bool {
     path.extension().is_some_and(|e| e.eq_ignore_ascii_case("pmtiles"))

@@ -32,16 +32,20 @@ use protrude_gpu::uniforms::{filter_code, light_bits, FrameUniforms};
 use protrude_gpu::upload_plan::{facade_map_of, TexturePlan, DISTANCE_FORMAT};
 use protrude_gpu::{pyramid, AdapterPreference, Backend, GpuContext, TileLimits, Tiling, UploadPlan};
 use serde::Serialize;
+
+pub mod tileset;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The page's files, embedded in the binary.
 pub const PAGE_FILES: &[(&str, &str)] = &[
-    ("index.html", include_str!("../web/index.html")),
-    ("app.js", include_str!("../web/app.js")),
-    ("camera.js", include_str!("../web/camera.js")),
-    ("uniforms.js", include_str!("../web/uniforms.js")),
-    ("png.js", include_str!("../web/png.js")),
+    ("index.html", include_str!("../../web/index.html")),
+    ("app.js", include_str!("../../web/app.js")),
+    ("camera.js", include_str!("../../web/camera.js")),
+    ("uniforms.js", include_str!("../../web/uniforms.js")),
+    ("png.js", include_str!("../../web/png.js")),
+    ("lod.js", include_str!("../../web/lod.js")),
+    ("stream.js", include_str!("../../web/stream.js")),
 ];
 
 /// The size the defaults in `scene.json` are packed for (the page repacks every
@@ -105,48 +109,12 @@ pub fn export(scene: &Scene, out: &Path, options: ExportOptions) -> Result<Expor
 pub fn export_into(scene: &Scene, out: &Path, tiling: Tiling) -> Result<ExportSummary, WebError> {
     let plan = UploadPlan::new(scene, tiling, web_limits())?;
     let mut w = Writer { root: out.to_owned(), files: 0, bytes: 0 };
-    for (name, text) in PAGE_FILES {
-        w.write(name, text.as_bytes())?;
-    }
+    w.page()?;
     let textures = write_textures(&mut w, scene, &plan)?;
     let mesh = write_mesh(&mut w, scene, &plan)?;
-    let mut files = BTreeMap::new();
-    for m in page_methods() {
-        let shader = shaders::method_shader(m);
-        if !files.contains_key(shader.file) {
-            let text = shaders::resolve(shader.file)?;
-            w.write(&format!("shaders/{}", shader.file), text.as_bytes())?;
-            files.insert(shader.file, format!("shaders/{}", shader.file));
-        }
-    }
-    let methods = page_methods()
-        .into_iter()
-        .map(|m| {
-            let s = shaders::method_shader(m);
-            MethodJson {
-                name: m.name(),
-                shader: files[s.file].clone(),
-                geometry: geometry_name(s.geometry),
-                vertex: s.vertex,
-                fragment: s.fragment,
-                aux: s.aux.map(|(v, f)| [v, f]),
-                aux_faces: m.uses_aux_faces(),
-                depth_based: m.is_depth_based(),
-                constants: s.constants.iter().map(|&(k, v)| (k, v)).collect(),
-            }
-        })
-        .collect();
+    let methods = w.methods(&page_methods(), &[])?;
     let models = write_models(&mut w, scene)?;
-    // The sky behind lit frames, resolved as the methods are.
-    let sky_text = shaders::resolve(SKY_SHADER)?;
-    w.write(&format!("shaders/{SKY_SHADER}"), sky_text.as_bytes())?;
-    let lit = protrude::Lighting::lit(protrude::light::Sun::AFTERNOON);
-    let light = LightJson {
-        lit: light_bits(&protrude::Lighting { shadows: false, ..lit }),
-        shadows: light_bits(&lit) & !light_bits(&protrude::Lighting { shadows: false, ..lit }),
-        sun: [lit.sun.azimuth, lit.sun.elevation],
-        sky: SkyJson { shader: format!("shaders/{SKY_SHADER}"), vertex: "vs_sky", fragment: "fs_sky" },
-    };
+    let light = w.light()?;
     let camera = views::default_view(scene);
     let size = ImageSize::new(DEFAULT_SIZE[0], DEFAULT_SIZE[1])?;
     let frame =
@@ -180,9 +148,9 @@ pub fn export_into(scene: &Scene, out: &Path, tiling: Tiling) -> Result<ExportSu
         layout,
         textures,
         mesh,
+        tileset: None,
     };
-    let text = serde_json::to_string_pretty(&json).map_err(|e| WebError::Layout(e.to_string()))?;
-    w.write("scene.json", text.as_bytes())?;
+    w.scene_json(&json)?;
     Ok(ExportSummary { files: w.files, bytes: w.bytes, ground_tiles: plan.height.counts() })
 }
 
@@ -243,19 +211,7 @@ fn write_textures(w: &mut Writer, scene: &Scene, plan: &UploadPlan) -> Result<Te
         let bytes = facade_grid.layer_texels(map.texels(), layer).into_iter().flatten().collect();
         Png::Rgba8 { width: lw, height: lh, bytes }
     })?;
-    let atlas = protrude::facade::facade_atlas();
-    let atlas_png = Png::Rgba8 {
-        width: atlas.width(),
-        height: atlas.height(),
-        bytes: atlas.texels().iter().flatten().copied().collect(),
-    };
-    let facade_atlas = TextureJson {
-        format: texture_format(plan.facade_atlas().format)?,
-        encoding: "rgba8",
-        size: [atlas.width(), atlas.height(), 1],
-        files: vec![w.png("textures/facade-atlas.png", atlas_png)?],
-        mip_levels: plan.facade_atlas().mip_levels,
-    };
+    let facade_atlas = w.facade_atlas(plan)?;
     // The distance method's field, for the scene's own height scale (the native
     // renderer rebuilds it when the scale changes; the page keeps this one).
     let field = DistanceField::build(hf, scene.base.size(), scene.height_scale(), false);
@@ -267,7 +223,7 @@ fn write_textures(w: &mut Writer, scene: &Scene, plan: &UploadPlan) -> Result<Te
         files: vec![w.png("textures/distance.png", Png::Grey8 { width: dw, height: dh * dd, bytes: field.texels })?],
         mip_levels: 1,
     };
-    Ok(TexturesJson { heightmap, pyramid, color, facade_map, facade_atlas, distance })
+    Ok(TexturesJson { heightmap, pyramid, color, facade_map, facade_atlas, distance, tile_table: None })
 }
 
 /// Writes the scene's models (their shader and vertices), if it has any.
@@ -337,6 +293,83 @@ struct Writer {
 }
 
 impl Writer {
+    /// Writes the page's own files.
+    fn page(&mut self) -> Result<(), WebError> {
+        for (name, text) in PAGE_FILES {
+            self.write(name, text.as_bytes())?;
+        }
+        Ok(())
+    }
+
+    /// Writes the shaders of `methods` (each file once, resolved by the renderer's
+    /// `#import` resolver) and says how the page draws each; `constants` are added to
+    /// every method's pipeline constants.
+    fn methods(&mut self, methods: &[Method], constants: &[(&'static str, f64)]) -> Result<Vec<MethodJson>, WebError> {
+        let mut files = BTreeMap::new();
+        for &m in methods {
+            let shader = shaders::method_shader(m);
+            if !files.contains_key(shader.file) {
+                let text = shaders::resolve(shader.file)?;
+                self.write(&format!("shaders/{}", shader.file), text.as_bytes())?;
+                files.insert(shader.file, format!("shaders/{}", shader.file));
+            }
+        }
+        Ok(methods
+            .iter()
+            .map(|&m| {
+                let s = shaders::method_shader(m);
+                MethodJson {
+                    name: m.name(),
+                    shader: files[s.file].clone(),
+                    geometry: geometry_name(s.geometry),
+                    vertex: s.vertex,
+                    fragment: s.fragment,
+                    aux: s.aux.map(|(v, f)| [v, f]),
+                    aux_faces: m.uses_aux_faces(),
+                    depth_based: m.is_depth_based(),
+                    constants: s.constants.iter().chain(constants).map(|&(k, v)| (k, v)).collect(),
+                }
+            })
+            .collect())
+    }
+
+    /// Writes the sky's shader and says how the page lights a frame.
+    fn light(&mut self) -> Result<LightJson, WebError> {
+        let sky_text = shaders::resolve(SKY_SHADER)?;
+        self.write(&format!("shaders/{SKY_SHADER}"), sky_text.as_bytes())?;
+        let lit = protrude::Lighting::lit(protrude::light::Sun::AFTERNOON);
+        let unshadowed = light_bits(&protrude::Lighting { shadows: false, ..lit });
+        Ok(LightJson {
+            lit: unshadowed,
+            shadows: light_bits(&lit) & !unshadowed,
+            sun: [lit.sun.azimuth, lit.sun.elevation],
+            sky: SkyJson { shader: format!("shaders/{SKY_SHADER}"), vertex: "vs_sky", fragment: "fs_sky" },
+        })
+    }
+
+    /// Writes the facade atlas (one texture, not tiled) as `plan` uploads it.
+    fn facade_atlas(&mut self, plan: &UploadPlan) -> Result<TextureJson, WebError> {
+        let atlas = protrude::facade::facade_atlas();
+        let png = Png::Rgba8 {
+            width: atlas.width(),
+            height: atlas.height(),
+            bytes: atlas.texels().iter().flatten().copied().collect(),
+        };
+        Ok(TextureJson {
+            format: texture_format(plan.facade_atlas().format)?,
+            encoding: "rgba8",
+            size: [atlas.width(), atlas.height(), 1],
+            files: vec![self.png("textures/facade-atlas.png", png)?],
+            mip_levels: plan.facade_atlas().mip_levels,
+        })
+    }
+
+    /// Writes `scene.json`.
+    fn scene_json(&mut self, json: &SceneJson) -> Result<(), WebError> {
+        let text = serde_json::to_string_pretty(json).map_err(|e| WebError::Layout(e.to_string()))?;
+        self.write("scene.json", text.as_bytes())
+    }
+
     fn write(&mut self, name: &str, bytes: &[u8]) -> Result<(), WebError> {
         let path = self.root.join(name);
         if let Some(dir) = path.parent() {
@@ -438,6 +471,9 @@ struct SceneJson {
     layout: Layout,
     textures: TexturesJson,
     mesh: Vec<MeshChunkJson>,
+    /// The tileset the page streams, for a tileset's page ([`tileset`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tileset: Option<tileset::TilesetJson>,
 }
 
 /// What the page needs to light a frame as the renderer does: the `light` uniform's
@@ -500,11 +536,17 @@ struct TexturesJson {
     facade_map: TextureJson,
     facade_atlas: TextureJson,
     distance: TextureJson,
+    /// A streamed tileset's tile table ([`tileset`]): one `r32uint` texel per level-0
+    /// tile, written by the page each frame.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tile_table: Option<TextureJson>,
 }
 
 #[derive(Serialize)]
 struct TextureJson {
     format: String,
+    /// How its files are encoded (see the module docs); `slots` for a streamed
+    /// tileset's ground, whose layers the page fills from the archive.
     encoding: &'static str,
     /// Width, height, and layers (or depth for the 3D field).
     size: [u32; 3],

@@ -1,0 +1,361 @@
+//! A tileset streamed in the page (issue 24): `protrude web --scene FILE.pmtiles` writes a
+//! page that reads the archive with HTTP range requests and draws it as the native
+//! streaming renderer does. Headless Chromium's settled frames are held against the
+//! native streaming frames of the same views (99 % of pixels within 8/255, lit, with
+//! shadows and mips); the page's selection rule (`lod.js`) against Rust's `lod::select`
+//! on seeded random cameras, tile for tile; and a missing, truncated or damaged archive
+//! shows a panel, never a blank canvas.
+//!
+//! `PROTRUDE_PAGE_TILESET=FILE.pmtiles` runs the frame comparison on that tileset too
+//! (the 8 km city: `protrude bench --areas` builds it), printing the first frame's time
+//! and the bytes fetched against the archive's.
+
+mod common;
+
+use common::{chromium, page_report, tempdir, LOCK};
+use glam::{Vec2, Vec3};
+use protrude::random::Rng;
+use protrude::region::{quantise_height, RegionInfo};
+use protrude::scene::BaseQuad;
+use protrude::tileset::lod::{self, LodView, TileKey};
+use protrude::tileset::{ColourCodec, TilesetMeta};
+use protrude::{Camera, Frame, ImageSize, Lighting, Method, PixelClass, RenderSettings, TextureFilter};
+use protrude_gpu::{Backend, Renderer, StreamOptions, Uploads};
+use protrude_web::{export_tileset, web_context, ArchiveAt, Server, TilesetExportOptions};
+use serde_json::{json, Value};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// The image size of every comparison.
+const SIZE: (u32, u32) = (160, 120);
+/// A channel within this of the native value counts as matching.
+const CHANNEL_TOLERANCE: u8 = 8;
+/// The share of pixels that must match.
+const MIN_MATCHING: f64 = 0.99;
+
+/// The 2 km generated city's tileset (4x4 tiles of 512 texels at level 0, 3 levels), built
+/// once per test process.
+fn city_tileset(dir: &Path) -> PathBuf {
+    let out = dir.join("city-2km.pmtiles");
+    let region = protrude::builtin::city::CityRegion::new(protrude::builtin::city::DEFAULT_SEED, 2, None).unwrap();
+    let options = protrude_tiles::BuildOptions {
+        tile_side: protrude_tiles::DEFAULT_TILE_SIDE,
+        colour: ColourCodec::Jpeg(protrude_tiles::DEFAULT_QUALITY),
+        jobs: 2,
+        shard: None,
+        force: true,
+    };
+    protrude_tiles::build(&region, &out, &options, &|_, _| true).expect("building the 2 km city");
+    out
+}
+
+/// A tileset's page, served.
+struct Site {
+    server: Server,
+    json: Value,
+    dir: tempdir::Dir,
+}
+
+fn site(archive: &Path) -> Site {
+    let dir = tempdir::Dir::new("streamed");
+    let out = dir.path().join("site");
+    let options = TilesetExportOptions { force: false, archive: ArchiveAt::Beside };
+    export_tileset(archive, &out, &options).expect("export");
+    let json: Value = serde_json::from_slice(&std::fs::read(out.join("scene.json")).unwrap()).unwrap();
+    let server = Server::start(&out, 0).expect("server");
+    Site { server, json, dir }
+}
+
+impl Site {
+    fn root(&self) -> PathBuf {
+        self.dir.path().join("site")
+    }
+}
+
+/// The camera of the page's named view `name`, its near plane fitted as the page fits it.
+fn view(site: &Site, name: &str) -> Camera {
+    let v = site.json["views"].as_array().unwrap().iter().find(|v| v["name"] == name).expect("the view");
+    let v3 = |k: &str| Vec3::from_slice(&v[k].as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect::<Vec<_>>());
+    let mut camera = Camera::new(v3("eye"), v3("target"), v["fov"].as_f64().unwrap() as f32).unwrap();
+    let b = |k: &str| Vec3::from_slice(&site.json[k].as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect::<Vec<_>>());
+    camera.fit_near_plane(b("bounds_min"), b("bounds_max"));
+    camera
+}
+
+fn query(camera: &Camera) -> String {
+    protrude_web::export::camera_query(camera)
+}
+
+/// The page's settled frame of `camera` and what it reported of its streaming.
+fn page_frame(chromium: &Path, site: &Site, camera: &Camera, extra: &str) -> (Vec<u8>, Value) {
+    let q = format!("{}&size={}x{}&test=1&light=lit&sun=200,40&filter=mip{extra}", query(camera), SIZE.0, SIZE.1);
+    let report = page_report(chromium, &site.server, &q, true);
+    assert_eq!(report["ok"], true, "the page failed: {}", report["error"]);
+    let pixels = report["pixels"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u8).collect();
+    (pixels, report["streamed"].clone())
+}
+
+fn lit() -> RenderSettings {
+    RenderSettings {
+        light: Lighting::lit(protrude::light::Sun::new(200.0, 40.0).unwrap()),
+        filter: TextureFilter::Mip,
+        ..RenderSettings::default()
+    }
+}
+
+/// The native streaming frame of `camera` (WebGPU's default limits, the page's cache).
+fn native_frame(renderer: &Renderer, archive: &Path, camera: &Camera) -> Frame {
+    let options = StreamOptions {
+        cache_bytes: protrude_web::export::tileset::PAGE_CACHE_MIB << 20,
+        max_error_px: protrude_gpu::stream::DEFAULT_MAX_ERROR_PX,
+        threads: 2,
+    };
+    let mut stream = renderer.open_stream(archive, options).expect("streaming natively");
+    let size = ImageSize::new(SIZE.0, SIZE.1).unwrap();
+    stream.prepare(renderer.context(), camera, size, Uploads::Complete).expect("a complete frame");
+    renderer.render(stream.scene(), camera, Method::ProtrudedExact, &lit(), size).expect("native render")
+}
+
+fn rgba(frame: &Frame) -> Vec<u8> {
+    frame.color.iter().zip(&frame.class).flat_map(|(c, _k): (&[u8; 4], &PixelClass)| [c[0], c[1], c[2], 255]).collect()
+}
+
+/// The share of pixels whose every channel is within the tolerance.
+fn matching(a: &[u8], b: &[u8]) -> f64 {
+    let ok = a
+        .chunks(4)
+        .zip(b.chunks(4))
+        .filter(|(p, q)| p.iter().zip(q.iter()).all(|(x, y)| x.abs_diff(*y) <= CHANNEL_TOLERANCE))
+        .count();
+    ok as f64 / (a.len() / 4) as f64
+}
+
+fn out_dir() -> PathBuf {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/test-output/web");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn save(path: &Path, rgba: Vec<u8>) {
+    image::RgbaImage::from_raw(SIZE.0, SIZE.1, rgba).unwrap().save(path).unwrap();
+}
+
+/// Holds the page's settled frames of `archive` against the native stream's, from the
+/// default, an oblique, a grazing and a street view; returns what the page reported.
+fn compare_views(chromium: &Path, renderer: &Renderer, archive: &Path, name: &str) -> Vec<(String, Value)> {
+    let site = site(archive);
+    let archive_bytes = site.json["tileset"]["archive_bytes"].as_u64().unwrap();
+    let mut reports = Vec::new();
+    for v in ["default", "oblique", "grazing", "street"] {
+        let camera = view(&site, v);
+        let (pixels, streamed) = page_frame(chromium, &site, &camera, "");
+        let native = rgba(&native_frame(renderer, archive, &camera));
+        let share = matching(&pixels, &native);
+        let fetched = streamed["bytes_fetched"].as_u64().unwrap();
+        eprintln!(
+            "  {name} {v}: {:.2} % within {CHANNEL_TOLERANCE}/255; first frame at {:.0} ms, settled at {:.0} ms; \
+             fetched {:.1} of {:.1} MB ({:.1} %); {}",
+            share * 100.0,
+            streamed["first_frame_ms"].as_f64().unwrap(),
+            streamed["settled_ms"].as_f64().unwrap(),
+            fetched as f64 / 1e6,
+            archive_bytes as f64 / 1e6,
+            100.0 * fetched as f64 / archive_bytes as f64,
+            streamed["line"].as_str().unwrap_or("")
+        );
+        assert!(streamed["failures"].as_array().unwrap().is_empty(), "{v}: {}", streamed["failures"]);
+        assert_eq!(streamed["from_ancestor"], 0, "{v}: a settled frame draws every tile at its own level");
+        assert!(fetched < archive_bytes, "{v}: fetched the whole archive");
+        if share < MIN_MATCHING {
+            let stem = format!("streamed-{name}-{v}");
+            save(&out_dir().join(format!("{stem}-browser.png")), pixels);
+            save(&out_dir().join(format!("{stem}-native.png")), native);
+            panic!("{name} {v}: only {:.2} % of pixels match (images in {})", share * 100.0, out_dir().display());
+        }
+        reports.push((v.to_owned(), streamed));
+    }
+    reports
+}
+
+#[test]
+fn a_streamed_tileset_in_the_page_draws_what_the_native_stream_draws() {
+    let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(chromium) = chromium() else { return };
+    let ctx = web_context(Backend::Vulkan).expect("a Vulkan adapter (lavapipe)");
+    let renderer = Renderer::new(ctx).expect("renderer");
+    let dir = tempdir::Dir::new("city2");
+    let archive = city_tileset(dir.path());
+    let reports = compare_views(&chromium, &renderer, &archive, "city-2km");
+    // From the street the page reads a small part of the archive: the tiles near the eye
+    // at level 0, the far ones coarser.
+    let street = &reports.iter().find(|(v, _)| v == "street").unwrap().1;
+    let fetched = street["bytes_fetched"].as_u64().unwrap();
+    let total = std::fs::metadata(&archive).unwrap().len();
+    assert!(fetched * 2 < total, "the street view fetched {fetched} of {total} bytes");
+    if let Ok(path) = std::env::var("PROTRUDE_PAGE_TILESET") {
+        compare_views(&chromium, &renderer, Path::new(&path), "given");
+    }
+}
+
+/// A random tileset's metadata: `side x side` texels of `texel` m, tiles of `tile`.
+fn random_meta(rng: &mut Rng) -> TilesetMeta {
+    let (w, h) = (rng.int(300, 9000) as u32, rng.int(300, 9000) as u32);
+    let texel = rng.range(0.25, 2.0);
+    let size = Vec2::new(w as f32, h as f32) * texel;
+    let origin = Vec2::new(rng.range(-500.0, 500.0), rng.range(-500.0, 500.0));
+    let info = RegionInfo {
+        name: "random".into(),
+        width: w,
+        height: h,
+        colour_ratio: 1,
+        base: BaseQuad::new(origin - size * 0.5, origin + size * 0.5).unwrap(),
+        height_scale: rng.range(50.0, 400.0),
+        has_facade: false,
+        attribution: None,
+        geo: None,
+        crs: None,
+        sources: vec![],
+    };
+    let tile = [128, 256, 512][rng.int(0, 2) as usize];
+    let mut meta = TilesetMeta::for_region(&info, tile, None);
+    meta.height_range = [0, quantise_height(rng.range(0.05, 1.0))];
+    meta
+}
+
+/// The page's selection rule (`lod.js`) is Rust's (`lod::select`): on 80 seeded random
+/// tilesets and cameras (from above and at street level, some tiles' tallest known), the
+/// same tiles, in the same order.
+#[test]
+fn the_page_selects_the_tiles_rust_selects() {
+    let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(chromium) = chromium() else { return };
+    let mut rng = Rng::new(24);
+    let mut cases = Vec::new();
+    let mut expected: Vec<Vec<String>> = Vec::new();
+    while cases.len() < 80 {
+        let meta = random_meta(&mut rng);
+        let (min, max) = (Vec2::from_array(meta.base_min), Vec2::from_array(meta.base_max));
+        let span = (max - min).max_element();
+        let centre = (min + max) * 0.5;
+        let street = rng.range(0.0, 1.0) < 0.4;
+        let at = |rng: &mut Rng| centre + (max - min) * Vec2::new(rng.range(-0.7, 0.7), rng.range(-0.7, 0.7));
+        let eye_xy = at(&mut rng);
+        let eye = match street {
+            true => eye_xy.extend(rng.range(1.5, 30.0)),
+            false => eye_xy.extend(rng.range(0.05, 2.0) * span),
+        };
+        let target = match street {
+            true => at(&mut rng).extend(rng.range(0.0, 20.0)),
+            false => at(&mut rng).extend(0.0),
+        };
+        let Ok(mut camera) = Camera::new(eye, target, rng.range(20.0, 90.0)) else { continue };
+        camera.near = rng.range(0.01, 2.0);
+        let (width, height) = (rng.int(64, 1600) as u32, rng.int(64, 1200) as u32);
+        let max_error = rng.range(0.3, 4.0);
+        // Some tiles' tallest known (lower than the tileset's), as after loads.
+        let mut tallest = HashMap::new();
+        for _ in 0..rng.int(0, 30) {
+            let level = rng.int(0, i32::from(meta.levels) - 1) as u8;
+            let (tx, ty) = meta.level_tiles(level);
+            let key = TileKey { level, x: rng.int(0, tx as i32 - 1) as u32, y: rng.int(0, ty as i32 - 1) as u32 };
+            tallest.insert(key, (rng.range(0.0, 1.0) * f32::from(meta.height_range[1])) as u16);
+        }
+        let size = ImageSize::new(width, height).unwrap();
+        let selection = lod::select(&meta, &LodView::new(&camera, size), max_error, &|k| tallest.get(&k).copied());
+        expected.push(selection.tiles.iter().map(|t| format!("{}/{}/{}", t.key.level, t.key.x, t.key.y)).collect());
+        let known: serde_json::Map<String, Value> =
+            tallest.iter().map(|(k, q)| (format!("{}/{}/{}", k.level, k.x, k.y), json!(q))).collect();
+        cases.push(json!({
+            "meta": meta, "eye": camera.eye.to_array(), "target": camera.target.to_array(), "fov": camera.fov_y_deg,
+            "near": camera.near, "width": width, "height": height, "max_error": max_error, "tallest": known,
+        }));
+    }
+    let dir = tempdir::Dir::new("lod");
+    for (name, text) in protrude_web::export::PAGE_FILES {
+        std::fs::write(dir.path().join(name), text).unwrap();
+    }
+    std::fs::write(dir.path().join("lod-cases.json"), serde_json::to_vec(&json!({ "cases": cases })).unwrap()).unwrap();
+    let server = Server::start(dir.path(), 0).unwrap();
+    let report = page_report(&chromium, &server, "lodtest=lod-cases.json", false);
+    assert_eq!(report["ok"], true, "{}", report["error"]);
+    let page: Vec<Vec<String>> = serde_json::from_value(report["selections"].clone()).unwrap();
+    assert_eq!(page.len(), expected.len());
+    let tiles: usize = expected.iter().map(Vec::len).sum();
+    for (i, (p, e)) in page.iter().zip(&expected).enumerate() {
+        assert_eq!(p, e, "case {i}: {}", cases[i]);
+    }
+    eprintln!("  {} cameras, {tiles} tiles selected, the page's selection equal to Rust's", expected.len());
+}
+
+/// A missing or truncated archive, and one whose root tile does not decode: a panel
+/// naming the archive and what is wrong. A damaged tile below the roots: a warning, and
+/// the frame drawn from its ancestor.
+#[test]
+fn a_bad_archive_shows_a_panel_and_a_bad_tile_a_warning() {
+    let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(chromium) = chromium() else { return };
+    let dir = tempdir::Dir::new("bad");
+    let archive = city_tileset(dir.path());
+    let site = site(&archive);
+    let served = site.root().join("city-2km.pmtiles");
+    let good = std::fs::read(&archive).unwrap();
+    let camera = view(&site, "default");
+    let error = |what: &str| -> String {
+        let report = page_report(&chromium, &site.server, &format!("{}&size=32x24&test=1", query(&camera)), true);
+        assert_eq!(report["ok"], false, "{what}: expected a panel, got a frame");
+        report["error"].as_str().unwrap().to_owned()
+    };
+    std::fs::remove_file(&served).unwrap();
+    let e = error("missing");
+    assert!(e.contains("city-2km.pmtiles") && e.contains("404"), "missing: {e}");
+    std::fs::write(&served, &good[..good.len() / 2]).unwrap();
+    let e = error("truncated");
+    assert!(e.contains("city-2km.pmtiles"), "truncated: {e}");
+    eprintln!("  truncated: {e}");
+    std::fs::write(&served, &good[..100]).unwrap();
+    let e = error("truncated header");
+    assert!(e.contains("city-2km.pmtiles"), "truncated header: {e}");
+    // Another tileset under the page's URL.
+    let other = tempdir::Dir::new("other");
+    let region = protrude::builtin::city::CityRegion::new(7, 1, None).unwrap();
+    let options = protrude_tiles::BuildOptions {
+        tile_side: 256,
+        colour: ColourCodec::Jpeg(80),
+        jobs: 2,
+        shard: None,
+        force: true,
+    };
+    let other_archive = other.path().join("other.pmtiles");
+    protrude_tiles::build(&region, &other_archive, &options, &|_, _| true).unwrap();
+    std::fs::copy(&other_archive, &served).unwrap();
+    let e = error("another tileset");
+    assert!(e.starts_with("Another tileset") && e.contains("tile_side"), "{e}");
+    // Damaged tiles: every level-0 tile's heights (the frame falls back on level 1, and
+    // says so), then the root's (nothing to fall back on: a panel).
+    let damaged = |levels: &[u8]| -> Vec<u8> {
+        let reader = protrude::tileset::Archive::open(&archive).unwrap();
+        let meta = reader.meta().clone();
+        let start = reader.header().data.0;
+        let mut bytes = good.clone();
+        for e in reader.entries().unwrap() {
+            let (zoom, _, _) = protrude::tileset::tile_coord(e.tile_id);
+            if levels.contains(&(meta.levels - 1 - zoom)) {
+                // Inside the heights section's zlib stream, past the headers.
+                let at = (start + e.offset) as usize + 40;
+                bytes[at..at + 24].iter_mut().for_each(|b| *b = !*b);
+            }
+        }
+        bytes
+    };
+    std::fs::write(&served, damaged(&[0])).unwrap();
+    let (_, streamed) = page_frame(&chromium, &site, &view(&site, "street"), "");
+    let failures: Vec<&str> = streamed["failures"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
+    assert!(!failures.is_empty() && failures.iter().all(|f| f.starts_with("0/")), "{failures:?}");
+    assert!(streamed["from_ancestor"].as_u64().unwrap() > 0, "{streamed}");
+    eprintln!("  a damaged tile: {}", failures[0]);
+    let root = std::fs::read(&archive).map(|_| protrude::tileset::Archive::open(&archive).unwrap().meta().levels - 1).unwrap();
+    std::fs::write(&served, damaged(&[root])).unwrap();
+    let e = error("a damaged root");
+    assert!(e.contains("root tile"), "{e}");
+    std::fs::write(&served, &good).unwrap();
+}
