@@ -26,8 +26,10 @@ use serde_json::{json, Value};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-/// The image size of every comparison.
+/// The image size of the comparisons of the tileset built here.
 const SIZE: (u32, u32) = (160, 120);
+/// The image size of `PROTRUDE_PAGE_TILESET`'s (a measurement, not run by CI).
+const GIVEN_SIZE: (u32, u32) = (640, 480);
 /// A channel within this of the native value counts as matching.
 const CHANNEL_TOLERANCE: u8 = 8;
 /// The share of pixels that must match.
@@ -75,9 +77,15 @@ impl Site {
 /// The camera of the page's named view `name`, its near plane fitted as the page fits it.
 fn view(site: &Site, name: &str) -> Camera {
     let v = site.json["views"].as_array().unwrap().iter().find(|v| v["name"] == name).expect("the view");
-    let v3 = |k: &str| Vec3::from_slice(&v[k].as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect::<Vec<_>>());
+    let v3 = |k: &str| {
+        Vec3::from_slice(&v[k].as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect::<Vec<_>>())
+    };
     let mut camera = Camera::new(v3("eye"), v3("target"), v["fov"].as_f64().unwrap() as f32).unwrap();
-    let b = |k: &str| Vec3::from_slice(&site.json[k].as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect::<Vec<_>>());
+    let b = |k: &str| {
+        Vec3::from_slice(
+            &site.json[k].as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect::<Vec<_>>(),
+        )
+    };
     camera.fit_near_plane(b("bounds_min"), b("bounds_max"));
     camera
 }
@@ -87,8 +95,8 @@ fn query(camera: &Camera) -> String {
 }
 
 /// The page's settled frame of `camera` and what it reported of its streaming.
-fn page_frame(chromium: &Path, site: &Site, camera: &Camera, extra: &str) -> (Vec<u8>, Value) {
-    let q = format!("{}&size={}x{}&test=1&light=lit&sun=200,40&filter=mip{extra}", query(camera), SIZE.0, SIZE.1);
+fn page_frame(chromium: &Path, site: &Site, camera: &Camera, size: (u32, u32)) -> (Vec<u8>, Value) {
+    let q = format!("{}&size={}x{}&test=1&light=lit&sun=200,40&filter=mip", query(camera), size.0, size.1);
     let report = page_report(chromium, &site.server, &q, true);
     assert_eq!(report["ok"], true, "the page failed: {}", report["error"]);
     let pixels = report["pixels"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u8).collect();
@@ -104,14 +112,14 @@ fn lit() -> RenderSettings {
 }
 
 /// The native streaming frame of `camera` (WebGPU's default limits, the page's cache).
-fn native_frame(renderer: &Renderer, archive: &Path, camera: &Camera) -> Frame {
+fn native_frame(renderer: &Renderer, archive: &Path, camera: &Camera, (w, h): (u32, u32)) -> Frame {
     let options = StreamOptions {
         cache_bytes: protrude_web::export::tileset::PAGE_CACHE_MIB << 20,
         max_error_px: protrude_gpu::stream::DEFAULT_MAX_ERROR_PX,
         threads: 2,
     };
     let mut stream = renderer.open_stream(archive, options).expect("streaming natively");
-    let size = ImageSize::new(SIZE.0, SIZE.1).unwrap();
+    let size = ImageSize::new(w, h).unwrap();
     stream.prepare(renderer.context(), camera, size, Uploads::Complete).expect("a complete frame");
     renderer.render(stream.scene(), camera, Method::ProtrudedExact, &lit(), size).expect("native render")
 }
@@ -136,27 +144,60 @@ fn out_dir() -> PathBuf {
     dir
 }
 
-fn save(path: &Path, rgba: Vec<u8>) {
-    image::RgbaImage::from_raw(SIZE.0, SIZE.1, rgba).unwrap().save(path).unwrap();
+fn save(path: &Path, (w, h): (u32, u32), rgba: Vec<u8>) {
+    image::RgbaImage::from_raw(w, h, rgba).unwrap().save(path).unwrap();
+}
+
+/// The most bytes a page that drew `streamed`'s tiles may have fetched: its header and
+/// directories (the first 16 KiB, the metadata and every leaf directory), the pinned
+/// root levels and the tiles it drew, nothing else.
+fn needed_bytes(archive: &Path, streamed: &Value) -> u64 {
+    let reader = protrude::tileset::Archive::open(archive).unwrap();
+    let meta = reader.meta().clone();
+    let h = *reader.header();
+    let mut names: std::collections::HashSet<String> =
+        streamed["tiles"].as_array().unwrap().iter().map(|t| t.as_str().unwrap().to_owned()).collect();
+    for level in meta.levels.saturating_sub(protrude_gpu::stream::PINNED_LEVELS)..meta.levels {
+        let (tx, ty) = meta.level_tiles(level);
+        for y in 0..ty {
+            for x in 0..tx {
+                names.insert(format!("{level}/{x}/{y}"));
+            }
+        }
+    }
+    let tiles: u64 = reader
+        .entries()
+        .unwrap()
+        .iter()
+        .filter(|e| {
+            let (zoom, x, y) = protrude::tileset::tile_coord(e.tile_id);
+            names.contains(&format!("{}/{x}/{y}", meta.levels - 1 - zoom))
+        })
+        .map(|e| e.length)
+        .sum();
+    16384 + h.metadata.1 + h.leaves.1 + tiles
 }
 
 /// Holds the page's settled frames of `archive` against the native stream's, from the
 /// default, an oblique, a grazing and a street view; returns what the page reported.
-fn compare_views(chromium: &Path, renderer: &Renderer, archive: &Path, name: &str) -> Vec<(String, Value)> {
+/// The page's frames are kept in `target/test-output/web/streamed-NAME-VIEW-browser.png`.
+fn compare_views(chromium: &Path, renderer: &Renderer, archive: &Path, name: &str, size: (u32, u32)) {
     let site = site(archive);
     let archive_bytes = site.json["tileset"]["archive_bytes"].as_u64().unwrap();
-    let mut reports = Vec::new();
     for v in ["default", "oblique", "grazing", "street"] {
         let camera = view(&site, v);
-        let (pixels, streamed) = page_frame(chromium, &site, &camera, "");
-        let native = rgba(&native_frame(renderer, archive, &camera));
+        let (pixels, streamed) = page_frame(chromium, &site, &camera, size);
+        let native = rgba(&native_frame(renderer, archive, &camera, size));
         let share = matching(&pixels, &native);
         let fetched = streamed["bytes_fetched"].as_u64().unwrap();
         eprintln!(
-            "  {name} {v}: {:.2} % within {CHANNEL_TOLERANCE}/255; first frame at {:.0} ms, settled at {:.0} ms; \
-             fetched {:.1} of {:.1} MB ({:.1} %); {}",
+            "  {name} {v}: {:.2} % within {CHANNEL_TOLERANCE}/255; archive open at {:.0} ms, roots in at {:.0} ms, \
+             first frame at {:.0} ms (its draw {:.0} ms), settled at {:.0} ms; fetched {:.1} of {:.1} MB ({:.1} %); {}",
             share * 100.0,
+            streamed["archive_open_ms"].as_f64().unwrap(),
+            streamed["roots_ms"].as_f64().unwrap(),
             streamed["first_frame_ms"].as_f64().unwrap(),
+            streamed["first_draw_ms"].as_f64().unwrap(),
             streamed["settled_ms"].as_f64().unwrap(),
             fetched as f64 / 1e6,
             archive_bytes as f64 / 1e6,
@@ -165,16 +206,15 @@ fn compare_views(chromium: &Path, renderer: &Renderer, archive: &Path, name: &st
         );
         assert!(streamed["failures"].as_array().unwrap().is_empty(), "{v}: {}", streamed["failures"]);
         assert_eq!(streamed["from_ancestor"], 0, "{v}: a settled frame draws every tile at its own level");
-        assert!(fetched < archive_bytes, "{v}: fetched the whole archive");
+        let most = needed_bytes(archive, &streamed);
+        assert!(fetched <= most, "{v}: fetched {fetched} bytes, more than the {most} of what it draws");
+        let stem = format!("streamed-{name}-{v}");
+        save(&out_dir().join(format!("{stem}-browser.png")), size, pixels);
         if share < MIN_MATCHING {
-            let stem = format!("streamed-{name}-{v}");
-            save(&out_dir().join(format!("{stem}-browser.png")), pixels);
-            save(&out_dir().join(format!("{stem}-native.png")), native);
+            save(&out_dir().join(format!("{stem}-native.png")), size, native);
             panic!("{name} {v}: only {:.2} % of pixels match (images in {})", share * 100.0, out_dir().display());
         }
-        reports.push((v.to_owned(), streamed));
     }
-    reports
 }
 
 #[test]
@@ -185,15 +225,9 @@ fn a_streamed_tileset_in_the_page_draws_what_the_native_stream_draws() {
     let renderer = Renderer::new(ctx).expect("renderer");
     let dir = tempdir::Dir::new("city2");
     let archive = city_tileset(dir.path());
-    let reports = compare_views(&chromium, &renderer, &archive, "city-2km");
-    // From the street the page reads a small part of the archive: the tiles near the eye
-    // at level 0, the far ones coarser.
-    let street = &reports.iter().find(|(v, _)| v == "street").unwrap().1;
-    let fetched = street["bytes_fetched"].as_u64().unwrap();
-    let total = std::fs::metadata(&archive).unwrap().len();
-    assert!(fetched * 2 < total, "the street view fetched {fetched} of {total} bytes");
+    compare_views(&chromium, &renderer, &archive, "city-2km", SIZE);
     if let Ok(path) = std::env::var("PROTRUDE_PAGE_TILESET") {
-        compare_views(&chromium, &renderer, Path::new(&path), "given");
+        compare_views(&chromium, &renderer, Path::new(&path), "given", GIVEN_SIZE);
     }
 }
 
@@ -348,14 +382,30 @@ fn a_bad_archive_shows_a_panel_and_a_bad_tile_a_warning() {
         bytes
     };
     std::fs::write(&served, damaged(&[0])).unwrap();
-    let (_, streamed) = page_frame(&chromium, &site, &view(&site, "street"), "");
+    let (_, streamed) = page_frame(&chromium, &site, &view(&site, "street"), SIZE);
     let failures: Vec<&str> = streamed["failures"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
     assert!(!failures.is_empty() && failures.iter().all(|f| f.starts_with("0/")), "{failures:?}");
     assert!(streamed["from_ancestor"].as_u64().unwrap() > 0, "{streamed}");
     eprintln!("  a damaged tile: {}", failures[0]);
-    let root = std::fs::read(&archive).map(|_| protrude::tileset::Archive::open(&archive).unwrap().meta().levels - 1).unwrap();
+    let root =
+        std::fs::read(&archive).map(|_| protrude::tileset::Archive::open(&archive).unwrap().meta().levels - 1).unwrap();
     std::fs::write(&served, damaged(&[root])).unwrap();
     let e = error("a damaged root");
     assert!(e.contains("root tile"), "{e}");
     std::fs::write(&served, &good).unwrap();
+}
+
+/// The interactive page (no `test=1`) on a tileset: it draws, and its panel shows the
+/// tiles drawn, those pending and the cache's use.
+#[test]
+fn the_interactive_page_streams_and_shows_its_tiles() {
+    let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(chromium) = chromium() else { return };
+    let dir = tempdir::Dir::new("interactive");
+    let site = site(&city_tileset(dir.path()));
+    let report = page_report(&chromium, &site.server, "offscreen=1", true);
+    assert_eq!(report["ok"], true, "{}", report["error"]);
+    let line = report["stream"].as_str().unwrap_or("");
+    assert!(line.contains("tiles ") && line.contains("pending") && line.contains("slots"), "{line}");
+    eprintln!("  interactive: {line}");
 }

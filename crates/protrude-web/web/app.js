@@ -176,11 +176,13 @@ async function compileShader(device, file) {
 
 class Renderer {
   /**
-   * `resourcesFor(method)` resolves once what the method needs is on the GPU (its
-   * shader module, the distance field, the mesh) and gives { module, bindGroup, mesh }.
+   * `moduleFor(method)` gives the method's shader module (a promise); `resourcesFor(method)`
+   * resolves once what its frames bind is on the GPU (the distance field, the mesh) and
+   * gives { bindGroup, mesh }. Pipelines need only the module, so they may be built
+   * while the textures download.
    */
-  constructor(device, scene, layout, resourcesFor) {
-    Object.assign(this, { device, scene, layout, resourcesFor });
+  constructor(device, scene, layout, moduleFor, resourcesFor) {
+    Object.assign(this, { device, scene, layout, moduleFor, resourcesFor });
     this.pipelineLayout = device.createPipelineLayout({ bindGroupLayouts: [layout] });
     this.pipelines = new Map();
     this.frameBuffer = null;
@@ -193,11 +195,15 @@ class Renderer {
     }
   }
 
-  /** The method's pipelines (main draw, auxiliary faces), built on first use. */
-  async pipelinesOf(method) {
-    if (this.pipelines.has(method.name)) return this.pipelines.get(method.name);
+  /** The method's pipelines (main draw, auxiliary faces), built on first use (one build, however many ask). */
+  pipelinesOf(method) {
+    if (!this.pipelines.has(method.name)) this.pipelines.set(method.name, this.buildPipelines(method));
+    return this.pipelines.get(method.name);
+  }
+
+  async buildPipelines(method) {
     const L = this.scene.layout;
-    const { module } = await this.resourcesFor(method);
+    const module = await this.moduleFor(method);
     const build = (vertex, fragment, geometry) => {
       const p = L.primitives[geometry];
       const buffers = geometry === 'mesh' ? [{
@@ -226,7 +232,6 @@ class Renderer {
     }
     const err = await this.device.popErrorScope();
     if (err) throw new PageError('Pipeline error', `${method.name}: ${err.message}`);
-    this.pipelines.set(method.name, pipes);
     return pipes;
   }
 
@@ -235,12 +240,16 @@ class Renderer {
    * with the methods' depth test and every target, composited with the method by
    * depth. Built on first use.
    */
-  async modelsPipeline() {
-    if (this.models) return this.models;
+  modelsPipeline() {
+    this.models ??= this.buildModels();
+    return this.models;
+  }
+
+  async buildModels() {
     const L = this.scene.layout, M = this.scene.models;
     const module = await compileShader(this.device, M.shader);
     const v = L.model_vertex;
-    this.models = await this.device.createRenderPipelineAsync({
+    return this.device.createRenderPipelineAsync({
       label: 'models',
       layout: this.pipelineLayout,
       vertex: { module, entryPoint: M.vertex, buffers: [{ arrayStride: v.array_stride, attributes: v.attributes.map((a) => ({ shaderLocation: a.shader_location, offset: a.offset, format: a.format })) }] },
@@ -248,7 +257,6 @@ class Renderer {
       depthStencil: { format: L.depth_format, depthWriteEnabled: true, depthCompare: 'greater' },
       fragment: { module, entryPoint: M.fragment, targets: L.targets.map((format) => ({ format })) },
     });
-    return this.models;
   }
 
   /**
@@ -256,11 +264,15 @@ class Renderer {
    * 0 with an equal depth test and no depth write, so it covers only the pixels nothing
    * was drawn in, writing the colour target only. Built on first use.
    */
-  async skyPipeline() {
-    if (this.sky) return this.sky;
+  skyPipeline() {
+    this.sky ??= this.buildSky();
+    return this.sky;
+  }
+
+  async buildSky() {
     const L = this.scene.layout, S = this.scene.light.sky;
     const module = await compileShader(this.device, S.shader);
-    this.sky = await this.device.createRenderPipelineAsync({
+    return this.device.createRenderPipelineAsync({
       label: 'sky',
       layout: this.pipelineLayout,
       vertex: { module, entryPoint: S.vertex, buffers: [] },
@@ -268,7 +280,6 @@ class Renderer {
       depthStencil: { format: L.depth_format, depthWriteEnabled: false, depthCompare: 'equal' },
       fragment: { module, entryPoint: S.fragment, targets: L.targets.map((format, i) => ({ format, writeMask: i === 0 ? GPUColorWrite.ALL : 0 })) },
     });
-    return this.sky;
   }
 
   /** The render targets of one size (draw's `colorView` replaces the colour target's). */
@@ -531,6 +542,7 @@ async function openStream(device, scene, maxLayers) {
   const S = scene.tileset;
   const url = new URL(params.get('tiles') ?? S.archive, location.href).href;
   const archive = await openArchive(url);
+  const openedMs = performance.now();
   const differs = SHAPE.filter((k) => JSON.stringify(archive.meta[k]) !== JSON.stringify(S.meta[k]));
   if (differs.length) {
     throw new PageError('Another tileset', `${url} is not the tileset this page was exported for (${differs.map((k) => `${k}: ${JSON.stringify(archive.meta[k])}, not ${JSON.stringify(S.meta[k])}`).join('; ')}). `
@@ -563,6 +575,7 @@ async function openStream(device, scene, maxLayers) {
     colourSide: archive.meta.tile_side * archive.meta.colour_ratio, mipLevels: T.color.mip_levels,
   });
   await stream.openRoots();
+  stream.timings = { archive_open_ms: openedMs, roots_ms: performance.now() };
   return stream;
 }
 
@@ -622,6 +635,19 @@ async function main() {
   const method = methods.find((m) => m.name === methodName);
   if (!method) throw new PageError('Bad URL', `unknown method '${methodName}' (expected one of: ${methods.map((m) => m.name).join(', ')})`);
 
+  // The renderer first, so the first frame's pipelines compile (in the GPU process) while
+  // the textures, or a tileset's root tiles, download.
+  const layout = bindGroupLayout(device, scene.layout.bindings);
+  const shaders = new Map();
+  const moduleFor = (m) => {
+    if (!shaders.has(m.shader)) shaders.set(m.shader, compileShader(device, m.shader));
+    return shaders.get(m.shader);
+  };
+  let resourcesFor = null;
+  const renderer = new Renderer(device, scene, layout, moduleFor, (m) => resourcesFor(m));
+  const early = Promise.all([renderer.pipelinesOf(method), lightOf(scene).lit ? renderer.skyPipeline() : null]);
+  early.catch(() => {}); // awaited below, before the first frame
+
   const T = scene.textures;
   const facadeAtlas = await loadTexture(device, T.facade_atlas, 'facade atlas');
   // A tileset streams its ground into textures of the cache's slots; a scene's textures
@@ -651,7 +677,6 @@ async function main() {
   };
   const loadMesh = () => Promise.all(scene.mesh.map(async (c) => (
     { vertices: await make(c.vertices, GPUBufferUsage.VERTEX), indices: await make(c.indices, GPUBufferUsage.INDEX), count: c.index_count })));
-  const layout = bindGroupLayout(device, scene.layout.bindings);
   const tiles = device.createBuffer({ label: 'scene tiles', size: scene.layout.tiles.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
   device.queue.writeBuffer(tiles, 0, pack(scene.layout.tiles, {}));
   const frameBuffer = device.createBuffer({ label: 'frame uniforms', size: scene.layout.frame.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
@@ -673,19 +698,14 @@ async function main() {
   });
   const plainGroup = bindGroupWith(resources.distance_map);
   const once = (f) => { let p = null; return () => (p ??= f()); };
-  const shaders = new Map();
   const distanceGroup = once(async () => bindGroupWith((await loadTexture(device, T.distance, 'distance field')).createView()));
   const meshChunks = once(loadMesh);
-  const resourcesFor = async (m) => {
-    if (!shaders.has(m.shader)) shaders.set(m.shader, compileShader(device, m.shader));
-    return {
-      module: await shaders.get(m.shader),
-      bindGroup: m.name === 'distance' ? await distanceGroup() : plainGroup,
-      mesh: m.geometry === 'mesh' ? await meshChunks() : null,
-    };
-  };
-  const renderer = new Renderer(device, scene, layout, resourcesFor);
+  resourcesFor = async (m) => ({
+    bindGroup: m.name === 'distance' ? await distanceGroup() : plainGroup,
+    mesh: m.geometry === 'mesh' ? await meshChunks() : null,
+  });
   renderer.frameBuffer = frameBuffer;
+  await early;
   // The models are in every frame: loaded before the first.
   renderer.modelVertices = scene.models ? await make(scene.models.vertices, GPUBufferUsage.VERTEX) : null;
 
@@ -719,17 +739,19 @@ async function main() {
       // The first frame from the root tiles (as an interactive page shows it while the
       // rest arrive), timed from the navigation's start; then the settled frame, every
       // tile the view selects resident, which is what is read back.
-      await stream.prepare(camera, width, height, 0);
+      await stream.prepare(camera, width, height, 0, false);
+      const drawStart = performance.now();
       await renderer.draw(method, uniforms, width, height, null, settings.light.lit);
       await device.queue.onSubmittedWorkDone();
       const firstFrameMs = performance.now();
+      stream.timings.first_draw_ms = firstFrameMs - drawStart;
       const fetchedFirst = stream.archive.bytesFetched;
       const r = await prepareComplete(stream, camera, width, height);
       await renderer.draw(method, uniforms, width, height, null, settings.light.lit);
       await device.queue.onSubmittedWorkDone();
       streamed = {
-        first_frame_ms: firstFrameMs, settled_ms: performance.now(), bytes_first_frame: fetchedFirst,
-        bytes_fetched: stream.archive.bytesFetched, per_level: r.perLevel, from_ancestor: r.fromAncestor,
+        ...stream.timings, first_frame_ms: firstFrameMs, settled_ms: performance.now(), bytes_first_frame: fetchedFirst,
+        bytes_fetched: stream.archive.bytesFetched, per_level: r.perLevel, tiles: r.tiles, from_ancestor: r.fromAncestor,
         resident: r.resident, slots: stream.options.slots, failures: r.failures.map((x) => `${keyName(x.key)}: ${x.error}`),
         warning: stream.archive.warning, line: streamLine(stream, r),
       };
@@ -759,7 +781,7 @@ async function main() {
   $('panel').hidden = false;
   $('title').textContent = `protrude: ${scene.name}`;
   if (scene.attribution) { $('attribution').textContent = scene.attribution; $('attribution').hidden = false; }
-  let current = method, dirty = true, movedAt = 0, streamStats = '';
+  let current = method, dirty = true, movedAt = 0, streamStats = '', drawn = 0;
   const redraw = () => { dirty = true; };
   const moved = () => { movedAt = performance.now(); redraw(); };
   if (stream) stream.onArrival = redraw;
@@ -805,8 +827,9 @@ async function main() {
         if (stream) {
           // While the camera moves a frame writes a few arrived tiles, at rest many (as
           // the viewer does); the rest are drawn from their ancestors meanwhile.
-          const r = await stream.prepare(camera, w, h, performance.now() - movedAt < 250 ? 6 : 32);
-          if (stream.arrived.length) dirty = true;
+          // The first frame is drawn from the roots before anything more is fetched.
+          const r = await stream.prepare(camera, w, h, performance.now() - movedAt < 250 ? 6 : 32, drawn > 0);
+          if (stream.arrived.length || drawn === 0) dirty = true;
           streamStats = streamLine(stream, r);
           for (const x of r.failures) notice(`tile ${keyName(x.key)} (level/x/y) failed: ${x.error}; it is drawn from its ancestor`);
         }
@@ -814,6 +837,7 @@ async function main() {
         // test runs this loop in headless Chromium, whose WebGPU canvas cannot present.
         const view = OFFSCREEN ? null : context.getCurrentTexture().createView();
         const timed = await renderer.draw(current, uniforms, w, h, view, settings.light.lit);
+        drawn += 1;
         const done = (timed
           ? renderer.gpuMs().then((ms) => { gpuMs = ms; showStats(); })
           : device.queue.onSubmittedWorkDone().then(() => { cpuMs = performance.now() - start; showStats(); }))

@@ -217,16 +217,18 @@ export class TileStream {
    * Makes the scene ready to draw `camera` on a width x height image: selects, asks
    * for what is missing, writes at most `uploads` arrived tiles (all, waiting for every
    * selected tile, when `uploads` is 'complete'), and writes the tile table. Returns
-   * what the frame drew: { perLevel, fromAncestor, loaded, pending, resident, failures }.
+   * what the frame drew: { perLevel, tiles (their names), fromAncestor, loaded, pending,
+   * resident, failures }. With `fetch` false nothing is asked for (the first frame, drawn
+   * from the roots before the page spends its time on anything else).
    */
-  async prepare(camera, width, height, uploads) {
+  async prepare(camera, width, height, uploads, fetch = true) {
     if (this.fatal) throw this.fatal;
     this.cache.beginFrame();
     const view = new LodView(camera, width, height);
     const selection = select(this.meta, view, this.options.maxErrorPx, (name) => this.tallest.get(name));
     for (const t of selection.tiles) this.cache.ancestor(t.key, this.meta.levels, true);
     const missing = loadOrder(selection.tiles, this.cache).filter((k) => !this.failed.has(keyName(k)));
-    this.want(missing.filter((k) => !this.arrived.some((l) => keyName(l.key) === keyName(k))));
+    if (fetch) this.want(missing.filter((k) => !this.arrived.some((l) => keyName(l.key) === keyName(k))));
     const frame = { perLevel: selection.perLevel, loaded: 0, failures: [] };
     if (uploads === 'complete') {
       const waiting = new Set(missing.map(keyName));
@@ -248,7 +250,7 @@ export class TileStream {
     this.device.queue.writeTexture({ texture: this.textures.tileTable }, table.words, { bytesPerRow: table.width * 4, rowsPerImage: table.height }, [table.width, table.height, 1]);
     return {
       ...frame,
-      tiles: selection.tiles.length,
+      tiles: selection.tiles.map((t) => keyName(t.key)),
       fromAncestor: table.fromAncestor,
       pending: this.pending.size + this.queue.length + this.arrived.length,
       resident: this.cache.size,

@@ -46,6 +46,8 @@ pub const PAGE_FILES: &[(&str, &str)] = &[
     ("png.js", include_str!("../../web/png.js")),
     ("lod.js", include_str!("../../web/lod.js")),
     ("stream.js", include_str!("../../web/stream.js")),
+    ("pmtiles.js", include_str!("../../web/pmtiles.js")),
+    ("tile.js", include_str!("../../web/tile.js")),
 ];
 
 /// The size the defaults in `scene.json` are packed for (the page repacks every

@@ -171,13 +171,7 @@ pub fn export_tileset(
         }),
     };
     w.scene_json(&json)?;
-    Ok(TilesetExportSummary {
-        files: w.files,
-        bytes: w.bytes,
-        archive_url,
-        copied,
-        tiles: (across, down, meta.levels),
-    })
+    Ok(TilesetExportSummary { files: w.files, bytes: w.bytes, archive_url, copied, tiles: (across, down, meta.levels) })
 }
 
 /// The ground textures of a streamed tileset: their formats and layer sizes, with the
@@ -226,7 +220,11 @@ fn place_beside(archive: &Path, out: &Path, w: &mut Writer) -> Result<(String, b
     let copied = match std::fs::hard_link(archive, &to) {
         Ok(()) => false,
         Err(_) => {
-            std::fs::copy(archive, &to).map_err(|source| WebError::Io { doing: "copying", path: to.clone(), source })?;
+            std::fs::copy(archive, &to).map_err(|source| WebError::Io {
+                doing: "copying",
+                path: to.clone(),
+                source,
+            })?;
             true
         }
     };

@@ -98,4 +98,3 @@ pub fn page_report(chromium: &Path, server: &Server, query: &str, webgpu: bool) 
     eprintln!("  browser: {query} in {:.1} s", start.elapsed().as_secs_f64());
     serde_json::from_slice(&body).expect("the report is JSON")
 }
-
