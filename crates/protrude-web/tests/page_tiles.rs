@@ -23,16 +23,15 @@ use serde_json::{json, Value};
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
 use std::sync::mpsc::{channel, Receiver, Sender};
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
+
+mod common;
+use common::{chromium, open_browser, tempdir, LOCK};
 
 /// How long one page may take to run its cases and report.
 const PAGE_TIMEOUT: Duration = Duration::from_secs(60);
 
-/// One test at a time drives the browser.
-static LOCK: Mutex<()> = Mutex::new(());
 
 /// The page: runs the cases of `?cases=` (JSON) one after another and posts their
 /// results to `report`.
@@ -129,55 +128,6 @@ try {
 }
 "#;
 
-/// Headless Chromium, or `None` (with a message) where it is missing and not required.
-fn chromium() -> Option<PathBuf> {
-    let found = match std::env::var_os("PROTRUDE_CHROMIUM") {
-        Some(p) => Some(PathBuf::from(p)).filter(|p| p.is_file()),
-        None => std::env::var_os("PATH").and_then(|path| {
-            std::env::split_paths(&path)
-                .flat_map(|d| [d.join("chromium"), d.join("chromium-browser")])
-                .find(|p| p.is_file())
-        }),
-    };
-    if found.is_none() {
-        let required = std::env::var("PROTRUDE_REQUIRE_BROWSER").is_ok_and(|v| v == "1");
-        assert!(!required, "PROTRUDE_REQUIRE_BROWSER=1 but no chromium found (scripts/setup.sh installs it)");
-        eprintln!("skipping: no chromium on the PATH (PROTRUDE_REQUIRE_BROWSER=1 makes this fail)");
-    }
-    found
-}
-
-/// A private temporary folder, removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(what: &str) -> Self {
-        use std::sync::atomic::{AtomicU32, Ordering};
-        static NEXT: AtomicU32 = AtomicU32::new(0);
-        let n = NEXT.fetch_add(1, Ordering::SeqCst);
-        let p = std::env::temp_dir().join(format!("protrude-page-tiles-{what}-{}-{n}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&p);
-        std::fs::create_dir_all(&p).expect("temp dir");
-        TempDir(p)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-/// A browser process, killed when dropped.
-struct Browser(Child, #[allow(dead_code)] TempDir);
-
-impl Drop for Browser {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
 /// Opens the test page at `base` (a server's address) with `cases` and waits for its
 /// results, one per case.
 fn page_report(
@@ -186,18 +136,9 @@ fn page_report(
     reports: &dyn Fn(Duration) -> Option<Vec<u8>>,
     cases: &Value,
 ) -> Vec<Value> {
-    let profile = TempDir::new("profile");
     let query = urlencode(&cases.to_string());
     let url = format!("{base}?cases={query}");
-    let child = Command::new(chromium)
-        .args(["--headless=new", "--no-sandbox", "--no-first-run", "--disable-extensions"])
-        .arg(format!("--user-data-dir={}", profile.0.display()))
-        .arg(&url)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("starting chromium");
-    let _browser = Browser(child, profile);
+    let _browser = open_browser(chromium, &url, false);
     let start = Instant::now();
     let body = reports(PAGE_TIMEOUT).unwrap_or_else(|| panic!("no report from the test page in {PAGE_TIMEOUT:?}"));
     eprintln!("  browser: {} case(s) in {:.1} s", cases.as_array().map_or(0, Vec::len), start.elapsed().as_secs_f64());
@@ -541,18 +482,18 @@ fn repack(src: &Path, out: &Path, leaf_entries: usize, edit: &dyn Fn(&mut Value)
 
 /// The archives of a test, built in a temporary folder that is the served site.
 struct Site {
-    dir: TempDir,
+    dir: tempdir::Dir,
 }
 
 impl Site {
     fn new(what: &str) -> Self {
-        let dir = TempDir::new(what);
-        write_site(&dir.0);
+        let dir = tempdir::Dir::new(what);
+        write_site(dir.path());
         Site { dir }
     }
 
     fn path(&self, name: &str) -> PathBuf {
-        self.dir.0.join(name)
+        self.dir.path().join(name)
     }
 }
 
@@ -569,7 +510,7 @@ fn lossless_tiles_build_the_same_slot_layers_as_rust() {
         reopened.entries().unwrap().len(),
         Archive::open(&site.path("lossless.pmtiles")).unwrap().entries().unwrap().len()
     );
-    let server = Server::start(&site.dir.0, 0).expect("server");
+    let server = Server::start(site.dir.path(), 0).expect("server");
     let cases = json!([
         { "archive": "lossless.pmtiles", "read": "all" },
         { "archive": "leaves.pmtiles", "read": "all" },
@@ -614,7 +555,7 @@ fn jpeg_tiles_match_rust_but_for_the_decoders_colour() {
     build(&site.path("jpeg.pmtiles"), 23, AREA, 32, 1, ColourCodec::Jpeg(85));
     // One 512-texel tile, to time decoding and building its layers.
     build(&site.path("big.pmtiles"), 7, (512, 512), 512, 1, ColourCodec::Jpeg(85));
-    let server = Server::start(&site.dir.0, 0).expect("server");
+    let server = Server::start(site.dir.path(), 0).expect("server");
     let cases = json!([
         { "archive": "jpeg.pmtiles", "read": "all", "colour0": true },
         { "archive": "big.pmtiles", "read": "one", "repeat": 5, "colour0": true },
@@ -696,7 +637,7 @@ fn broken_archives_are_clear_errors() {
     }
     std::fs::write(site.path("corrupt.pmtiles"), &corrupt).unwrap();
     let rust_err = Archive::open(&site.path("corrupt.pmtiles")).unwrap().tile(0, 2, 1).unwrap_err().to_string();
-    let server = Server::start(&site.dir.0, 0).expect("server");
+    let server = Server::start(site.dir.path(), 0).expect("server");
     let expect = [
         ("missing.pmtiles", "Tileset not found", "404"),
         ("half.pmtiles", "Truncated tileset", "past the file's end"),
@@ -824,7 +765,7 @@ fn a_server_that_ignores_ranges_serves_a_small_archive_whole_and_refuses_a_large
     let site = Site::new("whole");
     build(&site.path("t.pmtiles"), 3, AREA, 32, 1, ColourCodec::Lossless);
     let file_len = std::fs::metadata(site.path("t.pmtiles")).unwrap().len();
-    let (url, reports) = start_whole_file_server(site.dir.0.clone());
+    let (url, reports) = start_whole_file_server(site.dir.path().to_owned());
     let cases = json!([
         { "archive": "t.pmtiles", "read": "all" },
         { "archive": "t.pmtiles", "read": "one", "options": { "maxWholeBytes": file_len / 2 } },

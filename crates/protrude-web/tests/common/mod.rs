@@ -78,8 +78,9 @@ pub mod tempdir {
     }
 }
 
-/// Opens `url` in headless Chromium and waits for the page's report.
-pub fn page_report(chromium: &Path, server: &Server, query: &str, webgpu: bool) -> Value {
+/// Opens `url` in headless Chromium (with WebGPU where `webgpu`), in a profile of its own;
+/// the browser is killed when the value is dropped.
+pub fn open_browser(chromium: &Path, url: &str, webgpu: bool) -> Browser {
     let profile = tempdir::Dir::new("profile");
     let mut cmd = Command::new(chromium);
     cmd.arg("--headless=new")
@@ -90,9 +91,14 @@ pub fn page_report(chromium: &Path, server: &Server, query: &str, webgpu: bool) 
     if webgpu {
         cmd.arg("--enable-unsafe-webgpu");
     }
+    let child = cmd.arg(url).stdout(Stdio::null()).stderr(Stdio::null()).spawn().expect("starting chromium");
+    Browser(child, profile)
+}
+
+/// Opens the page `server` serves with `query` (in report mode) and waits for its report.
+pub fn page_report(chromium: &Path, server: &Server, query: &str, webgpu: bool) -> Value {
     let url = format!("{}?{query}&report=1", server.url());
-    let child = cmd.arg(&url).stdout(Stdio::null()).stderr(Stdio::null()).spawn().expect("starting chromium");
-    let _browser = Browser(child, profile);
+    let _browser = open_browser(chromium, &url, webgpu);
     let start = Instant::now();
     let body = server.next_report(PAGE_TIMEOUT).unwrap_or_else(|| panic!("no report from {url} in {PAGE_TIMEOUT:?}"));
     eprintln!("  browser: {query} in {:.1} s", start.elapsed().as_secs_f64());
