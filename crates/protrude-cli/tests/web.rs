@@ -89,3 +89,44 @@ fn export_then_serve() {
     let _ = child.wait();
     assert!(page.starts_with("HTTP/1.1 200") && page.contains("<canvas id=\"view\">"), "{page}");
 }
+
+/// `protrude web --scene FILE.pmtiles`: a page that streams the tileset, the archive
+/// placed beside it (or named by `--tiles-url`, then not copied); options that do not
+/// apply to a tileset, and a missing archive, are one clear line.
+#[test]
+fn a_tileset_exports_a_streaming_page() {
+    let dir = scratch("tileset");
+    let archive = dir.join("block.pmtiles");
+    let a = archive.to_str().unwrap();
+    let (code, _, stderr) = protrude(&["tiles", "build", "block", "--out", a, "--tile-side", "64"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let out = dir.join("site");
+    let o = out.to_str().unwrap();
+    let (code, stdout, stderr) = protrude(&["web", "--scene", a, "--out", o]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(stdout.contains("streaming block.pmtiles"), "{stdout}");
+    for f in ["index.html", "app.js", "lod.js", "stream.js", "pmtiles.js", "tile.js", "scene.json", "block.pmtiles"] {
+        assert!(out.join(f).is_file(), "the site has no {f}");
+    }
+    assert!(!out.join("textures/heightmap-0.png").exists(), "a tileset's page downloads no whole textures");
+    assert_eq!(std::fs::read(out.join("block.pmtiles")).unwrap(), std::fs::read(&archive).unwrap());
+    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("scene.json")).unwrap()).unwrap();
+    assert_eq!(json["tileset"]["archive"], "block.pmtiles");
+    assert_eq!(json["methods"].as_array().unwrap().len(), 1, "a tileset streams with protruded-exact alone");
+    assert_eq!(json["methods"][0]["constants"]["STREAMED"], 1.0);
+    // Named by URL: nothing copied.
+    let elsewhere = dir.join("elsewhere");
+    let url = "https://tiles.example.org/block.pmtiles";
+    let (code, _, stderr) = protrude(&["web", "--scene", a, "--out", elsewhere.to_str().unwrap(), "--tiles-url", url]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(!elsewhere.join("block.pmtiles").exists());
+    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(elsewhere.join("scene.json")).unwrap()).unwrap();
+    assert_eq!(json["tileset"]["archive"], url);
+    let o2 = dir.join("o2");
+    let o2 = o2.to_str().unwrap();
+    fails_with(&["web", "--scene", "box", "--out", o2, "--tiles-url", url], &["--tiles-url", ".pmtiles"]);
+    fails_with(&["web", "--scene", a, "--out", o2, "--tile-texels", "128"], &["--tile-texels", "tileset"]);
+    let missing = dir.join("missing.pmtiles");
+    fails_with(&["web", "--scene", missing.to_str().unwrap(), "--out", o2], &["missing.pmtiles"]);
+    fails_with(&["web", "--scene", a, "--out", o], &["already exists", "--force"]);
+}

@@ -334,11 +334,18 @@ fn a_bad_archive_shows_a_panel_and_a_bad_tile_a_warning() {
     let served = site.root().join("city-2km.pmtiles");
     let good = std::fs::read(&archive).unwrap();
     let camera = view(&site, "default");
-    let error = |what: &str| -> String {
-        let report = page_report(&chromium, &site.server, &format!("{}&size=32x24&test=1", query(&camera)), true);
+    let error_with = |what: &str, extra: &str| -> String {
+        let q = format!("{}&size=32x24&test=1{extra}", query(&camera));
+        let report = page_report(&chromium, &site.server, &q, true);
         assert_eq!(report["ok"], false, "{what}: expected a panel, got a frame");
         report["error"].as_str().unwrap().to_owned()
     };
+    let error = |what: &str| error_with(what, "");
+    // Too few texture layers for the root levels and one tile more; a cache too small.
+    let e = error_with("few layers", "&limits=maxTextureArrayLayers:4");
+    assert!(e.starts_with("GPU too small") && e.contains("maxTextureArrayLayers"), "{e}");
+    let e = error_with("small cache", "&cache-mib=20");
+    assert!(e.starts_with("Tile cache too small") && e.contains("cache-mib"), "{e}");
     std::fs::remove_file(&served).unwrap();
     let e = error("missing");
     assert!(e.contains("city-2km.pmtiles") && e.contains("404"), "missing: {e}");
