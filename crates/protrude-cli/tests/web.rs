@@ -120,7 +120,8 @@ fn a_tileset_exports_a_streaming_page() {
     let (code, _, stderr) = protrude(&["web", "--scene", a, "--out", elsewhere.to_str().unwrap(), "--tiles-url", url]);
     assert_eq!(code, Some(0), "{stderr}");
     assert!(!elsewhere.join("block.pmtiles").exists());
-    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(elsewhere.join("scene.json")).unwrap()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(elsewhere.join("scene.json")).unwrap()).unwrap();
     assert_eq!(json["tileset"]["archive"], url);
     let o2 = dir.join("o2");
     let o2 = o2.to_str().unwrap();

@@ -33,6 +33,9 @@ pub enum WebError {
         /// The encoder's message.
         message: String,
     },
+    /// A link to serve over that cannot be (`--link-mbps`, `--link-latency-ms`).
+    #[error("--link-mbps/--link-latency-ms: {0}")]
+    Link(String),
     /// The shaders' declarations could not be read back (a WGSL file that does not
     /// parse, a type the page cannot pack).
     #[error("reading the shader layout: {0}")]

@@ -22,4 +22,4 @@ pub mod serve;
 pub use error::WebError;
 pub use export::tileset::{export_tileset, ArchiveAt, TilesetExportOptions, TilesetExportSummary};
 pub use export::{export, export_into, web_context, web_limits, ExportOptions, ExportSummary};
-pub use serve::Server;
+pub use serve::{Link, Server};

@@ -11,6 +11,10 @@
 //! archive of any size is served in constant memory. Responses allow any origin to read
 //! them (a page elsewhere may stream an archive served here).
 //!
+//! [`Link`] makes it serve as over a slow connection (a bandwidth shared by every request,
+//! and a latency before each answer), to see how a page behaves on one
+//! (`protrude web --serve --link-mbps N`).
+//!
 //! It also takes `POST /report`: the page in test mode (`&test=1&report=1`) posts its
 //! result there (pixels, packed uniforms, or the error it showed), and the test that
 //! started the server reads it with [`Server::next_report`].
@@ -27,6 +31,49 @@ use std::time::Duration;
 /// The largest report body accepted (a 4096x4096 frame's pixels as JSON fit).
 const MAX_BODY: usize = 512 << 20;
 
+/// A slow connection to serve over: every response's bytes share one bandwidth, and
+/// each waits `latency` before its first byte.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Link {
+    /// Bytes a second, shared by every connection.
+    pub bytes_per_second: f64,
+    /// Time before each response starts.
+    pub latency: Duration,
+}
+
+impl Link {
+    /// A link of `mbps` megabits a second with `latency_ms` milliseconds of latency.
+    pub fn new(mbps: f64, latency_ms: f64) -> Result<Link, WebError> {
+        if !(mbps > 0.0 && mbps.is_finite()) || !(latency_ms >= 0.0 && latency_ms.is_finite()) {
+            return Err(WebError::Link(format!(
+                "{mbps} Mbit/s with {latency_ms} ms latency: expected a bandwidth above 0 and a latency of 0 or more"
+            )));
+        }
+        Ok(Link { bytes_per_second: mbps * 1e6 / 8.0, latency: Duration::from_secs_f64(latency_ms / 1e3) })
+    }
+}
+
+/// The time the shared link is busy until (a queue of chunks in send order).
+#[derive(Debug)]
+struct Wire {
+    link: Link,
+    busy_until: std::sync::Mutex<std::time::Instant>,
+}
+
+impl Wire {
+    /// Waits until `bytes` more have crossed the link.
+    fn send(&self, bytes: usize) {
+        let now = std::time::Instant::now();
+        let done = {
+            let mut busy = self.busy_until.lock().unwrap_or_else(|p| p.into_inner());
+            let start = (*busy).max(now);
+            *busy = start + Duration::from_secs_f64(bytes as f64 / self.link.bytes_per_second);
+            *busy
+        };
+        std::thread::sleep(done.saturating_duration_since(now));
+    }
+}
+
 /// A running server; it stops when dropped.
 pub struct Server {
     port: u16,
@@ -39,6 +86,11 @@ impl Server {
     /// Serves `root` on 127.0.0.1:`port` (0: any free port). A port in use is
     /// [`WebError::PortInUse`].
     pub fn start(root: &Path, port: u16) -> Result<Self, WebError> {
+        Self::start_with(root, port, None)
+    }
+
+    /// [`Server::start`], serving as over `link` where one is given.
+    pub fn start_with(root: &Path, port: u16, link: Option<Link>) -> Result<Self, WebError> {
         if !root.join("index.html").is_file() {
             return Err(WebError::NotASite(root.to_owned()));
         }
@@ -51,16 +103,18 @@ impl Server {
         let (tx, reports) = channel();
         let root = root.to_owned();
         let stopping = stop.clone();
+        let wire =
+            link.map(|link| Arc::new(Wire { link, busy_until: std::sync::Mutex::new(std::time::Instant::now()) }));
         let thread = std::thread::spawn(move || {
             for stream in listener.incoming() {
                 if stopping.load(Ordering::SeqCst) {
                     break;
                 }
                 let Ok(stream) = stream else { continue };
-                let (root, tx) = (root.clone(), tx.clone());
+                let (root, tx, wire) = (root.clone(), tx.clone(), wire.clone());
                 std::thread::spawn(move || {
                     // A broken connection concerns only its own request.
-                    let _ = handle(stream, &root, &tx);
+                    let _ = handle(stream, &root, &tx, wire.as_deref());
                 });
             }
         });
@@ -101,7 +155,7 @@ impl Drop for Server {
     }
 }
 
-fn handle(stream: TcpStream, root: &Path, reports: &Sender<Vec<u8>>) -> std::io::Result<()> {
+fn handle(stream: TcpStream, root: &Path, reports: &Sender<Vec<u8>>, wire: Option<&Wire>) -> std::io::Result<()> {
     stream.set_read_timeout(Some(Duration::from_secs(30)))?;
     let mut reader = BufReader::new(stream.try_clone()?);
     let mut stream = stream;
@@ -132,7 +186,12 @@ fn handle(stream: TcpStream, root: &Path, reports: &Sender<Vec<u8>>) -> std::io:
             respond(&mut stream, "204 No Content", "text/plain", b"")
         }
         "GET" | "HEAD" => match file_of(root, path) {
-            Some(p) => send_file(&mut stream, &p, range.as_deref(), method == "HEAD"),
+            Some(p) => {
+                if let Some(w) = wire {
+                    std::thread::sleep(w.link.latency);
+                }
+                send_file(&mut stream, &p, range.as_deref(), method == "HEAD", wire)
+            }
             None => respond(&mut stream, "404 Not Found", "text/plain", b"not found\n"),
         },
         _ => respond(&mut stream, "405 Method Not Allowed", "text/plain", b"method not allowed\n"),
@@ -206,7 +265,13 @@ fn range_of(header: Option<&str>, len: u64) -> RangeAsk {
 
 /// Sends file `p` (its whole, or the range asked for), streamed from disk; with
 /// `head_only`, the headers alone.
-fn send_file(stream: &mut TcpStream, p: &Path, range: Option<&str>, head_only: bool) -> std::io::Result<()> {
+fn send_file(
+    stream: &mut TcpStream,
+    p: &Path,
+    range: Option<&str>,
+    head_only: bool,
+    wire: Option<&Wire>,
+) -> std::io::Result<()> {
     use std::io::{Seek, SeekFrom};
     let Ok(mut file) = std::fs::File::open(p) else {
         return respond(stream, "404 Not Found", "text/plain", b"not found\n");
@@ -237,7 +302,24 @@ fn send_file(stream: &mut TcpStream, p: &Path, range: Option<&str>, head_only: b
     stream.write_all(head.as_bytes())?;
     if !head_only {
         file.seek(SeekFrom::Start(start))?;
-        std::io::copy(&mut file.take(count), stream)?;
+        let mut body = file.take(count);
+        match wire {
+            None => {
+                std::io::copy(&mut body, stream)?;
+            }
+            Some(w) => {
+                // In chunks, each after the link has carried it.
+                let mut chunk = vec![0u8; 16 << 10];
+                loop {
+                    let n = body.read(&mut chunk)?;
+                    if n == 0 {
+                        break;
+                    }
+                    w.send(n);
+                    stream.write_all(&chunk[..n])?;
+                }
+            }
+        }
     }
     stream.flush()
 }

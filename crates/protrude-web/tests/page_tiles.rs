@@ -32,7 +32,6 @@ use common::{chromium, open_browser, tempdir, LOCK};
 /// How long one page may take to run its cases and report.
 const PAGE_TIMEOUT: Duration = Duration::from_secs(60);
 
-
 /// The page: runs the cases of `?cases=` (JSON) one after another and posts their
 /// results to `report`.
 const TEST_PAGE: &str =

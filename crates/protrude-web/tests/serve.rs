@@ -74,3 +74,32 @@ fn files_are_served_whole_and_by_byte_ranges() {
     let (status, _, _) = get(port, "GET", "/../city.pmtiles", None);
     assert!(status.contains("404"), "{status}");
 }
+
+/// Over a slow [`protrude_web::Link`], the bytes are the same and take at least the
+/// link's time: every connection shares the bandwidth, each waits the latency. (A lower
+/// bound only: a sleep is never shorter, whatever the machine's load.)
+#[test]
+fn a_slow_link_carries_the_same_bytes_no_faster_than_it_allows() {
+    use protrude_web::Link;
+    use std::time::{Duration, Instant};
+    let dir = std::env::temp_dir().join(format!("protrude-web-serve-link-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("index.html"), "<!doctype html>").unwrap();
+    let data: Vec<u8> = (0..200_000u32).map(|i| (i * 13 % 251) as u8).collect();
+    std::fs::write(dir.join("a.bin"), &data).unwrap();
+    // 8 Mbit/s: a megabyte a second; 20 ms before each answer.
+    let link = Link::new(8.0, 20.0).unwrap();
+    let server = Server::start_with(&dir, 0, Some(link)).unwrap();
+    let port = server.port();
+    let start = Instant::now();
+    let both = [0, 1].map(|_| std::thread::spawn(move || get(port, "GET", "/a.bin", Some("bytes=0-99999")).2));
+    for t in both {
+        assert!(t.join().unwrap() == data[..100_000], "the bytes over the link are the file's");
+    }
+    // Two answers of 100 kB share 1 MB/s: 0.2 s at least.
+    assert!(start.elapsed() >= Duration::from_millis(200), "{:?}", start.elapsed());
+    for (mbps, ms) in [(0.0, 10.0), (-1.0, 0.0), (f64::NAN, 0.0), (1.0, -5.0)] {
+        assert!(Link::new(mbps, ms).is_err(), "{mbps} Mbit/s, {ms} ms");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -8,7 +8,8 @@
 //!
 //! `PROTRUDE_PAGE_TILESET=FILE.pmtiles` runs the frame comparison on that tileset too
 //! (the 8 km city: `protrude bench --areas` builds it), printing the first frame's time
-//! and the bytes fetched against the archive's.
+//! and the bytes fetched against the archive's; `PROTRUDE_PAGE_LINK=MBIT,MS` serves it as
+//! over a slow link.
 
 mod common;
 
@@ -21,7 +22,7 @@ use protrude::tileset::lod::{self, LodView, TileKey};
 use protrude::tileset::{ColourCodec, TilesetMeta};
 use protrude::{Camera, Frame, ImageSize, Lighting, Method, PixelClass, RenderSettings, TextureFilter};
 use protrude_gpu::{Backend, Renderer, StreamOptions, Uploads};
-use protrude_web::{export_tileset, web_context, ArchiveAt, Server, TilesetExportOptions};
+use protrude_web::{export_tileset, web_context, ArchiveAt, Link, Server, TilesetExportOptions};
 use serde_json::{json, Value};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -59,12 +60,17 @@ struct Site {
 }
 
 fn site(archive: &Path) -> Site {
+    site_over(archive, None)
+}
+
+/// [`site`], served over `link` where one is given.
+fn site_over(archive: &Path, link: Option<Link>) -> Site {
     let dir = tempdir::Dir::new("streamed");
     let out = dir.path().join("site");
     let options = TilesetExportOptions { force: false, archive: ArchiveAt::Beside };
     export_tileset(archive, &out, &options).expect("export");
     let json: Value = serde_json::from_slice(&std::fs::read(out.join("scene.json")).unwrap()).unwrap();
-    let server = Server::start(&out, 0).expect("server");
+    let server = Server::start_with(&out, 0, link).expect("server");
     Site { server, json, dir }
 }
 
@@ -181,8 +187,15 @@ fn needed_bytes(archive: &Path, streamed: &Value) -> u64 {
 /// Holds the page's settled frames of `archive` against the native stream's, from the
 /// default, an oblique, a grazing and a street view; returns what the page reported.
 /// The page's frames are kept in `target/test-output/web/streamed-NAME-VIEW-browser.png`.
-fn compare_views(chromium: &Path, renderer: &Renderer, archive: &Path, name: &str, size: (u32, u32)) {
-    let site = site(archive);
+fn compare_views(
+    chromium: &Path,
+    renderer: &Renderer,
+    archive: &Path,
+    name: &str,
+    size: (u32, u32),
+    link: Option<Link>,
+) {
+    let site = site_over(archive, link);
     let archive_bytes = site.json["tileset"]["archive_bytes"].as_u64().unwrap();
     for v in ["default", "oblique", "grazing", "street"] {
         let camera = view(&site, v);
@@ -191,11 +204,11 @@ fn compare_views(chromium: &Path, renderer: &Renderer, archive: &Path, name: &st
         let share = matching(&pixels, &native);
         let fetched = streamed["bytes_fetched"].as_u64().unwrap();
         eprintln!(
-            "  {name} {v}: {:.2} % within {CHANNEL_TOLERANCE}/255; archive open at {:.0} ms, roots in at {:.0} ms, \
+            "  {name} {v}: {:.2} % within {CHANNEL_TOLERANCE}/255; archive open at {:.0} ms, root in at {:.0} ms, \
              first frame at {:.0} ms (its draw {:.0} ms), settled at {:.0} ms; fetched {:.1} of {:.1} MB ({:.1} %); {}",
             share * 100.0,
             streamed["archive_open_ms"].as_f64().unwrap(),
-            streamed["roots_ms"].as_f64().unwrap(),
+            streamed["root_ms"].as_f64().unwrap(),
             streamed["first_frame_ms"].as_f64().unwrap(),
             streamed["first_draw_ms"].as_f64().unwrap(),
             streamed["settled_ms"].as_f64().unwrap(),
@@ -225,9 +238,14 @@ fn a_streamed_tileset_in_the_page_draws_what_the_native_stream_draws() {
     let renderer = Renderer::new(ctx).expect("renderer");
     let dir = tempdir::Dir::new("city2");
     let archive = city_tileset(dir.path());
-    compare_views(&chromium, &renderer, &archive, "city-2km", SIZE);
+    compare_views(&chromium, &renderer, &archive, "city-2km", SIZE, None);
     if let Ok(path) = std::env::var("PROTRUDE_PAGE_TILESET") {
-        compare_views(&chromium, &renderer, Path::new(&path), "given", GIVEN_SIZE);
+        // PROTRUDE_PAGE_LINK=MBIT,MS serves it as over a slow link.
+        let link = std::env::var("PROTRUDE_PAGE_LINK").ok().map(|v| {
+            let (mbps, ms) = v.split_once(',').expect("PROTRUDE_PAGE_LINK=MBIT,MS");
+            Link::new(mbps.parse().unwrap(), ms.parse().unwrap()).unwrap()
+        });
+        compare_views(&chromium, &renderer, Path::new(&path), "given", GIVEN_SIZE, link);
     }
 }
 

@@ -574,8 +574,8 @@ async function openStream(device, scene, maxLayers) {
     maxErrorPx, slots, slotBytes: S.slot_bytes, pinnedLevels: S.pinned_levels, apron: S.colour_apron,
     colourSide: archive.meta.tile_side * archive.meta.colour_ratio, mipLevels: T.color.mip_levels,
   });
-  await stream.openRoots();
-  stream.timings = { archive_open_ms: openedMs, roots_ms: performance.now() };
+  await stream.openRoot();
+  stream.timings = { archive_open_ms: openedMs, root_ms: performance.now() };
   return stream;
 }
 

@@ -159,15 +159,19 @@ export class TileStream {
     this.onArrival = () => {};
   }
 
-  /** Loads the pinned root levels (every tile falls back on them); a root tile that fails is an error. */
-  async openRoots() {
+  /**
+   * Loads the root tile, so a first frame can be drawn from it alone (on a slow link, a
+   * tile's bytes rather than a level's); the rest of the pinned root levels are asked
+   * for after each frame's own tiles until they are in. A root that fails is an error:
+   * nothing would be left to fall back on.
+   */
+  async openRoot() {
     const keys = rootKeys(this.meta, this.options.pinnedLevels);
-    const loaded = await Promise.all(keys.map((k) => this.read(k)));
-    for (const l of loaded) {
-      if (l.error) throw Object.assign(new Error(`root tile ${keyName(l.key)} (level/x/y) of ${this.archive.url}: ${l.error}`), { title: 'Tileset unreadable' });
-      this.accept(l, true);
-    }
-    this.rootCount = keys.length;
+    this.pinned = new Set(keys.map(keyName));
+    this.unpinned = keys.slice(0, -1);
+    const root = await this.read(keys[keys.length - 1]);
+    if (root.error) throw rootFailure(this.archive, root);
+    this.accept(root);
   }
 
   /** Reads, decodes and lays out one tile: { key, layers } or { key, error }. */
@@ -228,14 +232,18 @@ export class TileStream {
     const selection = select(this.meta, view, this.options.maxErrorPx, (name) => this.tallest.get(name));
     for (const t of selection.tiles) this.cache.ancestor(t.key, this.meta.levels, true);
     const missing = loadOrder(selection.tiles, this.cache).filter((k) => !this.failed.has(keyName(k)));
-    if (fetch) this.want(missing.filter((k) => !this.arrived.some((l) => keyName(l.key) === keyName(k))));
+    // The pinned levels still missing come after the frame's own tiles.
+    this.unpinned = this.unpinned.filter((k) => !this.cache.contains(k));
+    const wanted = [...missing, ...this.unpinned].filter((k) => !this.arrived.some((l) => keyName(l.key) === keyName(k)));
+    if (fetch) this.want(wanted);
     const frame = { perLevel: selection.perLevel, loaded: 0, failures: [] };
     if (uploads === 'complete') {
-      const waiting = new Set(missing.map(keyName));
+      // Complete: the frame's tiles and the pinned levels, all in, as natively.
+      const waiting = new Set([...missing, ...this.unpinned].map(keyName));
       for (;;) {
         for (const l of this.arrived.splice(0)) {
           waiting.delete(keyName(l.key));
-          this.accept(l, false, frame);
+          this.accept(l, frame);
         }
         if (this.fatal) throw this.fatal;
         if (!waiting.size) break;
@@ -243,7 +251,7 @@ export class TileStream {
       }
     } else {
       for (const l of this.arrived.splice(0, uploads)) {
-        try { this.accept(l, false, frame); } catch (e) { if (!(e instanceof CacheFull)) throw e; }
+        try { this.accept(l, frame); } catch (e) { if (!(e instanceof CacheFull)) throw e; }
       }
     }
     const table = tileTable(this.meta, selection, this.cache);
@@ -257,9 +265,17 @@ export class TileStream {
     };
   }
 
-  /** Takes one finished read: writes it into a slot and shares aprons, or records its failure. */
-  accept(loaded, pinned, frame) {
+  /**
+   * Takes one finished read: writes it into a slot (pinned if it is of the root levels)
+   * and shares aprons, or records its failure; a root level's failure is the stream's.
+   */
+  accept(loaded, frame) {
     const name = keyName(loaded.key);
+    const pinned = this.pinned.has(name);
+    if (loaded.error && pinned) {
+      this.fatal = rootFailure(this.archive, loaded);
+      throw this.fatal;
+    }
     if (loaded.error) {
       if (!this.failed.has(name)) frame?.failures.push({ key: loaded.key, error: loaded.error });
       this.failed.set(name, loaded.error);
@@ -313,6 +329,11 @@ export class TileStream {
     const [w, h] = levelTiles(this.meta, 0);
     return this.options.slots * this.options.slotBytes + w * h * 4;
   }
+}
+
+/** The error of a root-level tile that failed (a panel: nothing is left to fall back on). */
+function rootFailure(archive, loaded) {
+  return Object.assign(new Error(`root tile ${keyName(loaded.key)} (level/x/y) of ${archive.url}: ${loaded.error}`), { title: 'Tileset unreadable' });
 }
 
 /**

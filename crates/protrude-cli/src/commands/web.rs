@@ -5,7 +5,7 @@ use crate::args::SceneArgs;
 use anyhow::{bail, Result};
 use clap::Args;
 use protrude::Method;
-use protrude_web::{export_tileset, ArchiveAt, ExportOptions, Server, TilesetExportOptions};
+use protrude_web::{export_tileset, ArchiveAt, ExportOptions, Link, Server, TilesetExportOptions};
 use std::path::PathBuf;
 
 /// Options of `protrude web`.
@@ -29,6 +29,13 @@ pub struct WebArgs {
     /// The port of --serve.
     #[arg(long, default_value_t = 8080)]
     port: u16,
+    /// With --serve: serve as over a link of this many megabits a second (every request
+    /// shares it), to see how the page does on a slow connection.
+    #[arg(long, value_name = "MBIT")]
+    link_mbps: Option<f64>,
+    /// With --link-mbps: the link's latency before each response, milliseconds.
+    #[arg(long, value_name = "MS", default_value_t = 50.0)]
+    link_latency_ms: f64,
     /// The method the printed link opens with (default: the page's, protruded-exact).
     #[arg(long)]
     method: Option<String>,
@@ -41,6 +48,10 @@ pub struct WebArgs {
 
 /// Runs the command.
 pub fn run(args: WebArgs) -> Result<()> {
+    if args.link_mbps.is_some() && !args.serve {
+        bail!("--link-mbps slows what --serve serves: it needs --serve");
+    }
+    let link = args.link_mbps.map(|mbps| Link::new(mbps, args.link_latency_ms)).transpose()?;
     let method = args.method.as_deref().map(Method::from_name).transpose()?;
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("site"));
     // Export unless only asked to serve an existing site.
@@ -90,7 +101,7 @@ pub fn run(args: WebArgs) -> Result<()> {
         }
     }
     if args.serve {
-        let server = Server::start(&out, args.port)?;
+        let server = Server::start_with(&out, args.port, link)?;
         let query = method.map(|m| format!("?method={}", m.name())).unwrap_or_default();
         println!("serving {} at {}{query} (Ctrl-C to stop)", out.display(), server.url());
         server.wait();
