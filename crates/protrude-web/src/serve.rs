@@ -44,7 +44,8 @@ pub struct Link {
 impl Link {
     /// A link of `mbps` megabits a second with `latency_ms` milliseconds of latency.
     pub fn new(mbps: f64, latency_ms: f64) -> Result<Link, WebError> {
-        if !(mbps > 0.0 && mbps.is_finite()) || !(latency_ms >= 0.0 && latency_ms.is_finite()) {
+        let usable = mbps > 0.0 && mbps.is_finite() && latency_ms >= 0.0 && latency_ms.is_finite();
+        if !usable {
             return Err(WebError::Link(format!(
                 "{mbps} Mbit/s with {latency_ms} ms latency: expected a bandwidth above 0 and a latency of 0 or more"
             )));
