@@ -27,8 +27,10 @@ use serde_json::{json, Value};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-/// The image size of the comparisons of the tileset built here.
+/// The image size of the error cases' frames.
 const SIZE: (u32, u32) = (160, 120);
+/// The image size of the 8 km city's comparisons.
+const CITY_SIZE: (u32, u32) = (320, 240);
 /// The image size of `PROTRUDE_PAGE_TILESET`'s (a measurement, not run by CI).
 const GIVEN_SIZE: (u32, u32) = (640, 480);
 /// A channel within this of the native value counts as matching.
@@ -36,11 +38,11 @@ const CHANNEL_TOLERANCE: u8 = 8;
 /// The share of pixels that must match.
 const MIN_MATCHING: f64 = 0.99;
 
-/// The 2 km generated city's tileset (4x4 tiles of 512 texels at level 0, 3 levels), built
-/// once per test process.
-fn city_tileset(dir: &Path) -> PathBuf {
-    let out = dir.join("city-2km.pmtiles");
-    let region = protrude::builtin::city::CityRegion::new(protrude::builtin::city::DEFAULT_SEED, 2, None).unwrap();
+/// The `km` generated city's tileset in `dir` (2 km: 4x4 tiles of 512 texels at level 0, 3
+/// levels, 15 MB; 8 km: 16x16, 5 levels, 236 MB, about 20 s to build here).
+fn city_tileset_of(dir: &Path, km: u32) -> PathBuf {
+    let out = dir.join(format!("city-{km}km.pmtiles"));
+    let region = protrude::builtin::city::CityRegion::new(protrude::builtin::city::DEFAULT_SEED, km, None).unwrap();
     let options = protrude_tiles::BuildOptions {
         tile_side: protrude_tiles::DEFAULT_TILE_SIDE,
         colour: ColourCodec::Jpeg(protrude_tiles::DEFAULT_QUALITY),
@@ -48,8 +50,13 @@ fn city_tileset(dir: &Path) -> PathBuf {
         shard: None,
         force: true,
     };
-    protrude_tiles::build(&region, &out, &options, &|_, _| true).expect("building the 2 km city");
+    protrude_tiles::build(&region, &out, &options, &|_, _| true).expect("building the city");
     out
+}
+
+/// The 2 km city's tileset in `dir`.
+fn city_tileset(dir: &Path) -> PathBuf {
+    city_tileset_of(dir, 2)
 }
 
 /// A tileset's page, served.
@@ -194,8 +201,9 @@ fn compare_views(
     name: &str,
     size: (u32, u32),
     link: Option<Link>,
-) {
+) -> Vec<(String, Value)> {
     let site = site_over(archive, link);
+    let mut reports = Vec::new();
     let archive_bytes = site.json["tileset"]["archive_bytes"].as_u64().unwrap();
     for v in ["default", "oblique", "grazing", "street"] {
         let camera = view(&site, v);
@@ -227,18 +235,29 @@ fn compare_views(
             save(&out_dir().join(format!("{stem}-native.png")), size, native);
             panic!("{name} {v}: only {:.2} % of pixels match (images in {})", share * 100.0, out_dir().display());
         }
+        reports.push((v.to_owned(), streamed));
     }
+    reports
 }
 
+/// Issue 24's target: the 8 km generated city served by `protrude web --serve`, drawn in the
+/// page from its root first (the time is printed: a test asserts no time), then settled,
+/// matching the native stream's frame of each view, having fetched under a quarter of
+/// the archive.
 #[test]
 fn a_streamed_tileset_in_the_page_draws_what_the_native_stream_draws() {
     let _lock = LOCK.lock().unwrap_or_else(|p| p.into_inner());
     let Some(chromium) = chromium() else { return };
     let ctx = web_context(Backend::Vulkan).expect("a Vulkan adapter (lavapipe)");
     let renderer = Renderer::new(ctx).expect("renderer");
-    let dir = tempdir::Dir::new("city2");
-    let archive = city_tileset(dir.path());
-    compare_views(&chromium, &renderer, &archive, "city-2km", SIZE, None);
+    let dir = tempdir::Dir::new("city8");
+    let archive = city_tileset_of(dir.path(), 8);
+    let total = std::fs::metadata(&archive).unwrap().len();
+    for (view, streamed) in compare_views(&chromium, &renderer, &archive, "city-8km", CITY_SIZE, None) {
+        let fetched = streamed["bytes_fetched"].as_u64().unwrap();
+        assert!(fetched * 4 < total, "{view}: fetched {fetched} of the archive's {total} bytes");
+    }
+    drop(dir);
     if let Ok(path) = std::env::var("PROTRUDE_PAGE_TILESET") {
         // PROTRUDE_PAGE_LINK=MBIT,MS serves it as over a slow link.
         let link = std::env::var("PROTRUDE_PAGE_LINK").ok().map(|v| {
