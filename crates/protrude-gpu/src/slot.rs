@@ -2,6 +2,10 @@
 //! loader thread before it is written into the GPU's array layers (heights, maximum
 //! pyramid, colour mip chain with its apron, facade map), laid out as a whole upload
 //! lays out a tile of the same texels.
+//!
+//! The web page builds the same layers in `crates/protrude-web/web/tile.js`
+//! (`slotLayers`), bit for bit (its browser test holds them against these): keep the two
+//! in sync.
 
 use crate::mips::{box_chain, COLOR_APRON, COLOR_MIP_LEVELS};
 use crate::pyramid;

@@ -27,6 +27,9 @@
 //! layer carries an apron of its neighbours' texels, copied on the GPU from the
 //! neighbours of the same level that are resident when a tile arrives (and into theirs
 //! from it); toward a neighbour not resident, the apron repeats the tile's edge.
+//!
+//! The web page streams a tileset the same way in `crates/protrude-web/web/stream.js`
+//! (`TileStream`, `apronCopy`): keep the two in sync.
 
 use crate::bindings::SceneBindings;
 use crate::context::GpuContext;

@@ -19,10 +19,10 @@ use protrude_web::export::camera_query;
 use protrude_web::layout::{decode, Layout};
 use protrude_web::{export_into, web_context, Server};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 mod common;
-use common::{chromium, page_report, tempdir, LOCK};
+use common::{chromium, matching, out_dir, page_report, tempdir, LOCK};
 
 /// The image size of every comparison.
 const SIZE: (u32, u32) = (96, 72);
@@ -71,23 +71,6 @@ fn native_rgba(frame: &Frame, lit: bool) -> Vec<u8> {
             },
         )
         .collect()
-}
-
-/// The share of pixels whose every channel is within the tolerance.
-fn matching(a: &[u8], b: &[u8]) -> f64 {
-    let ok = a
-        .chunks(4)
-        .zip(b.chunks(4))
-        .filter(|(p, q)| p.iter().zip(q.iter()).all(|(x, y)| x.abs_diff(*y) <= CHANNEL_TOLERANCE))
-        .count();
-    ok as f64 / (a.len() / 4) as f64
-}
-
-fn out_dir() -> PathBuf {
-    // Where the project's tests write images when they fail (ignored by git).
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/test-output/web");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn save(path: &Path, w: u32, h: u32, rgba: Vec<u8>) {
@@ -152,7 +135,7 @@ fn compare(
     check_uniforms(&site.layout, &uniforms, bytemuck::bytes_of(&rust), &what);
     let frame = renderer.render(&site.gpu_scene, camera, method, &settings, size).expect("native render");
     let native = native_rgba(&frame, light.lit);
-    let share = matching(&pixels, &native);
+    let share = matching(&pixels, &native, CHANNEL_TOLERANCE);
     eprintln!("  {what}: {:.2} % of pixels within {CHANNEL_TOLERANCE}/255 ({})", share * 100.0, report["adapter"]);
     if share < min_matching {
         let dir = out_dir();

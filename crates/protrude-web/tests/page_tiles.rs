@@ -165,6 +165,7 @@ fn write_site(dir: &Path) {
     std::fs::write(dir.join("tiletest.js"), TEST_MODULE).unwrap();
     std::fs::write(dir.join("pmtiles.js"), include_str!("../web/pmtiles.js")).unwrap();
     std::fs::write(dir.join("tile.js"), include_str!("../web/tile.js")).unwrap();
+    std::fs::write(dir.join("inflate.js"), include_str!("../web/inflate.js")).unwrap();
 }
 
 /// Random blocks on the 16-bit height steps a tileset stores, with a facade map on the

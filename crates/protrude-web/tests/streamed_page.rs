@@ -13,7 +13,7 @@
 
 mod common;
 
-use common::{chromium, page_report, tempdir, LOCK};
+use common::{chromium, matching, out_dir, page_report, tempdir, LOCK};
 use glam::{Vec2, Vec3};
 use protrude::random::Rng;
 use protrude::region::{quantise_height, RegionInfo};
@@ -141,22 +141,6 @@ fn rgba(frame: &Frame) -> Vec<u8> {
     frame.color.iter().zip(&frame.class).flat_map(|(c, _k): (&[u8; 4], &PixelClass)| [c[0], c[1], c[2], 255]).collect()
 }
 
-/// The share of pixels whose every channel is within the tolerance.
-fn matching(a: &[u8], b: &[u8]) -> f64 {
-    let ok = a
-        .chunks(4)
-        .zip(b.chunks(4))
-        .filter(|(p, q)| p.iter().zip(q.iter()).all(|(x, y)| x.abs_diff(*y) <= CHANNEL_TOLERANCE))
-        .count();
-    ok as f64 / (a.len() / 4) as f64
-}
-
-fn out_dir() -> PathBuf {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/test-output/web");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 fn save(path: &Path, (w, h): (u32, u32), rgba: Vec<u8>) {
     image::RgbaImage::from_raw(w, h, rgba).unwrap().save(path).unwrap();
 }
@@ -209,7 +193,7 @@ fn compare_views(
         let camera = view(&site, v);
         let (pixels, streamed) = page_frame(chromium, &site, &camera, size);
         let native = rgba(&native_frame(renderer, archive, &camera, size));
-        let share = matching(&pixels, &native);
+        let share = matching(&pixels, &native, CHANNEL_TOLERANCE);
         let fetched = streamed["bytes_fetched"].as_u64().unwrap();
         eprintln!(
             "  {name} {v}: {:.2} % within {CHANNEL_TOLERANCE}/255; archive open at {:.0} ms, root in at {:.0} ms, \

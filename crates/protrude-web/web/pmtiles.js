@@ -4,12 +4,13 @@
 //
 // Keep in sync with the Rust reader, crates/protrude/src/tileset/archive.rs (the
 // layout, every check it makes) and TilesetMeta in crates/protrude/src/tileset/meta.rs
-// (validate, level_tiles, has_tile, zoom). (That file has no note pointing here: this
-// comment is the link.)
+// (validate, level_tiles, has_tile, zoom); archive.rs has a note pointing here.
 //
 // Every failure is an ArchiveError whose title the error panel shows and whose message
 // names the URL and what is wrong: never a hang (every request has a time limit) and
 // never a silent blank.
+
+import { concat, decompress } from './inflate.js';
 
 /** Bytes of a PMTiles v3 header. */
 export const HEADER_BYTES = 127;
@@ -468,25 +469,3 @@ class Source {
   }
 }
 
-/** `bytes` decompressed with DecompressionStream(`format`), stopping once past `most` bytes. */
-async function decompress(bytes, format, most) {
-  const reader = new Blob([bytes]).stream().pipeThrough(new DecompressionStream(format)).getReader();
-  const chunks = [];
-  let total = 0;
-  for (;;) {
-    const { done, value } = await reader.read();
-    if (done) break;
-    chunks.push(value);
-    total += value.length;
-    if (total > most) { reader.cancel().catch(() => {}); break; }
-  }
-  return concat(chunks, total);
-}
-
-function concat(chunks, total) {
-  if (chunks.length === 1) return chunks[0];
-  const out = new Uint8Array(total);
-  let at = 0;
-  for (const c of chunks) { out.set(c, at); at += c.length; }
-  return out;
-}

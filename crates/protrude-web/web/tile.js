@@ -1,13 +1,14 @@
 // One protrude tile: its bytes decoded (decodeTile) and the layers one GPU cache slot
 // holds made of it (slotLayers), the same values the native streamer writes.
 //
-// Keep in sync with (those Rust files have no note pointing here: these comments are
-// the link):
+// Keep in sync with (each of those Rust files has a note pointing here):
 // - decodeTile: TileData::decode in crates/protrude/src/tileset/tile.rs;
 // - slotLayers: slot_layers in crates/protrude-gpu/src/slot.rs, with TileGrid::layer_texels
 //   (crates/protrude-gpu/src/tiles.rs), pyramid::tile_atlas (pyramid.rs) and
 //   mips::box_chain (mips.rs);
 // - COLOR_MIP_LEVELS and COLOR_APRON: crates/protrude-gpu/src/mips.rs.
+
+import { decompress } from './inflate.js';
 
 /** The colour layers' mip levels, level 0 included (mips.rs's COLOR_MIP_LEVELS). */
 export const COLOR_MIP_LEVELS = 5;
@@ -121,25 +122,13 @@ function tileSections(bytes) {
 
 /** Inflates a zlib body to exactly `expected` bytes (tile.rs's unzlib); more or fewer is damage. */
 async function unzlib(body, expected, what) {
-  const chunks = [];
-  let total = 0;
+  let out;
   try {
-    const reader = new Blob([body]).stream().pipeThrough(new DecompressionStream('deflate')).getReader();
-    for (;;) {
-      const { done, value } = await reader.read();
-      if (done) break;
-      chunks.push(value);
-      total += value.length;
-      if (total > expected) { reader.cancel().catch(() => {}); break; }
-    }
+    out = await decompress(body, 'deflate', expected);
   } catch (e) {
     throw new TileError(`${what} do not inflate: ${e.message}`);
   }
-  if (total !== expected) throw new TileError(`${what} inflate to ${total > expected ? `more than ${expected}` : total} bytes, expected ${expected}`);
-  if (chunks.length === 1) return chunks[0];
-  const out = new Uint8Array(total);
-  let at = 0;
-  for (const c of chunks) { out.set(c, at); at += c.length; }
+  if (out.length !== expected) throw new TileError(`${what} inflate to ${out.length > expected ? `more than ${expected}` : out.length} bytes, expected ${expected}`);
   return out;
 }
 

@@ -48,6 +48,7 @@ pub const PAGE_FILES: &[(&str, &str)] = &[
     ("stream.js", include_str!("../../web/stream.js")),
     ("pmtiles.js", include_str!("../../web/pmtiles.js")),
     ("tile.js", include_str!("../../web/tile.js")),
+    ("inflate.js", include_str!("../../web/inflate.js")),
 ];
 
 /// The size the defaults in `scene.json` are packed for (the page repacks every

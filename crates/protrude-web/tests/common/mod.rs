@@ -104,3 +104,20 @@ pub fn page_report(chromium: &Path, server: &Server, query: &str, webgpu: bool) 
     eprintln!("  browser: {query} in {:.1} s", start.elapsed().as_secs_f64());
     serde_json::from_slice(&body).expect("the report is JSON")
 }
+
+/// The share of pixels (RGBA) whose every channel is within `tolerance` of the other's.
+pub fn matching(a: &[u8], b: &[u8], tolerance: u8) -> f64 {
+    let ok = a
+        .chunks(4)
+        .zip(b.chunks(4))
+        .filter(|(p, q)| p.iter().zip(q.iter()).all(|(x, y)| x.abs_diff(*y) <= tolerance))
+        .count();
+    ok as f64 / (a.len() / 4) as f64
+}
+
+/// Where the browser tests write images (ignored by git).
+pub fn out_dir() -> PathBuf {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/test-output/web");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}

@@ -4,7 +4,8 @@
 //! This is a small synchronous reader of the published PMTiles v3 layout (a 127-byte
 //! header; directories of varint-coded entries, gzip-compressed; tiles addressed by
 //! Hilbert tile ids), enough for protrude's own archives. Writing is `protrude-tiles`'s
-//! work, through the `pmtiles` crate.
+//! work, through the `pmtiles` crate. The web page reads the same layout with its own
+//! reader, `crates/protrude-web/web/pmtiles.js`: keep the two in sync.
 
 use super::meta::TilesetMeta;
 use super::TilesetError;

@@ -13,6 +13,9 @@
 //! selected tile ([`super::lod::select`]) [`SlotCache::get`] its slot, or draw it from
 //! [`SlotCache::resident_ancestor`] and queue it ([`load_order`]); as loaded tiles
 //! arrive, [`SlotCache::insert`] them and upload into the slot returned.
+//!
+//! The web page's cache is this one's twin, `crates/protrude-web/web/stream.js`
+//! (`SlotCache`, `loadOrder`): keep the two in sync.
 
 use super::lod::{SelectedTile, TileKey};
 use std::collections::HashMap;

@@ -4,8 +4,10 @@
 //! coarsest level whose texels project to at most `max_error` pixels anywhere in its box
 //! as seen from the eye, never finer than level 0; a tile whose box lies wholly outside
 //! the view frustum is not drawn, nor is anything under it. One rule for every reader:
-//! the renderer, the out-of-core truth and (in its own language) the web page take it
-//! from here, so that they cannot drift apart.
+//! the renderer and the out-of-core truth take it from here; the web page's twin,
+//! `crates/protrude-web/web/lod.js`, is held against [`select`] tile for tile on seeded
+//! random cameras by its browser test (`tests/streamed_page.rs`), so that they cannot
+//! drift apart: keep the two in sync.
 //!
 //! ## The projected texel size
 //! A texel of level `L` spans `2^L` level-0 texels, `s_L` world units (the larger of its

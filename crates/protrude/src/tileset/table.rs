@@ -11,6 +11,9 @@
 //! - else bit 31 set, the level in bits 24-28, the slot in bits 0-23. The cell's place
 //!   inside a coarser tile needs no bits: cell `(cx, cy)` of a level-`L` tile is at
 //!   `(cx mod 2^L, cy mod 2^L)` of its `2^L x 2^L` cells.
+//!
+//! The web page builds the same table in `crates/protrude-web/web/stream.js`
+//! (`tileTable`): keep the two in sync.
 
 use super::cache::SlotCache;
 use super::lod::{Selection, TileKey};

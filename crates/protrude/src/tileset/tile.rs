@@ -28,6 +28,9 @@
 //! | 5 | facade map, RGBA8 rows, zlib |
 //!
 //! A tile has kind 1 and exactly one of 3 and 4; 2 and 5 are optional.
+//!
+//! The web page decodes tiles with its own twin of [`TileData::decode`],
+//! `crates/protrude-web/web/tile.js` (`decodeTile`): keep the two in sync.
 
 use flate2::read::ZlibDecoder;
 use flate2::write::ZlibEncoder;
