@@ -155,7 +155,11 @@ pub fn run(args: CompareArgs) -> Result<()> {
     }
 
     let out = args.out.unwrap_or_else(|| PathBuf::from(format!("out/compare-{}.png", scene.name)));
-    let all: Vec<_> = std::iter::once(&truth.plain).chain(&frames).collect();
+    // The truth each method is measured against: walls in the colour texture, with the
+    // facades for the methods that detect walls; both where the methods are of both kinds.
+    let (plain, facades) = (methods.iter().any(|m| !m.detects_walls()), methods.iter().any(|m| m.detects_walls()));
+    let truths = [(&truth.plain, plain || !facades), (&truth.facades, facades)];
+    let all: Vec<_> = truths.into_iter().filter(|(_, shown)| *shown).map(|(f, _)| f).chain(&frames).collect();
     save_png_attributed(&side_by_side(&all), scene.attribution.as_deref(), &out)
         .with_context(|| "writing the comparison image")?;
 
@@ -252,7 +256,7 @@ fn print_table(r: &Report) {
             s.peak_memory_bytes.map(|b| format!("; process peak memory {:.0} MiB", b as f64 / f64::from(1 << 20)));
         println!("{}{}", s.line, peak.unwrap_or_default());
     }
-    println!("image (truth, then each method; classes below): {}", r.image);
+    println!("image (the truth each method is measured against, then each method; classes below): {}", r.image);
     if let Some(a) = &r.attribution {
         println!("scene data: {a}");
     }
