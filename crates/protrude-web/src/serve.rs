@@ -156,15 +156,26 @@ impl Drop for Server {
     }
 }
 
-fn handle(stream: TcpStream, root: &Path, reports: &Sender<Vec<u8>>, wire: Option<&Wire>) -> std::io::Result<()> {
-    stream.set_read_timeout(Some(Duration::from_secs(30)))?;
-    let mut reader = BufReader::new(stream.try_clone()?);
-    let mut stream = stream;
+/// One HTTP/1.1 request's line and the headers this server reads.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Request {
+    /// `GET`, `HEAD`, `POST`, ...
+    pub method: String,
+    /// The path, without its query or fragment.
+    pub path: String,
+    /// `Content-Length` (0 when absent).
+    pub content_length: usize,
+    /// `Range`, as sent.
+    pub range: Option<String>,
+}
+
+/// Reads a request's line and headers from `reader` (its body, if any, follows).
+pub fn read_request(reader: &mut impl BufRead) -> std::io::Result<Request> {
     let mut line = String::new();
     reader.read_line(&mut line)?;
     let mut parts = line.split_whitespace();
     let (method, target) = (parts.next().unwrap_or(""), parts.next().unwrap_or("/"));
-    let (mut length, mut range) = (0usize, None);
+    let (mut content_length, mut range) = (0usize, None);
     loop {
         let mut header = String::new();
         if reader.read_line(&mut header)? == 0 || header.trim().is_empty() {
@@ -172,13 +183,22 @@ fn handle(stream: TcpStream, root: &Path, reports: &Sender<Vec<u8>>, wire: Optio
         }
         if let Some((k, v)) = header.split_once(':') {
             if k.trim().eq_ignore_ascii_case("content-length") {
-                length = v.trim().parse().unwrap_or(0);
+                content_length = v.trim().parse().unwrap_or(0);
             } else if k.trim().eq_ignore_ascii_case("range") {
                 range = Some(v.trim().to_owned());
             }
         }
     }
-    let path = target.split(['?', '#']).next().unwrap_or("/");
+    let path = target.split(['?', '#']).next().unwrap_or("/").to_owned();
+    Ok(Request { method: method.to_owned(), path, content_length, range })
+}
+
+fn handle(stream: TcpStream, root: &Path, reports: &Sender<Vec<u8>>, wire: Option<&Wire>) -> std::io::Result<()> {
+    stream.set_read_timeout(Some(Duration::from_secs(30)))?;
+    let mut reader = BufReader::new(stream.try_clone()?);
+    let mut stream = stream;
+    let Request { method, path, content_length: length, range } = read_request(&mut reader)?;
+    let (method, path) = (method.as_str(), path.as_str());
     match method {
         "POST" if path == "/report" && length <= MAX_BODY => {
             let mut body = vec![0; length];

@@ -18,9 +18,10 @@ use protrude::scene::{BaseQuad, ColorTexture, Heightfield, Scene};
 use protrude::tileset::archive::{tile_id, DirEntry, PMTILES_HEADER_BYTES};
 use protrude::tileset::{Archive, ColourCodec};
 use protrude_gpu::slot::{slot_layers, SlotLayers};
+use protrude_web::serve::{read_request, Request};
 use protrude_web::Server;
 use serde_json::{json, Value};
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{BufReader, Read, Write};
 use std::net::{TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, Receiver, Sender};
@@ -708,23 +709,8 @@ fn start_whole_file_server(root: PathBuf) -> (String, Receiver<Vec<u8>>) {
 fn answer_whole(stream: TcpStream, root: &Path, reports: &Sender<Vec<u8>>) -> std::io::Result<()> {
     stream.set_read_timeout(Some(Duration::from_secs(20)))?;
     let mut reader = BufReader::new(stream.try_clone()?);
-    let mut line = String::new();
-    reader.read_line(&mut line)?;
-    let mut parts = line.split_whitespace();
-    let (method, target) = (parts.next().unwrap_or("").to_owned(), parts.next().unwrap_or("/").to_owned());
-    let mut length = 0usize;
-    loop {
-        let mut header = String::new();
-        if reader.read_line(&mut header)? == 0 || header.trim().is_empty() {
-            break;
-        }
-        if let Some((k, v)) = header.split_once(':') {
-            if k.trim().eq_ignore_ascii_case("content-length") {
-                length = v.trim().parse().unwrap_or(0);
-            }
-        }
-    }
-    let name = match target.split('?').next().unwrap_or("/").trim_start_matches('/') {
+    let Request { method, path, content_length: length, .. } = read_request(&mut reader)?;
+    let name = match path.trim_start_matches('/') {
         "" => "index.html",
         name => name,
     };
