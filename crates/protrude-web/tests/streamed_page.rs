@@ -329,7 +329,15 @@ fn the_page_selects_the_tiles_rust_selects() {
     for (name, text) in protrude_web::export::PAGE_FILES {
         std::fs::write(dir.path().join(name), text).unwrap();
     }
-    std::fs::write(dir.path().join("lod-cases.json"), serde_json::to_vec(&json!({ "cases": cases })).unwrap()).unwrap();
+    // The prefetch's camera: where one that moved from a to b goes in ten frames more
+    // (the viewer's ahead_of); none where it did not move.
+    let cam = |eye: [f32; 3], target: [f32; 3]| json!({ "eye": eye, "target": target, "fov": 50.0, "near": 0.5 });
+    let motion = json!([
+        [cam([0.0, 0.0, 10.0], [0.0, 100.0, 0.0]), cam([1.0, 2.0, 10.0], [1.0, 102.0, 0.5])],
+        [cam([5.0, 5.0, 5.0], [50.0, 5.0, 5.0]), cam([5.0, 5.0, 5.0], [50.0, 5.0, 5.0])],
+    ]);
+    let file = json!({ "cases": cases, "motion": motion });
+    std::fs::write(dir.path().join("lod-cases.json"), serde_json::to_vec(&file).unwrap()).unwrap();
     let server = Server::start(dir.path(), 0).unwrap();
     let report = page_report(&chromium, &server, "lodtest=lod-cases.json", false);
     assert_eq!(report["ok"], true, "{}", report["error"]);
@@ -340,6 +348,10 @@ fn the_page_selects_the_tiles_rust_selects() {
         assert_eq!(p, e, "case {i}: {}", cases[i]);
     }
     eprintln!("  {} cameras, {tiles} tiles selected, the page's selection equal to Rust's", expected.len());
+    let v3 = |v: &Value| -> Vec<f64> { v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect() };
+    assert_eq!(v3(&report["ahead"][0]["eye"]), [11.0, 22.0, 10.0]);
+    assert_eq!(v3(&report["ahead"][0]["target"]), [11.0, 122.0, 5.5]);
+    assert_eq!(report["ahead"][1], Value::Null, "a camera that did not move has no view ahead");
 }
 
 /// A missing or truncated archive, and one whose root tile does not decode: a panel

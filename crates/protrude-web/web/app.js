@@ -17,7 +17,7 @@ import { pack, frameValues, cameraOf } from './uniforms.js';
 import { add, sub, scale, normalize, cross, length, Camera } from './camera.js';
 import { openArchive } from './pmtiles.js';
 import { LodView, select, keyName } from './lod.js';
-import { TileStream, rootKeys, slotsFor, CacheFull } from './stream.js';
+import { TileStream, rootKeys, slotsFor, CacheFull, aheadOf } from './stream.js';
 
 const params = new URLSearchParams(location.search);
 const TEST = params.get('test') === '1';
@@ -603,7 +603,7 @@ function streamLine(stream, r) {
  * reported to be held against Rust's lod::select.
  */
 async function lodTest(file) {
-  const { cases } = await fetchOk(file, 'json');
+  const { cases, motion } = await fetchOk(file, 'json');
   const selections = cases.map((c) => {
     const meta = c.meta;
     const camera = new Camera(c.eye, c.target, c.fov);
@@ -612,8 +612,14 @@ async function lodTest(file) {
     const s = select(meta, new LodView(camera, c.width, c.height), c.max_error, (name) => tallest.get(name));
     return s.tiles.map((t) => keyName(t.key));
   });
+  // Where a moving camera is going (the prefetch's view): the file's `motion` pairs.
+  const ahead = (motion ?? []).map(([a, b]) => {
+    const cam = (c) => Object.assign(new Camera(c.eye, c.target, c.fov), { near: Math.fround(c.near) });
+    const next = aheadOf(cam(a), cam(b));
+    return next && { eye: next.eye, target: next.target };
+  });
   document.body.dataset.state = 'done';
-  await report({ ok: true, selections });
+  await report({ ok: true, selections, ahead });
 }
 
 async function main() {
@@ -781,7 +787,7 @@ async function main() {
   $('panel').hidden = false;
   $('title').textContent = `protrude: ${scene.name}`;
   if (scene.attribution) { $('attribution').textContent = scene.attribution; $('attribution').hidden = false; }
-  let current = method, dirty = true, movedAt = 0, streamStats = '', drawn = 0;
+  let current = method, dirty = true, movedAt = 0, streamStats = '', drawn = 0, lastCamera = null;
   const redraw = () => { dirty = true; };
   const moved = () => { movedAt = performance.now(); redraw(); };
   if (stream) stream.onArrival = redraw;
@@ -828,7 +834,9 @@ async function main() {
           // While the camera moves a frame writes a few arrived tiles, at rest many (as
           // the viewer does); the rest are drawn from their ancestors meanwhile.
           // The first frame is drawn from the roots before anything more is fetched.
-          const r = await stream.prepare(camera, w, h, performance.now() - movedAt < 250 ? 6 : 32, drawn > 0);
+          const ahead = lastCamera ? aheadOf(lastCamera, camera) : null;
+          const r = await stream.prepare(camera, w, h, performance.now() - movedAt < 250 ? 6 : 32, drawn > 0, ahead);
+          lastCamera = camera;
           if (stream.arrived.length || drawn === 0) dirty = true;
           streamStats = streamLine(stream, r);
           for (const x of r.failures) notice(`tile ${keyName(x.key)} (level/x/y) failed: ${x.error}; it is drawn from its ancestor`);

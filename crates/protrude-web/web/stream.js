@@ -136,6 +136,25 @@ export function tileTable(meta, selection, cache) {
   return { words, width, height, fromAncestor };
 }
 
+/** How far ahead a moving camera's tiles are asked for, in frames of its last motion (the viewer's PREFETCH_FRAMES). */
+export const PREFETCH_FRAMES = 10;
+
+/**
+ * Where a camera that moved from `before` to `now` in one frame will be in
+ * PREFETCH_FRAMES frames, going on as it went (the viewer's ahead_of); null where it did
+ * not move or that camera would not be valid.
+ */
+export function aheadOf(before, now) {
+  const step = now.eye.map((v, i) => v - before.eye[i]), turn = now.target.map((v, i) => v - before.target[i]);
+  if (step.every((v) => v === 0) && turn.every((v) => v === 0)) return null;
+  const ahead = Object.create(Object.getPrototypeOf(now));
+  Object.assign(ahead, now, {
+    eye: now.eye.map((v, i) => Math.fround(v + step[i] * PREFETCH_FRAMES)),
+    target: now.target.map((v, i) => Math.fround(v + turn[i] * PREFETCH_FRAMES)),
+  });
+  return ahead.problem() ? null : ahead;
+}
+
 /** How many requests the page keeps in flight (a browser's connections to one host). */
 const IN_FLIGHT = 6;
 
@@ -223,18 +242,23 @@ export class TileStream {
    * selected tile, when `uploads` is 'complete'), and writes the tile table. Returns
    * what the frame drew: { perLevel, tiles (their names), fromAncestor, loaded, pending,
    * resident, failures }. With `fetch` false nothing is asked for (the first frame, drawn
-   * from the roots before the page spends its time on anything else).
+   * from the roots before the page spends its time on anything else); `ahead`, a camera
+   * where this one is going, has its tiles asked for after the frame's.
    */
-  async prepare(camera, width, height, uploads, fetch = true) {
+  async prepare(camera, width, height, uploads, fetch = true, ahead = null) {
     if (this.fatal) throw this.fatal;
     this.cache.beginFrame();
     const view = new LodView(camera, width, height);
     const selection = select(this.meta, view, this.options.maxErrorPx, (name) => this.tallest.get(name));
     for (const t of selection.tiles) this.cache.ancestor(t.key, this.meta.levels, true);
     const missing = loadOrder(selection.tiles, this.cache).filter((k) => !this.failed.has(keyName(k)));
-    // The pinned levels still missing come after the frame's own tiles.
+    // The pinned levels still missing come after the frame's own tiles, and after them
+    // what the view `ahead` (where the camera is going) will need: prefetch along the
+    // motion, as the viewer does (TileStream::prepare_ahead).
     this.unpinned = this.unpinned.filter((k) => !this.cache.contains(k));
-    const wanted = [...missing, ...this.unpinned].filter((k) => !this.arrived.some((l) => keyName(l.key) === keyName(k)));
+    const later = ahead ? loadOrder(select(this.meta, new LodView(ahead, width, height), this.options.maxErrorPx, (name) => this.tallest.get(name)).tiles, this.cache) : [];
+    const wanted = [...missing, ...this.unpinned, ...later.filter((k) => !this.failed.has(keyName(k)))]
+      .filter((k) => !this.arrived.some((l) => keyName(l.key) === keyName(k)));
     if (fetch) this.want(wanted);
     const frame = { perLevel: selection.perLevel, loaded: 0, failures: [] };
     if (uploads === 'complete') {
