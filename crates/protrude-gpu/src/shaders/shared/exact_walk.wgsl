@@ -171,12 +171,17 @@ struct TileWalk {
     z_in: f32,
 }
 
-// The walk of the ray's segment `s` in the volume, before its first step: at the top
-// level, in the tile under the entry point (on an axis the ray entered through the
-// scene's side, the first tile on that side).
+// The walk of the ray's segment `s` in the volume, before its first step: in the tile
+// under the entry point (on an axis the ray entered through the scene's side, the first
+// tile on that side), at the top level, or at level 0 where the segment starts at an
+// eye inside the volume. An eye in a street is below most tops around it: a walk from
+// the top level would first descend a level a step to the eye's texel, and one from
+// the texel climbs as it skips (walk_advance), so it starts there (issue 21: 11-16 %
+// fewer steps a pixel on the street views). A ray that enters from outside starts high:
+// at the top, or beside the box at a height most of it lies below.
 fn walk_start(r: PixelRay, s: BoxSegment, walked: GroundTile) -> TileWalk {
     var out: TileWalk;
-    out.state.level = r.walk.top_level;
+    out.state.level = select(r.walk.top_level, 0, s.from_eye);
     out.state.t = s.t0;
     out.state.entry = s.entry;
     // The first texel within the walked box, as walk_first_texel finds it in a tile.
