@@ -208,7 +208,7 @@ fn bad_hybrid_cost_files_name_the_file_and_the_problem() {
     render(&write("junk.toml", "per_triangle = \"many\"\n"), &["junk.toml", "not a readable hybrid cost file"]);
     let negative = "per_triangle = 1.0\nper_mesh_pixel = 1.0\nper_walk_step = -3.0\n";
     render(&write("negative.toml", negative), &["negative.toml", "per walk step"]);
-    let unknown = "per_triangle = 1.0\nper_mesh_pixel = 1.0\nper_walk_step = 1.0\nspeed = 3.0\n";
+    let unknown = "per_triangle = 1.0\nper_mesh_fragment = 1.0\nper_walk_step = 1.0\nspeed = 3.0\n";
     render(&write("unknown.toml", unknown), &["unknown.toml", "speed"]);
     let saving = "per_triangle = 1.0\nper_mesh_pixel = 1.0\nper_walk_step = 1.0\nmixed_saving = 1.5\n";
     render(&write("saving.toml", saving), &["saving.toml", "mixed-frame saving"]);

@@ -9,6 +9,7 @@
 //! consecutive instances, so the shaders' `instance_index` is still the tile's layer.
 
 use glam::{Mat4, Vec3, Vec4};
+use protrude::ImageSize;
 use std::ops::Range;
 
 /// An axis-aligned box in world space.
@@ -63,8 +64,55 @@ pub fn visible_runs(frustum: &Frustum, boxes: &[Aabb]) -> Vec<Range<u32>> {
     runs
 }
 
+/// The pixels of a `size` image that box `b` may cover under `view_proj`: its
+/// corners' bounding rectangle on screen, clamped to the image; the whole image where
+/// the box reaches behind the eye.
+pub fn covered_pixels(b: &Aabb, view_proj: Mat4, size: ImageSize) -> f64 {
+    let Some((lo, hi)) = screen_rect(b, view_proj) else { return size.pixels() as f64 };
+    let lo = lo.clamp(glam::Vec2::NEG_ONE, glam::Vec2::ONE);
+    let hi = hi.clamp(glam::Vec2::NEG_ONE, glam::Vec2::ONE);
+    let extent = (hi - lo).max(glam::Vec2::ZERO) * 0.5;
+    f64::from(extent.x) * f64::from(size.width) * f64::from(extent.y) * f64::from(size.height)
+}
+
+/// The rectangle, in normalised device coordinates (lowest and highest corner), that
+/// box `b`'s corners span under `view_proj`; `None` where the box reaches behind the
+/// eye.
+pub fn screen_rect(b: &Aabb, view_proj: Mat4) -> Option<(glam::Vec2, glam::Vec2)> {
+    let (mut lo, mut hi) = (glam::Vec2::splat(f32::INFINITY), glam::Vec2::splat(f32::NEG_INFINITY));
+    for corner in 0..8 {
+        let p = Vec3::new(
+            if corner & 1 == 0 { b.min.x } else { b.max.x },
+            if corner & 2 == 0 { b.min.y } else { b.max.y },
+            if corner & 4 == 0 { b.min.z } else { b.max.z },
+        );
+        let clip = view_proj * p.extend(1.0);
+        if clip.w <= 1e-6 {
+            return None;
+        }
+        let ndc = glam::Vec2::new(clip.x, clip.y) / clip.w;
+        lo = lo.min(ndc);
+        hi = hi.max(ndc);
+    }
+    Some((lo, hi))
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_box_in_front_covers_its_rectangle_and_one_behind_the_eye_everything() {
+        let size = ImageSize::new(200, 100).unwrap();
+        // An orthographic-like projection: x, y straight to clip space, w = 1.
+        let b = Aabb { min: glam::Vec3::new(-0.5, -0.5, 0.0), max: glam::Vec3::new(0.5, 0.5, 0.0) };
+        let px = covered_pixels(&b, glam::Mat4::IDENTITY, size);
+        assert!((px - 0.25 * 200.0 * 100.0).abs() < 1e-6, "{px}");
+        let big = Aabb { min: glam::Vec3::splat(-5.0), max: glam::Vec3::splat(5.0) };
+        assert_eq!(covered_pixels(&big, glam::Mat4::IDENTITY, size), 20_000.0);
+        let mut behind = glam::Mat4::IDENTITY;
+        behind.w_axis.w = -1.0;
+        assert_eq!(covered_pixels(&b, behind, size), 20_000.0);
+    }
+
     use super::*;
     use protrude::{Camera, ImageSize};
 

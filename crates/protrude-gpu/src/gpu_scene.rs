@@ -20,6 +20,7 @@ use crate::textures::{
     create_empty, upload_distance, upload_mipped, upload_mipped_tiles, upload_pyramid, upload_tiles, write_chain,
     write_layer,
 };
+use crate::tile_shapes::TileShapes;
 use crate::tiles::{TileGrid, TileLimits, Tiling};
 use crate::uniforms::{FrameUniforms, SceneTiles, UniformScene};
 use crate::upload_plan::{facade_map_of, StreamShape, UploadPlan};
@@ -364,6 +365,12 @@ impl GpuScene {
     /// layer, once they are built (`None` before).
     pub fn mesh_chunk_triangles(&self) -> Option<Vec<u64>> {
         self.mesh.lock().unwrap_or_else(|p| p.into_inner()).as_ref().map(|m| m.chunk_triangles())
+    }
+
+    /// The `mesh` method's triangles as `hybrid`'s cost model reads them, once they
+    /// are built (`None` before).
+    pub fn mesh_shape(&self) -> Option<Arc<TileShapes>> {
+        self.mesh.lock().unwrap_or_else(|p| p.into_inner()).as_ref().map(|m| m.shape())
     }
 
     /// The mesh, built on first use.

@@ -9,9 +9,10 @@
 //! hit target that pass left, one walk per pixel that passes over the mesh's tiles and
 //! stops where the mesh met its ray. Both halves are exact, so the image is.
 
-use crate::culling::Aabb;
+pub use crate::culling::covered_pixels;
 use crate::gpu_scene::GpuScene;
 use crate::shaders::Geometry;
+use crate::tile_shapes::{FrameView, TileShapes};
 use crate::uniforms::{FrameUniforms, MESH_TILE_BITS};
 use crate::visible_tiles::visible_tiles;
 use protrude::{Camera, HybridCosts, ImageSize, Method};
@@ -50,8 +51,9 @@ impl TileWays {
     }
 }
 
-/// `hybrid`'s choice: the tiles in view whose mesh chunk (`chunk_triangles[layer]`
-/// triangles) costs less than walking the pixels they cover, by `costs`, go to the
+/// `hybrid`'s choice: the tiles in view whose mesh chunk (in `shape`: its triangles
+/// and the fragments its faces make from `camera`) costs less than walking the pixels
+/// they cover, by `costs`, go to the
 /// mesh, where that mixed frame is predicted to beat both one-way frames by
 /// [`HybridCosts::mixed_saving`]; otherwise every tile in view goes the cheaper way of the two.
 /// Tiles out of view are drawn neither way (no ray reaches them), and tiles past
@@ -60,14 +62,13 @@ pub fn tile_ways(
     gpu_scene: &GpuScene,
     camera: &Camera,
     size: ImageSize,
-    chunk_triangles: &[u64],
+    shape: &TileShapes,
     costs: &HybridCosts,
 ) -> TileWays {
     let count = gpu_scene.ground_tiles().tile_count() as usize;
     let mut ways = TileWays { visible: vec![false; count], mesh: vec![false; count] };
     let view_proj = camera.view_proj(size);
-    // Down to the column and back up, a step per level.
-    let walk_steps = 2.0 * f64::from(gpu_scene.scene_tiles().height_levels);
+    let view = frame_view(gpu_scene, camera, size);
     // What the frame costs all mesh, all walked, and each tile its cheaper way.
     let mut totals = [0.0f64; 3];
     for run in visible_tiles(gpu_scene, camera, size, Method::Mesh, Geometry::Mesh) {
@@ -78,13 +79,22 @@ pub fn tile_ways(
                 continue;
             }
             let pixels = covered_pixels(&gpu_scene.tile_volume(layer), view_proj, size);
-            let triangles = chunk_triangles.get(i).copied().unwrap_or(0);
-            let (mesh, walk) = costs.tile_costs(triangles, pixels, walk_steps);
+            let load = shape.load(layer, &view);
+            let (mesh, walk) = costs.tile_costs(
+                shape.triangles(layer),
+                load.facing_triangles,
+                load.drawn_triangles,
+                load.fragments,
+                pixels,
+                shape.walk_steps(layer),
+            );
             ways.mesh[i] = mesh < walk;
             totals = [totals[0] + mesh, totals[1] + walk, totals[2] + mesh.min(walk)];
         }
     }
-    let [all_mesh, all_walk, mixed] = totals;
+    // Each pass costs its frame too: a mixed frame is both passes.
+    let [all_mesh, all_walk, mixed] =
+        [totals[0] + costs.mesh_frame, totals[1] + costs.walk_frame, totals[2] + costs.mesh_frame + costs.walk_frame];
     if mixed > (1.0 - costs.mixed_saving) * all_mesh.min(all_walk) {
         let to_mesh = all_mesh < all_walk;
         for i in 0..count.min(MESH_TILE_BITS) {
@@ -95,103 +105,163 @@ pub fn tile_ways(
 }
 
 /// What a frame's cost model reads, summed over the tiles in view: the mesh's
-/// triangles, the pixels the tiles' boxes cover, and those pixels times the walk's
-/// expected steps. [`fit_costs`] fits [`HybridCosts`] to frames timed with these.
+/// triangles and the fragments they make (`protrude_gpu::tile_shapes`), the pixels
+/// the tiles' boxes cover, and those pixels times the walk's expected steps. [`fit_costs`] fits [`HybridCosts`] to frames timed with these.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Predictors {
     /// Triangles of the mesh chunks in view.
     pub triangles: f64,
+    /// The fragments those chunks are expected to make ([`TileShapes::load`]).
+    pub fragments: f64,
+    /// Their triangles expected to reach a pixel ([`TileShapes::load`]).
+    pub drawn_triangles: f64,
+    /// Their triangles on screen that face the eye ([`TileShapes::load`]).
+    pub facing_triangles: f64,
     /// Pixels covered, tile by tile ([`covered_pixels`]).
     pub pixels: f64,
     /// Pixels covered times the walk's expected steps per pixel in each tile.
     pub walk_steps: f64,
 }
 
-/// The [`Predictors`] of one frame of `gpu_scene` from `camera`, the mesh's chunks
-/// holding `chunk_triangles`.
-pub fn predictors(gpu_scene: &GpuScene, camera: &Camera, size: ImageSize, chunk_triangles: &[u64]) -> Predictors {
+/// The [`Predictors`] of one frame of `gpu_scene` from `camera`, its mesh being `shape`.
+pub fn predictors(gpu_scene: &GpuScene, camera: &Camera, size: ImageSize, shape: &TileShapes) -> Predictors {
     let view_proj = camera.view_proj(size);
-    let steps = 2.0 * f64::from(gpu_scene.scene_tiles().height_levels);
+    let view = frame_view(gpu_scene, camera, size);
     let mut p = Predictors::default();
     for run in visible_tiles(gpu_scene, camera, size, Method::Mesh, Geometry::Mesh) {
         for layer in run {
             let pixels = covered_pixels(&gpu_scene.tile_volume(layer), view_proj, size);
-            p.triangles += chunk_triangles.get(layer as usize).copied().unwrap_or(0) as f64;
+            p.triangles += shape.triangles(layer) as f64;
+            let load = shape.load(layer, &view);
+            p.fragments += load.fragments;
+            p.drawn_triangles += load.drawn_triangles;
+            p.facing_triangles += load.facing_triangles;
             p.pixels += pixels;
-            p.walk_steps += pixels * steps;
+            p.walk_steps += pixels * shape.walk_steps(layer);
         }
     }
     p
 }
 
+/// What `costs` predict a frame with predictors `x` takes drawn all as mesh and all
+/// walked: `(mesh, walk)`, milliseconds.
+pub fn predicted_ms(costs: &HybridCosts, x: &Predictors) -> (f64, f64) {
+    let mesh = costs.mesh_frame
+        + x.triangles * costs.per_triangle
+        + x.facing_triangles * costs.per_facing_triangle
+        + x.drawn_triangles * costs.per_drawn_triangle
+        + x.fragments * costs.per_mesh_fragment;
+    let walk = costs.walk_frame + x.pixels * costs.per_walk_pixel + x.walk_steps * costs.per_walk_step;
+    (mesh * 1e-6, walk * 1e-6)
+}
+
 /// The cost model that best explains frames timed whole both ways: `mesh` as
-/// `(predictors, ms)` and `protruded-exact` likewise. Least squares: the mesh's time
-/// as `per_triangle * triangles + per_mesh_pixel * pixels`, the walk's as
-/// `per_walk_step * walk_steps` (costs in nanoseconds, none below 0). `None` where the
-/// frames cannot tell the costs apart (fewer than two of each, or all alike).
+/// `(predictors, ms)` and `protruded-exact` likewise. Least squares of the relative
+/// error (each frame weighed by its own time, so that a scene of few triangles counts
+/// as much as one of millions), no cost below 0: the mesh's time as `mesh_frame +
+/// per_triangle * triangles + per_facing_triangle * facing_triangles +
+/// per_drawn_triangle * drawn_triangles + per_mesh_fragment * fragments`, the walk's as
+/// `walk_frame + per_walk_pixel * pixels + per_walk_step * walk_steps` (costs in
+/// nanoseconds). `None` where the frames cannot tell the costs apart (fewer than three
+/// mesh frames or no walked one, or all alike).
 pub fn fit_costs(mesh: &[(Predictors, f64)], walk: &[(Predictors, f64)]) -> Option<HybridCosts> {
     const NS_PER_MS: f64 = 1e6;
-    if mesh.len() < 2 || walk.is_empty() {
+    if mesh.len() < 3 || walk.is_empty() {
         return None;
     }
-    // Normal equations of y = a t + b p.
-    let (mut tt, mut tp, mut pp, mut ty, mut py) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for (x, ms) in mesh {
-        let y = ms * NS_PER_MS;
-        tt += x.triangles * x.triangles;
-        tp += x.triangles * x.pixels;
-        pp += x.pixels * x.pixels;
-        ty += x.triangles * y;
-        py += x.pixels * y;
-    }
-    let det = tt * pp - tp * tp;
-    let (mut a, mut b) = if det.abs() > 1e-9 * tt * pp && det != 0.0 {
-        ((ty * pp - tp * py) / det, (tt * py - tp * ty) / det)
-    } else {
-        return None;
-    };
-    // A negative cost is noise: refit the other alone.
-    if a < 0.0 {
-        a = 0.0;
-        b = py / pp;
-    }
-    if b < 0.0 {
-        b = 0.0;
-        a = ty / tt;
-    }
-    let (ss, sy) = walk
+    let rows: Vec<([f64; 5], f64)> = mesh
         .iter()
-        .fold((0.0, 0.0), |(ss, sy), (x, ms)| (ss + x.walk_steps * x.walk_steps, sy + x.walk_steps * ms * NS_PER_MS));
-    if ss <= 0.0 {
-        return None;
-    }
-    let costs = HybridCosts { per_triangle: a, per_mesh_pixel: b, per_walk_step: sy / ss, ..HybridCosts::default() };
+        .filter(|(_, ms)| *ms > 0.0)
+        .map(|(x, ms)| {
+            ([1.0, x.triangles, x.facing_triangles, x.drawn_triangles, x.fragments].map(|v| v / ms), NS_PER_MS)
+        })
+        .collect();
+    let [mesh_frame, per_triangle, per_facing_triangle, per_drawn_triangle, per_mesh_fragment] =
+        non_negative_least_squares(&rows)?;
+    let rows: Vec<([f64; 3], f64)> = walk
+        .iter()
+        .filter(|(_, ms)| *ms > 0.0)
+        .map(|(x, ms)| ([1.0, x.pixels, x.walk_steps].map(|v| v / ms), NS_PER_MS))
+        .collect();
+    let [walk_frame, per_walk_pixel, per_walk_step] = non_negative_least_squares(&rows)?;
+    let costs = HybridCosts {
+        per_triangle,
+        per_facing_triangle,
+        per_drawn_triangle,
+        per_mesh_fragment,
+        per_walk_step,
+        per_walk_pixel,
+        mesh_frame,
+        walk_frame,
+        ..HybridCosts::default()
+    };
     costs.validate().ok().map(|()| costs)
 }
 
-/// The pixels of a `size` image that box `b` may cover under `view_proj`: its
-/// corners' bounding rectangle on screen, clamped to the image; the whole image where
-/// the box reaches behind the eye.
-pub fn covered_pixels(b: &Aabb, view_proj: glam::Mat4, size: ImageSize) -> f64 {
-    let (mut lo, mut hi) = (glam::Vec2::splat(f32::INFINITY), glam::Vec2::splat(f32::NEG_INFINITY));
-    for corner in 0..8 {
-        let p = glam::Vec3::new(
-            if corner & 1 == 0 { b.min.x } else { b.max.x },
-            if corner & 2 == 0 { b.min.y } else { b.max.y },
-            if corner & 4 == 0 { b.min.z } else { b.max.z },
-        );
-        let clip = view_proj * p.extend(1.0);
-        if clip.w <= 1e-6 {
-            return size.pixels() as f64;
+/// The coefficients `c`, none below 0, that make `c . x` nearest `y` over `rows` of
+/// `(x, y)` in the least-squares sense: of every set of the `N` predictors, the
+/// unconstrained fit on that set whose coefficients are all 0 or more and whose
+/// residual is least (the others 0). `None` where no set has such a fit (all
+/// predictors 0, or the system singular on every set).
+fn non_negative_least_squares<const N: usize>(rows: &[([f64; N], f64)]) -> Option<[f64; N]> {
+    let mut best: Option<([f64; N], f64)> = None;
+    for set in 1u32..(1 << N) {
+        let used: Vec<usize> = (0..N).filter(|k| set & (1 << k) != 0).collect();
+        let n = used.len();
+        // Normal equations over the predictors used, solved by Gaussian elimination.
+        let mut m = vec![vec![0.0f64; n + 1]; n];
+        for (x, y) in rows {
+            for (r, &i) in used.iter().enumerate() {
+                for (c, &j) in used.iter().enumerate() {
+                    m[r][c] += x[i] * x[j];
+                }
+                m[r][n] += x[i] * y;
+            }
         }
-        let ndc = glam::Vec2::new(clip.x, clip.y) / clip.w;
-        lo = lo.min(ndc);
-        hi = hi.max(ndc);
+        let Some(solved) = solve(m) else { continue };
+        if solved.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+            continue;
+        }
+        let mut c = [0.0; N];
+        for (&i, v) in used.iter().zip(&solved) {
+            c[i] = *v;
+        }
+        let residual: f64 =
+            rows.iter().map(|(x, y)| (x.iter().zip(&c).map(|(a, b)| a * b).sum::<f64>() - y).powi(2)).sum();
+        if best.is_none_or(|(_, r)| residual < r) {
+            best = Some((c, residual));
+        }
     }
-    let lo = lo.clamp(glam::Vec2::NEG_ONE, glam::Vec2::ONE);
-    let hi = hi.clamp(glam::Vec2::NEG_ONE, glam::Vec2::ONE);
-    let extent = (hi - lo).max(glam::Vec2::ZERO) * 0.5;
-    f64::from(extent.x) * f64::from(size.width) * f64::from(extent.y) * f64::from(size.height)
+    best.map(|(c, _)| c)
+}
+
+/// The solution of the square system whose augmented rows are `m`; `None` where it is
+/// singular (a pivot below 1e-12 of the largest entry of its column).
+fn solve(mut m: Vec<Vec<f64>>) -> Option<Vec<f64>> {
+    let n = m.len();
+    for col in 0..n {
+        let scale = m.iter().map(|row| row[col].abs()).fold(0.0, f64::max);
+        let pivot = (col..n).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))?;
+        if scale == 0.0 || m[pivot][col].abs() <= 1e-12 * scale {
+            return None;
+        }
+        m.swap(col, pivot);
+        let pivot_row = m[col].clone();
+        for (r, row) in m.iter_mut().enumerate() {
+            if r != col {
+                let f = row[col] / pivot_row[col];
+                for (v, p) in row.iter_mut().zip(&pivot_row).skip(col) {
+                    *v -= f * p;
+                }
+            }
+        }
+    }
+    Some((0..n).map(|r| m[r][n] / m[r][r]).collect())
+}
+
+/// A `size` frame of `gpu_scene` from `camera`, as [`TileShapes::load`] reads it.
+pub fn frame_view(gpu_scene: &GpuScene, camera: &Camera, size: ImageSize) -> FrameView {
+    FrameView::new(gpu_scene.base(), gpu_scene.plan().height.size, gpu_scene.height_scale(), camera, size)
 }
 
 /// The runs of consecutive layers set in `mesh`.
@@ -228,39 +298,58 @@ mod tests {
     }
 
     #[test]
-    fn a_box_in_front_covers_its_rectangle_and_one_behind_the_eye_everything() {
-        let size = ImageSize::new(200, 100).unwrap();
-        // An orthographic-like projection: x, y straight to clip space, w = 1.
-        let b = Aabb { min: glam::Vec3::new(-0.5, -0.5, 0.0), max: glam::Vec3::new(0.5, 0.5, 0.0) };
-        let px = covered_pixels(&b, glam::Mat4::IDENTITY, size);
-        assert!((px - 0.25 * 200.0 * 100.0).abs() < 1e-6, "{px}");
-        let big = Aabb { min: glam::Vec3::splat(-5.0), max: glam::Vec3::splat(5.0) };
-        assert_eq!(covered_pixels(&big, glam::Mat4::IDENTITY, size), 20_000.0);
-        let mut behind = glam::Mat4::IDENTITY;
-        behind.w_axis.w = -1.0;
-        assert_eq!(covered_pixels(&b, behind, size), 20_000.0);
-    }
-
-    #[test]
     fn the_fit_recovers_the_costs_that_made_the_times() {
-        let truth = HybridCosts { per_triangle: 150.0, per_mesh_pixel: 35.0, per_walk_step: 18.0, mixed_saving: 0.15 };
-        let frame = |t: f64, p: f64| Predictors { triangles: t, pixels: p, walk_steps: 20.0 * p };
-        let frames = [frame(1e5, 2e5), frame(3e6, 4e5), frame(5e4, 4.8e5), frame(8e5, 1e5)];
+        let truth = HybridCosts {
+            per_triangle: 150.0,
+            per_facing_triangle: 0.0,
+            per_drawn_triangle: 400.0,
+            per_mesh_fragment: 35.0,
+            per_walk_step: 18.0,
+            per_walk_pixel: 60.0,
+            mesh_frame: 2e6,
+            walk_frame: 0.0,
+            mixed_saving: 0.15,
+        };
+        // Fragments are not the pixels (overdraw differs from frame to frame), nor the
+        // steps a fixed number a pixel.
+        let frame = |t: f64, p: f64, f: f64, d: f64, steps: f64| Predictors {
+            triangles: t,
+            facing_triangles: 0.3 * t + 0.1 * d,
+            drawn_triangles: d,
+            fragments: f,
+            pixels: p,
+            walk_steps: steps * p,
+        };
+        let frames = [
+            frame(1e5, 2e5, 5e5, 2e4, 20.0),
+            frame(3e6, 4e5, 4e5, 1e5, 12.0),
+            frame(5e4, 4.8e5, 1.2e6, 3e4, 16.0),
+            frame(8e5, 1e5, 3e5, 6e4, 9.0),
+            frame(2e6, 3e5, 9e5, 2e5, 14.0),
+            frame(4e5, 2.5e5, 6e5, 9e4, 18.0),
+        ];
         let ms = |x: &Predictors, mesh: bool| {
+            let (m, _) =
+                truth.tile_costs(x.triangles as u64, x.facing_triangles, x.drawn_triangles, x.fragments, 0.0, 0.0);
+            let walk = x.walk_steps * truth.per_walk_step + x.pixels * truth.per_walk_pixel + truth.walk_frame;
             if mesh {
-                (x.triangles * truth.per_triangle + x.pixels * truth.per_mesh_pixel) * 1e-6
+                (m + truth.mesh_frame) * 1e-6
             } else {
-                x.walk_steps * truth.per_walk_step * 1e-6
+                walk * 1e-6
             }
         };
         let mesh: Vec<_> = frames.iter().map(|x| (*x, ms(x, true))).collect();
         let walk: Vec<_> = frames.iter().map(|x| (*x, ms(x, false))).collect();
         let fit = fit_costs(&mesh, &walk).unwrap();
-        assert!((fit.per_triangle - 150.0).abs() < 1e-3, "{fit:?}");
-        assert!((fit.per_mesh_pixel - 35.0).abs() < 1e-3, "{fit:?}");
-        assert!((fit.per_walk_step - 18.0).abs() < 1e-3, "{fit:?}");
-        // One frame cannot tell two costs apart.
-        assert_eq!(fit_costs(&mesh[..1], &walk), None);
+        let near = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.abs().max(1.0);
+        assert!(near(fit.per_triangle, 150.0) && near(fit.mesh_frame, 2e6), "{fit:?}");
+        assert!(near(fit.per_mesh_fragment, 35.0), "{fit:?}");
+        assert!(near(fit.per_walk_pixel, 60.0) && fit.walk_frame.abs() < 1e-3, "{fit:?}");
+        assert!((fit.per_drawn_triangle - 400.0).abs() < 1e-3, "{fit:?}");
+        assert!(fit.per_facing_triangle.abs() < 1e-3, "{fit:?}");
+        assert!(near(fit.per_walk_step, 18.0), "{fit:?}");
+        // Two frames cannot tell the costs apart.
+        assert_eq!(fit_costs(&mesh[..2], &walk), None);
     }
 
     #[test]

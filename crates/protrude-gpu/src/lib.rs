@@ -58,6 +58,7 @@ pub mod slot;
 pub mod stream;
 pub mod targets;
 mod textures;
+pub mod tile_shapes;
 pub mod tiles;
 mod timer;
 pub mod uniforms;

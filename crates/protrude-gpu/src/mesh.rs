@@ -9,9 +9,11 @@
 
 use crate::context::GpuContext;
 use crate::error::GpuError;
+use crate::tile_shapes::TileShapes;
 use crate::tiles::TileGrid;
 use protrude::mesh::{ColumnMesh, MeshLimits, MeshVertex};
 use protrude::Heightfield;
+use std::sync::Arc;
 use std::time::Instant;
 use wgpu::util::DeviceExt;
 
@@ -57,6 +59,7 @@ struct Chunk {
 /// A scene's mesh on the GPU, chunk `i` being ground tile (layer) `i`'s.
 pub(crate) struct GpuMesh {
     chunks: Vec<Chunk>,
+    shape: Arc<TileShapes>,
     stats: MeshStats,
 }
 
@@ -98,12 +101,17 @@ impl GpuMesh {
             largest_chunk_triangles: mesh.chunks.iter().map(|c| c.triangles()).max().unwrap_or(0),
             build_ms: start.elapsed().as_secs_f64() * 1e3,
         };
-        Ok(GpuMesh { chunks, stats })
+        Ok(GpuMesh { chunks, shape: Arc::new(TileShapes::of(hf, &mesh, ground)), stats })
     }
 
     /// What it holds and cost.
     pub(crate) fn stats(&self) -> MeshStats {
         self.stats
+    }
+
+    /// What `hybrid`'s cost model reads of it.
+    pub(crate) fn shape(&self) -> Arc<TileShapes> {
+        self.shape.clone()
     }
 
     /// Each chunk's triangles, by ground tile.

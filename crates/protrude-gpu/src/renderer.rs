@@ -181,7 +181,7 @@ impl Renderer {
         let mesh_pipelines = self.pipelines.method(ctx, Method::Mesh, specialisation)?;
         let walk_pipelines = self.pipelines.method(ctx, Method::Hybrid, specialisation)?;
         let mesh = gpu_scene.mesh(ctx)?;
-        let ways = hybrid::tile_ways(gpu_scene, camera, targets.size, &mesh.chunk_triangles(), &settings.hybrid);
+        let ways = hybrid::tile_ways(gpu_scene, camera, targets.size, &mesh.shape(), &settings.hybrid);
         // One way for every tile in view: that method's frame, one pass.
         if !ways.is_mixed() {
             let method = if ways.all_mesh() { Method::Mesh } else { Method::ProtrudedExact };

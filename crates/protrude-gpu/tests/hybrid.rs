@@ -29,30 +29,42 @@ const MAX_CLASS_MISMATCH: f64 = 0.0005;
 /// pixel, so only that ratio decides). `None` if fewer than two tiles in view have
 /// triangles.
 fn splitting_costs(gpu: &TestGpu, gpu_scene: &GpuScene, cam: &Camera, size: ImageSize) -> Option<HybridCosts> {
-    let chunks = gpu_scene.mesh_chunk_triangles().or_else(|| {
+    let shape = gpu_scene.mesh_shape().or_else(|| {
         gpu_scene.build_mesh(gpu.renderer.context()).ok()?;
-        gpu_scene.mesh_chunk_triangles()
+        gpu_scene.mesh_shape()
     })?;
-    let visible = tile_ways(gpu_scene, cam, size, &chunks, &HybridCosts::default()).visible;
+    let visible = tile_ways(gpu_scene, cam, size, &shape, &HybridCosts::default()).visible;
     let view_proj = cam.view_proj(size);
-    let mut ratios: Vec<f64> = (0..chunks.len())
-        .filter(|&i| visible[i] && chunks[i] > 0)
-        .map(|i| covered_pixels(&gpu_scene.tile_volume(i as u32), view_proj, size) / chunks[i] as f64)
+    let layers = (0..shape.chunks().len() as u32).filter(|&i| visible[i as usize] && shape.triangles(i) > 0);
+    let mut ratios: Vec<f64> = layers
+        .map(|i| {
+            let pixels = covered_pixels(&gpu_scene.tile_volume(i), view_proj, size);
+            pixels * shape.walk_steps(i) / shape.triangles(i) as f64
+        })
         .collect();
     if ratios.len() < 2 {
         return None;
     }
     ratios.sort_by(f64::total_cmp);
     let median = ratios[ratios.len() / 2];
-    // mesh iff triangles * a < pixels * steps * 1, i.e. pixels / triangles > a / steps.
-    let steps = 2.0 * f64::from(gpu_scene.scene_tiles().height_levels);
+    // mesh iff triangles * a < pixels * steps * 1, i.e. pixels * steps / triangles > a.
     // Mixed whatever the frame-level saving: these tests hold mixed frames to the truth.
-    Some(HybridCosts {
-        per_triangle: median * steps * 0.999,
-        per_mesh_pixel: 0.0,
+    Some(HybridCosts { per_triangle: median * 0.999, per_walk_step: 1.0, mixed_saving: -1e9, ..only_triangles() })
+}
+
+/// Costs of the mesh's triangles alone (every other cost 0), 1 ns each.
+fn only_triangles() -> HybridCosts {
+    HybridCosts {
+        per_triangle: 1.0,
+        per_facing_triangle: 0.0,
+        per_drawn_triangle: 0.0,
+        per_mesh_fragment: 0.0,
         per_walk_step: 1.0,
-        mixed_saving: -1e9,
-    })
+        per_walk_pixel: 0.0,
+        mesh_frame: 0.0,
+        walk_frame: 0.0,
+        mixed_saving: 0.0,
+    }
 }
 
 /// Renders `scene` (uploaded as `gpu_scene`) from `cam` with `hybrid` at `costs` and
@@ -103,9 +115,9 @@ fn mixed_frames_of_random_heightfields_match_the_truth() {
             for (k, (cam, placement)) in cams.iter().zip(placements).enumerate() {
                 let label = format!("{name}-{placement:?}-{k}");
                 let Some(costs) = splitting_costs(gpu, &gpu_scene, cam, size) else { continue };
-                let chunks = gpu_scene.mesh_chunk_triangles().unwrap();
+                let shape = gpu_scene.mesh_shape().unwrap();
                 views += 1;
-                mixed += usize::from(tile_ways(&gpu_scene, cam, size, &chunks, &costs).is_mixed());
+                mixed += usize::from(tile_ways(&gpu_scene, cam, size, &shape, &costs).is_mixed());
                 worst = worst.max(class_mismatch(gpu, &label, scene, &gpu_scene, cam, size, costs));
             }
         }
@@ -120,8 +132,14 @@ fn all_one_way_is_that_method_and_the_method_view_shows_the_split() {
     let mut rng = Rng::new(0x5eed_0022);
     let scene = random_scene(&mut rng, Kind::Blocks, 64, 64);
     let cam = random_camera(&mut rng, &scene, Placement::Orbit);
-    let only_mesh = HybridCosts { per_triangle: 0.0, per_mesh_pixel: 0.0, per_walk_step: 1.0, mixed_saving: 0.0 };
-    let only_walk = HybridCosts { per_triangle: 1.0, per_mesh_pixel: 1.0, per_walk_step: 0.0, mixed_saving: 0.0 };
+    let only_mesh = HybridCosts { per_triangle: 0.0, per_walk_step: 1.0, mixed_saving: 0.0, ..only_triangles() };
+    let only_walk = HybridCosts {
+        per_triangle: 1.0,
+        per_mesh_fragment: 1.0,
+        per_walk_step: 0.0,
+        mixed_saving: 0.0,
+        ..only_triangles()
+    };
     for_each_backend(|gpu| {
         let gpu_scene = gpu.renderer.upload_tiled(&scene, Tiling { tile_texels: 16 }).unwrap();
         let render = |method: Method, costs: HybridCosts, debug: DebugView| {

@@ -299,30 +299,59 @@ impl RenderSettings {
 }
 
 /// `hybrid`'s cost model: what drawing one ground tile each way costs on a device, in
-/// nanoseconds of GPU time. A tile covering `p` pixels with `n` triangles in its mesh
-/// chunk costs `n * per_triangle + p * per_mesh_pixel` as mesh and
-/// `p * walk_steps * per_walk_step` walked, where `walk_steps` is the walk's expected
-/// steps per pixel in the tile (two per level of its pyramid: down to the column and
-/// back up); the cheaper way is taken, per tile and frame.
+/// nanoseconds of GPU time. A tile with `n` triangles in its mesh chunk, `c` of them
+/// facing the eye on screen and `r` reaching a pixel, whose faces make `f` fragments
+/// from the eye (overdraw included), costs `n * per_triangle + c * per_facing_triangle
+/// + r * per_drawn_triangle + f * per_mesh_fragment` as mesh; a tile whose box covers
+/// `p` pixels costs `p * (walk_steps * per_walk_step + per_walk_pixel)` walked, where
+/// `walk_steps` is the walk's expected steps per pixel in the tile (two, and two more
+/// per level of its pyramid, down and on, weighted by the share of the level's cells
+/// that are not flat: a flat cell is met where it is). A frame adds `mesh_frame` for
+/// its mesh pass and `walk_frame` for its walk (a mixed frame both); the cheapest
+/// frame is drawn, each tile of a mixed one its cheaper way (`protrude_gpu`'s
+/// `hybrid` and `tile_shapes` compute the counts).
 ///
-/// The defaults were measured here with `protrude bench` on lavapipe (2 cores):
-/// `mesh` over the city's 3.45 M triangles and `protruded-exact`'s steps on the city
-/// and Helsinki at 800x600. `protrude bench` measures them on the device in use and
-/// writes them beside its report (`hybrid-costs.toml`), which `--hybrid-costs` reads.
+/// The defaults were fitted here by `protrude bench` on lavapipe (2 cores) to `mesh`
+/// and `protruded-exact` on the city (3.45 M triangles) and Helsinki (143 k) from six
+/// views at 800x600. `protrude bench` fits them on the device in use and writes them
+/// beside its report (`hybrid-costs.toml`), which `--hybrid-costs` reads.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HybridCosts {
     /// A triangle of the mesh, drawn (vertex work, set-up, the fragments it loses).
     pub per_triangle: f64,
-    /// A pixel the mesh shades.
-    pub per_mesh_pixel: f64,
+    /// A fragment the mesh shades (overdraw included: see
+    /// `protrude_gpu::tile_shapes`). A file written before it was counted in
+    /// fragments names it `per_mesh_pixel`, read as this.
+    #[serde(alias = "per_mesh_pixel")]
+    pub per_mesh_fragment: f64,
+    /// A triangle of the mesh on screen that faces the eye: set up by the rasteriser
+    /// (the rest are culled before). 0 where a file does not name it.
+    #[serde(default)]
+    pub per_facing_triangle: f64,
+    /// A triangle of the mesh that reaches a pixel, besides its fragments: the block of
+    /// pixels the rasteriser shades for it however small it is. 0 where a file written
+    /// before it was counted does not name it.
+    #[serde(default)]
+    pub per_drawn_triangle: f64,
     /// One step of the walk for one pixel.
     pub per_walk_step: f64,
+    /// A pixel of the walk, besides its steps: its fragment, ray and shading. 0 where a
+    /// file does not name it.
+    #[serde(default)]
+    pub per_walk_pixel: f64,
+    /// What a frame of the mesh costs whatever it draws (its pass, the targets it
+    /// clears); a mixed frame pays it and `walk_frame` both. 0 where a file does not
+    /// name it.
+    #[serde(default)]
+    pub mesh_frame: f64,
+    /// What a frame of the walk costs whatever it draws. 0 where a file does not name it.
+    #[serde(default)]
+    pub walk_frame: f64,
     /// The share of the cheaper one-way frame (every tile in view as mesh, or every
-    /// one walked) a mixed frame must be predicted to save before it is drawn: a mixed
-    /// frame's second pass and the copy between its passes cost a few per cent of a
-    /// frame (lavapipe: about 20 ms of 100 at 800x600), which the per-tile costs do
-    /// not count. 0.15 unless the file says otherwise.
+    /// one walked) a mixed frame must be predicted to save before it is drawn, its two
+    /// passes' frame costs counted: a margin for the copy between its passes and for
+    /// the model's error. 0.15 unless the file says otherwise.
     #[serde(default = "default_mixed_saving")]
     pub mixed_saving: f64,
 }
@@ -334,9 +363,14 @@ fn default_mixed_saving() -> f64 {
 impl Default for HybridCosts {
     fn default() -> Self {
         HybridCosts {
-            per_triangle: 112.0,
-            per_mesh_pixel: 42.0,
-            per_walk_step: 8.3,
+            per_triangle: 0.0,
+            per_mesh_fragment: 0.0,
+            per_facing_triangle: 60.5,
+            per_drawn_triangle: 281.0,
+            per_walk_step: 3.49,
+            per_walk_pixel: 1.78,
+            mesh_frame: 17.1e6,
+            walk_frame: 13.2e6,
             mixed_saving: default_mixed_saving(),
         }
     }
@@ -347,8 +381,13 @@ impl HybridCosts {
     pub fn validate(&self) -> Result<()> {
         for (what, v) in [
             ("hybrid cost per triangle", self.per_triangle),
-            ("hybrid cost per mesh pixel", self.per_mesh_pixel),
+            ("hybrid cost per mesh fragment", self.per_mesh_fragment),
+            ("hybrid cost per facing triangle", self.per_facing_triangle),
+            ("hybrid cost per drawn triangle", self.per_drawn_triangle),
             ("hybrid cost per walk step", self.per_walk_step),
+            ("hybrid cost per walk pixel", self.per_walk_pixel),
+            ("hybrid cost of a mesh frame", self.mesh_frame),
+            ("hybrid cost of a walk frame", self.walk_frame),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::invalid(what, v, "must be a finite number of nanoseconds, 0 or more"));
@@ -389,10 +428,23 @@ impl HybridCosts {
         format!("# {note}\n# Nanoseconds of GPU time: see protrude::HybridCosts.\n{body}")
     }
 
-    /// What a tile of `triangles` triangles covering `pixels` pixels costs drawn as
-    /// mesh, and walked in `walk_steps` steps a pixel: `(mesh, walk)`, nanoseconds.
-    pub fn tile_costs(&self, triangles: u64, pixels: f64, walk_steps: f64) -> (f64, f64) {
-        let mesh = triangles as f64 * self.per_triangle + pixels * self.per_mesh_pixel;
-        (mesh, pixels * walk_steps * self.per_walk_step)
+    /// What a tile costs drawn as mesh, `triangles` triangles of which `facing` face the
+    /// eye on screen and `drawn` reach a pixel, making `fragments` fragments; and
+    /// walked, its box covering `pixels` pixels walked in `walk_steps` steps a pixel:
+    /// `(mesh, walk)`, nanoseconds.
+    pub fn tile_costs(
+        &self,
+        triangles: u64,
+        facing: f64,
+        drawn: f64,
+        fragments: f64,
+        pixels: f64,
+        walk_steps: f64,
+    ) -> (f64, f64) {
+        let mesh = triangles as f64 * self.per_triangle
+            + facing * self.per_facing_triangle
+            + drawn * self.per_drawn_triangle
+            + fragments * self.per_mesh_fragment;
+        (mesh, pixels * (walk_steps * self.per_walk_step + self.per_walk_pixel))
     }
 }

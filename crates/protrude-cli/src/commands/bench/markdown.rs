@@ -2,6 +2,9 @@
 //! measurement, and the heightmap-size series.
 
 use super::contenders::{BOUNDED, MESH, REFERENCE};
+
+/// The exact walk's contender label.
+const EXACT: &str = "protruded-exact";
 use super::report::{distinct, summarise, Report};
 use super::table::timing_note;
 use crate::measure::opt;
@@ -52,6 +55,44 @@ pub fn markdown(r: &Report, charts: &ChartLinks) -> String {
                 mib(m.index_bytes),
                 m.chunks,
                 m.build_ms
+            );
+        }
+        let _ = writeln!(s);
+    }
+    if let Some(c) = &r.hybrid_costs {
+        let _ = writeln!(
+            s,
+            "`hybrid`'s cost model fitted to this run (`hybrid-costs.toml`; ns): a mesh frame {:.0} + {:.1} a \
+             triangle + {:.1} a triangle facing the eye on screen + {:.1} a triangle reaching a pixel + {:.2} a \
+             fragment; a walked frame {:.0} + {:.2} a pixel + {:.2} a step. Each frame it was fitted to, measured \
+             and predicted (ms):\n",
+            c.mesh_frame,
+            c.per_triangle,
+            c.per_facing_triangle,
+            c.per_drawn_triangle,
+            c.per_mesh_fragment,
+            c.walk_frame,
+            c.per_walk_pixel,
+            c.per_walk_step,
+        );
+        let _ =
+            writeln!(s, "| scene | size | view | `{MESH}` | predicted | `{EXACT}` | predicted | cheaper | predicted |");
+        let _ = writeln!(s, "|---|---|---|---:|---:|---:|---:|---|---|");
+        let way = |mesh: f64, walk: f64| if mesh < walk { MESH } else { EXACT };
+        for f in &r.hybrid_fit {
+            let _ = writeln!(
+                s,
+                "| {} | {}x{} | {} | {:.1} | {:.1} | {:.1} | {:.1} | `{}` | `{}` |",
+                f.scene,
+                f.size[0],
+                f.size[1],
+                f.view,
+                f.mesh_ms,
+                f.mesh_predicted_ms,
+                f.walk_ms,
+                f.walk_predicted_ms,
+                way(f.mesh_ms, f.walk_ms),
+                way(f.mesh_predicted_ms, f.walk_predicted_ms),
             );
         }
         let _ = writeln!(s);

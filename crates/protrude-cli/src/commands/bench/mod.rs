@@ -27,7 +27,7 @@ pub mod timing;
 use self::charts::{methods_chart, scaling_chart};
 use self::contenders::{contenders, scaling_contenders, Contender};
 use self::markdown::{markdown, utc_date, ChartLinks};
-use self::report::{fill_ratios, summarise, MeshRow, Report, Row, ScalingRow, ScalingSetup};
+use self::report::{fill_ratios, summarise, CostFitRow, MeshRow, Report, Row, ScalingRow, ScalingSetup};
 use self::timing::time_contender;
 use crate::args::{open_named_scene, GpuArgs, LightArgs, HELSINKI};
 use anyhow::{bail, Context, Result};
@@ -245,7 +245,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let mut rows = Vec::new();
     let mut meshes = Vec::new();
     // The frames `hybrid`'s costs are fitted to: (predictors, ms) of mesh and exact.
-    let (mut mesh_frames, mut walk_frames) = (Vec::new(), Vec::new());
+    let (mut mesh_frames, mut walk_frames, mut fit_frames) = (Vec::new(), Vec::new(), Vec::new());
     for name in &plan.scenes {
         bar.set_message(format!("loading {name}"));
         let scene = open_named_scene(name)?;
@@ -288,8 +288,9 @@ pub fn run(args: BenchArgs) -> Result<()> {
                     });
                     bar.inc(1);
                 }
-                if let (Some(chunks), [Some(mesh_ms), Some(walk_ms)]) = (gpu_scene.mesh_chunk_triangles(), plain_ms) {
-                    let x = protrude_gpu::hybrid::predictors(&gpu_scene, &camera, size, &chunks);
+                if let (Some(shape), [Some(mesh_ms), Some(walk_ms)]) = (gpu_scene.mesh_shape(), plain_ms) {
+                    let x = protrude_gpu::hybrid::predictors(&gpu_scene, &camera, size, &shape);
+                    fit_frames.push((scene.name.clone(), view.clone(), [size.width, size.height]));
                     mesh_frames.push((x, mesh_ms));
                     walk_frames.push((x, walk_ms));
                 }
@@ -331,6 +332,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         skipped,
         meshes,
         hybrid_costs: None,
+        hybrid_fit: Vec::new(),
         files: Vec::new(),
     };
 
@@ -355,6 +357,22 @@ pub fn run(args: BenchArgs) -> Result<()> {
     if let Some(costs) = &fitted {
         let note = format!("hybrid's costs on {}, fitted by protrude bench on {}", report.adapter, report.date);
         report.files.push(write("hybrid-costs.toml", &costs.to_toml(&note))?);
+        report.hybrid_fit = fit_frames
+            .into_iter()
+            .zip(mesh_frames.iter().zip(&walk_frames))
+            .map(|((scene, view, size), ((x, mesh_ms), (_, walk_ms)))| {
+                let (mesh_predicted_ms, walk_predicted_ms) = protrude_gpu::hybrid::predicted_ms(costs, x);
+                CostFitRow {
+                    scene,
+                    view,
+                    size,
+                    mesh_ms: *mesh_ms,
+                    mesh_predicted_ms,
+                    walk_ms: *walk_ms,
+                    walk_predicted_ms,
+                }
+            })
+            .collect();
     }
     report.hybrid_costs = fitted;
     let md = markdown(&report, &links);

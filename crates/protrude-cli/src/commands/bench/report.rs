@@ -99,8 +99,28 @@ pub struct Report {
     /// `hybrid`'s costs fitted to this run's `mesh` and `protruded-exact` frames
     /// (written to `hybrid-costs.toml`), where both ran on enough views.
     pub hybrid_costs: Option<protrude::HybridCosts>,
+    /// How well those costs explain each frame they were fitted to.
+    pub hybrid_fit: Vec<CostFitRow>,
     /// The files written.
     pub files: Vec<String>,
+}
+
+/// One view's `mesh` and `protruded-exact` frames against what `hybrid`'s fitted cost
+/// model predicts for them.
+#[derive(Clone, Debug, Serialize)]
+pub struct CostFitRow {
+    /// The scene.
+    pub scene: String,
+    /// The view.
+    pub view: String,
+    /// Image width and height.
+    pub size: [u32; 2],
+    /// `mesh`'s median GPU ms, and the model's.
+    pub mesh_ms: f64,
+    pub mesh_predicted_ms: f64,
+    /// `protruded-exact`'s median GPU ms, and the model's.
+    pub walk_ms: f64,
+    pub walk_predicted_ms: f64,
 }
 
 /// What the `mesh` method built for one scene.
