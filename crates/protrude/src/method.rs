@@ -313,7 +313,8 @@ impl RenderSettings {
 ///
 /// The defaults were fitted here by `protrude bench` on lavapipe (2 cores) to `mesh`
 /// and `protruded-exact` on the city (3.45 M triangles) and Helsinki (143 k) from six
-/// views at 800x600. `protrude bench` fits them on the device in use and writes them
+/// views at 640x480 and 1000x1000 (two sizes, so that what a frame costs whatever it
+/// draws and what its pixels cost are told apart). `protrude bench` fits them on the device in use and writes them
 /// beside its report (`hybrid-costs.toml`), which `--hybrid-costs` reads.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -364,13 +365,13 @@ impl Default for HybridCosts {
     fn default() -> Self {
         HybridCosts {
             per_triangle: 0.0,
-            per_mesh_fragment: 0.0,
-            per_facing_triangle: 60.5,
-            per_drawn_triangle: 281.0,
-            per_walk_step: 3.49,
-            per_walk_pixel: 1.78,
-            mesh_frame: 17.1e6,
-            walk_frame: 13.2e6,
+            per_mesh_fragment: 3.65,
+            per_facing_triangle: 78.0,
+            per_drawn_triangle: 265.0,
+            per_walk_step: 4.90,
+            per_walk_pixel: 12.75,
+            mesh_frame: 21.9e6,
+            walk_frame: 14.3e6,
             mixed_saving: default_mixed_saving(),
         }
     }
