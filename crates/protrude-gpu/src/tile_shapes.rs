@@ -21,9 +21,9 @@
 //! its cells are not flat, counted as the share of its cells that are not
 //! ([`TileShape::walk_steps`]).
 
-use crate::culling::{covered_pixels, screen_rect, Aabb};
+use crate::culling::{screen_rect, Aabb};
 use crate::tiles::TileGrid;
-use glam::{DVec3, Mat4};
+use glam::{DVec3, Mat4, Vec2};
 use protrude::mesh::{ColumnMesh, Facing, FACE_CLASS_BITS};
 use protrude::{BaseQuad, Camera, Heightfield, ImageSize};
 
@@ -226,16 +226,19 @@ impl FrameView {
     fn patch_load(&self, p: &Patch) -> ChunkLoad {
         let corners = [self.world(p.lo.map(f64::from)), self.world(p.hi.map(f64::from))];
         let b = Aabb { min: corners[0].min(corners[1]).as_vec3(), max: corners[0].max(corners[1]).as_vec3() };
-        let covered = covered_pixels(&b, self.view_proj, self.size);
+        // The pixels the patch's box covers, and the share of its screen rectangle that
+        // lies on the image (1 where the box reaches behind the eye: the whole image).
+        let (covered, share) = match screen_rect(&b, self.view_proj) {
+            Some((lo, hi)) => {
+                let all = rect_pixels(lo, hi, self.size);
+                let on = rect_pixels(lo.clamp(Vec2::NEG_ONE, Vec2::ONE), hi.clamp(Vec2::NEG_ONE, Vec2::ONE), self.size);
+                (on, if all > 0.0 { (on / all).min(1.0) } else { 1.0 })
+            }
+            None => (self.size.pixels() as f64, 1.0),
+        };
         if covered <= 0.0 {
             return ChunkLoad::default();
         }
-        // The share of the patch's box on screen (its rectangle unclamped against the
-        // image), 1 where the box reaches behind the eye.
-        let share = match unclamped_pixels(&b, self.view_proj, self.size) {
-            Some(all) if all > 0.0 => (covered / all).min(1.0),
-            _ => 1.0,
-        };
         let s = self.scale.abs();
         let mut sum = ChunkLoad::default();
         for (faces, facing) in p.faces.iter().zip(Facing::ALL) {
@@ -266,12 +269,11 @@ impl FrameView {
     }
 }
 
-/// The pixels of the screen rectangle of box `b` under `view_proj`, not clamped to the
-/// image; `None` where the box reaches behind the eye.
-fn unclamped_pixels(b: &Aabb, view_proj: Mat4, size: ImageSize) -> Option<f64> {
-    let (lo, hi) = screen_rect(b, view_proj)?;
-    let extent = (hi - lo) * 0.5;
-    Some(f64::from(extent.x) * f64::from(size.width) * f64::from(extent.y) * f64::from(size.height))
+/// The pixels of a `size` image in the rectangle from `lo` to `hi`, in normalised
+/// device coordinates (none where it is empty).
+fn rect_pixels(lo: Vec2, hi: Vec2, size: ImageSize) -> f64 {
+    let extent = (hi - lo).max(Vec2::ZERO) * 0.5;
+    f64::from(extent.x) * f64::from(size.width) * f64::from(extent.y) * f64::from(size.height)
 }
 
 #[cfg(test)]
