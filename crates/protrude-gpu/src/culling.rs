@@ -8,7 +8,7 @@
 //! as scenes grow to thousands of tiles. The tiles a frame draws are passed as runs of
 //! consecutive instances, so the shaders' `instance_index` is still the tile's layer.
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 use protrude::ImageSize;
 use std::ops::Range;
 
@@ -69,17 +69,21 @@ pub fn visible_runs(frustum: &Frustum, boxes: &[Aabb]) -> Vec<Range<u32>> {
 /// the box reaches behind the eye.
 pub fn covered_pixels(b: &Aabb, view_proj: Mat4, size: ImageSize) -> f64 {
     let Some((lo, hi)) = screen_rect(b, view_proj) else { return size.pixels() as f64 };
-    let lo = lo.clamp(glam::Vec2::NEG_ONE, glam::Vec2::ONE);
-    let hi = hi.clamp(glam::Vec2::NEG_ONE, glam::Vec2::ONE);
-    let extent = (hi - lo).max(glam::Vec2::ZERO) * 0.5;
+    rect_pixels(lo.clamp(Vec2::NEG_ONE, Vec2::ONE), hi.clamp(Vec2::NEG_ONE, Vec2::ONE), size)
+}
+
+/// The pixels of a `size` image the rectangle from `lo` to `hi` (normalised device
+/// coordinates, not clamped) spans; none where it is empty.
+pub fn rect_pixels(lo: Vec2, hi: Vec2, size: ImageSize) -> f64 {
+    let extent = (hi - lo).max(Vec2::ZERO) * 0.5;
     f64::from(extent.x) * f64::from(size.width) * f64::from(extent.y) * f64::from(size.height)
 }
 
 /// The rectangle, in normalised device coordinates (lowest and highest corner), that
 /// box `b`'s corners span under `view_proj`; `None` where the box reaches behind the
 /// eye.
-pub fn screen_rect(b: &Aabb, view_proj: Mat4) -> Option<(glam::Vec2, glam::Vec2)> {
-    let (mut lo, mut hi) = (glam::Vec2::splat(f32::INFINITY), glam::Vec2::splat(f32::NEG_INFINITY));
+pub fn screen_rect(b: &Aabb, view_proj: Mat4) -> Option<(Vec2, Vec2)> {
+    let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
     for corner in 0..8 {
         let p = Vec3::new(
             if corner & 1 == 0 { b.min.x } else { b.max.x },
@@ -90,7 +94,7 @@ pub fn screen_rect(b: &Aabb, view_proj: Mat4) -> Option<(glam::Vec2, glam::Vec2)
         if clip.w <= 1e-6 {
             return None;
         }
-        let ndc = glam::Vec2::new(clip.x, clip.y) / clip.w;
+        let ndc = Vec2::new(clip.x, clip.y) / clip.w;
         lo = lo.min(ndc);
         hi = hi.max(ndc);
     }
@@ -99,6 +103,9 @@ pub fn screen_rect(b: &Aabb, view_proj: Mat4) -> Option<(glam::Vec2, glam::Vec2)
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+    use protrude::{Camera, ImageSize};
+
     #[test]
     fn a_box_in_front_covers_its_rectangle_and_one_behind_the_eye_everything() {
         let size = ImageSize::new(200, 100).unwrap();
@@ -112,9 +119,6 @@ mod tests {
         behind.w_axis.w = -1.0;
         assert_eq!(covered_pixels(&b, behind, size), 20_000.0);
     }
-
-    use super::*;
-    use protrude::{Camera, ImageSize};
 
     fn unit_box(x: f32, y: f32) -> Aabb {
         Aabb { min: Vec3::new(x, y, 0.0), max: Vec3::new(x + 1.0, y + 1.0, 1.0) }

@@ -53,9 +53,10 @@ impl TileWays {
 
 /// `hybrid`'s choice: the tiles in view whose mesh chunk (in `shape`: its triangles
 /// and the fragments its faces make from `camera`) costs less than walking the pixels
-/// they cover, by `costs`, go to the
-/// mesh, where that mixed frame is predicted to beat both one-way frames by
-/// [`HybridCosts::mixed_saving`]; otherwise every tile in view goes the cheaper way of the two.
+/// they cover, by `costs`, go to the mesh, where that mixed frame, both passes' frame
+/// costs counted, is predicted to beat both one-way frames by
+/// [`HybridCosts::mixed_saving`]; otherwise every tile in view goes the cheaper way of
+/// the two.
 /// Tiles out of view are drawn neither way (no ray reaches them), and tiles past
 /// [`MESH_TILE_BITS`] are always walked (the frame has no bit for them).
 pub fn tile_ways(
@@ -67,30 +68,17 @@ pub fn tile_ways(
 ) -> TileWays {
     let count = gpu_scene.ground_tiles().tile_count() as usize;
     let mut ways = TileWays { visible: vec![false; count], mesh: vec![false; count] };
-    let view_proj = camera.view_proj(size);
-    let view = frame_view(gpu_scene, camera, size);
     // What the frame costs all mesh, all walked, and each tile its cheaper way.
     let mut totals = [0.0f64; 3];
-    for run in visible_tiles(gpu_scene, camera, size, Method::Mesh, Geometry::Mesh) {
-        for layer in run {
-            let i = layer as usize;
-            ways.visible[i] = true;
-            if i >= MESH_TILE_BITS {
-                continue;
-            }
-            let pixels = covered_pixels(&gpu_scene.tile_volume(layer), view_proj, size);
-            let load = shape.load(layer, &view);
-            let (mesh, walk) = costs.tile_costs(
-                shape.triangles(layer),
-                load.facing_triangles,
-                load.drawn_triangles,
-                load.fragments,
-                pixels,
-                shape.walk_steps(layer),
-            );
-            ways.mesh[i] = mesh < walk;
-            totals = [totals[0] + mesh, totals[1] + walk, totals[2] + mesh.min(walk)];
+    for (layer, x) in tile_predictors(gpu_scene, camera, size, shape) {
+        let i = layer as usize;
+        ways.visible[i] = true;
+        if i >= MESH_TILE_BITS {
+            continue;
         }
+        let (mesh, walk) = tile_ns(costs, &x);
+        ways.mesh[i] = mesh < walk;
+        totals = [totals[0] + mesh, totals[1] + walk, totals[2] + mesh.min(walk)];
     }
     // Each pass costs its frame too: a mixed frame is both passes.
     let [all_mesh, all_walk, mixed] =
@@ -106,7 +94,8 @@ pub fn tile_ways(
 
 /// What a frame's cost model reads, summed over the tiles in view: the mesh's
 /// triangles and the fragments they make (`protrude_gpu::tile_shapes`), the pixels
-/// the tiles' boxes cover, and those pixels times the walk's expected steps. [`fit_costs`] fits [`HybridCosts`] to frames timed with these.
+/// the tiles' boxes cover, and those pixels times the walk's expected steps.
+/// [`fit_costs`] fits [`HybridCosts`] to frames timed with these.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Predictors {
     /// Triangles of the mesh chunks in view.
@@ -125,34 +114,59 @@ pub struct Predictors {
 
 /// The [`Predictors`] of one frame of `gpu_scene` from `camera`, its mesh being `shape`.
 pub fn predictors(gpu_scene: &GpuScene, camera: &Camera, size: ImageSize, shape: &TileShapes) -> Predictors {
-    let view_proj = camera.view_proj(size);
-    let view = frame_view(gpu_scene, camera, size);
-    let mut p = Predictors::default();
-    for run in visible_tiles(gpu_scene, camera, size, Method::Mesh, Geometry::Mesh) {
-        for layer in run {
-            let pixels = covered_pixels(&gpu_scene.tile_volume(layer), view_proj, size);
-            p.triangles += shape.triangles(layer) as f64;
-            let load = shape.load(layer, &view);
-            p.fragments += load.fragments;
-            p.drawn_triangles += load.drawn_triangles;
-            p.facing_triangles += load.facing_triangles;
-            p.pixels += pixels;
-            p.walk_steps += pixels * shape.walk_steps(layer);
-        }
-    }
-    p
+    tile_predictors(gpu_scene, camera, size, shape).into_iter().fold(Predictors::default(), |a, (_, b)| Predictors {
+        triangles: a.triangles + b.triangles,
+        fragments: a.fragments + b.fragments,
+        drawn_triangles: a.drawn_triangles + b.drawn_triangles,
+        facing_triangles: a.facing_triangles + b.facing_triangles,
+        pixels: a.pixels + b.pixels,
+        walk_steps: a.walk_steps + b.walk_steps,
+    })
 }
 
-/// What `costs` predict a frame with predictors `x` takes drawn all as mesh and all
-/// walked: `(mesh, walk)`, milliseconds.
-pub fn predicted_ms(costs: &HybridCosts, x: &Predictors) -> (f64, f64) {
-    let mesh = costs.mesh_frame
-        + x.triangles * costs.per_triangle
+/// The [`Predictors`] of each ground tile in view (by layer) in a `size` frame of
+/// `gpu_scene` from `camera`, its mesh being `shape`.
+fn tile_predictors(
+    gpu_scene: &GpuScene,
+    camera: &Camera,
+    size: ImageSize,
+    shape: &TileShapes,
+) -> Vec<(u32, Predictors)> {
+    let view_proj = camera.view_proj(size);
+    let view = FrameView::new(gpu_scene.base(), gpu_scene.plan().height.size, gpu_scene.height_scale(), camera, size);
+    let layers = visible_tiles(gpu_scene, camera, size, Method::Mesh, Geometry::Mesh).into_iter().flatten();
+    layers
+        .map(|layer| {
+            let pixels = covered_pixels(&gpu_scene.tile_volume(layer), view_proj, size);
+            let load = shape.load(layer, &view);
+            let x = Predictors {
+                triangles: shape.triangles(layer) as f64,
+                fragments: load.fragments,
+                drawn_triangles: load.drawn_triangles,
+                facing_triangles: load.facing_triangles,
+                pixels,
+                walk_steps: pixels * shape.walk_steps(layer),
+            };
+            (layer, x)
+        })
+        .collect()
+}
+
+/// What `costs` say the mesh and the walk of what predictors `x` count cost, frame
+/// costs aside: `(mesh, walk)`, nanoseconds.
+fn tile_ns(costs: &HybridCosts, x: &Predictors) -> (f64, f64) {
+    let mesh = x.triangles * costs.per_triangle
         + x.facing_triangles * costs.per_facing_triangle
         + x.drawn_triangles * costs.per_drawn_triangle
         + x.fragments * costs.per_mesh_fragment;
-    let walk = costs.walk_frame + x.pixels * costs.per_walk_pixel + x.walk_steps * costs.per_walk_step;
-    (mesh * 1e-6, walk * 1e-6)
+    (mesh, x.pixels * costs.per_walk_pixel + x.walk_steps * costs.per_walk_step)
+}
+
+/// What `costs` predict a frame with predictors `x` takes drawn all as mesh and all
+/// walked, each pass's frame cost included: `(mesh, walk)`, milliseconds.
+pub fn predicted_ms(costs: &HybridCosts, x: &Predictors) -> (f64, f64) {
+    let (mesh, walk) = tile_ns(costs, x);
+    ((mesh + costs.mesh_frame) * 1e-6, (walk + costs.walk_frame) * 1e-6)
 }
 
 /// The cost model that best explains frames timed whole both ways: `mesh` as
@@ -259,11 +273,6 @@ fn solve(mut m: Vec<Vec<f64>>) -> Option<Vec<f64>> {
     Some((0..n).map(|r| m[r][n] / m[r][r]).collect())
 }
 
-/// A `size` frame of `gpu_scene` from `camera`, as [`TileShapes::load`] reads it.
-pub fn frame_view(gpu_scene: &GpuScene, camera: &Camera, size: ImageSize) -> FrameView {
-    FrameView::new(gpu_scene.base(), gpu_scene.plan().height.size, gpu_scene.height_scale(), camera, size)
-}
-
 /// The runs of consecutive layers set in `mesh`.
 pub fn runs(mesh: &[bool]) -> Vec<std::ops::Range<u32>> {
     let mut out: Vec<std::ops::Range<u32>> = Vec::new();
@@ -329,13 +338,11 @@ mod tests {
             frame(4e5, 2.5e5, 6e5, 9e4, 18.0),
         ];
         let ms = |x: &Predictors, mesh: bool| {
-            let (m, _) =
-                truth.tile_costs(x.triangles as u64, x.facing_triangles, x.drawn_triangles, x.fragments, 0.0, 0.0);
-            let walk = x.walk_steps * truth.per_walk_step + x.pixels * truth.per_walk_pixel + truth.walk_frame;
+            let (m, w) = predicted_ms(&truth, x);
             if mesh {
-                (m + truth.mesh_frame) * 1e-6
+                m
             } else {
-                walk * 1e-6
+                w
             }
         };
         let mesh: Vec<_> = frames.iter().map(|x| (*x, ms(x, true))).collect();

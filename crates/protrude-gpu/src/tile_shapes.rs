@@ -21,7 +21,7 @@
 //! its cells are not flat, counted as the share of its cells that are not
 //! ([`TileShape::walk_steps`]).
 
-use crate::culling::{screen_rect, Aabb};
+use crate::culling::{rect_pixels, screen_rect, Aabb};
 use crate::tiles::TileGrid;
 use glam::{DVec3, Mat4, Vec2};
 use protrude::mesh::{ColumnMesh, Facing, FACE_CLASS_BITS};
@@ -76,7 +76,7 @@ pub struct TileShape {
     patches: Vec<Patch>,
 }
 
-/// A scene's mesh as the cost model sees it: chunk `i` is ground tile `i`'s.
+/// A scene's ground tiles as the cost model sees them: shape `i` is ground tile `i`'s.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TileShapes {
     chunks: Vec<TileShape>,
@@ -137,7 +137,7 @@ impl TileShapes {
         TileShapes { chunks: chunks.collect() }
     }
 
-    /// Its chunks, by ground tile.
+    /// Its tiles' shapes, by ground tile.
     pub fn chunks(&self) -> &[TileShape] {
         &self.chunks
     }
@@ -267,13 +267,6 @@ impl FrameView {
         }
         sum
     }
-}
-
-/// The pixels of a `size` image in the rectangle from `lo` to `hi`, in normalised
-/// device coordinates (none where it is empty).
-fn rect_pixels(lo: Vec2, hi: Vec2, size: ImageSize) -> f64 {
-    let extent = (hi - lo).max(Vec2::ZERO) * 0.5;
-    f64::from(extent.x) * f64::from(size.width) * f64::from(extent.y) * f64::from(size.height)
 }
 
 #[cfg(test)]

@@ -28,13 +28,20 @@ fn header<'a>(headers: &'a [(String, String)], name: &str) -> Option<&'a str> {
     headers.iter().find(|(k, _)| k == name).map(|(_, v)| v.as_str())
 }
 
-#[test]
-fn files_are_served_whole_and_by_byte_ranges() {
-    let dir = std::env::temp_dir().join(format!("protrude-web-serve-ranges-{}", std::process::id()));
+/// A folder of its own for test `name` (in the system's temp dir), holding a page and
+/// `file` with `data`.
+fn site(name: &str, file: &str, data: &[u8]) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("protrude-web-serve-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("index.html"), "<!doctype html>").unwrap();
+    std::fs::write(dir.join(file), data).unwrap();
+    dir
+}
+
+#[test]
+fn files_are_served_whole_and_by_byte_ranges() {
     let data: Vec<u8> = (0..10_000u32).map(|i| (i * 7 % 251) as u8).collect();
-    std::fs::write(dir.join("city.pmtiles"), &data).unwrap();
+    let dir = site("ranges", "city.pmtiles", &data);
     let server = Server::start(&dir, 0).unwrap();
     let port = server.port();
 
@@ -73,6 +80,7 @@ fn files_are_served_whole_and_by_byte_ranges() {
 
     let (status, _, _) = get(port, "GET", "/../city.pmtiles", None);
     assert!(status.contains("404"), "{status}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Over a slow [`protrude_web::Link`], the bytes are the same and take at least the
@@ -82,11 +90,8 @@ fn files_are_served_whole_and_by_byte_ranges() {
 fn a_slow_link_carries_the_same_bytes_no_faster_than_it_allows() {
     use protrude_web::Link;
     use std::time::{Duration, Instant};
-    let dir = std::env::temp_dir().join(format!("protrude-web-serve-link-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("index.html"), "<!doctype html>").unwrap();
     let data: Vec<u8> = (0..200_000u32).map(|i| (i * 13 % 251) as u8).collect();
-    std::fs::write(dir.join("a.bin"), &data).unwrap();
+    let dir = site("link", "a.bin", &data);
     // 8 Mbit/s: a megabyte a second; 20 ms before each answer.
     let link = Link::new(8.0, 20.0).unwrap();
     let server = Server::start_with(&dir, 0, Some(link)).unwrap();

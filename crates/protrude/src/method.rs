@@ -428,24 +428,4 @@ impl HybridCosts {
         let body = toml::to_string(self).unwrap_or_default();
         format!("# {note}\n# Nanoseconds of GPU time: see protrude::HybridCosts.\n{body}")
     }
-
-    /// What a tile costs drawn as mesh, `triangles` triangles of which `facing` face the
-    /// eye on screen and `drawn` reach a pixel, making `fragments` fragments; and
-    /// walked, its box covering `pixels` pixels walked in `walk_steps` steps a pixel:
-    /// `(mesh, walk)`, nanoseconds.
-    pub fn tile_costs(
-        &self,
-        triangles: u64,
-        facing: f64,
-        drawn: f64,
-        fragments: f64,
-        pixels: f64,
-        walk_steps: f64,
-    ) -> (f64, f64) {
-        let mesh = triangles as f64 * self.per_triangle
-            + facing * self.per_facing_triangle
-            + drawn * self.per_drawn_triangle
-            + fragments * self.per_mesh_fragment;
-        (mesh, pixels * (walk_steps * self.per_walk_step + self.per_walk_pixel))
-    }
 }
