@@ -83,11 +83,10 @@ fn exact(c: &mut Criterion) {
     for scene in &scenes {
         let gpu_scene = renderer.upload(scene).expect("upload");
         eprintln!(
-            "{}: heightmap {:.1} MiB on the GPU, pyramid {:.2} MiB ({:.1} %)",
+            "{}: heightmap with its pyramid {:.1} MiB on the GPU, heights alone {:.1} MiB",
             scene.name,
             gpu_scene.heightmap_bytes() as f64 / (1 << 20) as f64,
-            gpu_scene.pyramid_bytes() as f64 / (1 << 20) as f64,
-            100.0 * gpu_scene.pyramid_bytes() as f64 / gpu_scene.heightmap_bytes() as f64
+            gpu_scene.height_level0_bytes() as f64 / (1 << 20) as f64
         );
         let camera = camera_for(scene);
         let group = format!("exact-{}", scene.name);

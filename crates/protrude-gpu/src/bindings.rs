@@ -17,7 +17,7 @@ pub(crate) struct SceneBindings {
 pub(crate) struct BoundResources<'a> {
     /// 0: the frame's uniforms.
     pub(crate) uniforms: &'a wgpu::Buffer,
-    /// 1: the heightmap's layers.
+    /// 1: the heightmap's layers, each tile's maximum pyramid beside its heights.
     pub(crate) heightmap: &'a wgpu::TextureView,
     /// 2: the colour texture's layers.
     pub(crate) color: &'a wgpu::TextureView,
@@ -29,8 +29,6 @@ pub(crate) struct BoundResources<'a> {
     pub(crate) facade_map: &'a wgpu::TextureView,
     /// 7: the scene's tile grids.
     pub(crate) tiles: &'a wgpu::Buffer,
-    /// 8: the maximum pyramid's layers.
-    pub(crate) pyramid: &'a wgpu::TextureView,
     /// 9: the tile table of a streamed tileset (a 1x1 placeholder otherwise).
     pub(crate) tile_table: &'a wgpu::TextureView,
 }
@@ -94,7 +92,6 @@ impl SceneBindings {
                 wgpu::BindGroupEntry { binding: 5, resource: view(r.facade) },
                 wgpu::BindGroupEntry { binding: 6, resource: view(r.facade_map) },
                 wgpu::BindGroupEntry { binding: 7, resource: r.tiles.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 8, resource: view(r.pyramid) },
                 wgpu::BindGroupEntry { binding: 9, resource: view(r.tile_table) },
             ],
         })
@@ -107,13 +104,9 @@ impl SceneBindings {
 pub fn bind_group_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
     let tex_entry = |binding, filterable, view_dimension| wgpu::BindGroupLayoutEntry {
         binding,
-        // The heightmap (1) and its pyramid (8) are read by the volume proxy's
-        // vertex stage too.
-        visibility: if binding == 1 || binding == 8 {
-            wgpu::ShaderStages::VERTEX_FRAGMENT
-        } else {
-            wgpu::ShaderStages::FRAGMENT
-        },
+        // The heightmap, with its pyramid (1), is read by the volume proxy's vertex
+        // stage too.
+        visibility: if binding == 1 { wgpu::ShaderStages::VERTEX_FRAGMENT } else { wgpu::ShaderStages::FRAGMENT },
         ty: wgpu::BindingType::Texture {
             sample_type: wgpu::TextureSampleType::Float { filterable },
             view_dimension,
@@ -147,15 +140,7 @@ pub fn bind_group_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
         tex_entry(5, true, D2),
         tex_entry(6, false, D2Array),
         uniform_entry(7),
-        // The pyramid's cells are 16-bit words (maximum and flat flag).
-        wgpu::BindGroupLayoutEntry {
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Uint,
-                view_dimension: D2Array,
-                multisampled: false,
-            },
-            ..tex_entry(8, false, D2Array)
-        },
+        // (8 held the maximum pyramid until it moved into the heightmap's layers.)
         // The tile table's entries are 32-bit words (slot and level), read by both
         // stages' walks where the scene is streamed.
         wgpu::BindGroupLayoutEntry {

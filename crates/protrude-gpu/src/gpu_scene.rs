@@ -17,7 +17,7 @@ use crate::mesh::{GpuMesh, MeshStats};
 use crate::models::GpuModels;
 use crate::pyramid;
 use crate::textures::{
-    create_empty, upload_distance, upload_mipped, upload_mipped_tiles, upload_pyramid, upload_tiles, write_chain,
+    create_empty, upload_distance, upload_heightmap, upload_mipped, upload_mipped_tiles, upload_tiles, write_chain,
     write_layer,
 };
 use crate::tile_shapes::TileShapes;
@@ -68,12 +68,10 @@ struct DistanceKey {
 
 /// The scene's textures, as bound.
 struct TextureViews {
-    /// The heightmap and its pyramid's atlas, kept to read them back
+    /// The heightmap with its pyramid, kept to read it back
     /// ([`GpuScene::read_height_level`]).
     heightmap_texture: wgpu::Texture,
-    pyramid_texture: wgpu::Texture,
     heightmap: wgpu::TextureView,
-    pyramid: wgpu::TextureView,
     color: wgpu::TextureView,
     facade: wgpu::TextureView,
     facade_map: wgpu::TextureView,
@@ -100,13 +98,12 @@ impl GpuScene {
         // A scene too large for the GPU's memory is an error to report, not a panic.
         let out_of_memory = ctx.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let invalid = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let heightmap = upload_tiles(ctx, &plan.heightmap(), &plan.height, hf.values());
-        let pyramid = upload_pyramid(ctx, &plan.pyramid(), &plan.height, hf.values());
+        let heightmap = upload_heightmap(ctx, &plan.heightmap(), &plan.height, hf.values());
         let color = upload_mipped_tiles(ctx, &plan.color_texture(), &plan.color, scene.texture.texels());
         let facade_map = upload_tiles(ctx, &plan.facade_map(), &plan.facade, map.texels());
         let facade = upload_mipped(ctx, &plan.facade_atlas(), facade_atlas().texels());
         let table = create_table(ctx, [1, 1]);
-        let textures = Uploaded { heightmap, pyramid, color, facade, facade_map, table };
+        let textures = Uploaded { heightmap, color, facade, facade_map, table };
         let heightfield = Some(scene.heightfield.clone());
         let max_value = hf.max_value();
         let parts = Parts { plan, base: scene.base, height_scale: scene.height_scale(), heightfield, max_value };
@@ -135,7 +132,6 @@ impl GpuScene {
         }
         let textures = Uploaded {
             heightmap: create_empty(ctx, &plan.heightmap()),
-            pyramid: create_empty(ctx, &plan.pyramid()),
             color: create_empty(ctx, &plan.color_texture()),
             facade: upload_mipped(ctx, &plan.facade_atlas(), facade_atlas().texels()),
             facade_map,
@@ -164,12 +160,10 @@ impl GpuScene {
         let placeholder = upload_distance(ctx, &DistanceField { dims: [1, 1, 1], texels: vec![0] });
         let array =
             wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() };
-        let Uploaded { heightmap, pyramid, color, facade, facade_map, table } = textures;
+        let Uploaded { heightmap, color, facade, facade_map, table } = textures;
         let views = TextureViews {
             heightmap: heightmap.create_view(&array),
             heightmap_texture: heightmap,
-            pyramid: pyramid.create_view(&array),
-            pyramid_texture: pyramid,
             color: color.create_view(&array),
             color_texture: color,
             facade: facade.create_view(&Default::default()),
@@ -205,9 +199,8 @@ impl GpuScene {
     /// Writes a streamed tile's layers into slot `slot` (see [`crate::stream`]).
     pub(crate) fn write_slot(&self, ctx: &GpuContext, slot: u32, layers: &crate::slot::SlotLayers) {
         let side = self.plan.height.tile;
-        write_layer(ctx, &self.views.heightmap_texture, slot, &layers.heights, side);
-        let atlas = pyramid::AtlasLayout { side: side[0] }.layer_size();
-        write_layer(ctx, &self.views.pyramid_texture, slot, &layers.pyramid, atlas);
+        let layer = pyramid::LayerLayout { side: side[0] }.layer_size();
+        write_layer(ctx, &self.views.heightmap_texture, slot, &layers.heights, layer);
         write_chain(ctx, &self.views.color_texture, slot, &layers.colour, self.plan.color.layer_size());
         if let Some(facade) = &layers.facade {
             write_layer(ctx, &self.views.facade_map_texture, slot, facade, side);
@@ -298,36 +291,38 @@ impl GpuScene {
         self.plan.tiled_texture_bytes()
     }
 
-    /// The bytes of the heightmap's level 0 on the GPU (its layers padded to whole
-    /// tiles).
+    /// The bytes of the heightmap on the GPU, its pyramid included (its layers padded
+    /// to whole tiles, [`crate::pyramid::LayerLayout`]).
     pub fn heightmap_bytes(&self) -> u64 {
         self.plan.heightmap().bytes()
     }
 
-    /// The bytes the maximum pyramid adds to the heightmap (its atlas, levels 1 and
-    /// up, [`crate::pyramid`]): 3/16 of [`GpuScene::heightmap_bytes`].
-    pub fn pyramid_bytes(&self) -> u64 {
-        self.plan.pyramid().bytes()
+    /// The bytes of the heights alone, level 0 of the pyramid (the layers' tiles
+    /// without the pyramid beside them): 2/3 of [`GpuScene::heightmap_bytes`].
+    pub fn height_level0_bytes(&self) -> u64 {
+        let [w, h] = self.plan.height.tile;
+        u64::from(self.plan.heightmap().layers) * u64::from(w) * u64::from(h) * 4
     }
 
     /// Reads level `level` of ground tile `layer`'s maximum pyramid back from the GPU
     /// ([`crate::pyramid`]): the tile's heights at level 0 (every texel flat), the
-    /// maxima stored above (rounded up) and their flat flags, `tile >> level` cells
-    /// square, row-major. For tests and tools.
+    /// maxima stored above and their flat flags, `tile >> level` cells square,
+    /// row-major. For tests and tools.
     pub fn read_height_level(&self, ctx: &GpuContext, layer: u32, level: u32) -> Result<Vec<(f32, bool)>, GpuError> {
         let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("pyramid") });
-        if level == 0 {
-            let rb =
-                crate::readback::Readback::record_level(ctx, &mut encoder, &self.views.heightmap_texture, 0, layer, 4);
-            ctx.queue.submit([encoder.finish()]);
-            return Ok(bytemuck::cast_slice::<u8, f32>(&rb.read(ctx)?).iter().map(|&h| (h, true)).collect());
-        }
-        let layout = pyramid::AtlasLayout { side: self.plan.height.tile[0] };
-        let rb = crate::readback::Readback::record_level(ctx, &mut encoder, &self.views.pyramid_texture, 0, layer, 2);
+        let rb = crate::readback::Readback::record_level(ctx, &mut encoder, &self.views.heightmap_texture, 0, layer, 4);
         ctx.queue.submit([encoder.finish()]);
-        let texels: Vec<u16> = bytemuck::cast_slice(&rb.read(ctx)?).to_vec();
+        let texels: Vec<f32> = bytemuck::cast_slice(&rb.read(ctx)?).to_vec();
+        let layout = pyramid::LayerLayout { side: self.plan.height.tile[0] };
         let ([w, _], [ox, oy], n) = (layout.layer_size(), layout.origin(level), layout.side >> level);
-        let at = |i: u32, j: u32| pyramid::PyramidCell::decode(texels[((oy + j) * w + ox + i) as usize]);
+        let at = |i: u32, j: u32| {
+            let stored = texels[((oy + j) * w + ox + i) as usize];
+            if level == 0 {
+                (stored, true)
+            } else {
+                pyramid::PyramidCell::decode(stored)
+            }
+        };
         Ok((0..n).flat_map(|j| (0..n).map(move |i| (i, j))).map(|(i, j)| at(i, j)).collect())
     }
 
@@ -425,7 +420,6 @@ impl GpuScene {
 /// A scene's textures, uploaded.
 struct Uploaded {
     heightmap: wgpu::Texture,
-    pyramid: wgpu::Texture,
     color: wgpu::Texture,
     facade: wgpu::Texture,
     facade_map: wgpu::Texture,
@@ -482,7 +476,6 @@ impl TextureViews {
             facade: &self.facade,
             facade_map: &self.facade_map,
             tiles: &self.tiles,
-            pyramid: &self.pyramid,
             tile_table: &self.tile_table,
         }
     }

@@ -18,19 +18,23 @@
 //! maximum, the height of its box in the volume proxy. Texels past the scene's edge
 //! (the padding of a short last tile) count as height 0, so they never raise a cell.
 //!
-//! ## Storage: an atlas, not mip levels
-//! Levels 1 and up are packed side by side into one layer of a second array texture
-//! ([`AtlasLayout`]), read with `textureLoad` at mip level 0, rather than kept in the
-//! heightmap's own mip levels. A walk reads a different level in each pixel, and
-//! llvmpipe's GL driver (Mesa 22) fetches every pixel of a SIMD group from one
-//! pixel's mip level when the level varies across the group; coordinates may vary
-//! freely everywhere. The atlas stores one 16-bit word per cell ([`PyramidCell::encode`],
-//! R16Uint): the maximum as a half float rounded **up** to the next one
-//! ([`round_up_f16`]), so a cell's stored maximum is never below the true one and no
-//! cell the ray touches is ever skipped, with the flat flag in the sign bit, which a
-//! maximum of non-negative heights never needs. Where a hit is found (at level 0, or on
-//! a flat cell) the height is read from the heightmap itself, at full f32 precision.
-//! The atlas is 3/8 of a tile's texels at half the bytes: 3/16 of the heightmap's size.
+//! ## Storage: beside the heights, not in mip levels
+//! Levels 1 and up are packed beside level 0 in the heightmap's own layer
+//! ([`LayerLayout`]: level 1 to the right of the heights, the later ones in a row below
+//! it), read with `textureLoad` at mip level 0, rather than kept in mip levels. A walk
+//! reads a different level in each pixel, and llvmpipe's GL driver (Mesa 22) fetches
+//! every pixel of a SIMD group from one pixel's mip level when the level varies across
+//! the group; coordinates may vary freely everywhere. And one texture for every level
+//! makes a step of the walk one read, whatever its level: a GPU's lockstep lanes and a
+//! software rasteriser's masked SIMD pay every read a step could take, so a walk whose
+//! level 0 and higher levels lay in two textures, with the exact height of a flat cell
+//! in a third place, paid three reads a step (issue 21).
+//!
+//! Each cell is an f32 ([`PyramidCell::encode`]): its maximum, exactly, with the flat flag
+//! in the sign bit, which a maximum of non-negative heights never needs (flat open
+//! ground is `-0.0`). So a flat cell's height is read with the cell, at full precision,
+//! at any level. The pyramid adds half a tile's width to each layer: the heightmap's
+//! layers are 1.5 times as large.
 
 use crate::tiles::TileGrid;
 
@@ -40,29 +44,32 @@ pub fn level_count(side: u32) -> u32 {
     side.max(1).ilog2() + 1
 }
 
-/// Where each level of a tile's pyramid lies in its atlas layer: level 1 (`side / 2`
-/// square) at the origin, levels 2 and up in a row below it, each right after the one
-/// before. Keep in sync with `max_height` in `shaders/shared/volume_proxy.wgsl`.
+/// Where each level of a tile's pyramid lies in its heightmap layer: level 0 (the
+/// tile's `side` square of heights) at the origin, level 1 (`side / 2` square) to its
+/// right, levels 2 and up in a row below level 1, each right after the one before. Keep
+/// in sync with `pyramid_cell` in `shaders/shared/pyramid.wgsl` and the page's
+/// `tile.js`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct AtlasLayout {
+pub struct LayerLayout {
     /// The tile's side in texels, a power of two.
     pub side: u32,
 }
 
-impl AtlasLayout {
-    /// An atlas layer's width and height: `side / 2` by `side / 2 + side / 4` (1x1 for
-    /// tiles of one texel, which have no level above 0).
+impl LayerLayout {
+    /// A layer's width and height: `side + side / 2` by `side` (a tile of one texel has
+    /// no level above 0: 1x1).
     pub fn layer_size(&self) -> [u32; 2] {
-        [(self.side / 2).max(1), (self.side / 2 + self.side / 4).max(1)]
+        let side = self.side.max(1);
+        [side + side / 2, side]
     }
 
-    /// The first texel of level `level` (1 and up) in the layer.
+    /// The first texel of level `level` in the layer.
     pub fn origin(&self, level: u32) -> [u32; 2] {
-        let half = self.side / 2;
-        if level <= 1 {
-            [0, 0]
-        } else {
-            [half - (self.side >> (level - 1)), half]
+        let (side, half) = (self.side, self.side / 2);
+        match level {
+            0 => [0, 0],
+            1 => [side, 0],
+            _ => [side + half - (side >> (level - 1)), half],
         }
     }
 }
@@ -77,7 +84,7 @@ pub struct PyramidCell {
 }
 
 /// The sign bit of a stored cell: set where the cell is flat.
-const FLAT_BIT: u16 = 0x8000;
+const FLAT_BIT: u32 = 0x8000_0000;
 
 impl PyramidCell {
     /// A single texel of height `h`.
@@ -97,21 +104,17 @@ impl PyramidCell {
         PyramidCell { max, min }
     }
 
-    /// The atlas word: the maximum as a half float rounded up, the flat flag in the
-    /// sign bit. Keep in sync with `pyramid_cell` in `shaders/shared/volume_proxy.wgsl`.
-    pub fn encode(&self) -> u16 {
-        let bits = round_up_f16(self.max.max(0.0)).to_bits() & !FLAT_BIT;
-        if self.is_flat() {
-            bits | FLAT_BIT
-        } else {
-            bits
-        }
+    /// The stored cell: the maximum, exactly (never below 0), with the flat flag in the
+    /// sign bit. Keep in sync with `pyramid_cell` in `shaders/shared/pyramid.wgsl`.
+    pub fn encode(&self) -> f32 {
+        let bits = if self.max > 0.0 { self.max.to_bits() } else { 0 };
+        f32::from_bits(if self.is_flat() { bits | FLAT_BIT } else { bits })
     }
 
-    /// What a stored word says: the stored maximum (rounded up) and whether the cell
-    /// is flat.
-    pub fn decode(word: u16) -> (f32, bool) {
-        (half::f16::from_bits(word & !FLAT_BIT).to_f32(), word & FLAT_BIT != 0)
+    /// What a stored cell says: its maximum and whether it is flat.
+    pub fn decode(stored: f32) -> (f32, bool) {
+        let bits = stored.to_bits();
+        (f32::from_bits(bits & !FLAT_BIT), bits & FLAT_BIT != 0)
     }
 }
 
@@ -154,15 +157,22 @@ pub fn tile_levels(grid: &TileGrid, heights: &[f32], layer: u32) -> Vec<Vec<Pyra
     levels
 }
 
-/// The atlas layer of ground tile `layer`: its levels 1 and up packed as
-/// [`AtlasLayout`] says, each cell as [`PyramidCell::encode`] writes it, row-major;
-/// texels no level uses are 0.
-pub fn tile_atlas(grid: &TileGrid, heights: &[f32], layer: u32) -> Vec<u16> {
-    let layout = AtlasLayout { side: grid.tile[0] };
+/// The heightmap layer of ground tile `layer`: its heights (level 0, as
+/// [`TileGrid::layer_texels`] cuts them) and its levels 1 and up, placed as
+/// [`LayerLayout`] says, each cell as [`PyramidCell::encode`] writes it; row-major,
+/// texels no level uses 0.
+pub fn tile_layer(grid: &TileGrid, heights: &[f32], layer: u32) -> Vec<f32> {
+    let side = grid.tile[0];
+    let layout = LayerLayout { side };
     let [w, h] = layout.layer_size();
-    let mut out = vec![0u16; (w * h) as usize];
+    let mut out = vec![0.0f32; (w * h) as usize];
+    let level0 = grid.layer_texels(heights, layer);
+    for (row, texels) in level0.chunks(side as usize).enumerate() {
+        let at = row * w as usize;
+        out[at..at + texels.len()].copy_from_slice(texels);
+    }
     for (k, level) in tile_levels(grid, heights, layer).iter().enumerate() {
-        let n = grid.tile[0] >> (k + 1);
+        let n = side >> (k + 1);
         let [ox, oy] = layout.origin(k as u32 + 1);
         for j in 0..n {
             for i in 0..n {
@@ -171,21 +181,6 @@ pub fn tile_atlas(grid: &TileGrid, heights: &[f32], layer: u32) -> Vec<u16> {
         }
     }
     out
-}
-
-/// The smallest half float not below `v` (for `v` in the half floats' range): a
-/// stored maximum that never undercuts the true one.
-pub fn round_up_f16(v: f32) -> half::f16 {
-    let h = half::f16::from_f32(v);
-    if h.to_f32() >= v || !v.is_finite() {
-        h
-    } else if h.to_bits() & 0x8000 == 0 {
-        half::f16::from_bits(h.to_bits() + 1)
-    } else if h.to_bits() == 0x8001 {
-        half::f16::from_bits(0)
-    } else {
-        half::f16::from_bits(h.to_bits() - 1)
-    }
 }
 
 #[cfg(test)]
@@ -237,12 +232,12 @@ mod tests {
     }
 
     #[test]
-    fn the_atlas_packs_every_level_without_overlap() {
-        for side in [2u32, 4, 8, 16, 512] {
-            let layout = AtlasLayout { side };
+    fn the_layer_packs_every_level_without_overlap() {
+        for side in [1u32, 2, 4, 8, 16, 512] {
+            let layout = LayerLayout { side };
             let [w, h] = layout.layer_size();
             let mut used = vec![false; (w * h) as usize];
-            for level in 1..level_count(side) {
+            for level in 0..level_count(side) {
                 let n = side >> level;
                 let [ox, oy] = layout.origin(level);
                 for j in 0..n {
@@ -254,27 +249,47 @@ mod tests {
                 }
             }
         }
-        assert_eq!(AtlasLayout { side: 512 }.layer_size(), [256, 384]);
+        assert_eq!(LayerLayout { side: 512 }.layer_size(), [768, 512]);
+        assert_eq!(LayerLayout { side: 1 }.layer_size(), [1, 1]);
     }
 
     #[test]
-    fn a_stored_word_keeps_the_flat_flag_and_a_maximum_not_below_the_true_one() {
-        for (max, min) in [(0.0, 0.0), (0.37, 0.37), (0.37, 0.1), (1.0, 0.0), (1.0, 1.0), (1e-6, 0.0)] {
+    fn a_stored_cell_keeps_the_flat_flag_and_the_exact_maximum() {
+        for (max, min) in [(0.0, 0.0), (0.37, 0.37), (0.37, 0.1), (1.0, 0.0), (1.0, 1.0), (1e-6, 0.0), (1e-40, 1e-40)] {
             let cell = PyramidCell { max, min };
-            let (stored, flat) = PyramidCell::decode(cell.encode());
-            assert_eq!(flat, max == min, "{cell:?}");
-            assert!(stored >= max && stored - max <= max * 1e-3 + 1e-7, "{cell:?} -> {stored}");
+            let stored = cell.encode();
+            assert_eq!(PyramidCell::decode(stored), (max, max == min), "{cell:?}");
+            assert_eq!(stored.is_sign_negative(), max == min, "{cell:?}");
         }
     }
 
     #[test]
-    fn stored_maxima_never_undercut_the_true_ones() {
-        for i in 0..=65535u32 {
-            let v = i as f32 / 65535.0;
-            let h = round_up_f16(v).to_f32();
-            assert!(h >= v && h - v <= v * 1e-3 + 1e-7, "{v} -> {h}");
+    fn a_layer_holds_the_heights_and_every_level_where_the_layout_says() {
+        let (w, h) = (21usize, 13usize);
+        let heights: Vec<f32> = (0..w * h).map(|i| if i % 5 == 0 { 0.0 } else { (i % 17) as f32 * 0.125 }).collect();
+        let limits = TileLimits { max_side: 8192, max_layers: 256 };
+        let grid = TileGrid::plan_pow2("heightmap", [w as u32, h as u32], 8, limits).unwrap();
+        let layout = LayerLayout { side: 8 };
+        let [lw, _] = layout.layer_size();
+        for layer in 0..grid.tile_count() {
+            let stored = tile_layer(&grid, &heights, layer);
+            let texels = grid.layer_texels(&heights, layer);
+            for j in 0..8 {
+                for i in 0..8 {
+                    assert_eq!(stored[(j * lw + i) as usize], texels[(j * 8 + i) as usize]);
+                }
+            }
+            for (k, level) in tile_levels(&grid, &heights, layer).iter().enumerate() {
+                let n = 8 >> (k + 1);
+                let [ox, oy] = layout.origin(k as u32 + 1);
+                for j in 0..n {
+                    for i in 0..n {
+                        let cell = level[(j * n + i) as usize];
+                        let got = PyramidCell::decode(stored[((oy + j) * lw + ox + i) as usize]);
+                        assert_eq!(got, (cell.max, cell.is_flat()), "layer {layer} level {} ({i}, {j})", k + 1);
+                    }
+                }
+            }
         }
-        assert_eq!(round_up_f16(0.0).to_f32(), 0.0);
-        assert_eq!(round_up_f16(1.0).to_f32(), 1.0);
     }
 }

@@ -16,11 +16,10 @@ use protrude::tileset::TileData;
 /// One tile's layers as a cache slot holds them, made on a loader thread.
 #[derive(Clone, Debug)]
 pub struct SlotLayers {
-    /// Heights, heightmap units, the tile's side squared (a short tile's padding repeats
-    /// its last column and row, as in a scene uploaded whole).
+    /// The heightmap layer ([`pyramid::tile_layer`]): heights, heightmap units, the
+    /// tile's side squared (a short tile's padding repeats its last column and row, as
+    /// in a scene uploaded whole), with the tile's maximum pyramid beside them.
     pub heights: Vec<f32>,
-    /// The maximum pyramid's atlas layer ([`pyramid::tile_atlas`]).
-    pub pyramid: Vec<u16>,
     /// The colour layer, apron included (edges repeated), and its mip levels below it.
     pub colour: Vec<Vec<[u8; 4]>>,
     /// The facade map, the tile's side squared, where the tileset has one.
@@ -52,8 +51,7 @@ pub fn slot_layers(tile: &TileData, side: u32, colour_ratio: u32) -> Result<Slot
     };
     let heights = crop(&tile.heights);
     let grid = TileGrid { size: [vw, vh], tile: [side, side], apron: 0 };
-    let pyramid = pyramid::tile_atlas(&grid, &heights, 0);
-    let heights = grid.layer_texels(&heights, 0);
+    let heights = pyramid::tile_layer(&grid, &heights, 0);
     let cs = (side * colour_ratio) as usize;
     let (cw, ch) = valid(colour_ratio as usize);
     let colour: Vec<[u8; 4]> =
@@ -68,5 +66,5 @@ pub fn slot_layers(tile: &TileData, side: u32, colour_ratio: u32) -> Result<Slot
             (0..vh as usize).flat_map(|j| f[j * side as usize..][..vw as usize].iter().copied()).collect();
         grid.layer_texels(&texels, 0)
     });
-    Ok(SlotLayers { heights, pyramid, colour: chain, facade, tallest: tile.tallest() })
+    Ok(SlotLayers { heights, colour: chain, facade, tallest: tile.tallest() })
 }

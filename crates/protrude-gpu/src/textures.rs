@@ -18,10 +18,15 @@ pub(crate) fn upload_distance(ctx: &GpuContext, field: &DistanceField) -> wgpu::
     texture.create_view(&Default::default())
 }
 
-/// Uploads the heightmap's maximum pyramid (`plan`): one atlas layer per ground tile
-/// of `grid` ([`pyramid`]).
-pub(crate) fn upload_pyramid(ctx: &GpuContext, plan: &TexturePlan, grid: &TileGrid, heights: &[f32]) -> wgpu::Texture {
-    upload_layers(ctx, plan, |layer| pyramid::tile_atlas(grid, heights, layer))
+/// Uploads the heightmap (`plan`): one layer per ground tile of `grid`, its heights
+/// with its maximum pyramid beside them ([`pyramid::tile_layer`]).
+pub(crate) fn upload_heightmap(
+    ctx: &GpuContext,
+    plan: &TexturePlan,
+    grid: &TileGrid,
+    heights: &[f32],
+) -> wgpu::Texture {
+    upload_layers(ctx, plan, |layer| pyramid::tile_layer(grid, heights, layer))
 }
 
 /// Uploads a tiled texture (`plan`): one layer of a 2D array texture per tile of

@@ -17,11 +17,9 @@ use crate::uniforms::{SceneTiles, UniformScene};
 use protrude::{ColorTexture, Heightfield, Scene};
 use std::borrow::Cow;
 
-/// The heightmap's format: heights in heightmap units, read with `textureLoad`.
+/// The heightmap's format: heights in heightmap units, and beside them each tile's
+/// maximum pyramid ([`pyramid::PyramidCell::encode`]), read with `textureLoad`.
 pub const HEIGHTMAP_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
-/// The maximum pyramid's format: 16-bit words, the maximum and the flat flag
-/// ([`pyramid::PyramidCell::encode`]).
-pub const PYRAMID_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R16Uint;
 /// The colour texture's, the facade map's and the facade atlas's format: the stored
 /// 8-bit values, unconverted (see [`crate::mips`]).
 pub const RGBA8_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -58,7 +56,7 @@ impl TexturePlan {
 /// One ground tile in the plan's tile table.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GroundTilePlan {
-    /// Its array layer (the heightmap's, the pyramid's).
+    /// Its array layer (the heightmap's, with its pyramid).
     pub layer: u32,
     /// The first whole-heightmap texel it holds.
     pub start: [u32; 2],
@@ -127,7 +125,9 @@ impl UploadPlan {
         let map = facade_map_of(scene);
         let t = tiling.tile_texels;
         let color_tile = (t / COLOR_APRON).max(1) * COLOR_APRON;
-        let height = TileGrid::plan_pow2("heightmap", [hf.width(), hf.height()], t, limits)?;
+        // A heightmap layer is its tile and, beside it, half a tile of pyramid.
+        let height_limits = TileLimits { max_side: limits.max_side / 3 * 2, ..limits };
+        let height = TileGrid::plan_pow2("heightmap", [hf.width(), hf.height()], t, height_limits)?;
         // Colour tiles a multiple of the apron wide, so the mip levels of every layer
         // line up with those of one big texture (crate::mips).
         let color = TileGrid::plan("colour texture", [tex.width(), tex.height()], color_tile, COLOR_APRON, limits)?;
@@ -190,22 +190,11 @@ impl UploadPlan {
         self.slots.unwrap_or_else(|| self.height.tile_count())
     }
 
-    /// The heightmap's layers.
+    /// The heightmap's layers: each tile's heights and its maximum pyramid beside them
+    /// ([`pyramid::LayerLayout`]).
     pub fn heightmap(&self) -> TexturePlan {
-        tiled("heightmap", HEIGHTMAP_FORMAT, &self.height, self.slots, 1, 4)
-    }
-
-    /// The maximum pyramid's atlas layers (levels 1 and up of each ground tile,
-    /// [`crate::pyramid`]).
-    pub fn pyramid(&self) -> TexturePlan {
-        TexturePlan {
-            label: "height pyramid",
-            format: PYRAMID_FORMAT,
-            layer_size: pyramid::AtlasLayout { side: self.height.tile[0] }.layer_size(),
-            layers: self.ground_layers(),
-            mip_levels: 1,
-            texel_bytes: 2,
-        }
+        let layer_size = pyramid::LayerLayout { side: self.height.tile[0] }.layer_size();
+        TexturePlan { layer_size, ..tiled("heightmap", HEIGHTMAP_FORMAT, &self.height, self.slots, 1, 4) }
     }
 
     /// The colour texture's layers, with their mip levels.
@@ -236,7 +225,7 @@ impl UploadPlan {
     /// pyramid, colour texture and facade map, layers padded to whole tiles, aprons
     /// included).
     pub fn tiled_texture_bytes(&self) -> u64 {
-        self.heightmap().bytes() + self.pyramid().bytes() + self.color_texture().bytes() + self.facade_map().bytes()
+        self.heightmap().bytes() + self.color_texture().bytes() + self.facade_map().bytes()
     }
 
     /// The traversal cap of `protruded-exact` for this plan's ground tiles: a ray

@@ -14,7 +14,6 @@ use common::random::{random_camera, random_scene, Kind, Placement, Rng};
 use common::{dump, for_each_backend, TestGpu};
 use glam::{Vec2, Vec3};
 use protrude::{BaseQuad, Camera, ColorTexture, Frame, Heightfield, ImageSize, Lighting, Method, PixelClass, Scene};
-use protrude_gpu::pyramid::round_up_f16;
 use protrude_gpu::Tiling;
 use protrude_truth::measure::with_facades;
 use protrude_truth::{compare, Metrics};
@@ -330,13 +329,13 @@ fn the_pyramid_on_the_gpu_is_the_maximum_of_the_texels_under_each_cell() {
                         if level == 0 && !inside {
                             continue; // level 0's padding is never read
                         }
-                        let want = (if level == 0 { expect } else { round_up_f16(expect).to_f32() }, expect == low);
+                        let want = (expect, expect == low);
                         assert_eq!(got, want, "[{}] layer {layer} level {level} cell ({i}, {j})", gpu.name);
                     }
                 }
             }
         }
-        assert!(gpu_scene.pyramid_bytes() * 3 <= gpu_scene.heightmap_bytes(), "the pyramid adds at most a third");
+        assert_eq!(gpu_scene.height_level0_bytes() * 3, gpu_scene.heightmap_bytes() * 2, "the pyramid adds half");
     });
 }
 

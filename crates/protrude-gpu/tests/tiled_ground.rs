@@ -237,7 +237,10 @@ fn textures_larger_than_the_device_allows_are_tiled_not_refused() {
         |limits| limits.max_texture_dimension_2d = 256,
         |gpu| {
             let uploaded = gpu.renderer.upload_tiled(&scene, Tiling::WHOLE).expect("tiled, never refused");
-            assert_eq!(uploaded.ground_tiles().counts(), [4, 4]);
+            // A heightmap layer holds its tile's pyramid beside the heights (1.5 tiles
+            // wide): 128-texel tiles in 192-texel layers.
+            assert_eq!(uploaded.ground_tiles().counts(), [8, 8]);
+            assert_eq!(uploaded.plan().heightmap().layer_size, [192, 128]);
             // The colour layers carry a 16-texel apron: 224-texel tiles in 256-texel layers.
             assert_eq!(uploaded.color_tiles().layer_size(), [256, 256]);
             for (k, &method) in methods.iter().enumerate() {

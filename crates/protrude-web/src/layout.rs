@@ -442,12 +442,12 @@ mod tests {
         assert_eq!(f("height_scale").offset as usize, std::mem::offset_of!(FrameUniforms, height_scale));
         assert_eq!(f("tile_bounds").scalar, "u32");
         assert_eq!(layout.tiles.size as usize, std::mem::size_of::<SceneTiles>());
-        // Every binding the renderer declares is exported, the pyramid as uint.
-        assert_eq!(layout.bindings.len(), 10);
-        assert_eq!(layout.bindings[8].ty, "uint");
-        assert_eq!(layout.bindings[8].name, "height_pyramid");
+        // Every binding the renderer declares is exported (the heightmap holds the
+        // pyramid: no binding 8).
+        assert_eq!(layout.bindings.len(), 9);
+        assert!(layout.bindings.iter().all(|b| b.name != "height_pyramid"));
         // The tile table of a streamed tileset: a placeholder the page binds, never reads.
-        assert_eq!((layout.bindings[9].name.as_str(), layout.bindings[9].ty.as_str()), ("tile_table", "uint"));
+        assert_eq!((layout.bindings[8].name.as_str(), layout.bindings[8].ty.as_str()), ("tile_table", "uint"));
         assert_eq!(layout.bindings[0].name, "frame");
         assert_eq!(layout.targets[0], "rgba8unorm");
     }
@@ -457,7 +457,7 @@ mod tests {
         let frame: FrameUniforms = bytemuck::Zeroable::zeroed();
         let layout = Layout::new(bytemuck::bytes_of(&frame), &[0; std::mem::size_of::<SceneTiles>()]).unwrap();
         // Textures: r32float is sampled as unfilterable-float (no float32-filterable
-        // needed), the pyramid's r16uint as uint; every view dimension is core.
+        // needed), the tile table's r32uint as uint; every view dimension is core.
         for b in layout.bindings.iter().filter(|b| b.kind == "texture") {
             assert!(["float", "unfilterable-float", "uint"].contains(&b.ty.as_str()), "{b:?}");
             assert!(["2d", "2d-array", "3d"].contains(&b.view_dimension.as_deref().unwrap()), "{b:?}");

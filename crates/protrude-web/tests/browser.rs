@@ -314,9 +314,9 @@ fn the_page_shows_an_error_panel_instead_of_a_blank_canvas() {
     assert!(e.starts_with("Shader compile error") && e.contains("undeclared_thing"), "{e}");
     std::fs::write(&texture, good).unwrap();
     // A file the page needs is missing.
-    std::fs::remove_file(dir.join("textures/pyramid-0.png")).unwrap();
+    std::fs::remove_file(dir.join("textures/heightmap-0.png")).unwrap();
     let e = error("", true);
-    assert!(e.starts_with("Failed to fetch") && e.contains("pyramid-0.png") && e.contains("404"), "{e}");
+    assert!(e.starts_with("Failed to fetch") && e.contains("heightmap-0.png") && e.contains("404"), "{e}");
 }
 
 #[test]

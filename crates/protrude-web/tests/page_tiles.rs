@@ -64,7 +64,6 @@ async function tileResult(archive, level, x, y, c) {
     }
     out.tileLevel = tile.level;
     out.heights = fnv(u8(layers.heights));
-    out.pyramid = fnv(u8(layers.pyramid));
     out.colour = layers.colour.map((m) => [m.width, m.height, fnv(m.bytes)]);
     out.facade = layers.facade === null ? null : fnv(layers.facade);
     out.tallest = layers.tallest;
@@ -255,7 +254,6 @@ fn hashes(l: &SlotLayers) -> Value {
         .collect();
     json!({
         "heights": fnv(l.heights.iter().flat_map(|v| v.to_le_bytes())),
-        "pyramid": fnv(l.pyramid.iter().flat_map(|v| v.to_le_bytes())),
         "colour": colour,
         "facade": l.facade.as_ref().map(|f| fnv(f.iter().flatten().copied())),
         "tallest": l.tallest,
@@ -289,7 +287,7 @@ fn check_tiles(page: &Value, rust: &[RustTile], exact_colour: bool) -> Vec<(Vec<
                 }
             }
         }
-        for key in ["heights", "pyramid", "colour", "facade", "tallest"] {
+        for key in ["heights", "colour", "facade", "tallest"] {
             assert_eq!(got[key], expected[key], "{at}: {key} differ (page, Rust)");
         }
     }

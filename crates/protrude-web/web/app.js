@@ -12,7 +12,7 @@
 // (headless browsers present no WebGPU canvas); &report=1 also posts the pixels and
 // the uniform bytes to the server's /report, where the browser test reads them.
 
-import { decodePng, texelBytes } from './png.js';
+import { decodePng } from './png.js';
 import { pack, frameValues, cameraOf } from './uniforms.js';
 import { add, sub, scale, normalize, cross, length, Camera } from './camera.js';
 import { openArchive } from './pmtiles.js';
@@ -124,9 +124,10 @@ async function loadTexture(device, tex, label) {
     label, size: [w, h, is3d ? d : tex.files.length], format: tex.format, dimension: is3d ? '3d' : '2d', mipLevelCount: levels,
     usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
   });
-  const texel = { r32float: 4, r16uint: 2, rgba8unorm: 4, r8unorm: 1 }[tex.format];
+  const texel = { r32float: 4, rgba8unorm: 4, r8unorm: 1 }[tex.format];
   pngs.forEach((png, layer) => {
-    const bytes = texelBytes(png, tex.encoding);
+    // Every encoding is stored as uploaded (f32-rgba8: the f32's little-endian bytes as r, g, b, a).
+    const bytes = png.data;
     const rows = is3d ? h : png.height;
     device.queue.writeTexture({ texture, origin: [0, 0, is3d ? 0 : layer] }, bytes,
       { bytesPerRow: w * texel, rowsPerImage: rows }, [w, rows, is3d ? d : 1]);
@@ -563,7 +564,6 @@ async function openStream(device, scene, maxLayers) {
   const hasFacade = archive.meta.has_facade;
   const textures = {
     heightmap: layers(T.heightmap, 'heightmap slots'),
-    pyramid: layers(T.pyramid, 'height pyramid slots'),
     color: layers(T.color, 'colour slots'),
     facadeMap: hasFacade ? layers(T.facade_map, 'facade map slots') : device.createTexture({ label: 'no facade map', size: [1, 1, 1], format: T.facade_map.format, usage }),
     tileTable: device.createTexture({ label: 'tile table', size: T.tile_table.size, format: T.tile_table.format, usage }),
@@ -659,11 +659,10 @@ async function main() {
   // A tileset streams its ground into textures of the cache's slots; a scene's textures
   // are downloaded whole.
   const stream = scene.tileset ? await openStream(device, scene, device.limits.maxTextureArrayLayers) : null;
-  const [heightmap, pyramid, color, facadeMap] = stream
-    ? [stream.textures.heightmap, stream.textures.pyramid, stream.textures.color, stream.textures.facadeMap]
+  const [heightmap, color, facadeMap] = stream
+    ? [stream.textures.heightmap, stream.textures.color, stream.textures.facadeMap]
     : await Promise.all([
-      loadTexture(device, T.heightmap, 'heightmap'), loadTexture(device, T.pyramid, 'height pyramid'),
-      loadTexture(device, T.color, 'colour texture'), loadTexture(device, T.facade_map, 'facade map'),
+      loadTexture(device, T.heightmap, 'heightmap'), loadTexture(device, T.color, 'colour texture'), loadTexture(device, T.facade_map, 'facade map'),
     ]);
   // As natively: a 1x1x1 distance texture until the distance method first draws, and
   // the mesh loaded the first time the mesh method does.
@@ -692,7 +691,7 @@ async function main() {
   const resources = {
     frame: { buffer: frameBuffer }, heightmap: heightmap.createView(array), color_map: color.createView(array), color_sampler: sampler,
     distance_map: placeholder.createView(), facade_atlas: facadeAtlas.createView(), facade_map: facadeMap.createView(array),
-    tiles: { buffer: tiles }, height_pyramid: pyramid.createView(array), tile_table: tileTable.createView(),
+    tiles: { buffer: tiles }, tile_table: tileTable.createView(),
   };
   const bindGroupWith = (distanceView) => device.createBindGroup({
     label: 'scene', layout,

@@ -1,7 +1,7 @@
 // A small PNG decoder (non-interlaced, 8 or 16 bits, grey or RGBA), so the page gets
 // the exporter's bytes exactly: the browser's own decoders may convert colour spaces
-// and premultiply alpha, which would change the heightmap's f32 bits and the pyramid's
-// 16-bit words. Inflate is the browser's DecompressionStream ("deflate" is zlib).
+// and premultiply alpha, which would change the heightmap's f32 bits (its pyramid's
+// flat flags among them). Inflate is the browser's DecompressionStream ("deflate" is zlib).
 
 const CHANNELS = { 0: 1, 2: 3, 4: 2, 6: 4 };
 
@@ -58,15 +58,3 @@ export async function decodePng(bytes, name) {
   return { width, height, depth, channels, data };
 }
 
-/** The texels of a decoded PNG as the GPU format wants them (little-endian words). */
-export function texelBytes(png, encoding) {
-  if (encoding === 'u16-grey16') {
-    // PNG stores 16-bit samples big-endian; r16uint wants little-endian.
-    const out = new Uint8Array(png.data.length);
-    for (let i = 0; i < out.length; i += 2) { out[i] = png.data[i + 1]; out[i + 1] = png.data[i]; }
-    return out;
-  }
-  // f32-rgba8 (the f32's little-endian bytes as r, g, b, a), rgba8 and grey8 slices
-  // are stored as uploaded.
-  return png.data;
-}

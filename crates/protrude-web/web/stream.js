@@ -160,7 +160,7 @@ const IN_FLIGHT = 6;
 
 /**
  * A tileset drawn from a fixed-size GPU tile cache (the module's comment). `textures`
- * are the scene's ground textures, `slots` layers deep (heightmap, pyramid, color,
+ * are the scene's ground textures, `slots` layers deep (heightmap with its pyramid, color,
  * facadeMap) and the tile table; `options` { maxErrorPx, slots, pinnedLevels, apron,
  * colourSide (a colour tile's side at mip 0, apron excluded), mipLevels }.
  */
@@ -318,8 +318,7 @@ export class TileStream {
     const q = this.device.queue, T = this.textures, side = this.meta.tile_side;
     const layer = (texture, data, w, h, bytes, mipLevel = 0) => q.writeTexture({ texture, mipLevel, origin: [0, 0, slot] }, data,
       { bytesPerRow: w * bytes, rowsPerImage: h }, [w, h, 1]);
-    layer(T.heightmap, layers.heights, side, side, 4);
-    layer(T.pyramid, layers.pyramid, T.pyramid.width, T.pyramid.height, 2);
+    layer(T.heightmap, layers.heights, T.heightmap.width, T.heightmap.height, 4);
     layers.colour.forEach((m, level) => layer(T.color, m.bytes, m.width, m.height, 4, level));
     if (layers.facade) layer(T.facadeMap, layers.facade, side, side, 4);
   }

@@ -4,7 +4,7 @@
 // Keep in sync with (each of those Rust files has a note pointing here):
 // - decodeTile: TileData::decode in crates/protrude/src/tileset/tile.rs;
 // - slotLayers: slot_layers in crates/protrude-gpu/src/slot.rs, with TileGrid::layer_texels
-//   (crates/protrude-gpu/src/tiles.rs), pyramid::tile_atlas (pyramid.rs) and
+//   (crates/protrude-gpu/src/tiles.rs), pyramid::tile_layer and LayerLayout (pyramid.rs) and
 //   mips::box_chain (mips.rs);
 // - COLOR_MIP_LEVELS and COLOR_APRON: crates/protrude-gpu/src/mips.rs.
 
@@ -18,7 +18,6 @@ export const COLOR_APRON = 1 << (COLOR_MIP_LEVELS - 1);
 const TILE_VERSION = 1;
 const HEADER_BYTES = 24;
 const SECTION = { heights: 1, meanHeights: 2, colourJpeg: 3, colourRaw: 4, facade: 5 };
-const FLAT_BIT = 0x8000;
 
 /** A tile that does not decode: the message says what is wrong. */
 export class TileError extends Error {
@@ -177,8 +176,8 @@ async function unjpeg(body, cs) {
 
 /**
  * @typedef {object} SlotLayers One tile's layers as a cache slot holds them (slot.rs's SlotLayers).
- * @property {Float32Array} heights heightmap units, side² (a short tile's padding repeats its last column and row)
- * @property {Uint16Array} pyramid the maximum pyramid's atlas layer, side/2 x (side/2 + side/4)
+ * @property {Float32Array} heights the heightmap layer, (side + side/2) x side: heightmap units, side² (a short
+ *   tile's padding repeats its last column and row), with the maximum pyramid beside them (pyramid.rs's tile_layer)
  * @property {{bytes: Uint8Array, width: number, height: number}[]} colour RGBA: level 0 with its apron, then its box-filtered mip levels
  * @property {Uint8Array|null} facade the facade map RGBA, side², or null
  * @property {number} tallest the tile's tallest quantised height
@@ -199,21 +198,23 @@ export function slotLayers(tile, side, colourRatio) {
     throw new TileError(`a ${tile.side}x${tile.side} texel tile (${vw}x${vh} valid, colour ratio ${tile.colourRatio}) in a tileset of ${side}-texel tiles, ratio ${colourRatio}`);
   }
   const q = tile.heights;
-  // Heights: the valid part, its last column and row repeated (TileGrid::layer_texels, no apron).
+  // Heights: the valid part, its last column and row repeated (TileGrid::layer_texels, no
+  // apron), in a layer with room for the pyramid to their right.
   const values = heightValues();
-  const heights = new Float32Array(side * side);
+  const width = side + (side >> 1);
+  const heights = new Float32Array(width * side);
   for (let y = 0; y < side; y++) {
-    const src = Math.min(y, vh - 1) * side, dst = y * side;
+    const src = Math.min(y, vh - 1) * side, dst = y * width;
     for (let x = 0; x < vw; x++) heights[dst + x] = values[q[src + x]];
     const edge = values[q[src + vw - 1]];
     for (let x = vw; x < side; x++) heights[dst + x] = edge;
   }
-  const pyramid = pyramidAtlas(q, side, vw, vh);
+  writePyramid(heights, width, q, side, vw, vh);
   const cs = side * colourRatio;
   const colour = [apronLayer(tile.colour, cs, vw * colourRatio, vh * colourRatio, COLOR_APRON)];
   colour.push(...boxChain(colour[0].bytes, colour[0].width, colour[0].height, COLOR_MIP_LEVELS));
   const facade = tile.facade === null ? null : apronLayer(tile.facade, side, vw, vh, 0).bytes;
-  return { heights, pyramid, colour, facade, tallest: tile.tallest };
+  return { heights, colour, facade, tallest: tile.tallest };
 }
 
 let HEIGHT_VALUES = null;
@@ -226,39 +227,18 @@ function heightValues() {
   return HEIGHT_VALUES;
 }
 
-let CELL_WORDS = null;
-/** For every quantised height q: the bits of the smallest half float not below height_value(q) (pyramid.rs's round_up_f16). */
-function cellWords() {
-  if (CELL_WORDS === null) {
-    const values = heightValues();
-    CELL_WORDS = new Uint16Array(65536);
-    for (let q = 1; q < 65536; q++) {
-      const v = values[q];
-      if (v < 2 ** -14) {
-        CELL_WORDS[q] = Math.ceil(v * 2 ** 24); // subnormal (1024 is the smallest normal's bits)
-      } else {
-        let e = Math.floor(Math.log2(v));
-        if (2 ** e > v) e--;
-        if (2 ** (e + 1) <= v) e++;
-        CELL_WORDS[q] = ((e + 15) << 10) + Math.ceil((v / 2 ** e) * 1024) - 1024; // 2048 carries into the exponent
-      }
-    }
-  }
-  return CELL_WORDS;
-}
-
 /**
- * The maximum pyramid's atlas layer of a tile (pyramid.rs's tile_atlas of a grid of
- * the valid part in one tile): levels 1 and up, level 1 at the origin, the others in a
- * row below it; padding counts as height 0. Heights are compared as quantised values
- * (height_value is increasing), so each cell's maximum and minimum are exact.
+ * Writes the maximum pyramid of a tile into its heightmap layer `out` (`width` texels a
+ * row; pyramid.rs's tile_layer of a grid of the valid part in one tile): level 1 to the
+ * right of the heights, the others in a row below it (LayerLayout); padding counts as
+ * height 0. Heights are compared as quantised values (height_value is increasing), so
+ * each cell's maximum and minimum are exact; a cell holds its maximum's value, negated
+ * where it is flat (the sign bit: PyramidCell::encode; flat open ground is -0).
  */
-function pyramidAtlas(q, side, vw, vh) {
+function writePyramid(out, width, q, side, vw, vh) {
   const half = side >> 1;
-  const w = Math.max(1, half), h = Math.max(1, half + (side >> 2));
-  const out = new Uint16Array(w * h);
-  if (half === 0) return out;
-  const words = cellWords();
+  if (half === 0) return;
+  const values = heightValues();
   // Level 1 from the heights, padding 0.
   let n = half;
   let max = new Uint16Array(n * n), min = new Uint16Array(n * n);
@@ -279,11 +259,12 @@ function pyramidAtlas(q, side, vw, vh) {
     }
   }
   for (let level = 1; ; level++) {
-    const [ox, oy] = level === 1 ? [0, 0] : [half - (side >> (level - 1)), half];
+    const [ox, oy] = level === 1 ? [side, 0] : [side + half - (side >> (level - 1)), half];
     for (let j = 0; j < n; j++) {
       for (let i = 0; i < n; i++) {
         const k = j * n + i;
-        out[(oy + j) * w + ox + i] = words[max[k]] | (max[k] === min[k] ? FLAT_BIT : 0);
+        const v = values[max[k]];
+        out[(oy + j) * width + ox + i] = max[k] === min[k] ? -v : v;
       }
     }
     if (n === 1) break;
@@ -298,7 +279,6 @@ function pyramidAtlas(q, side, vw, vh) {
     }
     [max, min, n] = [nmax, nmin, m];
   }
-  return out;
 }
 
 /**

@@ -10,8 +10,7 @@
 //!
 //! | texture | PNG | texels |
 //! |---|---|---|
-//! | heightmap (`r32float`) | RGBA 8-bit | each texel's f32, little-endian, in r, g, b, a |
-//! | pyramid atlas (`r16uint`) | grey 16-bit | the 16-bit words |
+//! | heightmap with its pyramid (`r32float`) | RGBA 8-bit | each texel's f32, little-endian, in r, g, b, a |
 //! | colour, facade map, facade atlas (`rgba8unorm`) | RGBA 8-bit | as stored |
 //! | distance field (`r8unorm`, 3D) | grey 8-bit | slices stacked downward |
 //!
@@ -191,15 +190,12 @@ fn view_json(name: &str, c: Camera) -> ViewJson {
 fn write_textures(w: &mut Writer, scene: &Scene, plan: &UploadPlan) -> Result<TexturesJson, WebError> {
     let hf = &scene.heightfield;
     let ground = plan.height;
+    // Each layer: the tile's heights with its maximum pyramid beside them (pyramid.rs).
     let heightmap = w.layers("heightmap", &plan.heightmap(), "f32-rgba8", &ground, |layer| {
-        let texels = ground.layer_texels(hf.values(), layer);
-        let [lw, lh] = ground.layer_size();
+        let texels = pyramid::tile_layer(&ground, hf.values(), layer);
+        let [lw, lh] = plan.heightmap().layer_size;
         let bytes: Vec<u8> = texels.iter().flat_map(|v| v.to_le_bytes()).collect();
         Png::Rgba8 { width: lw, height: lh, bytes }
-    })?;
-    let pyramid = w.layers("pyramid", &plan.pyramid(), "u16-grey16", &ground, |layer| {
-        let [width, height] = plan.pyramid().layer_size;
-        Png::Grey16 { width, height, words: pyramid::tile_atlas(&ground, hf.values(), layer) }
     })?;
     let color_grid = plan.color;
     let color = w.layers("color", &plan.color_texture(), "rgba8", &color_grid, |layer| {
@@ -226,7 +222,7 @@ fn write_textures(w: &mut Writer, scene: &Scene, plan: &UploadPlan) -> Result<Te
         files: vec![w.png("textures/distance.png", Png::Grey8 { width: dw, height: dh * dd, bytes: field.texels })?],
         mip_levels: 1,
     };
-    Ok(TexturesJson { heightmap, pyramid, color, facade_map, facade_atlas, distance, tile_table: None })
+    Ok(TexturesJson { heightmap, color, facade_map, facade_atlas, distance, tile_table: None })
 }
 
 /// Writes the scene's models (their shader and vertices), if it has any.
@@ -284,7 +280,6 @@ fn zlib(name: &str, bytes: &[u8]) -> Result<Vec<u8>, WebError> {
 /// An image to write as PNG.
 enum Png {
     Rgba8 { width: u32, height: u32, bytes: Vec<u8> },
-    Grey16 { width: u32, height: u32, words: Vec<u16> },
     Grey8 { width: u32, height: u32, bytes: Vec<u8> },
 }
 
@@ -399,12 +394,6 @@ impl Writer {
                 .ok_or_else(wrong)?
                 .write_to(&mut buf, image::ImageFormat::Png)
                 .map_err(failed)?,
-            Png::Grey16 { width, height, words } => {
-                image::ImageBuffer::<image::Luma<u16>, _>::from_raw(width, height, words)
-                    .ok_or_else(wrong)?
-                    .write_to(&mut buf, image::ImageFormat::Png)
-                    .map_err(failed)?
-            }
             Png::Grey8 { width, height, bytes } => image::GrayImage::from_raw(width, height, bytes)
                 .ok_or_else(wrong)?
                 .write_to(&mut buf, image::ImageFormat::Png)
@@ -534,7 +523,6 @@ struct ViewJson {
 #[derive(Serialize)]
 struct TexturesJson {
     heightmap: TextureJson,
-    pyramid: TextureJson,
     color: TextureJson,
     facade_map: TextureJson,
     facade_atlas: TextureJson,

@@ -190,7 +190,6 @@ fn slot_textures(w: &mut Writer, plan: &UploadPlan, meta: &TilesetMeta) -> Resul
     let (across, down) = meta.level_tiles(0);
     Ok(TexturesJson {
         heightmap: slots(plan.heightmap())?,
-        pyramid: slots(plan.pyramid())?,
         color: slots(plan.color_texture())?,
         facade_map: slots(plan.facade_map())?,
         facade_atlas: w.facade_atlas(plan)?,

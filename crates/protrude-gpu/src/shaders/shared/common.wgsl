@@ -133,10 +133,12 @@ struct SceneTiles {
 }
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
-// R32Float heights in 0..1, one layer per ground tile. Read with textureLoad (nearest
-// texel): the surface is nearest-texel columns with vertical walls, the same surface
-// the exact CPU tracer intersects. textureLoad also needs no sampler, so R32Float (not
-// filterable on GL) works on every backend.
+// R32Float heights in 0..1, one layer per ground tile, each tile's heights at texels
+// (0, 0) to (side, side) and its maximum pyramid beside them (src/pyramid.rs; read by
+// pyramid.wgsl's pyramid_cell). Read with textureLoad (nearest texel): the surface is
+// nearest-texel columns with vertical walls, the same surface the exact CPU tracer
+// intersects. textureLoad also needs no sampler, so R32Float (not filterable on GL)
+// works on every backend.
 @group(0) @binding(1) var heightmap: texture_2d_array<f32>;
 // The colour texture, one layer per tile, each with an apron of COLOR_APRON texels
 // copied from its neighbours so bilinear filtering is seamless across tiles.
@@ -152,11 +154,6 @@ struct SceneTiles {
 // decimetres, B = levels (protrude's facade map encoding).
 @group(0) @binding(6) var facade_map: texture_2d_array<f32>;
 @group(0) @binding(7) var<uniform> tiles: SceneTiles;
-// The maximum pyramid of each ground tile (src/pyramid.rs), protruded-exact's: its
-// levels 1 and up packed into one R16Uint layer per tile (volume_proxy.wgsl's
-// pyramid_cell reads it): per cell the maximum as half-float bits, rounded up so no
-// maximum is understated, and in bit 15 whether the cell is flat.
-@group(0) @binding(8) var height_pyramid: texture_2d_array<u32>;
 // The tile table of a streamed tileset (issue 23; protrude::tileset::table, src/stream.rs):
 // one texel per level-0 ground tile, saying which array layer (cache slot) holds the
 // tile drawn over it this frame and at what level of detail. A 1x1 placeholder for a
@@ -228,6 +225,12 @@ struct GroundSlot {
 
 // What level-0 ground tile `tile` (its column and row) is drawn from.
 fn ground_slot(tile: vec2<i32>) -> GroundSlot {
+    return ground_slot_across(tile, tile_counts(tiles.height).x);
+}
+
+// ground_slot, the ground's tiles across (`columns`, tile_counts) already known: a walk
+// takes them once a pixel rather than at every step.
+fn ground_slot_across(tile: vec2<i32>, columns: u32) -> GroundSlot {
     let side = vec2<i32>(tiles.height.tile);
     if STREAMED {
         // Bit 31 set, the level in bits 24-28, the slot in bits 0-23; the table is
@@ -237,7 +240,7 @@ fn ground_slot(tile: vec2<i32>) -> GroundSlot {
         let level = (entry >> 24u) & 31u;
         return GroundSlot(entry & 0xffffffu, level, ((tile >> vec2<u32>(level)) << vec2<u32>(level)) * side);
     }
-    return GroundSlot(u32(tile.y) * tile_counts(tiles.height).x + u32(tile.x), 0u, tile * side);
+    return GroundSlot(u32(tile.y) * columns + u32(tile.x), 0u, tile * side);
 }
 
 // The level-0 ground tile that holds level-0 texel `texel` (in range).

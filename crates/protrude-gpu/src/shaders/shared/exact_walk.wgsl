@@ -23,6 +23,8 @@ struct PixelRay {
     d: vec3<f32>,
     // The walk's constants (shared/pyramid_walk.wgsl).
     walk: WalkRay,
+    // The ground's tiles across (tile_counts), taken once a pixel (ground_slot_across).
+    columns: u32,
 }
 
 // The ray of the pixel at `pixel` (framebuffer coordinates). Its walk counts cells
@@ -48,6 +50,7 @@ fn pixel_ray(pixel: vec2<f32>) -> PixelRay {
     r.walk.levels = i32(tiles.height_levels);
     r.walk.top_level = r.walk.levels - 1;
     r.walk.base = vec2<i32>(0);
+    r.columns = tile_counts(tiles.height).x;
     return r;
 }
 
@@ -226,7 +229,7 @@ fn walk_step(r: PixelRay, s: BoxSegment, w: ptr<function, TileWalk>) -> u32 {
     // The level-0 tile the cell lies in, what it is drawn from, and the walk measured
     // from the tile's first texel.
     let tile = tile_of(r, state.cell, state.level);
-    let slot = ground_slot(tile);
+    let slot = ground_slot_across(tile, r.columns);
     if STREAMED {
         state = at_least_level(r, state, i32(slot.level));
     }
@@ -268,7 +271,7 @@ fn walk_step(r: PixelRay, s: BoxSegment, w: ptr<function, TileWalk>) -> u32 {
         }
         here = PyramidCell(-1.0, false);
     }
-    let m = walk_height(state, walk, here, slot, z_low);
+    let m = here.max;
     (*w).m = m;
     (*w).t_exit = t_exit;
     (*w).z_in = z_in;

@@ -3,45 +3,29 @@
 // volume over the tile for every method that stands it on the polygon.
 // #import shared/common.wgsl
 
-// A cell of the maximum pyramid: the largest height under it (never below the true
-// one) and whether every texel under it has that height.
+// A cell of the maximum pyramid: the largest height under it and whether every texel
+// under it has that height.
 struct PyramidCell {
     max: f32,
     flat: bool,
 }
 
 // The maximum pyramid (src/pyramid.rs): cell `cell` of level `level` of ground tile
-// `layer`, tile-local. Level 0 is the heightmap itself (every texel flat); levels 1
-// and up lie in the tile's atlas layer, level 1 at the origin and each later one in a
-// row below it (keep in sync with `AtlasLayout`), each a 16-bit word: half-float bits
-// of the maximum, the flat flag in bit 15 (keep in sync with `PyramidCell::encode`).
-// Both are read at mip level 0: the level varies from pixel to pixel, and a texture's
-// mip level must not (see src/pyramid.rs).
+// `layer`, tile-local. Every level lies in the tile's heightmap layer (keep in sync
+// with `LayerLayout`): level 0, the heights themselves (every texel flat), at the
+// origin; level 1 to its right; each later one in a row below level 1. Above level 0 a
+// cell is its maximum, exactly, with the flat flag in the sign bit (keep in sync with
+// `PyramidCell::encode`). All are read at mip level 0: the level varies from pixel to
+// pixel, and a texture's mip level must not (see src/pyramid.rs). One read, whatever
+// the level, so a step of the walk is one read on lockstep lanes too (issue 21).
 fn pyramid_cell(cell: vec2<i32>, layer: u32, level: i32) -> PyramidCell {
     fetches += 1u;
-    if level == 0 {
-        return PyramidCell(textureLoad(heightmap, cell, layer, 0).r, true);
-    }
-    let half = i32(tiles.height.tile.x) >> 1u;
-    var origin = vec2<i32>(0);
-    if level >= 2 {
-        origin = vec2<i32>(half - (i32(tiles.height.tile.x) >> u32(level - 1)), half);
-    }
-    let word = textureLoad(height_pyramid, origin + cell, layer, 0).r;
-    return PyramidCell(half_to_f32(word & 0x7fffu), (word & 0x8000u) != 0u);
-}
-
-// The value of the non-negative half float with bits `bits` (exact: every half float
-// is an f32). By hand rather than unpack2x16float, which not every shader target
-// accepts on an integer texel.
-fn half_to_f32(bits: u32) -> f32 {
-    let exponent = (bits >> 10u) & 0x1fu;
-    let mantissa = bits & 0x3ffu;
-    if exponent == 0u {
-        // Subnormal: mantissa x 2^-24.
-        return f32(mantissa) * 5.9604645e-8;
-    }
-    return bitcast<f32>(((exponent + 112u) << 23u) | (mantissa << 13u));
+    let side = i32(tiles.height.tile.x);
+    let half = side >> 1u;
+    let row = vec2<i32>(side + half - (side >> u32(max(level - 1, 0))), half);
+    let origin = select(select(row, vec2<i32>(side, 0), level == 1), vec2<i32>(0), level == 0);
+    let bits = bitcast<u32>(textureLoad(heightmap, origin + cell, layer, 0).r);
+    return PyramidCell(bitcast<f32>(bits & 0x7fffffffu), level == 0 || bits >= 0x80000000u);
 }
 
 // Cell `cell` of level `level` (both in level-0 grid terms: the cell covers texels

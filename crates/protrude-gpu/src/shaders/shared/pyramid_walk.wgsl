@@ -9,8 +9,9 @@
 // rises, so it is lowest where it enters a cell, and walks on from tile to tile.
 //
 // A step: where the ray leaves the current cell (walk_exit_times, from boundary
-// coordinates, never accumulated), the height it is compared with there
-// (walk_height), and the move (walk_advance): past a cell the ray stays above, one
+// coordinates, never accumulated), the height it is compared with there (the
+// cell's maximum, exact: a flat cell's is its columns' height), and the move
+// (walk_advance): past a cell the ray stays above, one
 // level up where the step leaves the parent block; into the child the ray is in,
 // where it may not; or the end of the walk.
 // #import shared/pyramid.wgsl
@@ -90,22 +91,8 @@ fn walk_exit_times(w: WalkState, r: WalkRay) -> vec2<f32> {
     return select(vec2<f32>(NEVER), (bound - r.o) / r.d_xy, r.moving);
 }
 
-// The height a ray whose lowest point in the cell is `z_low` is compared with in the
-// walk's cell (`here`, its pyramid cell, of the ground tile drawn at `slot`): the
-// stored maximum, or in a flat cell the ray may reach, its exact height from any
-// texel under it (the stored maximum is rounded up; a cell of the slot's own level is
-// a texel, read exactly already).
-fn walk_height(w: WalkState, r: WalkRay, here: PyramidCell, slot: GroundSlot, z_low: f32) -> f32 {
-    if here.flat && w.level > i32(slot.level) && z_low <= here.max {
-        fetches += 1u;
-        let texel = slot_texel(slot, r.origin + (w.cell << vec2<u32>(u32(w.level))));
-        return textureLoad(heightmap, texel, slot.layer, 0).r;
-    }
-    return here.max;
-}
-
 // One step of the walk `w` of ray `r` from its cell, whose pyramid cell is `here` and
-// whose height for the ray is `m` (walk_height), the ray at most `z_low` high there;
+// whose height for the ray is `m` (its maximum), the ray at most `z_low` high there;
 // it leaves the cell at `t_exit` (t_axis per axis, walk_exit_times) and its segment at
 // `t_end`. Returns what it did (WALK_*); `w` moves only on WALK_ON.
 fn walk_advance(w: ptr<function, WalkState>, r: WalkRay, here: PyramidCell, m: f32, z_low: f32, t_axis: vec2<f32>, t_exit: f32, t_end: f32) -> u32 {
@@ -140,12 +127,13 @@ fn walk_advance(w: ptr<function, WalkState>, r: WalkRay, here: PyramidCell, m: f
     if level > 0 && !here.flat {
         // ---- Descend into the child the ray is in at t. ----
         let child_level = level - 1;
-        let half = f32(1 << u32(child_level));
+        // 1 / 2^child_level, exactly (the exponent's bits): the child's side divides p.
+        let inv_side = bitcast<f32>(u32(127 - child_level) << 23u);
         let last = (r.extent - 1) >> vec2<u32>(u32(child_level));
         // Where the ray is, measured from the tile's first texel (`base`), so that its
         // precision is the tile's, not the scene's.
         let p = r.local + (*w).t * r.d - r.shift;
-        let from_base = vec2<i32>(floor(p / half)) + (r.base >> vec2<u32>(u32(child_level)));
+        let from_base = vec2<i32>(floor(p * inv_side)) + (r.base >> vec2<u32>(u32(child_level)));
         var child = clamp(from_base, cell * 2, min(cell * 2 + 1, last));
         // On an axis whose boundary the ray has just crossed, the child on the side
         // it came in through, whatever rounding says (the last one that holds

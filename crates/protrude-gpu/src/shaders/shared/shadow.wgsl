@@ -98,7 +98,7 @@ fn shadow_in_tile(r: ShadowRay, tile: GroundTile, t_in: f32, t_out: f32, entered
         // A rising ray is lowest where it enters the cell.
         let z_low = r.o.z + w.t * r.d.z;
         let here = ground_cell(slot, w.cell + (origin >> vec2<u32>(u32(w.level))), w.level);
-        let outcome = walk_advance(&w, walk, here, walk_height(w, walk, here, slot, z_low), z_low, t_axis, t_exit, t_out);
+        let outcome = walk_advance(&w, walk, here, here.max, z_low, t_axis, t_exit, t_out);
         if outcome != WALK_ON {
             // WALK_MET: at or below a column's top inside its footprint: blocked.
             return outcome == WALK_MET;
