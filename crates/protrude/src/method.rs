@@ -365,13 +365,13 @@ impl Default for HybridCosts {
     fn default() -> Self {
         HybridCosts {
             per_triangle: 0.0,
-            per_mesh_fragment: 3.65,
-            per_facing_triangle: 78.0,
-            per_drawn_triangle: 265.0,
-            per_walk_step: 4.90,
-            per_walk_pixel: 12.75,
-            mesh_frame: 21.9e6,
-            walk_frame: 14.3e6,
+            per_mesh_fragment: 7.6,
+            per_facing_triangle: 89.0,
+            per_drawn_triangle: 325.0,
+            per_walk_step: 2.95,
+            per_walk_pixel: 13.7,
+            mesh_frame: 22.1e6,
+            walk_frame: 17.1e6,
             mixed_saving: default_mixed_saving(),
         }
     }
