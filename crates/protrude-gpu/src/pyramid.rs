@@ -27,12 +27,12 @@
 //! the group; coordinates may vary freely everywhere. And one texture for every level
 //! makes a step of the walk one read, whatever its level: a GPU's lockstep lanes and a
 //! software rasteriser's masked SIMD pay every read a step could take, so a walk whose
-//! level 0 and higher levels lay in two textures, with the exact height of a flat cell
-//! in a third place, paid three reads a step (issue 21).
+//! level 0 and higher levels lay in two textures, and which read a flat cell's exact
+//! height from the heightmap again, paid three reads a step (issue 21).
 //!
-//! Each cell is an f32 ([`PyramidCell::encode`]): its maximum, exactly, with the flat flag
-//! in the sign bit, which a maximum of non-negative heights never needs (flat open
-//! ground is `-0.0`). So a flat cell's height is read with the cell, at full precision,
+//! Each cell is an f32 ([`PyramidCell::encode`]): its maximum, exactly, with the flat
+//! flag in the sign bit, which a maximum of heights in 0..=1 (a heightfield's, checked
+//! when it is made) never needs (flat open ground is `-0.0`). So a flat cell's height is read with the cell, at full precision,
 //! at any level. The pyramid adds half a tile's width to each layer: the heightmap's
 //! layers are 1.5 times as large.
 
