@@ -29,7 +29,7 @@ pub struct SlotLayers {
 }
 
 /// The layers of decoded `tile` in a tileset of tiles `side` texels a side with
-/// `colour_ratio` colour texels per height texel: what [`GpuScene::write_slot`] writes.
+/// `colour_ratio` colour texels per height texel: what `GpuScene::write_slot` writes.
 /// A tile whose sizes disagree with the tileset's is an error saying so.
 pub fn slot_layers(tile: &TileData, side: u32, colour_ratio: u32) -> Result<SlotLayers, String> {
     let (vw, vh) = (tile.valid_width, tile.valid_height);
