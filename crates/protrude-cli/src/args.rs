@@ -195,6 +195,11 @@ pub struct MarchArgs {
     /// Draw every ground tile, also those outside the view (same image).
     #[arg(long)]
     pub no_culling: bool,
+    /// Walk every protruded-exact pixel from the eye or the volume's box, without the
+    /// pass that first walks each 8x8 block of pixels' rays together to where any of
+    /// them may meet a column (same image, more steps: to measure the difference).
+    #[arg(long)]
+    pub no_beams: bool,
     /// How the found point's colour is read: mip (mip-mapped at the pixel's footprint
     /// on the found face, from ray differentials, so distant roofs and facades do not
     /// alias) or nearest (level 0 only, unfiltered, as before filtering); default mip.
@@ -262,6 +267,7 @@ impl MarchArgs {
             steep,
             tile_bounds: !self.no_tile_bounds,
             cull_tiles: !self.no_culling,
+            beams: !self.no_beams,
             ..Default::default()
         };
         settings.debug = DebugView::parse(&self.debug)?;

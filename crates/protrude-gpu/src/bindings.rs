@@ -9,6 +9,12 @@ pub(crate) struct SceneBindings {
     /// Group 1 of `hybrid`'s walk (`shaders/hybrid.wgsl`): the hit target the mesh
     /// pass left, read texel by texel.
     pub(crate) mesh_hits: wgpu::BindGroupLayout,
+    /// Group 1 of `protruded-exact`'s beams pass (`shaders/shared/beam.wgsl`): the
+    /// blocks' starts it writes (binding 1).
+    pub(crate) beams_write: wgpu::BindGroupLayout,
+    /// Group 1 of `protruded-exact`'s pixels after that pass: the starts they read
+    /// (binding 2).
+    pub(crate) beams_read: wgpu::BindGroupLayout,
     /// The colour texture's sampler (binding 3).
     pub(crate) sampler: wgpu::Sampler,
 }
@@ -65,7 +71,40 @@ impl SceneBindings {
                 count: None,
             }],
         });
-        SceneBindings { layout, mesh_hits, sampler }
+        let beams = |binding, read_only, visibility| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("beams"),
+                entries: &[wgpu::BindGroupLayoutEntry {
+                    binding,
+                    visibility,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage { read_only },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                }],
+            })
+        };
+        SceneBindings {
+            layout,
+            mesh_hits,
+            beams_write: beams(1, false, wgpu::ShaderStages::COMPUTE),
+            beams_read: beams(2, true, wgpu::ShaderStages::FRAGMENT),
+            sampler,
+        }
+    }
+
+    /// The bind groups of the beams pass (writing `starts`) and of the pixels after it
+    /// (reading them).
+    pub(crate) fn beams_groups(&self, device: &wgpu::Device, starts: &wgpu::Buffer) -> [wgpu::BindGroup; 2] {
+        [(&self.beams_write, 1), (&self.beams_read, 2)].map(|(layout, binding)| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("beams"),
+                layout,
+                entries: &[wgpu::BindGroupEntry { binding, resource: starts.as_entire_binding() }],
+            })
+        })
     }
 
     /// The bind group of `hybrid`'s group 1: the mesh pass's hits, `hits`.
@@ -102,11 +141,13 @@ impl SceneBindings {
 /// `shaders/shared/common.wgsl`). Public so that other front ends (the web page's
 /// exporter) describe the same layout rather than a copy of it.
 pub fn bind_group_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
+    // What protruded-exact's walks read (the uniforms, the heightmap with its pyramid,
+    // the tile grids, the tile table) is read by the volume proxy's vertex stage and
+    // by the beams' compute pass too (shaders/shared/beam.wgsl).
+    let walked = wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE;
     let tex_entry = |binding, filterable, view_dimension| wgpu::BindGroupLayoutEntry {
         binding,
-        // The heightmap, with its pyramid (1), is read by the volume proxy's vertex
-        // stage too.
-        visibility: if binding == 1 { wgpu::ShaderStages::VERTEX_FRAGMENT } else { wgpu::ShaderStages::FRAGMENT },
+        visibility: if binding == 1 { walked } else { wgpu::ShaderStages::FRAGMENT },
         ty: wgpu::BindingType::Texture {
             sample_type: wgpu::TextureSampleType::Float { filterable },
             view_dimension,
@@ -114,10 +155,10 @@ pub fn bind_group_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
         },
         count: None,
     };
-    // The frame's uniforms (0) and the scene's tile grids (7), read by both stages.
+    // The frame's uniforms (0) and the scene's tile grids (7).
     let uniform_entry = |binding| wgpu::BindGroupLayoutEntry {
         binding,
-        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        visibility: walked,
         ty: wgpu::BindingType::Buffer {
             ty: wgpu::BufferBindingType::Uniform,
             has_dynamic_offset: false,
@@ -141,10 +182,10 @@ pub fn bind_group_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
         tex_entry(6, false, D2Array),
         uniform_entry(7),
         // (8 held the maximum pyramid until it moved into the heightmap's layers.)
-        // The tile table's entries are 32-bit words (slot and level), read by both
-        // stages' walks where the scene is streamed.
+        // The tile table's entries are 32-bit words (slot and level), read by the
+        // walks where the scene is streamed.
         wgpu::BindGroupLayoutEntry {
-            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            visibility: walked,
             ty: wgpu::BindingType::Texture {
                 sample_type: wgpu::TextureSampleType::Uint,
                 view_dimension: D2,

@@ -39,6 +39,7 @@
 //! Data flows one way: `Scene` -> [`UploadPlan`] -> [`GpuScene`] -> [`Renderer`]
 //! (pipelines, uniforms) -> [`FrameTargets`] -> `Frame`.
 
+pub mod beams;
 pub mod bindings;
 pub mod context;
 pub mod culling;

@@ -184,6 +184,10 @@ pub(crate) struct MethodPipelines {
     pub(crate) base: wgpu::RenderPipeline,
     /// The auxiliary faces' pipeline (§3.2.2), for the methods that draw them.
     pub(crate) aux: Option<wgpu::RenderPipeline>,
+    /// The beams pass before the main draw (`protruded-exact` with
+    /// [`Specialisation::beams`]; [`crate::beams`]): its compute pipeline. The main
+    /// draw then reads what it wrote (group 1).
+    pub(crate) beams: Option<wgpu::ComputePipeline>,
 }
 
 /// The frame settings a method's pipeline is built for: its light and texture filter
@@ -201,6 +205,10 @@ pub struct Specialisation {
     /// Whether the scene is a streamed tileset, its ground read through the tile table
     /// (`STREAMED`; [`crate::stream`]).
     pub streamed: bool,
+    /// Whether `protruded-exact`'s pixels start where their block's beam left them
+    /// ([`crate::beams`]): a compute pass first, and the pixels' `fs_beam`. Set only
+    /// where the settings ask for it and the device has what the pass needs.
+    pub beams: bool,
 }
 
 impl Specialisation {
@@ -210,7 +218,13 @@ impl Specialisation {
             light: crate::uniforms::light_bits(&settings.light),
             filter: crate::uniforms::filter_code(settings.filter),
             streamed: false,
+            beams: false,
         }
+    }
+
+    /// The same, with `protruded-exact`'s beams (`true`) or without.
+    pub fn beams(self, beams: bool) -> Self {
+        Specialisation { beams, ..self }
     }
 
     /// The same, for a scene streamed (`true`) or uploaded whole.
@@ -236,6 +250,10 @@ pub(crate) struct FramePipelines {
     layout: wgpu::PipelineLayout,
     /// `hybrid`'s walk's: group 0 and the mesh pass's hits (group 1).
     hybrid_layout: wgpu::PipelineLayout,
+    /// `protruded-exact`'s after its beams: group 0 and the beams' starts (group 1).
+    beams_layout: wgpu::PipelineLayout,
+    /// The beams pass's: group 0 and the starts it writes (group 1).
+    beams_pass_layout: wgpu::PipelineLayout,
     /// By method and specialisation, as built so far.
     methods: Mutex<HashMap<(Method, Specialisation), Arc<MethodPipelines>>>,
     /// Draws the scene's models beside every method.
@@ -251,6 +269,8 @@ impl FramePipelines {
         let layout = pipeline_layout(&ctx.device, "methods", &[&bindings.layout]);
         Ok(FramePipelines {
             hybrid_layout: pipeline_layout(&ctx.device, "hybrid", &[&bindings.layout, &bindings.mesh_hits]),
+            beams_layout: pipeline_layout(&ctx.device, "after beams", &[&bindings.layout, &bindings.beams_read]),
+            beams_pass_layout: pipeline_layout(&ctx.device, "beams", &[&bindings.layout, &bindings.beams_write]),
             models: overlay_pipeline(ctx, &layout, false)?,
             sky: overlay_pipeline(ctx, &layout, true)?,
             layout,
@@ -270,8 +290,14 @@ impl FramePipelines {
         if let Some(built) = self.methods.lock().unwrap_or_else(|p| p.into_inner()).get(&key) {
             return Ok(built.clone());
         }
-        let layout = if method == Method::Hybrid { &self.hybrid_layout } else { &self.layout };
-        let built = Arc::new(method_pipelines(ctx, layout, method, specialisation)?);
+        let beams = specialisation.beams && method == Method::ProtrudedExact;
+        let layout = match method {
+            Method::Hybrid => &self.hybrid_layout,
+            _ if beams => &self.beams_layout,
+            _ => &self.layout,
+        };
+        let beams_pass = beams.then_some(&self.beams_pass_layout);
+        let built = Arc::new(method_pipelines(ctx, layout, beams_pass, method, specialisation)?);
         self.methods.lock().unwrap_or_else(|p| p.into_inner()).insert(key, built.clone());
         Ok(built)
     }
@@ -280,9 +306,13 @@ impl FramePipelines {
 /// Every target written.
 const ALL_TARGETS: fn(usize) -> bool = |_| true;
 
+/// `method`'s pipelines with `layout`; with `beams_pass` (the beams pass's layout),
+/// the beams' compute pipeline too, and the main draw's fragment stage the one that
+/// reads what it wrote (`fs_beam`).
 fn method_pipelines(
     ctx: &GpuContext,
     layout: &wgpu::PipelineLayout,
+    beams_pass: Option<&wgpu::PipelineLayout>,
     method: Method,
     specialisation: Specialisation,
 ) -> Result<MethodPipelines, GpuError> {
@@ -313,10 +343,24 @@ fn method_pipelines(
                 },
             )
         };
+        let fragment = if beams_pass.is_some() { crate::beams::FRAGMENT } else { shader.fragment };
         MethodPipelines {
             geometry: shader.geometry,
-            base: build(shader.vertex, shader.fragment, shader.geometry),
+            base: build(shader.vertex, fragment, shader.geometry),
             aux: shader.aux.map(|(vertex, fragment)| build(vertex, fragment, Geometry::BasePolygon)),
+            beams: beams_pass.map(|layout| {
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("beams"),
+                    layout: Some(layout),
+                    module: &module,
+                    entry_point: Some(crate::beams::ENTRY_POINT),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
+                    cache: None,
+                })
+            }),
         }
     })
 }

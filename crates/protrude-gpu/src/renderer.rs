@@ -107,7 +107,12 @@ impl Renderer {
             return self.draw_hybrid(targets, gpu_scene, camera, jitter, settings);
         }
         let device = &self.ctx.device;
-        let specialisation = Specialisation::of(settings).streamed(gpu_scene.is_streamed());
+        let uniforms = FrameUniforms::jittered(gpu_scene, camera, targets.size, method, settings, jitter);
+        let beams = method == Method::ProtrudedExact
+            && settings.beams
+            && crate::beams::pays(&uniforms)
+            && crate::beams::supported(&self.ctx);
+        let specialisation = Specialisation::of(settings).streamed(gpu_scene.is_streamed()).beams(beams);
         let pipelines = self.pipelines.method(&self.ctx, method, specialisation)?;
         // The mesh is built the first time a scene is drawn with it.
         let mesh = match pipelines.geometry {
@@ -116,12 +121,28 @@ impl Renderer {
         };
         let bind_group = gpu_scene.bind_group_for(&self.ctx, &self.bindings, method, settings);
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let uniforms = FrameUniforms::jittered(gpu_scene, camera, targets.size, method, settings, jitter);
         self.ctx.queue.write_buffer(&gpu_scene.uniforms, 0, bytemuck::bytes_of(&uniforms));
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        // protruded-exact's beams first, where built: each block's rays walked together
+        // to where the pixels' walks start (crate::beams).
+        let beam_groups = pipelines.beams.as_ref().map(|beams| {
+            let groups = self.bindings.beams_groups(device, targets.beam_starts(&self.ctx));
+            crate::beams::record(
+                &mut encoder,
+                beams,
+                [&bind_group, &groups[0]],
+                targets.size,
+                targets.beams_timestamps(),
+            );
+            groups
+        });
         {
-            let mut pass = targets.begin_pass(&mut encoder, method.name(), settings.light.lit);
+            let part = if beam_groups.is_some() { PassPart::AfterBeams } else { PassPart::Whole };
+            let mut pass = targets.begin_pass_part(&mut encoder, method.name(), settings.light.lit, part);
             pass.set_bind_group(0, &bind_group, &[]);
+            if let Some(groups) = &beam_groups {
+                pass.set_bind_group(1, &groups[1], &[]);
+            }
             pass.set_pipeline(&pipelines.base);
             // One instance per ground tile in view: its base polygon (see `tiles`), or
             // the tile's chunk of the mesh; or one box for the whole volume.

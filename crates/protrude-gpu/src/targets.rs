@@ -89,6 +89,9 @@ pub(crate) enum PassPart {
     First,
     /// The last of two: draws over the first's, stops the timer.
     Last,
+    /// The render pass after the beams' compute pass ([`crate::beams`]), which started
+    /// the timer: clears the targets, stops the timer.
+    AfterBeams,
 }
 
 /// The render targets of one frame size, on the GPU; reuse them frame after frame.
@@ -106,6 +109,8 @@ pub struct FrameTargets {
     /// A copy of the hit target made between a frame's two passes (`hybrid`: what the
     /// mesh pass left, for the walk to read), allocated on first use.
     mesh_hits: OnceLock<(wgpu::Texture, wgpu::TextureView)>,
+    /// The beams pass's starts, one a block ([`crate::beams`]), allocated on first use.
+    beam_starts: OnceLock<wgpu::Buffer>,
     /// Whether the last frame drawn into them was lit (it then has a sky and shadow
     /// bits to read back).
     lit: AtomicBool,
@@ -144,6 +149,7 @@ impl FrameTargets {
             views,
             timer,
             mesh_hits: OnceLock::new(),
+            beam_starts: OnceLock::new(),
             lit: Default::default(),
         }
     }
@@ -169,20 +175,10 @@ impl FrameTargets {
         self.timer.as_ref().map(|t| t.read_ms(ctx)).transpose()
     }
 
-    /// Begins a frame's render pass into these targets, each cleared to its
-    /// [`Target::clear`] and the depth to [`DEPTH_CLEAR`], timed where timestamps
-    /// exist; `lit` is remembered for the readback.
-    pub(crate) fn begin_pass<'e>(
-        &'e self,
-        encoder: &'e mut wgpu::CommandEncoder,
-        label: &str,
-        lit: bool,
-    ) -> wgpu::RenderPass<'e> {
-        self.begin_pass_part(encoder, label, lit, PassPart::Whole)
-    }
-
-    /// Begins one of a frame's passes into these targets: the first clears them and
-    /// starts the frame's timer, the last loads what the first left and stops it.
+    /// Begins one of a frame's passes into these targets, timed where timestamps exist
+    /// (`lit` is remembered for the readback): the only one, or the first, clears each
+    /// to its [`Target::clear`] and the depth to [`DEPTH_CLEAR`]; the first starts the
+    /// frame's timer, the last loads what the first left and stops it (see [`PassPart`]).
     pub(crate) fn begin_pass_part<'e>(
         &'e self,
         encoder: &'e mut wgpu::CommandEncoder,
@@ -206,7 +202,7 @@ impl FrameTargets {
             if part == PassPart::First {
                 w.end_of_pass_write_index = None;
             }
-            if part == PassPart::Last {
+            if matches!(part, PassPart::Last | PassPart::AfterBeams) {
                 w.beginning_of_pass_write_index = None;
             }
             w
@@ -248,6 +244,16 @@ impl FrameTargets {
         });
         encoder.copy_texture_to_texture(self.others[HIT - 1].as_image_copy(), texture.as_image_copy(), texture.size());
         view
+    }
+
+    /// The buffer the beams pass writes each block's start to ([`crate::beams`]).
+    pub(crate) fn beam_starts(&self, ctx: &GpuContext) -> &wgpu::Buffer {
+        self.beam_starts.get_or_init(|| crate::beams::starts_buffer(&ctx.device, self.size))
+    }
+
+    /// The timestamp the beams pass writes at its start, opening the frame's timer.
+    pub(crate) fn beams_timestamps(&self) -> Option<wgpu::ComputePassTimestampWrites<'_>> {
+        self.timer.as_ref().map(Timer::compute_start)
     }
 
     /// Records the pass timer's resolve, after the pass.

@@ -1,4 +1,4 @@
-//! Two timestamps around a frame's render pass: its GPU time, where the adapter has
+//! Two timestamps around a frame's passes: its GPU time, where the adapter has
 //! timestamp queries.
 
 use crate::context::GpuContext;
@@ -39,6 +39,16 @@ impl Timer {
             query_set: &self.set,
             beginning_of_pass_write_index: Some(0),
             end_of_pass_write_index: Some(1),
+        }
+    }
+
+    /// The first timestamp, at the start of a compute pass that opens the frame (the
+    /// render pass after it writes the second).
+    pub(crate) fn compute_start(&self) -> wgpu::ComputePassTimestampWrites<'_> {
+        wgpu::ComputePassTimestampWrites {
+            query_set: &self.set,
+            beginning_of_pass_write_index: Some(0),
+            end_of_pass_write_index: None,
         }
     }
 

@@ -109,6 +109,55 @@ fn random_heightfields_from_random_cameras_match_the_truth() {
 }
 
 #[test]
+fn beams_skip_only_empty_space() {
+    // The beams pass (protrude_gpu::beams) moves where each pixel's walk starts, never
+    // what it meets: with and without it, every pixel shows the same class at the same
+    // point, from every kind of eye (the pass runs for those inside the volume's box:
+    // protrude_gpu::beams::pays), in one tile and in tiles of 16 (rays whose beam
+    // crosses tile borders), at a size that leaves part blocks at the edges. From
+    // inside the volume, where rays cross open cells before they come near a column,
+    // the pixels' walks take fewer steps.
+    let size = ImageSize::new(100, 70).unwrap();
+    let mut rng = Rng::new(0x5eed_00b3);
+    use Placement::*;
+    let placements = [Orbit, Orbit, Orbit, Inside, Open, Street, Street, Below];
+    let scenes: Vec<(Scene, Tiling)> =
+        [(Kind::Thin, 64, 48, 512), (Kind::Blocks, 80, 64, 16), (Kind::Rough, 48, 48, 512)]
+            .into_iter()
+            .map(|(kind, w, h, tile)| (random_scene(&mut rng, kind, w, h), Tiling { tile_texels: tile }))
+            .collect();
+    let cases: Vec<(usize, Placement, Camera)> = (0..scenes.len())
+        .flat_map(|i| placements.iter().map(move |&p| (i, p)))
+        .map(|(i, p)| (i, p, random_camera(&mut rng, &scenes[i].0, p)))
+        .collect();
+    for_each_backend(|gpu| {
+        let (mut with_steps, mut without_steps) = (0u64, 0u64);
+        for (n, (i, placement, cam)) in cases.iter().enumerate() {
+            let (scene, tiling) = &scenes[*i];
+            let uploaded = gpu.renderer.upload_tiled(scene, *tiling).expect("upload");
+            let render = |beams| {
+                let settings = protrude::RenderSettings { beams, ..Default::default() };
+                gpu.renderer.render(&uploaded, cam, Method::ProtrudedExact, &settings, size).expect("render")
+            };
+            let (with, without) = (render(true), render(false));
+            let label = format!("[{}] case {n} ({placement:?})", gpu.name);
+            for p in 0..with.class.len() {
+                assert_eq!(with.class[p], without.class[p], "{label}: pixel {p}'s class");
+                let (a, b) = (with.hit[p], without.hit[p]);
+                let close = (0..4).all(|k| a[k] == b[k] || (a[k] - b[k]).abs() <= 1e-5 * (1.0 + b[k].abs()));
+                assert!(close, "{label}: pixel {p} shows {a:?} with the beams, {b:?} without");
+            }
+            if matches!(placement, Inside | Open | Street) {
+                with_steps += with.iterations.iter().map(|&n| u64::from(n)).sum::<u64>();
+                without_steps += without.iterations.iter().map(|&n| u64::from(n)).sum::<u64>();
+            }
+        }
+        eprintln!("[{}] steps from inside the volume: {with_steps} with the beams, {without_steps} without", gpu.name);
+        assert!(with_steps < without_steps, "[{}] the beams saved no steps from inside the volume", gpu.name);
+    });
+}
+
+#[test]
 fn ground_tiles_change_nothing_the_truth_can_see() {
     // 64x48 in tiles of 16 (4x3 boxes) and of 8 (8x6): rays cross many boxes, and
     // blocks stand across their borders.

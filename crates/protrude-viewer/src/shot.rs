@@ -63,6 +63,7 @@ impl ShotInfo {
             format!("debug_scale={}", s.debug_scale),
             format!("tile_bounds={}", s.tile_bounds),
             format!("cull_tiles={}", s.cull_tiles),
+            format!("beams={}", s.beams),
             format!("lit={}", s.light.lit),
             format!("shadows={}", s.light.shadows),
             format!("sun={},{}", s.light.sun.azimuth, s.light.sun.elevation),
@@ -118,6 +119,10 @@ impl ShotInfo {
         settings.debug_scale = num("debug_scale", get("debug_scale")?)?;
         settings.tile_bounds = num("tile_bounds", get("tile_bounds")?)?;
         settings.cull_tiles = num("cull_tiles", get("cull_tiles")?)?;
+        // Records from before the beams have none: the default (the image is the same either way).
+        if let Ok(beams) = get("beams") {
+            settings.beams = num("beams", beams)?;
+        }
         settings.aux_edges = get("aux_edges").ok().map(|v| num("aux_edges", v)).transpose()?;
         // Records from before filtering have none: the unfiltered lookup of then.
         if let Ok(filter) = get("filter") {

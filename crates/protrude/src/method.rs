@@ -255,6 +255,12 @@ pub struct RenderSettings {
     /// Skip the ground tiles whose volume lies outside the view frustum (nothing they
     /// could draw is visible); off, every tile is drawn.
     pub cull_tiles: bool,
+    /// Past the paper: `protruded-exact` first walks each 8x8 block of pixels' rays
+    /// together, conservatively, to where any of them may first meet a column, and
+    /// starts each pixel's walk there (a pass before the pixels', where the device has
+    /// compute shaders). Only empty space is skipped, so the image is the same; off,
+    /// every pixel walks from the eye or the volume's box (to measure the difference).
+    pub beams: bool,
     /// Lit by the sun (with shadows where the method casts them) or unlit; unlit by
     /// default, the image every geometry measurement was made on.
     pub light: crate::Lighting,
@@ -279,6 +285,7 @@ impl Default for RenderSettings {
             debug_scale: crate::debug_view::DEFAULT_SCALE,
             tile_bounds: true,
             cull_tiles: true,
+            beams: true,
             light: crate::Lighting::UNLIT,
             filter: crate::TextureFilter::Nearest,
             hybrid: HybridCosts::default(),

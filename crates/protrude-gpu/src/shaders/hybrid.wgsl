@@ -21,5 +21,5 @@
 @fragment
 fn fs_hybrid(v: VolumeVertex) -> MethodOutput {
     let distance = bitcast<f32>(textureLoad(mesh_hits, vec2<i32>(v.clip.xy), 0).w);
-    return exact_pixel(v.clip.xy, select(NEVER, distance, distance > 0.0));
+    return exact_pixel(v.clip.xy, select(NEVER, distance, distance > 0.0), BeamStart(0.0, 0));
 }

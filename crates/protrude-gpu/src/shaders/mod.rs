@@ -33,6 +33,7 @@ const SOURCES: &[(&str, &str)] = &[
     ("shared/volume_proxy.wgsl", include_str!("shared/volume_proxy.wgsl")),
     ("shared/shadow.wgsl", include_str!("shared/shadow.wgsl")),
     ("shared/exact_walk.wgsl", include_str!("shared/exact_walk.wgsl")),
+    ("shared/beam.wgsl", include_str!("shared/beam.wgsl")),
     ("sky.wgsl", include_str!("sky.wgsl")),
     ("texture.wgsl", include_str!("texture.wgsl")),
     ("parallax_offset.wgsl", include_str!("parallax_offset.wgsl")),

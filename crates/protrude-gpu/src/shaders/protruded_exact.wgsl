@@ -42,7 +42,7 @@
 // volume's box (clip_to_box), the walk across the tiles (walk_start, walk_step), and at
 // the first hit, the texel met (met_texel), the column's intersection (column_hit), the
 // surface it shows (column_surface, or the underside) and its light (shade_found).
-// #import shared/exact_walk.wgsl
+// #import shared/beam.wgsl
 // #import shared/facade.wgsl
 // #import shared/shadow.wgsl
 
@@ -271,18 +271,41 @@ fn walked_box() -> GroundTile {
     return volume_box(vec2<u32>(0u), tiles.height.size, frame.volume_top);
 }
 
+// The pixel, walked from the eye or the box's face (a device without compute
+// shaders, the web page).
 @fragment
 fn fs_main(v: VolumeVertex) -> MethodOutput {
-    return exact_pixel(v.clip.xy, NEVER);
+    return exact_pixel(v.clip.xy, NEVER, BeamStart(0.0, 0));
+}
+
+// The pixel, walked from where its block's beam (shared/beam.wgsl, the pass before)
+// left it: the same first hit, fewer steps.
+@fragment
+fn fs_beam(v: VolumeVertex) -> MethodOutput {
+    return exact_pixel(v.clip.xy, NEVER, beam_start_of(v.clip.xy));
 }
 
 // The pixel at `pixel` (framebuffer coordinates), its ray walked no farther than
 // `limit` (a distance from the eye, in world units: where hybrid.wgsl's mesh already
-// met it; NEVER for no limit).
-fn exact_pixel(pixel: vec2<f32>, limit: f32) -> MethodOutput {
+// met it; NEVER for no limit), and from no nearer than its beam's start `beam` (no
+// column is met before it; t 0 for none).
+fn exact_pixel(pixel: vec2<f32>, limit: f32, beam: BeamStart) -> MethodOutput {
     let ray = pixel_ray(pixel);
     let walked = walked_box();
     var span = clip_to_box(ray, walked);
+    let t_free = beam.t;
+    if t_free > span.t0 && span.inside {
+        if t_free >= span.t1 {
+            // The ray leaves the box before it comes near a column.
+            discard;
+        }
+        span.t0 = t_free;
+        span.entry = vec2<bool>(false);
+        span.through_z = false;
+        span.from_eye = false;
+        span.start_level = min(beam.level, ray.walk.top_level);
+        span.z_start = ray.o.z + t_free * ray.d.z;
+    }
     // A hair past the limit, so that rounding cannot end the walk before a surface the
     // limit's own lies on (the depth test then keeps the nearer of the two).
     let t_limit = limit / length(ray.dir_world) * (1.0 + 1e-5);

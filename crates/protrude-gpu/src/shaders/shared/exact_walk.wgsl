@@ -69,8 +69,9 @@ fn in_tile(r_in: PixelRay, tile: GroundTile) -> PixelRay {
 // ---- Clip to the tile's box ---------------------------------------------------------
 // The ray's segment inside the tile's box: [t0, t1], the axes it entered through
 // (`entry`, or the top or bottom: `through_z`), whether it leaves through the top or
-// bottom (`exit_z`), whether it starts at the eye inside the box (`from_eye`), and its
-// exact heights at both ends. `inside` is false where the pixel is not in the box.
+// bottom (`exit_z`), whether it starts at the eye inside the box (`from_eye`), the
+// pyramid level its walk starts at (`start_level`: see walk_start), and its exact
+// heights at both ends. `inside` is false where the pixel is not in the box.
 struct BoxSegment {
     inside: bool,
     t0: f32,
@@ -79,6 +80,7 @@ struct BoxSegment {
     through_z: bool,
     exit_z: bool,
     from_eye: bool,
+    start_level: i32,
     z_start: f32,
     z_end: f32,
 }
@@ -132,6 +134,7 @@ fn clip_to_box(r: PixelRay, tile: GroundTile) -> BoxSegment {
         return s;
     }
     s.from_eye = s.t0 == 0.0;
+    s.start_level = select(r.walk.top_level, 0, s.from_eye);
     if s.from_eye {
         s.entry = vec2<bool>(false);
         s.through_z = false;
@@ -181,10 +184,12 @@ struct TileWalk {
 // the top level would first descend a level a step to the eye's texel, and one from
 // the texel climbs as it skips (walk_advance), so it starts there (issue 21: 11-16 %
 // fewer steps a pixel on the street views). A ray that enters from outside starts high:
-// at the top, or beside the box at a height most of it lies below.
+// at the top, or beside the box at a height most of it lies below (clip_to_box sets
+// `start_level` so). A ray its beam brought close to a column (shared/beam.wgsl)
+// starts at the level where the beam stopped.
 fn walk_start(r: PixelRay, s: BoxSegment, walked: GroundTile) -> TileWalk {
     var out: TileWalk;
-    out.state.level = select(r.walk.top_level, 0, s.from_eye);
+    out.state.level = s.start_level;
     out.state.t = s.t0;
     out.state.entry = s.entry;
     // The first texel within the walked box, as walk_first_texel finds it in a tile.
