@@ -10,8 +10,8 @@
 //! The pass runs where the device has compute shaders and storage buffers in both
 //! stages ([`supported`]), the settings ask for it
 //! ([`protrude::RenderSettings::beams`]) and the eye is inside the volume's box
-//! ([`pays`]); elsewhere (and in the web page) the pixels walk from the eye or the
-//! box, as before.
+//! ([`pays`]); elsewhere the pixels walk from the eye or the box, as before. The web
+//! page (`protrude-web`'s `web/app.js`) runs the same pass by the same rule.
 
 use crate::context::GpuContext;
 use crate::uniforms::FrameUniforms;

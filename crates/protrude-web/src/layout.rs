@@ -81,7 +81,7 @@ pub struct Binding {
     /// The WGSL variable bound there (`frame`, `heightmap`, ...): how the page picks
     /// the resource for it.
     pub name: String,
-    /// Stages that read it: `vertex`, `fragment`.
+    /// Stages that read it: `vertex`, `fragment`, `compute`.
     pub visibility: Vec<String>,
     /// `buffer`, `texture` or `sampler`.
     pub kind: String,
@@ -302,6 +302,9 @@ fn binding(e: &wgpu::BindGroupLayoutEntry, module: &naga::Module) -> Result<Bind
     }
     if e.visibility.contains(wgpu::ShaderStages::FRAGMENT) {
         visibility.push("fragment".to_owned());
+    }
+    if e.visibility.contains(wgpu::ShaderStages::COMPUTE) {
+        visibility.push("compute".to_owned());
     }
     let unsupported = || WebError::Layout(format!("binding {}: a type the page does not build", e.binding));
     let (kind, ty, view_dimension) = match e.ty {

@@ -133,10 +133,18 @@ fn compare(
     let settings = RenderSettings { light, filter, ..RenderSettings::default() };
     let rust = FrameUniforms::new(&site.gpu_scene, camera, size, method, &settings);
     check_uniforms(&site.layout, &uniforms, bytemuck::bytes_of(&rust), &what);
+    // protruded-exact's beams pass runs in the page exactly where it runs natively.
+    let beams = method == Method::ProtrudedExact && protrude_gpu::beams::pays(&rust);
+    assert_eq!(report["beams"], beams, "{what}: the page's beams pass (true: it ran)");
     let frame = renderer.render(&site.gpu_scene, camera, method, &settings, size).expect("native render");
     let native = native_rgba(&frame, light.lit);
     let share = matching(&pixels, &native, CHANNEL_TOLERANCE);
-    eprintln!("  {what}: {:.2} % of pixels within {CHANNEL_TOLERANCE}/255 ({})", share * 100.0, report["adapter"]);
+    let pass = if beams { ", beams pass" } else { "" };
+    eprintln!(
+        "  {what}: {:.2} % of pixels within {CHANNEL_TOLERANCE}/255 ({}{pass})",
+        share * 100.0,
+        report["adapter"]
+    );
     if share < min_matching {
         let dir = out_dir();
         let stem = what.replace(' ', "-");

@@ -13,7 +13,7 @@
 // the uniform bytes to the server's /report, where the browser test reads them.
 
 import { decodePng } from './png.js';
-import { pack, frameValues, cameraOf } from './uniforms.js';
+import { pack, frameValues, cameraOf, scalarOffset } from './uniforms.js';
 import { add, sub, scale, normalize, cross, length, Camera } from './camera.js';
 import { openArchive } from './pmtiles.js';
 import { LodView, select, keyName } from './lod.js';
@@ -139,9 +139,25 @@ async function loadTexture(device, tex, label) {
   return texture;
 }
 
+/**
+ * Whether the frame of the packed `uniforms` runs protruded-exact's beams pass: where
+ * the eye is inside the volume's box (protrude-gpu's beams::pays, read from the same
+ * uniforms through the exported layout `frameLayout`).
+ */
+function beamsPay(frameLayout, uniforms) {
+  const view = new DataView(uniforms);
+  const get = (name, i = 0) => {
+    const f = frameLayout.fields.find((x) => x.name === name);
+    return view.getFloat32(scalarOffset(f, i), true);
+  };
+  const eye = [get('eye', 0), get('eye', 1), get('eye', 2)];
+  const top = Math.fround(get('volume_top') * get('height_scale'));
+  return [0, 1].every((i) => eye[i] >= get('base_min', i) && eye[i] <= get('base_max', i)) && eye[2] >= 0 && eye[2] <= top;
+}
+
 /** The bind group layout of scene.json's layout.bindings (protrude-gpu's bindings.rs). */
 function bindGroupLayout(device, bindings) {
-  const stages = { vertex: GPUShaderStage.VERTEX, fragment: GPUShaderStage.FRAGMENT };
+  const stages = { vertex: GPUShaderStage.VERTEX, fragment: GPUShaderStage.FRAGMENT, compute: GPUShaderStage.COMPUTE };
   return device.createBindGroupLayout({
     label: 'scene',
     entries: bindings.map((b) => {
@@ -185,6 +201,15 @@ class Renderer {
   constructor(device, scene, layout, moduleFor, resourcesFor) {
     Object.assign(this, { device, scene, layout, moduleFor, resourcesFor });
     this.pipelineLayout = device.createPipelineLayout({ bindGroupLayouts: [layout] });
+    // protruded-exact's beams (protrude-gpu's beams.rs, shaders/shared/beam.wgsl): group 1
+    // holds the blocks' starts, written by the pass (binding 1), read by the pixels (2).
+    const startsLayout = (binding, visibility, type) => device.createBindGroupLayout({
+      label: 'beams', entries: [{ binding, visibility, buffer: { type } }],
+    });
+    this.beamsWrite = startsLayout(1, GPUShaderStage.COMPUTE, 'storage');
+    this.beamsRead = startsLayout(2, GPUShaderStage.FRAGMENT, 'read-only-storage');
+    this.beamsPassLayout = device.createPipelineLayout({ bindGroupLayouts: [layout, this.beamsWrite] });
+    this.afterBeamsLayout = device.createPipelineLayout({ bindGroupLayouts: [layout, this.beamsRead] });
     this.pipelines = new Map();
     this.frameBuffer = null;
     this.timestamps = device.features.has('timestamp-query');
@@ -205,7 +230,7 @@ class Renderer {
   async buildPipelines(method) {
     const L = this.scene.layout;
     const module = await this.moduleFor(method);
-    const build = (vertex, fragment, geometry) => {
+    const build = (vertex, fragment, geometry, layout = this.pipelineLayout) => {
       const p = L.primitives[geometry];
       const buffers = geometry === 'mesh' ? [{
         arrayStride: L.mesh_vertex.array_stride,
@@ -213,7 +238,7 @@ class Renderer {
       }] : [];
       return this.device.createRenderPipelineAsync({
         label: method.name,
-        layout: this.pipelineLayout,
+        layout,
         vertex: { module, entryPoint: vertex, buffers, constants: method.constants },
         primitive: { topology: p.topology, frontFace: p.front_face, cullMode: p.cull_mode },
         depthStencil: { format: L.depth_format, depthWriteEnabled: true, depthCompare: 'greater' },
@@ -226,6 +251,12 @@ class Renderer {
       pipes = {
         base: await build(method.vertex, method.fragment, method.geometry),
         aux: method.aux ? await build(method.aux[0], method.aux[1], 'base-polygon') : null,
+        // The beams pass and the main draw that reads it, where the method has them.
+        beams: method.beams ? await this.device.createComputePipelineAsync({
+          label: 'beams', layout: this.beamsPassLayout,
+          compute: { module, entryPoint: method.beams.entry, constants: method.constants },
+        }) : null,
+        afterBeams: method.beams ? await build(method.vertex, method.beams.fragment, method.geometry, this.afterBeamsLayout) : null,
       };
     } catch (e) {
       await this.device.popErrorScope();
@@ -283,6 +314,22 @@ class Renderer {
     });
   }
 
+  /**
+   * The beams' starts buffer and its two bind groups for a frame of width x height
+   * (beams.rs's starts_buffer: one { t, level } of 8 bytes a block), made on first use.
+   */
+  beamStarts(width, height, block) {
+    const key = `${width}x${height}`;
+    if (this.beamsKey !== key) {
+      const size = Math.ceil(width / block) * Math.ceil(height / block) * 8;
+      const buffer = this.device.createBuffer({ label: 'beam starts', size, usage: GPUBufferUsage.STORAGE });
+      const group = (layout, binding) => this.device.createBindGroup({ label: 'beams', layout, entries: [{ binding, resource: { buffer } }] });
+      this.beamGroups = { write: group(this.beamsWrite, 1), read: group(this.beamsRead, 2) };
+      this.beamsKey = key;
+    }
+    return this.beamGroups;
+  }
+
   /** The render targets of one size (draw's `colorView` replaces the colour target's). */
   targets(width, height, readable) {
     const key = `${width}x${height}`;
@@ -306,6 +353,23 @@ class Renderer {
     const device = this.device;
     device.queue.writeBuffer(this.frameBuffer, 0, uniforms);
     const encoder = device.createCommandEncoder();
+    // protruded-exact's beams first, where the eye is inside the volume's box (as
+    // renderer.rs records them): each block's rays walked together to where its
+    // pixels' walks start.
+    const beams = pipes.beams && beamsPay(this.scene.layout.frame, uniforms) ? this.beamStarts(width, height, method.beams.block) : null;
+    this.lastBeams = beams !== null;
+    if (beams) {
+      const compute = encoder.beginComputePass({
+        label: 'beams',
+        timestampWrites: this.timestamps ? { querySet: this.querySet, beginningOfPassWriteIndex: 0 } : undefined,
+      });
+      compute.setPipeline(pipes.beams);
+      compute.setBindGroup(0, bindGroup);
+      compute.setBindGroup(1, beams.write);
+      const block = method.beams.block, workgroup = 8;
+      compute.dispatchWorkgroups(Math.ceil(Math.ceil(width / block) / workgroup), Math.ceil(Math.ceil(height / block) / workgroup));
+      compute.end();
+    }
     const attachments = targets.map((t, i) => ({
       view: i === 0 && colorView ? colorView : t.createView(),
       loadOp: 'clear', storeOp: 'store',
@@ -314,10 +378,13 @@ class Renderer {
     const pass = encoder.beginRenderPass({
       colorAttachments: attachments,
       depthStencilAttachment: { view: this.depth.createView(), depthClearValue: 0, depthLoadOp: 'clear', depthStoreOp: 'store' },
-      timestampWrites: this.timestamps ? { querySet: this.querySet, beginningOfPassWriteIndex: 0, endOfPassWriteIndex: 1 } : undefined,
+      timestampWrites: !this.timestamps ? undefined
+        : beams ? { querySet: this.querySet, endOfPassWriteIndex: 1 }
+          : { querySet: this.querySet, beginningOfPassWriteIndex: 0, endOfPassWriteIndex: 1 },
     });
     pass.setBindGroup(0, bindGroup);
-    pass.setPipeline(pipes.base);
+    if (beams) pass.setBindGroup(1, beams.read);
+    pass.setPipeline(beams ? pipes.afterBeams : pipes.base);
     const tiles = this.scene.ground_tile_count;
     if (method.geometry === 'mesh') {
       for (const c of mesh) {
@@ -775,7 +842,7 @@ async function main() {
     document.body.dataset.state = 'done';
     const info = adapter.info ?? {};
     await report({ ok: true, width, height, method: method.name, adapter: `${info.vendor ?? ''} ${info.architecture ?? ''} ${info.description ?? ''}`.trim(),
-      pixels: Array.from(pixels), uniforms: Array.from(new Uint8Array(uniforms)), streamed });
+      pixels: Array.from(pixels), uniforms: Array.from(new Uint8Array(uniforms)), beams: renderer.lastBeams, streamed });
     return;
   }
 

@@ -6,7 +6,7 @@
 import { Camera, rayBasis, auxFaceEdges, extendedQuad } from './camera.js';
 
 /** Byte offset of scalar i of a field (layout.rs's scalar_offset). */
-const scalarOffset = (field, i) => field.offset + Math.floor(i / field.rows) * field.column_stride + (i % field.rows) * 4;
+export const scalarOffset = (field, i) => field.offset + Math.floor(i / field.rows) * field.column_stride + (i % field.rows) * 4;
 
 /**
  * Packs a uniform block: each field from values[name] (a number or an array) if given,

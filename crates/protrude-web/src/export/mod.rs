@@ -326,6 +326,11 @@ impl Writer {
                     aux_faces: m.uses_aux_faces(),
                     depth_based: m.is_depth_based(),
                     constants: s.constants.iter().chain(constants).map(|&(k, v)| (k, v)).collect(),
+                    beams: (m == Method::ProtrudedExact).then_some(BeamsJson {
+                        entry: "cs_beam",
+                        fragment: "fs_beam",
+                        block: protrude_gpu::beams::BEAM_BLOCK,
+                    }),
                 }
             })
             .collect())
@@ -510,6 +515,17 @@ struct MethodJson {
     /// Reads the textures as repeating when asked (`repeat_textures`).
     depth_based: bool,
     constants: BTreeMap<&'static str, f64>,
+    /// `protruded-exact`'s beams pass (protrude_gpu::beams): its compute entry point, the
+    /// fragment stage that reads what it wrote, and the block's side in pixels.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    beams: Option<BeamsJson>,
+}
+
+#[derive(Serialize)]
+struct BeamsJson {
+    entry: &'static str,
+    fragment: &'static str,
+    block: u32,
 }
 
 #[derive(Serialize)]
