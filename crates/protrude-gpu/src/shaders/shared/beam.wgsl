@@ -17,10 +17,15 @@
 //
 // The walk keeps its boxes at most one cell of its level across, so that each step
 // reads at most 2 x 2 cells (any pyramid level: they are one read each); it climbs
-// a level after two steps passed over (the beam widens with distance, and coarse
-// cells pass open ground fastest), descends where a box may meet a column, and
-// stops at the finest level the beam still fits: where its box may meet a texel's
-// column, or it is wider than the cells that would tell it apart.
+// a level after a few steps passed over (coarse cells pass open ground fastest; see
+// beam_start for how many), descends where a box may meet a column, and stops at the
+// finest level the beam still fits: where its box may meet a texel's column, or it
+// is wider than the cells that would tell it apart. The pixels start at that level.
+//
+// (Issue 21, on lavapipe: Helsinki's street view 11.2 steps a pixel to 4.2, 249 M
+// instructions a frame to 206 M, the pass about 15 M of them. From an eye outside
+// the volume's box the beams saved a fifth of the steps and as many instructions as
+// they cost, so the renderer runs the pass only for an eye inside it: src/beams.rs.)
 // #import shared/exact_walk.wgsl
 
 // Pixels a block is across and down (keep in sync with `BEAM_BLOCK` in src/beams.rs).
