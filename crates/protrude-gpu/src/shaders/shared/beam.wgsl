@@ -32,6 +32,9 @@
 const BEAM_BLOCK: u32 = 8u;
 // The most steps a beam takes: past it, it stops where it is (a valid, if early, start).
 const BEAM_STEP_CAP: u32 = 256u;
+// Rounding's allowance: a box is grown by BEAM_MARGIN texels on each side, and its
+// lowest point lowered by a hair, before it is compared with the cells.
+const BEAM_MARGIN: f32 = 1.0e-2;
 
 // Where a block's pixels may start their walks: t along their rays (none of them
 // meets a column before it; NEVER where none meets one at all) and the pyramid level
@@ -116,6 +119,7 @@ fn beam_cells_max(r: PixelRay, lo: vec2<i32>, hi: vec2<i32>, level: i32) -> f32 
 // the block meets the volume), and the level it stopped at.
 fn beam_start(block: vec2<u32>) -> BeamStart {
     let b = block_beam(block);
+    // A pixel ray of the block, for the walk's constants (its levels, the tiles across).
     let r = pixel_ray(vec2<f32>(block * BEAM_BLOCK));
     let size = vec2<f32>(tiles.height.size);
     let top = frame.volume_top;
@@ -147,9 +151,6 @@ fn beam_start(block: vec2<u32>) -> BeamStart {
     }
     let top_level = r.walk.top_level;
     let last = vec2<i32>(tiles.height.size) - 1;
-    // Rounding's allowance: a box is grown by MARGIN texels on each side, and its
-    // lowest point lowered by a hair, before it is compared with the cells.
-    let MARGIN = 1.0e-2;
     var level = top_level;
     // Steps passed over since the last change of level, and how many it takes to try
     // the next level up: two, doubled each time a level just climbed to fails at once
@@ -168,7 +169,7 @@ fn beam_start(block: vec2<u32>) -> BeamStart {
             return BeamStart(NEVER, 0);
         }
         let side = f32(1 << u32(level));
-        let tb = beam_reach(b, t, side - 2.0 * MARGIN);
+        let tb = beam_reach(b, t, side - 2.0 * BEAM_MARGIN);
         if tb <= t {
             // Wider than this level's cells: up a level, or stop at the top.
             if level >= top_level {
@@ -182,8 +183,8 @@ fn beam_start(block: vec2<u32>) -> BeamStart {
         let box_lo = b.o + min(t * b.lo, tb * b.lo);
         let box_hi = b.o + max(t * b.hi, tb * b.hi);
         let z_low = box_lo.z - 1.0e-4 * (1.0 + abs(box_lo.z));
-        let lo = vec2<i32>(floor(box_lo.xy - MARGIN));
-        let hi = vec2<i32>(floor(box_hi.xy + MARGIN));
+        let lo = vec2<i32>(floor(box_lo.xy - BEAM_MARGIN));
+        let hi = vec2<i32>(floor(box_hi.xy + BEAM_MARGIN));
         var m = -1.0;
         if all(hi >= vec2<i32>(0)) && all(lo <= last) {
             m = beam_cells_max(r, max(lo, vec2<i32>(0)), min(hi, last), level);
@@ -209,7 +210,7 @@ fn beam_start(block: vec2<u32>) -> BeamStart {
             climbed = false;
         }
         passed = 0u;
-        if level == 0 || beam_reach(b, t, 0.5 * side - 2.0 * MARGIN) <= t {
+        if level == 0 || beam_reach(b, t, 0.5 * side - 2.0 * BEAM_MARGIN) <= t {
             return BeamStart(t, level);
         }
         level -= 1;
