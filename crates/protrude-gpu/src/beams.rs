@@ -22,14 +22,14 @@ use protrude::ImageSize;
 pub const BEAM_BLOCK: u32 = 8;
 
 /// The beams pass's entry point (`shaders/shared/beam.wgsl`).
-pub(crate) const ENTRY_POINT: &str = "cs_beam";
+pub const ENTRY_POINT: &str = "cs_beam";
 
 /// `protruded-exact`'s fragment stage after the pass (`shaders/protruded_exact.wgsl`).
-pub(crate) const FRAGMENT: &str = "fs_beam";
+pub const FRAGMENT: &str = "fs_beam";
 
 /// Invocations a workgroup of the pass is across and down (`cs_beam`'s
 /// `@workgroup_size`).
-const WORKGROUP: u32 = 8;
+pub const WORKGROUP: u32 = 8;
 
 /// Whether `ctx`'s device can run the pass: compute shaders, and a storage buffer in
 /// the compute and fragment stages.

@@ -126,7 +126,7 @@ impl Renderer {
         // protruded-exact's beams first, where built: each block's rays walked together
         // to where the pixels' walks start (crate::beams).
         let beam_groups = pipelines.beams.as_ref().map(|beams| {
-            let groups = self.bindings.beams_groups(device, targets.beam_starts(&self.ctx));
+            let groups = targets.beam_groups(&self.ctx, &self.bindings);
             crate::beams::record(
                 &mut encoder,
                 beams,

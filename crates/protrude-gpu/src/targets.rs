@@ -5,6 +5,7 @@
 //! reads a drawn frame back as a [`Frame`]; the pipelines ([`crate::pipelines`]) and
 //! the web page's layout (`protrude-web`) take their formats from here.
 
+use crate::bindings::SceneBindings;
 use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::readback::Readback;
@@ -109,8 +110,9 @@ pub struct FrameTargets {
     /// A copy of the hit target made between a frame's two passes (`hybrid`: what the
     /// mesh pass left, for the walk to read), allocated on first use.
     mesh_hits: OnceLock<(wgpu::Texture, wgpu::TextureView)>,
-    /// The beams pass's starts, one a block ([`crate::beams`]), allocated on first use.
-    beam_starts: OnceLock<wgpu::Buffer>,
+    /// The beams pass's starts, one a block ([`crate::beams`]), and the bind groups of
+    /// the pass that writes them and of the pixels that read them, made on first use.
+    beam_starts: OnceLock<(wgpu::Buffer, [wgpu::BindGroup; 2])>,
     /// Whether the last frame drawn into them was lit (it then has a sky and shadow
     /// bits to read back).
     lit: AtomicBool,
@@ -246,9 +248,17 @@ impl FrameTargets {
         view
     }
 
-    /// The buffer the beams pass writes each block's start to ([`crate::beams`]).
-    pub(crate) fn beam_starts(&self, ctx: &GpuContext) -> &wgpu::Buffer {
-        self.beam_starts.get_or_init(|| crate::beams::starts_buffer(&ctx.device, self.size))
+    /// The bind groups of the buffer the beams pass writes each block's start to
+    /// ([`crate::beams`]): the pass's (writing) and the pixels' after it (reading).
+    pub(crate) fn beam_groups(&self, ctx: &GpuContext, bindings: &SceneBindings) -> &[wgpu::BindGroup; 2] {
+        &self
+            .beam_starts
+            .get_or_init(|| {
+                let buffer = crate::beams::starts_buffer(&ctx.device, self.size);
+                let groups = bindings.beams_groups(&ctx.device, &buffer);
+                (buffer, groups)
+            })
+            .1
     }
 
     /// The timestamp the beams pass writes at its start, opening the frame's timer.

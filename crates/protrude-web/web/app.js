@@ -315,16 +315,17 @@ class Renderer {
   }
 
   /**
-   * The beams' starts buffer and its two bind groups for a frame of width x height
-   * (beams.rs's starts_buffer: one { t, level } of 8 bytes a block), made on first use.
+   * The beams' blocks across and down a frame of width x height, their starts buffer
+   * (beams.rs's starts_buffer: one { t, level } of 8 bytes a block) and its two bind
+   * groups, made on first use.
    */
   beamStarts(width, height, block) {
     const key = `${width}x${height}`;
     if (this.beamsKey !== key) {
-      const size = Math.ceil(width / block) * Math.ceil(height / block) * 8;
-      const buffer = this.device.createBuffer({ label: 'beam starts', size, usage: GPUBufferUsage.STORAGE });
+      const blocks = [Math.ceil(width / block), Math.ceil(height / block)];
+      const buffer = this.device.createBuffer({ label: 'beam starts', size: blocks[0] * blocks[1] * 8, usage: GPUBufferUsage.STORAGE });
       const group = (layout, binding) => this.device.createBindGroup({ label: 'beams', layout, entries: [{ binding, resource: { buffer } }] });
-      this.beamGroups = { write: group(this.beamsWrite, 1), read: group(this.beamsRead, 2) };
+      this.beamGroups = { blocks, write: group(this.beamsWrite, 1), read: group(this.beamsRead, 2) };
       this.beamsKey = key;
     }
     return this.beamGroups;
@@ -366,8 +367,8 @@ class Renderer {
       compute.setPipeline(pipes.beams);
       compute.setBindGroup(0, bindGroup);
       compute.setBindGroup(1, beams.write);
-      const block = method.beams.block, workgroup = 8;
-      compute.dispatchWorkgroups(Math.ceil(Math.ceil(width / block) / workgroup), Math.ceil(Math.ceil(height / block) / workgroup));
+      const w = method.beams.workgroup;
+      compute.dispatchWorkgroups(Math.ceil(beams.blocks[0] / w), Math.ceil(beams.blocks[1] / w));
       compute.end();
     }
     const attachments = targets.map((t, i) => ({

@@ -293,12 +293,10 @@ fn exact_pixel(pixel: vec2<f32>, limit: f32, beam: BeamStart) -> MethodOutput {
     let ray = pixel_ray(pixel);
     let walked = walked_box();
     var span = clip_to_box(ray, walked);
+    // Past the eye or the box's face to where its beam left it (a ray that leaves the
+    // box before then, the sky, is discarded below with those that miss the box).
     let t_free = beam.t;
-    if t_free > span.t0 && span.inside {
-        if t_free >= span.t1 {
-            // The ray leaves the box before it comes near a column.
-            discard;
-        }
+    if t_free > span.t0 {
         span.t0 = t_free;
         span.entry = vec2<bool>(false);
         span.through_z = false;

@@ -24,6 +24,7 @@ use crate::layout::{geometry_name, texture_format, Layout};
 use glam::Vec3;
 use protrude::mesh::{ColumnMesh, MeshLimits};
 use protrude::{views, Camera, ImageSize, Method, RenderSettings, Scene};
+use protrude_gpu::beams;
 use protrude_gpu::distance_field::DistanceField;
 use protrude_gpu::shaders;
 use protrude_gpu::tiles::TileGrid;
@@ -327,9 +328,10 @@ impl Writer {
                     depth_based: m.is_depth_based(),
                     constants: s.constants.iter().chain(constants).map(|&(k, v)| (k, v)).collect(),
                     beams: (m == Method::ProtrudedExact).then_some(BeamsJson {
-                        entry: "cs_beam",
-                        fragment: "fs_beam",
-                        block: protrude_gpu::beams::BEAM_BLOCK,
+                        entry: beams::ENTRY_POINT,
+                        fragment: beams::FRAGMENT,
+                        block: beams::BEAM_BLOCK,
+                        workgroup: beams::WORKGROUP,
                     }),
                 }
             })
@@ -516,7 +518,8 @@ struct MethodJson {
     depth_based: bool,
     constants: BTreeMap<&'static str, f64>,
     /// `protruded-exact`'s beams pass (protrude_gpu::beams): its compute entry point, the
-    /// fragment stage that reads what it wrote, and the block's side in pixels.
+    /// fragment stage that reads what it wrote, the block's side in pixels and the
+    /// workgroup's side in blocks.
     #[serde(skip_serializing_if = "Option::is_none")]
     beams: Option<BeamsJson>,
 }
@@ -526,6 +529,7 @@ struct BeamsJson {
     entry: &'static str,
     fragment: &'static str,
     block: u32,
+    workgroup: u32,
 }
 
 #[derive(Serialize)]

@@ -56,8 +56,9 @@ fn beam_blocks() -> vec2<u32> {
 
 // The start the beam of the pixel at `pixel` (framebuffer coordinates) certified.
 fn beam_start_of(pixel: vec2<f32>) -> BeamStart {
-    let block = min(vec2<u32>(pixel) / BEAM_BLOCK, beam_blocks() - 1u);
-    return beam_starts[block.y * beam_blocks().x + block.x];
+    let blocks = beam_blocks();
+    let block = min(vec2<u32>(pixel) / BEAM_BLOCK, blocks - 1u);
+    return beam_starts[block.y * blocks.x + block.x];
 }
 
 // A block's rays in grid space: the eye `o` and the per-axis least and greatest of
